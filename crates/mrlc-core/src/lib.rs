@@ -1,0 +1,45 @@
+//! # mrlc-core
+//!
+//! Models and analysis of antagonistically coupled magneto-rheological (MR)
+//! clutch actuators (A-DASA) in a PD position loop, after "Study of Limit
+//! Cycle in Antagonistically Coupled Magneto-Rheological Actuators". Pure
+//! computation: no terminal, file or plotting code, so any front end can use
+//! it.
+//!
+//! ## Conventions
+//!
+//! * SI units throughout; every field name carries its unit (`_rad`,
+//!   `_rad_s`, `_a_m`, `_n_m`, ...).
+//! * θ_l is the link angle, positive in the direction in which clutch 1
+//!   (input at +θ̇_m) drives it; a positive current powers clutch 1.
+//! * Slip = input speed − output speed; a clutch's torque has the sign of its
+//!   slip.
+//! * Equation numbers in doc comments are the paper's. Where the paper is
+//!   wrong, the doc comment says which erratum of `docs/model.md` applies.
+//!
+//! ## Layout
+//!
+//! | layer | modules |
+//! |---|---|
+//! | physics | [`fluid`] (eqs. 1–2), [`clutch`] (eqs. 3–6), [`actuator`] (eq. 7), [`magnetic`] and [`controller`] (eqs. 8–9), [`model`] (the closed loop) |
+//! | parameters | [`preset`] |
+//! | numerics | [`ode`] (Dormand–Prince 5(4), RK4), [`roots`], [`quadrature`] |
+//! | simulation | [`simulate`], [`classify`] |
+
+pub mod actuator;
+pub mod classify;
+pub mod clutch;
+pub mod controller;
+pub mod fluid;
+pub mod magnetic;
+pub mod model;
+pub mod ode;
+pub mod preset;
+pub mod quadrature;
+pub mod roots;
+pub mod simulate;
+
+pub use classify::{classify, Class, Classification, ClassifierOptions};
+pub use model::{Model, State};
+pub use preset::{Preset, PresetError};
+pub use simulate::{simulate, Scenario, Simulation, SimulationError, SimulationOptions};

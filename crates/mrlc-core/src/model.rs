@@ -1,0 +1,97 @@
+//! The closed loop: link, actuator, magnetic circuits and PD controller
+//! (paper eqs. 7–9, Fig. 7).
+//!
+//! State x = (θ_l, θ̇_l, H1, H2) in (rad, rad/s, A/m, A/m):
+//!
+//! ```text
+//! Ḣ1 = −λ1·H1 + c1·S·|i|
+//! Ḣ2 = −λ2·H2 + c2·(1 − S)·|i|
+//! J·θ̈_l = −b·θ̇_l + T(H1, H2, θ̇_l, θ̇_m)
+//! ```
+//!
+//! The right-hand side is continuous but not smooth: |i| and S switch at
+//! i = 0 and the clutch law has kinks at the yield boundaries. It jumps only
+//! at the excitation's breakpoints (step, pulse edges), where the simulator
+//! restarts the integrator.
+
+use crate::actuator::{Actuator, PairTorque};
+use crate::controller::{Excitation, PdController};
+use crate::magnetic::MagneticCircuit;
+use crate::ode::OdeSystem;
+
+/// Index of each state component.
+pub const POSITION: usize = 0;
+pub const VELOCITY: usize = 1;
+pub const FIELD1: usize = 2;
+pub const FIELD2: usize = 3;
+
+/// The state (θ_l rad, θ̇_l rad/s, H1 A/m, H2 A/m).
+pub type State = [f64; 4];
+
+/// A validated closed-loop model, ready to integrate. Build it from a
+/// [`crate::preset::Preset`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Model {
+    pub actuator: Actuator,
+    pub magnetic: MagneticCircuit,
+    /// J: inertia on the link axis (shaft plus link), kg·m².
+    pub inertia_kg_m2: f64,
+    /// b: viscous friction on the link, N·m·s.
+    pub viscous_friction_n_m_s: f64,
+    pub controller: PdController,
+}
+
+/// Every signal of the loop at one instant.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Signals {
+    pub current_a: f64,
+    pub torque: PairTorque,
+}
+
+impl Model {
+    /// Controller current and clutch torques at (t, x).
+    #[inline]
+    pub fn signals(&self, excitation: &Excitation, time_s: f64, x: &State) -> Signals {
+        Signals {
+            current_a: self.controller.current_a(excitation, time_s, x[POSITION], x[VELOCITY]),
+            torque: self.actuator.torque(x[FIELD1], x[FIELD2], x[VELOCITY]),
+        }
+    }
+
+    /// ẋ = f(t, x) (eqs. 8–9).
+    #[inline]
+    pub fn derivative(&self, excitation: &Excitation, time_s: f64, x: &State) -> State {
+        let s = self.signals(excitation, time_s, x);
+        let (dh1, dh2) = self.magnetic.field_rates_a_m_s(x[FIELD1], x[FIELD2], s.current_a);
+        let acceleration =
+            (s.torque.total_n_m() - self.viscous_friction_n_m_s * x[VELOCITY]) / self.inertia_kg_m2;
+        [x[VELOCITY], acceleration, dh1, dh2]
+    }
+
+    /// Field per ampere of steady current, (A/m)/A: c/λ of clutch 1. Scales
+    /// the fields' absolute tolerance to equivalent amperes.
+    pub fn field_per_ampere(&self) -> f64 {
+        self.magnetic.c1_per_m_s / self.magnetic.lambda1_per_s
+    }
+
+    /// The same model with other gains.
+    pub fn with_gains(mut self, kp_a_per_rad: f64, kd_a_s_per_rad: f64) -> Self {
+        self.controller.kp_a_per_rad = kp_a_per_rad;
+        self.controller.kd_a_s_per_rad = kd_a_s_per_rad;
+        self
+    }
+}
+
+/// The model driven by an excitation: the ODE the integrators see.
+#[derive(Debug, Clone, Copy)]
+pub struct Driven<'a> {
+    pub model: &'a Model,
+    pub excitation: &'a Excitation,
+}
+
+impl OdeSystem<4> for Driven<'_> {
+    #[inline]
+    fn derivative(&self, time_s: f64, state: &State) -> State {
+        self.model.derivative(self.excitation, time_s, state)
+    }
+}

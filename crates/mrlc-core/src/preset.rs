@@ -1,0 +1,285 @@
+//! Presets: the complete parameter set of a model as TOML, validated where it
+//! enters. The built-in `paper` preset (model.md §9) is embedded from
+//! `presets/paper.toml`, each value's source beside it.
+
+use crate::actuator::{Actuator, Motor};
+use crate::clutch::{Clutch, ClutchGeometry};
+use crate::controller::PdController;
+use crate::fluid::{FluidModel, YieldStressLaw};
+use crate::magnetic::MagneticCircuit;
+use crate::model::Model;
+use serde::{Deserialize, Serialize};
+
+/// Text of the built-in `paper` preset.
+pub const PAPER_TOML: &str = include_str!("../presets/paper.toml");
+
+/// Names of the built-in presets.
+pub const BUILTIN: &[&str] = &["paper"];
+
+/// The link and what it adds to the actuator.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Link {
+    /// Inertia of the actuator's output shaft, kg·m². Paper: 3.7e-3 (Table I).
+    pub shaft_inertia_kg_m2: f64,
+    /// Inertia of the robot link, kg·m². Paper: 0.13 (Sec. IV).
+    pub link_inertia_kg_m2: f64,
+    /// b: viscous friction, N·m·s. Paper: 0.4e-3 (Table I).
+    pub viscous_friction_n_m_s: f64,
+    /// G: clutch speed per link speed. Paper: 1.
+    pub gear_ratio: f64,
+}
+
+/// A full parameter set (see `presets/paper.toml` for every field's meaning).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Preset {
+    pub name: String,
+    pub clutch: ClutchGeometry,
+    pub fluid: FluidModel,
+    pub magnetic: MagneticCircuit,
+    pub link: Link,
+    pub motor: Motor,
+    pub controller: PdController,
+}
+
+/// Why a preset was refused.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PresetError {
+    #[error("unknown preset `{0}` (built in: paper)")]
+    Unknown(String),
+    #[error("invalid preset: {0}")]
+    Parse(String),
+    #[error("{field} = {value} is out of range: allowed {allowed}")]
+    OutOfRange { field: String, value: f64, allowed: String },
+    #[error("`{key}` is not a numeric value of the preset (numeric keys look like `magnetic.lambda1_per_s`)")]
+    UnknownKey { key: String },
+}
+
+fn check(field: &str, value: f64, ok: bool, allowed: impl Into<String>) -> Result<(), PresetError> {
+    if ok && !value.is_nan() {
+        Ok(())
+    } else {
+        Err(PresetError::OutOfRange { field: field.to_string(), value, allowed: allowed.into() })
+    }
+}
+
+fn positive(field: &str, value: f64, unit: &str) -> Result<(), PresetError> {
+    check(field, value, value > 0.0 && value.is_finite(), format!("> 0 {unit} and finite"))
+}
+
+fn non_negative(field: &str, value: f64, unit: &str) -> Result<(), PresetError> {
+    check(field, value, value >= 0.0 && value.is_finite(), format!(">= 0 {unit} and finite"))
+}
+
+impl Preset {
+    /// The built-in `paper` preset.
+    pub fn paper() -> Preset {
+        Preset::from_toml_str(PAPER_TOML).expect("the embedded paper preset is valid")
+    }
+
+    /// A built-in preset by name.
+    pub fn builtin(name: &str) -> Result<Preset, PresetError> {
+        Ok(Preset::from_toml_str(Preset::builtin_text(name)?)?)
+    }
+
+    /// The TOML text of a built-in preset.
+    pub fn builtin_text(name: &str) -> Result<&'static str, PresetError> {
+        match name {
+            "paper" => Ok(PAPER_TOML),
+            other => Err(PresetError::Unknown(other.to_string())),
+        }
+    }
+
+    /// Parses and validates a preset.
+    pub fn from_toml_str(text: &str) -> Result<Preset, PresetError> {
+        let preset: Preset = toml::from_str(text).map_err(|e| PresetError::Parse(e.to_string()))?;
+        preset.validate()?;
+        Ok(preset)
+    }
+
+    /// The preset as TOML (without the comments of the built-in file).
+    pub fn to_toml_string(&self) -> String {
+        toml::to_string(self).expect("a preset always serialises")
+    }
+
+    /// Checks every value against its physical range.
+    pub fn validate(&self) -> Result<(), PresetError> {
+        let c = &self.clutch;
+        if c.output_disks == 0 {
+            return Err(PresetError::OutOfRange {
+                field: "clutch.output_disks".into(),
+                value: 0.0,
+                allowed: ">= 1".into(),
+            });
+        }
+        positive("clutch.inner_radius_m", c.inner_radius_m, "m")?;
+        check(
+            "clutch.outer_radius_m",
+            c.outer_radius_m,
+            c.outer_radius_m > c.inner_radius_m && c.outer_radius_m.is_finite(),
+            format!("> clutch.inner_radius_m = {} m and finite", c.inner_radius_m),
+        )?;
+        positive("clutch.gap_m", c.gap_m, "m")?;
+
+        let f = &self.fluid;
+        non_negative("fluid.viscosity_pa_s", f.viscosity_pa_s, "Pa·s")?;
+        check(
+            "fluid.pre_yield_viscosity_pa_s",
+            f.pre_yield_viscosity_pa_s,
+            f.pre_yield_viscosity_pa_s > f.viscosity_pa_s,
+            format!("> fluid.viscosity_pa_s = {} Pa·s (inf for the Bingham model)", f.viscosity_pa_s),
+        )?;
+        match f.yield_stress {
+            YieldStressLaw::Linear { slope_pa_per_a_m } => {
+                non_negative("fluid.yield_stress.slope_pa_per_a_m", slope_pa_per_a_m, "Pa/(A/m)")?
+            }
+            YieldStressLaw::Tanh { slope_pa_per_a_m, saturation_pa } => {
+                non_negative("fluid.yield_stress.slope_pa_per_a_m", slope_pa_per_a_m, "Pa/(A/m)")?;
+                positive("fluid.yield_stress.saturation_pa", saturation_pa, "Pa")?;
+            }
+        }
+
+        let m = &self.magnetic;
+        positive("magnetic.lambda1_per_s", m.lambda1_per_s, "1/s")?;
+        positive("magnetic.lambda2_per_s", m.lambda2_per_s, "1/s")?;
+        positive("magnetic.c1_per_m_s", m.c1_per_m_s, "1/(m·s)")?;
+        positive("magnetic.c2_per_m_s", m.c2_per_m_s, "1/(m·s)")?;
+
+        let l = &self.link;
+        non_negative("link.shaft_inertia_kg_m2", l.shaft_inertia_kg_m2, "kg·m²")?;
+        non_negative("link.link_inertia_kg_m2", l.link_inertia_kg_m2, "kg·m²")?;
+        let total = l.shaft_inertia_kg_m2 + l.link_inertia_kg_m2;
+        check(
+            "link.shaft_inertia_kg_m2 + link.link_inertia_kg_m2",
+            total,
+            total > 0.0,
+            "> 0 kg·m²",
+        )?;
+        non_negative("link.viscous_friction_n_m_s", l.viscous_friction_n_m_s, "N·m·s")?;
+        positive("link.gear_ratio", l.gear_ratio, "")?;
+
+        positive("motor.speed_rad_s", self.motor.speed_rad_s, "rad/s")?;
+
+        let k = &self.controller;
+        non_negative("controller.kp_a_per_rad", k.kp_a_per_rad, "A/rad")?;
+        non_negative("controller.kd_a_s_per_rad", k.kd_a_s_per_rad, "A·s/rad")?;
+        if let Some(limit) = k.current_limit_a {
+            positive("controller.current_limit_a", limit, "A")?;
+        }
+        Ok(())
+    }
+
+    /// The same preset with other gains, validated.
+    pub fn with_gains(&self, kp_a_per_rad: f64, kd_a_s_per_rad: f64) -> Result<Preset, PresetError> {
+        let mut p = self.clone();
+        p.controller.kp_a_per_rad = kp_a_per_rad;
+        p.controller.kd_a_s_per_rad = kd_a_s_per_rad;
+        p.validate()?;
+        Ok(p)
+    }
+
+    /// The same preset with one numeric value replaced, by its TOML key
+    /// (`section.key`, e.g. `magnetic.lambda1_per_s`), validated.
+    pub fn with_value(&self, key: &str, value: f64) -> Result<Preset, PresetError> {
+        let mut tree = toml::Value::try_from(self).map_err(|e| PresetError::Parse(e.to_string()))?;
+        let unknown = || PresetError::UnknownKey { key: key.to_string() };
+        let mut node = &mut tree;
+        let parts: Vec<&str> = key.split('.').collect();
+        for part in &parts[..parts.len() - 1] {
+            node = node.get_mut(part).ok_or_else(unknown)?;
+        }
+        let leaf = node.get_mut(parts[parts.len() - 1]).ok_or_else(unknown)?;
+        *leaf = match leaf {
+            toml::Value::Float(_) => toml::Value::Float(value),
+            toml::Value::Integer(_) if value.fract() == 0.0 && value.abs() < 1e15 => {
+                toml::Value::Integer(value as i64)
+            }
+            toml::Value::Integer(_) => {
+                return Err(PresetError::OutOfRange {
+                    field: key.to_string(),
+                    value,
+                    allowed: "a whole number".into(),
+                })
+            }
+            _ => return Err(unknown()),
+        };
+        let preset: Preset = tree.try_into().map_err(|e: toml::de::Error| PresetError::Parse(e.to_string()))?;
+        preset.validate()?;
+        Ok(preset)
+    }
+
+    /// The closed-loop model of this preset.
+    pub fn model(&self) -> Result<Model, PresetError> {
+        self.validate()?;
+        Ok(Model {
+            actuator: Actuator {
+                clutch: Clutch::new(self.clutch, self.fluid),
+                motor_speed_rad_s: self.motor.speed_rad_s,
+                gear_ratio: self.link.gear_ratio,
+            },
+            magnetic: self.magnetic,
+            inertia_kg_m2: self.link.shaft_inertia_kg_m2 + self.link.link_inertia_kg_m2,
+            viscous_friction_n_m_s: self.link.viscous_friction_n_m_s,
+            controller: self.controller,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn edited(from: &str, to: &str) -> Result<Preset, PresetError> {
+        assert!(PAPER_TOML.contains(from), "{from}");
+        Preset::from_toml_str(&PAPER_TOML.replacen(from, to, 1))
+    }
+
+    fn refused_field(result: Result<Preset, PresetError>) -> String {
+        match result {
+            Err(PresetError::OutOfRange { field, .. }) => field,
+            other => panic!("expected an out-of-range error, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn paper_preset_round_trips_through_toml() {
+        let p = Preset::paper();
+        assert_eq!(Preset::from_toml_str(&p.to_toml_string()).unwrap(), p);
+        approx::assert_relative_eq!(p.model().unwrap().inertia_kg_m2, 0.1337, max_relative = 1e-12);
+    }
+
+    #[test]
+    fn out_of_range_values_name_their_field() {
+        assert_eq!(refused_field(edited("shaft_inertia_kg_m2 = 3.7e-3", "shaft_inertia_kg_m2 = -1.0")), "link.shaft_inertia_kg_m2");
+        assert_eq!(refused_field(edited("outer_radius_m = 0.0504", "outer_radius_m = 0.04")), "clutch.outer_radius_m");
+        assert_eq!(refused_field(edited("pre_yield_viscosity_pa_s = 28.0", "pre_yield_viscosity_pa_s = 0.1")), "fluid.pre_yield_viscosity_pa_s");
+        assert_eq!(refused_field(edited("lambda1_per_s = 7.69", "lambda1_per_s = nan")), "magnetic.lambda1_per_s");
+        assert_eq!(refused_field(edited("speed_rad_s = 3.0", "speed_rad_s = 0.0")), "motor.speed_rad_s");
+    }
+
+    #[test]
+    fn unknown_keys_and_bad_types_are_refused() {
+        let err = edited("gap_m = 0.0005", "gap_m = 0.0005\ngap_mm = 0.5").unwrap_err();
+        assert!(err.to_string().contains("gap_mm"), "{err}");
+        let err = edited("law = \"linear\"", "law = \"cubic\"").unwrap_err();
+        assert!(err.to_string().contains("cubic"), "{err}");
+    }
+
+    #[test]
+    fn bingham_fluid_is_accepted() {
+        let p = edited("pre_yield_viscosity_pa_s = 28.0", "pre_yield_viscosity_pa_s = inf").unwrap();
+        assert!(p.fluid.pre_yield_viscosity_pa_s.is_infinite());
+    }
+
+    #[test]
+    fn values_are_replaced_by_key() {
+        let p = Preset::paper().with_value("magnetic.lambda1_per_s", 20.0).unwrap();
+        assert_eq!(p.magnetic.lambda1_per_s, 20.0);
+        let p = Preset::paper().with_value("clutch.output_disks", 3.0).unwrap();
+        assert_eq!(p.clutch.output_disks, 3);
+        assert!(matches!(Preset::paper().with_value("magnetic.lambda_1", 1.0), Err(PresetError::UnknownKey { .. })));
+        assert!(matches!(Preset::paper().with_value("link.gear_ratio", -1.0), Err(PresetError::OutOfRange { .. })));
+        assert!(matches!(Preset::paper().with_value("name", 1.0), Err(PresetError::UnknownKey { .. })));
+    }
+}

@@ -1,0 +1,318 @@
+//! Simulation of the closed loop: integration across the excitation's
+//! breakpoints, sampling on a fixed grid from the dense output, and the
+//! record of oscillation extrema that the limit-cycle classifier reads.
+
+use crate::controller::Excitation;
+use crate::model::{Driven, Model, State, POSITION, VELOCITY};
+use crate::ode::{dopri5, rk4, IntegrationError, Stats, Step, Tolerances};
+use serde::{Deserialize, Serialize};
+use std::ops::ControlFlow;
+
+/// What to simulate besides the model: where it starts, how long, and what
+/// drives it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Scenario {
+    /// x(0) = (θ rad, θ̇ rad/s, H1 A/m, H2 A/m). Default (0.5, 0, 0, 0), the
+    /// paper's figures.
+    pub initial_state: State,
+    /// Start time, s. Default 0.
+    pub start_s: f64,
+    /// End time, s. Default 300.
+    pub end_s: f64,
+    pub excitation: Excitation,
+}
+
+impl Default for Scenario {
+    fn default() -> Self {
+        Scenario { initial_state: [0.5, 0.0, 0.0, 0.0], start_s: 0.0, end_s: 300.0, excitation: Excitation::default() }
+    }
+}
+
+/// The integration method.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "method", rename_all = "snake_case")]
+pub enum Method {
+    /// Adaptive Dormand–Prince 5(4) (the default).
+    DormandPrince,
+    /// Fixed-step classic RK4, the slow reference.
+    Rk4 { step_s: f64 },
+}
+
+/// How to simulate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SimulationOptions {
+    /// Default: Dormand–Prince.
+    pub method: Method,
+    /// Relative tolerance. Default 1e-8.
+    pub rtol: f64,
+    /// Absolute tolerance of θ (rad) and θ̇ (rad/s); the fields use
+    /// `atol·c1/λ1` A/m, the same tolerance in equivalent amperes. Default 1e-10.
+    pub atol: f64,
+    /// Sampling rate of the trajectory handed to the sample sink, Hz; `None`
+    /// hands out no samples. Default `None`.
+    pub sample_rate_hz: Option<f64>,
+    /// |θ − θ_ref| beyond which the run stops as diverged, rad. Default 100.
+    pub position_bound_rad: f64,
+    /// Accepted-step limit. Default 10 000 000.
+    pub max_steps: u64,
+}
+
+impl Default for SimulationOptions {
+    fn default() -> Self {
+        SimulationOptions {
+            method: Method::DormandPrince,
+            rtol: 1e-8,
+            atol: 1e-10,
+            sample_rate_hz: None,
+            position_bound_rad: 100.0,
+            max_steps: 10_000_000,
+        }
+    }
+}
+
+/// One row of a trajectory (the header of `trajectory.csv`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Sample {
+    pub time_s: f64,
+    pub position_rad: f64,
+    pub velocity_rad_s: f64,
+    pub field1_a_m: f64,
+    pub field2_a_m: f64,
+    pub current_a: f64,
+    pub torque1_n_m: f64,
+    pub torque2_n_m: f64,
+}
+
+/// A turning point of θ (θ̇ = 0), located on the dense output.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Extremum {
+    pub time_s: f64,
+    pub position_rad: f64,
+    /// True for a maximum of θ (θ̇ falls through 0), false for a minimum.
+    pub maximum: bool,
+}
+
+/// Why a run ended.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "reason", rename_all = "snake_case")]
+pub enum Termination {
+    /// Reached the end time.
+    Completed,
+    /// |θ − θ_ref| passed the bound.
+    PositionBound { time_s: f64, position_rad: f64, bound_rad: f64 },
+}
+
+/// The record of a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Simulation {
+    pub termination: Termination,
+    pub final_time_s: f64,
+    pub final_state: State,
+    /// Turning points of θ in time order.
+    pub extrema: Vec<Extremum>,
+    /// Largest |θ − θ_ref| seen, rad.
+    pub max_excursion_rad: f64,
+    /// Reference position at the end, rad (the equilibrium the loop seeks).
+    pub final_reference_rad: f64,
+    pub stats: Stats,
+}
+
+/// Why a simulation could not be run or finished.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SimulationError {
+    #[error("{field} = {value} is out of range: allowed {allowed}")]
+    InvalidOption { field: &'static str, value: f64, allowed: &'static str },
+    #[error("the integration failed: {0}")]
+    Integration(#[from] IntegrationError),
+}
+
+fn check(field: &'static str, value: f64, ok: bool, allowed: &'static str) -> Result<(), SimulationError> {
+    if ok && !value.is_nan() {
+        Ok(())
+    } else {
+        Err(SimulationError::InvalidOption { field, value, allowed })
+    }
+}
+
+impl SimulationOptions {
+    pub fn validate(&self) -> Result<(), SimulationError> {
+        check("rtol", self.rtol, self.rtol > 0.0 && self.rtol < 1.0, "in (0, 1)")?;
+        check("atol", self.atol, self.atol > 0.0 && self.atol.is_finite(), "> 0 and finite")?;
+        if let Some(rate) = self.sample_rate_hz {
+            check("sample_rate_hz", rate, rate > 0.0 && rate.is_finite(), "> 0 Hz and finite")?;
+        }
+        check("position_bound_rad", self.position_bound_rad, self.position_bound_rad > 0.0, "> 0 rad")?;
+        if let Method::Rk4 { step_s } = self.method {
+            check("rk4 step_s", step_s, step_s > 0.0 && step_s.is_finite(), "> 0 s and finite")?;
+        }
+        Ok(())
+    }
+}
+
+impl Scenario {
+    pub fn validate(&self) -> Result<(), SimulationError> {
+        const NAMES: [&str; 4] = ["initial position_rad", "initial velocity_rad_s", "initial field1_a_m", "initial field2_a_m"];
+        for (name, v) in NAMES.iter().zip(self.initial_state) {
+            check(name, v, v.is_finite(), "finite")?;
+        }
+        check("start_s", self.start_s, self.start_s.is_finite(), "finite")?;
+        check("end_s", self.end_s, self.end_s > self.start_s && self.end_s.is_finite(), "> start_s and finite")?;
+        if let Some(p) = self.excitation.current_pulse {
+            check("pulse end_s", p.end_s, p.end_s >= p.start_s && p.end_s.is_finite(), ">= pulse start_s and finite")?;
+            check("pulse current_a", p.current_a, p.current_a.is_finite(), "finite")?;
+        }
+        if let Some(s) = self.excitation.reference_step {
+            check("step time_s", s.time_s, s.time_s.is_finite(), "finite")?;
+            check("step position_rad", s.position_rad, s.position_rad.is_finite(), "finite")?;
+        }
+        Ok(())
+    }
+}
+
+/// Collects extrema and samples from accepted steps.
+struct Recorder<'a, F: FnMut(&Sample)> {
+    model: &'a Model,
+    excitation: &'a Excitation,
+    sample_period_s: Option<f64>,
+    next_sample: u64,
+    start_s: f64,
+    on_sample: F,
+    extrema: Vec<Extremum>,
+    max_excursion_rad: f64,
+    bound_rad: f64,
+    bound_hit: Option<Termination>,
+}
+
+impl<F: FnMut(&Sample)> Recorder<'_, F> {
+    fn emit(&mut self, time_s: f64, x: &State) {
+        let s = self.model.signals(self.excitation, time_s, x);
+        (self.on_sample)(&Sample {
+            time_s,
+            position_rad: x[0],
+            velocity_rad_s: x[1],
+            field1_a_m: x[2],
+            field2_a_m: x[3],
+            current_a: s.current_a,
+            torque1_n_m: s.torque.clutch1_n_m,
+            torque2_n_m: s.torque.clutch2_n_m,
+        });
+    }
+
+    fn observe(&mut self, step: &Step<4>) -> ControlFlow<()> {
+        let t1 = step.t1();
+        if let Some(period) = self.sample_period_s {
+            loop {
+                let t = self.start_s + self.next_sample as f64 * period;
+                // A grid time at a step's end is emitted from the next step's
+                // start (or after the last step), so each is emitted once.
+                if t >= t1 {
+                    break;
+                }
+                let x = if t <= step.t0 { step.x0 } else { step.state_at(t) };
+                self.emit(t, &x);
+                self.next_sample += 1;
+            }
+        }
+        let (v0, v1) = (step.x0[VELOCITY], step.x1[VELOCITY]);
+        let falling = v0 > 0.0 && v1 <= 0.0;
+        let rising = v0 < 0.0 && v1 >= 0.0;
+        if falling || rising {
+            let time_s = step.crossing(|x| x[VELOCITY], rising, 1e-12 * t1.abs().max(1.0)).unwrap_or(t1);
+            let position_rad = step.state_at(time_s)[POSITION];
+            self.extrema.push(Extremum { time_s, position_rad, maximum: falling });
+        }
+        let excursion = (step.x1[POSITION] - self.excitation.reference_rad(t1)).abs();
+        self.max_excursion_rad = self.max_excursion_rad.max(excursion);
+        if excursion > self.bound_rad {
+            self.bound_hit = Some(Termination::PositionBound {
+                time_s: t1,
+                position_rad: step.x1[POSITION],
+                bound_rad: self.bound_rad,
+            });
+            return ControlFlow::Break(());
+        }
+        ControlFlow::Continue(())
+    }
+}
+
+/// Simulates `model` over `scenario`, handing samples (if a rate is set) to
+/// `on_sample` as they are produced, in time order.
+pub fn simulate(
+    model: &Model,
+    scenario: &Scenario,
+    options: &SimulationOptions,
+    on_sample: impl FnMut(&Sample),
+) -> Result<Simulation, SimulationError> {
+    options.validate()?;
+    scenario.validate()?;
+    let excitation = &scenario.excitation;
+    let system = Driven { model, excitation };
+    let field_atol = options.atol * model.field_per_ampere();
+    let tolerances = Tolerances {
+        rtol: options.rtol,
+        atol: [options.atol, options.atol, field_atol, field_atol],
+        max_step_s: f64::INFINITY,
+        max_steps: options.max_steps,
+    };
+    let mut recorder = Recorder {
+        model,
+        excitation,
+        sample_period_s: options.sample_rate_hz.map(|r| 1.0 / r),
+        next_sample: 0,
+        start_s: scenario.start_s,
+        on_sample,
+        extrema: Vec::new(),
+        max_excursion_rad: (scenario.initial_state[POSITION] - excitation.reference_rad(scenario.start_s)).abs(),
+        bound_rad: options.position_bound_rad,
+        bound_hit: None,
+    };
+
+    let mut stats = Stats::default();
+    let mut t = scenario.start_s;
+    let mut x = scenario.initial_state;
+    let mut first_step = None;
+    let mut segment_ends: Vec<f64> = excitation
+        .breakpoints_s()
+        .into_iter()
+        .filter(|&b| b > scenario.start_s && b < scenario.end_s)
+        .collect();
+    segment_ends.push(scenario.end_s);
+    for end in segment_ends {
+        if end <= t {
+            continue;
+        }
+        let (state, stopped) = match options.method {
+            Method::DormandPrince => {
+                let out = dopri5::integrate(&system, t, x, end, &tolerances, first_step, &mut stats, |s| recorder.observe(s))?;
+                first_step = Some(out.last_step_s);
+                (out.state, out.stopped_by_observer)
+            }
+            Method::Rk4 { step_s } => rk4::integrate(&system, t, x, end, step_s, &mut stats, |s| recorder.observe(s))?,
+        };
+        x = state;
+        if stopped {
+            break;
+        }
+        t = end;
+    }
+    let final_time_s = match recorder.bound_hit {
+        Some(Termination::PositionBound { time_s, .. }) => time_s,
+        _ => scenario.end_s,
+    };
+    // The grid point at the very end (if it falls on the grid).
+    if let (Some(period), None) = (recorder.sample_period_s, recorder.bound_hit) {
+        let t_last = scenario.start_s + recorder.next_sample as f64 * period;
+        if (t_last - final_time_s).abs() <= 1e-9 * period {
+            recorder.emit(final_time_s, &x);
+        }
+    }
+    Ok(Simulation {
+        termination: recorder.bound_hit.unwrap_or(Termination::Completed),
+        final_time_s,
+        final_state: x,
+        extrema: recorder.extrema,
+        max_excursion_rad: recorder.max_excursion_rad,
+        final_reference_rad: excitation.reference_rad(final_time_s),
+        stats,
+    })
+}
