@@ -1,0 +1,81 @@
+//! Command-line arguments shared by several commands.
+
+use anyhow::{bail, Context, Result};
+use clap::{Args, Parser, Subcommand};
+use mrlc_core::Preset;
+use std::path::PathBuf;
+
+/// Design and analysis of antagonistic magneto-rheological clutch actuators:
+/// simulate the position loop, find and predict limit cycles.
+#[derive(Debug, Parser)]
+#[command(name = "mrlc", version, about, propagate_version = true)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Simulate the closed loop and classify the run (converged, limit_cycle, diverged, undetermined).
+    Simulate(crate::commands::simulate::SimulateArgs),
+    /// Show the built-in presets.
+    #[command(subcommand)]
+    Preset(crate::commands::preset::PresetCommand),
+}
+
+/// Where the model parameters come from.
+#[derive(Debug, Clone, Args)]
+pub struct ModelArgs {
+    /// Built-in preset to start from.
+    #[arg(long, default_value = "paper", value_name = "NAME")]
+    pub preset: String,
+    /// A preset TOML file (an edited copy of `mrlc preset show paper`); overrides --preset.
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
+}
+
+impl ModelArgs {
+    /// The preset named or loaded, validated.
+    pub fn load(&self) -> Result<Preset> {
+        match &self.config {
+            Some(path) => {
+                let text = std::fs::read_to_string(path)
+                    .with_context(|| format!("cannot read the config file {}", path.display()))?;
+                Preset::from_toml_str(&text).with_context(|| format!("in the config file {}", path.display()))
+            }
+            None => Ok(Preset::builtin(&self.preset)?),
+        }
+    }
+}
+
+/// Controller gains; each defaults to the preset's value.
+#[derive(Debug, Clone, Args)]
+pub struct GainArgs {
+    /// Proportional gain kp, A/rad (default: the preset's).
+    #[arg(long, value_name = "A_PER_RAD", allow_negative_numbers = true)]
+    pub kp: Option<f64>,
+    /// Derivative gain kd, A·s/rad (default: the preset's).
+    #[arg(long, value_name = "A_S_PER_RAD", allow_negative_numbers = true)]
+    pub kd: Option<f64>,
+}
+
+impl GainArgs {
+    /// The preset with these gains applied, validated.
+    pub fn apply(&self, preset: &Preset) -> Result<Preset> {
+        let kp = self.kp.unwrap_or(preset.controller.kp_a_per_rad);
+        let kd = self.kd.unwrap_or(preset.controller.kd_a_s_per_rad);
+        Ok(preset.with_gains(kp, kd)?)
+    }
+}
+
+/// Parses `a,b,c,...` into exactly `n` numbers, naming the flag on error.
+pub fn parse_list(flag: &str, text: &str, n: usize) -> Result<Vec<f64>> {
+    let values: Vec<f64> = text
+        .split(',')
+        .map(|p| p.trim().parse::<f64>().with_context(|| format!("{flag}: `{}` is not a number", p.trim())))
+        .collect::<Result<_>>()?;
+    if values.len() != n {
+        bail!("{flag} takes {n} comma-separated numbers, got {} (`{text}`)", values.len());
+    }
+    Ok(values)
+}

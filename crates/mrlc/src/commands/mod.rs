@@ -1,0 +1,14 @@
+//! One module per subcommand.
+
+pub mod preset;
+pub mod simulate;
+
+use crate::args::{Cli, Command};
+use anyhow::Result;
+
+pub fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        Command::Simulate(args) => simulate::run(&args),
+        Command::Preset(command) => preset::run(&command),
+    }
+}
