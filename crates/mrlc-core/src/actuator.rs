@@ -92,6 +92,10 @@ mod tests {
         assert_eq!(at_motor_speed, 0.0);
         // Just below motor speed the clutch is pre-yield: torque ∝ slip.
         let near = a.torque(h, 0.0, a.motor_speed_rad_s - 1e-6).clutch1_n_m;
-        assert_relative_eq!(near, a.clutch.pre_yield_slope_n_m_s * 1e-6, max_relative = 1e-9);
+        assert_relative_eq!(
+            near,
+            a.clutch.pre_yield_slope_n_m_s * 1e-6,
+            max_relative = 1e-9
+        );
     }
 }

@@ -107,7 +107,12 @@ pub struct Classification {
 
 /// Classifies a simulated run.
 pub fn classify(sim: &Simulation, options: &ClassifierOptions) -> Classification {
-    if let Termination::PositionBound { time_s, position_rad, bound_rad } = sim.termination {
+    if let Termination::PositionBound {
+        time_s,
+        position_rad,
+        bound_rad,
+    } = sim.termination
+    {
         return Classification {
             class: Class::Diverged,
             amplitude_rad: None,
@@ -119,7 +124,9 @@ pub fn classify(sim: &Simulation, options: &ClassifierOptions) -> Classification
             reason: format!("θ = {position_rad:.3} rad passed the bound of {bound_rad} rad at t = {time_s:.3} s"),
         };
     }
-    let rest = options.rest_floor_rad.max(options.rest_fraction * sim.max_excursion_rad);
+    let rest = options
+        .rest_floor_rad
+        .max(options.rest_fraction * sim.max_excursion_rad);
     let offset = (sim.final_state[0] - sim.final_reference_rad).abs();
     classify_extrema(&sim.extrema, rest, offset, options)
 }
@@ -127,13 +134,29 @@ pub fn classify(sim: &Simulation, options: &ClassifierOptions) -> Classification
 /// The classifier on a bare list of extrema; `rest_rad` is the amplitude
 /// counted as rest and `final_offset_rad` the distance from the reference at
 /// the end (used when there is no oscillation to read).
-pub fn classify_extrema(extrema: &[Extremum], rest_rad: f64, final_offset_rad: f64, options: &ClassifierOptions) -> Classification {
-    let half: Vec<f64> = extrema.windows(2).map(|w| 0.5 * (w[1].position_rad - w[0].position_rad).abs()).collect();
+pub fn classify_extrema(
+    extrema: &[Extremum],
+    rest_rad: f64,
+    final_offset_rad: f64,
+    options: &ClassifierOptions,
+) -> Classification {
+    let half: Vec<f64> = extrema
+        .windows(2)
+        .map(|w| 0.5 * (w[1].position_rad - w[0].position_rad).abs())
+        .collect();
     let amplitude: Vec<f64> = half.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect();
     let periods_observed = extrema.len().saturating_sub(1) / 2;
-    let maxima: Vec<f64> = extrema.iter().filter(|e| e.maximum).map(|e| e.time_s).collect();
-    let m = options.settled_periods.max(1).min(maxima.len().saturating_sub(1));
-    let period_s = (m >= 1).then(|| (maxima[maxima.len() - 1] - maxima[maxima.len() - 1 - m]) / m as f64);
+    let maxima: Vec<f64> = extrema
+        .iter()
+        .filter(|e| e.maximum)
+        .map(|e| e.time_s)
+        .collect();
+    let m = options
+        .settled_periods
+        .max(1)
+        .min(maxima.len().saturating_sub(1));
+    let period_s =
+        (m >= 1).then(|| (maxima[maxima.len() - 1] - maxima[maxima.len() - 1 - m]) / m as f64);
     let mut out = Classification {
         class: Class::Undetermined,
         amplitude_rad: amplitude.last().copied(),
@@ -151,9 +174,15 @@ pub fn classify_extrema(extrema: &[Extremum], rest_rad: f64, final_offset_rad: f
         if final_offset_rad <= rest_rad && amplitude.last().is_none_or(|&a| a <= rest_rad) {
             out.class = Class::Converged;
             out.amplitude_rad = Some(0.0);
-            out.reason = format!("settled at the reference without sustained oscillation ({} turning points)", extrema.len());
+            out.reason = format!(
+                "settled at the reference without sustained oscillation ({} turning points)",
+                extrema.len()
+            );
         } else {
-            out.reason = format!("too few oscillations to judge ({} turning points); run longer", extrema.len());
+            out.reason = format!(
+                "too few oscillations to judge ({} turning points); run longer",
+                extrema.len()
+            );
         }
         return out;
     }
@@ -170,7 +199,8 @@ pub fn classify_extrema(extrema: &[Extremum], rest_rad: f64, final_offset_rad: f
     if (growth - 1.0).abs() < options.settle_tolerance {
         out.class = Class::LimitCycle;
         out.extrapolated_amplitude_rad = Some(last);
-        out.reason = format!("the amplitude settled to {last:.4} rad (growth {growth:.6} per period)");
+        out.reason =
+            format!("the amplitude settled to {last:.4} rad (growth {growth:.6} per period)");
         return out;
     }
 

@@ -74,8 +74,16 @@ impl Clutch {
                 gap_over_viscosity_jump: if bingham { 0.0 } else { lf / (eta_r - eta) },
                 p3_scale: 4.0 * n * PI / 3.0,
                 p3_outer: 4.0 * n * PI * r2.powi(3) / 3.0,
-                p4_fixed: if bingham { 0.0 } else { n * PI * (eta * r2.powi(4) - eta_r * r1.powi(4)) / lf },
-                p4_scale: if bingham { 0.0 } else { n * PI * (eta_r - eta) / lf },
+                p4_fixed: if bingham {
+                    0.0
+                } else {
+                    n * PI * (eta * r2.powi(4) - eta_r * r1.powi(4)) / lf
+                },
+                p4_scale: if bingham {
+                    0.0
+                } else {
+                    n * PI * (eta_r - eta) / lf
+                },
             },
         }
     }
@@ -222,8 +230,8 @@ mod tests {
     fn continuous_at_the_fully_pre_yield_boundary_and_at_zero() {
         let c = paper_clutch(28.0);
         let tau_y = 2000.0;
-        let inner = c.yield_slip_rad_s(tau_y) * c.geometry.inner_radius_m
-            / c.geometry.outer_radius_m;
+        let inner =
+            c.yield_slip_rad_s(tau_y) * c.geometry.inner_radius_m / c.geometry.outer_radius_m;
         let below = clutch_torque_n_m(&c, tau_y, inner * (1.0 - 1e-12));
         let above = clutch_torque_n_m(&c, tau_y, inner * (1.0 + 1e-12));
         assert_relative_eq!(below, above, max_relative = 1e-9);
@@ -240,7 +248,11 @@ mod tests {
             c.pre_yield_slope_n_m_s,
             max_relative = 1e-12
         );
-        assert_relative_eq!(c.pre_yield_slope_n_m_s, 100.0 * c.p2_n_m_s, max_relative = 1e-12);
+        assert_relative_eq!(
+            c.pre_yield_slope_n_m_s,
+            100.0 * c.p2_n_m_s,
+            max_relative = 1e-12
+        );
     }
 
     #[test]
@@ -257,7 +269,11 @@ mod tests {
     fn bingham_limit_is_post_yield_everywhere() {
         let c = paper_clutch(f64::INFINITY);
         let t = clutch_torque_n_m(&c, 1000.0, 1e-6);
-        assert_relative_eq!(t, c.p1_m3 * 1000.0 + c.p2_n_m_s * 1e-6, max_relative = 1e-12);
+        assert_relative_eq!(
+            t,
+            c.p1_m3 * 1000.0 + c.p2_n_m_s * 1e-6,
+            max_relative = 1e-12
+        );
         assert_eq!(clutch_torque_n_m(&c, 1000.0, 0.0), 0.0);
     }
 

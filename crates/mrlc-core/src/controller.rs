@@ -82,7 +82,13 @@ impl Excitation {
 impl PdController {
     /// Commanded current, A.
     #[inline]
-    pub fn current_a(&self, excitation: &Excitation, time_s: f64, position_rad: f64, velocity_rad_s: f64) -> f64 {
+    pub fn current_a(
+        &self,
+        excitation: &Excitation,
+        time_s: f64,
+        position_rad: f64,
+        velocity_rad_s: f64,
+    ) -> f64 {
         let error = excitation.reference_rad(time_s) - position_rad;
         let i = self.kp_a_per_rad * error - self.kd_a_s_per_rad * velocity_rad_s
             + excitation.pulse_a(time_s);

@@ -27,6 +27,7 @@
 //! | simulation | [`simulate`], [`classify`] |
 
 pub mod actuator;
+pub mod analysis;
 pub mod classify;
 pub mod clutch;
 pub mod controller;

@@ -23,7 +23,12 @@ impl MagneticCircuit {
     /// with the switching S of eq. 9: only clutch 1 is powered when i ≥ 0,
     /// only clutch 2 when i < 0.
     #[inline]
-    pub fn field_rates_a_m_s(&self, field1_a_m: f64, field2_a_m: f64, current_a: f64) -> (f64, f64) {
+    pub fn field_rates_a_m_s(
+        &self,
+        field1_a_m: f64,
+        field2_a_m: f64,
+        current_a: f64,
+    ) -> (f64, f64) {
         let (u1, u2) = if current_a >= 0.0 {
             (current_a, 0.0)
         } else {

@@ -53,7 +53,9 @@ impl Model {
     #[inline]
     pub fn signals(&self, excitation: &Excitation, time_s: f64, x: &State) -> Signals {
         Signals {
-            current_a: self.controller.current_a(excitation, time_s, x[POSITION], x[VELOCITY]),
+            current_a: self
+                .controller
+                .current_a(excitation, time_s, x[POSITION], x[VELOCITY]),
             torque: self.actuator.torque(x[FIELD1], x[FIELD2], x[VELOCITY]),
         }
     }
@@ -62,7 +64,9 @@ impl Model {
     #[inline]
     pub fn derivative(&self, excitation: &Excitation, time_s: f64, x: &State) -> State {
         let s = self.signals(excitation, time_s, x);
-        let (dh1, dh2) = self.magnetic.field_rates_a_m_s(x[FIELD1], x[FIELD2], s.current_a);
+        let (dh1, dh2) = self
+            .magnetic
+            .field_rates_a_m_s(x[FIELD1], x[FIELD2], s.current_a);
         let acceleration =
             (s.torque.total_n_m() - self.viscous_friction_n_m_s * x[VELOCITY]) / self.inertia_kg_m2;
         [x[VELOCITY], acceleration, dh1, dh2]

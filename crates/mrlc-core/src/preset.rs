@@ -51,7 +51,11 @@ pub enum PresetError {
     #[error("invalid preset: {0}")]
     Parse(String),
     #[error("{field} = {value} is out of range: allowed {allowed}")]
-    OutOfRange { field: String, value: f64, allowed: String },
+    OutOfRange {
+        field: String,
+        value: f64,
+        allowed: String,
+    },
     #[error("`{key}` is not a numeric value of the preset (numeric keys look like `magnetic.lambda1_per_s`)")]
     UnknownKey { key: String },
 }
@@ -60,16 +64,30 @@ fn check(field: &str, value: f64, ok: bool, allowed: impl Into<String>) -> Resul
     if ok && !value.is_nan() {
         Ok(())
     } else {
-        Err(PresetError::OutOfRange { field: field.to_string(), value, allowed: allowed.into() })
+        Err(PresetError::OutOfRange {
+            field: field.to_string(),
+            value,
+            allowed: allowed.into(),
+        })
     }
 }
 
 fn positive(field: &str, value: f64, unit: &str) -> Result<(), PresetError> {
-    check(field, value, value > 0.0 && value.is_finite(), format!("> 0 {unit} and finite"))
+    check(
+        field,
+        value,
+        value > 0.0 && value.is_finite(),
+        format!("> 0 {unit} and finite"),
+    )
 }
 
 fn non_negative(field: &str, value: f64, unit: &str) -> Result<(), PresetError> {
-    check(field, value, value >= 0.0 && value.is_finite(), format!(">= 0 {unit} and finite"))
+    check(
+        field,
+        value,
+        value >= 0.0 && value.is_finite(),
+        format!(">= 0 {unit} and finite"),
+    )
 }
 
 impl Preset {
@@ -118,7 +136,10 @@ impl Preset {
             "clutch.outer_radius_m",
             c.outer_radius_m,
             c.outer_radius_m > c.inner_radius_m && c.outer_radius_m.is_finite(),
-            format!("> clutch.inner_radius_m = {} m and finite", c.inner_radius_m),
+            format!(
+                "> clutch.inner_radius_m = {} m and finite",
+                c.inner_radius_m
+            ),
         )?;
         positive("clutch.gap_m", c.gap_m, "m")?;
 
@@ -128,14 +149,26 @@ impl Preset {
             "fluid.pre_yield_viscosity_pa_s",
             f.pre_yield_viscosity_pa_s,
             f.pre_yield_viscosity_pa_s > f.viscosity_pa_s,
-            format!("> fluid.viscosity_pa_s = {} Pa·s (inf for the Bingham model)", f.viscosity_pa_s),
+            format!(
+                "> fluid.viscosity_pa_s = {} Pa·s (inf for the Bingham model)",
+                f.viscosity_pa_s
+            ),
         )?;
         match f.yield_stress {
-            YieldStressLaw::Linear { slope_pa_per_a_m } => {
-                non_negative("fluid.yield_stress.slope_pa_per_a_m", slope_pa_per_a_m, "Pa/(A/m)")?
-            }
-            YieldStressLaw::Tanh { slope_pa_per_a_m, saturation_pa } => {
-                non_negative("fluid.yield_stress.slope_pa_per_a_m", slope_pa_per_a_m, "Pa/(A/m)")?;
+            YieldStressLaw::Linear { slope_pa_per_a_m } => non_negative(
+                "fluid.yield_stress.slope_pa_per_a_m",
+                slope_pa_per_a_m,
+                "Pa/(A/m)",
+            )?,
+            YieldStressLaw::Tanh {
+                slope_pa_per_a_m,
+                saturation_pa,
+            } => {
+                non_negative(
+                    "fluid.yield_stress.slope_pa_per_a_m",
+                    slope_pa_per_a_m,
+                    "Pa/(A/m)",
+                )?;
                 positive("fluid.yield_stress.saturation_pa", saturation_pa, "Pa")?;
             }
         }
@@ -156,7 +189,11 @@ impl Preset {
             total > 0.0,
             "> 0 kg·m²",
         )?;
-        non_negative("link.viscous_friction_n_m_s", l.viscous_friction_n_m_s, "N·m·s")?;
+        non_negative(
+            "link.viscous_friction_n_m_s",
+            l.viscous_friction_n_m_s,
+            "N·m·s",
+        )?;
         positive("link.gear_ratio", l.gear_ratio, "")?;
 
         positive("motor.speed_rad_s", self.motor.speed_rad_s, "rad/s")?;
@@ -171,7 +208,11 @@ impl Preset {
     }
 
     /// The same preset with other gains, validated.
-    pub fn with_gains(&self, kp_a_per_rad: f64, kd_a_s_per_rad: f64) -> Result<Preset, PresetError> {
+    pub fn with_gains(
+        &self,
+        kp_a_per_rad: f64,
+        kd_a_s_per_rad: f64,
+    ) -> Result<Preset, PresetError> {
         let mut p = self.clone();
         p.controller.kp_a_per_rad = kp_a_per_rad;
         p.controller.kd_a_s_per_rad = kd_a_s_per_rad;
@@ -182,8 +223,11 @@ impl Preset {
     /// The same preset with one numeric value replaced, by its TOML key
     /// (`section.key`, e.g. `magnetic.lambda1_per_s`), validated.
     pub fn with_value(&self, key: &str, value: f64) -> Result<Preset, PresetError> {
-        let mut tree = toml::Value::try_from(self).map_err(|e| PresetError::Parse(e.to_string()))?;
-        let unknown = || PresetError::UnknownKey { key: key.to_string() };
+        let mut tree =
+            toml::Value::try_from(self).map_err(|e| PresetError::Parse(e.to_string()))?;
+        let unknown = || PresetError::UnknownKey {
+            key: key.to_string(),
+        };
         let mut node = &mut tree;
         let parts: Vec<&str> = key.split('.').collect();
         for part in &parts[..parts.len() - 1] {
@@ -204,7 +248,9 @@ impl Preset {
             }
             _ => return Err(unknown()),
         };
-        let preset: Preset = tree.try_into().map_err(|e: toml::de::Error| PresetError::Parse(e.to_string()))?;
+        let preset: Preset = tree
+            .try_into()
+            .map_err(|e: toml::de::Error| PresetError::Parse(e.to_string()))?;
         preset.validate()?;
         Ok(preset)
     }
@@ -246,16 +292,41 @@ mod tests {
     fn paper_preset_round_trips_through_toml() {
         let p = Preset::paper();
         assert_eq!(Preset::from_toml_str(&p.to_toml_string()).unwrap(), p);
-        approx::assert_relative_eq!(p.model().unwrap().inertia_kg_m2, 0.1337, max_relative = 1e-12);
+        approx::assert_relative_eq!(
+            p.model().unwrap().inertia_kg_m2,
+            0.1337,
+            max_relative = 1e-12
+        );
     }
 
     #[test]
     fn out_of_range_values_name_their_field() {
-        assert_eq!(refused_field(edited("shaft_inertia_kg_m2 = 3.7e-3", "shaft_inertia_kg_m2 = -1.0")), "link.shaft_inertia_kg_m2");
-        assert_eq!(refused_field(edited("outer_radius_m = 0.0504", "outer_radius_m = 0.04")), "clutch.outer_radius_m");
-        assert_eq!(refused_field(edited("pre_yield_viscosity_pa_s = 28.0", "pre_yield_viscosity_pa_s = 0.1")), "fluid.pre_yield_viscosity_pa_s");
-        assert_eq!(refused_field(edited("lambda1_per_s = 7.69", "lambda1_per_s = nan")), "magnetic.lambda1_per_s");
-        assert_eq!(refused_field(edited("speed_rad_s = 3.0", "speed_rad_s = 0.0")), "motor.speed_rad_s");
+        assert_eq!(
+            refused_field(edited(
+                "shaft_inertia_kg_m2 = 3.7e-3",
+                "shaft_inertia_kg_m2 = -1.0"
+            )),
+            "link.shaft_inertia_kg_m2"
+        );
+        assert_eq!(
+            refused_field(edited("outer_radius_m = 0.0504", "outer_radius_m = 0.04")),
+            "clutch.outer_radius_m"
+        );
+        assert_eq!(
+            refused_field(edited(
+                "pre_yield_viscosity_pa_s = 28.0",
+                "pre_yield_viscosity_pa_s = 0.1"
+            )),
+            "fluid.pre_yield_viscosity_pa_s"
+        );
+        assert_eq!(
+            refused_field(edited("lambda1_per_s = 7.69", "lambda1_per_s = nan")),
+            "magnetic.lambda1_per_s"
+        );
+        assert_eq!(
+            refused_field(edited("speed_rad_s = 3.0", "speed_rad_s = 0.0")),
+            "motor.speed_rad_s"
+        );
     }
 
     #[test]
@@ -268,18 +339,35 @@ mod tests {
 
     #[test]
     fn bingham_fluid_is_accepted() {
-        let p = edited("pre_yield_viscosity_pa_s = 28.0", "pre_yield_viscosity_pa_s = inf").unwrap();
+        let p = edited(
+            "pre_yield_viscosity_pa_s = 28.0",
+            "pre_yield_viscosity_pa_s = inf",
+        )
+        .unwrap();
         assert!(p.fluid.pre_yield_viscosity_pa_s.is_infinite());
     }
 
     #[test]
     fn values_are_replaced_by_key() {
-        let p = Preset::paper().with_value("magnetic.lambda1_per_s", 20.0).unwrap();
+        let p = Preset::paper()
+            .with_value("magnetic.lambda1_per_s", 20.0)
+            .unwrap();
         assert_eq!(p.magnetic.lambda1_per_s, 20.0);
-        let p = Preset::paper().with_value("clutch.output_disks", 3.0).unwrap();
+        let p = Preset::paper()
+            .with_value("clutch.output_disks", 3.0)
+            .unwrap();
         assert_eq!(p.clutch.output_disks, 3);
-        assert!(matches!(Preset::paper().with_value("magnetic.lambda_1", 1.0), Err(PresetError::UnknownKey { .. })));
-        assert!(matches!(Preset::paper().with_value("link.gear_ratio", -1.0), Err(PresetError::OutOfRange { .. })));
-        assert!(matches!(Preset::paper().with_value("name", 1.0), Err(PresetError::UnknownKey { .. })));
+        assert!(matches!(
+            Preset::paper().with_value("magnetic.lambda_1", 1.0),
+            Err(PresetError::UnknownKey { .. })
+        ));
+        assert!(matches!(
+            Preset::paper().with_value("link.gear_ratio", -1.0),
+            Err(PresetError::OutOfRange { .. })
+        ));
+        assert!(matches!(
+            Preset::paper().with_value("name", 1.0),
+            Err(PresetError::UnknownKey { .. })
+        ));
     }
 }

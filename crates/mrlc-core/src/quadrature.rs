@@ -88,9 +88,14 @@ mod tests {
             let rule = GaussLegendre::new(n);
             let degree = 2 * n as i32 - 1;
             let integral = rule.integrate(|x| x.powi(degree) + x.powi(degree - 1), 0.0, 2.0);
-            let exact = 2f64.powi(degree + 1) / f64::from(degree + 1) + 2f64.powi(degree) / f64::from(degree);
+            let exact = 2f64.powi(degree + 1) / f64::from(degree + 1)
+                + 2f64.powi(degree) / f64::from(degree);
             approx::assert_relative_eq!(integral, exact, max_relative = 1e-13);
-            approx::assert_relative_eq!(rule.weights.iter().sum::<f64>(), 2.0, max_relative = 1e-14);
+            approx::assert_relative_eq!(
+                rule.weights.iter().sum::<f64>(),
+                2.0,
+                max_relative = 1e-14
+            );
         }
     }
 

@@ -9,7 +9,14 @@
 ///
 /// Illinois: regula falsi that halves the retained end's value whenever the
 /// same end is kept twice, so convergence stays superlinear on convex pieces.
-pub fn find_root(mut f: impl FnMut(f64) -> f64, mut a: f64, mut b: f64, mut fa: f64, mut fb: f64, tolerance: f64) -> f64 {
+pub fn find_root(
+    mut f: impl FnMut(f64) -> f64,
+    mut a: f64,
+    mut b: f64,
+    mut fa: f64,
+    mut fb: f64,
+    tolerance: f64,
+) -> f64 {
     if fa == 0.0 {
         return a;
     }

@@ -24,7 +24,12 @@ pub struct Scenario {
 
 impl Default for Scenario {
     fn default() -> Self {
-        Scenario { initial_state: [0.5, 0.0, 0.0, 0.0], start_s: 0.0, end_s: 300.0, excitation: Excitation::default() }
+        Scenario {
+            initial_state: [0.5, 0.0, 0.0, 0.0],
+            start_s: 0.0,
+            end_s: 300.0,
+            excitation: Excitation::default(),
+        }
     }
 }
 
@@ -99,7 +104,11 @@ pub enum Termination {
     /// Reached the end time.
     Completed,
     /// |θ − θ_ref| passed the bound.
-    PositionBound { time_s: f64, position_rad: f64, bound_rad: f64 },
+    PositionBound {
+        time_s: f64,
+        position_rad: f64,
+        bound_rad: f64,
+    },
 }
 
 /// The record of a run.
@@ -121,29 +130,67 @@ pub struct Simulation {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SimulationError {
     #[error("{field} = {value} is out of range: allowed {allowed}")]
-    InvalidOption { field: &'static str, value: f64, allowed: &'static str },
+    InvalidOption {
+        field: &'static str,
+        value: f64,
+        allowed: &'static str,
+    },
     #[error("the integration failed: {0}")]
     Integration(#[from] IntegrationError),
 }
 
-fn check(field: &'static str, value: f64, ok: bool, allowed: &'static str) -> Result<(), SimulationError> {
+fn check(
+    field: &'static str,
+    value: f64,
+    ok: bool,
+    allowed: &'static str,
+) -> Result<(), SimulationError> {
     if ok && !value.is_nan() {
         Ok(())
     } else {
-        Err(SimulationError::InvalidOption { field, value, allowed })
+        Err(SimulationError::InvalidOption {
+            field,
+            value,
+            allowed,
+        })
     }
 }
 
 impl SimulationOptions {
     pub fn validate(&self) -> Result<(), SimulationError> {
-        check("rtol", self.rtol, self.rtol > 0.0 && self.rtol < 1.0, "in (0, 1)")?;
-        check("atol", self.atol, self.atol > 0.0 && self.atol.is_finite(), "> 0 and finite")?;
+        check(
+            "rtol",
+            self.rtol,
+            self.rtol > 0.0 && self.rtol < 1.0,
+            "in (0, 1)",
+        )?;
+        check(
+            "atol",
+            self.atol,
+            self.atol > 0.0 && self.atol.is_finite(),
+            "> 0 and finite",
+        )?;
         if let Some(rate) = self.sample_rate_hz {
-            check("sample_rate_hz", rate, rate > 0.0 && rate.is_finite(), "> 0 Hz and finite")?;
+            check(
+                "sample_rate_hz",
+                rate,
+                rate > 0.0 && rate.is_finite(),
+                "> 0 Hz and finite",
+            )?;
         }
-        check("position_bound_rad", self.position_bound_rad, self.position_bound_rad > 0.0, "> 0 rad")?;
+        check(
+            "position_bound_rad",
+            self.position_bound_rad,
+            self.position_bound_rad > 0.0,
+            "> 0 rad",
+        )?;
         if let Method::Rk4 { step_s } = self.method {
-            check("rk4 step_s", step_s, step_s > 0.0 && step_s.is_finite(), "> 0 s and finite")?;
+            check(
+                "rk4 step_s",
+                step_s,
+                step_s > 0.0 && step_s.is_finite(),
+                "> 0 s and finite",
+            )?;
         }
         Ok(())
     }
@@ -151,19 +198,44 @@ impl SimulationOptions {
 
 impl Scenario {
     pub fn validate(&self) -> Result<(), SimulationError> {
-        const NAMES: [&str; 4] = ["initial position_rad", "initial velocity_rad_s", "initial field1_a_m", "initial field2_a_m"];
+        const NAMES: [&str; 4] = [
+            "initial position_rad",
+            "initial velocity_rad_s",
+            "initial field1_a_m",
+            "initial field2_a_m",
+        ];
         for (name, v) in NAMES.iter().zip(self.initial_state) {
             check(name, v, v.is_finite(), "finite")?;
         }
         check("start_s", self.start_s, self.start_s.is_finite(), "finite")?;
-        check("end_s", self.end_s, self.end_s > self.start_s && self.end_s.is_finite(), "> start_s and finite")?;
+        check(
+            "end_s",
+            self.end_s,
+            self.end_s > self.start_s && self.end_s.is_finite(),
+            "> start_s and finite",
+        )?;
         if let Some(p) = self.excitation.current_pulse {
-            check("pulse end_s", p.end_s, p.end_s >= p.start_s && p.end_s.is_finite(), ">= pulse start_s and finite")?;
-            check("pulse current_a", p.current_a, p.current_a.is_finite(), "finite")?;
+            check(
+                "pulse end_s",
+                p.end_s,
+                p.end_s >= p.start_s && p.end_s.is_finite(),
+                ">= pulse start_s and finite",
+            )?;
+            check(
+                "pulse current_a",
+                p.current_a,
+                p.current_a.is_finite(),
+                "finite",
+            )?;
         }
         if let Some(s) = self.excitation.reference_step {
             check("step time_s", s.time_s, s.time_s.is_finite(), "finite")?;
-            check("step position_rad", s.position_rad, s.position_rad.is_finite(), "finite")?;
+            check(
+                "step position_rad",
+                s.position_rad,
+                s.position_rad.is_finite(),
+                "finite",
+            )?;
         }
         Ok(())
     }
@@ -208,7 +280,11 @@ impl<F: FnMut(&Sample)> Recorder<'_, F> {
                 if t >= t1 {
                     break;
                 }
-                let x = if t <= step.t0 { step.x0 } else { step.state_at(t) };
+                let x = if t <= step.t0 {
+                    step.x0
+                } else {
+                    step.state_at(t)
+                };
                 self.emit(t, &x);
                 self.next_sample += 1;
             }
@@ -217,9 +293,15 @@ impl<F: FnMut(&Sample)> Recorder<'_, F> {
         let falling = v0 > 0.0 && v1 <= 0.0;
         let rising = v0 < 0.0 && v1 >= 0.0;
         if falling || rising {
-            let time_s = step.crossing(|x| x[VELOCITY], rising, 1e-12 * t1.abs().max(1.0)).unwrap_or(t1);
+            let time_s = step
+                .crossing(|x| x[VELOCITY], rising, 1e-12 * t1.abs().max(1.0))
+                .unwrap_or(t1);
             let position_rad = step.state_at(time_s)[POSITION];
-            self.extrema.push(Extremum { time_s, position_rad, maximum: falling });
+            self.extrema.push(Extremum {
+                time_s,
+                position_rad,
+                maximum: falling,
+            });
         }
         let excursion = (step.x1[POSITION] - self.excitation.reference_rad(t1)).abs();
         self.max_excursion_rad = self.max_excursion_rad.max(excursion);
@@ -262,7 +344,9 @@ pub fn simulate(
         start_s: scenario.start_s,
         on_sample,
         extrema: Vec::new(),
-        max_excursion_rad: (scenario.initial_state[POSITION] - excitation.reference_rad(scenario.start_s)).abs(),
+        max_excursion_rad: (scenario.initial_state[POSITION]
+            - excitation.reference_rad(scenario.start_s))
+        .abs(),
         bound_rad: options.position_bound_rad,
         bound_hit: None,
     };
@@ -283,11 +367,24 @@ pub fn simulate(
         }
         let (state, stopped) = match options.method {
             Method::DormandPrince => {
-                let out = dopri5::integrate(&system, t, x, end, &tolerances, first_step, &mut stats, |s| recorder.observe(s))?;
+                let out = dopri5::integrate(
+                    &system,
+                    t,
+                    x,
+                    end,
+                    &tolerances,
+                    first_step,
+                    &mut stats,
+                    |s| recorder.observe(s),
+                )?;
                 first_step = Some(out.last_step_s);
                 (out.state, out.stopped_by_observer)
             }
-            Method::Rk4 { step_s } => rk4::integrate(&system, t, x, end, step_s, &mut stats, |s| recorder.observe(s))?,
+            Method::Rk4 { step_s } => {
+                rk4::integrate(&system, t, x, end, step_s, &mut stats, |s| {
+                    recorder.observe(s)
+                })?
+            }
         };
         x = state;
         if stopped {

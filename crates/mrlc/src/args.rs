@@ -18,6 +18,8 @@ pub struct Cli {
 pub enum Command {
     /// Simulate the closed loop and classify the run (converged, limit_cycle, diverged, undetermined).
     Simulate(crate::commands::simulate::SimulateArgs),
+    /// Draw the figures (PNG and SVG) of a `mrlc simulate --out DIR` folder.
+    Plot(crate::commands::plot::PlotArgs),
     /// Show the built-in presets.
     #[command(subcommand)]
     Preset(crate::commands::preset::PresetCommand),
@@ -41,7 +43,8 @@ impl ModelArgs {
             Some(path) => {
                 let text = std::fs::read_to_string(path)
                     .with_context(|| format!("cannot read the config file {}", path.display()))?;
-                Preset::from_toml_str(&text).with_context(|| format!("in the config file {}", path.display()))
+                Preset::from_toml_str(&text)
+                    .with_context(|| format!("in the config file {}", path.display()))
             }
             None => Ok(Preset::builtin(&self.preset)?),
         }
@@ -72,10 +75,17 @@ impl GainArgs {
 pub fn parse_list(flag: &str, text: &str, n: usize) -> Result<Vec<f64>> {
     let values: Vec<f64> = text
         .split(',')
-        .map(|p| p.trim().parse::<f64>().with_context(|| format!("{flag}: `{}` is not a number", p.trim())))
+        .map(|p| {
+            p.trim()
+                .parse::<f64>()
+                .with_context(|| format!("{flag}: `{}` is not a number", p.trim()))
+        })
         .collect::<Result<_>>()?;
     if values.len() != n {
-        bail!("{flag} takes {n} comma-separated numbers, got {} (`{text}`)", values.len());
+        bail!(
+            "{flag} takes {n} comma-separated numbers, got {} (`{text}`)",
+            values.len()
+        );
     }
     Ok(values)
 }

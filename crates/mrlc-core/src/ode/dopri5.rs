@@ -79,7 +79,12 @@ fn axpy<const N: usize>(x: &[f64; N], h: f64, terms: &[(f64, &[f64; N])]) -> [f6
 }
 
 #[inline]
-fn scaled_rms<const N: usize>(v: &[f64; N], x0: &[f64; N], x1: &[f64; N], tol: &Tolerances<N>) -> f64 {
+fn scaled_rms<const N: usize>(
+    v: &[f64; N],
+    x0: &[f64; N],
+    x1: &[f64; N],
+    tol: &Tolerances<N>,
+) -> f64 {
     let mut sum = 0.0;
     for k in 0..N {
         let scale = tol.atol[k] + tol.rtol * x0[k].abs().max(x1[k].abs());
@@ -101,7 +106,11 @@ fn initial_step<const N: usize, S: OdeSystem<N>>(
 ) -> f64 {
     let d0 = scaled_rms(x0, x0, x0, tol);
     let d1 = scaled_rms(f0, x0, x0, tol);
-    let h0 = if d0 < 1e-5 || d1 < 1e-5 { 1e-6 } else { 0.01 * d0 / d1 };
+    let h0 = if d0 < 1e-5 || d1 < 1e-5 {
+        1e-6
+    } else {
+        0.01 * d0 / d1
+    };
     let h0 = h0.min(span).min(tol.max_step_s);
     let x1 = axpy(x0, h0, &[(1.0, f0)]);
     let f1 = system.derivative(t0 + h0, &x1);
@@ -150,11 +159,17 @@ pub fn integrate<const N: usize, S: OdeSystem<N>>(
 
     while t < t_end {
         if accepted_here >= tol.max_steps {
-            return Err(IntegrationError::TooManySteps { time_s: t, max_steps: tol.max_steps });
+            return Err(IntegrationError::TooManySteps {
+                time_s: t,
+                max_steps: tol.max_steps,
+            });
         }
         let min_step = 16.0 * f64::EPSILON * t.abs().max(1.0);
         if h < min_step {
-            return Err(IntegrationError::StepSizeTooSmall { time_s: t, step_s: h });
+            return Err(IntegrationError::StepSizeTooSmall {
+                time_s: t,
+                step_s: h,
+            });
         }
         // Land exactly on t_end; stretch a step by up to 1 % rather than leave a sliver.
         let last = t + 1.01 * h >= t_end;
@@ -164,7 +179,10 @@ pub fn integrate<const N: usize, S: OdeSystem<N>>(
 
         let k2 = system.derivative(t + C2 * h, &axpy(&x, h, &[(A21, &k1)]));
         let k3 = system.derivative(t + C3 * h, &axpy(&x, h, &[(A31, &k1), (A32, &k2)]));
-        let k4 = system.derivative(t + C4 * h, &axpy(&x, h, &[(A41, &k1), (A42, &k2), (A43, &k3)]));
+        let k4 = system.derivative(
+            t + C4 * h,
+            &axpy(&x, h, &[(A41, &k1), (A42, &k2), (A43, &k3)]),
+        );
         let k5 = system.derivative(
             t + C5 * h,
             &axpy(&x, h, &[(A51, &k1), (A52, &k2), (A53, &k3), (A54, &k4)]),
@@ -172,15 +190,24 @@ pub fn integrate<const N: usize, S: OdeSystem<N>>(
         let t_new = if last { t_end } else { t + h };
         let k6 = system.derivative(
             t_new,
-            &axpy(&x, h, &[(A61, &k1), (A62, &k2), (A63, &k3), (A64, &k4), (A65, &k5)]),
+            &axpy(
+                &x,
+                h,
+                &[(A61, &k1), (A62, &k2), (A63, &k3), (A64, &k4), (A65, &k5)],
+            ),
         );
-        let x_new = axpy(&x, h, &[(A71, &k1), (A73, &k3), (A74, &k4), (A75, &k5), (A76, &k6)]);
+        let x_new = axpy(
+            &x,
+            h,
+            &[(A71, &k1), (A73, &k3), (A74, &k4), (A75, &k5), (A76, &k6)],
+        );
         let k7 = system.derivative(t_new, &x_new);
         stats.rhs_evaluations += 6;
 
         let mut error = [0.0; N];
         for k in 0..N {
-            error[k] = h * (E1 * k1[k] + E3 * k3[k] + E4 * k4[k] + E5 * k5[k] + E6 * k6[k] + E7 * k7[k]);
+            error[k] =
+                h * (E1 * k1[k] + E3 * k3[k] + E4 * k4[k] + E5 * k5[k] + E6 * k6[k] + E7 * k7[k]);
         }
         let err = scaled_rms(&error, &x, &x_new, tol);
         if !err.is_finite() {
@@ -196,7 +223,8 @@ pub fn integrate<const N: usize, S: OdeSystem<N>>(
         }
 
         let fac11 = err.powf(EXPONENT);
-        let factor = (fac11 / previous_error.powf(BETA) / SAFETY).clamp(1.0 / MAX_FACTOR, 1.0 / MIN_FACTOR);
+        let factor =
+            (fac11 / previous_error.powf(BETA) / SAFETY).clamp(1.0 / MAX_FACTOR, 1.0 / MIN_FACTOR);
         if err <= 1.0 {
             previous_error = err.max(1e-4);
             let mut coefficients = [[0.0; N]; 4];
@@ -206,8 +234,8 @@ pub fn integrate<const N: usize, S: OdeSystem<N>>(
                 coefficients[0][k] = diff;
                 coefficients[1][k] = bspl;
                 coefficients[2][k] = diff - h * k7[k] - bspl;
-                coefficients[3][k] =
-                    h * (D1 * k1[k] + D3 * k3[k] + D4 * k4[k] + D5 * k5[k] + D6 * k6[k] + D7 * k7[k]);
+                coefficients[3][k] = h
+                    * (D1 * k1[k] + D3 * k3[k] + D4 * k4[k] + D5 * k5[k] + D6 * k6[k] + D7 * k7[k]);
             }
             let step = Step::new(t, h, x, x_new, coefficients);
             stats.steps += 1;
@@ -220,7 +248,12 @@ pub fn integrate<const N: usize, S: OdeSystem<N>>(
                 return Err(IntegrationError::NonFinite { time_s: t });
             }
             if observer(&step).is_break() {
-                return Ok(Outcome { time_s: t, state: x, stopped_by_observer: true, last_step_s: last_step });
+                return Ok(Outcome {
+                    time_s: t,
+                    state: x,
+                    stopped_by_observer: true,
+                    last_step_s: last_step,
+                });
             }
             let mut h_new = (h / factor).min(tol.max_step_s);
             if last_rejected {
@@ -234,5 +267,10 @@ pub fn integrate<const N: usize, S: OdeSystem<N>>(
             last_rejected = true;
         }
     }
-    Ok(Outcome { time_s: t, state: x, stopped_by_observer: false, last_step_s: last_step })
+    Ok(Outcome {
+        time_s: t,
+        state: x,
+        stopped_by_observer: false,
+        last_step_s: last_step,
+    })
 }

@@ -70,11 +70,24 @@ pub struct Step<const N: usize> {
 impl<const N: usize> Step<N> {
     /// Builds a step from its ends and the extension coefficients r2..r5.
     pub fn new(t0: f64, h: f64, x0: [f64; N], x1: [f64; N], coefficients: [[f64; N]; 4]) -> Self {
-        Step { t0, h, x0, x1, coefficients }
+        Step {
+            t0,
+            h,
+            x0,
+            x1,
+            coefficients,
+        }
     }
 
     /// Cubic Hermite step from end values and end slopes f0, f1.
-    pub fn hermite(t0: f64, h: f64, x0: [f64; N], x1: [f64; N], f0: &[f64; N], f1: &[f64; N]) -> Self {
+    pub fn hermite(
+        t0: f64,
+        h: f64,
+        x0: [f64; N],
+        x1: [f64; N],
+        f0: &[f64; N],
+        f1: &[f64; N],
+    ) -> Self {
         let mut c = [[0.0; N]; 4];
         for k in 0..N {
             let diff = x1[k] - x0[k];
@@ -112,14 +125,30 @@ impl<const N: usize> Step<N> {
     /// First time in (t0, t0 + h] where `g(x(t))` crosses zero in the given
     /// direction (`rising`: from negative to non-negative), located on the
     /// dense output to `time_tolerance_s`; checks only the end values' signs.
-    pub fn crossing(&self, g: impl Fn(&[f64; N]) -> f64, rising: bool, time_tolerance_s: f64) -> Option<f64> {
+    pub fn crossing(
+        &self,
+        g: impl Fn(&[f64; N]) -> f64,
+        rising: bool,
+        time_tolerance_s: f64,
+    ) -> Option<f64> {
         let (g0, g1) = (g(&self.x0), g(&self.x1));
-        let crosses = if rising { g0 < 0.0 && g1 >= 0.0 } else { g0 > 0.0 && g1 <= 0.0 };
+        let crosses = if rising {
+            g0 < 0.0 && g1 >= 0.0
+        } else {
+            g0 > 0.0 && g1 <= 0.0
+        };
         if !crosses {
             return None;
         }
         let f = |t: f64| g(&self.state_at(t));
-        Some(crate::roots::find_root(f, self.t0, self.t1(), g0, g1, time_tolerance_s))
+        Some(crate::roots::find_root(
+            f,
+            self.t0,
+            self.t1(),
+            g0,
+            g1,
+            time_tolerance_s,
+        ))
     }
 }
 
@@ -138,7 +167,12 @@ pub struct Tolerances<const N: usize> {
 
 impl<const N: usize> Default for Tolerances<N> {
     fn default() -> Self {
-        Tolerances { rtol: 1e-8, atol: [1e-10; N], max_step_s: f64::INFINITY, max_steps: 10_000_000 }
+        Tolerances {
+            rtol: 1e-8,
+            atol: [1e-10; N],
+            max_step_s: f64::INFINITY,
+            max_steps: 10_000_000,
+        }
     }
 }
 

@@ -1,5 +1,6 @@
 //! One module per subcommand.
 
+pub mod plot;
 pub mod preset;
 pub mod simulate;
 
@@ -10,5 +11,6 @@ pub fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Simulate(args) => simulate::run(&args),
         Command::Preset(command) => preset::run(&command),
+        Command::Plot(args) => plot::run(&args),
     }
 }

@@ -22,7 +22,12 @@ pub struct SimulateArgs {
     #[arg(long, default_value_t = 300.0, value_name = "S")]
     pub t_end: f64,
     /// Initial state θ,θ̇,H1,H2 in rad, rad/s, A/m, A/m.
-    #[arg(long, default_value = "0.5,0,0,0", value_name = "RAD,RAD_S,A_M,A_M", allow_hyphen_values = true)]
+    #[arg(
+        long,
+        default_value = "0.5,0,0,0",
+        value_name = "RAD,RAD_S,A_M,A_M",
+        allow_hyphen_values = true
+    )]
     pub x0: String,
     /// Rate of the samples in trajectory.csv, Hz.
     #[arg(long, default_value_t = 100.0, value_name = "HZ")]
@@ -80,20 +85,35 @@ pub struct InitialState {
 impl SimulateArgs {
     pub fn scenario(&self) -> Result<Scenario> {
         let x0 = parse_list("--x0", &self.x0, 4)?;
-        let mut scenario = Scenario { initial_state: [x0[0], x0[1], x0[2], x0[3]], end_s: self.t_end, ..Scenario::default() };
+        let mut scenario = Scenario {
+            initial_state: [x0[0], x0[1], x0[2], x0[3]],
+            end_s: self.t_end,
+            ..Scenario::default()
+        };
         if let Some(text) = &self.step {
             let v = parse_list("--step", text, 2)?;
-            scenario.excitation.reference_step = Some(ReferenceStep { time_s: v[0], position_rad: v[1] });
+            scenario.excitation.reference_step = Some(ReferenceStep {
+                time_s: v[0],
+                position_rad: v[1],
+            });
         }
         if let Some(text) = &self.pulse {
             let v = parse_list("--pulse", text, 3)?;
-            scenario.excitation.current_pulse = Some(CurrentPulse { start_s: v[0], end_s: v[1], current_a: v[2] });
+            scenario.excitation.current_pulse = Some(CurrentPulse {
+                start_s: v[0],
+                end_s: v[1],
+                current_a: v[2],
+            });
         }
         Ok(scenario)
     }
 
     pub fn options(&self) -> SimulationOptions {
-        SimulationOptions { rtol: self.rtol, atol: self.atol, ..SimulationOptions::default() }
+        SimulationOptions {
+            rtol: self.rtol,
+            atol: self.atol,
+            ..SimulationOptions::default()
+        }
     }
 }
 
@@ -108,9 +128,11 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     let mut options = args.options();
     let mut writer = None;
     if let Some(dir) = &args.out {
-        std::fs::create_dir_all(dir).with_context(|| format!("cannot create the output folder {}", dir.display()))?;
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("cannot create the output folder {}", dir.display()))?;
         let path = dir.join("trajectory.csv");
-        let file = File::create(&path).with_context(|| format!("cannot write {}", path.display()))?;
+        let file =
+            File::create(&path).with_context(|| format!("cannot write {}", path.display()))?;
         writer = Some(csv::Writer::from_writer(BufWriter::new(file)));
         options.sample_rate_hz = Some(args.sample_rate);
         options.validate()?;
@@ -154,14 +176,18 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     let json = serde_json::to_string_pretty(&summary)?;
     if let Some(dir) = &args.out {
         let path = dir.join("summary.json");
-        std::fs::write(&path, format!("{json}\n")).with_context(|| format!("cannot write {}", path.display()))?;
+        std::fs::write(&path, format!("{json}\n"))
+            .with_context(|| format!("cannot write {}", path.display()))?;
     }
     if args.json {
         println!("{json}");
     } else {
         print_summary(&summary);
         if let Some(dir) = &args.out {
-            println!("wrote {0}/trajectory.csv and {0}/summary.json", dir.display());
+            println!(
+                "wrote {0}/trajectory.csv and {0}/summary.json",
+                dir.display()
+            );
         }
     }
     Ok(())
@@ -170,13 +196,20 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
 fn print_summary(s: &Summary) {
     let c = &s.classification;
     let opt = |v: Option<f64>, unit: &str| v.map_or("-".to_string(), |v| format!("{v:.6} {unit}"));
-    println!("preset {}  kp = {} A/rad  kd = {} A·s/rad  t_end = {} s", s.preset, s.kp_a_per_rad, s.kd_a_s_per_rad, s.end_s);
+    println!(
+        "preset {}  kp = {} A/rad  kd = {} A·s/rad  t_end = {} s",
+        s.preset, s.kp_a_per_rad, s.kd_a_s_per_rad, s.end_s
+    );
     println!("class              {}", c.class);
     println!("reason             {}", c.reason);
     println!("amplitude          {}", opt(c.amplitude_rad, "rad"));
     println!("period             {}", opt(c.period_s, "s"));
     println!("frequency          {}", opt(c.frequency_hz, "Hz"));
-    println!("growth per period  {}", c.growth_per_period.map_or("-".into(), |g| format!("{g:.6}")));
+    println!(
+        "growth per period  {}",
+        c.growth_per_period
+            .map_or("-".into(), |g| format!("{g:.6}"))
+    );
     println!(
         "integrator         {} steps, {} rejected, {} right-hand-side evaluations",
         s.stats.steps, s.stats.rejected_steps, s.stats.rhs_evaluations

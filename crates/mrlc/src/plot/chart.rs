@@ -1,0 +1,203 @@
+//! A line-and-marker chart with axis labels, legend and optional log axes —
+//! the one chart type most figures need.
+
+use super::{drawing_error, Figure, FONT_FAMILY, PALETTE};
+use anyhow::{ensure, Result};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+/// How a series is drawn.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SeriesStyle {
+    Line,
+    DashedLine,
+    /// Filled circles of this radius (px).
+    Points(u32),
+    /// Hollow circles of this radius (px), for marking a few special points.
+    Rings(u32),
+    /// Crosses of this size (px).
+    Crosses(u32),
+}
+
+/// One series of (x, y) points with its legend label.
+#[derive(Debug, Clone)]
+pub struct Series {
+    pub label: String,
+    pub points: Vec<(f64, f64)>,
+    pub style: SeriesStyle,
+    /// Index into the palette.
+    pub color: usize,
+}
+
+impl Series {
+    pub fn new(
+        label: impl Into<String>,
+        points: Vec<(f64, f64)>,
+        style: SeriesStyle,
+        color: usize,
+    ) -> Self {
+        Series {
+            label: label.into(),
+            points,
+            style,
+            color,
+        }
+    }
+}
+
+/// A titled 2-D chart.
+#[derive(Debug, Clone)]
+pub struct Chart {
+    pub title: String,
+    pub x_label: String,
+    pub y_label: String,
+    pub series: Vec<Series>,
+    /// Axis ranges; `None` fits the data with a 5 % margin.
+    pub x_range: Option<(f64, f64)>,
+    pub y_range: Option<(f64, f64)>,
+    pub legend: bool,
+}
+
+impl Chart {
+    pub fn new(
+        title: impl Into<String>,
+        x_label: impl Into<String>,
+        y_label: impl Into<String>,
+    ) -> Self {
+        Chart {
+            title: title.into(),
+            x_label: x_label.into(),
+            y_label: y_label.into(),
+            series: Vec::new(),
+            x_range: None,
+            y_range: None,
+            legend: true,
+        }
+    }
+
+    pub fn with(mut self, series: Series) -> Self {
+        self.series.push(series);
+        self
+    }
+
+    fn fitted(&self, axis: impl Fn(&(f64, f64)) -> f64, fixed: Option<(f64, f64)>) -> (f64, f64) {
+        if let Some(r) = fixed {
+            return r;
+        }
+        let values = self
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter().map(&axis))
+            .filter(|v| v.is_finite());
+        let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+        if !lo.is_finite() {
+            return (0.0, 1.0);
+        }
+        let span = if hi > lo { hi - lo } else { lo.abs().max(1.0) };
+        (lo - 0.05 * span, hi + 0.05 * span)
+    }
+}
+
+impl Figure for Chart {
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()> {
+        let (x0, x1) = self.fitted(|p| p.0, self.x_range);
+        let (y0, y1) = self.fitted(|p| p.1, self.y_range);
+        ensure!(
+            x1 > x0 && y1 > y0,
+            "empty axis range in figure `{}`",
+            self.title
+        );
+        let mut chart = ChartBuilder::on(area)
+            .caption(&self.title, (FONT_FAMILY, 24))
+            .margin(12)
+            .x_label_area_size(48)
+            .y_label_area_size(78)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(drawing_error)?;
+        chart
+            .configure_mesh()
+            .x_desc(&self.x_label)
+            .y_desc(&self.y_label)
+            .axis_desc_style((FONT_FAMILY, 18))
+            .label_style((FONT_FAMILY, 15))
+            .light_line_style(RGBColor(235, 235, 235))
+            .draw()
+            .map_err(drawing_error)?;
+        for s in &self.series {
+            let color = PALETTE[s.color % PALETTE.len()];
+            let points = s
+                .points
+                .iter()
+                .copied()
+                .filter(|(x, y)| x.is_finite() && y.is_finite());
+            let legend_color = color;
+            let drawn = match s.style {
+                SeriesStyle::Line => chart
+                    .draw_series(LineSeries::new(points, color.stroke_width(2)))
+                    .map_err(drawing_error)?,
+                SeriesStyle::DashedLine => chart
+                    .draw_series(DashedLineSeries::new(points, 8, 5, color.stroke_width(2)))
+                    .map_err(drawing_error)?,
+                SeriesStyle::Points(r) => chart
+                    .draw_series(points.map(|p| Circle::new(p, r, color.filled())))
+                    .map_err(drawing_error)?,
+                SeriesStyle::Rings(r) => chart
+                    .draw_series(points.map(|p| Circle::new(p, r, color.stroke_width(2))))
+                    .map_err(drawing_error)?,
+                SeriesStyle::Crosses(r) => chart
+                    .draw_series(points.map(|p| Cross::new(p, r, color.stroke_width(2))))
+                    .map_err(drawing_error)?,
+            };
+            if self.legend && !s.label.is_empty() {
+                let style = s.style;
+                drawn.label(s.label.clone()).legend(
+                    move |(x, y)| -> DynElement<'static, DB, (i32, i32)> {
+                        match style {
+                            SeriesStyle::Line | SeriesStyle::DashedLine => PathElement::new(
+                                vec![(x, y), (x + 22, y)],
+                                legend_color.stroke_width(2),
+                            )
+                            .into_dyn(),
+                            _ => Circle::new((x + 11, y), 5, legend_color.filled()).into_dyn(),
+                        }
+                    },
+                );
+            }
+        }
+        if self.legend && self.series.iter().any(|s| !s.label.is_empty()) {
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.85))
+                .border_style(RGBColor(180, 180, 180))
+                .label_font((FONT_FAMILY, 15))
+                .position(SeriesLabelPosition::UpperRight)
+                .draw()
+                .map_err(drawing_error)?;
+        }
+        Ok(())
+    }
+}
+
+/// Charts stacked vertically (or side by side) in one figure.
+#[derive(Debug, Clone)]
+pub struct Stacked {
+    pub charts: Vec<Chart>,
+    pub side_by_side: bool,
+}
+
+impl Figure for Stacked {
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()> {
+        let n = self.charts.len().max(1);
+        let areas = if self.side_by_side {
+            area.split_evenly((1, n))
+        } else {
+            area.split_evenly((n, 1))
+        };
+        for (chart, sub) in self.charts.iter().zip(areas.iter()) {
+            chart.draw(sub)?;
+        }
+        Ok(())
+    }
+}

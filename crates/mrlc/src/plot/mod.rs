@@ -1,0 +1,91 @@
+//! Figures: every figure is drawn once by code generic over the plotters
+//! backend and written both as PNG (for reading) and SVG (for papers).
+//!
+//! Text uses the DejaVu Sans font shipped in `assets/fonts` (licence beside
+//! it) through plotters' `ab_glyph` backend, so nothing depends on system
+//! fonts or fontconfig.
+
+pub mod chart;
+pub mod trajectory;
+
+use anyhow::{anyhow, Result};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::{Path, PathBuf};
+use std::sync::Once;
+
+pub use chart::{Chart, Series, SeriesStyle, Stacked};
+
+static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
+static REGISTER: Once = Once::new();
+
+/// Font family name every figure uses.
+pub const FONT_FAMILY: &str = "sans-serif";
+
+/// Registers the shipped font with plotters (idempotent).
+pub fn register_font() {
+    REGISTER.call_once(|| {
+        for style in [
+            FontStyle::Normal,
+            FontStyle::Bold,
+            FontStyle::Italic,
+            FontStyle::Oblique,
+        ] {
+            if plotters::style::register_font(FONT_FAMILY, style, FONT).is_err() {
+                // Only fails on a malformed font; the embedded one is tested.
+                eprintln!("warning: the embedded font could not be registered");
+            }
+        }
+    });
+}
+
+/// The default figure size, pixels (PNG) or px units (SVG).
+pub const DEFAULT_SIZE: (u32, u32) = (1000, 640);
+
+/// Something that draws itself on any plotters backend.
+pub trait Figure {
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()>;
+}
+
+/// Maps a plotters drawing error (generic over the backend) to anyhow.
+pub fn drawing_error<E: std::fmt::Debug>(error: E) -> anyhow::Error {
+    anyhow!("drawing failed: {error:?}")
+}
+
+/// Writes `dir/stem.png` and `dir/stem.svg`; returns both paths.
+pub fn save(
+    figure: &impl Figure,
+    dir: &Path,
+    stem: &str,
+    size: (u32, u32),
+) -> Result<Vec<PathBuf>> {
+    register_font();
+    std::fs::create_dir_all(dir).map_err(|e| anyhow!("cannot create {}: {e}", dir.display()))?;
+    let png = dir.join(format!("{stem}.png"));
+    let svg = dir.join(format!("{stem}.svg"));
+    {
+        let area = BitMapBackend::new(&png, size).into_drawing_area();
+        area.fill(&WHITE).map_err(drawing_error)?;
+        figure.draw(&area)?;
+        area.present()
+            .map_err(|e| anyhow!("cannot write {}: {e:?}", png.display()))?;
+    }
+    {
+        let area = SVGBackend::new(&svg, size).into_drawing_area();
+        area.fill(&WHITE).map_err(drawing_error)?;
+        figure.draw(&area)?;
+        area.present()
+            .map_err(|e| anyhow!("cannot write {}: {e:?}", svg.display()))?;
+    }
+    Ok(vec![png, svg])
+}
+
+/// A qualitative palette that stays distinguishable in greyscale print.
+pub const PALETTE: [RGBColor; 6] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(255, 127, 14),
+    RGBColor(148, 103, 189),
+    RGBColor(90, 90, 90),
+];
