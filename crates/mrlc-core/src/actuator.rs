@@ -63,7 +63,6 @@ impl Actuator {
 
 #[cfg(test)]
 mod tests {
-    use super::*;
     use crate::preset::Preset;
     use approx::assert_relative_eq;
 

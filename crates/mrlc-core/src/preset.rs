@@ -98,7 +98,7 @@ impl Preset {
 
     /// A built-in preset by name.
     pub fn builtin(name: &str) -> Result<Preset, PresetError> {
-        Ok(Preset::from_toml_str(Preset::builtin_text(name)?)?)
+        Preset::from_toml_str(Preset::builtin_text(name)?)
     }
 
     /// The TOML text of a built-in preset.

@@ -330,11 +330,12 @@ pub fn simulate(
     let excitation = &scenario.excitation;
     let system = Driven { model, excitation };
     let field_atol = options.atol * model.field_per_ampere();
-    let tolerances = Tolerances {
+    let mut tolerances = Tolerances {
         rtol: options.rtol,
         atol: [options.atol, options.atol, field_atol, field_atol],
         max_step_s: f64::INFINITY,
         max_steps: options.max_steps,
+        initial_step_s: None,
     };
     let mut recorder = Recorder {
         model,
@@ -354,7 +355,6 @@ pub fn simulate(
     let mut stats = Stats::default();
     let mut t = scenario.start_s;
     let mut x = scenario.initial_state;
-    let mut first_step = None;
     let mut segment_ends: Vec<f64> = excitation
         .breakpoints_s()
         .into_iter()
@@ -367,17 +367,10 @@ pub fn simulate(
         }
         let (state, stopped) = match options.method {
             Method::DormandPrince => {
-                let out = dopri5::integrate(
-                    &system,
-                    t,
-                    x,
-                    end,
-                    &tolerances,
-                    first_step,
-                    &mut stats,
-                    |s| recorder.observe(s),
-                )?;
-                first_step = Some(out.last_step_s);
+                let out = dopri5::integrate(&system, t, x, end, &tolerances, &mut stats, |s| {
+                    recorder.observe(s)
+                })?;
+                tolerances.initial_step_s = Some(out.last_step_s);
                 (out.state, out.stopped_by_observer)
             }
             Method::Rk4 { step_s } => {

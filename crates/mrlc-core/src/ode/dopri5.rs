@@ -129,14 +129,13 @@ fn initial_step<const N: usize, S: OdeSystem<N>>(
 }
 
 /// Integrates from (t0, x0) to t_end (> t0), calling `observer` after every
-/// accepted step. `first_step_s` of `None` picks one automatically.
+/// accepted step.
 pub fn integrate<const N: usize, S: OdeSystem<N>>(
     system: &S,
     t0: f64,
     x0: [f64; N],
     t_end: f64,
     tol: &Tolerances<N>,
-    first_step_s: Option<f64>,
     stats: &mut Stats,
     mut observer: impl FnMut(&Step<N>) -> Flow,
 ) -> Result<Outcome<N>, IntegrationError> {
@@ -148,11 +147,12 @@ pub fn integrate<const N: usize, S: OdeSystem<N>>(
         return Err(IntegrationError::NonFinite { time_s: t });
     }
     let span = t_end - t0;
-    let mut h = match first_step_s {
+    let mut h = match tol.initial_step_s {
         Some(h) if h > 0.0 => h.min(span).min(tol.max_step_s),
         _ => initial_step(system, t, &x, &k1, span, tol, stats),
     };
-    let mut previous_error = 1e-4_f64;
+    // ln of the last accepted error norm, for the PI controller (Hairer's facold).
+    let mut ln_previous_error = 1e-4_f64.ln();
     let mut last_rejected = false;
     let mut accepted_here = 0u64;
     let mut last_step = h;
@@ -222,11 +222,14 @@ pub fn integrate<const N: usize, S: OdeSystem<N>>(
             continue;
         }
 
-        let fac11 = err.powf(EXPONENT);
-        let factor =
-            (fac11 / previous_error.powf(BETA) / SAFETY).clamp(1.0 / MAX_FACTOR, 1.0 / MIN_FACTOR);
+        // err^EXPONENT / previous^BETA from one ln and two exp: two powf
+        // calls per step were a tenth of the run time.
+        let ln_err = err.max(f64::MIN_POSITIVE).ln();
+        let fac11 = (EXPONENT * ln_err).exp();
+        let factor = ((EXPONENT * ln_err - BETA * ln_previous_error).exp() / SAFETY)
+            .clamp(1.0 / MAX_FACTOR, 1.0 / MIN_FACTOR);
         if err <= 1.0 {
-            previous_error = err.max(1e-4);
+            ln_previous_error = ln_err.max(1e-4_f64.ln());
             let mut coefficients = [[0.0; N]; 4];
             for k in 0..N {
                 let diff = x_new[k] - x[k];

@@ -163,6 +163,9 @@ pub struct Tolerances<const N: usize> {
     pub max_step_s: f64,
     /// Accepted-step limit per call (default 10 000 000).
     pub max_steps: u64,
+    /// First step to try, s; `None` (the default) picks one from the
+    /// problem (Hairer's heuristic, one extra evaluation).
+    pub initial_step_s: Option<f64>,
 }
 
 impl<const N: usize> Default for Tolerances<N> {
@@ -172,6 +175,7 @@ impl<const N: usize> Default for Tolerances<N> {
             atol: [1e-10; N],
             max_step_s: f64::INFINITY,
             max_steps: 10_000_000,
+            initial_step_s: None,
         }
     }
 }

@@ -19,7 +19,12 @@ pub struct SimulateArgs {
     #[command(flatten)]
     pub gains: GainArgs,
     /// End time, s.
-    #[arg(long, default_value_t = 300.0, value_name = "S")]
+    #[arg(
+        long,
+        default_value_t = 300.0,
+        value_name = "S",
+        allow_negative_numbers = true
+    )]
     pub t_end: f64,
     /// Initial state θ,θ̇,H1,H2 in rad, rad/s, A/m, A/m.
     #[arg(
@@ -30,16 +35,21 @@ pub struct SimulateArgs {
     )]
     pub x0: String,
     /// Rate of the samples in trajectory.csv, Hz.
-    #[arg(long, default_value_t = 100.0, value_name = "HZ")]
+    #[arg(
+        long,
+        default_value_t = 100.0,
+        value_name = "HZ",
+        allow_negative_numbers = true
+    )]
     pub sample_rate: f64,
     /// Relative tolerance of the integrator.
-    #[arg(long, default_value_t = 1e-8)]
+    #[arg(long, default_value_t = 1e-8, allow_negative_numbers = true)]
     pub rtol: f64,
     /// Absolute tolerance of θ (rad) and θ̇ (rad/s); fields get the same in equivalent amperes.
-    #[arg(long, default_value_t = 1e-10)]
+    #[arg(long, default_value_t = 1e-10, allow_negative_numbers = true)]
     pub atol: f64,
     /// Current limit of the driver, A (default: none).
-    #[arg(long, value_name = "A")]
+    #[arg(long, value_name = "A", allow_negative_numbers = true)]
     pub current_limit: Option<f64>,
     /// Reference step: at time T s, θ_ref becomes θ rad.
     #[arg(long, value_name = "T_S,RAD", allow_hyphen_values = true)]
@@ -108,12 +118,16 @@ impl SimulateArgs {
         Ok(scenario)
     }
 
-    pub fn options(&self) -> SimulationOptions {
-        SimulationOptions {
+    /// Integrator options (validated), sampling at --sample-rate.
+    pub fn options(&self) -> Result<SimulationOptions> {
+        let options = SimulationOptions {
             rtol: self.rtol,
             atol: self.atol,
+            sample_rate_hz: Some(self.sample_rate),
             ..SimulationOptions::default()
-        }
+        };
+        options.validate()?;
+        Ok(options)
     }
 }
 
@@ -125,7 +139,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     }
     let model = preset.model()?;
     let scenario = args.scenario()?;
-    let mut options = args.options();
+    let mut options = args.options()?;
     let mut writer = None;
     if let Some(dir) = &args.out {
         std::fs::create_dir_all(dir)
@@ -134,8 +148,8 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         let file =
             File::create(&path).with_context(|| format!("cannot write {}", path.display()))?;
         writer = Some(csv::Writer::from_writer(BufWriter::new(file)));
-        options.sample_rate_hz = Some(args.sample_rate);
-        options.validate()?;
+    } else {
+        options.sample_rate_hz = None;
     }
     let mut write_error = None;
     let sim = mrlc_core::simulate(&model, &scenario, &options, |sample: &Sample| {

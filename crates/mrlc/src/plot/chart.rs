@@ -7,6 +7,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 /// How a series is drawn.
+#[allow(dead_code)] // Marker styles are for the figures of `mrlc reproduce`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum SeriesStyle {
     Line,

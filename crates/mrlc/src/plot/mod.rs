@@ -39,9 +39,6 @@ pub fn register_font() {
     });
 }
 
-/// The default figure size, pixels (PNG) or px units (SVG).
-pub const DEFAULT_SIZE: (u32, u32) = (1000, 640);
-
 /// Something that draws itself on any plotters backend.
 pub trait Figure {
     fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()>;

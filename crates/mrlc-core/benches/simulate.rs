@@ -1,0 +1,32 @@
+//! Speed of one simulation (issue 2): a 100 s run of the paper preset at
+//! kp = 0.5, kd = 0 (the Fig. 11 limit cycle) at rtol 1e-8.
+
+use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use mrlc_core::{classify, ClassifierOptions, Preset, Scenario, SimulationOptions};
+
+fn paper_limit_cycle(c: &mut Criterion) {
+    let model = Preset::paper()
+        .with_gains(0.5, 0.0)
+        .unwrap()
+        .model()
+        .unwrap();
+    let scenario = Scenario {
+        end_s: 100.0,
+        ..Scenario::default()
+    };
+    let options = SimulationOptions {
+        rtol: 1e-8,
+        ..SimulationOptions::default()
+    };
+    let sim = mrlc_core::simulate(&model, &scenario, &options, |_| {}).unwrap();
+    eprintln!("work per run: {:?}", sim.stats);
+    c.bench_function("simulate paper kp=0.5 kd=0 100 s rtol=1e-8", |b| {
+        b.iter(|| {
+            let sim = mrlc_core::simulate(black_box(&model), &scenario, &options, |_| {}).unwrap();
+            classify(&sim, &ClassifierOptions::default())
+        })
+    });
+}
+
+criterion_group!(benches, paper_limit_cycle);
+criterion_main!(benches);
