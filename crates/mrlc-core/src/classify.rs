@@ -8,13 +8,18 @@
 //! give the amplitude the motion is heading to: A∞ = Aₙ + d₁·μ/(1 − μ) with
 //! d₁ = Aₙ − Aₙ₋₂, μ = d₁/d₀ the contraction of the differences.
 //!
-//! * A linear (exponential) decay has Aₙ = c·rⁿ, so μ = r and A∞ = 0
-//!   exactly, however slow the decay — which is what near the stability
-//!   boundary separates a slowly dying oscillation from a limit cycle.
-//! * A cycle being approached has μ ∈ (0, 1) and A∞ > 0; once |g − 1| is
-//!   below the settle tolerance the cycle is settled.
-//! * An oscillation that still grows with μ ≥ 1 has no finite A∞: the run
-//!   was too short to tell, and the class is `undetermined`.
+//! The rules, in order:
+//!
+//! 1. The amplitude changes by less than the integration noise from period
+//!    to period: a settled cycle (`limit_cycle`).
+//! 2. μ equals g: a pure exponential, the linear regime about the
+//!    equilibrium. Aₙ = c·gⁿ gives A∞ = 0 exactly, however close g is to 1,
+//!    which is what near the stability boundary separates a slowly dying
+//!    oscillation (`converged`) from a cycle; growing (g > 1), the run ended
+//!    before the growth saturated (`undetermined`).
+//! 3. μ ∈ (0, 1): the motion heads to A∞ — to rest if A∞ is a small
+//!    fraction of Aₙ (`converged`), to a cycle if it is a large one
+//!    (`limit_cycle`).
 //!
 //! Anything that fits none of these is `undetermined`, never a guess.
 
@@ -66,6 +71,14 @@ pub struct ClassifierOptions {
     pub rest_fraction: f64,
     /// Absolute amplitude below which the motion is at rest, rad. Default 1e-9.
     pub rest_floor_rad: f64,
+    /// Period-to-period amplitude change, as a fraction of the amplitude,
+    /// that counts as integration noise: a cycle whose amplitude changes less
+    /// is settled. Default 1e-5 (right for rtol ≤ 1e-6; raise it for looser
+    /// tolerances).
+    pub noise_fraction: f64,
+    /// |μ − g| ≤ this·|g − 1| marks a pure exponential (the linear regime).
+    /// Default 0.05.
+    pub geometric_tolerance: f64,
     /// A∞/Aₙ below which a decaying oscillation is heading to rest. Default 0.1.
     pub vanishing_fraction: f64,
     /// A∞/Aₙ above which a decaying oscillation is heading to a cycle. Default 0.5.
@@ -79,6 +92,8 @@ impl Default for ClassifierOptions {
             settle_tolerance: 1e-3,
             rest_fraction: 1e-6,
             rest_floor_rad: 1e-9,
+            noise_fraction: 1e-5,
+            geometric_tolerance: 0.05,
             vanishing_fraction: 0.1,
             persisting_fraction: 0.5,
         }
@@ -196,37 +211,134 @@ pub fn classify_extrema(
     let spans = options.settled_periods.max(1).min((n - 1) / 2);
     let growth = (last / amplitude[n - 1 - 2 * spans]).powf(1.0 / spans as f64);
     out.growth_per_period = Some(growth);
-    if (growth - 1.0).abs() < options.settle_tolerance {
-        out.class = Class::LimitCycle;
-        out.extrapolated_amplitude_rad = Some(last);
-        out.reason =
-            format!("the amplitude settled to {last:.4} rad (growth {growth:.6} per period)");
-        return out;
-    }
-
     let d1 = amplitude[n - 1] - amplitude[n - 3];
     let d0 = amplitude[n - 3] - amplitude[n - 5];
     let mu = d1 / d0;
-    let heading = (d0 != 0.0 && mu > 0.0 && mu < 1.0).then(|| last + d1 * mu / (1.0 - mu));
+
+    // Constant to within the integration noise: a settled cycle.
+    if d1.abs().max(d0.abs()) <= options.noise_fraction * last {
+        out.class = Class::LimitCycle;
+        out.extrapolated_amplitude_rad = Some(last);
+        out.reason =
+            format!("the amplitude settled to {last:.4} rad (growth {growth:.8} per period)");
+        return out;
+    }
+    // A pure exponential (μ equal to the growth ratio): the linear regime
+    // about the equilibrium, however close the ratio is to 1.
+    if (mu - growth).abs() <= options.geometric_tolerance * (growth - 1.0).abs() {
+        if growth < 1.0 {
+            out.class = Class::Converged;
+            out.amplitude_rad = Some(0.0);
+            out.extrapolated_amplitude_rad = Some(0.0);
+            out.reason = format!("decaying exponentially to rest ({growth:.6} per period)");
+        } else {
+            out.reason = format!(
+                "growing exponentially ({growth:.6} per period): the equilibrium is unstable, but the run ends before the growth saturates; run longer"
+            );
+        }
+        return out;
+    }
+    let heading = (mu > 0.0 && mu < 1.0).then(|| last + d1 * mu / (1.0 - mu));
     out.extrapolated_amplitude_rad = heading;
     match heading {
         Some(limit) if growth < 1.0 && limit <= options.vanishing_fraction * last => {
             out.class = Class::Converged;
             out.amplitude_rad = Some(0.0);
-            out.reason = format!("decaying geometrically to rest ({growth:.6} per period; extrapolated amplitude {limit:.2e} rad)");
+            out.reason = format!(
+                "decaying to rest ({growth:.6} per period; extrapolated amplitude {limit:.2e} rad)"
+            );
         }
         Some(limit) if limit >= options.persisting_fraction * last => {
             out.class = Class::LimitCycle;
-            out.reason = format!(
-                "approaching a cycle of amplitude {limit:.4} rad (now {last:.4} rad, growth {growth:.6} per period, contraction {mu:.3})"
-            );
-        }
-        _ if growth > 1.0 => {
-            out.reason = format!("still growing at the end ({growth:.4} per period) with no settled amplitude in sight; run longer");
+            out.reason = if (growth - 1.0).abs() < options.settle_tolerance {
+                format!("settled to a cycle of amplitude {last:.4} rad (growth {growth:.6} per period, heading to {limit:.4} rad)")
+            } else {
+                format!(
+                    "approaching a cycle of amplitude {limit:.4} rad (now {last:.4} rad, growth {growth:.6} per period, contraction {mu:.3} per period)"
+                )
+            };
         }
         _ => {
-            out.reason = format!("no consistent trend (growth {growth:.6} per period); run longer");
+            out.reason = format!("no consistent trend (growth {growth:.6} per period, difference ratio {mu:.3}); run longer");
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Alternating extrema ±A(k) about `offset`, half a period of 5 s apart.
+    fn extrema(count: usize, offset: f64, amplitude: impl Fn(f64) -> f64) -> Vec<Extremum> {
+        (0..count)
+            .map(|k| {
+                let maximum = k % 2 == 0;
+                let a = amplitude(k as f64 / 2.0);
+                Extremum {
+                    time_s: 2.5 * k as f64,
+                    position_rad: offset + if maximum { a } else { -a },
+                    maximum,
+                }
+            })
+            .collect()
+    }
+
+    fn verdict(e: &[Extremum]) -> Classification {
+        classify_extrema(e, 1e-9, 1.0, &ClassifierOptions::default())
+    }
+
+    #[test]
+    fn slow_exponential_decay_converges_however_close_to_neutral() {
+        for ratio in [0.5, 0.99, 0.9999] {
+            let c = verdict(&extrema(40, 0.3, |k| 0.5 * f64::powf(ratio, k)));
+            assert_eq!(c.class, Class::Converged, "ratio {ratio}: {}", c.reason);
+            assert!((c.growth_per_period.unwrap() - ratio).abs() < 1e-9);
+            assert!((c.period_s.unwrap() - 5.0).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn slow_exponential_growth_is_undetermined_not_a_cycle() {
+        for ratio in [1.0001, 1.01] {
+            let c = verdict(&extrema(120, 0.0, |k| 0.5 * f64::powf(ratio, k)));
+            assert_eq!(c.class, Class::Undetermined, "ratio {ratio}: {}", c.reason);
+        }
+    }
+
+    #[test]
+    fn approach_to_a_cycle_extrapolates_its_amplitude() {
+        // From inside and from outside, contraction 0.8 per period.
+        for start in [0.5, 4.0] {
+            let c = verdict(&extrema(40, -0.2, |k| {
+                2.0 + (start - 2.0) * f64::powf(0.8, k)
+            }));
+            assert_eq!(c.class, Class::LimitCycle, "{}", c.reason);
+            assert!(
+                (c.extrapolated_amplitude_rad.unwrap() - 2.0).abs() < 1e-6,
+                "{c:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn settled_cycle_with_integration_noise() {
+        let noise = |k: f64| 1e-7 * (k * 12.9898).sin();
+        let c = verdict(&extrema(60, 0.0, |k| 2.4 + noise(k)));
+        assert_eq!(c.class, Class::LimitCycle, "{}", c.reason);
+        assert!((c.amplitude_rad.unwrap() - 2.4).abs() < 1e-6);
+    }
+
+    #[test]
+    fn too_few_turning_points() {
+        let e = extrema(3, 0.0, |_| 1.0);
+        assert_eq!(
+            classify_extrema(&e, 1e-9, 1.0, &ClassifierOptions::default()).class,
+            Class::Undetermined
+        );
+        assert_eq!(
+            classify_extrema(&[], 1e-9, 1e-12, &ClassifierOptions::default()).class,
+            Class::Converged
+        );
+    }
 }
