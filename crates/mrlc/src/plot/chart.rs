@@ -11,6 +11,8 @@ use plotters::prelude::*;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum SeriesStyle {
     Line,
+    /// A one-pixel line, for dense trajectories.
+    ThinLine,
     DashedLine,
     /// Filled circles of this radius (px).
     Points(u32),
@@ -123,7 +125,8 @@ impl Figure for Chart {
             .y_desc(&self.y_label)
             .axis_desc_style((FONT_FAMILY, 18))
             .label_style((FONT_FAMILY, 15))
-            .light_line_style(RGBColor(235, 235, 235))
+            .light_line_style(TRANSPARENT)
+            .bold_line_style(RGBColor(225, 225, 225))
             .draw()
             .map_err(drawing_error)?;
         for s in &self.series {
@@ -137,6 +140,9 @@ impl Figure for Chart {
             let drawn = match s.style {
                 SeriesStyle::Line => chart
                     .draw_series(LineSeries::new(points, color.stroke_width(2)))
+                    .map_err(drawing_error)?,
+                SeriesStyle::ThinLine => chart
+                    .draw_series(LineSeries::new(points, color.stroke_width(1)))
                     .map_err(drawing_error)?,
                 SeriesStyle::DashedLine => chart
                     .draw_series(DashedLineSeries::new(points, 8, 5, color.stroke_width(2)))
@@ -156,12 +162,20 @@ impl Figure for Chart {
                 drawn.label(s.label.clone()).legend(
                     move |(x, y)| -> DynElement<'static, DB, (i32, i32)> {
                         match style {
-                            SeriesStyle::Line | SeriesStyle::DashedLine => PathElement::new(
+                            SeriesStyle::Line | SeriesStyle::ThinLine | SeriesStyle::DashedLine => PathElement::new(
                                 vec![(x, y), (x + 22, y)],
                                 legend_color.stroke_width(2),
                             )
                             .into_dyn(),
-                            _ => Circle::new((x + 11, y), 5, legend_color.filled()).into_dyn(),
+                            SeriesStyle::Rings(_) => {
+                            Circle::new((x + 11, y), 5, legend_color.stroke_width(2)).into_dyn()
+                        }
+                        SeriesStyle::Crosses(_) => {
+                            Cross::new((x + 11, y), 5, legend_color.stroke_width(2)).into_dyn()
+                        }
+                        SeriesStyle::Points(_) => {
+                            Circle::new((x + 11, y), 5, legend_color.filled()).into_dyn()
+                        }
                         }
                     },
                 );

@@ -18,13 +18,13 @@ pub fn time_response(samples: &[Sample], title: &str) -> Stacked {
                 "time t (s)",
                 "position θ (rad)",
             )
-            .with(Series::new("", position, SeriesStyle::Line, 0)),
+            .with(Series::new("", position, SeriesStyle::ThinLine, 0)),
             Chart::new(
                 format!("{title}: angular velocity"),
                 "time t (s)",
-                "velocity θ̇ (rad/s)",
+                "velocity dθ/dt (rad/s)",
             )
-            .with(Series::new("", velocity, SeriesStyle::Line, 1)),
+            .with(Series::new("", velocity, SeriesStyle::ThinLine, 1)),
         ],
         side_by_side: false,
     }
@@ -39,9 +39,9 @@ pub fn phase_portrait(samples: &[Sample], title: &str) -> Chart {
     let mut chart = Chart::new(
         format!("{title}: phase portrait"),
         "position θ (rad)",
-        "velocity θ̇ (rad/s)",
+        "velocity dθ/dt (rad/s)",
     )
-    .with(Series::new("trajectory", path, SeriesStyle::Line, 0));
+    .with(Series::new("trajectory", path, SeriesStyle::ThinLine, 0));
     if let Some(first) = samples.first() {
         chart = chart.with(Series::new(
             "initial state",
