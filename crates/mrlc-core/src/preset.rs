@@ -16,6 +16,53 @@ pub const PAPER_TOML: &str = include_str!("../presets/paper.toml");
 /// Names of the built-in presets.
 pub const BUILTIN: &[&str] = &["paper"];
 
+/// A `key = value  # note` line of a preset file: the value as written and
+/// the note beside it (the source of the value, in the built-in presets).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct AnnotatedValue {
+    /// Full TOML key, e.g. `clutch.inner_radius_m`.
+    pub key: String,
+    /// The value as written in the file.
+    pub value: String,
+    /// The comment after the value, without the `#`.
+    pub note: String,
+}
+
+/// The `key = value  # note` lines of a preset's TOML text, in file order,
+/// with their section prefixes: the provenance table of a preset.
+pub fn annotated_values(text: &str) -> Vec<AnnotatedValue> {
+    let mut section = String::new();
+    let mut out = Vec::new();
+    for line in text.lines() {
+        let line = line.trim();
+        if let Some(name) = line.strip_prefix('[').and_then(|l| l.strip_suffix(']')) {
+            section = name.trim().to_string();
+            continue;
+        }
+        if line.starts_with('#') || !line.contains('=') {
+            continue;
+        }
+        let (assignment, note) = match line.split_once(" #") {
+            Some((a, n)) => (a, n.trim().to_string()),
+            None => (line, String::new()),
+        };
+        let Some((key, value)) = assignment.split_once('=') else {
+            continue;
+        };
+        let key = key.trim();
+        out.push(AnnotatedValue {
+            key: if section.is_empty() {
+                key.to_string()
+            } else {
+                format!("{section}.{key}")
+            },
+            value: value.trim().to_string(),
+            note,
+        });
+    }
+    out
+}
+
 /// The link and what it adds to the actuator.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -335,6 +382,26 @@ mod tests {
         assert!(err.to_string().contains("gap_mm"), "{err}");
         let err = edited("law = \"linear\"", "law = \"cubic\"").unwrap_err();
         assert!(err.to_string().contains("cubic"), "{err}");
+    }
+
+    #[test]
+    fn every_paper_value_has_its_source_beside_it() {
+        let values = annotated_values(PAPER_TOML);
+        let numeric = values.iter().filter(|v| v.key != "name").count();
+        assert_eq!(numeric, 19, "{values:#?}");
+        for v in values.iter().filter(|v| v.key != "name") {
+            assert!(!v.note.is_empty(), "{} has no source", v.key);
+            // Each documented key is a real, numeric (or law) key of the preset.
+            if v.key != "fluid.yield_stress.law" {
+                let number: f64 = v.value.parse().unwrap_or_else(|_| panic!("{}", v.key));
+                Preset::paper().with_value(&v.key, number).unwrap();
+            }
+        }
+        let r1 = values
+            .iter()
+            .find(|v| v.key == "clutch.inner_radius_m")
+            .unwrap();
+        assert!(r1.note.contains("Table I"));
     }
 
     #[test]

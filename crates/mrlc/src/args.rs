@@ -18,6 +18,8 @@ pub struct Cli {
 #[allow(clippy::large_enum_variant)]
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    /// Reproduce the paper claim by claim on a preset: writes DIR/report.md, figures and data.
+    Reproduce(crate::commands::reproduce::ReproduceArgs),
     /// Simulate the closed loop and classify the run (converged, limit_cycle, diverged, undetermined).
     Simulate(crate::commands::simulate::SimulateArgs),
     /// Draw the figures (PNG and SVG) of a `mrlc simulate --out DIR` folder.

@@ -2,6 +2,7 @@
 
 pub mod plot;
 pub mod preset;
+pub mod reproduce;
 pub mod simulate;
 
 use crate::args::{Cli, Command};
@@ -12,5 +13,6 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Simulate(args) => simulate::run(&args),
         Command::Preset(command) => preset::run(&command),
         Command::Plot(args) => plot::run(&args),
+        Command::Reproduce(args) => reproduce::run(&args),
     }
 }

@@ -59,6 +59,8 @@ pub struct Chart {
     pub x_range: Option<(f64, f64)>,
     pub y_range: Option<(f64, f64)>,
     pub legend: bool,
+    /// Where the legend goes. Default: upper right.
+    pub legend_position: SeriesLabelPosition,
 }
 
 impl Chart {
@@ -75,7 +77,14 @@ impl Chart {
             x_range: None,
             y_range: None,
             legend: true,
+            legend_position: SeriesLabelPosition::UpperRight,
         }
+    }
+
+    /// The same chart with its legend elsewhere.
+    pub fn legend_at(mut self, position: SeriesLabelPosition) -> Self {
+        self.legend_position = position;
+        self
     }
 
     pub fn with(mut self, series: Series) -> Self {
@@ -162,20 +171,22 @@ impl Figure for Chart {
                 drawn.label(s.label.clone()).legend(
                     move |(x, y)| -> DynElement<'static, DB, (i32, i32)> {
                         match style {
-                            SeriesStyle::Line | SeriesStyle::ThinLine | SeriesStyle::DashedLine => PathElement::new(
-                                vec![(x, y), (x + 22, y)],
-                                legend_color.stroke_width(2),
-                            )
-                            .into_dyn(),
+                            SeriesStyle::Line | SeriesStyle::ThinLine | SeriesStyle::DashedLine => {
+                                PathElement::new(
+                                    vec![(x, y), (x + 22, y)],
+                                    legend_color.stroke_width(2),
+                                )
+                                .into_dyn()
+                            }
                             SeriesStyle::Rings(_) => {
-                            Circle::new((x + 11, y), 5, legend_color.stroke_width(2)).into_dyn()
-                        }
-                        SeriesStyle::Crosses(_) => {
-                            Cross::new((x + 11, y), 5, legend_color.stroke_width(2)).into_dyn()
-                        }
-                        SeriesStyle::Points(_) => {
-                            Circle::new((x + 11, y), 5, legend_color.filled()).into_dyn()
-                        }
+                                Circle::new((x + 11, y), 5, legend_color.stroke_width(2)).into_dyn()
+                            }
+                            SeriesStyle::Crosses(_) => {
+                                Cross::new((x + 11, y), 5, legend_color.stroke_width(2)).into_dyn()
+                            }
+                            SeriesStyle::Points(_) => {
+                                Circle::new((x + 11, y), 5, legend_color.filled()).into_dyn()
+                            }
                         }
                     },
                 );
@@ -187,7 +198,7 @@ impl Figure for Chart {
                 .background_style(WHITE.mix(0.85))
                 .border_style(RGBColor(180, 180, 180))
                 .label_font((FONT_FAMILY, 15))
-                .position(SeriesLabelPosition::UpperRight)
+                .position(self.legend_position.clone())
                 .draw()
                 .map_err(drawing_error)?;
         }

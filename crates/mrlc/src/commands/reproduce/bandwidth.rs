@@ -1,0 +1,123 @@
+//! Claim 8 (conclusion): a faster magnetic circuit (smaller τ_T) widens the
+//! stable gain region.
+
+use super::report::{ClaimReport, Verdict};
+use super::Context;
+use crate::plot::{Chart, Series, SeriesStyle};
+use anyhow::Result;
+use mrlc_core::analysis::{conditions, Damping, LinearModel};
+use serde::Serialize;
+use std::fmt::Write as _;
+
+/// Magnetic time constants, s (the paper's Table I has 1/7.69 = 0.130 s).
+const TAU_T_S: [f64; 8] = [0.01, 0.02, 0.04, 0.07, 0.1, 0.13, 0.2, 0.3];
+const KP: f64 = 0.5;
+
+#[derive(Serialize)]
+struct Row {
+    tau_t_s: f64,
+    lambda_per_s: f64,
+    exact_fluid_kd_min_a_s_per_rad: f64,
+    exact_paper_kd_min_a_s_per_rad: f64,
+    eq29_kd_min_a_s_per_rad: f64,
+}
+
+/// The preset with τ_T = 1/λ for both circuits, c scaled with λ so that the
+/// torque per ampere k_T stays the same (a faster circuit, not a weaker one).
+fn with_tau(ctx: &Context, tau_t_s: f64) -> Result<mrlc_core::Preset> {
+    let m = &ctx.preset.magnetic;
+    let lambda = 1.0 / tau_t_s;
+    let scale = lambda / m.lambda1_per_s;
+    Ok(ctx
+        .preset
+        .with_value("magnetic.lambda1_per_s", lambda)?
+        .with_value("magnetic.lambda2_per_s", lambda)?
+        .with_value("magnetic.c1_per_m_s", m.c1_per_m_s * scale)?
+        .with_value("magnetic.c2_per_m_s", m.c2_per_m_s * scale)?)
+}
+
+pub fn claim(ctx: &Context) -> Result<ClaimReport> {
+    let mut rows = Vec::new();
+    for &tau in &TAU_T_S {
+        let model = with_tau(ctx, tau)?.model()?;
+        let fluid = LinearModel::new(&model, Damping::Fluid)?;
+        let paper = LinearModel::new(&model, Damping::Paper)?;
+        rows.push(Row {
+            tau_t_s: tau,
+            lambda_per_s: 1.0 / tau,
+            exact_fluid_kd_min_a_s_per_rad: conditions::hurwitz_kd_min(&fluid, KP),
+            exact_paper_kd_min_a_s_per_rad: conditions::hurwitz_kd_min(&paper, KP),
+            eq29_kd_min_a_s_per_rad: conditions::eq29_kd_min(&paper, KP),
+        });
+    }
+    let data = ctx.csv("kd_min_vs_tau_t", &rows)?;
+    let series = |f: fn(&Row) -> f64| rows.iter().map(|r| (r.tau_t_s, f(r))).collect::<Vec<_>>();
+    let chart = Chart::new(
+        format!("Smallest derivative gain without limit cycle against τ_T (kp = {KP})"),
+        "magnetic time constant τ_T (s)",
+        "kd_min (A·s/rad)",
+    )
+    .with(Series::new(
+        "exact, b_lin = b + 2℘2",
+        series(|r| r.exact_fluid_kd_min_a_s_per_rad),
+        SeriesStyle::Line,
+        0,
+    ))
+    .with(Series::new(
+        "exact, b_lin = b",
+        series(|r| r.exact_paper_kd_min_a_s_per_rad),
+        SeriesStyle::DashedLine,
+        2,
+    ))
+    .with(Series::new(
+        "eq. 29 as printed",
+        series(|r| r.eq29_kd_min_a_s_per_rad),
+        SeriesStyle::DashedLine,
+        1,
+    ));
+    let figure = ctx.figure(&chart, "kd_min_vs_tau_t", (1000, 640))?;
+    let increasing = rows
+        .windows(2)
+        .all(|w| w[1].exact_fluid_kd_min_a_s_per_rad >= w[0].exact_fluid_kd_min_a_s_per_rad);
+    let mut findings = format!(
+        "kd_min at kp = {KP} as τ_T varies, with c scaled with λ so that k_T is unchanged:\n\n\
+         | τ_T (s) | λ (1/s) | exact, fluid | exact, b only | eq. 29 |\n|---|---|---|---|---|\n"
+    );
+    for r in &rows {
+        let _ = writeln!(
+            findings,
+            "| {} | {:.2} | {:.5} | {:.5} | {:.5} |",
+            r.tau_t_s,
+            r.lambda_per_s,
+            r.exact_fluid_kd_min_a_s_per_rad,
+            r.exact_paper_kd_min_a_s_per_rad,
+            r.eq29_kd_min_a_s_per_rad
+        );
+    }
+    let _ = write!(
+        findings,
+        "\nkd_min grows with τ_T at every τ_T tried: **{}**. A faster magnetic circuit needs less derivative gain, so \
+         the stable region in (kp, kd) widens.",
+        if increasing { "yes" } else { "no" }
+    );
+    Ok(ClaimReport {
+        number: 8,
+        title: "Conclusion: a faster magnetic circuit widens the stable gain region".into(),
+        paper: "\"it is required to minimize τ_T … high bandwidth magnetic circuit is essential if the goal is to avoid \
+                the occurrence of limit cycles\" (Sec. III-C, V)."
+            .into(),
+        commands: vec![format!("mrlc reproduce {}   # this section: data/kd_min_vs_tau_t.csv", ctx.preset_flag)],
+        findings,
+        figures: vec![figure],
+        data: vec![data],
+        errata: vec!["E2", "E7"],
+        verdict: if increasing { Verdict::Holds } else { Verdict::DoesNotHold },
+        summary: format!(
+            "kd_min(kp = 0.5) from {:.4} at τ_T = {} s to {:.4} at {} s",
+            rows[0].exact_fluid_kd_min_a_s_per_rad,
+            rows[0].tau_t_s,
+            rows[rows.len() - 1].exact_fluid_kd_min_a_s_per_rad,
+            rows[rows.len() - 1].tau_t_s
+        ),
+    })
+}

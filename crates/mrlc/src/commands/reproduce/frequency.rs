@@ -1,0 +1,209 @@
+//! Claim 7 (eq. 30, Fig. 13): for kd = 0 the limit-cycle frequency grows
+//! about as √kp; measured 1.9048 Hz at kp = 1 and 2.4876 Hz at kp = 2.
+
+use super::report::{ClaimReport, Verdict};
+use super::Context;
+use crate::plot::{Chart, Series, SeriesStyle, Stacked};
+use anyhow::Result;
+use mrlc_core::{classify, Class, ClassifierOptions, Scenario, SimulationOptions};
+use plotters::prelude::SeriesLabelPosition;
+use rayon::prelude::*;
+use serde::Serialize;
+use std::f64::consts::PI;
+use std::fmt::Write as _;
+
+/// The paper's measured limit-cycle frequencies, (kp A/rad, Hz) (Fig. 13).
+pub const MEASURED: [(f64, f64); 2] = [(1.0, 1.9048), (2.0, 2.4876)];
+const KP_SWEEP: [f64; 12] = [0.35, 0.4, 0.5, 0.6, 0.75, 0.9, 1.0, 1.2, 1.4, 1.6, 1.8, 2.0];
+/// Start near the cycle so that even kp close to the boundary settles in the run.
+const START_RAD: f64 = 2.5;
+const RUN_S: f64 = 300.0;
+
+#[derive(Serialize)]
+struct Row {
+    kp_a_per_rad: f64,
+    class: String,
+    simulated_frequency_hz: Option<f64>,
+    simulated_amplitude_rad: Option<f64>,
+    eq30_frequency_hz: f64,
+}
+
+/// Eq. 30 with E1 (k_l = 1/b): ω = √(kp·k_T·k_l/τ_l) = √(kp·k_T/J).
+pub fn eq30_hz(ctx: &Context, kp: f64) -> f64 {
+    (kp * ctx.fluid.k_t_n_m_per_a / ctx.fluid.inertia_kg_m2).sqrt() / (2.0 * PI)
+}
+
+pub fn claim(ctx: &Context) -> Result<ClaimReport> {
+    let rows: Vec<Row> = KP_SWEEP
+        .par_iter()
+        .map(|&kp| {
+            let model = ctx.preset.with_gains(kp, 0.0)?.model()?;
+            let scenario = Scenario {
+                initial_state: [START_RAD, 0.0, 0.0, 0.0],
+                end_s: RUN_S,
+                ..Scenario::default()
+            };
+            let sim =
+                mrlc_core::simulate(&model, &scenario, &SimulationOptions::default(), |_| {})?;
+            let c = classify(&sim, &ClassifierOptions::default());
+            let cycle = c.class == Class::LimitCycle;
+            Ok(Row {
+                kp_a_per_rad: kp,
+                class: c.class.to_string(),
+                simulated_frequency_hz: c.frequency_hz.filter(|_| cycle),
+                simulated_amplitude_rad: c.amplitude_rad.filter(|_| cycle),
+                eq30_frequency_hz: eq30_hz(ctx, kp),
+            })
+        })
+        .collect::<Result<_>>()?;
+    let data = ctx.csv("fig13_frequency_vs_kp", &rows)?;
+    let simulated: Vec<(f64, f64)> = rows
+        .iter()
+        .filter_map(|r| Some((r.kp_a_per_rad, r.simulated_frequency_hz?)))
+        .collect();
+    let eq30: Vec<(f64, f64)> = (0..=100)
+        .map(|k| 0.3 + 1.75 * k as f64 / 100.0)
+        .map(|kp| (kp, eq30_hz(ctx, kp)))
+        .collect();
+    let at = |kp: f64| simulated.iter().find(|p| p.0 == kp).map(|p| p.1);
+    let absolute = Chart::new(
+        "Limit-cycle frequency against kp (kd = 0)",
+        "proportional gain kp (A/rad)",
+        "frequency (Hz)",
+    )
+    .with(Series::new(
+        "simulation (full model)",
+        simulated.clone(),
+        SeriesStyle::Points(5),
+        0,
+    ))
+    .with(Series::new(
+        "eq. 30 with E1: √(kp·k_T/J)/2π",
+        eq30,
+        SeriesStyle::DashedLine,
+        1,
+    ))
+    .with(Series::new(
+        "measured on the paper's robot (Fig. 13)",
+        MEASURED.to_vec(),
+        SeriesStyle::Crosses(8),
+        3,
+    ))
+    .legend_at(SeriesLabelPosition::UpperLeft);
+    // The claim is about the trend: each curve relative to its value at kp = 1.
+    let mut relative = Chart::new(
+        "The same, relative to kp = 1",
+        "proportional gain kp (A/rad)",
+        "f(kp) / f(kp = 1)",
+    )
+    .with(Series::new(
+        "√kp (eq. 30)",
+        (0..=100)
+            .map(|k| 0.3 + 1.75 * k as f64 / 100.0)
+            .map(|kp| (kp, kp.sqrt()))
+            .collect(),
+        SeriesStyle::DashedLine,
+        1,
+    ))
+    .with(Series::new(
+        "measured (Fig. 13)",
+        MEASURED
+            .iter()
+            .map(|&(kp, f)| (kp, f / MEASURED[0].1))
+            .collect(),
+        SeriesStyle::Crosses(8),
+        3,
+    ))
+    .legend_at(SeriesLabelPosition::UpperLeft);
+    if let Some(f1) = at(1.0) {
+        relative = relative.with(Series::new(
+            "simulation",
+            simulated.iter().map(|&(kp, f)| (kp, f / f1)).collect(),
+            SeriesStyle::Points(5),
+            0,
+        ));
+    }
+    let figure = ctx.figure(
+        &Stacked {
+            charts: vec![absolute, relative],
+            side_by_side: false,
+        },
+        "fig13_frequency_vs_kp",
+        (1000, 1000),
+    )?;
+
+    let mut findings = String::from(
+        "Simulated from θ = 2.5 rad (near the cycle, so cycles close to the boundary settle within 300 s):\n\n\
+         | kp (A/rad) | class | simulated f (Hz) | eq. 30 f (Hz) | amplitude (rad) |\n|---|---|---|---|---|\n",
+    );
+    for r in &rows {
+        let _ = writeln!(
+            findings,
+            "| {} | {} | {} | {:.4} | {} |",
+            r.kp_a_per_rad,
+            r.class,
+            r.simulated_frequency_hz
+                .map_or("-".into(), |f| format!("{f:.4}")),
+            r.eq30_frequency_hz,
+            r.simulated_amplitude_rad
+                .map_or("-".into(), |a| format!("{a:.3}")),
+        );
+    }
+    let measured_ratio = MEASURED[1].1 / MEASURED[0].1;
+    let verdict = match (at(1.0), at(2.0)) {
+        (Some(f1), Some(f2)) => {
+            let ratio = f2 / f1;
+            let exponent = ratio.ln() / 2f64.ln();
+            let _ = write!(
+                findings,
+                "\nFrequency ratio f(kp = 2)/f(kp = 1): simulation {ratio:.4} (f ∝ kp^{exponent:.3}), eq. 30 √2 = {:.4}, \
+                 measured {measured_ratio:.4} (kp^{:.3}). The preset's absolute frequencies ({f1:.3} and {f2:.3} Hz) \
+                 are far below the robot's (1.9048 and 2.4876 Hz): the preset's coil gain c and the link inertia are \
+                 assumed or taken from Table I, not identified on that robot (see the identification below).",
+                2f64.sqrt(),
+                measured_ratio.ln() / 2f64.ln(),
+            );
+            // The trend holds if the exponent is within 0.1 of ½; the values
+            // hold if both frequencies are within 10 % of the measured ones.
+            let trend = (exponent - 0.5).abs() <= 0.1;
+            let values = [(f1, MEASURED[0].1), (f2, MEASURED[1].1)]
+                .iter()
+                .all(|(f, m)| (f / m - 1.0).abs() <= 0.1);
+            let _ = write!(
+                findings,
+                "\n\nCriteria: the √kp trend holds if the exponent is within 0.1 of 0.5 (here {}); the measured values \
+                 hold if both simulated frequencies are within 10 % of them (here {}).",
+                if trend { "yes" } else { "no" },
+                if values { "yes" } else { "no" },
+            );
+            match (trend, values) {
+                (true, true) => Verdict::Holds,
+                (true, false) => Verdict::HoldsWithDifferentValue,
+                _ => Verdict::DoesNotHold,
+            }
+        }
+        _ => {
+            findings
+                .push_str("\nkp = 1 or kp = 2 did not settle to a limit cycle in the simulation.");
+            Verdict::DoesNotHold
+        }
+    };
+    Ok(ClaimReport {
+        number: 7,
+        title: "Eq. 30, Fig. 13: for kd = 0 the frequency grows about as √kp".into(),
+        paper: "\"the frequency of the limit cycle is expected to grow proportionally with the root square of kp. The \
+                limit cycle frequencies for kp = 1 and kp = 2 were f = 1.9048 Hz and f = 2.4876 Hz … approximately √2 \
+                times\" (Sec. IV-B, eq. 30)."
+            .into(),
+        commands: vec![format!("mrlc simulate {} --kp 1 --kd 0 --x0 2.5,0,0,0", ctx.preset_flag)],
+        findings,
+        figures: vec![figure],
+        data: vec![data],
+        errata: vec!["E1 (k_l = 1/b, so eq. 30 is √(kp·k_T/J))"],
+        verdict,
+        summary: match (at(1.0), at(2.0)) {
+            (Some(f1), Some(f2)) => format!("simulated ratio {:.3} vs √2 = 1.414 and measured {measured_ratio:.3}", f2 / f1),
+            _ => "no cycle at kp = 1 or 2".into(),
+        },
+    })
+}

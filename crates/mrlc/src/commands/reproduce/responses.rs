@@ -1,0 +1,162 @@
+//! Claims 2–4 (Figs. 10–12): the simulated responses at the paper's gains,
+//! and the derivative gain that removes the limit cycle.
+
+use super::report::{ClaimReport, Verdict};
+use super::{Case, Context};
+use crate::plot::trajectory;
+use anyhow::Result;
+use mrlc_core::analysis::conditions;
+use mrlc_core::Class;
+use std::fmt::Write as _;
+
+/// Length of the paper-case runs, s: ≥ 25 periods of the slowest case.
+pub const RUN_S: f64 = 300.0;
+/// Sampling of the report's trajectories, Hz (≈ 100 samples per period).
+const SAMPLE_HZ: f64 = 20.0;
+
+/// Simulates one paper case and writes its figures and trajectory.
+fn case(ctx: &Context, kp: f64, kd: f64, stem: &str) -> Result<(Case, Vec<String>, String)> {
+    let case = ctx.simulate(kp, kd, RUN_S, Some(SAMPLE_HZ))?;
+    let title = format!("kp = {kp}, kd = {kd}");
+    let figures = vec![
+        ctx.figure(
+            &trajectory::time_response(&case.samples, &title),
+            &format!("{stem}_time_response"),
+            (1000, 700),
+        )?,
+        ctx.figure(
+            &trajectory::phase_portrait(&case.samples, &title),
+            &format!("{stem}_phase_portrait"),
+            (800, 700),
+        )?,
+    ];
+    let data = ctx.csv(&format!("{stem}_trajectory"), &case.samples)?;
+    Ok((case, figures, data))
+}
+
+fn command(ctx: &Context, kp: f64, kd: f64) -> String {
+    format!(
+        "mrlc simulate {} --kp {kp} --kd {kd} --t-end {RUN_S}",
+        ctx.preset_flag
+    )
+}
+
+/// One line on a run's class and cycle.
+fn describe(kp: f64, kd: f64, case: &Case) -> String {
+    let c = &case.class;
+    let cycle = match (c.class, c.amplitude_rad, c.frequency_hz) {
+        (Class::LimitCycle, Some(a), Some(f)) => {
+            format!(", amplitude {a:.4} rad, frequency {f:.4} Hz")
+        }
+        _ => String::new(),
+    };
+    format!(
+        "kp = {kp}, kd = {kd}: **{}**{cycle} (growth {} per period; {} steps, {} RHS evaluations). {}",
+        c.class,
+        c.growth_per_period.map_or("-".into(), |g| format!("{g:.6}")),
+        case.sim.stats.steps,
+        case.sim.stats.rhs_evaluations,
+        c.reason
+    )
+}
+
+pub fn fig10(ctx: &Context) -> Result<ClaimReport> {
+    let (case, figures, data) = case(ctx, 0.1, 0.0, "fig10")?;
+    let holds = case.class.class == Class::Converged;
+    Ok(ClaimReport {
+        number: 2,
+        title: "Fig. 10: kp = 0.1, kd = 0 shows no limit cycle".into(),
+        paper: "\"Fig. 10 shows the simulation results for kp = 0.1 and kd = 0. As observed, no limit cycle was occurred.\"".into(),
+        commands: vec![command(ctx, 0.1, 0.0)],
+        findings: describe(0.1, 0.0, &case),
+        figures,
+        data: vec![data],
+        errata: vec![],
+        verdict: if holds { Verdict::Holds } else { Verdict::DoesNotHold },
+        summary: format!("{}", case.class.class),
+    })
+}
+
+pub fn fig11(ctx: &Context) -> Result<ClaimReport> {
+    let (case, figures, data) = case(ctx, 0.5, 0.0, "fig11")?;
+    let holds = case.class.class == Class::LimitCycle;
+    Ok(ClaimReport {
+        number: 3,
+        title: "Fig. 11: kp = 0.5, kd = 0 ends in a limit cycle".into(),
+        paper: "\"Fig. 11 shows the results for kp = 0.5 and kd = 0 when a limit cycle occurs in the response.\"".into(),
+        commands: vec![command(ctx, 0.5, 0.0)],
+        findings: describe(0.5, 0.0, &case),
+        figures,
+        data: vec![data],
+        errata: vec![],
+        verdict: if holds { Verdict::Holds } else { Verdict::DoesNotHold },
+        summary: format!(
+            "{}, {:.3} rad at {:.4} Hz",
+            case.class.class,
+            case.class.amplitude_rad.unwrap_or(f64::NAN),
+            case.class.frequency_hz.unwrap_or(f64::NAN)
+        ),
+    })
+}
+
+/// The paper's reported minimum derivative gain at kp = 0.5 (Sec. IV-A).
+const PAPER_KD_MIN: f64 = 0.025;
+
+pub fn fig12(ctx: &Context) -> Result<ClaimReport> {
+    let (below, mut figures, below_data) = case(ctx, 0.5, 0.01, "fig12a")?;
+    let (above, above_figures, above_data) = case(ctx, 0.5, 0.026, "fig12b")?;
+    figures.extend(above_figures);
+    let cases_hold =
+        below.class.class == Class::LimitCycle && above.class.class == Class::Converged;
+    let eq29 = conditions::eq29_kd_min(&ctx.paper, 0.5);
+    let exact_paper = conditions::hurwitz_kd_min(&ctx.paper, 0.5);
+    let exact_fluid = conditions::hurwitz_kd_min(&ctx.fluid, 0.5);
+    let mut findings = format!(
+        "{}\n\n{}\n\n",
+        describe(0.5, 0.01, &below),
+        describe(0.5, 0.026, &above)
+    );
+    let _ = write!(
+        findings,
+        "kd_min at kp = 0.5 by each method (the paper reports {PAPER_KD_MIN}):\n\n\
+         | method | kd_min (A·s/rad) | vs 0.025 |\n|---|---|---|\n\
+         | eq. 29 as printed (τ_l = J/b) | {eq29:.5} | {:+.1} % |\n\
+         | exact Routh–Hurwitz, b_lin = b | {exact_paper:.5} | {:+.1} % |\n\
+         | exact Routh–Hurwitz, b_lin = b + 2℘2 | {exact_fluid:.5} | {:+.1} % |\n",
+        100.0 * (eq29 / PAPER_KD_MIN - 1.0),
+        100.0 * (exact_paper / PAPER_KD_MIN - 1.0),
+        100.0 * (exact_fluid / PAPER_KD_MIN - 1.0),
+    );
+    // The simulations bracket the boundary; the model's own boundary is the
+    // exact one with the fluid damping (for small velocities the full model
+    // is exactly that linear model).
+    let bracketed = exact_fluid > 0.01 && exact_fluid < 0.026;
+    let reported_value = (exact_fluid / PAPER_KD_MIN - 1.0).abs() < 0.01;
+    let _ = write!(
+        findings,
+        "\nThe simulations put the boundary between 0.01 and 0.026, as the paper's do. Eq. 29 with Table I gives \
+         {eq29:.4}, not 0.025 (E7): it would call kd = 0.026 unsafe. The model's own boundary (exact, with the \
+         fluid damping that the full model has about zero velocity) is {exact_fluid:.4}.",
+    );
+    Ok(ClaimReport {
+        number: 4,
+        title: "Fig. 12: kd = 0.01 cycles, kd = 0.026 settles; kd_min = 0.025".into(),
+        paper: "\"The calculated value of k_d for the current system is k_d = 0.025 … Fig. 12 compares the results for \
+                kd = 0.01 (kd < k_d) and kd = 0.026 … limit cycle oscillations can be avoided by applying kd ≥ k_d.\""
+            .into(),
+        commands: vec![command(ctx, 0.5, 0.01), command(ctx, 0.5, 0.026)],
+        findings,
+        figures,
+        data: vec![below_data, above_data],
+        errata: vec!["E2 (damping of the linearisation)", "E7 (eq. 29 does not give 0.025)"],
+        verdict: match (cases_hold && bracketed, reported_value) {
+            (true, true) => Verdict::Holds,
+            (true, false) => Verdict::HoldsWithDifferentValue,
+            _ => Verdict::DoesNotHold,
+        },
+        summary: format!(
+            "0.01 {}, 0.026 {}; kd_min = {exact_fluid:.4} (exact, fluid damping), eq. 29 gives {eq29:.4}",
+            below.class.class, above.class.class
+        ),
+    })
+}
