@@ -1,0 +1,97 @@
+//! The simulator's bookkeeping: sampling grid, breakpoints, divergence.
+
+use mrlc_core::controller::{CurrentPulse, Excitation, ReferenceStep};
+use mrlc_core::simulate::{Sample, Termination};
+use mrlc_core::{classify, Class, ClassifierOptions, Preset, Scenario, SimulationOptions};
+
+fn model(kp: f64, kd: f64) -> mrlc_core::Model {
+    Preset::paper().with_gains(kp, kd).unwrap().model().unwrap()
+}
+
+#[test]
+fn samples_lie_on_the_grid_and_match_the_end_state() {
+    let scenario = Scenario {
+        end_s: 7.3,
+        ..Scenario::default()
+    };
+    let options = SimulationOptions {
+        sample_rate_hz: Some(10.0),
+        ..Default::default()
+    };
+    let mut samples: Vec<Sample> = Vec::new();
+    let sim =
+        mrlc_core::simulate(&model(0.5, 0.0), &scenario, &options, |s| samples.push(*s)).unwrap();
+    assert_eq!(samples.len(), 74, "0, 0.1, …, 7.3 s");
+    for (k, s) in samples.iter().enumerate() {
+        assert!(
+            (s.time_s - k as f64 / 10.0).abs() < 1e-12,
+            "{k}: {}",
+            s.time_s
+        );
+    }
+    let last = samples.last().unwrap();
+    assert_eq!(last.position_rad, sim.final_state[0]);
+}
+
+#[test]
+fn a_current_pulse_and_a_reference_step_are_integrated_across_their_edges() {
+    let excitation = Excitation {
+        reference_step: Some(ReferenceStep {
+            time_s: 1.0,
+            position_rad: 0.3,
+        }),
+        current_pulse: Some(CurrentPulse {
+            start_s: 2.0,
+            end_s: 4.0,
+            current_a: 0.1,
+        }),
+    };
+    let scenario = Scenario {
+        initial_state: [0.0; 4],
+        end_s: 200.0,
+        excitation,
+        ..Scenario::default()
+    };
+    let options = SimulationOptions {
+        sample_rate_hz: Some(100.0),
+        ..Default::default()
+    };
+    let mut samples: Vec<Sample> = Vec::new();
+    let sim =
+        mrlc_core::simulate(&model(0.1, 0.0), &scenario, &options, |s| samples.push(*s)).unwrap();
+    // The current jumps by the pulse exactly at its edges.
+    let at = |t: f64| {
+        samples
+            .iter()
+            .find(|s| (s.time_s - t).abs() < 1e-9)
+            .unwrap()
+    };
+    let before = at(1.99).current_a;
+    let during = at(2.0).current_a;
+    assert!((during - before - 0.1).abs() < 0.01, "{before} → {during}");
+    // kp = 0.1 settles at the new reference.
+    let c = classify(&sim, &ClassifierOptions::default());
+    assert_eq!(c.class, Class::Converged, "{}", c.reason);
+    assert!(
+        (sim.final_state[0] - 0.3).abs() < 1e-3,
+        "{}",
+        sim.final_state[0]
+    );
+}
+
+#[test]
+fn passing_the_position_bound_ends_the_run_as_diverged_with_its_time() {
+    let options = SimulationOptions {
+        position_bound_rad: 1.0,
+        ..Default::default()
+    };
+    let sim =
+        mrlc_core::simulate(&model(0.5, 0.0), &Scenario::default(), &options, |_| {}).unwrap();
+    let Termination::PositionBound { time_s, .. } = sim.termination else {
+        panic!("{:?}", sim.termination)
+    };
+    assert!(time_s > 1.0 && time_s < 300.0);
+    let c = classify(&sim, &ClassifierOptions::default());
+    assert_eq!(c.class, Class::Diverged);
+    assert!(c.reason.contains("passed the bound"), "{}", c.reason);
+}
