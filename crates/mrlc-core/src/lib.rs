@@ -33,6 +33,7 @@ pub mod clutch;
 pub mod controller;
 pub mod fluid;
 pub mod magnetic;
+pub mod measure;
 pub mod model;
 pub mod ode;
 pub mod preset;

@@ -1,0 +1,674 @@
+//! The limit cycle in a logged trajectory: frequency and amplitude, with
+//! their uncertainty, from (time, position) samples as a rig records them.
+//!
+//! The log may be quantised by an encoder, noisy, slowly drifting, unevenly
+//! sampled, and may start with a transient (the paper's 100 mA pulse, or the
+//! approach to the cycle). The estimator, in order (`docs/measurement.md`):
+//!
+//! 1. **Centre line.** A first guess is the median of the log's second half;
+//!    a rough period from its crossings then sets a running mean over exactly
+//!    one period, which removes the oscillation (every harmonic) and keeps any
+//!    slow drift. This is refined once with the better period.
+//! 2. **Crossings.** A Schmitt trigger with a band of ±`hysteresis_fraction`
+//!    of the half-range finds each passage of the detrended position through
+//!    zero, immune to chatter from noise and encoder steps; the crossing time
+//!    is where a least-squares line through every sample inside the band
+//!    meets zero, so it averages quantisation and noise and needs no even
+//!    sampling.
+//! 3. **Cycles.** Each pair of upward crossings is a cycle; its amplitude is
+//!    half its peak-to-peak, each peak from a least-squares parabola over
+//!    ±`peak_window_fraction` of a period around the extreme sample.
+//! 4. **Transient.** Walking back from the last cycle, cycles are kept while
+//!    period and amplitude stay within `steady_tolerance` of the medians of
+//!    the final cycles; the first that does not marks the transient's end.
+//! 5. **Estimates.** The period is the common slope of a least-squares line
+//!    through the up- and down-crossing times of the steady cycles against
+//!    their index (separate intercepts); its standard error, from the
+//!    residuals, is the stated uncertainty. The amplitude is the mean over
+//!    the steady cycles, its uncertainty the standard error of that mean.
+//!
+//! The uncertainties are statistical (one standard deviation) and do not
+//! include systematic errors of the logger (a wrong clock, a miscounted
+//! encoder resolution).
+
+use serde::{Deserialize, Serialize};
+
+/// Settings of the estimator.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct CycleOptions {
+    /// Half-width of the Schmitt trigger's band, as a fraction of the cycle's
+    /// half-range (amplitude). Must exceed the noise and quantisation
+    /// relative to the amplitude. Default 0.25.
+    pub hysteresis_fraction: f64,
+    /// Largest relative deviation of a cycle's period or amplitude from the
+    /// medians of the final cycles for it to count as steady. Default 0.02.
+    pub steady_tolerance: f64,
+    /// Fewest steady full cycles needed for an estimate. Default 3.
+    pub min_cycles: usize,
+    /// Samples before this time are ignored, s. Default `None` (the
+    /// transient is found automatically).
+    pub skip_before_s: Option<f64>,
+    /// Half-width of the peak fit, as a fraction of the period. Default 1/16
+    /// (a parabola then misses a sinusoid's peak by under 0.05 %).
+    pub peak_window_fraction: f64,
+}
+
+impl Default for CycleOptions {
+    fn default() -> Self {
+        CycleOptions {
+            hysteresis_fraction: 0.25,
+            steady_tolerance: 0.02,
+            min_cycles: 3,
+            skip_before_s: None,
+            peak_window_fraction: 1.0 / 16.0,
+        }
+    }
+}
+
+/// One full cycle between two upward crossings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct CycleRecord {
+    /// Time of the upward crossing that starts the cycle, s.
+    pub start_s: f64,
+    pub period_s: f64,
+    /// Half the peak-to-peak of the detrended position, rad.
+    pub amplitude_rad: f64,
+    /// Whether the cycle belongs to the steady part used for the estimates.
+    pub steady: bool,
+}
+
+/// The measured limit cycle.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CycleMeasurement {
+    pub frequency_hz: f64,
+    /// One standard error of the frequency, Hz.
+    pub frequency_std_hz: f64,
+    pub period_s: f64,
+    /// One standard error of the period, s.
+    pub period_std_s: f64,
+    /// Mean half peak-to-peak over the steady cycles, rad.
+    pub amplitude_rad: f64,
+    /// Standard error of that mean, rad.
+    pub amplitude_std_rad: f64,
+    /// Amplitude ratio per period over the steady cycles (1 for a settled cycle).
+    pub growth_per_period: f64,
+    /// Mean of the centre line over the steady cycles, rad.
+    pub centre_rad: f64,
+    /// Slope of the centre line over the steady cycles, rad/s.
+    pub drift_rad_s: f64,
+    /// RMS residual of the crossing times about the fitted period, s.
+    pub crossing_jitter_s: f64,
+    /// Start and end of the steady part, s.
+    pub steady_from_s: f64,
+    pub steady_to_s: f64,
+    pub cycles_used: usize,
+    pub cycles_detected: usize,
+    /// Every detected cycle, in time order.
+    pub cycles: Vec<CycleRecord>,
+}
+
+/// Why a log could not be measured.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MeasureError {
+    #[error("{time} time samples but {position} position samples")]
+    LengthMismatch { time: usize, position: usize },
+    #[error("{quantity} sample {index} is {value}; every sample must be finite")]
+    NotFinite {
+        quantity: &'static str,
+        index: usize,
+        value: f64,
+    },
+    #[error("time must increase: sample {index} is at {time_s} s, after {previous_s} s")]
+    TimeNotIncreasing {
+        index: usize,
+        previous_s: f64,
+        time_s: f64,
+    },
+    #[error("{count} samples to analyse; at least {needed} are needed")]
+    TooFewSamples { count: usize, needed: usize },
+    #[error("no oscillation: {reason}")]
+    NoOscillation { reason: String },
+    #[error("{found} cycles found, {steady} of them steady; at least {needed} steady cycles are needed (log longer, or loosen the steady tolerance)")]
+    TooFewCycles {
+        found: usize,
+        steady: usize,
+        needed: usize,
+    },
+    #[error("{field} = {value} is out of range: allowed {allowed}")]
+    InvalidOption {
+        field: &'static str,
+        value: f64,
+        allowed: &'static str,
+    },
+}
+
+const MIN_SAMPLES: usize = 16;
+
+impl CycleOptions {
+    pub fn validate(&self) -> Result<(), MeasureError> {
+        let bad = |field, value: f64, allowed| MeasureError::InvalidOption {
+            field,
+            value,
+            allowed,
+        };
+        let h = self.hysteresis_fraction;
+        if !(h > 0.0 && h < 1.0) {
+            return Err(bad("hysteresis_fraction", h, "in (0, 1)"));
+        }
+        let s = self.steady_tolerance;
+        if !(s > 0.0 && s.is_finite()) {
+            return Err(bad("steady_tolerance", s, "> 0 and finite"));
+        }
+        if self.min_cycles < 2 {
+            return Err(bad("min_cycles", self.min_cycles as f64, ">= 2"));
+        }
+        let w = self.peak_window_fraction;
+        if !(w > 0.0 && w <= 0.25) {
+            return Err(bad("peak_window_fraction", w, "in (0, 0.25]"));
+        }
+        if let Some(t) = self.skip_before_s {
+            if !t.is_finite() {
+                return Err(bad("skip_before_s", t, "finite"));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Checks that the samples are usable: equal lengths, finite, time strictly
+/// increasing. Indices in the error are 0-based sample indices.
+pub fn validate_samples(time_s: &[f64], position_rad: &[f64]) -> Result<(), MeasureError> {
+    if time_s.len() != position_rad.len() {
+        return Err(MeasureError::LengthMismatch {
+            time: time_s.len(),
+            position: position_rad.len(),
+        });
+    }
+    for (index, (&t, &x)) in time_s.iter().zip(position_rad).enumerate() {
+        if !t.is_finite() {
+            return Err(MeasureError::NotFinite {
+                quantity: "time",
+                index,
+                value: t,
+            });
+        }
+        if !x.is_finite() {
+            return Err(MeasureError::NotFinite {
+                quantity: "position",
+                index,
+                value: x,
+            });
+        }
+        if index > 0 && t <= time_s[index - 1] {
+            return Err(MeasureError::TimeNotIncreasing {
+                index,
+                previous_s: time_s[index - 1],
+                time_s: t,
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Measures the limit cycle in a log of θ(t) (see the module docs).
+pub fn measure_cycle(
+    time_s: &[f64],
+    position_rad: &[f64],
+    options: &CycleOptions,
+) -> Result<CycleMeasurement, MeasureError> {
+    options.validate()?;
+    validate_samples(time_s, position_rad)?;
+    let first = options
+        .skip_before_s
+        .map_or(0, |skip| time_s.partition_point(|&t| t < skip));
+    let (t, x) = (&time_s[first..], &position_rad[first..]);
+    if t.len() < MIN_SAMPLES {
+        return Err(MeasureError::TooFewSamples {
+            count: t.len(),
+            needed: MIN_SAMPLES,
+        });
+    }
+
+    // Pass 1: a constant centre from the second half, where the cycle lives.
+    let tail = &x[x.len() / 2..];
+    let centre = quantile(tail, 0.5);
+    let half_range = 0.5 * (quantile(tail, 0.98) - quantile(tail, 0.02));
+    if half_range <= 0.0 {
+        return Err(MeasureError::NoOscillation {
+            reason: "the position is constant over the second half of the log".into(),
+        });
+    }
+    let band = options.hysteresis_fraction * half_range;
+    let y: Vec<f64> = x.iter().map(|v| v - centre).collect();
+    let (ups, _) = crossings(t, &y, band);
+    let mut period = recent_period(&ups).ok_or_else(|| MeasureError::NoOscillation {
+        reason: format!(
+            "fewer than 3 upward crossings of the centre {centre:.6} rad (half-range {half_range:.3e} rad)"
+        ),
+    })?;
+
+    // Passes 2 and 3: a running mean over one period as the centre line.
+    let mean = RunningMean::new(t, x);
+    let mut y = Vec::new();
+    let mut ups = Vec::new();
+    let mut downs = Vec::new();
+    for _ in 0..2 {
+        y = t
+            .iter()
+            .zip(x)
+            .map(|(&ti, &xi)| xi - mean.over(ti, period))
+            .collect();
+        (ups, downs) = crossings(t, &y, band);
+        period = recent_period(&ups).ok_or_else(|| MeasureError::NoOscillation {
+            reason: "fewer than 3 upward crossings about the running mean".into(),
+        })?;
+    }
+
+    let half_window = options.peak_window_fraction * period;
+    let mut cycles: Vec<CycleRecord> = ups
+        .windows(2)
+        .map(|w| CycleRecord {
+            start_s: w[0],
+            period_s: w[1] - w[0],
+            amplitude_rad: 0.5 * peak_to_peak(t, &y, w[0], w[1], half_window),
+            steady: false,
+        })
+        .collect();
+    let steady = steady_suffix(&cycles, options);
+    let found = cycles.len();
+    if steady < options.min_cycles {
+        return Err(MeasureError::TooFewCycles {
+            found,
+            steady,
+            needed: options.min_cycles,
+        });
+    }
+    for c in &mut cycles[found - steady..] {
+        c.steady = true;
+    }
+    let used = &cycles[found - steady..];
+    let steady_from_s = used[0].start_s;
+    let steady_to_s = ups[ups.len() - 1];
+
+    // Common slope through the up- and down-crossings of the steady part.
+    let ups_used = &ups[ups.len() - steady - 1..];
+    let downs_used: Vec<f64> = downs
+        .iter()
+        .copied()
+        .filter(|&d| d > steady_from_s && d < steady_to_s)
+        .collect();
+    let fit = common_slope(&[ups_used, &downs_used]);
+    let period_s = fit.slope;
+    let amplitudes: Vec<f64> = used.iter().map(|c| c.amplitude_rad).collect();
+    let (amplitude_rad, amplitude_spread) = mean_and_std(&amplitudes);
+    let growth_per_period = (amplitudes[steady - 1] / amplitudes[0]).powf(1.0 / (steady - 1) as f64);
+    let centres: Vec<f64> = ups_used.iter().map(|&u| mean.over(u, period_s)).collect();
+    let centre_fit = common_slope_xy(ups_used, &centres);
+
+    Ok(CycleMeasurement {
+        frequency_hz: 1.0 / period_s,
+        frequency_std_hz: fit.slope_std / (period_s * period_s),
+        period_s,
+        period_std_s: fit.slope_std,
+        amplitude_rad,
+        amplitude_std_rad: amplitude_spread / (steady as f64).sqrt(),
+        growth_per_period,
+        centre_rad: mean_and_std(&centres).0,
+        drift_rad_s: centre_fit,
+        crossing_jitter_s: fit.residual_rms,
+        steady_from_s,
+        steady_to_s,
+        cycles_used: steady,
+        cycles_detected: found,
+        cycles,
+    })
+}
+
+/// Upward and downward zero crossings of `y` through a Schmitt trigger of
+/// half-band `band`, each timed by a least-squares line through the samples
+/// inside the band.
+fn crossings(t: &[f64], y: &[f64], band: f64) -> (Vec<f64>, Vec<f64>) {
+    let mut ups = Vec::new();
+    let mut downs = Vec::new();
+    // +1: last seen above the band, -1: below, 0: not yet outside it.
+    let mut side = 0i8;
+    let mut last_outside = 0usize;
+    for (i, &v) in y.iter().enumerate() {
+        if v >= band {
+            if side == -1 {
+                if let Some(c) = zero_of_line(&t[last_outside..=i], &y[last_outside..=i]) {
+                    ups.push(c);
+                }
+            }
+            side = 1;
+            last_outside = i;
+        } else if v <= -band {
+            if side == 1 {
+                if let Some(c) = zero_of_line(&t[last_outside..=i], &y[last_outside..=i]) {
+                    downs.push(c);
+                }
+            }
+            side = -1;
+            last_outside = i;
+        }
+    }
+    (ups, downs)
+}
+
+/// Where the least-squares line through (t, y) crosses zero, if it is not flat.
+fn zero_of_line(t: &[f64], y: &[f64]) -> Option<f64> {
+    let n = t.len() as f64;
+    let t_mean = t.iter().sum::<f64>() / n;
+    let y_mean = y.iter().sum::<f64>() / n;
+    let (mut sty, mut stt) = (0.0, 0.0);
+    for (&ti, &yi) in t.iter().zip(y) {
+        sty += (ti - t_mean) * (yi - y_mean);
+        stt += (ti - t_mean) * (ti - t_mean);
+    }
+    let slope = sty / stt;
+    (stt > 0.0 && slope != 0.0 && slope.is_finite()).then(|| t_mean - y_mean / slope)
+}
+
+/// Median spacing of the last upward crossings (up to 8 cycles), if there are
+/// at least two cycles.
+fn recent_period(ups: &[f64]) -> Option<f64> {
+    if ups.len() < 3 {
+        return None;
+    }
+    let spacings: Vec<f64> = ups[ups.len().saturating_sub(9)..]
+        .windows(2)
+        .map(|w| w[1] - w[0])
+        .collect();
+    Some(quantile(&spacings, 0.5))
+}
+
+/// Peak-to-peak of `y` on [from, to), each extreme refined by a parabola.
+fn peak_to_peak(t: &[f64], y: &[f64], from: f64, to: f64, half_window: f64) -> f64 {
+    let (i0, i1) = (t.partition_point(|&v| v < from), t.partition_point(|&v| v < to));
+    let (mut imax, mut imin) = (i0, i0);
+    for i in i0..i1 {
+        if y[i] > y[imax] {
+            imax = i;
+        }
+        if y[i] < y[imin] {
+            imin = i;
+        }
+    }
+    refined_extreme(t, y, imax, half_window) - refined_extreme(t, y, imin, half_window)
+}
+
+/// The vertex of a least-squares parabola through the samples within
+/// `half_window` of sample `i`; the sample itself when the fit is unusable
+/// (too few samples, or a vertex outside the window).
+fn refined_extreme(t: &[f64], y: &[f64], i: usize, half_window: f64) -> f64 {
+    let centre = t[i];
+    let lo = t.partition_point(|&v| v < centre - half_window);
+    let hi = t.partition_point(|&v| v <= centre + half_window);
+    if hi - lo < 5 {
+        return y[i];
+    }
+    // Normal equations of y ≈ c0 + c1·u + c2·u², u scaled to [-1, 1].
+    let mut s = [0.0; 5];
+    let mut r = [0.0; 3];
+    for k in lo..hi {
+        let u = (t[k] - centre) / half_window;
+        let mut p = 1.0;
+        for (j, sj) in s.iter_mut().enumerate() {
+            *sj += p;
+            if j < 3 {
+                r[j] += p * y[k];
+            }
+            p *= u;
+        }
+    }
+    let m = [[s[0], s[1], s[2]], [s[1], s[2], s[3]], [s[2], s[3], s[4]]];
+    let Some([c0, c1, c2]) = solve3(m, r) else {
+        return y[i];
+    };
+    let vertex = -c1 / (2.0 * c2);
+    if c2 == 0.0 || !vertex.is_finite() || vertex.abs() > 1.0 {
+        return y[i];
+    }
+    c0 - c1 * c1 / (4.0 * c2)
+}
+
+/// Cramer's rule for a 3×3 system; `None` when singular.
+fn solve3(m: [[f64; 3]; 3], r: [f64; 3]) -> Option<[f64; 3]> {
+    let det = |a: [[f64; 3]; 3]| {
+        a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1])
+            - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0])
+            + a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0])
+    };
+    let d = det(m);
+    if d == 0.0 || !d.is_finite() {
+        return None;
+    }
+    let mut out = [0.0; 3];
+    for (col, o) in out.iter_mut().enumerate() {
+        let mut a = m;
+        for row in 0..3 {
+            a[row][col] = r[row];
+        }
+        *o = det(a) / d;
+    }
+    Some(out)
+}
+
+/// How many of the last cycles are steady (see the module docs, step 4).
+fn steady_suffix(cycles: &[CycleRecord], options: &CycleOptions) -> usize {
+    let reference = &cycles[cycles.len().saturating_sub(2 * options.min_cycles)..];
+    if reference.is_empty() {
+        return 0;
+    }
+    let periods: Vec<f64> = reference.iter().map(|c| c.period_s).collect();
+    let amplitudes: Vec<f64> = reference.iter().map(|c| c.amplitude_rad).collect();
+    let (p_ref, a_ref) = (quantile(&periods, 0.5), quantile(&amplitudes, 0.5));
+    let tol = options.steady_tolerance;
+    cycles
+        .iter()
+        .rev()
+        .take_while(|c| {
+            (c.period_s / p_ref - 1.0).abs() <= tol && (c.amplitude_rad / a_ref - 1.0).abs() <= tol
+        })
+        .count()
+}
+
+/// A least-squares slope shared by several series of equally spaced events
+/// (each its own intercept), with its standard error.
+struct SlopeFit {
+    slope: f64,
+    slope_std: f64,
+    residual_rms: f64,
+}
+
+fn common_slope(series: &[&[f64]]) -> SlopeFit {
+    let (mut sxy, mut sxx, mut count, mut groups) = (0.0, 0.0, 0usize, 0usize);
+    for s in series.iter().filter(|s| s.len() >= 2) {
+        let n = s.len() as f64;
+        let k_mean = (n - 1.0) / 2.0;
+        let t_mean = s.iter().sum::<f64>() / n;
+        for (k, &v) in s.iter().enumerate() {
+            sxy += (k as f64 - k_mean) * (v - t_mean);
+            sxx += (k as f64 - k_mean).powi(2);
+        }
+        count += s.len();
+        groups += 1;
+    }
+    let slope = sxy / sxx;
+    let mut rss = 0.0;
+    for s in series.iter().filter(|s| s.len() >= 2) {
+        let n = s.len() as f64;
+        let k_mean = (n - 1.0) / 2.0;
+        let t_mean = s.iter().sum::<f64>() / n;
+        for (k, &v) in s.iter().enumerate() {
+            rss += (v - t_mean - slope * (k as f64 - k_mean)).powi(2);
+        }
+    }
+    let dof = count.saturating_sub(groups + 1).max(1) as f64;
+    SlopeFit {
+        slope,
+        slope_std: (rss / dof / sxx).sqrt(),
+        residual_rms: (rss / count as f64).sqrt(),
+    }
+}
+
+/// Least-squares slope of y against x.
+fn common_slope_xy(x: &[f64], y: &[f64]) -> f64 {
+    let n = x.len() as f64;
+    let (xm, ym) = (x.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
+    let (mut sxy, mut sxx) = (0.0, 0.0);
+    for (&a, &b) in x.iter().zip(y) {
+        sxy += (a - xm) * (b - ym);
+        sxx += (a - xm) * (a - xm);
+    }
+    if sxx > 0.0 {
+        sxy / sxx
+    } else {
+        0.0
+    }
+}
+
+fn mean_and_std(v: &[f64]) -> (f64, f64) {
+    let n = v.len() as f64;
+    let mean = v.iter().sum::<f64>() / n;
+    if v.len() < 2 {
+        return (mean, 0.0);
+    }
+    let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0);
+    (mean, var.sqrt())
+}
+
+/// The q-quantile of `v` (nearest rank on a sorted copy).
+fn quantile(v: &[f64], q: f64) -> f64 {
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    s[((s.len() - 1) as f64 * q).round() as usize]
+}
+
+/// Running mean of a sampled signal over a window, from its cumulative
+/// trapezoid integral (exact for the piecewise-linear interpolant, so uneven
+/// sampling needs no resampling).
+struct RunningMean<'a> {
+    t: &'a [f64],
+    x: &'a [f64],
+    integral: Vec<f64>,
+}
+
+impl<'a> RunningMean<'a> {
+    fn new(t: &'a [f64], x: &'a [f64]) -> Self {
+        let mut integral = Vec::with_capacity(t.len());
+        let mut acc = 0.0;
+        integral.push(0.0);
+        for i in 1..t.len() {
+            acc += 0.5 * (t[i] - t[i - 1]) * (x[i] + x[i - 1]);
+            integral.push(acc);
+        }
+        RunningMean { t, x, integral }
+    }
+
+    fn integral_at(&self, time: f64) -> f64 {
+        let k = self.t.partition_point(|&v| v <= time).clamp(1, self.t.len() - 1) - 1;
+        let dt = time - self.t[k];
+        let h = self.t[k + 1] - self.t[k];
+        let x_at = self.x[k] + (self.x[k + 1] - self.x[k]) * dt / h;
+        self.integral[k] + 0.5 * dt * (self.x[k] + x_at)
+    }
+
+    /// Mean over a window of `width` centred on `time`, shifted to stay
+    /// inside the log at its ends.
+    fn over(&self, time: f64, width: f64) -> f64 {
+        let (first, last) = (self.t[0], self.t[self.t.len() - 1]);
+        let width = width.min(last - first);
+        let a = (time - 0.5 * width).clamp(first, last - width);
+        let b = a + width;
+        (self.integral_at(b) - self.integral_at(a)) / width
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    fn sine_log(f: f64, amp: f64, secs: f64, dt: f64) -> (Vec<f64>, Vec<f64>) {
+        let n = (secs / dt) as usize;
+        let t: Vec<f64> = (0..n).map(|i| i as f64 * dt).collect();
+        let x = t.iter().map(|&t| amp * (2.0 * PI * f * t).sin()).collect();
+        (t, x)
+    }
+
+    #[test]
+    fn clean_sine_gives_its_frequency_and_amplitude() {
+        let (t, x) = sine_log(1.9048, 0.3, 20.0, 1e-3);
+        let m = measure_cycle(&t, &x, &CycleOptions::default()).unwrap();
+        // A pure sine: the frequency to 1e-6 and the amplitude to the peak
+        // fit's stated bias (0.05 %).
+        assert!((m.frequency_hz / 1.9048 - 1.0).abs() < 1e-6, "{m:?}");
+        assert!((m.amplitude_rad / 0.3 - 1.0).abs() < 5e-4, "{m:?}");
+        assert!(m.cycles_used >= 30);
+    }
+
+    #[test]
+    fn quantised_drifting_unevenly_sampled_sine() {
+        // Encoder of 4096 counts/rev, drift 5 mrad/s, sampling jitter ±0.3 ms.
+        let q = 2.0 * PI / 4096.0;
+        let n = 30_000;
+        let t: Vec<f64> = (0..n)
+            .map(|i| i as f64 * 1e-3 + 3e-4 * ((i as f64 * 0.7).sin()))
+            .collect();
+        let x: Vec<f64> = t
+            .iter()
+            .map(|&t| {
+                let v = 0.2 * (2.0 * PI * 2.4876 * t).sin() + 5e-3 * t + 0.1;
+                (v / q).round() * q
+            })
+            .collect();
+        let m = measure_cycle(&t, &x, &CycleOptions::default()).unwrap();
+        assert!((m.frequency_hz / 2.4876 - 1.0).abs() < 1e-4, "{m:?}");
+        assert!((m.amplitude_rad / 0.2 - 1.0).abs() < 5e-3, "{m:?}");
+        assert!((m.drift_rad_s - 5e-3).abs() < 5e-4, "{m:?}");
+    }
+
+    #[test]
+    fn transient_is_skipped() {
+        // A decaying large swing at another frequency, then the cycle.
+        let (t, _) = sine_log(1.0, 1.0, 30.0, 1e-3);
+        let x: Vec<f64> = t
+            .iter()
+            .map(|&t| {
+                if t < 8.0 {
+                    (1.0 - t / 8.0) * 0.8 * (2.0 * PI * 0.7 * t).sin()
+                } else {
+                    0.25 * (2.0 * PI * 1.5 * (t - 8.0)).sin()
+                }
+            })
+            .collect();
+        let m = measure_cycle(&t, &x, &CycleOptions::default()).unwrap();
+        assert!(m.steady_from_s >= 8.0, "{m:?}");
+        assert!((m.frequency_hz / 1.5 - 1.0).abs() < 1e-5, "{m:?}");
+    }
+
+    #[test]
+    fn malformed_input_is_refused_with_the_index() {
+        let t = [0.0, 1.0, 1.0, 2.0];
+        let x = [0.0; 4];
+        assert_eq!(
+            validate_samples(&t, &x),
+            Err(MeasureError::TimeNotIncreasing {
+                index: 2,
+                previous_s: 1.0,
+                time_s: 1.0
+            })
+        );
+        let x = [0.0, f64::NAN, 0.0, 0.0];
+        assert!(matches!(
+            validate_samples(&[0.0, 1.0, 2.0, 3.0], &x),
+            Err(MeasureError::NotFinite { index: 1, .. })
+        ));
+        let (t, x) = sine_log(1.0, 1.0, 2.5, 1e-3);
+        assert!(matches!(
+            measure_cycle(&t, &x, &CycleOptions::default()),
+            Err(MeasureError::NoOscillation { .. } | MeasureError::TooFewCycles { .. })
+        ));
+    }
+}
