@@ -20,6 +20,10 @@ pub enum Command {
     Simulate(crate::commands::simulate::SimulateArgs),
     /// Draw the figures (PNG and SVG) of a `mrlc simulate --out DIR` folder.
     Plot(crate::commands::plot::PlotArgs),
+    /// Measure the limit cycle (frequency, amplitude, uncertainty) in an encoder log.
+    Measure(crate::commands::measure::MeasureArgs),
+    /// Fit τ_T and k_T/J to measured (kp, kd, frequency) points (model.md §7).
+    Identify(crate::commands::identify::IdentifyArgs),
     /// Show the built-in presets.
     #[command(subcommand)]
     Preset(crate::commands::preset::PresetCommand),

@@ -3,6 +3,7 @@
 
 mod args;
 mod commands;
+mod log;
 mod plot;
 
 use clap::Parser;

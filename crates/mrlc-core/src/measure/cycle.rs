@@ -301,7 +301,8 @@ pub fn measure_cycle(
     let period_s = fit.slope;
     let amplitudes: Vec<f64> = used.iter().map(|c| c.amplitude_rad).collect();
     let (amplitude_rad, amplitude_spread) = mean_and_std(&amplitudes);
-    let growth_per_period = (amplitudes[steady - 1] / amplitudes[0]).powf(1.0 / (steady - 1) as f64);
+    let growth_per_period =
+        (amplitudes[steady - 1] / amplitudes[0]).powf(1.0 / (steady - 1) as f64);
     let centres: Vec<f64> = ups_used.iter().map(|&u| mean.over(u, period_s)).collect();
     let centre_fit = common_slope_xy(ups_used, &centres);
 
@@ -384,7 +385,10 @@ fn recent_period(ups: &[f64]) -> Option<f64> {
 
 /// Peak-to-peak of `y` on [from, to), each extreme refined by a parabola.
 fn peak_to_peak(t: &[f64], y: &[f64], from: f64, to: f64, half_window: f64) -> f64 {
-    let (i0, i1) = (t.partition_point(|&v| v < from), t.partition_point(|&v| v < to));
+    let (i0, i1) = (
+        t.partition_point(|&v| v < from),
+        t.partition_point(|&v| v < to),
+    );
     let (mut imax, mut imin) = (i0, i0);
     for i in i0..i1 {
         if y[i] > y[imax] {
@@ -567,7 +571,11 @@ impl<'a> RunningMean<'a> {
     }
 
     fn integral_at(&self, time: f64) -> f64 {
-        let k = self.t.partition_point(|&v| v <= time).clamp(1, self.t.len() - 1) - 1;
+        let k = self
+            .t
+            .partition_point(|&v| v <= time)
+            .clamp(1, self.t.len() - 1)
+            - 1;
         let dt = time - self.t[k];
         let h = self.t[k + 1] - self.t[k];
         let x_at = self.x[k] + (self.x[k + 1] - self.x[k]) * dt / h;

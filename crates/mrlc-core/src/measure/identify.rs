@@ -175,6 +175,9 @@ pub struct Identification {
     /// Σ(residual/std)², and its degrees of freedom (n − 2).
     pub chi_square: f64,
     pub degrees_of_freedom: usize,
+    /// Factor applied to the covariance: χ²/dof for residual-based
+    /// uncertainties, max(1, χ²/dof) for given ones, 1 for assumed ones.
+    pub covariance_scale: f64,
     pub points: Vec<PointFit>,
     /// Present for an exact solve: one entry per point.
     pub sensitivity: Option<Vec<Sensitivity>>,
@@ -293,7 +296,12 @@ fn cost(points: &[MeasuredPoint], sigma: &[f64], log_a: f64, log_tau: f64) -> f6
         .iter()
         .zip(sigma)
         .map(|(p, s)| {
-            let f = predicted_frequency_hz(log_a.exp(), log_tau.exp(), p.kp_a_per_rad, p.kd_a_s_per_rad);
+            let f = predicted_frequency_hz(
+                log_a.exp(),
+                log_tau.exp(),
+                p.kp_a_per_rad,
+                p.kd_a_s_per_rad,
+            );
             ((p.frequency_hz - f) / s).powi(2)
         })
         .sum()
@@ -391,15 +399,18 @@ pub fn identify(
 
     let (jtj, _) = normal_equations(points, &sigma, log_a, log_tau);
     let dof = n - 2;
+    // Given uncertainties that the residuals contradict (χ²/dof > 1) are
+    // scaled up by χ²/dof (the Birge ratio squared), never down.
     let (source, scale) = if all_given {
-        (UncertaintySource::Given, 1.0)
+        let birge = if dof > 0 { best / dof as f64 } else { 1.0 };
+        (UncertaintySource::Given, birge.max(1.0))
     } else if dof == 0 {
         (UncertaintySource::Assumed, 1.0)
     } else {
         (UncertaintySource::Residuals, best / dof as f64)
     };
     let det = jtj[0][0] * jtj[1][1] - jtj[0][1] * jtj[1][0];
-    if !(det > 0.0) {
+    if det <= 0.0 || det.is_nan() {
         return Err(IdentifyError::NotIdentifiable {
             reason: "the points do not separate τ_T from k_T/J (singular fit)".into(),
         });
@@ -408,7 +419,7 @@ pub fn identify(
         [jtj[1][1] / det * scale, -jtj[0][1] / det * scale],
         [-jtj[1][0] / det * scale, jtj[0][0] / det * scale],
     ];
-    let coverage = if source == UncertaintySource::Residuals {
+    let coverage = if source == UncertaintySource::Residuals || scale > 1.0 {
         student_t_975(dof)
     } else {
         1.959_964
@@ -447,7 +458,9 @@ pub fn identify(
     } else {
         FitMethod::LeastSquares
     };
-    let sensitivity = (n == 2).then(|| exact_sensitivity(points, a, tau)).flatten();
+    let sensitivity = (n == 2)
+        .then(|| exact_sensitivity(points, a, tau))
+        .flatten();
     if n == 2 {
         let worst = fits
             .iter()
@@ -479,6 +492,7 @@ pub fn identify(
         uncertainty_source: source,
         chi_square: best,
         degrees_of_freedom: dof,
+        covariance_scale: scale,
         points: fits,
         sensitivity,
         alternatives,
@@ -627,9 +641,9 @@ fn fit_eq30(points: &[MeasuredPoint], sigma: &[f64]) -> Eq30Fit {
 /// to 30, then the first Cornish–Fisher term about the normal quantile).
 fn student_t_975(dof: usize) -> f64 {
     const TABLE: [f64; 30] = [
-        12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179,
-        2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064,
-        2.060, 2.056, 2.052, 2.048, 2.045, 2.042,
+        12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160,
+        2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056,
+        2.052, 2.048, 2.045, 2.042,
     ];
     match dof {
         0 => f64::INFINITY,
@@ -642,6 +656,7 @@ fn student_t_975(dof: usize) -> f64 {
 /// Table I's λ.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Fig13Comparison {
+    #[serde(flatten)]
     pub identification: Identification,
     pub table1_lambda_per_s: f64,
     pub table1_tau_t_s: f64,
@@ -672,8 +687,7 @@ pub fn paper_fig13(options: &IdentifyOptions) -> Result<Fig13Comparison, Identif
             p2.kp_a_per_rad,
             p2.kd_a_s_per_rad,
         ),
-        sqrt_law_second_frequency_hz: p1.frequency_hz
-            * (p2.kp_a_per_rad / p1.kp_a_per_rad).sqrt(),
+        sqrt_law_second_frequency_hz: p1.frequency_hz * (p2.kp_a_per_rad / p1.kp_a_per_rad).sqrt(),
     })
 }
 
@@ -708,7 +722,10 @@ mod tests {
             let re = a0 - a2 * w * w;
             let im = a1 * w - a3 * w.powi(3);
             assert!(re.abs() < 1e-12 * a0, "kp {kp} kd {kd}: Re p(jω) = {re}");
-            assert!(im.abs() < 1e-12 * a1 * w, "kp {kp} kd {kd}: Im p(jω) = {im}");
+            assert!(
+                im.abs() < 1e-12 * a1 * w,
+                "kp {kp} kd {kd}: Im p(jω) = {im}"
+            );
             // ω² = k_T·kp/(J + Bτ) directly (model.md §7, first form).
             assert!((w * w / (kt * kp / (j + b * tau)) - 1.0).abs() < 1e-12);
         }
@@ -730,7 +747,10 @@ mod tests {
         bumped[1].frequency_hz += h;
         let id2 = identify(&bumped, &IdentifyOptions::default()).unwrap();
         let fd = (id2.tau_t_s.value - id.tau_t_s.value) / h;
-        assert!((fd / s[1].dtau_t_dfrequency_s_per_hz - 1.0).abs() < 1e-3, "{fd} {s:?}");
+        assert!(
+            (fd / s[1].dtau_t_dfrequency_s_per_hz - 1.0).abs() < 1e-3,
+            "{fd} {s:?}"
+        );
     }
 
     #[test]
@@ -744,13 +764,22 @@ mod tests {
             .chain(id.alternatives.iter().map(|alt| alt.tau_t_s))
             .collect();
         assert!(taus.len() >= 2, "{taus:?}");
-        assert!(taus.iter().any(|t| (t / tau - 1.0).abs() < 1e-6), "{taus:?}");
+        assert!(
+            taus.iter().any(|t| (t / tau - 1.0).abs() < 1e-6),
+            "{taus:?}"
+        );
     }
 
     #[test]
     fn least_squares_recovers_parameters_and_covers_them() {
         let (a, tau) = (3.2, 1.0 / 7.69);
-        let gains = [(5.0, 0.5), (9.0, 1.0), (17.0, 2.0), (25.0, 3.0), (33.0, 4.0)];
+        let gains = [
+            (5.0, 0.5),
+            (9.0, 1.0),
+            (17.0, 2.0),
+            (25.0, 3.0),
+            (33.0, 4.0),
+        ];
         // Deterministic ±0.1 % perturbations.
         let wiggle = [1e-3, -1e-3, 5e-4, -5e-4, 0.0];
         let pts: Vec<MeasuredPoint> = gains
@@ -760,8 +789,16 @@ mod tests {
             .collect();
         let id = identify(&pts, &IdentifyOptions::default()).unwrap();
         assert_eq!(id.uncertainty_source, UncertaintySource::Residuals);
-        assert!(id.tau_t_s.low < tau && tau < id.tau_t_s.high, "{:?}", id.tau_t_s);
-        assert!((id.tau_t_s.value / tau - 1.0).abs() < 0.05, "{:?}", id.tau_t_s);
+        assert!(
+            id.tau_t_s.low < tau && tau < id.tau_t_s.high,
+            "{:?}",
+            id.tau_t_s
+        );
+        assert!(
+            (id.tau_t_s.value / tau - 1.0).abs() < 0.05,
+            "{:?}",
+            id.tau_t_s
+        );
     }
 
     #[test]
@@ -769,7 +806,10 @@ mod tests {
         // kd = 0: a·kp = ω²(1 + ω²τ²) is linear in (a, τ²), so
         // τ² = (ω2² − rω1²)/(rω1⁴ − ω2⁴), r = kp2/kp1.
         let cmp = paper_fig13(&IdentifyOptions::default()).unwrap();
-        let (w1, w2) = ((2.0 * PI * 1.9048f64).powi(2), (2.0 * PI * 2.4876f64).powi(2));
+        let (w1, w2) = (
+            (2.0 * PI * 1.9048f64).powi(2),
+            (2.0 * PI * 2.4876f64).powi(2),
+        );
         let tau = ((w2 - 2.0 * w1) / (2.0 * w1 * w1 - w2 * w2)).sqrt();
         let id = &cmp.identification;
         assert!((id.tau_t_s.value / tau - 1.0).abs() < 1e-9, "{id:?}");
@@ -790,7 +830,10 @@ mod tests {
             Err(IdentifyError::TooFewPoints { count: 1 })
         ));
         assert!(matches!(
-            identify(&[point(1.0, 0.0, 1.0), point(-1.0, 0.0, 1.0)], &IdentifyOptions::default()),
+            identify(
+                &[point(1.0, 0.0, 1.0), point(-1.0, 0.0, 1.0)],
+                &IdentifyOptions::default()
+            ),
             Err(IdentifyError::InvalidPoint { index: 1, .. })
         ));
     }

@@ -10,6 +10,6 @@ pub mod identify;
 
 pub use cycle::{measure_cycle, CycleMeasurement, CycleOptions, MeasureError};
 pub use identify::{
-    identify, paper_fig13, Fig13Comparison, IdentifyError, IdentifyOptions, Identification,
+    identify, paper_fig13, Fig13Comparison, Identification, IdentifyError, IdentifyOptions,
     MeasuredPoint,
 };

@@ -53,6 +53,21 @@ pub struct SimulateArgs {
     /// Print the summary as JSON on stdout.
     #[arg(long)]
     pub json: bool,
+    /// Also write a rig-like encoder log (time_s,position_rad) to FILE.
+    #[arg(long, value_name = "FILE")]
+    pub log: Option<PathBuf>,
+    /// Rate of the log's samples, Hz (the paper's rig: 1000); a multiple of --sample-rate when --out is also given.
+    #[arg(long, default_value_t = 1000.0, value_name = "HZ")]
+    pub log_rate: f64,
+    /// Encoder counts per revolution for the log (default: no quantisation).
+    #[arg(long, value_name = "N")]
+    pub encoder_counts: Option<u32>,
+    /// Standard deviation of Gaussian noise on the logged angle, rad (before quantisation).
+    #[arg(long, default_value_t = 0.0, value_name = "RAD")]
+    pub noise_rad: f64,
+    /// Seed of the log's noise.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
 }
 
 /// `summary.json`.
@@ -137,8 +152,17 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         options.sample_rate_hz = Some(args.sample_rate);
         options.validate()?;
     }
+    let (mut rig_log, every) = crate::log::open_for(args, &mut options)?;
+    let mut index = 0u64;
     let mut write_error = None;
     let sim = mrlc_core::simulate(&model, &scenario, &options, |sample: &Sample| {
+        if let Some(log) = rig_log.as_mut() {
+            log.record(sample.time_s, sample.position_rad);
+        }
+        index += 1;
+        if (index - 1) % every != 0 {
+            return;
+        }
         if let (Some(w), None) = (writer.as_mut(), &write_error) {
             if let Err(e) = w.serialize(sample) {
                 write_error = Some(e);
@@ -146,6 +170,9 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         }
     })
     .context("the simulation failed")?;
+    if let Some(log) = rig_log {
+        log.finish()?;
+    }
     if let Some(e) = write_error {
         return Err(e).context("cannot write trajectory.csv");
     }

@@ -1,0 +1,140 @@
+//! A rig-like encoder log of a simulated run (`mrlc simulate --log FILE`):
+//! `time_s,position_rad` at the logger's rate, the angle disturbed by
+//! optional Gaussian noise and then quantised to whole encoder counts, as the
+//! paper's optical encoder at 1 kHz would record it. Deterministic for a
+//! given seed.
+
+use anyhow::{bail, Context, Result};
+use rand::rngs::StdRng;
+use rand::{RngExt, SeedableRng};
+use std::f64::consts::PI;
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+
+/// How the logger disturbs the true angle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RigLogOptions {
+    /// Encoder counts per revolution; `None` logs the angle unquantised.
+    pub encoder_counts: Option<u32>,
+    /// Standard deviation of Gaussian noise added before quantisation, rad.
+    pub noise_rad: f64,
+    /// Seed of the noise generator.
+    pub seed: u64,
+}
+
+pub struct RigLog {
+    path: PathBuf,
+    writer: csv::Writer<BufWriter<File>>,
+    quantum_rad: Option<f64>,
+    noise_rad: f64,
+    rng: StdRng,
+    error: Option<csv::Error>,
+}
+
+impl RigLog {
+    pub fn create(path: &Path, options: &RigLogOptions) -> Result<RigLog> {
+        if !(options.noise_rad >= 0.0 && options.noise_rad.is_finite()) {
+            bail!(
+                "--noise-rad = {} is out of range: allowed >= 0 and finite",
+                options.noise_rad
+            );
+        }
+        if options.encoder_counts == Some(0) {
+            bail!("--encoder-counts = 0 is out of range: allowed >= 1");
+        }
+        let file =
+            File::create(path).with_context(|| format!("cannot write {}", path.display()))?;
+        let mut writer = csv::Writer::from_writer(BufWriter::new(file));
+        writer
+            .write_record(["time_s", "position_rad"])
+            .with_context(|| format!("cannot write {}", path.display()))?;
+        Ok(RigLog {
+            path: path.to_path_buf(),
+            writer,
+            quantum_rad: options.encoder_counts.map(|n| 2.0 * PI / n as f64),
+            noise_rad: options.noise_rad,
+            rng: StdRng::seed_from_u64(options.seed),
+            error: None,
+        })
+    }
+
+    /// Logs one reading of the true angle; the first write error is kept for
+    /// [`RigLog::finish`].
+    pub fn record(&mut self, time_s: f64, position_rad: f64) {
+        if self.error.is_some() {
+            return;
+        }
+        let mut angle = position_rad;
+        if self.noise_rad > 0.0 {
+            angle += self.noise_rad * self.standard_normal();
+        }
+        if let Some(q) = self.quantum_rad {
+            angle = (angle / q).round() * q;
+        }
+        // No "-0.000" in the file.
+        angle += 0.0;
+        if let Err(e) = self
+            .writer
+            .write_record([format!("{time_s:.6}"), format!("{angle:.9}")])
+        {
+            self.error = Some(e);
+        }
+    }
+
+    pub fn finish(mut self) -> Result<()> {
+        let context = || format!("cannot write {}", self.path.display());
+        if let Some(e) = self.error.take() {
+            return Err(e).with_context(context);
+        }
+        self.writer.flush().with_context(context)
+    }
+
+    /// Box–Muller on two uniforms in (0, 1].
+    fn standard_normal(&mut self) -> f64 {
+        let u1 = 1.0 - self.rng.random::<f64>();
+        let u2 = self.rng.random::<f64>();
+        (-2.0 * u1.ln()).sqrt() * (2.0 * PI * u2).cos()
+    }
+}
+
+/// Opens the log that `mrlc simulate --log` asks for and sets the sampling
+/// rate to the log's; returns it with the decimation that keeps
+/// trajectory.csv at `--sample-rate`.
+pub fn open_for(
+    args: &crate::commands::simulate::SimulateArgs,
+    options: &mut mrlc_core::SimulationOptions,
+) -> Result<(Option<RigLog>, u64)> {
+    let Some(path) = &args.log else {
+        return Ok((None, 1));
+    };
+    if !(args.log_rate > 0.0 && args.log_rate.is_finite()) {
+        bail!(
+            "--log-rate = {} is out of range: allowed > 0 Hz and finite",
+            args.log_rate
+        );
+    }
+    let mut every = 1;
+    if args.out.is_some() {
+        let ratio = args.log_rate / args.sample_rate;
+        if !(ratio >= 1.0 && (ratio - ratio.round()).abs() < 1e-9) {
+            bail!(
+                "--log-rate ({} Hz) must be a whole multiple of --sample-rate ({} Hz) when --out is also given",
+                args.log_rate,
+                args.sample_rate
+            );
+        }
+        every = ratio.round() as u64;
+    }
+    options.sample_rate_hz = Some(args.log_rate);
+    options.validate()?;
+    let log = RigLog::create(
+        path,
+        &RigLogOptions {
+            encoder_counts: args.encoder_counts,
+            noise_rad: args.noise_rad,
+            seed: args.seed,
+        },
+    )?;
+    Ok((Some(log), every))
+}
