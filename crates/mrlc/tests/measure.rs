@@ -373,3 +373,13 @@ fn rig_log_is_quantised_and_deterministic() {
         );
     }
 }
+
+#[test]
+fn identify_recovers_tau_t_within_five_percent_for_a_slower_circuit() {
+    let (tau, id) = identify_tau_from_simulated_logs(4.0);
+    let truth = 1.0 / 4.0;
+    assert!(
+        (tau / truth - 1.0).abs() < 0.05,
+        "τ_T = {tau} s vs {truth} s: {id}"
+    );
+}

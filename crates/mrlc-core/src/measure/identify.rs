@@ -61,6 +61,9 @@ pub const FIG13_POINTS: [MeasuredPoint; 2] = [
     },
 ];
 
+/// Upper end of the global search over τ_T, s (the lower end is 1 µs).
+const TAU_SEARCH_MAX_S: f64 = 100.0;
+
 /// Settings of the fit.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct IdentifyOptions {
@@ -343,7 +346,7 @@ pub fn identify(
     // branches that fit about equally; every distinct minimum is kept.
     let grid: Vec<(f64, f64, f64)> = (0..=400)
         .map(|k| {
-            let tau = 10f64.powf(-6.0 + 8.0 * k as f64 / 400.0);
+            let tau = 1e-6 * (TAU_SEARCH_MAX_S / 1e-6).powf(k as f64 / 400.0);
             let (c, a) = profile(points, &sigma, tau);
             (tau, a, c)
         })
@@ -397,6 +400,15 @@ pub fn identify(
         });
     }
 
+    if tau > TAU_SEARCH_MAX_S / 2.0 {
+        return Err(IdentifyError::NotIdentifiable {
+            reason: format!(
+                "the best fit runs to τ_T → ∞ ({tau:.3e} s): the frequencies grow too slowly with \
+                 the gains (at kd = 0, no faster than kp^(1/4), which the corrected relations \
+                 reach only as τ_T → ∞)"
+            ),
+        });
+    }
     let (jtj, _) = normal_equations(points, &sigma, log_a, log_tau);
     let dof = n - 2;
     // Given uncertainties that the residuals contradict (χ²/dof > 1) are
@@ -823,6 +835,12 @@ mod tests {
         let pts = [point(1.0, 0.0, 1.0), point(2.0, 0.0, 2f64.sqrt() * 1.01)];
         assert!(matches!(
             identify(&pts, &IdentifyOptions::default()),
+            Err(IdentifyError::NotIdentifiable { .. })
+        ));
+        // f ∝ kp^0.24 at kd = 0: slower than any finite τ_T allows (kp^(1/4)).
+        let slow = [point(1.0, 0.0, 1.0), point(2.0, 0.0, 2f64.powf(0.24))];
+        assert!(matches!(
+            identify(&slow, &IdentifyOptions::default()),
             Err(IdentifyError::NotIdentifiable { .. })
         ));
         assert!(matches!(
