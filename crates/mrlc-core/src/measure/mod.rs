@@ -1,15 +1,16 @@
-//! Measured data: the limit cycle in a logged trajectory ([`cycle`]) and the
+//! Measured data: the limit cycle in a logged trajectory ([`cycle`]), the
 //! magnetic time constant τ_T and gain ratio k_T/J identified from measured
-//! cycle frequencies ([`identify`], model.md §7).
+//! cycle frequencies ([`identify`], model.md §7), and the paper's Fig. 13
+//! measurement under those relations ([`fig13`]).
 //!
 //! The library takes samples in memory; reading files is the binary's job.
 //! `docs/measurement.md` explains the estimators and their uncertainties.
 
 pub mod cycle;
+pub mod fig13;
 pub mod identify;
+mod signal;
 
 pub use cycle::{measure_cycle, CycleMeasurement, CycleOptions, MeasureError};
-pub use identify::{
-    identify, paper_fig13, Fig13Comparison, Identification, IdentifyError, IdentifyOptions,
-    MeasuredPoint,
-};
+pub use fig13::{paper_fig13, Fig13Comparison, FIG13_POINTS, TABLE1_LAMBDA_PER_S};
+pub use identify::{identify, IdentifyError, IdentifyOptions, Identification, MeasuredPoint};

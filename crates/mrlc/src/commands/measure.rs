@@ -198,6 +198,12 @@ pub fn run(args: &MeasureArgs) -> Result<()> {
         m.steady_from_s, m.steady_to_s, m.cycles_used, m.cycles_detected
     );
     println!("growth per period  {:.6}", m.growth_per_period);
+    if (m.growth_per_period - 1.0).abs() > 1e-3 {
+        println!(
+            "warning            the amplitude still changes by {:+.3} % per period: the cycle may not be settled",
+            100.0 * (m.growth_per_period - 1.0)
+        );
+    }
     println!(
         "centre, drift      {:.6} rad, {:.3e} rad/s",
         m.centre_rad, m.drift_rad_s
