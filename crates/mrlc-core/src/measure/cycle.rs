@@ -19,8 +19,10 @@
 //!    half its peak-to-peak, each peak from a least-squares parabola over
 //!    ±`peak_window_fraction` of a period around the extreme sample.
 //! 4. **Transient.** Walking back from the last cycle, cycles are kept while
-//!    period and amplitude stay within `steady_tolerance` of the medians of
-//!    the final cycles; the first that does not marks the transient's end.
+//!    period and amplitude stay near the medians of the final cycles (within
+//!    five times those cycles' own robust scatter, clamped to
+//!    [`steady_floor`, `steady_tolerance`]); the first that does not marks
+//!    the transient's end.
 //! 5. **Estimates.** The period is the common slope of a least-squares line
 //!    through the up- and down-crossing times of the steady cycles against
 //!    their index (separate intercepts); its standard error, from the
@@ -47,6 +49,9 @@ pub struct CycleOptions {
     /// Largest relative deviation of a cycle's period or amplitude from the
     /// medians of the final cycles for it to count as steady. Default 0.02.
     pub steady_tolerance: f64,
+    /// Smallest such tolerance: the tolerance is five times the final
+    /// cycles' own robust scatter, but never below this. Default 0.001.
+    pub steady_floor: f64,
     /// Fewest steady full cycles needed for an estimate. Default 3.
     pub min_cycles: usize,
     /// Samples before this time are ignored, s. Default `None` (the
@@ -62,6 +67,7 @@ impl Default for CycleOptions {
         CycleOptions {
             hysteresis_fraction: 0.25,
             steady_tolerance: 0.02,
+            steady_floor: 1e-3,
             min_cycles: 3,
             skip_before_s: None,
             peak_window_fraction: 1.0 / 16.0,
@@ -164,6 +170,10 @@ impl CycleOptions {
         let s = self.steady_tolerance;
         if !(s > 0.0 && s.is_finite()) {
             return Err(bad("steady_tolerance", s, "> 0 and finite"));
+        }
+        let s = self.steady_floor;
+        if !(s > 0.0 && s.is_finite()) {
+            return Err(bad("steady_floor", s, "> 0 and finite"));
         }
         if self.min_cycles < 2 {
             return Err(bad("min_cycles", self.min_cycles as f64, ">= 2"));
@@ -406,15 +416,32 @@ fn steady_suffix(cycles: &[CycleRecord], options: &CycleOptions) -> usize {
     }
     let periods: Vec<f64> = reference.iter().map(|c| c.period_s).collect();
     let amplitudes: Vec<f64> = reference.iter().map(|c| c.amplitude_rad).collect();
-    let (p_ref, a_ref) = (quantile(&periods, 0.5), quantile(&amplitudes, 0.5));
-    let tol = options.steady_tolerance;
+    let (p_tol, p_ref) = tolerance_about_median(&periods, options);
+    let (a_tol, a_ref) = tolerance_about_median(&amplitudes, options);
     cycles
         .iter()
         .rev()
         .take_while(|c| {
-            (c.period_s / p_ref - 1.0).abs() <= tol && (c.amplitude_rad / a_ref - 1.0).abs() <= tol
+            (c.period_s / p_ref - 1.0).abs() <= p_tol
+                && (c.amplitude_rad / a_ref - 1.0).abs() <= a_tol
         })
         .count()
+}
+
+/// The median of `v` and the relative tolerance about it: five robust
+/// standard deviations (1.4826 × the median absolute deviation) of the final
+/// cycles' own scatter, kept within [`steady_floor`, `steady_tolerance`]. A
+/// clean log so admits only cycles that have settled to its own precision,
+/// a scattered one is not cut short by its noise.
+fn tolerance_about_median(v: &[f64], options: &CycleOptions) -> (f64, f64) {
+    let median = quantile(v, 0.5);
+    let deviations: Vec<f64> = v.iter().map(|x| (x / median - 1.0).abs()).collect();
+    let spread = 1.4826 * quantile(&deviations, 0.5);
+    let floor = options.steady_floor.min(options.steady_tolerance);
+    (
+        (5.0 * spread).clamp(floor, options.steady_tolerance),
+        median,
+    )
 }
 
 #[cfg(test)]

@@ -13,4 +13,4 @@ mod signal;
 
 pub use cycle::{measure_cycle, CycleMeasurement, CycleOptions, MeasureError};
 pub use fig13::{paper_fig13, Fig13Comparison, FIG13_POINTS, TABLE1_LAMBDA_PER_S};
-pub use identify::{identify, IdentifyError, IdentifyOptions, Identification, MeasuredPoint};
+pub use identify::{identify, Identification, IdentifyError, IdentifyOptions, MeasuredPoint};

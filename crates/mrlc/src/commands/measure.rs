@@ -36,6 +36,9 @@ pub struct MeasureArgs {
     /// Relative deviation of period or amplitude still counted as steady.
     #[arg(long, default_value_t = CycleOptions::default().steady_tolerance)]
     pub steady_tolerance: f64,
+    /// Smallest tolerance of the steady test (it adapts to the final cycles' scatter above it).
+    #[arg(long, default_value_t = CycleOptions::default().steady_floor)]
+    pub steady_floor: f64,
     /// Half-band of the crossing detector, as a fraction of the amplitude.
     #[arg(long, default_value_t = CycleOptions::default().hysteresis_fraction)]
     pub hysteresis: f64,
@@ -159,6 +162,7 @@ pub fn run(args: &MeasureArgs) -> Result<()> {
     let options = CycleOptions {
         hysteresis_fraction: args.hysteresis,
         steady_tolerance: args.steady_tolerance,
+        steady_floor: args.steady_floor,
         min_cycles: args.min_cycles,
         skip_before_s: args.skip_before.map(|t| t * seconds),
         ..CycleOptions::default()
