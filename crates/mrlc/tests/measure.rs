@@ -383,3 +383,29 @@ fn identify_recovers_tau_t_within_five_percent_for_a_slower_circuit() {
         "τ_T = {tau} s vs {truth} s: {id}"
     );
 }
+
+/// A finding, pinned so that a change shows (docs/measurement.md §4): at
+/// kd = 0 and the gains of Fig. 13, the full model's cycles lie far from the
+/// quasi-linear relations, which then return nearly twice the true τ_T.
+#[test]
+fn kd_zero_cycles_of_the_full_model_overstate_tau_t() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("paper.toml"),
+        Preset::paper().to_toml_string(),
+    )
+    .unwrap();
+    let mut args = vec!["identify".to_string()];
+    for kp in [1.0, 2.0] {
+        let (_, measured) =
+            simulate_and_measure(dir.path(), "paper.toml", kp, 0.0, &["--t-end", "150"]);
+        args.push("--point".into());
+        args.push(format!("{kp},0,{}", measured["frequency_hz"]));
+    }
+    args.push("--json".into());
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let id = json(&mrlc(dir.path(), &args));
+    let ratio = id["tau_t_s"]["value"].as_f64().unwrap() * 7.69;
+    // Measured: 1.935 (τ_T = 0.2516 s against 1/7.69 s).
+    assert!(ratio > 1.8 && ratio < 2.1, "τ_T / (1/λ) = {ratio}: {id}");
+}
