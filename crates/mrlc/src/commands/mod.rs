@@ -1,5 +1,7 @@
 //! One module per subcommand.
 
+pub mod identify;
+pub mod measure;
 pub mod plot;
 pub mod preset;
 pub mod reproduce;
@@ -14,5 +16,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Preset(command) => preset::run(&command),
         Command::Plot(args) => plot::run(&args),
         Command::Reproduce(args) => reproduce::run(&args),
+        Command::Measure(args) => measure::run(&args),
+        Command::Identify(args) => identify::run(&args),
     }
 }
