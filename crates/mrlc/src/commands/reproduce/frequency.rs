@@ -5,6 +5,7 @@ use super::report::{ClaimReport, Verdict};
 use super::Context;
 use crate::plot::{Chart, Series, SeriesStyle, Stacked};
 use anyhow::Result;
+use mrlc_core::measure::{identify, paper_fig13, IdentifyOptions, MeasuredPoint};
 use mrlc_core::{classify, Class, ClassifierOptions, Scenario, SimulationOptions};
 use plotters::prelude::SeriesLabelPosition;
 use rayon::prelude::*;
@@ -188,6 +189,7 @@ pub fn claim(ctx: &Context) -> Result<ClaimReport> {
             Verdict::DoesNotHold
         }
     };
+    findings.push_str(&identification(ctx, at(1.0), at(2.0))?);
     Ok(ClaimReport {
         number: 7,
         title: "Eq. 30, Fig. 13: for kd = 0 the frequency grows about as √kp".into(),
@@ -195,7 +197,10 @@ pub fn claim(ctx: &Context) -> Result<ClaimReport> {
                 limit cycle frequencies for kp = 1 and kp = 2 were f = 1.9048 Hz and f = 2.4876 Hz … approximately √2 \
                 times\" (Sec. IV-B, eq. 30)."
             .into(),
-        commands: vec![format!("mrlc simulate {} --kp 1 --kd 0 --x0 2.5,0,0,0", ctx.preset_flag)],
+        commands: vec![
+            format!("mrlc simulate {} --kp 1 --kd 0 --x0 2.5,0,0,0", ctx.preset_flag),
+            "mrlc identify --paper".into(),
+        ],
         findings,
         figures: vec![figure],
         data: vec![data],
@@ -206,4 +211,61 @@ pub fn claim(ctx: &Context) -> Result<ClaimReport> {
             _ => "no cycle at kp = 1 or 2".into(),
         },
     })
+}
+
+/// What τ_T the measured frequencies imply under the corrected relations
+/// (model.md §7), and how well the same fit recovers the preset's own τ_T
+/// from its simulated frequencies.
+fn identification(ctx: &Context, f1: Option<f64>, f2: Option<f64>) -> Result<String> {
+    let options = IdentifyOptions::default();
+    let fig13 = paper_fig13(&options)?;
+    let id = &fig13.identification;
+    let mut md = format!(
+        "\n\n**What the measured frequencies imply (identification).** Fitting the corrected relations \
+         (ω² = k_T·kp/(J + B·τ_T) = (B + k_T·kd)/(J·τ_T), B eliminated) exactly to the two Fig. 13 points gives \
+         τ_T = {:.4} s (λ = {:.1} 1/s; interval {:.4}–{:.4} s for an assumed {:.0} % error per frequency, the paper \
+         states none) and k_T/J = {:.1} 1/(A·s²). Table I's λ = {} 1/s means τ_T = {:.4} s: the measured \
+         frequencies imply a magnetic circuit {:.1}× faster than Table I's. With Table I's τ_T and the kp = 1 point, \
+         the relations predict {:.3} Hz at kp = 2 (√kp predicts {:.3} Hz; measured 2.4876 Hz).",
+        id.tau_t_s.value,
+        id.lambda_per_s.value,
+        id.tau_t_s.low,
+        id.tau_t_s.high,
+        100.0 * options.assumed_frequency_rel_std,
+        id.k_t_over_j.value,
+        fig13.table1_lambda_per_s,
+        fig13.table1_tau_t_s,
+        1.0 / fig13.tau_t_ratio_to_table1,
+        fig13.table1_predicted_second_frequency_hz,
+        fig13.sqrt_law_second_frequency_hz,
+    );
+    // The same fit on this model's own simulated cycles, whose τ_T is known.
+    if let (Some(f1), Some(f2)) = (f1, f2) {
+        let points = [1.0, 2.0]
+            .iter()
+            .zip([f1, f2])
+            .map(|(&kp, f)| MeasuredPoint {
+                kp_a_per_rad: kp,
+                kd_a_s_per_rad: 0.0,
+                frequency_hz: f,
+                frequency_std_hz: None,
+            });
+        let points: Vec<MeasuredPoint> = points.collect();
+        let truth = ctx.fluid.tau_t_s;
+        match identify(&points, &options) {
+            Ok(own) => md.push_str(&format!(
+                " The same fit applied to this model's simulated cycles at kp = 1 and 2 (true τ_T = {truth:.4} s) returns \
+                 τ_T = {:.4} s ({:+.0} %): at kd = 0 the cycles reach deep into the roll-off, where the quasi-linear \
+                 relations are not accurate, so the τ_T read off Fig. 13 is an indication, not a measurement \
+                 (`docs/measurement.md`).",
+                own.tau_t_s.value,
+                100.0 * (own.tau_t_s.value / truth - 1.0)
+            )),
+            Err(e) => md.push_str(&format!(
+                " The same fit on this model's simulated cycles at kp = 1 and 2 (true τ_T = {truth:.4} s) fails: {e}. \
+                 The τ_T read off Fig. 13 is therefore an indication, not a measurement."
+            )),
+        }
+    }
+    Ok(md)
 }
