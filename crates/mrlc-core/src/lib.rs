@@ -35,6 +35,7 @@ pub mod fluid;
 pub mod magnetic;
 pub mod model;
 pub mod ode;
+pub mod orbit;
 pub mod preset;
 pub mod quadrature;
 pub mod roots;

@@ -1,0 +1,459 @@
+//! Pseudo-arclength continuation of the periodic orbit in one parameter.
+//!
+//! The parameter p runs from `from` to `to` through the scaled parameter
+//! s = (p − from)/(to − from) ∈ [0, 1]. Unknowns z = (y, s), y the orbit's
+//! point on Σ in scaled units. Along the branch F(z) = P(y; s) − y = 0, and
+//! each new point solves, by Newton from the tangent predictor z₀ + Δσ·t₀,
+//!
+//! ```text
+//! [DP − I   ∂P/∂s] Δz = −[F(z)                ]
+//! [      t₀ᵀ     ]       [t₀ᵀ(z − z₀) − Δσ    ]
+//! ```
+//!
+//! The tangent t solves [DP − I, ∂P/∂s; t₀ᵀ] t = (0, 0, 0, 1), normalised,
+//! so it keeps its orientation through folds. ∂P/∂s comes from the
+//! variational equations with a parameter column ([`super::variational`]),
+//! fed by the model at s ± `parameter_probe` (one-sided where a side is
+//! outside the preset's allowed range, e.g. kd < 0).
+//!
+//! Step control: Δσ grows by 1.5 after a Newton solve of at most three
+//! iterations and halves after a failure; below `min_step` the branch ends
+//! with the failure. The branch also ends when the orbit shrinks into the
+//! equilibrium (amplitude below `min_amplitude_rad`), turns back past the
+//! start, or reaches `to`, where a last Newton solve with s = 1 lands on the
+//! end value exactly.
+
+use super::floquet::Multiplier;
+use super::shooting::{
+    evaluate, find_orbit, orbit_from, unscale, Evaluation, PeriodicOrbit, ShootingOptions,
+};
+use super::variational::ParameterProbe;
+use super::{check, OrbitError};
+use crate::model::{Model, POSITION};
+use crate::ode::Stats;
+use crate::preset::{Preset, PresetError};
+use nalgebra::{Matrix4, Vector4};
+use serde::{Deserialize, Serialize};
+
+/// The continuation parameter: `kp`, `kd`, or any numeric preset key
+/// (`section.key`, e.g. `magnetic.lambda1_per_s`).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Parameter {
+    /// The preset key (`kp` is `controller.kp_a_per_rad`, `kd` is
+    /// `controller.kd_a_s_per_rad`).
+    pub key: String,
+}
+
+impl Parameter {
+    pub fn new(name: &str) -> Parameter {
+        let key = match name {
+            "kp" => "controller.kp_a_per_rad",
+            "kd" => "controller.kd_a_s_per_rad",
+            other => other,
+        };
+        Parameter {
+            key: key.to_string(),
+        }
+    }
+
+    /// The key's last part, which carries the unit (`kp_a_per_rad`).
+    pub fn column_name(&self) -> &str {
+        self.key.rsplit('.').next().unwrap_or(&self.key)
+    }
+
+    /// The preset with the parameter set to `value`, validated.
+    pub fn preset_at(&self, base: &Preset, value: f64) -> Result<Preset, PresetError> {
+        base.with_value(&self.key, value)
+    }
+}
+
+/// How to follow the branch.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContinuationOptions {
+    /// First arclength step, in scaled units (the parameter's whole range
+    /// is 1). Default 0.05.
+    pub initial_step: f64,
+    /// Smallest step before the branch is declared ended. Default 1e-4.
+    pub min_step: f64,
+    /// Largest step. Default 0.1.
+    pub max_step: f64,
+    /// Newton iterations per point at most. Default 8.
+    pub max_newton_iterations: usize,
+    /// Points at most. Default 1000.
+    pub max_points: usize,
+    /// Amplitude below which the orbit has shrunk into the equilibrium,
+    /// rad. Default 1e-3.
+    pub min_amplitude_rad: f64,
+    /// Probe of the parameter for ∂f/∂s, scaled parameter units. Default 1e-5.
+    pub parameter_probe: f64,
+    /// Shooting settings (tolerances, warm-up of the first point).
+    pub shooting: ShootingOptions,
+}
+
+impl Default for ContinuationOptions {
+    fn default() -> Self {
+        ContinuationOptions {
+            initial_step: 0.05,
+            min_step: 1e-4,
+            max_step: 0.1,
+            max_newton_iterations: 8,
+            max_points: 1000,
+            min_amplitude_rad: 1e-3,
+            parameter_probe: 1e-5,
+            shooting: ShootingOptions::default(),
+        }
+    }
+}
+
+impl ContinuationOptions {
+    pub fn validate(&self) -> Result<(), OrbitError> {
+        self.shooting.validate()?;
+        check("min_step", self.min_step, self.min_step > 0.0, "> 0")?;
+        check(
+            "max_step",
+            self.max_step,
+            self.max_step >= self.min_step && self.max_step.is_finite(),
+            ">= min_step and finite",
+        )?;
+        check(
+            "initial_step",
+            self.initial_step,
+            self.initial_step >= self.min_step && self.initial_step <= self.max_step,
+            "in [min_step, max_step]",
+        )?;
+        check(
+            "parameter_probe",
+            self.parameter_probe,
+            self.parameter_probe > 0.0 && self.parameter_probe < 0.1,
+            "in (0, 0.1)",
+        )?;
+        check(
+            "min_amplitude_rad",
+            self.min_amplitude_rad,
+            self.min_amplitude_rad >= 0.0,
+            ">= 0 rad",
+        )
+    }
+}
+
+/// One computed orbit of the branch (a row of `branch.csv`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BranchPoint {
+    /// Value of the parameter, in its own unit.
+    pub parameter_value: f64,
+    /// The orbit (multipliers, range, fixed point, Newton history of this point).
+    pub orbit: PeriodicOrbit,
+    /// Arclength step that led here, scaled units (0 for the first point).
+    pub step: f64,
+}
+
+/// Why the branch ends.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "reason", rename_all = "snake_case")]
+pub enum BranchEnd {
+    /// Reached the end value.
+    ReachedEnd,
+    /// The orbit shrank into the equilibrium near this parameter value.
+    ShrankIntoEquilibrium {
+        parameter_value: f64,
+        amplitude_rad: f64,
+    },
+    /// Newton failed even with the smallest step, beyond the last point.
+    NewtonFailed {
+        parameter_value: f64,
+        message: String,
+    },
+    /// The branch turned back past the start value (a fold).
+    TurnedBack { parameter_value: f64 },
+    /// The point limit was reached.
+    PointLimit,
+}
+
+/// A followed branch.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Branch {
+    /// The preset key continued in.
+    pub parameter: String,
+    pub from: f64,
+    pub to: f64,
+    /// Points in the order followed.
+    pub points: Vec<BranchPoint>,
+    pub end: BranchEnd,
+    /// Failed corrector attempts (each followed by a smaller step).
+    pub rejected_steps: usize,
+    /// Integration work of the whole continuation.
+    pub stats: Stats,
+}
+
+impl Branch {
+    /// The multipliers of each point, for tables.
+    pub fn multipliers(&self) -> impl Iterator<Item = &[Multiplier]> {
+        self.points.iter().map(|p| p.orbit.multipliers.as_slice())
+    }
+}
+
+/// The models a corrector needs at one scaled parameter value.
+struct Models {
+    model: Model,
+    upper: Model,
+    lower: Model,
+    span: f64,
+}
+
+struct Continuer<'a> {
+    base: &'a Preset,
+    parameter: &'a Parameter,
+    from: f64,
+    to: f64,
+    options: &'a ContinuationOptions,
+    stats: Stats,
+}
+
+impl Continuer<'_> {
+    fn value(&self, s: f64) -> f64 {
+        self.from + s * (self.to - self.from)
+    }
+
+    fn model(&self, s: f64) -> Result<Model, PresetError> {
+        self.parameter.preset_at(self.base, self.value(s))?.model()
+    }
+
+    fn models(&self, s: f64) -> Result<Models, OrbitError> {
+        let model = self.model(s)?;
+        let h = self.options.parameter_probe;
+        let (upper, su) = match self.model(s + h) {
+            Ok(m) => (m, s + h),
+            Err(_) => (model, s),
+        };
+        let (lower, sl) = match self.model(s - h) {
+            Ok(m) => (m, s - h),
+            Err(_) => (model, s),
+        };
+        check(
+            "parameter",
+            self.value(s),
+            su > sl,
+            "a value with a valid neighbourhood",
+        )?;
+        Ok(Models {
+            model,
+            upper,
+            lower,
+            span: su - sl,
+        })
+    }
+
+    fn evaluate(&mut self, z: &[f64; 4]) -> Result<(Evaluation, Model), OrbitError> {
+        let m = self.models(z[3])?;
+        let probe = ParameterProbe {
+            upper: &m.upper,
+            lower: &m.lower,
+            span: m.span,
+        };
+        let e = evaluate(
+            &m.model,
+            Some(probe),
+            &[z[0], z[1], z[2]],
+            &self.options.shooting,
+            &mut self.stats,
+        )?;
+        Ok((e, m.model))
+    }
+
+    /// The bordered matrix [DP − I, ∂P/∂s; rowᵀ].
+    fn bordered(e: &Evaluation, row: &[f64; 4]) -> Matrix4<f64> {
+        Matrix4::from_fn(|r, c| match (r, c) {
+            (3, c) => row[c],
+            (r, 3) => e.parameter_derivative[r],
+            (r, c) => e.jacobian[r][c] - if r == c { 1.0 } else { 0.0 },
+        })
+    }
+
+    fn tangent(e: &Evaluation, previous: &[f64; 4]) -> Option<[f64; 4]> {
+        let t = Self::bordered(e, previous)
+            .lu()
+            .solve(&Vector4::new(0.0, 0.0, 0.0, 1.0))?;
+        let n = t.norm();
+        (n.is_finite() && n > 0.0).then(|| [t[0] / n, t[1] / n, t[2] / n, t[3] / n])
+    }
+
+    /// Newton on F(z) = 0 with the extra equation rowᵀ·z = target.
+    fn correct(
+        &mut self,
+        mut z: [f64; 4],
+        row: &[f64; 4],
+        target: f64,
+    ) -> Result<(Evaluation, Model, usize, [f64; 4]), OrbitError> {
+        let tolerance = self.options.shooting.residual_tolerance;
+        for iteration in 0..=self.options.max_newton_iterations {
+            let (e, model) = self.evaluate(&z)?;
+            let residual = e.residual_norm();
+            let constraint = row.iter().zip(&z).map(|(a, b)| a * b).sum::<f64>() - target;
+            if residual <= tolerance && constraint.abs() <= 1e-12 {
+                return Ok((e, model, iteration, z));
+            }
+            if iteration == self.options.max_newton_iterations {
+                return Err(OrbitError::NotConverged {
+                    iterations: iteration,
+                    residual,
+                    tolerance,
+                    reason: "iteration limit of the corrector reached",
+                });
+            }
+            let rhs = Vector4::new(-e.residual[0], -e.residual[1], -e.residual[2], -constraint);
+            let d = Self::bordered(&e, row)
+                .lu()
+                .solve(&rhs)
+                .ok_or(OrbitError::SingularJacobian { iteration })?;
+            for k in 0..4 {
+                z[k] += d[k];
+            }
+        }
+        unreachable!("the corrector returns")
+    }
+
+    fn point(
+        &self,
+        e: &Evaluation,
+        model: &Model,
+        s: f64,
+        iterations: usize,
+        step: f64,
+    ) -> Result<BranchPoint, OrbitError> {
+        let mut orbit = orbit_from(model, e, Vec::new(), Stats::default())?;
+        orbit.newton = vec![super::shooting::NewtonStep {
+            iteration: iterations,
+            residual: e.residual_norm(),
+            position_rad: unscale(model, &e.point)[POSITION],
+            return_time_s: e.revolution.time_s,
+            step_fraction: 0.0,
+        }];
+        Ok(BranchPoint {
+            parameter_value: self.value(s),
+            orbit,
+            step,
+        })
+    }
+}
+
+/// Follows the periodic orbit of `base` with `parameter` from `from` to
+/// `to`. The first orbit is found by [`find_orbit`] (warm-up simulation and
+/// shooting) at `from`; failing there is an error, any later failure ends
+/// the branch and says why.
+pub fn continue_orbit(
+    base: &Preset,
+    parameter: &Parameter,
+    from: f64,
+    to: f64,
+    options: &ContinuationOptions,
+) -> Result<Branch, OrbitError> {
+    options.validate()?;
+    check("from", from, from.is_finite(), "finite")?;
+    check("to", to, to.is_finite() && to != from, "finite and != from")?;
+    let mut c = Continuer {
+        base,
+        parameter,
+        from,
+        to,
+        options,
+        stats: Stats::default(),
+    };
+    let start_model = c.model(0.0)?;
+    let first: PeriodicOrbit = find_orbit(&start_model, &options.shooting)?;
+    c.stats += first.stats;
+    let y0 = super::shooting::scale(
+        &start_model,
+        &[
+            first.fixed_point.position_rad,
+            0.0,
+            first.fixed_point.field1_a_m,
+            first.fixed_point.field2_a_m,
+        ],
+    );
+    let mut z0 = [y0[0], y0[1], y0[2], 0.0];
+    let (e0, _) = c.evaluate(&z0)?;
+    let mut t0 = Continuer::tangent(&e0, &[0.0, 0.0, 0.0, 1.0])
+        .ok_or(OrbitError::SingularJacobian { iteration: 0 })?;
+    let mut points = vec![BranchPoint {
+        parameter_value: from,
+        orbit: first,
+        step: 0.0,
+    }];
+    let mut step = options.initial_step;
+    let mut rejected_steps = 0;
+    let end = loop {
+        if points.len() >= options.max_points {
+            break BranchEnd::PointLimit;
+        }
+        let predicted: [f64; 4] = std::array::from_fn(|k| z0[k] + step * t0[k]);
+        let target = t0.iter().zip(&predicted).map(|(a, b)| a * b).sum::<f64>();
+        let attempt = c
+            .correct(predicted, &t0, target)
+            .and_then(|(e, model, n, z)| {
+                let t = Continuer::tangent(&e, &t0)
+                    .ok_or(OrbitError::SingularJacobian { iteration: n })?;
+                let point = c.point(&e, &model, z[3], n, step)?;
+                Ok((point, n, z, t))
+            });
+        let (point, iterations, z, t) = match attempt {
+            Ok(found) => found,
+            Err(error) => {
+                rejected_steps += 1;
+                step *= 0.5;
+                if step < options.min_step {
+                    break BranchEnd::NewtonFailed {
+                        parameter_value: c.value(z0[3]),
+                        message: error.to_string(),
+                    };
+                }
+                continue;
+            }
+        };
+        if z[3] > 1.0 {
+            // Past the end value: land on s = 1 from the chord between z0 and z.
+            let fraction = (1.0 - z0[3]) / (z[3] - z0[3]);
+            let guess: [f64; 4] = std::array::from_fn(|k| z0[k] + fraction * (z[k] - z0[k]));
+            let landed = c
+                .correct(guess, &[0.0, 0.0, 0.0, 1.0], 1.0)
+                .and_then(|(e, model, n, _)| c.point(&e, &model, 1.0, n, step * fraction));
+            match landed {
+                Ok(p) => {
+                    points.push(p);
+                    break BranchEnd::ReachedEnd;
+                }
+                Err(error) => {
+                    break BranchEnd::NewtonFailed {
+                        parameter_value: to,
+                        message: error.to_string(),
+                    }
+                }
+            }
+        }
+        let amplitude_rad = point.orbit.amplitude_rad;
+        let parameter_value = point.parameter_value;
+        points.push(point);
+        if amplitude_rad < options.min_amplitude_rad {
+            break BranchEnd::ShrankIntoEquilibrium {
+                parameter_value,
+                amplitude_rad,
+            };
+        }
+        if z[3] < 0.0 && t[3] < 0.0 {
+            break BranchEnd::TurnedBack { parameter_value };
+        }
+        z0 = z;
+        t0 = t;
+        if iterations <= 3 {
+            step = (step * 1.5).min(options.max_step);
+        }
+    };
+    Ok(Branch {
+        parameter: parameter.key.clone(),
+        from,
+        to,
+        points,
+        end,
+        rejected_steps,
+        stats: c.stats,
+    })
+}

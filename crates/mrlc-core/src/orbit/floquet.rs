@@ -1,0 +1,148 @@
+//! Floquet multipliers: the eigenvalues of the monodromy matrix
+//! M = ∂φ_T(x*)/∂x of one period of the orbit through x*.
+//!
+//! For a periodic orbit of an autonomous system one multiplier is exactly 1
+//! (M maps the flow direction f(x*) to itself); the other three are those of
+//! the Poincaré return map on Σ. The orbit is (linearly, orbitally) stable
+//! when those three lie inside the unit circle. How close the computed
+//! trivial multiplier is to 1 measures the accuracy of M.
+//!
+//! The eigenvalues come from nalgebra's real Schur decomposition
+//! (`docs/decisions/0002-eigenvalues.md`).
+
+use super::OrbitError;
+use nalgebra::{Matrix3, Matrix4};
+use serde::{Deserialize, Serialize};
+
+/// One multiplier μ = re + j·im.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Multiplier {
+    pub re: f64,
+    pub im: f64,
+}
+
+impl Multiplier {
+    /// |μ|.
+    pub fn modulus(&self) -> f64 {
+        self.re.hypot(self.im)
+    }
+
+    /// |μ − 1|.
+    pub fn distance_to_one(&self) -> f64 {
+        (self.re - 1.0).hypot(self.im)
+    }
+}
+
+/// The multipliers of an orbit and what they say.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Floquet {
+    /// All four multipliers, by decreasing modulus.
+    pub multipliers: Vec<Multiplier>,
+    /// Index (in `multipliers`) of the trivial one, the one nearest 1.
+    pub trivial_index: usize,
+    /// |μ_trivial − 1|: the accuracy check of the monodromy matrix.
+    pub trivial_multiplier_error: f64,
+    /// Largest modulus of the three others.
+    pub max_nontrivial_modulus: f64,
+    /// All three non-trivial multipliers strictly inside the unit circle.
+    pub stable: bool,
+}
+
+fn sorted(mut values: Vec<Multiplier>) -> Vec<Multiplier> {
+    values.sort_by(|a, b| b.modulus().total_cmp(&a.modulus()));
+    values
+}
+
+/// Eigenvalues of a 4×4 real matrix (rows), by decreasing modulus.
+pub fn eigenvalues4(rows: &[[f64; 4]; 4]) -> Result<Vec<Multiplier>, OrbitError> {
+    let m = Matrix4::from_fn(|r, c| rows[r][c]);
+    let schur =
+        nalgebra::linalg::Schur::try_new(m, f64::EPSILON, 10_000).ok_or(OrbitError::Eigenvalues)?;
+    Ok(sorted(
+        schur
+            .complex_eigenvalues()
+            .iter()
+            .map(|z| Multiplier { re: z.re, im: z.im })
+            .collect(),
+    ))
+}
+
+/// Eigenvalues of a 3×3 real matrix (rows), by decreasing modulus.
+pub fn eigenvalues3(rows: &[[f64; 3]; 3]) -> Result<Vec<Multiplier>, OrbitError> {
+    let m = Matrix3::from_fn(|r, c| rows[r][c]);
+    let schur =
+        nalgebra::linalg::Schur::try_new(m, f64::EPSILON, 10_000).ok_or(OrbitError::Eigenvalues)?;
+    Ok(sorted(
+        schur
+            .complex_eigenvalues()
+            .iter()
+            .map(|z| Multiplier { re: z.re, im: z.im })
+            .collect(),
+    ))
+}
+
+/// The multipliers of a monodromy matrix (rows) and the stability verdict.
+pub fn floquet(monodromy: &[[f64; 4]; 4]) -> Result<Floquet, OrbitError> {
+    let multipliers = eigenvalues4(monodromy)?;
+    let trivial_index = (0..multipliers.len())
+        .min_by(|&a, &b| {
+            multipliers[a]
+                .distance_to_one()
+                .total_cmp(&multipliers[b].distance_to_one())
+        })
+        .unwrap_or(0);
+    let max_nontrivial_modulus = multipliers
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| *i != trivial_index)
+        .map(|(_, m)| m.modulus())
+        .fold(0.0, f64::max);
+    Ok(Floquet {
+        trivial_multiplier_error: multipliers[trivial_index].distance_to_one(),
+        stable: max_nontrivial_modulus < 1.0,
+        max_nontrivial_modulus,
+        trivial_index,
+        multipliers,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_abs_diff_eq;
+
+    /// A rotation by φ scaled by r has eigenvalues r·e^{±jφ}; block-diagonal
+    /// with 1 and 0.25 (a case checked by hand).
+    #[test]
+    fn eigenvalues_of_a_block_diagonal_matrix() {
+        let (r, phi) = (0.8_f64, 0.7_f64);
+        let (c, s) = (r * phi.cos(), r * phi.sin());
+        let m = [
+            [1.0, 0.0, 0.0, 0.0],
+            [0.0, c, -s, 0.0],
+            [0.0, s, c, 0.0],
+            [0.0, 0.0, 0.0, 0.25],
+        ];
+        let f = floquet(&m).unwrap();
+        assert_abs_diff_eq!(f.trivial_multiplier_error, 0.0, epsilon = 1e-14);
+        assert_abs_diff_eq!(f.max_nontrivial_modulus, 0.8, epsilon = 1e-14);
+        assert!(f.stable);
+        let complex: Vec<_> = f.multipliers.iter().filter(|m| m.im != 0.0).collect();
+        assert_eq!(complex.len(), 2);
+        assert_abs_diff_eq!(complex[0].im.abs(), s, epsilon = 1e-14);
+        assert_abs_diff_eq!(f.multipliers[3].re, 0.25, epsilon = 1e-14);
+    }
+
+    #[test]
+    fn a_multiplier_outside_the_circle_is_unstable() {
+        let m = [
+            [1.0, 0.0, 0.0, 0.0],
+            [0.0, 1.5, 0.0, 0.0],
+            [0.0, 0.0, 0.1, 0.0],
+            [0.0, 0.0, 0.0, 0.2],
+        ];
+        let f = floquet(&m).unwrap();
+        assert!(!f.stable);
+        assert_abs_diff_eq!(f.max_nontrivial_modulus, 1.5, epsilon = 1e-14);
+    }
+}

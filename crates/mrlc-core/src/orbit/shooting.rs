@@ -1,0 +1,475 @@
+//! Shooting: Newton's method on the Poincaré return map P of the section Σ
+//! (see [`super::section`]).
+//!
+//! With y the coordinates on Σ in scaled units, the orbit is a fixed point
+//! P(y) = y. Each iteration integrates one revolution together with the
+//! variational equations ([`super::variational`]), which gives P(y), the
+//! return time T and the monodromy Φ = ∂x(T)/∂x(0) at fixed time. The
+//! Jacobian of P follows by projecting Φ along the flow onto Σ (g = θ̇):
+//!
+//! ```text
+//! DP = (I − f(x(T))·e_θ̇ᵀ / f_θ̇(x(T))) · Φ        restricted to (θ, H1, H2)
+//! ```
+//!
+//! and the Newton step solves (DP − I)·Δ = −(P(y) − y). A step that does not
+//! lower max |P(y) − y| is halved (up to eight times). Iteration stops when
+//! max |P(y) − y| ≤ `residual_tolerance`; the last evaluation, made at the
+//! accepted point, supplies the period, the range of the motion and the
+//! monodromy matrix for the multipliers.
+
+use super::floquet::{eigenvalues3, floquet, Multiplier};
+use super::section::{
+    falling_crossing, revolve, section_coordinates, state_on_section, Revolution, FREE_COMPONENTS,
+};
+use super::variational::{column, Augmented, ParameterProbe, Variational, FREE, PARAMETER_COLUMN};
+use super::{check, state_scale, OrbitError};
+use crate::model::{Driven, Model, State, POSITION, VELOCITY};
+use crate::ode::{dopri5, Stats, Tolerances};
+use nalgebra::{Matrix3, Vector3};
+use serde::{Deserialize, Serialize};
+use std::ops::ControlFlow;
+
+/// How to shoot.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ShootingOptions {
+    /// Relative tolerance of the integrations inside shooting. Default 1e-11
+    /// (finite-difference Jacobians need the flow far more accurately than a
+    /// plot does; `docs/orbits.md`).
+    pub rtol: f64,
+    /// Absolute tolerance, scaled units (rad, rad/s, equivalent A). Default 1e-12.
+    pub atol: f64,
+    /// Probe length of the directional differences in the variational
+    /// equations, scaled units. Default 1e-7 (measured best; `docs/orbits.md`).
+    pub fd_step: f64,
+    /// Newton stops when max |P(y) − y| is at most this, scaled units.
+    /// Default 1e-9.
+    pub residual_tolerance: f64,
+    /// Newton iterations at most. Default 20.
+    pub max_iterations: usize,
+    /// Longest revolution integrated before giving up, s. Default 100.
+    pub max_return_time_s: f64,
+    /// Start of the warm-up simulation that provides the first guess.
+    /// Default (3 rad, 0, 0, 0): outside the paper's cycles, which attract
+    /// from outside within a few periods (the motion saturates at the motor
+    /// speed), whereas from inside the growth is slow near the stability
+    /// boundary, and an iterate in the linear region is pulled by Newton to
+    /// the equilibrium, the linear map's only fixed point.
+    pub warmup_initial_state: State,
+    /// Length of the warm-up simulation, s. Default 60.
+    pub warmup_duration_s: f64,
+    /// Relative tolerance of the warm-up. Default 1e-8.
+    pub warmup_rtol: f64,
+    /// θ on Σ below which the orbit counts as shrunk into the equilibrium,
+    /// rad. Default 1e-4.
+    pub min_amplitude_rad: f64,
+    /// Accepted-step limit per integration. Default 1 000 000.
+    pub max_steps: u64,
+}
+
+impl Default for ShootingOptions {
+    fn default() -> Self {
+        ShootingOptions {
+            rtol: 1e-11,
+            atol: 1e-12,
+            fd_step: 1e-7,
+            residual_tolerance: 1e-9,
+            max_iterations: 20,
+            max_return_time_s: 100.0,
+            warmup_initial_state: [3.0, 0.0, 0.0, 0.0],
+            warmup_duration_s: 60.0,
+            warmup_rtol: 1e-8,
+            min_amplitude_rad: 1e-4,
+            max_steps: 1_000_000,
+        }
+    }
+}
+
+impl ShootingOptions {
+    pub fn validate(&self) -> Result<(), OrbitError> {
+        check(
+            "rtol",
+            self.rtol,
+            self.rtol > 0.0 && self.rtol < 1e-3,
+            "in (0, 1e-3)",
+        )?;
+        check(
+            "atol",
+            self.atol,
+            self.atol > 0.0 && self.atol.is_finite(),
+            "> 0",
+        )?;
+        check(
+            "fd_step",
+            self.fd_step,
+            self.fd_step > 0.0 && self.fd_step < 1.0,
+            "in (0, 1)",
+        )?;
+        check(
+            "residual_tolerance",
+            self.residual_tolerance,
+            self.residual_tolerance > 0.0 && self.residual_tolerance.is_finite(),
+            "> 0",
+        )?;
+        check(
+            "max_return_time_s",
+            self.max_return_time_s,
+            self.max_return_time_s > 0.0 && self.max_return_time_s.is_finite(),
+            "> 0 s",
+        )?;
+        check(
+            "warmup_duration_s",
+            self.warmup_duration_s,
+            self.warmup_duration_s > 0.0 && self.warmup_duration_s.is_finite(),
+            "> 0 s",
+        )?;
+        check(
+            "warmup_rtol",
+            self.warmup_rtol,
+            self.warmup_rtol > 0.0 && self.warmup_rtol < 1.0,
+            "in (0, 1)",
+        )?;
+        check(
+            "min_amplitude_rad",
+            self.min_amplitude_rad,
+            self.min_amplitude_rad >= 0.0,
+            ">= 0 rad",
+        )?;
+        for v in self.warmup_initial_state {
+            check("warmup_initial_state", v, v.is_finite(), "finite")?;
+        }
+        Ok(())
+    }
+}
+
+/// One Newton iteration, as reported.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct NewtonStep {
+    pub iteration: usize,
+    /// max |P(y) − y| at the iterate, scaled units.
+    pub residual: f64,
+    /// θ of the iterate on Σ, rad.
+    pub position_rad: f64,
+    /// Return time from the iterate, s.
+    pub return_time_s: f64,
+    /// Fraction of the Newton step taken to reach the next iterate (1 = full;
+    /// 0 on the last row).
+    pub step_fraction: f64,
+}
+
+/// The fixed point on Σ.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SectionPoint {
+    pub position_rad: f64,
+    pub field1_a_m: f64,
+    pub field2_a_m: f64,
+}
+
+/// A periodic orbit found by shooting.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PeriodicOrbit {
+    /// The orbit's point on Σ (θ̇ = 0 there).
+    pub fixed_point: SectionPoint,
+    pub period_s: f64,
+    pub frequency_hz: f64,
+    /// Half the peak-to-peak of θ, rad.
+    pub amplitude_rad: f64,
+    pub position_max_rad: f64,
+    pub position_min_rad: f64,
+    pub velocity_min_rad_s: f64,
+    pub velocity_max_rad_s: f64,
+    /// Floquet multipliers (monodromy eigenvalues), by decreasing modulus.
+    pub multipliers: Vec<Multiplier>,
+    /// |μ − 1| of the multiplier nearest 1 (the flow direction).
+    pub trivial_multiplier_error: f64,
+    /// Largest |μ| of the other three.
+    pub max_nontrivial_multiplier_modulus: f64,
+    /// Non-trivial multipliers all inside the unit circle.
+    pub stable: bool,
+    /// Eigenvalues of the return map's Jacobian DP (should equal the three
+    /// non-trivial multipliers).
+    pub return_map_multipliers: Vec<Multiplier>,
+    /// max |P(y*) − y*| at the solution, scaled units.
+    pub return_residual: f64,
+    /// Monodromy matrix ∂x(T)/∂x(0), rows, SI units.
+    pub monodromy: [[f64; 4]; 4],
+    pub newton: Vec<NewtonStep>,
+    /// Integration work, warm-up included.
+    pub stats: Stats,
+}
+
+/// P, DP and ∂P/∂s at one point of Σ.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Evaluation {
+    /// y on Σ, scaled units.
+    pub point: [f64; 3],
+    /// P(y) − y, scaled units.
+    pub residual: [f64; 3],
+    /// DP in scaled units, rows.
+    pub jacobian: [[f64; 3]; 3],
+    /// ∂P/∂s in scaled units (zero without a parameter probe).
+    pub parameter_derivative: [f64; 3],
+    pub monodromy: [[f64; 4]; 4],
+    pub revolution: Revolution<{ super::variational::AUGMENTED }>,
+}
+
+impl Evaluation {
+    pub fn residual_norm(&self) -> f64 {
+        self.residual.iter().fold(0.0, |m, r| m.max(r.abs()))
+    }
+}
+
+/// Unscaled state on Σ from scaled coordinates.
+pub(crate) fn unscale(model: &Model, y: &[f64; 3]) -> State {
+    let w = state_scale(model);
+    let mut coords = *y;
+    for (c, &k) in FREE_COMPONENTS.iter().enumerate() {
+        coords[c] *= w[k];
+    }
+    state_on_section(&coords)
+}
+
+/// Scaled coordinates on Σ of a state.
+pub(crate) fn scale(model: &Model, x: &State) -> [f64; 3] {
+    let w = state_scale(model);
+    let mut y = section_coordinates(x);
+    for (c, &k) in FREE_COMPONENTS.iter().enumerate() {
+        y[c] /= w[k];
+    }
+    y
+}
+
+/// One revolution with its variational equations from the point y of Σ.
+pub(crate) fn evaluate(
+    model: &Model,
+    probe: Option<ParameterProbe<'_>>,
+    y: &[f64; 3],
+    options: &ShootingOptions,
+    stats: &mut Stats,
+) -> Result<Evaluation, OrbitError> {
+    let w = state_scale(model);
+    let system = Variational {
+        model,
+        parameter: probe,
+        scale: w,
+        fd_step: options.fd_step,
+    };
+    let x0 = unscale(model, y);
+    let tolerances = system.tolerances(options.rtol, options.atol, options.max_steps);
+    let revolution = revolve(
+        &system,
+        Variational::initial(&x0),
+        &tolerances,
+        options.max_return_time_s,
+        stats,
+    )?;
+    let z: &Augmented = &revolution.state;
+    let x_t: State = [z[0], z[1], z[2], z[3]];
+    let f_t = model.derivative(&FREE, 0.0, &x_t);
+    let monodromy: [[f64; 4]; 4] =
+        std::array::from_fn(|k| std::array::from_fn(|j| z[column(j) + k]));
+    // Projection along the flow onto Σ: the return time moves with the start.
+    let along = |k: usize, d_velocity: f64| f_t[k] * d_velocity / f_t[VELOCITY];
+    let mut jacobian = [[0.0; 3]; 3];
+    let mut parameter_derivative = [0.0; 3];
+    let mut residual = [0.0; 3];
+    for (r, &kr) in FREE_COMPONENTS.iter().enumerate() {
+        for (c, &kc) in FREE_COMPONENTS.iter().enumerate() {
+            let d = monodromy[kr][kc] - along(kr, monodromy[VELOCITY][kc]);
+            jacobian[r][c] = d * w[kc] / w[kr];
+        }
+        let dw = z[PARAMETER_COLUMN + kr] - along(kr, z[PARAMETER_COLUMN + VELOCITY]);
+        parameter_derivative[r] = dw / w[kr];
+        residual[r] = (x_t[kr] - x0[kr]) / w[kr];
+    }
+    let finite = jacobian
+        .iter()
+        .flatten()
+        .chain(&parameter_derivative)
+        .all(|v| v.is_finite());
+    if !finite {
+        return Err(OrbitError::NotConverged {
+            iterations: 0,
+            residual: f64::NAN,
+            tolerance: options.residual_tolerance,
+            reason: "the return to Σ is tangential (θ̈ = 0 at θ̇ = 0)",
+        });
+    }
+    Ok(Evaluation {
+        point: *y,
+        residual,
+        jacobian,
+        parameter_derivative,
+        monodromy,
+        revolution,
+    })
+}
+
+/// Solves (DP − I)·Δ = −r.
+pub(crate) fn newton_direction(e: &Evaluation) -> Option<[f64; 3]> {
+    let a = Matrix3::from_fn(|r, c| e.jacobian[r][c] - if r == c { 1.0 } else { 0.0 });
+    let b = Vector3::from_fn(|r, _| -e.residual[r]);
+    let d = a.lu().solve(&b)?;
+    d.iter().all(|v| v.is_finite()).then(|| [d[0], d[1], d[2]])
+}
+
+/// The last point of Σ crossed by a warm-up simulation from the options'
+/// initial state: the first guess of [`find_orbit`].
+pub fn warmup_guess(
+    model: &Model,
+    options: &ShootingOptions,
+    stats: &mut Stats,
+) -> Result<State, OrbitError> {
+    options.validate()?;
+    let system = Driven {
+        model,
+        excitation: &FREE,
+    };
+    let w = state_scale(model);
+    let atol = 1e-2 * options.warmup_rtol;
+    let tolerances = Tolerances {
+        rtol: options.warmup_rtol,
+        atol: w.map(|s| atol * s),
+        max_step_s: f64::INFINITY,
+        max_steps: 10 * options.max_steps,
+    };
+    let mut last: Option<State> = None;
+    let mut crossings = 0usize;
+    dopri5::integrate(
+        &system,
+        0.0,
+        options.warmup_initial_state,
+        options.warmup_duration_s,
+        &tolerances,
+        None,
+        stats,
+        |step| {
+            if let Some(t) = falling_crossing(step) {
+                let mut x = step.state_at(t);
+                x[VELOCITY] = 0.0;
+                last = Some(x);
+                crossings += 1;
+            }
+            ControlFlow::Continue(())
+        },
+    )?;
+    let duration_s = options.warmup_duration_s;
+    match last {
+        None => Err(OrbitError::NoOscillation {
+            duration_s,
+            reason: "θ never turns at a positive maximum".into(),
+        }),
+        Some(x) if x[POSITION] < options.min_amplitude_rad.max(1e-9) => {
+            Err(OrbitError::NoOscillation {
+                duration_s,
+                reason: format!("the last maximum of θ is {:.3e} rad", x[POSITION]),
+            })
+        }
+        Some(_) if crossings < 3 => Err(OrbitError::NoOscillation {
+            duration_s,
+            reason: format!("only {crossings} maxima of θ"),
+        }),
+        Some(x) => Ok(x),
+    }
+}
+
+/// The periodic orbit of `model`, started from a warm-up simulation.
+pub fn find_orbit(model: &Model, options: &ShootingOptions) -> Result<PeriodicOrbit, OrbitError> {
+    let mut stats = Stats::default();
+    let guess = warmup_guess(model, options, &mut stats)?;
+    let mut orbit = refine_orbit(model, &guess, options)?;
+    orbit.stats += stats;
+    Ok(orbit)
+}
+
+/// The periodic orbit through (or near) `start`; its velocity is ignored
+/// (the start is put on Σ).
+pub fn refine_orbit(
+    model: &Model,
+    start: &State,
+    options: &ShootingOptions,
+) -> Result<PeriodicOrbit, OrbitError> {
+    options.validate()?;
+    let mut stats = Stats::default();
+    let mut history = Vec::new();
+    let mut e = evaluate(model, None, &scale(model, start), options, &mut stats)?;
+    for iteration in 0.. {
+        let residual = e.residual_norm();
+        let mut row = NewtonStep {
+            iteration,
+            residual,
+            position_rad: e.point[0],
+            return_time_s: e.revolution.time_s,
+            step_fraction: 0.0,
+        };
+        if e.point[0] < options.min_amplitude_rad {
+            return Err(OrbitError::ShrankIntoEquilibrium {
+                amplitude_rad: e.point[0],
+            });
+        }
+        if residual <= options.residual_tolerance {
+            history.push(row);
+            return orbit_from(model, &e, history, stats);
+        }
+        let fail = |reason| OrbitError::NotConverged {
+            iterations: iteration,
+            residual,
+            tolerance: options.residual_tolerance,
+            reason,
+        };
+        if iteration >= options.max_iterations {
+            return Err(fail("iteration limit reached"));
+        }
+        let delta = newton_direction(&e).ok_or(OrbitError::SingularJacobian { iteration })?;
+        let mut fraction = 1.0;
+        let mut next = None;
+        for _ in 0..9 {
+            let y = std::array::from_fn(|c| e.point[c] + fraction * delta[c]);
+            if let Ok(trial) = evaluate(model, None, &y, options, &mut stats) {
+                if trial.residual_norm() < residual {
+                    next = Some(trial);
+                    break;
+                }
+            }
+            fraction *= 0.5;
+        }
+        row.step_fraction = fraction;
+        history.push(row);
+        e = next.ok_or_else(|| fail("no decrease of the residual along the Newton direction"))?;
+    }
+    unreachable!("the Newton loop returns")
+}
+
+/// The reported orbit from the evaluation at its fixed point.
+pub(crate) fn orbit_from(
+    model: &Model,
+    e: &Evaluation,
+    newton: Vec<NewtonStep>,
+    stats: Stats,
+) -> Result<PeriodicOrbit, OrbitError> {
+    let x = unscale(model, &e.point);
+    let f = floquet(&e.monodromy)?;
+    let rev = &e.revolution;
+    Ok(PeriodicOrbit {
+        fixed_point: super::shooting::SectionPoint {
+            position_rad: x[POSITION],
+            field1_a_m: x[2],
+            field2_a_m: x[3],
+        },
+        period_s: rev.time_s,
+        frequency_hz: 1.0 / rev.time_s,
+        amplitude_rad: 0.5 * (x[POSITION] - rev.position_min_rad),
+        position_max_rad: x[POSITION],
+        position_min_rad: rev.position_min_rad,
+        velocity_min_rad_s: rev.velocity_min_rad_s,
+        velocity_max_rad_s: rev.velocity_max_rad_s,
+        multipliers: f.multipliers,
+        trivial_multiplier_error: f.trivial_multiplier_error,
+        max_nontrivial_multiplier_modulus: f.max_nontrivial_modulus,
+        stable: f.stable,
+        return_map_multipliers: eigenvalues3(&e.jacobian)?,
+        return_residual: e.residual_norm(),
+        monodromy: e.monodromy,
+        newton,
+        stats,
+    })
+}
