@@ -20,6 +20,10 @@ pub enum Command {
     Simulate(crate::commands::simulate::SimulateArgs),
     /// Draw the figures (PNG and SVG) of a `mrlc simulate --out DIR` folder.
     Plot(crate::commands::plot::PlotArgs),
+    /// Find the exact limit cycle by shooting: period, amplitude, Floquet multipliers, stability.
+    Orbit(crate::commands::orbit::OrbitArgs),
+    /// Follow the limit cycle in one parameter (pseudo-arclength) and draw the bifurcation diagram.
+    Continue(crate::commands::continuation::ContinueArgs),
     /// Show the built-in presets.
     #[command(subcommand)]
     Preset(crate::commands::preset::PresetCommand),

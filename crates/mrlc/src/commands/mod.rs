@@ -1,5 +1,7 @@
 //! One module per subcommand.
 
+pub mod continuation;
+pub mod orbit;
 pub mod plot;
 pub mod preset;
 pub mod simulate;
@@ -12,5 +14,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Simulate(args) => simulate::run(&args),
         Command::Preset(command) => preset::run(&command),
         Command::Plot(args) => plot::run(&args),
+        Command::Orbit(args) => orbit::run(&args),
+        Command::Continue(args) => continuation::run(&args),
     }
 }

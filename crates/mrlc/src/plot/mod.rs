@@ -5,6 +5,7 @@
 //! it) through plotters' `ab_glyph` backend, so nothing depends on system
 //! fonts or fontconfig.
 
+pub mod bifurcation;
 pub mod chart;
 pub mod trajectory;
 

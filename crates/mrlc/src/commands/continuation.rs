@@ -1,0 +1,361 @@
+//! `mrlc continue`: follow the periodic orbit in one parameter, write the
+//! branch (CSV, JSON) and the bifurcation diagram with brute-force
+//! simulation points.
+
+use crate::args::{parse_list, GainArgs, ModelArgs};
+use crate::plot::{self, bifurcation};
+use anyhow::{bail, Context, Result};
+use clap::Args;
+use mrlc_core::orbit::{continue_orbit, Branch, ContinuationOptions, Parameter};
+use mrlc_core::{classify, ClassifierOptions, Preset, Scenario, SimulationOptions};
+use rayon::prelude::*;
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, Args)]
+pub struct ContinueArgs {
+    #[command(flatten)]
+    pub model: ModelArgs,
+    /// Gains of the base preset (the continued one is overridden along the branch).
+    #[command(flatten)]
+    pub gains: GainArgs,
+    /// Parameter: kp, kd, or any numeric preset key such as magnetic.lambda1_per_s.
+    #[arg(long, value_name = "NAME")]
+    pub param: String,
+    /// Start value (an orbit must exist there; it is found by simulation and shooting).
+    #[arg(long, allow_negative_numbers = true)]
+    pub from: f64,
+    /// End value.
+    #[arg(long, allow_negative_numbers = true)]
+    pub to: f64,
+    /// Folder for branch.csv, branch.json, simulations.csv and bifurcation.{png,svg}.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Parameter values (evenly spaced from --from to --to) checked by brute-force simulation; 0 for none.
+    #[arg(long, default_value_t = 8)]
+    pub simulations: usize,
+    /// Length of each brute-force simulation, s.
+    #[arg(long, default_value_t = 300.0, value_name = "S")]
+    pub sim_time: f64,
+    /// Start θ,θ̇,H1,H2 of each brute-force simulation (the paper's figures: 0.5,0,0,0).
+    #[arg(
+        long,
+        default_value = "0.5,0,0,0",
+        value_name = "RAD,RAD_S,A_M,A_M",
+        allow_hyphen_values = true
+    )]
+    pub sim_x0: String,
+    /// Largest arclength step (the parameter's whole range is 1).
+    #[arg(long, default_value_t = 0.1)]
+    pub max_step: f64,
+}
+
+/// One brute-force simulation point (a row of `simulations.csv`).
+#[derive(Debug, Clone, Serialize)]
+pub struct SimulationPoint {
+    pub parameter_value: f64,
+    pub class: String,
+    pub amplitude_rad: Option<f64>,
+    pub period_s: Option<f64>,
+    pub frequency_hz: Option<f64>,
+}
+
+/// `branch.json`: everything but the per-point data of `branch.csv`.
+#[derive(Debug, Serialize)]
+struct BranchSummary<'a> {
+    preset: &'a str,
+    parameter: &'a str,
+    from: f64,
+    to: f64,
+    points: usize,
+    end: &'a mrlc_core::orbit::BranchEnd,
+    rejected_steps: usize,
+    stats: mrlc_core::ode::Stats,
+    simulations: &'a [SimulationPoint],
+}
+
+pub fn run(args: &ContinueArgs) -> Result<()> {
+    let base = args.gains.apply(&args.model.load()?)?;
+    let parameter = Parameter::new(&args.param);
+    // Refuse an unknown key or an out-of-range value before any work.
+    parameter
+        .preset_at(&base, args.from)
+        .with_context(|| format!("--param {} --from {}", args.param, args.from))?;
+    parameter
+        .preset_at(&base, args.to)
+        .with_context(|| format!("--param {} --to {}", args.param, args.to))?;
+    if args.from == args.to {
+        bail!(
+            "--from and --to are equal ({}): nothing to continue",
+            args.from
+        );
+    }
+    let options = ContinuationOptions {
+        max_step: args.max_step,
+        initial_step: ContinuationOptions::default()
+            .initial_step
+            .min(args.max_step),
+        ..ContinuationOptions::default()
+    };
+    options
+        .validate()
+        .context("invalid continuation settings")?;
+    let x0 = parse_list("--sim-x0", &args.sim_x0, 4)?;
+    let branch =
+        continue_orbit(&base, &parameter, args.from, args.to, &options).with_context(|| {
+            format!(
+                "no periodic orbit to start from at {} = {}",
+                parameter.key, args.from
+            )
+        })?;
+    let simulations = brute_force(&base, &parameter, args, [x0[0], x0[1], x0[2], x0[3]])?;
+
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("cannot create the output folder {}", args.out.display()))?;
+    write_branch_csv(&args.out.join("branch.csv"), &parameter, &branch)?;
+    write_simulations_csv(&args.out.join("simulations.csv"), &parameter, &simulations)?;
+    let summary = BranchSummary {
+        preset: &base.name,
+        parameter: &parameter.key,
+        from: args.from,
+        to: args.to,
+        points: branch.points.len(),
+        end: &branch.end,
+        rejected_steps: branch.rejected_steps,
+        stats: branch.stats,
+        simulations: &simulations,
+    };
+    let json_path = args.out.join("branch.json");
+    std::fs::write(&json_path, serde_json::to_string_pretty(&summary)? + "\n")
+        .with_context(|| format!("cannot write {}", json_path.display()))?;
+    let figure = bifurcation::diagram(
+        &format!("{} ({})", parameter.key, base.name),
+        parameter.column_name(),
+        &branch,
+        &bifurcation::simulation_marks(simulations.iter().map(|s| {
+            (
+                s.parameter_value,
+                s.class.as_str(),
+                s.amplitude_rad,
+                s.frequency_hz,
+            )
+        })),
+        &[],
+    );
+    let written = plot::save(&figure, &args.out, "bifurcation", (1000, 900))?;
+
+    print_summary(&parameter, &branch, &simulations);
+    println!(
+        "wrote {0}/branch.csv, {0}/branch.json, {0}/simulations.csv",
+        args.out.display()
+    );
+    for path in written {
+        println!("wrote {}", path.display());
+    }
+    Ok(())
+}
+
+/// Simulate + classify at evenly spaced parameter values, in grid order.
+fn brute_force(
+    base: &Preset,
+    parameter: &Parameter,
+    args: &ContinueArgs,
+    initial_state: [f64; 4],
+) -> Result<Vec<SimulationPoint>> {
+    let n = args.simulations;
+    let values: Vec<f64> = (0..n)
+        .map(|k| {
+            let f = if n == 1 {
+                0.0
+            } else {
+                k as f64 / (n - 1) as f64
+            };
+            args.from + f * (args.to - args.from)
+        })
+        .collect();
+    let scenario = Scenario {
+        initial_state,
+        end_s: args.sim_time,
+        ..Scenario::default()
+    };
+    scenario
+        .validate()
+        .context("invalid brute-force simulation settings")?;
+    values
+        .par_iter()
+        .map(|&value| {
+            let model = parameter.preset_at(base, value)?.model()?;
+            let sim = mrlc_core::simulate(&model, &scenario, &SimulationOptions::default(), |_| {})
+                .with_context(|| format!("the simulation at {} = {value} failed", parameter.key))?;
+            let c = classify(&sim, &ClassifierOptions::default());
+            Ok(SimulationPoint {
+                parameter_value: value,
+                class: c.class.to_string(),
+                amplitude_rad: c.amplitude_rad,
+                period_s: c.period_s,
+                frequency_hz: c.frequency_hz,
+            })
+        })
+        .collect()
+}
+
+fn write_branch_csv(path: &Path, parameter: &Parameter, branch: &Branch) -> Result<()> {
+    let mut w =
+        csv::Writer::from_path(path).with_context(|| format!("cannot write {}", path.display()))?;
+    let mut header: Vec<String> = [
+        parameter.column_name(),
+        "period_s",
+        "frequency_hz",
+        "amplitude_rad",
+        "position_max_rad",
+        "position_min_rad",
+        "velocity_min_rad_s",
+        "velocity_max_rad_s",
+        "field1_a_m",
+        "field2_a_m",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    for k in 1..=4 {
+        header.push(format!("multiplier{k}_re"));
+        header.push(format!("multiplier{k}_im"));
+    }
+    header.extend(
+        [
+            "max_nontrivial_multiplier_modulus",
+            "trivial_multiplier_error",
+            "stable",
+            "return_residual",
+            "newton_iterations",
+            "arclength_step",
+        ]
+        .map(String::from),
+    );
+    w.write_record(&header)?;
+    for p in &branch.points {
+        let o = &p.orbit;
+        let mut row: Vec<String> = [
+            p.parameter_value,
+            o.period_s,
+            o.frequency_hz,
+            o.amplitude_rad,
+            o.position_max_rad,
+            o.position_min_rad,
+            o.velocity_min_rad_s,
+            o.velocity_max_rad_s,
+            o.fixed_point.field1_a_m,
+            o.fixed_point.field2_a_m,
+        ]
+        .iter()
+        .map(|v| v.to_string())
+        .collect();
+        for m in &o.multipliers {
+            row.push(m.re.to_string());
+            row.push(m.im.to_string());
+        }
+        row.push(o.max_nontrivial_multiplier_modulus.to_string());
+        row.push(o.trivial_multiplier_error.to_string());
+        row.push(o.stable.to_string());
+        row.push(o.return_residual.to_string());
+        row.push(o.newton.last().map_or(0, |s| s.iteration).to_string());
+        row.push(p.step.to_string());
+        w.write_record(&row)?;
+    }
+    w.flush()
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    Ok(())
+}
+
+fn write_simulations_csv(
+    path: &Path,
+    parameter: &Parameter,
+    points: &[SimulationPoint],
+) -> Result<()> {
+    let mut w =
+        csv::Writer::from_path(path).with_context(|| format!("cannot write {}", path.display()))?;
+    w.write_record([
+        parameter.column_name(),
+        "class",
+        "amplitude_rad",
+        "period_s",
+        "frequency_hz",
+    ])?;
+    let opt = |v: Option<f64>| v.map_or(String::new(), |v| v.to_string());
+    for s in points {
+        w.write_record([
+            s.parameter_value.to_string(),
+            s.class.clone(),
+            opt(s.amplitude_rad),
+            opt(s.period_s),
+            opt(s.frequency_hz),
+        ])?;
+    }
+    w.flush()
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    Ok(())
+}
+
+fn print_summary(parameter: &Parameter, branch: &Branch, simulations: &[SimulationPoint]) {
+    println!(
+        "{} from {} to {}: {} orbits, {} rejected steps, {} integrator steps",
+        parameter.key,
+        branch.from,
+        branch.to,
+        branch.points.len(),
+        branch.rejected_steps,
+        branch.stats.steps
+    );
+    println!("end                {}", describe_end(&branch.end));
+    println!(
+        "{:>14}  {:>12}  {:>12}  {:>13}  {:>10}  stable",
+        parameter.column_name(),
+        "period_s",
+        "frequency_hz",
+        "amplitude_rad",
+        "max |μ|"
+    );
+    for p in &branch.points {
+        let o = &p.orbit;
+        println!(
+            "{:>14.6}  {:>12.6}  {:>12.6}  {:>13.6}  {:>10.3e}  {}",
+            p.parameter_value,
+            o.period_s,
+            o.frequency_hz,
+            o.amplitude_rad,
+            o.max_nontrivial_multiplier_modulus,
+            o.stable
+        );
+    }
+    if !simulations.is_empty() {
+        println!("brute-force simulations (simulate + classify)");
+        for s in simulations {
+            println!(
+                "{:>14.6}  {:<12}  amplitude {}",
+                s.parameter_value,
+                s.class,
+                s.amplitude_rad
+                    .map_or("-".into(), |a| format!("{a:.6} rad"))
+            );
+        }
+    }
+}
+
+fn describe_end(end: &mrlc_core::orbit::BranchEnd) -> String {
+    use mrlc_core::orbit::BranchEnd::*;
+    match end {
+        ReachedEnd => "reached the end value".into(),
+        ShrankIntoEquilibrium {
+            parameter_value,
+            amplitude_rad,
+        } => format!("the orbit shrank into the equilibrium at {parameter_value:.6} (amplitude {amplitude_rad:.2e} rad)"),
+        NewtonFailed {
+            parameter_value,
+            message,
+        } => format!("Newton failed beyond {parameter_value:.6}: {message}"),
+        TurnedBack { parameter_value } => {
+            format!("the branch turned back past the start value (at {parameter_value:.6})")
+        }
+        PointLimit => "point limit reached".into(),
+    }
+}

@@ -1,0 +1,129 @@
+//! `mrlc orbit`: the exact periodic orbit by shooting, its Floquet
+//! multipliers and stability.
+
+use crate::args::{parse_list, GainArgs, ModelArgs};
+use anyhow::{Context, Result};
+use clap::Args;
+use mrlc_core::orbit::{find_orbit, PeriodicOrbit, ShootingOptions};
+use serde::Serialize;
+
+#[derive(Debug, Args)]
+pub struct OrbitArgs {
+    #[command(flatten)]
+    pub model: ModelArgs,
+    #[command(flatten)]
+    pub gains: GainArgs,
+    /// Relative tolerance of the integrations inside shooting.
+    #[arg(long, default_value_t = 1e-11)]
+    pub rtol: f64,
+    /// Start θ,θ̇,H1,H2 (rad, rad/s, A/m, A/m) of the warm-up simulation that gives the first guess.
+    #[arg(
+        long,
+        default_value = "3,0,0,0",
+        value_name = "RAD,RAD_S,A_M,A_M",
+        allow_hyphen_values = true
+    )]
+    pub warmup_x0: String,
+    /// Length of the warm-up simulation, s.
+    #[arg(long, default_value_t = 60.0, value_name = "S")]
+    pub warmup_time: f64,
+    /// Print the result as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+impl OrbitArgs {
+    pub fn shooting_options(&self) -> Result<ShootingOptions> {
+        let x0 = parse_list("--warmup-x0", &self.warmup_x0, 4)?;
+        let options = ShootingOptions {
+            rtol: self.rtol,
+            atol: 0.1 * self.rtol,
+            warmup_initial_state: [x0[0], x0[1], x0[2], x0[3]],
+            warmup_duration_s: self.warmup_time,
+            ..ShootingOptions::default()
+        };
+        options.validate()?;
+        Ok(options)
+    }
+}
+
+/// The JSON report.
+#[derive(Debug, Serialize)]
+pub struct OrbitReport {
+    pub preset: String,
+    pub kp_a_per_rad: f64,
+    pub kd_a_s_per_rad: f64,
+    pub rtol: f64,
+    #[serde(flatten)]
+    pub orbit: PeriodicOrbit,
+}
+
+pub fn run(args: &OrbitArgs) -> Result<()> {
+    let preset = args.gains.apply(&args.model.load()?)?;
+    let model = preset.model()?;
+    let options = args.shooting_options()?;
+    let orbit = find_orbit(&model, &options).with_context(|| {
+        format!(
+            "no periodic orbit found for kp = {} A/rad, kd = {} A·s/rad",
+            preset.controller.kp_a_per_rad, preset.controller.kd_a_s_per_rad
+        )
+    })?;
+    let report = OrbitReport {
+        preset: preset.name.clone(),
+        kp_a_per_rad: preset.controller.kp_a_per_rad,
+        kd_a_s_per_rad: preset.controller.kd_a_s_per_rad,
+        rtol: options.rtol,
+        orbit,
+    };
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        print_report(&report);
+    }
+    Ok(())
+}
+
+fn print_report(r: &OrbitReport) {
+    let o = &r.orbit;
+    println!(
+        "preset {}  kp = {} A/rad  kd = {} A·s/rad  (shooting, rtol {:.0e})",
+        r.preset, r.kp_a_per_rad, r.kd_a_s_per_rad, r.rtol
+    );
+    println!("period             {:.9} s", o.period_s);
+    println!("frequency          {:.9} Hz", o.frequency_hz);
+    println!("amplitude          {:.9} rad", o.amplitude_rad);
+    println!(
+        "position range     [{:.6}, {:.6}] rad",
+        o.position_min_rad, o.position_max_rad
+    );
+    println!(
+        "velocity range     [{:.6}, {:.6}] rad/s",
+        o.velocity_min_rad_s, o.velocity_max_rad_s
+    );
+    let p = &o.fixed_point;
+    println!(
+        "fixed point on Σ   θ = {:.9} rad, θ̇ = 0, H1 = {:.6} A/m, H2 = {:.6} A/m",
+        p.position_rad, p.field1_a_m, p.field2_a_m
+    );
+    println!("Floquet multipliers");
+    for m in &o.multipliers {
+        println!("  {:+.6e} {:+.6e}j   |μ| = {:.6e}", m.re, m.im, m.modulus());
+    }
+    println!(
+        "stability          {} (largest non-trivial |μ| = {:.3e}; trivial multiplier off 1 by {:.1e})",
+        if o.stable { "stable" } else { "unstable" },
+        o.max_nontrivial_multiplier_modulus,
+        o.trivial_multiplier_error
+    );
+    println!("Newton             iteration  residual   θ on Σ (rad)      return time (s)");
+    for s in &o.newton {
+        println!(
+            "                   {:>9}  {:.2e}   {:.12}  {:.12}",
+            s.iteration, s.residual, s.position_rad, s.return_time_s
+        );
+    }
+    println!(
+        "integrator         {} steps, {} rejected, {} right-hand-side evaluations (warm-up included)",
+        o.stats.steps, o.stats.rejected_steps, o.stats.rhs_evaluations
+    );
+}
