@@ -33,6 +33,26 @@ impl Multiplier {
     }
 }
 
+/// Distance from the unit circle within which a non-trivial multiplier is
+/// counted as on it: the accuracy of the computed multipliers (the trivial
+/// one is measured to be within 1e-8 of 1 on the paper's branches;
+/// `docs/orbits.md`).
+pub const NEUTRAL_BAND: f64 = 1e-6;
+
+/// What the non-trivial multipliers say about the orbit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Stability {
+    /// All inside the unit circle (by more than [`NEUTRAL_BAND`]).
+    Stable,
+    /// One or more outside it (by more than [`NEUTRAL_BAND`]).
+    Unstable,
+    /// The largest on the unit circle within [`NEUTRAL_BAND`]: a fold, a
+    /// bifurcation, or a family of orbits such as the linear centre at the
+    /// loss of stability of the equilibrium.
+    Neutral,
+}
+
 /// The multipliers of an orbit and what they say.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Floquet {
@@ -44,7 +64,8 @@ pub struct Floquet {
     pub trivial_multiplier_error: f64,
     /// Largest modulus of the three others.
     pub max_nontrivial_modulus: f64,
-    /// All three non-trivial multipliers strictly inside the unit circle.
+    pub stability: Stability,
+    /// `stability == Stable`.
     pub stable: bool,
 }
 
@@ -97,9 +118,17 @@ pub fn floquet(monodromy: &[[f64; 4]; 4]) -> Result<Floquet, OrbitError> {
         .filter(|(i, _)| *i != trivial_index)
         .map(|(_, m)| m.modulus())
         .fold(0.0, f64::max);
+    let stability = if (max_nontrivial_modulus - 1.0).abs() <= NEUTRAL_BAND {
+        Stability::Neutral
+    } else if max_nontrivial_modulus < 1.0 {
+        Stability::Stable
+    } else {
+        Stability::Unstable
+    };
     Ok(Floquet {
         trivial_multiplier_error: multipliers[trivial_index].distance_to_one(),
-        stable: max_nontrivial_modulus < 1.0,
+        stable: stability == Stability::Stable,
+        stability,
         max_nontrivial_modulus,
         trivial_index,
         multipliers,
@@ -143,6 +172,10 @@ mod tests {
         ];
         let f = floquet(&m).unwrap();
         assert!(!f.stable);
+        assert_eq!(f.stability, Stability::Unstable);
         assert_abs_diff_eq!(f.max_nontrivial_modulus, 1.5, epsilon = 1e-14);
+        let mut m = m;
+        m[1][1] = 1.0 - 1e-8;
+        assert_eq!(floquet(&m).unwrap().stability, Stability::Neutral);
     }
 }

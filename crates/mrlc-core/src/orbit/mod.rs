@@ -28,7 +28,7 @@ mod tests;
 pub use continuation::{
     continue_orbit, Branch, BranchEnd, BranchPoint, ContinuationOptions, Parameter,
 };
-pub use floquet::{Floquet, Multiplier};
+pub use floquet::{Floquet, Multiplier, Stability};
 pub use shooting::{find_orbit, refine_orbit, NewtonStep, PeriodicOrbit, ShootingOptions};
 
 use crate::model::Model;

@@ -17,7 +17,7 @@
 //! accepted point, supplies the period, the range of the motion and the
 //! monodromy matrix for the multipliers.
 
-use super::floquet::{eigenvalues3, floquet, Multiplier};
+use super::floquet::{eigenvalues3, floquet, Multiplier, Stability};
 use super::section::{
     falling_crossing, revolve, section_coordinates, state_on_section, Revolution, FREE_COMPONENTS,
 };
@@ -183,8 +183,11 @@ pub struct PeriodicOrbit {
     pub trivial_multiplier_error: f64,
     /// Largest |μ| of the other three.
     pub max_nontrivial_multiplier_modulus: f64,
-    /// Non-trivial multipliers all inside the unit circle.
+    /// Non-trivial multipliers all inside the unit circle (`stability` is `stable`).
     pub stable: bool,
+    /// Stable, unstable, or neutral (largest non-trivial |μ| within
+    /// [`super::floquet::NEUTRAL_BAND`] of 1).
+    pub stability: Stability,
     /// Eigenvalues of the return map's Jacobian DP (should equal the three
     /// non-trivial multipliers).
     pub return_map_multipliers: Vec<Multiplier>,
@@ -466,6 +469,7 @@ pub(crate) fn orbit_from(
         trivial_multiplier_error: f.trivial_multiplier_error,
         max_nontrivial_multiplier_modulus: f.max_nontrivial_modulus,
         stable: f.stable,
+        stability: f.stability,
         return_map_multipliers: eigenvalues3(&e.jacobian)?,
         return_residual: e.residual_norm(),
         monodromy: e.monodromy,

@@ -226,6 +226,7 @@ fn write_branch_csv(path: &Path, parameter: &Parameter, branch: &Branch) -> Resu
             "max_nontrivial_multiplier_modulus",
             "trivial_multiplier_error",
             "stable",
+            "stability",
             "return_residual",
             "newton_iterations",
             "arclength_step",
@@ -257,6 +258,12 @@ fn write_branch_csv(path: &Path, parameter: &Parameter, branch: &Branch) -> Resu
         row.push(o.max_nontrivial_multiplier_modulus.to_string());
         row.push(o.trivial_multiplier_error.to_string());
         row.push(o.stable.to_string());
+        row.push(
+            serde_json::to_value(o.stability)?
+                .as_str()
+                .unwrap_or("")
+                .to_string(),
+        );
         row.push(o.return_residual.to_string());
         row.push(o.newton.last().map_or(0, |s| s.iteration).to_string());
         row.push(p.step.to_string());
@@ -308,7 +315,7 @@ fn print_summary(parameter: &Parameter, branch: &Branch, simulations: &[Simulati
     );
     println!("end                {}", describe_end(&branch.end));
     println!(
-        "{:>14}  {:>12}  {:>12}  {:>13}  {:>10}  stable",
+        "{:>14}  {:>12}  {:>12}  {:>13}  {:>10}  stability",
         parameter.column_name(),
         "period_s",
         "frequency_hz",
@@ -318,13 +325,13 @@ fn print_summary(parameter: &Parameter, branch: &Branch, simulations: &[Simulati
     for p in &branch.points {
         let o = &p.orbit;
         println!(
-            "{:>14.6}  {:>12.6}  {:>12.6}  {:>13.6}  {:>10.3e}  {}",
+            "{:>14.6}  {:>12.6}  {:>12.6}  {:>13.6}  {:>10.3e}  {:?}",
             p.parameter_value,
             o.period_s,
             o.frequency_hz,
             o.amplitude_rad,
             o.max_nontrivial_multiplier_modulus,
-            o.stable
+            o.stability
         );
     }
     if !simulations.is_empty() {

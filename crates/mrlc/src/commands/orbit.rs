@@ -4,7 +4,7 @@
 use crate::args::{parse_list, GainArgs, ModelArgs};
 use anyhow::{Context, Result};
 use clap::Args;
-use mrlc_core::orbit::{find_orbit, PeriodicOrbit, ShootingOptions};
+use mrlc_core::orbit::{find_orbit, PeriodicOrbit, ShootingOptions, Stability};
 use serde::Serialize;
 
 #[derive(Debug, Args)]
@@ -111,7 +111,11 @@ fn print_report(r: &OrbitReport) {
     }
     println!(
         "stability          {} (largest non-trivial |μ| = {:.3e}; trivial multiplier off 1 by {:.1e})",
-        if o.stable { "stable" } else { "unstable" },
+        match o.stability {
+            Stability::Stable => "stable",
+            Stability::Unstable => "unstable",
+            Stability::Neutral => "neutral (a multiplier on the unit circle)",
+        },
         o.max_nontrivial_multiplier_modulus,
         o.trivial_multiplier_error
     );

@@ -4,7 +4,7 @@
 //! prediction series (e.g. the describing function) overlaid.
 
 use super::{Chart, Series, SeriesStyle, Stacked};
-use mrlc_core::orbit::Branch;
+use mrlc_core::orbit::{Branch, Stability};
 
 /// A brute-force simulation result at one parameter value.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -42,10 +42,10 @@ pub struct Prediction {
     pub frequency: Vec<(f64, f64)>,
 }
 
-/// Runs of the branch with one stability each, as (stable, points); runs
+/// Runs of the branch with one stability each, as (stability, points); runs
 /// share their boundary point so the curve has no gap.
-fn runs(values: &[(f64, f64, bool)]) -> Vec<(bool, Vec<(f64, f64)>)> {
-    let mut out: Vec<(bool, Vec<(f64, f64)>)> = Vec::new();
+fn runs<K: Copy + PartialEq>(values: &[(f64, f64, K)]) -> Vec<(K, Vec<(f64, f64)>)> {
+    let mut out: Vec<(K, Vec<(f64, f64)>)> = Vec::new();
     for &(x, y, stable) in values {
         match out.last_mut() {
             Some((s, points)) if *s == stable => points.push((x, y)),
@@ -63,28 +63,31 @@ fn panel(
     title: String,
     parameter_label: &str,
     y_label: &str,
-    branch: Vec<(f64, f64, bool)>,
+    branch: Vec<(f64, f64, Stability)>,
     simulations: Vec<(f64, f64)>,
     settled: Vec<(f64, f64)>,
     predictions: Vec<(&str, Vec<(f64, f64)>)>,
 ) -> Chart {
     let mut chart = Chart::new(title, parameter_label, y_label);
-    let (mut stable_named, mut unstable_named) = (false, false);
-    for (stable, points) in runs(&branch) {
-        let (label, style) = if stable {
-            let first = !std::mem::replace(&mut stable_named, true);
-            (
-                first.then_some("orbit (shooting), stable"),
-                SeriesStyle::Line,
-            )
-        } else {
-            let first = !std::mem::replace(&mut unstable_named, true);
-            (
-                first.then_some("orbit (shooting), unstable"),
+    let mut named = Vec::new();
+    for (stability, points) in runs(&branch) {
+        let (label, style, color) = match stability {
+            Stability::Stable => ("orbit (shooting), stable", SeriesStyle::Line, 0),
+            Stability::Unstable => ("orbit (shooting), unstable", SeriesStyle::DashedLine, 4),
+            Stability::Neutral => (
+                "orbit (shooting), neutral |μ| = 1",
                 SeriesStyle::DashedLine,
-            )
+                5,
+            ),
         };
-        chart = chart.with(Series::new(label.unwrap_or(""), points, style, 0));
+        let first = !named.contains(&stability);
+        named.push(stability);
+        chart = chart.with(Series::new(
+            if first { label } else { "" },
+            points,
+            style,
+            color,
+        ));
     }
     for (k, (label, points)) in predictions.into_iter().enumerate() {
         if !points.is_empty() {
@@ -104,10 +107,28 @@ fn panel(
             "simulation: settles",
             settled,
             SeriesStyle::Rings(6),
-            1,
+            3,
         ));
     }
+    chart.y_range = Some(headroom(&chart));
     chart
+}
+
+/// The data's y range with room above it for the legend (upper right).
+fn headroom(chart: &Chart) -> (f64, f64) {
+    let (lo, hi) = chart
+        .series
+        .iter()
+        .flat_map(|s| s.points.iter().map(|p| p.1))
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+    if !lo.is_finite() {
+        return (0.0, 1.0);
+    }
+    let span = if hi > lo { hi - lo } else { lo.abs().max(1.0) };
+    (lo - 0.05 * span, hi + 0.45 * span)
 }
 
 /// Amplitude (top) and frequency (bottom) against the parameter.
@@ -118,13 +139,14 @@ pub fn diagram(
     simulations: &[SimulationMark],
     predictions: &[Prediction],
 ) -> Stacked {
-    let along = |f: &dyn Fn(&mrlc_core::orbit::PeriodicOrbit) -> f64| -> Vec<(f64, f64, bool)> {
-        branch
-            .points
-            .iter()
-            .map(|p| (p.parameter_value, f(&p.orbit), p.orbit.stable))
-            .collect()
-    };
+    let along =
+        |f: &dyn Fn(&mrlc_core::orbit::PeriodicOrbit) -> f64| -> Vec<(f64, f64, Stability)> {
+            branch
+                .points
+                .iter()
+                .map(|p| (p.parameter_value, f(&p.orbit), p.orbit.stability))
+                .collect()
+        };
     let marks = |f: &dyn Fn(&SimulationMark) -> Option<f64>| -> Vec<(f64, f64)> {
         simulations
             .iter()
