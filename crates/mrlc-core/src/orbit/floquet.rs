@@ -8,7 +8,7 @@
 //! trivial multiplier is to 1 measures the accuracy of M.
 //!
 //! The eigenvalues come from nalgebra's real Schur decomposition
-//! (`docs/decisions/0002-eigenvalues.md`).
+//! (`docs/decisions/0006-eigenvalues-nalgebra.md`).
 
 use super::OrbitError;
 use nalgebra::{Matrix3, Matrix4};
