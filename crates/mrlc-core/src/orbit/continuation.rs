@@ -25,7 +25,8 @@
 
 use super::floquet::Multiplier;
 use super::shooting::{
-    evaluate, find_orbit, orbit_from, unscale, Evaluation, PeriodicOrbit, ShootingOptions,
+    evaluate, find_orbit, orbit_from, unscale, Evaluation, NewtonStep, PeriodicOrbit,
+    ShootingOptions,
 };
 use super::variational::ParameterProbe;
 use super::{check, OrbitError};
@@ -321,7 +322,7 @@ impl Continuer<'_> {
         step: f64,
     ) -> Result<BranchPoint, OrbitError> {
         let mut orbit = orbit_from(model, e, Vec::new(), Stats::default())?;
-        orbit.newton = vec![super::shooting::NewtonStep {
+        orbit.newton = vec![NewtonStep {
             iteration: iterations,
             residual: e.residual_norm(),
             position_rad: unscale(model, &e.point)[POSITION],

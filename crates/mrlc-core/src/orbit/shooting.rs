@@ -453,7 +453,7 @@ pub(crate) fn orbit_from(
     let f = floquet(&e.monodromy)?;
     let rev = &e.revolution;
     Ok(PeriodicOrbit {
-        fixed_point: super::shooting::SectionPoint {
+        fixed_point: SectionPoint {
             position_rad: x[POSITION],
             field1_a_m: x[2],
             field2_a_m: x[3],
