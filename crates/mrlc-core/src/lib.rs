@@ -36,6 +36,7 @@ pub mod magnetic;
 pub mod measure;
 pub mod model;
 pub mod ode;
+pub mod orbit;
 pub mod preset;
 pub mod quadrature;
 pub mod roots;

@@ -28,6 +28,10 @@ pub enum Command {
     Measure(crate::commands::measure::MeasureArgs),
     /// Fit τ_T and k_T/J to measured (kp, kd, frequency) points (model.md §7).
     Identify(crate::commands::identify::IdentifyArgs),
+    /// Find the exact limit cycle by shooting: period, amplitude, Floquet multipliers, stability.
+    Orbit(crate::commands::orbit::OrbitArgs),
+    /// Follow the limit cycle in one parameter (pseudo-arclength) and draw the bifurcation diagram.
+    Continue(crate::commands::continuation::ContinueArgs),
     /// Show the built-in presets.
     #[command(subcommand)]
     Preset(crate::commands::preset::PresetCommand),

@@ -1,7 +1,9 @@
 //! One module per subcommand.
 
+pub mod continuation;
 pub mod identify;
 pub mod measure;
+pub mod orbit;
 pub mod plot;
 pub mod preset;
 pub mod reproduce;
@@ -18,5 +20,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Reproduce(args) => reproduce::run(&args),
         Command::Measure(args) => measure::run(&args),
         Command::Identify(args) => identify::run(&args),
+        Command::Orbit(args) => orbit::run(&args),
+        Command::Continue(args) => continuation::run(&args),
     }
 }
