@@ -1,0 +1,397 @@
+//! The corrected limit-cycle prediction (paper eqs. 20–27 with errata E1,
+//! E5, E6; model.md §7).
+//!
+//! Harmonic balance on the quasi-linear loop, the roll-off replaced by its
+//! describing function N(A) so that the link sees the damping
+//! B(A) = b_lin − N(A) (E5), gives the characteristic polynomial
+//! p(s) = J·τ_T·s³ + (J + B·τ_T)·s² + (B + k_T·kd)·s + k_T·kp. A limit
+//! cycle at ω needs p(jω) = 0:
+//!
+//! ```text
+//! ω² = k_T·kp/(J + B*·τ_T) = (B* + k_T·kd)/(J·τ_T)
+//! τ_T·B*² + (J + τ_T·k_T·kd)·B* + J·k_T·(kd − τ_T·kp) = 0
+//! ```
+//!
+//! It is predicted iff b_lin < B* and B(A) = B* has a root A (the velocity
+//! amplitude; the position amplitude is A/ω). It is stable (Loeb) iff B
+//! grows with A there and p is Hurwitz for B just above B*.
+//!
+//! The roll-off's yield stress is the driving clutch's at the instant of
+//! peak velocity on the assumed cycle θ = X·sin ωt, X = A/ω — the field
+//! where the roll-off acts — from the exact periodic response of the
+//! magnetic circuit to the half-wave-rectified PD current
+//! ([`field_at_peak_velocity_a_m`]). So τ_y, θ̇_y and the threshold δ follow
+//! the amplitude rather than being fixed as in the paper.
+
+use super::describing::{ContinuousDeadZone, DescribingOptions, DescribingRules, OddNonlinearity};
+use super::linear::{Damping, LinearModel, LinearModelError};
+use super::roll_off::{RollOff, RollOffShape};
+use crate::model::Model;
+use crate::roots::find_root;
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// Which roll-off nonlinearity the prediction uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RollOffModel {
+    /// The full clutch torque law ([`RollOff`]), numerically (the default).
+    #[default]
+    ClutchLaw,
+    /// The paper's eqs. 16–17 (the continuous dead zone of E4) with
+    /// δ = θ̇_m − θ̇_y and ℘4 = Nπη_r(R2⁴ − R1⁴)/l_f, ℘4 of eq. 6 at zero slip.
+    PaperDeadZone,
+}
+
+impl RollOffModel {
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            RollOffModel::ClutchLaw => "clutch_law",
+            RollOffModel::PaperDeadZone => "paper_dead_zone",
+        }
+    }
+}
+
+/// How to predict.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PredictionOptions {
+    /// Default: [`RollOffModel::ClutchLaw`].
+    pub roll_off: RollOffModel,
+    /// Quadrature of the describing function. Default: its default.
+    pub describing: DescribingOptions,
+    /// Width of the bracket on the velocity amplitude at which the root
+    /// search stops, rad/s. Default 1e-9.
+    pub amplitude_tolerance_rad_s: f64,
+}
+
+impl Default for PredictionOptions {
+    fn default() -> Self {
+        PredictionOptions {
+            roll_off: RollOffModel::ClutchLaw,
+            describing: DescribingOptions::default(),
+            amplitude_tolerance_rad_s: 1e-9,
+        }
+    }
+}
+
+/// The corrected prediction for one gain pair.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Prediction {
+    pub damping: Damping,
+    pub roll_off_model: RollOffModel,
+    /// b_lin, N·m·s.
+    pub b_lin_n_m_s: f64,
+    /// Routh–Hurwitz on p with B = b_lin: the origin is stable.
+    pub hurwitz_stable: bool,
+    /// A limit cycle is predicted.
+    pub limit_cycle: bool,
+    /// B*: the damping at which p has roots ±jω, N·m·s (absent when
+    /// kd ≥ τ_T·kp: no B ≥ 0 puts a root on the imaginary axis).
+    pub critical_damping_n_m_s: Option<f64>,
+    /// ω at B*, rad/s (the frequency the cycle would have).
+    pub frequency_rad_s: Option<f64>,
+    pub frequency_hz: Option<f64>,
+    /// A: velocity amplitude solving B(A) = B*, rad/s.
+    pub velocity_amplitude_rad_s: Option<f64>,
+    /// A/ω, rad.
+    pub amplitude_rad: Option<f64>,
+    /// Loeb: dB/dA > 0 at A and p Hurwitz for B just above B*.
+    pub stable: Option<bool>,
+    /// The roll-off at the predicted amplitude.
+    pub roll_off: Option<RollOffShape>,
+    /// Error estimate of N(A) at the solution, N·m·s.
+    pub describing_error_n_m_s: Option<f64>,
+    /// One sentence saying why.
+    pub reason: String,
+}
+
+/// Why a prediction cannot be made.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PredictionError {
+    #[error(transparent)]
+    Linear(#[from] LinearModelError),
+    #[error("{field} = {value} is out of range: allowed {allowed}")]
+    InvalidGain {
+        field: &'static str,
+        value: f64,
+        allowed: &'static str,
+    },
+}
+
+/// B*: the positive root of τ_T·B² + (J + τ_T·k_T·kd)·B + J·k_T·(kd − τ_T·kp),
+/// N·m·s; `None` when kd ≥ τ_T·kp (both roots ≤ 0).
+pub fn critical_damping_n_m_s(lin: &LinearModel, kp: f64, kd: f64) -> Option<f64> {
+    let (j, tt, kt) = (lin.inertia_kg_m2, lin.tau_t_s, lin.k_t_n_m_per_a);
+    let (a, b, c) = (tt, j + tt * kt * kd, j * kt * (kd - tt * kp));
+    // c < 0 ⇔ one positive root; written as −2c/(b + √D) to avoid cancelling.
+    (c < 0.0).then(|| -2.0 * c / (b + (b * b - 4.0 * a * c).sqrt()))
+}
+
+/// ω at damping B, from the imaginary part of p(jω) = 0: ω² = (B + k_T·kd)/(J·τ_T).
+pub fn frequency_at_damping_rad_s(lin: &LinearModel, kd: f64, damping_n_m_s: f64) -> f64 {
+    ((damping_n_m_s + lin.k_t_n_m_per_a * kd) / (lin.inertia_kg_m2 * lin.tau_t_s)).sqrt()
+}
+
+/// The field of the driving clutch at the instant of peak velocity, A/m, on
+/// the periodic motion θ = X·sin ωt (θ_ref = 0).
+///
+/// The current i(t) = −X(kp·sin ωt + kd·ω·cos ωt) powers clutch 1 when
+/// positive, so H1 is the periodic response of Ḣ = −λH + c·max(i, 0).
+/// At t = 0 (v = +Xω), with M = √(kp² + kd²ω²), φ = atan2(kd·ω, kp) and
+/// r = λ/ω, the convolution over the one positive half-wave is closed-form:
+///
+/// ```text
+/// H1(0) = c·X·M·e^{−rφ} / (ω·(1 + r²)·(1 − e^{−πr}))
+/// ```
+pub fn field_at_peak_velocity_a_m(
+    model: &Model,
+    kp: f64,
+    kd: f64,
+    position_amplitude_rad: f64,
+    frequency_rad_s: f64,
+) -> f64 {
+    let (lambda, c) = (model.magnetic.lambda1_per_s, model.magnetic.c1_per_m_s);
+    let w = frequency_rad_s;
+    let r = lambda / w;
+    let magnitude = (kp * kp + (kd * w).powi(2)).sqrt();
+    let phase = (kd * w).atan2(kp);
+    c * position_amplitude_rad * magnitude * (-r * phase).exp()
+        / (w * (1.0 + r * r) * -(-PI * r).exp_m1())
+}
+
+/// The roll-off seen at velocity amplitude A on a cycle at ω.
+struct Cycle<'a> {
+    model: &'a Model,
+    lin: &'a LinearModel,
+    kp: f64,
+    kd: f64,
+    omega: f64,
+    rules: DescribingRules,
+    kind: RollOffModel,
+}
+
+impl Cycle<'_> {
+    fn roll_off(&self, velocity_amplitude: f64) -> RollOff {
+        let h = field_at_peak_velocity_a_m(
+            self.model,
+            self.kp,
+            self.kd,
+            velocity_amplitude / self.omega,
+            self.omega,
+        );
+        let a = &self.model.actuator;
+        RollOff {
+            clutch: a.clutch,
+            motor_speed_rad_s: a.motor_speed_rad_s,
+            gear_ratio: a.gear_ratio,
+            yield_stress_pa: a.clutch.fluid.yield_stress.yield_stress_pa(h),
+        }
+    }
+
+    /// (B(A), error of N(A)).
+    fn damping(&self, velocity_amplitude: f64) -> (f64, f64) {
+        let r = self.roll_off(velocity_amplitude);
+        let n = match self.kind {
+            RollOffModel::ClutchLaw => self.rules.evaluate(&r, velocity_amplitude),
+            RollOffModel::PaperDeadZone => {
+                let c = &r.clutch;
+                let g = r.gear_ratio;
+                let dz = ContinuousDeadZone {
+                    threshold: r.shape().threshold_rad_s,
+                    slope: g * g * c.pre_yield_slope_n_m_s,
+                };
+                super::describing::DescribingValue {
+                    gain: dz.closed_form(velocity_amplitude),
+                    error_estimate: 0.0,
+                }
+            }
+        };
+        (self.lin.b_lin_n_m_s - n.gain, n.error_estimate)
+    }
+}
+
+/// Predicts the limit cycle of `model` with gains kp (A/rad), kd (A·s/rad)
+/// and link damping `damping` (E2).
+pub fn predict(
+    model: &Model,
+    damping: Damping,
+    kp: f64,
+    kd: f64,
+    options: &PredictionOptions,
+) -> Result<Prediction, PredictionError> {
+    for (field, value) in [("kp", kp), ("kd", kd)] {
+        if !(value >= 0.0 && value.is_finite()) {
+            return Err(PredictionError::InvalidGain {
+                field,
+                value,
+                allowed: ">= 0 and finite",
+            });
+        }
+    }
+    let lin = LinearModel::new(model, damping)?;
+    let mut out = Prediction {
+        damping,
+        roll_off_model: options.roll_off,
+        b_lin_n_m_s: lin.b_lin_n_m_s,
+        hurwitz_stable: lin.hurwitz_stable(kp, kd),
+        limit_cycle: false,
+        critical_damping_n_m_s: None,
+        frequency_rad_s: None,
+        frequency_hz: None,
+        velocity_amplitude_rad_s: None,
+        amplitude_rad: None,
+        stable: None,
+        roll_off: None,
+        describing_error_n_m_s: None,
+        reason: String::new(),
+    };
+    let Some(b_star) = critical_damping_n_m_s(&lin, kp, kd) else {
+        out.reason = format!(
+            "kd ≥ τ_T·kp = {:.4} A·s/rad: no damping B ≥ 0 puts a root of p on the imaginary axis",
+            lin.tau_t_s * kp
+        );
+        return Ok(out);
+    };
+    let omega = frequency_at_damping_rad_s(&lin, kd, b_star);
+    out.critical_damping_n_m_s = Some(b_star);
+    out.frequency_rad_s = Some(omega);
+    out.frequency_hz = Some(omega / (2.0 * PI));
+    if b_star <= lin.b_lin_n_m_s {
+        out.reason = format!(
+            "B* = {b_star:.4e} N·m·s ≤ b_lin = {:.4e} N·m·s: the linear loop is already stable, the roll-off only adds damping",
+            lin.b_lin_n_m_s
+        );
+        return Ok(out);
+    }
+    let cycle = Cycle {
+        model,
+        lin: &lin,
+        kp,
+        kd,
+        omega,
+        rules: DescribingRules::new(&options.describing),
+        kind: options.roll_off,
+    };
+    let excess = |a: f64| cycle.damping(a).0 - b_star;
+    // B(A) = b_lin below the threshold; scan upward for the first crossing
+    // of B*, on a grid fine enough not to step over the steep ramp.
+    let speed = model.actuator.motor_speed_rad_s / model.actuator.gear_ratio;
+    let (mut lo, mut f_lo) = (0.05 * speed, excess(0.05 * speed));
+    let mut bracket = None;
+    let mut a = lo;
+    while a < 4.0 * speed {
+        a *= 1.01;
+        let f = excess(a);
+        if f_lo < 0.0 && f >= 0.0 {
+            bracket = Some((lo, a, f_lo, f));
+            break;
+        }
+        (lo, f_lo) = (a, f);
+    }
+    let Some((a0, a1, f0, f1)) = bracket else {
+        out.reason = format!(
+            "B* = {b_star:.4e} N·m·s exceeds every damping the roll-off reaches up to 4θ̇_m: no bounded cycle predicted (the loop may diverge)"
+        );
+        return Ok(out);
+    };
+    let amp = find_root(excess, a0, a1, f0, f1, options.amplitude_tolerance_rad_s);
+    let (_, error) = cycle.damping(amp);
+    let h = 1e-6 * amp;
+    let slope = (cycle.damping(amp + h).0 - cycle.damping(amp - h).0) / (2.0 * h);
+    let [a3, a2, a1c, a0c] = lin.characteristic_polynomial(kp, kd, b_star * (1.0 + 1e-6));
+    let hurwitz_above = a3 > 0.0 && a2 > 0.0 && a1c > 0.0 && a0c > 0.0 && a2 * a1c > a3 * a0c;
+    let stable = slope > 0.0 && hurwitz_above;
+    out.limit_cycle = true;
+    out.velocity_amplitude_rad_s = Some(amp);
+    out.amplitude_rad = Some(amp / omega);
+    out.stable = Some(stable);
+    out.roll_off = Some(cycle.roll_off(amp).shape());
+    out.describing_error_n_m_s = Some(error);
+    out.reason = format!(
+        "b_lin = {:.4e} < B* = {b_star:.4e} N·m·s, reached by the roll-off at A = {amp:.4} rad/s ({})",
+        lin.b_lin_n_m_s,
+        if stable {
+            "dB/dA > 0: stable"
+        } else {
+            "dB/dA ≤ 0: unstable"
+        }
+    );
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::preset::Preset;
+
+    fn paper() -> Model {
+        Preset::paper().model().unwrap()
+    }
+
+    #[test]
+    fn critical_damping_puts_a_root_of_p_on_the_imaginary_axis() {
+        let lin = LinearModel::new(&paper(), Damping::Fluid).unwrap();
+        for (kp, kd) in [(0.5, 0.0), (0.5, 0.01), (2.0, 0.03)] {
+            let b = critical_damping_n_m_s(&lin, kp, kd).unwrap();
+            let w = frequency_at_damping_rad_s(&lin, kd, b);
+            let [a3, a2, a1, a0] = lin.characteristic_polynomial(kp, kd, b);
+            // p(jω) = (a0 − a2ω²) + j(a1ω − a3ω³), both parts zero.
+            assert!((a0 - a2 * w * w).abs() < 1e-12 * a0, "real part");
+            assert!((a1 * w - a3 * w.powi(3)).abs() < 1e-12 * a1 * w, "imaginary part");
+        }
+        assert!(critical_damping_n_m_s(&lin, 0.5, 0.5 * lin.tau_t_s).is_none());
+    }
+
+    #[test]
+    fn critical_damping_exceeds_b_lin_exactly_when_hurwitz_fails() {
+        let model = paper();
+        for damping in [Damping::Paper, Damping::Fluid] {
+            let lin = LinearModel::new(&model, damping).unwrap();
+            for kp in [0.1, 0.35, 0.5, 1.0, 2.0] {
+                for kd in [0.0, 0.005, 0.01, 0.02, 0.03, 0.06] {
+                    let above = critical_damping_n_m_s(&lin, kp, kd)
+                        .is_some_and(|b| b > lin.b_lin_n_m_s);
+                    assert_eq!(above, !lin.hurwitz_stable(kp, kd), "kp {kp} kd {kd}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn peak_field_matches_a_direct_convolution() {
+        // Brute force: H1(0) = c/(1 − e^{−λP}) ∫₀^P e^{−λu} max(i(−u), 0) du
+        // by the trapezoid rule on 200 000 points.
+        let model = paper();
+        let (kp, kd, x, w) = (0.7, 0.012, 1.9, 1.4);
+        let (lambda, c) = (model.magnetic.lambda1_per_s, model.magnetic.c1_per_m_s);
+        let period = 2.0 * PI / w;
+        let n = 200_000;
+        let du = period / n as f64;
+        let mut sum = 0.0;
+        for k in 0..=n {
+            let u = k as f64 * du;
+            let i = x * (kp * (w * u).sin() - kd * w * (w * u).cos());
+            let weight = if k == 0 || k == n { 0.5 } else { 1.0 };
+            sum += weight * (-lambda * u).exp() * i.max(0.0) * du;
+        }
+        let direct = c * sum / (1.0 - (-lambda * period).exp());
+        let closed = field_at_peak_velocity_a_m(&model, kp, kd, x, w);
+        assert!((closed / direct - 1.0).abs() < 1e-7, "{closed} vs {direct}");
+    }
+
+    #[test]
+    fn paper_preset_at_kp_half_predicts_a_stable_cycle() {
+        let p = predict(&paper(), Damping::Fluid, 0.5, 0.0, &PredictionOptions::default()).unwrap();
+        assert!(p.limit_cycle && !p.hurwitz_stable, "{p:?}");
+        assert_eq!(p.stable, Some(true));
+        assert!(p.describing_error_n_m_s.unwrap() < 1e-10);
+        let p = predict(&paper(), Damping::Fluid, 0.1, 0.0, &PredictionOptions::default()).unwrap();
+        assert!(!p.limit_cycle && p.hurwitz_stable, "{p:?}");
+    }
+
+    #[test]
+    fn negative_gains_are_refused_with_their_name() {
+        let e = predict(&paper(), Damping::Fluid, -1.0, 0.0, &PredictionOptions::default());
+        assert!(matches!(e, Err(PredictionError::InvalidGain { field: "kp", .. })));
+    }
+}
