@@ -23,6 +23,12 @@ pub enum Command {
     /// Show the built-in presets.
     #[command(subcommand)]
     Preset(crate::commands::preset::PresetCommand),
+    /// Predict the limit cycle without simulating: linear model, Hurwitz stability, corrected harmonic balance and the paper's eqs. 24–27.
+    Predict(crate::commands::predict::PredictArgs),
+    /// Gain bound for no limit cycle (kd_min, or kp_max with --kd) by eq. 29, the exact Hurwitz boundary and simulation.
+    Bound(crate::commands::bound::BoundArgs),
+    /// Describing functions N(A) of the roll-off at given amplitudes.
+    Describe(crate::commands::describe::DescribeArgs),
 }
 
 /// Where the model parameters come from.

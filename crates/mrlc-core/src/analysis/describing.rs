@@ -249,8 +249,16 @@ mod tests {
         let rule = GaussLegendre::new(24);
         let unsplit =
             4.0 / (PI * a) * rule.integrate(|p| dz.output(a * p.sin()) * p.sin(), 0.0, FRAC_PI_2);
-        assert!((split - exact).abs() < 1e-14, "split error {}", split - exact);
-        assert!((unsplit - exact).abs() > 1e-6, "unsplit error {}", unsplit - exact);
+        assert!(
+            (split - exact).abs() < 1e-14,
+            "split error {}",
+            split - exact
+        );
+        assert!(
+            (unsplit - exact).abs() > 1e-6,
+            "unsplit error {}",
+            unsplit - exact
+        );
     }
 
     proptest! {

@@ -23,7 +23,7 @@
 //! ([`field_at_peak_velocity_a_m`]). So τ_y, θ̇_y and the threshold δ follow
 //! the amplitude rather than being fixed as in the paper.
 
-use super::describing::{ContinuousDeadZone, DescribingOptions, DescribingRules, OddNonlinearity};
+use super::describing::{ContinuousDeadZone, DescribingOptions, DescribingRules};
 use super::linear::{Damping, LinearModel, LinearModelError};
 use super::roll_off::{RollOff, RollOffShape};
 use crate::model::Model;
@@ -337,7 +337,10 @@ mod tests {
             let [a3, a2, a1, a0] = lin.characteristic_polynomial(kp, kd, b);
             // p(jω) = (a0 − a2ω²) + j(a1ω − a3ω³), both parts zero.
             assert!((a0 - a2 * w * w).abs() < 1e-12 * a0, "real part");
-            assert!((a1 * w - a3 * w.powi(3)).abs() < 1e-12 * a1 * w, "imaginary part");
+            assert!(
+                (a1 * w - a3 * w.powi(3)).abs() < 1e-12 * a1 * w,
+                "imaginary part"
+            );
         }
         assert!(critical_damping_n_m_s(&lin, 0.5, 0.5 * lin.tau_t_s).is_none());
     }
@@ -349,8 +352,8 @@ mod tests {
             let lin = LinearModel::new(&model, damping).unwrap();
             for kp in [0.1, 0.35, 0.5, 1.0, 2.0] {
                 for kd in [0.0, 0.005, 0.01, 0.02, 0.03, 0.06] {
-                    let above = critical_damping_n_m_s(&lin, kp, kd)
-                        .is_some_and(|b| b > lin.b_lin_n_m_s);
+                    let above =
+                        critical_damping_n_m_s(&lin, kp, kd).is_some_and(|b| b > lin.b_lin_n_m_s);
                     assert_eq!(above, !lin.hurwitz_stable(kp, kd), "kp {kp} kd {kd}");
                 }
             }
@@ -381,17 +384,40 @@ mod tests {
 
     #[test]
     fn paper_preset_at_kp_half_predicts_a_stable_cycle() {
-        let p = predict(&paper(), Damping::Fluid, 0.5, 0.0, &PredictionOptions::default()).unwrap();
+        let p = predict(
+            &paper(),
+            Damping::Fluid,
+            0.5,
+            0.0,
+            &PredictionOptions::default(),
+        )
+        .unwrap();
         assert!(p.limit_cycle && !p.hurwitz_stable, "{p:?}");
         assert_eq!(p.stable, Some(true));
         assert!(p.describing_error_n_m_s.unwrap() < 1e-10);
-        let p = predict(&paper(), Damping::Fluid, 0.1, 0.0, &PredictionOptions::default()).unwrap();
+        let p = predict(
+            &paper(),
+            Damping::Fluid,
+            0.1,
+            0.0,
+            &PredictionOptions::default(),
+        )
+        .unwrap();
         assert!(!p.limit_cycle && p.hurwitz_stable, "{p:?}");
     }
 
     #[test]
     fn negative_gains_are_refused_with_their_name() {
-        let e = predict(&paper(), Damping::Fluid, -1.0, 0.0, &PredictionOptions::default());
-        assert!(matches!(e, Err(PredictionError::InvalidGain { field: "kp", .. })));
+        let e = predict(
+            &paper(),
+            Damping::Fluid,
+            -1.0,
+            0.0,
+            &PredictionOptions::default(),
+        );
+        assert!(matches!(
+            e,
+            Err(PredictionError::InvalidGain { field: "kp", .. })
+        ));
     }
 }

@@ -4,6 +4,8 @@ pub mod conditions;
 pub mod describing;
 pub mod harmonic_balance;
 pub mod linear;
+pub mod paper_eqs;
 pub mod roll_off;
+pub mod simulated_boundary;
 
 pub use linear::{Damping, LinearModel};

@@ -137,7 +137,10 @@ mod tests {
         let lost = r.output(3.0);
         assert!((lost + s.loss_at_motor_speed_n_m).abs() < 1e-12, "{lost}");
         let far = r.output(3.0 + 2.0 * s.yield_slip_rad_s);
-        assert!((far + 2.0 * s.loss_at_motor_speed_n_m).abs() < 1e-12, "{far}");
+        assert!(
+            (far + 2.0 * s.loss_at_motor_speed_n_m).abs() < 1e-12,
+            "{far}"
+        );
         assert_eq!(r.output(-2.95), -r.output(2.95));
     }
 

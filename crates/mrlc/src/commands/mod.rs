@@ -1,6 +1,10 @@
 //! One module per subcommand.
 
+pub mod analysis_args;
+pub mod bound;
+pub mod describe;
 pub mod plot;
+pub mod predict;
 pub mod preset;
 pub mod simulate;
 
@@ -12,5 +16,8 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Simulate(args) => simulate::run(&args),
         Command::Preset(command) => preset::run(&command),
         Command::Plot(args) => plot::run(&args),
+        Command::Predict(args) => predict::run(&args),
+        Command::Bound(args) => bound::run(&args),
+        Command::Describe(args) => describe::run(&args),
     }
 }

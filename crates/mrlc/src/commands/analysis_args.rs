@@ -1,0 +1,51 @@
+//! Options shared by `mrlc predict`, `mrlc bound` and `mrlc describe`.
+
+use clap::{Args, ValueEnum};
+use mrlc_core::analysis::harmonic_balance::RollOffModel;
+use mrlc_core::analysis::Damping;
+
+/// The linear damping of the analysis (model.md E2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum DampingArg {
+    /// b_lin = b, the paper's (fluid viscosity neglected).
+    Paper,
+    /// b_lin = b + 2℘2, the model's linearisation (default).
+    Fluid,
+}
+
+impl From<DampingArg> for Damping {
+    fn from(d: DampingArg) -> Damping {
+        match d {
+            DampingArg::Paper => Damping::Paper,
+            DampingArg::Fluid => Damping::Fluid,
+        }
+    }
+}
+
+/// The roll-off nonlinearity of the prediction.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum RollOffArg {
+    /// From the full clutch torque law, numerically (default).
+    ClutchLaw,
+    /// The paper's eqs. 16–17 (continuous dead zone, ℘4 at zero slip).
+    PaperDeadZone,
+}
+
+impl From<RollOffArg> for RollOffModel {
+    fn from(r: RollOffArg) -> RollOffModel {
+        match r {
+            RollOffArg::ClutchLaw => RollOffModel::ClutchLaw,
+            RollOffArg::PaperDeadZone => RollOffModel::PaperDeadZone,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Args)]
+pub struct AnalysisArgs {
+    /// Linear damping: paper (b) or fluid (b + 2℘2).
+    #[arg(long, value_enum, default_value = "fluid")]
+    pub damping: DampingArg,
+    /// Roll-off nonlinearity used for the amplitude.
+    #[arg(long, value_enum, default_value = "clutch-law")]
+    pub roll_off: RollOffArg,
+}

@@ -1,0 +1,273 @@
+//! `mrlc bound`: the gain bound for no limit cycle by every method
+//! (eq. 29 as printed, the exact Routh–Hurwitz boundary with each damping,
+//! and bisection with the full model), side by side (model.md §8, E7).
+
+use crate::args::ModelArgs;
+use anyhow::{bail, Result};
+use clap::Args;
+use mrlc_core::analysis::conditions::{eq29_kd_min, eq29_kp_max, hurwitz_kd_min, hurwitz_kp_max};
+use mrlc_core::analysis::simulated_boundary::{
+    simulated_boundary, BoundaryOptions, SearchedGain, SimulatedBoundary,
+};
+use mrlc_core::analysis::{Damping, LinearModel};
+use serde::Serialize;
+
+/// The paper's reported kd_min at kp = 0.5 (Sec. IV-A, Fig. 12).
+const PAPER_KD_MIN: f64 = 0.025;
+const PAPER_KD_MIN_KP: f64 = 0.5;
+/// Relative difference within which a method "gives" the paper's 0.025.
+const E7_TOLERANCE: f64 = 0.05;
+
+#[derive(Debug, Args)]
+pub struct BoundArgs {
+    #[command(flatten)]
+    pub model: ModelArgs,
+    /// kp, A/rad: report kd_min at this kp (default: the preset's kp).
+    #[arg(
+        long,
+        value_name = "A_PER_RAD",
+        allow_negative_numbers = true,
+        conflicts_with = "kd"
+    )]
+    pub kp: Option<f64>,
+    /// kd, A·s/rad: report kp_max at this kd instead.
+    #[arg(long, value_name = "A_S_PER_RAD", allow_negative_numbers = true)]
+    pub kd: Option<f64>,
+    /// Find the boundary by simulation too (the default).
+    #[arg(long, overrides_with = "no_simulated")]
+    pub simulated: bool,
+    /// Skip the simulated boundary.
+    #[arg(long)]
+    pub no_simulated: bool,
+    /// Bisection tolerance on the gain (A·s/rad for kd, A/rad for kp).
+    #[arg(long, default_value_t = 1e-4)]
+    pub tolerance: f64,
+    /// Length of each probe run, s (doubled for an undetermined run, up to --max-t-end).
+    #[arg(long, default_value_t = 200.0, value_name = "S")]
+    pub t_end: f64,
+    /// Longest probe run, s.
+    #[arg(long, default_value_t = 1600.0, value_name = "S")]
+    pub max_t_end: f64,
+    /// Print the report as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Debug, Serialize)]
+pub struct Methods {
+    /// Eq. 29 as printed, with b_lin = b (the paper's τ_l = J/b).
+    pub paper_eq29: f64,
+    pub exact_paper_damping: f64,
+    pub exact_fluid_damping: f64,
+    pub simulated: Option<SimulatedBoundary>,
+}
+
+#[derive(Debug, Serialize)]
+pub struct E7Row {
+    pub method: &'static str,
+    pub kd_min_a_s_per_rad: Option<f64>,
+    pub relative_to_0_025: Option<f64>,
+    pub gives_0_025: Option<bool>,
+}
+
+#[derive(Debug, Serialize)]
+pub struct BoundReport {
+    pub preset: String,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub kp_a_per_rad: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub kd_a_s_per_rad: Option<f64>,
+    /// kd_min, A·s/rad (with --kp or by default).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub kd_min: Option<Methods>,
+    /// kp_max, A/rad (with --kd).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub kp_max: Option<Methods>,
+    /// E7, at kp = 0.5 only: which method gives the paper's kd_min = 0.025
+    /// (within 5 %).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub e7: Vec<E7Row>,
+}
+
+pub fn run(args: &BoundArgs) -> Result<()> {
+    let preset = args.model.load()?;
+    let model = preset.model()?;
+    let paper = LinearModel::new(&model, Damping::Paper)?;
+    let fluid = LinearModel::new(&model, Damping::Fluid)?;
+    for (name, v) in [("--kp", args.kp), ("--kd", args.kd)] {
+        if let Some(v) = v {
+            if !(v >= 0.0 && v.is_finite()) {
+                bail!("{name} = {v} is out of range: allowed >= 0 and finite");
+            }
+        }
+    }
+    if !(args.tolerance > 0.0 && args.tolerance.is_finite()) {
+        bail!(
+            "--tolerance = {} is out of range: allowed > 0",
+            args.tolerance
+        );
+    }
+    if !(args.t_end > 0.0 && args.max_t_end >= args.t_end) {
+        bail!("--t-end must be > 0 s and --max-t-end >= --t-end");
+    }
+    let simulate = !args.no_simulated;
+    let options = |low: f64, high: f64| {
+        let mut o = BoundaryOptions::with_bracket(low, high);
+        o.tolerance = args.tolerance;
+        o.scenario.end_s = args.t_end;
+        o.max_end_s = args.max_t_end;
+        o
+    };
+    let mut report = BoundReport {
+        preset: preset.name.clone(),
+        kp_a_per_rad: None,
+        kd_a_s_per_rad: None,
+        kd_min: None,
+        kp_max: None,
+        e7: Vec::new(),
+    };
+    if let Some(kd) = args.kd {
+        let exact = hurwitz_kp_max(&fluid, kd);
+        report.kd_a_s_per_rad = Some(kd);
+        report.kp_max = Some(Methods {
+            paper_eq29: eq29_kp_max(&paper, kd),
+            exact_paper_damping: hurwitz_kp_max(&paper, kd),
+            exact_fluid_damping: exact,
+            simulated: if simulate {
+                Some(simulated_boundary(
+                    &model,
+                    SearchedGain::Kp { kd_a_s_per_rad: kd },
+                    &options(0.5 * exact, 2.0 * exact),
+                )?)
+            } else {
+                None
+            },
+        });
+    } else {
+        let kp = args.kp.unwrap_or(preset.controller.kp_a_per_rad);
+        let exact = hurwitz_kd_min(&fluid, kp);
+        report.kp_a_per_rad = Some(kp);
+        let methods = Methods {
+            paper_eq29: eq29_kd_min(&paper, kp),
+            exact_paper_damping: hurwitz_kd_min(&paper, kp),
+            exact_fluid_damping: exact,
+            simulated: if simulate {
+                let (low, high) = if exact > 0.0 {
+                    (0.5 * exact, 2.0 * exact)
+                } else {
+                    (0.0, 0.01)
+                };
+                Some(simulated_boundary(
+                    &model,
+                    SearchedGain::Kd { kp_a_per_rad: kp },
+                    &options(low, high),
+                )?)
+            } else {
+                None
+            },
+        };
+        if kp == PAPER_KD_MIN_KP {
+            report.e7 = e7_rows(&methods);
+        }
+        report.kd_min = Some(methods);
+    }
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        print_report(&report);
+    }
+    Ok(())
+}
+
+fn e7_rows(m: &Methods) -> Vec<E7Row> {
+    let row = |method, v: Option<f64>| {
+        let rel = v.map(|v| v / PAPER_KD_MIN - 1.0);
+        E7Row {
+            method,
+            kd_min_a_s_per_rad: v,
+            relative_to_0_025: rel,
+            gives_0_025: rel.map(|r| r.abs() <= E7_TOLERANCE),
+        }
+    };
+    vec![
+        row("paper_eq29", Some(m.paper_eq29)),
+        row("exact_paper_damping", Some(m.exact_paper_damping)),
+        row("exact_fluid_damping", Some(m.exact_fluid_damping)),
+        row("simulated", m.simulated.as_ref().and_then(|s| s.gain)),
+    ]
+}
+
+fn print_methods(name: &str, unit: &str, m: &Methods) {
+    println!("{name} by method");
+    println!(
+        "  eq. 29 as printed (b_lin = b)        {:.6} {unit}",
+        m.paper_eq29
+    );
+    println!(
+        "  exact Hurwitz, paper damping (b)     {:.6} {unit}",
+        m.exact_paper_damping
+    );
+    println!(
+        "  exact Hurwitz, fluid damping (b+2℘2) {:.6} {unit}",
+        m.exact_fluid_damping
+    );
+    match &m.simulated {
+        None => println!("  simulated                            (skipped)"),
+        Some(s) => {
+            let status = format!("{:?}", s.status).to_lowercase();
+            match (s.oscillating_gain, s.settled_gain, s.gain) {
+                (Some(o), Some(st), _) => println!(
+                    "  simulated (full model, bisection)    {:.6} {unit}  [{status}: oscillates at {o:.6}, settles at {st:.6}; tolerance {:.1e}]",
+                    0.5 * (o + st), s.tolerance
+                ),
+                (_, _, Some(g)) => println!("  simulated (full model, bisection)    {g:.6} {unit}  [{status}]"),
+                _ => println!("  simulated (full model, bisection)    undetermined  [{status}]"),
+            }
+            let undetermined = s
+                .probes
+                .iter()
+                .filter(|p| p.class == mrlc_core::Class::Undetermined)
+                .map(|p| format!("{:.6}", p.gain))
+                .collect::<Vec<_>>();
+            if !undetermined.is_empty() {
+                println!("    undetermined probes at {}", undetermined.join(", "));
+            }
+            println!("    {} simulations run", s.simulations);
+        }
+    }
+}
+
+fn print_report(r: &BoundReport) {
+    println!("preset {}", r.preset);
+    if let (Some(kp), Some(m)) = (r.kp_a_per_rad, &r.kd_min) {
+        println!("no limit cycle for kd ≥ kd_min at kp = {kp} A/rad");
+        print_methods("kd_min", "A·s/rad", m);
+    }
+    if let (Some(kd), Some(m)) = (r.kd_a_s_per_rad, &r.kp_max) {
+        println!("no limit cycle for kp ≤ kp_max at kd = {kd} A·s/rad");
+        print_methods("kp_max", "A/rad", m);
+    }
+    if !r.e7.is_empty() {
+        println!();
+        println!("E7: the paper reports kd_min = 0.025 A·s/rad at kp = 0.5 (within ±5 % counts as giving it)");
+        for row in &r.e7 {
+            match (
+                row.kd_min_a_s_per_rad,
+                row.relative_to_0_025,
+                row.gives_0_025,
+            ) {
+                (Some(v), Some(rel), Some(ok)) => println!(
+                    "  {:<22} {v:.6}  {:+6.1} %  {}",
+                    row.method,
+                    100.0 * rel,
+                    if ok {
+                        "gives 0.025"
+                    } else {
+                        "does NOT give 0.025"
+                    }
+                ),
+                _ => println!("  {:<22} -", row.method),
+            }
+        }
+    }
+}

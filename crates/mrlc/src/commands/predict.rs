@@ -1,0 +1,159 @@
+//! `mrlc predict`: the linear model, Hurwitz stability and both limit-cycle
+//! predictions (corrected, and the paper's eqs. 24–27 as printed).
+
+use super::analysis_args::AnalysisArgs;
+use crate::args::{GainArgs, ModelArgs};
+use anyhow::{Context, Result};
+use clap::Args;
+use mrlc_core::analysis::harmonic_balance::{predict, Prediction, PredictionOptions};
+use mrlc_core::analysis::paper_eqs::{paper_prediction, PaperPrediction, PaperRoot};
+use mrlc_core::analysis::{Damping, LinearModel};
+use serde::Serialize;
+
+#[derive(Debug, Args)]
+pub struct PredictArgs {
+    #[command(flatten)]
+    pub model: ModelArgs,
+    #[command(flatten)]
+    pub gains: GainArgs,
+    #[command(flatten)]
+    pub analysis: AnalysisArgs,
+    /// Print the report as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Debug, Serialize)]
+pub struct PredictReport {
+    pub preset: String,
+    pub kp_a_per_rad: f64,
+    pub kd_a_s_per_rad: f64,
+    pub damping: Damping,
+    pub damping_meaning: &'static str,
+    pub linear: LinearModel,
+    pub hurwitz_stable: bool,
+    pub corrected: Prediction,
+    pub paper: PaperPrediction,
+    /// Eq. 30, ω ≈ √(kp·k_T·k_l/τ_l) (an approximation), Hz.
+    pub eq30_frequency_hz: f64,
+}
+
+pub fn run(args: &PredictArgs) -> Result<()> {
+    let preset = args.gains.apply(&args.model.load()?)?;
+    let model = preset.model()?;
+    let damping: Damping = args.analysis.damping.into();
+    let (kp, kd) = (
+        preset.controller.kp_a_per_rad,
+        preset.controller.kd_a_s_per_rad,
+    );
+    let lin = LinearModel::new(&model, damping).context("the linear analysis does not apply")?;
+    let options = PredictionOptions {
+        roll_off: args.analysis.roll_off.into(),
+        ..PredictionOptions::default()
+    };
+    let corrected = predict(&model, damping, kp, kd, &options)?;
+    let report = PredictReport {
+        preset: preset.name.clone(),
+        kp_a_per_rad: kp,
+        kd_a_s_per_rad: kd,
+        damping,
+        damping_meaning: damping.describe(),
+        hurwitz_stable: corrected.hurwitz_stable,
+        eq30_frequency_hz: (kp * lin.k_t_n_m_per_a * lin.k_l / lin.tau_l_s).sqrt()
+            / (2.0 * std::f64::consts::PI),
+        paper: paper_prediction(&lin, kp, kd),
+        linear: lin,
+        corrected,
+    };
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        print_report(&report);
+    }
+    Ok(())
+}
+
+fn opt(v: Option<f64>, digits: usize, unit: &str) -> String {
+    v.map_or("-".into(), |v| format!("{v:.digits$} {unit}"))
+}
+
+fn print_report(r: &PredictReport) {
+    let l = &r.linear;
+    println!(
+        "preset {}  kp = {} A/rad  kd = {} A·s/rad",
+        r.preset, r.kp_a_per_rad, r.kd_a_s_per_rad
+    );
+    println!("damping {}: {}", r.damping.as_str(), r.damping_meaning);
+    println!();
+    println!("linear model (eqs. 18–19, E1–E2)");
+    println!("  k_T    {:.6} N·m/A", l.k_t_n_m_per_a);
+    println!("  τ_T    {:.6} s", l.tau_t_s);
+    println!("  J      {:.6} kg·m²", l.inertia_kg_m2);
+    println!("  b_lin  {:.6e} N·m·s", l.b_lin_n_m_s);
+    println!("  k_l    {:.6} rad/(N·m·s)", l.k_l);
+    println!("  τ_l    {:.6} s", l.tau_l_s);
+    println!(
+        "  Hurwitz (B = b_lin): {}",
+        if r.hurwitz_stable {
+            "stable"
+        } else {
+            "unstable"
+        }
+    );
+    let c = &r.corrected;
+    println!();
+    println!(
+        "corrected harmonic balance (§7; roll-off: {})",
+        c.roll_off_model.as_str()
+    );
+    println!(
+        "  limit cycle         {}",
+        if c.limit_cycle { "yes" } else { "no" }
+    );
+    println!(
+        "  B*                  {}",
+        opt(c.critical_damping_n_m_s, 6, "N·m·s")
+    );
+    println!("  frequency           {}", opt(c.frequency_hz, 5, "Hz"));
+    println!(
+        "  velocity amplitude  {}",
+        opt(c.velocity_amplitude_rad_s, 4, "rad/s")
+    );
+    println!("  position amplitude  {}", opt(c.amplitude_rad, 4, "rad"));
+    println!(
+        "  stable (Loeb)       {}",
+        c.stable.map_or("-", |s| if s { "yes" } else { "no" })
+    );
+    if let Some(ro) = &c.roll_off {
+        println!(
+            "  roll-off            τ_y = {:.1} Pa, θ̇_y = {:.4} rad/s, δ = {:.4} rad/s",
+            ro.yield_stress_pa, ro.yield_slip_rad_s, ro.threshold_rad_s
+        );
+    }
+    println!("  {}", c.reason);
+    println!();
+    println!("paper's eqs. 24–27 as printed (k_l = 1/b_lin by E1)");
+    println!("  root of eq. 26         β            f (eq. 24)     Ψ (eq. 27)       p(jω) = 0");
+    for root in &r.paper.roots {
+        let name = match root.root {
+            PaperRoot::KpTauLOverKd => "β = kp·τ_l/kd",
+            PaperRoot::SquareRoot => "square root",
+        };
+        println!(
+            "  {:<22} {:<12.5} {:<14} {:<16} {}",
+            name,
+            root.beta,
+            root.frequency_hz
+                .map_or("ω² < 0".into(), |f| format!("{f:.5} Hz")),
+            format!("{:.4e} N·m·s", root.psi_n_m_s),
+            if root.satisfies_p_jw {
+                "yes"
+            } else {
+                "NO (E6: not a prediction)"
+            }
+        );
+    }
+    println!("  {}", r.paper.note);
+    println!();
+    println!("eq. 30 approximation: f ≈ {:.5} Hz", r.eq30_frequency_hz);
+}
