@@ -23,6 +23,7 @@
 use crate::quadrature::GaussLegendre;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::{FRAC_PI_2, PI};
+use std::sync::OnceLock;
 
 /// An odd static nonlinearity y = ψ(x), ψ(−x) = −ψ(x).
 pub trait OddNonlinearity {
@@ -36,15 +37,13 @@ pub trait OddNonlinearity {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct DescribingOptions {
     /// Gauss–Legendre nodes per smooth piece of the quarter period in the
-    /// coarse rule; the returned value uses twice as many. Default 12.
+    /// coarse rule; the returned value uses twice as many. Default 8.
     pub nodes_per_piece: usize,
 }
 
 impl Default for DescribingOptions {
     fn default() -> Self {
-        DescribingOptions {
-            nodes_per_piece: 12,
-        }
+        DescribingOptions { nodes_per_piece: 8 }
     }
 }
 
@@ -66,11 +65,24 @@ pub struct DescribingRules {
 
 impl DescribingRules {
     pub fn new(options: &DescribingOptions) -> Self {
+        // Building a rule costs tens of microseconds (Newton on Pₙ), more
+        // than a whole prediction otherwise; the default pair is built once.
+        static DEFAULT: OnceLock<DescribingRules> = OnceLock::new();
         let n = options.nodes_per_piece.max(1);
-        DescribingRules {
+        let build = || DescribingRules {
             coarse: GaussLegendre::new(n),
             fine: GaussLegendre::new(2 * n),
+        };
+        if n == DescribingOptions::default().nodes_per_piece {
+            DEFAULT.get_or_init(build).clone()
+        } else {
+            build()
         }
+    }
+
+    /// The (n-point, 2n-point) rules.
+    pub fn pair(&self) -> (&GaussLegendre, &GaussLegendre) {
+        (&self.coarse, &self.fine)
     }
 
     /// N(A) of `nonlinearity` at amplitude `amplitude` (> 0; N(0) is taken

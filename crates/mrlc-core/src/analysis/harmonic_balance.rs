@@ -35,9 +35,16 @@ use std::f64::consts::PI;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum RollOffModel {
-    /// The full clutch torque law ([`RollOff`]), numerically (the default).
-    #[default]
+    /// The full clutch torque law ([`RollOff`]) with the field frozen at its
+    /// value at peak velocity: a real describing function, so the frequency
+    /// is that of B* alone.
     ClutchLaw,
+    /// The full clutch torque law with each clutch's field following the
+    /// cycle ([`super::cycle_roll_off`]): complex describing function, so
+    /// the roll-off also shifts the frequency (the default: the closest to
+    /// simulation, docs/validation.md).
+    #[default]
+    ClutchLawAlongCycle,
     /// The paper's eqs. 16–17 (the continuous dead zone of E4) with
     /// δ = θ̇_m − θ̇_y and ℘4 = Nπη_r(R2⁴ − R1⁴)/l_f, ℘4 of eq. 6 at zero slip.
     PaperDeadZone,
@@ -47,6 +54,7 @@ impl RollOffModel {
     pub fn as_str(&self) -> &'static str {
         match self {
             RollOffModel::ClutchLaw => "clutch_law",
+            RollOffModel::ClutchLawAlongCycle => "clutch_law_along_cycle",
             RollOffModel::PaperDeadZone => "paper_dead_zone",
         }
     }
@@ -55,21 +63,21 @@ impl RollOffModel {
 /// How to predict.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PredictionOptions {
-    /// Default: [`RollOffModel::ClutchLaw`].
+    /// Default: [`RollOffModel::ClutchLawAlongCycle`].
     pub roll_off: RollOffModel,
     /// Quadrature of the describing function. Default: its default.
     pub describing: DescribingOptions,
     /// Width of the bracket on the velocity amplitude at which the root
-    /// search stops, rad/s. Default 1e-9.
+    /// search stops, rad/s. Default 1e-8.
     pub amplitude_tolerance_rad_s: f64,
 }
 
 impl Default for PredictionOptions {
     fn default() -> Self {
         PredictionOptions {
-            roll_off: RollOffModel::ClutchLaw,
+            roll_off: RollOffModel::ClutchLawAlongCycle,
             describing: DescribingOptions::default(),
-            amplitude_tolerance_rad_s: 1e-9,
+            amplitude_tolerance_rad_s: 1e-8,
         }
     }
 }
@@ -101,6 +109,9 @@ pub struct Prediction {
     pub roll_off: Option<RollOffShape>,
     /// Error estimate of N(A) at the solution, N·m·s.
     pub describing_error_n_m_s: Option<f64>,
+    /// Quadrature part B_i = −Im N of the complex damping at the solution,
+    /// N·m·s (only with [`RollOffModel::ClutchLawAlongCycle`]; 0 otherwise).
+    pub quadrature_damping_n_m_s: f64,
     /// One sentence saying why.
     pub reason: String,
 }
@@ -192,7 +203,9 @@ impl Cycle<'_> {
     fn damping(&self, velocity_amplitude: f64) -> (f64, f64) {
         let r = self.roll_off(velocity_amplitude);
         let n = match self.kind {
-            RollOffModel::ClutchLaw => self.rules.evaluate(&r, velocity_amplitude),
+            RollOffModel::ClutchLaw | RollOffModel::ClutchLawAlongCycle => {
+                self.rules.evaluate(&r, velocity_amplitude)
+            }
             RollOffModel::PaperDeadZone => {
                 let c = &r.clutch;
                 let g = r.gear_ratio;
@@ -243,6 +256,7 @@ pub fn predict(
         stable: None,
         roll_off: None,
         describing_error_n_m_s: None,
+        quadrature_damping_n_m_s: 0.0,
         reason: String::new(),
     };
     let Some(b_star) = critical_damping_n_m_s(&lin, kp, kd) else {
@@ -273,20 +287,33 @@ pub fn predict(
         kind: options.roll_off,
     };
     let excess = |a: f64| cycle.damping(a).0 - b_star;
-    // B(A) = b_lin below the threshold; scan upward for the first crossing
-    // of B*, on a grid fine enough not to step over the steep ramp.
+    // B(A) = b_lin until A passes the roll-off threshold δ(A) (which moves
+    // with the field, so A = δ(A) is solved first); from there the steps
+    // grow geometrically (0.1 %, 0.2 %, ...) so the steep ramp is not
+    // stepped over and the first crossing of B* is bracketed in a few
+    // evaluations.
     let speed = model.actuator.motor_speed_rad_s / model.actuator.gear_ratio;
-    let (mut lo, mut f_lo) = (0.05 * speed, excess(0.05 * speed));
+    let onset_gap = |a: f64| a - cycle.roll_off(a).shape().threshold_rad_s;
+    let onset = find_root(
+        onset_gap,
+        0.0,
+        speed,
+        onset_gap(0.0),
+        onset_gap(speed),
+        1e-12 * speed,
+    );
+    let (mut lo, mut f_lo) = (onset, excess(onset));
     let mut bracket = None;
-    let mut a = lo;
-    while a < 4.0 * speed {
-        a *= 1.01;
+    let mut step = 1e-3;
+    while lo < 4.0 * speed {
+        let a = lo * (1.0 + step);
         let f = excess(a);
         if f_lo < 0.0 && f >= 0.0 {
             bracket = Some((lo, a, f_lo, f));
             break;
         }
         (lo, f_lo) = (a, f);
+        step = (2.0 * step).min(0.05);
     }
     let Some((a0, a1, f0, f1)) = bracket else {
         out.reason = format!(
@@ -294,21 +321,39 @@ pub fn predict(
         );
         return Ok(out);
     };
-    let amp = find_root(excess, a0, a1, f0, f1, options.amplitude_tolerance_rad_s);
-    let (_, error) = cycle.damping(amp);
+    let mut amp = find_root(excess, a0, a1, f0, f1, options.amplitude_tolerance_rad_s);
+    let (_, mut error) = cycle.damping(amp);
     let h = 1e-6 * amp;
-    let slope = (cycle.damping(amp + h).0 - cycle.damping(amp - h).0) / (2.0 * h);
-    let [a3, a2, a1c, a0c] = lin.characteristic_polynomial(kp, kd, b_star * (1.0 + 1e-6));
+    let mut slope = (cycle.damping(amp + h).0 - cycle.damping(amp - h).0) / (2.0 * h);
+    let mut b_real = b_star;
+    let mut omega = omega;
+    if options.roll_off == RollOffModel::ClutchLawAlongCycle {
+        match along_cycle(model, &lin, kp, kd, &cycle.rules, amp, omega, options) {
+            Some(s) => {
+                (amp, omega, b_real, error, slope) =
+                    (s.amplitude, s.omega, s.b_real, s.error, s.slope);
+                out.quadrature_damping_n_m_s = s.b_imag;
+                out.critical_damping_n_m_s = Some(b_real);
+                out.frequency_rad_s = Some(omega);
+                out.frequency_hz = Some(omega / (2.0 * PI));
+            }
+            None => {
+                out.reason = "the along-cycle balance did not converge from the frozen-field solution; no prediction".into();
+                return Ok(out);
+            }
+        }
+    }
+    let [a3, a2, a1c, a0c] = lin.characteristic_polynomial(kp, kd, b_real * (1.0 + 1e-6));
     let hurwitz_above = a3 > 0.0 && a2 > 0.0 && a1c > 0.0 && a0c > 0.0 && a2 * a1c > a3 * a0c;
     let stable = slope > 0.0 && hurwitz_above;
     out.limit_cycle = true;
     out.velocity_amplitude_rad_s = Some(amp);
     out.amplitude_rad = Some(amp / omega);
     out.stable = Some(stable);
-    out.roll_off = Some(cycle.roll_off(amp).shape());
+    out.roll_off = Some(Cycle { omega, ..cycle }.roll_off(amp).shape());
     out.describing_error_n_m_s = Some(error);
     out.reason = format!(
-        "b_lin = {:.4e} < B* = {b_star:.4e} N·m·s, reached by the roll-off at A = {amp:.4} rad/s ({})",
+        "b_lin = {:.4e} < B* = {b_real:.4e} N·m·s, reached by the roll-off at A = {amp:.4} rad/s ({})",
         lin.b_lin_n_m_s,
         if stable {
             "dB/dA > 0: stable"
@@ -317,6 +362,109 @@ pub fn predict(
         }
     );
     Ok(out)
+}
+
+/// The along-cycle solution.
+struct AlongCycle {
+    amplitude: f64,
+    omega: f64,
+    b_real: f64,
+    b_imag: f64,
+    error: f64,
+    slope: f64,
+}
+
+/// Harmonic balance with the complex damping B(A, ω) = b_lin − N(A, ω) of
+/// the along-cycle roll-off: Newton's method on the two real equations of
+///
+/// ```text
+/// (jωJ + B)·jω·(jωτ_T + 1) + k_T·(kp + jω·kd) = 0
+/// ```
+///
+/// in (A, ω), with a finite-difference Jacobian and step halving, started
+/// from the frozen-field solution.
+#[allow(clippy::too_many_arguments)]
+fn along_cycle(
+    model: &Model,
+    lin: &LinearModel,
+    kp: f64,
+    kd: f64,
+    rules: &DescribingRules,
+    amplitude: f64,
+    omega: f64,
+    options: &PredictionOptions,
+) -> Option<AlongCycle> {
+    use super::cycle_roll_off::{CycleField, CycleRollOff};
+    let (j, tt, kt) = (lin.inertia_kg_m2, lin.tau_t_s, lin.k_t_n_m_per_a);
+    let scale = kt * kp.max(1e-12);
+    // Returns (residual re, residual im, B_r, B_i, error of N).
+    let residual = |a: f64, w: f64| {
+        let (re, im) = CycleRollOff {
+            model,
+            field: CycleField::new(model, kp, kd, a / w, w),
+            velocity_amplitude_rad_s: a,
+        }
+        .describing(rules);
+        let (br, bi) = (lin.b_lin_n_m_s - re.gain, -im.gain);
+        let real = kt * kp - j * w * w - br * tt * w * w - bi * w;
+        let imag = -j * tt * w.powi(3) + br * w - bi * tt * w * w + kt * kd * w;
+        (
+            real / scale,
+            imag / scale,
+            br,
+            bi,
+            re.error_estimate.max(im.error_estimate),
+        )
+    };
+    let (mut a, mut w) = (amplitude, omega);
+    let mut r = residual(a, w);
+    for _ in 0..30 {
+        let (ha, hw) = (1e-7 * a, 1e-7 * w);
+        let ra = residual(a + ha, w);
+        let rw = residual(a, w + hw);
+        let (j11, j12) = ((ra.0 - r.0) / ha, (rw.0 - r.0) / hw);
+        let (j21, j22) = ((ra.1 - r.1) / ha, (rw.1 - r.1) / hw);
+        let det = j11 * j22 - j12 * j21;
+        if det == 0.0 || !det.is_finite() {
+            return None;
+        }
+        let da = -(j22 * r.0 - j12 * r.1) / det;
+        let dw = -(-j21 * r.0 + j11 * r.1) / det;
+        let norm = r.0.hypot(r.1);
+        let mut t = 1.0;
+        let mut accepted = None;
+        for _ in 0..8 {
+            let (a1, w1) = (a + t * da, w + t * dw);
+            if a1 > 0.0 && w1 > 0.0 {
+                let r1 = residual(a1, w1);
+                if r1.0.hypot(r1.1) < norm {
+                    accepted = Some((a1, w1, r1));
+                    break;
+                }
+            }
+            t *= 0.5;
+        }
+        let converged = (t * da).abs() <= options.amplitude_tolerance_rad_s.max(1e-12 * a)
+            && (t * dw).abs() <= 1e-10 * w;
+        match accepted {
+            Some((a1, w1, r1)) => (a, w, r) = (a1, w1, r1),
+            None if norm < 1e-12 => {}
+            None => return None,
+        }
+        if converged || r.0.hypot(r.1) < 1e-12 {
+            let h = 1e-6 * a;
+            let slope = (residual(a + h, w).2 - residual(a - h, w).2) / (2.0 * h);
+            return Some(AlongCycle {
+                amplitude: a,
+                omega: w,
+                b_real: r.2,
+                b_imag: r.3,
+                error: r.4,
+                slope,
+            });
+        }
+    }
+    None
 }
 
 #[cfg(test)]
