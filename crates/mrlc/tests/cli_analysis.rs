@@ -1,0 +1,164 @@
+//! `mrlc predict`, `mrlc bound` and `mrlc describe` run as a user would
+//! (issue 3).
+
+use serde_json::Value;
+use std::process::{Command, Output};
+
+fn mrlc(args: &[&str]) -> Output {
+    let dir = tempfile::tempdir().unwrap();
+    Command::new(env!("CARGO_BIN_EXE_mrlc"))
+        .args(args)
+        .current_dir(dir.path())
+        .output()
+        .unwrap()
+}
+
+fn json(args: &[&str]) -> Value {
+    let out = mrlc(args);
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+fn f(v: &Value) -> f64 {
+    v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
+}
+
+#[test]
+fn predict_json_has_the_keys_of_the_issue_and_names_the_damping() {
+    let v = json(&[
+        "predict", "--preset", "paper", "--kp", "0.5", "--kd", "0", "--json",
+    ]);
+    assert_eq!(v["hurwitz_stable"], false);
+    assert_eq!(v["damping"], "fluid");
+    let c = &v["corrected"];
+    assert_eq!(c["limit_cycle"], true);
+    assert_eq!(c["stable"], true);
+    // Simulated with the full model (COMMON.md facts, rtol 1e-8): 0.19704 Hz,
+    // 2.4487 rad; the issue's targets are 5 % and 15 %.
+    assert!((f(&c["frequency_hz"]) / 0.19704 - 1.0).abs() < 0.05, "{c}");
+    assert!((f(&c["amplitude_rad"]) / 2.4487 - 1.0).abs() < 0.15, "{c}");
+    let roots = v["paper"]["roots"].as_array().unwrap();
+    assert_eq!(roots.len(), 1, "kd = 0 has no root kp·τ_l/kd");
+    let v = json(&[
+        "predict",
+        "--kp",
+        "0.5",
+        "--kd",
+        "0.01",
+        "--damping",
+        "paper",
+        "--json",
+    ]);
+    assert_eq!(v["damping"], "paper");
+    let spurious = v["paper"]["roots"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|r| r["root"] == "kp_tau_l_over_kd")
+        .unwrap()
+        .clone();
+    assert_eq!(spurious["satisfies_p_jw"], false, "E6: {spurious}");
+}
+
+#[test]
+fn predict_prints_a_table_with_units() {
+    let out = mrlc(&["predict", "--kp", "0.5", "--kd", "0.01"]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    for needle in [
+        "damping fluid",
+        "N·m/A",
+        "Hz",
+        "rad/s",
+        "E6",
+        "limit cycle         yes",
+    ] {
+        assert!(text.contains(needle), "missing `{needle}` in\n{text}");
+    }
+}
+
+#[test]
+fn bound_reproduces_the_simulated_boundary_and_answers_e7() {
+    let v = json(&["bound", "--preset", "paper", "--kp", "0.5", "--json"]);
+    let k = &v["kd_min"];
+    let sim = &k["simulated"];
+    assert_eq!(sim["status"], "found");
+    let (osc, settled) = (f(&sim["oscillating_gain"]), f(&sim["settled_gain"]));
+    // Fig. 12 / model.md §9: kd = 0.01 cycles and kd = 0.026 settles.
+    assert!(0.01 < osc && osc < settled && settled < 0.026, "{sim}");
+    assert!(settled - osc <= f(&sim["tolerance"]));
+    // Below the roll-off the model is exactly linear with b + 2℘2, so the
+    // simulated boundary brackets the exact fluid-damping one (to 2 tolerances).
+    let exact = f(&k["exact_fluid_damping"]);
+    assert!(osc - 1e-4 <= exact && exact <= settled + 1e-4, "{k}");
+    assert!(sim["simulations"].as_u64().unwrap() >= 3);
+    // E7: eq. 29 does not give 0.025.
+    let e7 = v["e7"].as_array().unwrap();
+    let row = |m: &str| e7.iter().find(|r| r["method"] == m).unwrap().clone();
+    assert_eq!(row("paper_eq29")["gives_0_025"], false);
+    assert_eq!(row("exact_paper_damping")["gives_0_025"], false);
+    assert_eq!(row("exact_fluid_damping")["gives_0_025"], true);
+    let out = mrlc(&["bound", "--kp", "0.5"]);
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        text.contains("does NOT give 0.025") && text.contains("simulations run"),
+        "{text}"
+    );
+}
+
+#[test]
+fn bound_with_kd_gives_kp_max() {
+    let v = json(&["bound", "--kd", "0.01", "--no-simulated", "--json"]);
+    let k = &v["kp_max"];
+    for key in ["paper_eq29", "exact_paper_damping", "exact_fluid_damping"] {
+        assert!(f(&k[key]) > 0.0, "{key}: {k}");
+    }
+    assert!(k["simulated"].is_null());
+    assert!(v.get("kd_min").is_none());
+}
+
+#[test]
+fn describe_holds_numerical_against_closed_forms() {
+    let v = json(&[
+        "describe",
+        "--preset",
+        "paper",
+        "--amplitudes",
+        "1.2,2,5",
+        "--json",
+    ]);
+    for form in ["continuous_dead_zone", "switched_gain"] {
+        let rows = v[form].as_array().unwrap();
+        assert_eq!(rows.len(), 3);
+        for r in rows {
+            assert!(
+                (f(&r["closed_form"]) - f(&r["numerical"])).abs() < 1e-12,
+                "{r}"
+            );
+        }
+    }
+    let roll = v["clutch_roll_off"].as_array().unwrap();
+    assert_eq!(f(&roll[0]["describing_n_m_s"]), 0.0, "1.2 rad/s is below δ");
+    assert!(f(&roll[2]["describing_n_m_s"]) < 0.0, "5 rad/s rolls off");
+}
+
+#[test]
+fn bad_input_fails_with_a_message_naming_it() {
+    for (args, needle) in [
+        (vec!["predict", "--kp", "-1"], "kp"),
+        (vec!["describe", "--amplitudes", "1,x"], "--amplitudes"),
+        (vec!["describe", "--amplitudes", "1,-2"], "--amplitudes"),
+        (vec!["bound", "--kd", "-0.1"], "--kd"),
+        (vec!["bound", "--tolerance", "0"], "--tolerance"),
+        (vec!["predict", "--damping", "viscous"], "viscous"),
+    ] {
+        let out = mrlc(&args);
+        assert!(!out.status.success(), "{args:?} succeeded");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+}
