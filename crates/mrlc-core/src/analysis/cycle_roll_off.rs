@@ -38,6 +38,8 @@ pub struct CycleField {
     scale_a_m: f64,
     /// H at ξ = 2π (the end of the powered half-wave), A/m.
     peak_end_a_m: f64,
+    /// q·H(2π) + K with q = e^{−πr}, A/m.
+    powered_start_a_m: f64,
 }
 
 impl CycleField {
@@ -51,6 +53,7 @@ impl CycleField {
             decay_per_radian: r,
             scale_a_m: k,
             peak_end_a_m: k / -(-PI * r).exp_m1(),
+            powered_start_a_m: (-PI * r).exp() * k / -(-PI * r).exp_m1() + k,
         }
     }
 
@@ -59,6 +62,28 @@ impl CycleField {
     pub fn max_field_a_m(&self) -> f64 {
         let r = self.decay_per_radian;
         self.scale_a_m * (1.0 + r * r) / r
+    }
+
+    /// (H1, H2) at phase φ, A/m, sharing one exponential and one sine:
+    /// ξ and ξ + π fall in opposite halves, where e^{−rξ} and e^{−r(ξ+π−π)}
+    /// coincide and cos, sin change sign.
+    pub fn fields_a_m(&self, phi: f64) -> (f64, f64) {
+        let r = self.decay_per_radian;
+        let xi = (phi + self.current_phase).rem_euclid(2.0 * PI);
+        let (decaying, other) = if xi <= PI {
+            (xi, xi + PI)
+        } else {
+            (xi - PI, xi)
+        };
+        let e = (-r * decaying).exp();
+        let (sin, cos) = other.sin_cos();
+        let free = self.peak_end_a_m * e;
+        let powered = self.scale_a_m * (cos - r * sin) + self.powered_start_a_m * e;
+        if xi <= PI {
+            (free, powered)
+        } else {
+            (powered, free)
+        }
     }
 
     /// H1 at phase φ, A/m; H2(φ) = H1(φ + π).
@@ -94,8 +119,8 @@ impl CycleRollOff<'_> {
         let law = &c.fluid.yield_stress;
         let g = a.gear_ratio;
         let v = self.velocity_amplitude_rad_s * phi.cos();
-        let t1 = law.yield_stress_pa(self.field.field1_a_m(phi));
-        let t2 = law.yield_stress_pa(self.field.field1_a_m(phi + PI));
+        let (h1, h2) = self.field.fields_a_m(phi);
+        let (t1, t2) = (law.yield_stress_pa(h1), law.yield_stress_pa(h2));
         let (s1, s2) = a.slips_rad_s(v);
         let d1 = clutch_torque_n_m(c, t1, s1) - c.p1_m3 * t1 - c.p2_n_m_s * s1;
         let d2 = clutch_torque_n_m(c, t2, s2) + c.p1_m3 * t2 - c.p2_n_m_s * s2;
@@ -110,8 +135,9 @@ impl CycleRollOff<'_> {
         let law = &c.fluid.yield_stress;
         let v = self.velocity_amplitude_rad_s * phi.cos();
         let (s1, s2) = a.slips_rad_s(v);
-        let y1 = c.yield_slip_rad_s(law.yield_stress_pa(self.field.field1_a_m(phi)));
-        let y2 = c.yield_slip_rad_s(law.yield_stress_pa(self.field.field1_a_m(phi + PI)));
+        let (h1, h2) = self.field.fields_a_m(phi);
+        let y1 = c.yield_slip_rad_s(law.yield_stress_pa(h1));
+        let y2 = c.yield_slip_rad_s(law.yield_stress_pa(h2));
         let ratio = geometry.inner_radius_m / geometry.outer_radius_m;
         [
             s1 * s1 - y1 * y1,
@@ -167,7 +193,7 @@ impl CycleRollOff<'_> {
                         phi1,
                         f0[i],
                         f1[i],
-                        1e-14,
+                        1e-12,
                     );
                     cuts.push(root);
                 }
@@ -244,6 +270,12 @@ mod tests {
         let f = CycleField::new(&model, kp, kd, x, w);
         let peak = field_at_peak_velocity_a_m(&model, kp, kd, x, w);
         assert!((f.field1_a_m(0.0) / peak - 1.0).abs() < 1e-12);
+        for k in 0..100 {
+            let phi = -7.0 + 0.14 * k as f64;
+            let (h1, h2) = f.fields_a_m(phi);
+            assert!((h1 - f.field1_a_m(phi)).abs() < 1e-9 * peak);
+            assert!((h2 - f.field1_a_m(phi + PI)).abs() < 1e-9 * peak);
+        }
         let (lambda, c) = (model.magnetic.lambda1_per_s, model.magnetic.c1_per_m_s);
         let rate = |phi: f64, h: f64| {
             let i = -x * (kp * phi.sin() + kd * w * phi.cos());

@@ -418,50 +418,53 @@ fn along_cycle(
     };
     let (mut a, mut w) = (amplitude, omega);
     let mut r = residual(a, w);
-    for _ in 0..30 {
+    // Chord Newton: the Jacobian is formed at the frozen-field start (which
+    // is close) and refreshed only when a step fails to reduce |residual|.
+    let jacobian = |a: f64, w: f64, r: &(f64, f64, f64, f64, f64)| {
         let (ha, hw) = (1e-7 * a, 1e-7 * w);
         let ra = residual(a + ha, w);
         let rw = residual(a, w + hw);
-        let (j11, j12) = ((ra.0 - r.0) / ha, (rw.0 - r.0) / hw);
-        let (j21, j22) = ((ra.1 - r.1) / ha, (rw.1 - r.1) / hw);
-        let det = j11 * j22 - j12 * j21;
+        let m = [
+            [(ra.0 - r.0) / ha, (rw.0 - r.0) / hw],
+            [(ra.1 - r.1) / ha, (rw.1 - r.1) / hw],
+        ];
+        // ∂B_r/∂A at fixed ω, for Loeb's criterion.
+        (m, (ra.2 - r.2) / ha)
+    };
+    let (mut m, mut slope) = jacobian(a, w, &r);
+    let mut fresh = true;
+    for _ in 0..40 {
+        let det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
         if det == 0.0 || !det.is_finite() {
             return None;
         }
-        let da = -(j22 * r.0 - j12 * r.1) / det;
-        let dw = -(-j21 * r.0 + j11 * r.1) / det;
+        let da = -(m[1][1] * r.0 - m[0][1] * r.1) / det;
+        let dw = -(-m[1][0] * r.0 + m[0][0] * r.1) / det;
         let norm = r.0.hypot(r.1);
-        let mut t = 1.0;
-        let mut accepted = None;
-        for _ in 0..8 {
-            let (a1, w1) = (a + t * da, w + t * dw);
-            if a1 > 0.0 && w1 > 0.0 {
-                let r1 = residual(a1, w1);
-                if r1.0.hypot(r1.1) < norm {
-                    accepted = Some((a1, w1, r1));
-                    break;
+        let (a1, w1) = (a + da, w + dw);
+        let r1 = (a1 > 0.0 && w1 > 0.0).then(|| residual(a1, w1));
+        match r1 {
+            Some(r1) if r1.0.hypot(r1.1) < norm || norm < 1e-12 => {
+                let converged = da.abs() <= options.amplitude_tolerance_rad_s.max(1e-12 * a)
+                    && dw.abs() <= 1e-10 * w;
+                (a, w, r) = (a1, w1, r1);
+                fresh = false;
+                if converged || r.0.hypot(r.1) < 1e-12 {
+                    return Some(AlongCycle {
+                        amplitude: a,
+                        omega: w,
+                        b_real: r.2,
+                        b_imag: r.3,
+                        error: r.4,
+                        slope,
+                    });
                 }
             }
-            t *= 0.5;
-        }
-        let converged = (t * da).abs() <= options.amplitude_tolerance_rad_s.max(1e-12 * a)
-            && (t * dw).abs() <= 1e-10 * w;
-        match accepted {
-            Some((a1, w1, r1)) => (a, w, r) = (a1, w1, r1),
-            None if norm < 1e-12 => {}
-            None => return None,
-        }
-        if converged || r.0.hypot(r.1) < 1e-12 {
-            let h = 1e-6 * a;
-            let slope = (residual(a + h, w).2 - residual(a - h, w).2) / (2.0 * h);
-            return Some(AlongCycle {
-                amplitude: a,
-                omega: w,
-                b_real: r.2,
-                b_imag: r.3,
-                error: r.4,
-                slope,
-            });
+            _ if fresh => return None,
+            _ => {
+                (m, slope) = jacobian(a, w, &r);
+                fresh = true;
+            }
         }
     }
     None

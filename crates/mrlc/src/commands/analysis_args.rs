@@ -25,7 +25,9 @@ impl From<DampingArg> for Damping {
 /// The roll-off nonlinearity of the prediction.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum RollOffArg {
-    /// From the full clutch torque law, numerically (default).
+    /// The full clutch torque law with the fields following the cycle (default).
+    ClutchLawAlongCycle,
+    /// The full clutch torque law with the field frozen at peak velocity.
     ClutchLaw,
     /// The paper's eqs. 16–17 (continuous dead zone, ℘4 at zero slip).
     PaperDeadZone,
@@ -34,6 +36,7 @@ pub enum RollOffArg {
 impl From<RollOffArg> for RollOffModel {
     fn from(r: RollOffArg) -> RollOffModel {
         match r {
+            RollOffArg::ClutchLawAlongCycle => RollOffModel::ClutchLawAlongCycle,
             RollOffArg::ClutchLaw => RollOffModel::ClutchLaw,
             RollOffArg::PaperDeadZone => RollOffModel::PaperDeadZone,
         }
@@ -46,6 +49,6 @@ pub struct AnalysisArgs {
     #[arg(long, value_enum, default_value = "fluid")]
     pub damping: DampingArg,
     /// Roll-off nonlinearity used for the amplitude.
-    #[arg(long, value_enum, default_value = "clutch-law")]
+    #[arg(long, value_enum, default_value = "clutch-law-along-cycle")]
     pub roll_off: RollOffArg,
 }

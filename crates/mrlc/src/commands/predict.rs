@@ -111,8 +111,12 @@ fn print_report(r: &PredictReport) {
         if c.limit_cycle { "yes" } else { "no" }
     );
     println!(
-        "  B*                  {}",
+        "  B* (in phase)       {}",
         opt(c.critical_damping_n_m_s, 6, "N·m·s")
+    );
+    println!(
+        "  B_i (quadrature)    {:.6} N·m·s",
+        c.quadrature_damping_n_m_s
     );
     println!("  frequency           {}", opt(c.frequency_hz, 5, "Hz"));
     println!(
@@ -133,19 +137,20 @@ fn print_report(r: &PredictReport) {
     println!("  {}", c.reason);
     println!();
     println!("paper's eqs. 24–27 as printed (k_l = 1/b_lin by E1)");
-    println!("  root of eq. 26         β            f (eq. 24)     Ψ (eq. 27)       p(jω) = 0");
+    println!("  root of eq. 26         β            f (eq. 24)     Ψ (eq. 27)       eq. 25 residual  p(jω) = 0");
     for root in &r.paper.roots {
         let name = match root.root {
             PaperRoot::KpTauLOverKd => "β = kp·τ_l/kd",
             PaperRoot::SquareRoot => "square root",
         };
         println!(
-            "  {:<22} {:<12.5} {:<14} {:<16} {}",
+            "  {:<22} {:<12.5} {:<14} {:<16} {:<16.1e} {}",
             name,
             root.beta,
             root.frequency_hz
                 .map_or("ω² < 0".into(), |f| format!("{f:.5} Hz")),
             format!("{:.4e} N·m·s", root.psi_n_m_s),
+            root.quartic_relative_residual,
             if root.satisfies_p_jw {
                 "yes"
             } else {
