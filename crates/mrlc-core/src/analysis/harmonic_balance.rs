@@ -16,13 +16,17 @@
 //! amplitude; the position amplitude is A/ω). It is stable (Loeb) iff B
 //! grows with A there and p is Hurwitz for B just above B*.
 //!
-//! The roll-off's yield stress is the driving clutch's at the instant of
-//! peak velocity on the assumed cycle θ = X·sin ωt, X = A/ω — the field
-//! where the roll-off acts — from the exact periodic response of the
-//! magnetic circuit to the half-wave-rectified PD current
-//! ([`field_at_peak_velocity_a_m`]). So τ_y, θ̇_y and the threshold δ follow
-//! the amplitude rather than being fixed as in the paper.
+//! The roll-off ([`RollOffModel`]) is taken from the full clutch law. With a
+//! frozen field its yield stress is the driving clutch's at the instant of
+//! peak velocity on the assumed cycle θ = X·sin ωt, X = A/ω — where the
+//! roll-off acts — from the exact periodic response of the magnetic circuit
+//! to the half-wave-rectified PD current ([`field_at_peak_velocity_a_m`]),
+//! so τ_y, θ̇_y and the threshold δ follow the amplitude rather than being
+//! fixed as in the paper. The default lets the field follow the whole cycle
+//! and solves the resulting complex balance in
+//! [`super::cycle_balance`], started from the frozen-field solution.
 
+use super::cycle_balance::along_cycle;
 use super::describing::{ContinuousDeadZone, DescribingOptions, DescribingRules};
 use super::linear::{Damping, LinearModel, LinearModelError};
 use super::roll_off::{RollOff, RollOffShape};
@@ -327,8 +331,9 @@ pub fn predict(
     let mut slope = (cycle.damping(amp + h).0 - cycle.damping(amp - h).0) / (2.0 * h);
     let mut b_real = b_star;
     let mut omega = omega;
+    let mut note = "";
     if options.roll_off == RollOffModel::ClutchLawAlongCycle {
-        match along_cycle(model, &lin, kp, kd, &cycle.rules, amp, omega, options) {
+        match along_cycle(model, &lin, (kp, kd), &cycle.rules, (amp, omega), options) {
             Some(s) => {
                 (amp, omega, b_real, error, slope) =
                     (s.amplitude, s.omega, s.b_real, s.error, s.slope);
@@ -338,8 +343,9 @@ pub fn predict(
                 out.frequency_hz = Some(omega / (2.0 * PI));
             }
             None => {
-                out.reason = "the along-cycle balance did not converge from the frozen-field solution; no prediction".into();
-                return Ok(out);
+                // Keep the frozen-field answer and say so in the output.
+                out.roll_off_model = RollOffModel::ClutchLaw;
+                note = "; the along-cycle balance did not converge, so this is the frozen-field result";
             }
         }
     }
@@ -353,7 +359,7 @@ pub fn predict(
     out.roll_off = Some(Cycle { omega, ..cycle }.roll_off(amp).shape());
     out.describing_error_n_m_s = Some(error);
     out.reason = format!(
-        "b_lin = {:.4e} < B* = {b_real:.4e} N·m·s, reached by the roll-off at A = {amp:.4} rad/s ({})",
+        "b_lin = {:.4e} < B* = {b_real:.4e} N·m·s, reached by the roll-off at A = {amp:.4} rad/s ({}){note}",
         lin.b_lin_n_m_s,
         if stable {
             "dB/dA > 0: stable"
@@ -362,112 +368,6 @@ pub fn predict(
         }
     );
     Ok(out)
-}
-
-/// The along-cycle solution.
-struct AlongCycle {
-    amplitude: f64,
-    omega: f64,
-    b_real: f64,
-    b_imag: f64,
-    error: f64,
-    slope: f64,
-}
-
-/// Harmonic balance with the complex damping B(A, ω) = b_lin − N(A, ω) of
-/// the along-cycle roll-off: Newton's method on the two real equations of
-///
-/// ```text
-/// (jωJ + B)·jω·(jωτ_T + 1) + k_T·(kp + jω·kd) = 0
-/// ```
-///
-/// in (A, ω), with a finite-difference Jacobian and step halving, started
-/// from the frozen-field solution.
-#[allow(clippy::too_many_arguments)]
-fn along_cycle(
-    model: &Model,
-    lin: &LinearModel,
-    kp: f64,
-    kd: f64,
-    rules: &DescribingRules,
-    amplitude: f64,
-    omega: f64,
-    options: &PredictionOptions,
-) -> Option<AlongCycle> {
-    use super::cycle_roll_off::{CycleField, CycleRollOff};
-    let (j, tt, kt) = (lin.inertia_kg_m2, lin.tau_t_s, lin.k_t_n_m_per_a);
-    let scale = kt * kp.max(1e-12);
-    // Returns (residual re, residual im, B_r, B_i, error of N).
-    let residual = |a: f64, w: f64| {
-        let (re, im) = CycleRollOff {
-            model,
-            field: CycleField::new(model, kp, kd, a / w, w),
-            velocity_amplitude_rad_s: a,
-        }
-        .describing(rules);
-        let (br, bi) = (lin.b_lin_n_m_s - re.gain, -im.gain);
-        let real = kt * kp - j * w * w - br * tt * w * w - bi * w;
-        let imag = -j * tt * w.powi(3) + br * w - bi * tt * w * w + kt * kd * w;
-        (
-            real / scale,
-            imag / scale,
-            br,
-            bi,
-            re.error_estimate.max(im.error_estimate),
-        )
-    };
-    let (mut a, mut w) = (amplitude, omega);
-    let mut r = residual(a, w);
-    // Chord Newton: the Jacobian is formed at the frozen-field start (which
-    // is close) and refreshed only when a step fails to reduce |residual|.
-    let jacobian = |a: f64, w: f64, r: &(f64, f64, f64, f64, f64)| {
-        let (ha, hw) = (1e-7 * a, 1e-7 * w);
-        let ra = residual(a + ha, w);
-        let rw = residual(a, w + hw);
-        let m = [
-            [(ra.0 - r.0) / ha, (rw.0 - r.0) / hw],
-            [(ra.1 - r.1) / ha, (rw.1 - r.1) / hw],
-        ];
-        // ∂B_r/∂A at fixed ω, for Loeb's criterion.
-        (m, (ra.2 - r.2) / ha)
-    };
-    let (mut m, mut slope) = jacobian(a, w, &r);
-    let mut fresh = true;
-    for _ in 0..40 {
-        let det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
-        if det == 0.0 || !det.is_finite() {
-            return None;
-        }
-        let da = -(m[1][1] * r.0 - m[0][1] * r.1) / det;
-        let dw = -(-m[1][0] * r.0 + m[0][0] * r.1) / det;
-        let norm = r.0.hypot(r.1);
-        let (a1, w1) = (a + da, w + dw);
-        let r1 = (a1 > 0.0 && w1 > 0.0).then(|| residual(a1, w1));
-        match r1 {
-            Some(r1) if r1.0.hypot(r1.1) < norm || norm < 1e-12 => {
-                let converged = da.abs() <= options.amplitude_tolerance_rad_s.max(1e-12 * a)
-                    && dw.abs() <= 1e-10 * w;
-                (a, w, r) = (a1, w1, r1);
-                fresh = false;
-                if converged || r.0.hypot(r.1) < 1e-12 {
-                    return Some(AlongCycle {
-                        amplitude: a,
-                        omega: w,
-                        b_real: r.2,
-                        b_imag: r.3,
-                        error: r.4,
-                        slope,
-                    });
-                }
-            }
-            _ if fresh => return None,
-            _ => {
-                (m, slope) = jacobian(a, w, &r);
-                fresh = true;
-            }
-        }
-    }
-    None
 }
 
 #[cfg(test)]

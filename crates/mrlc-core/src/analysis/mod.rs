@@ -1,6 +1,7 @@
 //! Analysis of the loop without simulating it (model.md §5–8).
 
 pub mod conditions;
+pub mod cycle_balance;
 pub mod cycle_roll_off;
 pub mod describing;
 pub mod harmonic_balance;
