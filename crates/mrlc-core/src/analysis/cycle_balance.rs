@@ -111,3 +111,49 @@ pub(crate) fn along_cycle(
     }
     None
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analysis::harmonic_balance::{predict, RollOffModel};
+    use crate::analysis::Damping;
+    use crate::preset::Preset;
+
+    #[test]
+    fn the_solution_puts_a_root_of_the_complex_characteristic_equation_on_the_axis() {
+        // Recompute N at the reported (A, ω) independently of the solver and
+        // check (jωJ + B)·jω·(jωτ_T + 1) + k_T(kp + jω·kd) = 0.
+        let model = Preset::paper().model().unwrap();
+        let (kp, kd) = (1.0, 0.01);
+        let p = predict(
+            &model,
+            Damping::Fluid,
+            kp,
+            kd,
+            &PredictionOptions::default(),
+        )
+        .unwrap();
+        let (a, w) = (
+            p.velocity_amplitude_rad_s.unwrap(),
+            p.frequency_rad_s.unwrap(),
+        );
+        let lin = LinearModel::new(&model, Damping::Fluid).unwrap();
+        let rules = DescribingRules::new(&Default::default());
+        let (re, im) = CycleRollOff {
+            model: &model,
+            field: CycleField::new(&model, kp, kd, a / w, w),
+            velocity_amplitude_rad_s: a,
+        }
+        .describing(&rules);
+        let (br, bi) = (lin.b_lin_n_m_s - re.gain, -im.gain);
+        let (j, tt, kt) = (lin.inertia_kg_m2, lin.tau_t_s, lin.k_t_n_m_per_a);
+        let real = kt * kp - j * w * w - br * tt * w * w - bi * w;
+        let imag = -j * tt * w.powi(3) + br * w - bi * tt * w * w + kt * kd * w;
+        assert!(real.hypot(imag) < 1e-9 * kt * kp, "{real} {imag}");
+        assert!((br - p.critical_damping_n_m_s.unwrap()).abs() < 1e-12);
+        assert!((bi - p.quadrature_damping_n_m_s).abs() < 1e-12);
+        // The quadrature part is what moves ω below B*'s frequency.
+        assert!(bi > 0.0);
+        assert_eq!(p.roll_off_model, RollOffModel::ClutchLawAlongCycle);
+    }
+}
