@@ -1,10 +1,14 @@
 //! One module per subcommand.
 
+pub mod analysis_args;
+pub mod bound;
 pub mod continuation;
+pub mod describe;
 pub mod identify;
 pub mod measure;
 pub mod orbit;
 pub mod plot;
+pub mod predict;
 pub mod preset;
 pub mod reproduce;
 pub mod simulate;
@@ -22,5 +26,8 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Identify(args) => identify::run(&args),
         Command::Orbit(args) => orbit::run(&args),
         Command::Continue(args) => continuation::run(&args),
+        Command::Predict(args) => predict::run(&args),
+        Command::Bound(args) => bound::run(&args),
+        Command::Describe(args) => describe::run(&args),
     }
 }
