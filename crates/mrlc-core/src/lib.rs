@@ -39,6 +39,7 @@ pub mod preset;
 pub mod quadrature;
 pub mod roots;
 pub mod simulate;
+pub mod sweep;
 
 pub use classify::{classify, Class, Classification, ClassifierOptions};
 pub use model::{Model, State};

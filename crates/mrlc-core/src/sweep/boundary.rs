@@ -1,0 +1,161 @@
+//! A (kp, kd) map held against the exact Routh–Hurwitz boundary of the
+//! linear model (model.md §8): which classified points lie on the wrong
+//! side of it, and how far from it they are.
+
+use super::{Grid, PointClass, PointResult};
+use crate::analysis::conditions::hurwitz_kd_min;
+use crate::analysis::LinearModel;
+use crate::classify::Class;
+use serde::Serialize;
+
+/// One point whose class contradicts the linear prediction.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct WrongSide {
+    pub index: usize,
+    pub kp_a_per_rad: f64,
+    pub kd_a_s_per_rad: f64,
+    pub class: &'static str,
+    /// kd − kd_min(kp), A·s/rad: > 0 on the side Hurwitz calls stable.
+    pub kd_minus_boundary_a_s_per_rad: f64,
+    /// The same in kd grid steps (how many cells from the boundary).
+    pub kd_steps_from_boundary: f64,
+}
+
+/// How a map agrees with the Hurwitz boundary.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BoundaryComparison {
+    /// Which linear damping the boundary uses (`fluid` or `paper`).
+    pub damping: &'static str,
+    /// Points with a verdict (converged, limit cycle or diverged).
+    pub points_compared: usize,
+    /// Undetermined or failed points, left out of the comparison.
+    pub points_without_verdict: usize,
+    /// Hurwitz-stable points that did not converge.
+    pub stable_but_oscillating: usize,
+    /// Hurwitz-unstable points that converged.
+    pub unstable_but_converged: usize,
+    /// (stable_but_oscillating + unstable_but_converged) / points_compared.
+    pub wrong_side_fraction: f64,
+    /// Largest |kd − kd_min(kp)| of a wrong-side point, in kd grid steps.
+    pub max_kd_steps_from_boundary: f64,
+    /// Every wrong-side point, in grid order.
+    pub wrong_side: Vec<WrongSide>,
+}
+
+/// Compares the classes of a full (kp, kd) map (`results` in grid order)
+/// with the Hurwitz boundary of `linear`. `None` unless the axes are the
+/// two gains and `results` covers the grid.
+pub fn compare_with_hurwitz(
+    grid: &Grid,
+    results: &[PointResult],
+    linear: &LinearModel,
+) -> Option<BoundaryComparison> {
+    if results.len() != grid.len() {
+        return None;
+    }
+    grid.gains_at(0)?;
+    let kd_step = match (&grid.x.quantity, &grid.y.quantity) {
+        (super::Quantity::Kd, _) => grid.x.step(),
+        _ => grid.y.step(),
+    };
+    let mut out = BoundaryComparison {
+        damping: linear.damping.as_str(),
+        points_compared: 0,
+        points_without_verdict: 0,
+        stable_but_oscillating: 0,
+        unstable_but_converged: 0,
+        wrong_side_fraction: 0.0,
+        max_kd_steps_from_boundary: 0.0,
+        wrong_side: Vec::new(),
+    };
+    for (index, result) in results.iter().enumerate() {
+        let (kp, kd) = grid.gains_at(index)?;
+        let converged = match result.class {
+            PointClass::Classified(Class::Converged) => true,
+            PointClass::Classified(Class::LimitCycle | Class::Diverged) => false,
+            PointClass::Classified(Class::Undetermined) | PointClass::Failed => {
+                out.points_without_verdict += 1;
+                continue;
+            }
+        };
+        out.points_compared += 1;
+        let stable = linear.hurwitz_stable(kp, kd);
+        if stable == converged {
+            continue;
+        }
+        if stable {
+            out.stable_but_oscillating += 1;
+        } else {
+            out.unstable_but_converged += 1;
+        }
+        let distance = kd - hurwitz_kd_min(linear, kp);
+        let steps = if kd_step > 0.0 {
+            distance / kd_step
+        } else {
+            f64::INFINITY
+        };
+        out.max_kd_steps_from_boundary = out.max_kd_steps_from_boundary.max(steps.abs());
+        out.wrong_side.push(WrongSide {
+            index,
+            kp_a_per_rad: kp,
+            kd_a_s_per_rad: kd,
+            class: result.class.as_str(),
+            kd_minus_boundary_a_s_per_rad: distance,
+            kd_steps_from_boundary: steps,
+        });
+    }
+    let wrong = out.stable_but_oscillating + out.unstable_but_converged;
+    out.wrong_side_fraction = if out.points_compared > 0 {
+        wrong as f64 / out.points_compared as f64
+    } else {
+        0.0
+    };
+    Some(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analysis::Damping;
+    use crate::preset::Preset;
+    use crate::sweep::Axis;
+
+    fn result(class: Class) -> PointResult {
+        PointResult {
+            class: PointClass::Classified(class),
+            amplitude_rad: None,
+            frequency_hz: None,
+            growth_per_period: None,
+            reason: String::new(),
+        }
+    }
+
+    #[test]
+    fn wrong_side_points_are_counted_and_located() {
+        let grid = Grid::new(
+            Preset::paper(),
+            Axis::parse("kp=0.5:0.5:1").unwrap(),
+            Axis::parse("kd=0:0.04:5").unwrap(),
+        )
+        .unwrap();
+        let lin = LinearModel::new(&grid.base.model().unwrap(), Damping::Fluid).unwrap();
+        // kd_min(0.5) ≈ 0.0238 (COMMON.md): kd = 0, 0.01, 0.02 unstable,
+        // 0.03, 0.04 stable. Put kd = 0.02 on the wrong side.
+        let classes = [
+            Class::LimitCycle,
+            Class::LimitCycle,
+            Class::Converged,
+            Class::Converged,
+            Class::Undetermined,
+        ];
+        let results: Vec<_> = classes.into_iter().map(result).collect();
+        let c = compare_with_hurwitz(&grid, &results, &lin).unwrap();
+        assert_eq!((c.points_compared, c.points_without_verdict), (4, 1));
+        assert_eq!((c.unstable_but_converged, c.stable_but_oscillating), (1, 0));
+        assert_eq!(c.wrong_side_fraction, 0.25);
+        assert_eq!(c.wrong_side[0].index, 2);
+        let steps = c.wrong_side[0].kd_steps_from_boundary;
+        assert!(steps < 0.0 && steps > -0.5, "{steps}");
+        assert!(compare_with_hurwitz(&grid, &results[..3], &lin).is_none());
+    }
+}

@@ -1,0 +1,411 @@
+//! Axes, the grid they span, and shards of it.
+
+use super::SweepError;
+use crate::preset::Preset;
+
+/// The largest grid accepted: far beyond any map worth plotting, small
+/// enough that the index arithmetic and the result table stay in memory.
+pub const MAX_POINTS: usize = 100_000_000;
+
+/// What an axis sweeps.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub enum Quantity {
+    /// The proportional gain kp, A/rad (`controller.kp_a_per_rad`).
+    Kp,
+    /// The derivative gain kd, A·s/rad (`controller.kd_a_s_per_rad`).
+    Kd,
+    /// Any other numeric preset value, by its TOML key (`section.key`).
+    Key(String),
+}
+
+impl Quantity {
+    /// `kp` and `kd` (or their full keys) are the gains; anything else is a
+    /// preset key, checked against the preset when the grid is built.
+    pub fn from_name(name: &str) -> Quantity {
+        match name {
+            "kp" | "controller.kp_a_per_rad" => Quantity::Kp,
+            "kd" | "controller.kd_a_s_per_rad" => Quantity::Kd,
+            key => Quantity::Key(key.to_string()),
+        }
+    }
+
+    /// The short name used in specs and messages (`kp`, `kd`, or the key).
+    pub fn name(&self) -> &str {
+        match self {
+            Quantity::Kp => "kp",
+            Quantity::Kd => "kd",
+            Quantity::Key(key) => key,
+        }
+    }
+
+    /// The column name in tables: the quantity with its unit
+    /// (`kp_a_per_rad`, `kd_a_s_per_rad`, or the TOML key, which carries its
+    /// unit already).
+    pub fn column(&self) -> &str {
+        match self {
+            Quantity::Kp => "kp_a_per_rad",
+            Quantity::Kd => "kd_a_s_per_rad",
+            Quantity::Key(key) => key,
+        }
+    }
+
+    /// `preset` with this quantity set to `value` (not yet validated for the
+    /// gains; [`Grid::preset_at`] validates the result).
+    fn apply(&self, preset: &mut Preset, value: f64) -> Result<(), crate::PresetError> {
+        match self {
+            Quantity::Kp => preset.controller.kp_a_per_rad = value,
+            Quantity::Kd => preset.controller.kd_a_s_per_rad = value,
+            Quantity::Key(key) => *preset = preset.with_value(key, value)?,
+        }
+        Ok(())
+    }
+}
+
+/// One axis: `count` values evenly spaced from `start` to `stop` inclusive.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Axis {
+    pub quantity: Quantity,
+    pub start: f64,
+    pub stop: f64,
+    pub count: usize,
+}
+
+impl Axis {
+    /// Parses `NAME=START:STOP:COUNT`. COUNT ≥ 1; with COUNT = 1, START and
+    /// STOP must be equal; otherwise START < STOP. The name is checked
+    /// against a preset by [`Grid::new`].
+    pub fn parse(spec: &str) -> Result<Axis, SweepError> {
+        let bad = |reason: String| SweepError::BadSpec {
+            spec: spec.to_string(),
+            reason,
+        };
+        let (name, range) = spec
+            .split_once('=')
+            .ok_or_else(|| bad("no `=` between the name and the range".into()))?;
+        let name = name.trim();
+        if name.is_empty() {
+            return Err(bad("the name before `=` is empty".into()));
+        }
+        let parts: Vec<&str> = range.split(':').map(str::trim).collect();
+        if parts.len() != 3 {
+            return Err(bad(format!(
+                "the range has {} part(s) separated by `:`, not 3",
+                parts.len()
+            )));
+        }
+        let number = |what: &str, text: &str| -> Result<f64, SweepError> {
+            let v: f64 = text
+                .parse()
+                .map_err(|_| bad(format!("{what} `{text}` is not a number")))?;
+            if v.is_finite() {
+                Ok(v)
+            } else {
+                Err(bad(format!("{what} `{text}` is not finite")))
+            }
+        };
+        let start = number("START", parts[0])?;
+        let stop = number("STOP", parts[1])?;
+        let count: usize = parts[2].parse().map_err(|_| {
+            bad(format!(
+                "COUNT `{}` is not a whole number of points",
+                parts[2]
+            ))
+        })?;
+        if count == 0 {
+            return Err(bad("COUNT must be at least 1".into()));
+        }
+        if count == 1 && start != stop {
+            return Err(bad(format!(
+                "COUNT = 1 needs START = STOP (got {start} and {stop})"
+            )));
+        }
+        if count > 1 && start >= stop {
+            return Err(bad(format!(
+                "START must be below STOP (got {start} and {stop})"
+            )));
+        }
+        Ok(Axis {
+            quantity: Quantity::from_name(name),
+            start,
+            stop,
+            count,
+        })
+    }
+
+    /// The spec this axis parses from (numbers in shortest round-trip form).
+    pub fn spec(&self) -> String {
+        format!(
+            "{}={}:{}:{}",
+            self.quantity.name(),
+            self.start,
+            self.stop,
+            self.count
+        )
+    }
+
+    /// The `index`-th value (the last one is `stop` exactly).
+    pub fn value(&self, index: usize) -> f64 {
+        if index + 1 >= self.count {
+            return self.stop;
+        }
+        self.start + (self.stop - self.start) * index as f64 / (self.count - 1) as f64
+    }
+
+    /// All values, in order.
+    pub fn values(&self) -> Vec<f64> {
+        (0..self.count).map(|i| self.value(i)).collect()
+    }
+
+    /// Spacing of the values (0 for a single value).
+    pub fn step(&self) -> f64 {
+        if self.count > 1 {
+            (self.stop - self.start) / (self.count - 1) as f64
+        } else {
+            0.0
+        }
+    }
+}
+
+/// A two-axis grid over a base preset.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Grid {
+    pub base: Preset,
+    pub x: Axis,
+    pub y: Axis,
+}
+
+impl Grid {
+    /// Builds the grid and checks that every point is a valid preset, so a
+    /// sweep never starts on a grid that fails half way: each value alone,
+    /// and every combination when both axes are preset keys (which may
+    /// constrain each other, e.g. the inner and outer radii).
+    pub fn new(base: Preset, x: Axis, y: Axis) -> Result<Grid, SweepError> {
+        if x.quantity == y.quantity {
+            return Err(SweepError::SameQuantity(x.quantity.name().to_string()));
+        }
+        let points = x.count as u128 * y.count as u128;
+        if points > MAX_POINTS as u128 {
+            return Err(SweepError::TooManyPoints {
+                points,
+                max: MAX_POINTS,
+            });
+        }
+        for axis in [&x, &y] {
+            for value in axis.values() {
+                let mut p = base.clone();
+                axis.quantity
+                    .apply(&mut p, value)
+                    .and_then(|()| p.validate())
+                    .map_err(|source| SweepError::Axis {
+                        name: axis.quantity.name().to_string(),
+                        source,
+                    })?;
+            }
+        }
+        let grid = Grid { base, x, y };
+        let both_keys = matches!(
+            (&grid.x.quantity, &grid.y.quantity),
+            (Quantity::Key(_), Quantity::Key(_))
+        );
+        if both_keys {
+            for index in 0..grid.len() {
+                grid.preset_at(index)?;
+            }
+        }
+        Ok(grid)
+    }
+
+    /// Number of points.
+    pub fn len(&self) -> usize {
+        self.x.count * self.y.count
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// (x index, y index) of point `index` (x varies fastest).
+    pub fn indices(&self, index: usize) -> (usize, usize) {
+        (index % self.x.count, index / self.x.count)
+    }
+
+    /// (x value, y value) of point `index`.
+    pub fn point(&self, index: usize) -> (f64, f64) {
+        let (i, j) = self.indices(index);
+        (self.x.value(i), self.y.value(j))
+    }
+
+    /// The base preset with both swept values of point `index`, validated.
+    pub fn preset_at(&self, index: usize) -> Result<Preset, SweepError> {
+        let (x, y) = self.point(index);
+        let mut p = self.base.clone();
+        self.x
+            .quantity
+            .apply(&mut p, x)
+            .and_then(|()| self.y.quantity.apply(&mut p, y))
+            .and_then(|()| p.validate())
+            .map_err(|source| SweepError::Point {
+                name_x: self.x.quantity.name().to_string(),
+                x,
+                name_y: self.y.quantity.name().to_string(),
+                y,
+                source,
+            })?;
+        Ok(p)
+    }
+
+    /// The (kp, kd) of point `index` when the axes are the two gains, in
+    /// either order.
+    pub fn gains_at(&self, index: usize) -> Option<(f64, f64)> {
+        let (x, y) = self.point(index);
+        match (&self.x.quantity, &self.y.quantity) {
+            (Quantity::Kp, Quantity::Kd) => Some((x, y)),
+            (Quantity::Kd, Quantity::Kp) => Some((y, x)),
+            _ => None,
+        }
+    }
+}
+
+/// Shard `index` of `count` (0-based, as a Slurm array task id).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Shard {
+    pub index: usize,
+    pub count: usize,
+}
+
+impl Default for Shard {
+    /// The whole grid: shard 0 of 1.
+    fn default() -> Self {
+        Shard { index: 0, count: 1 }
+    }
+}
+
+impl Shard {
+    /// Parses `K/N` with 0 ≤ K < N.
+    pub fn parse(spec: &str) -> Result<Shard, SweepError> {
+        let bad = |reason: String| SweepError::BadShard {
+            spec: spec.to_string(),
+            reason,
+        };
+        let (k, n) = spec
+            .split_once('/')
+            .ok_or_else(|| bad("no `/` between K and N".into()))?;
+        let whole = |what: &str, text: &str| -> Result<usize, SweepError> {
+            text.trim()
+                .parse()
+                .map_err(|_| bad(format!("{what} `{}` is not a whole number", text.trim())))
+        };
+        let (index, count) = (whole("K", k)?, whole("N", n)?);
+        if count == 0 {
+            return Err(bad("N must be at least 1".into()));
+        }
+        if index >= count {
+            return Err(bad(format!(
+                "K = {index} is not below N = {count} (shards are numbered from 0)"
+            )));
+        }
+        Ok(Shard { index, count })
+    }
+
+    /// The grid indices of this shard, ascending.
+    pub fn indices(&self, points: usize) -> Vec<usize> {
+        (self.index..points).step_by(self.count).collect()
+    }
+
+    /// Whether grid point `index` belongs to this shard.
+    pub fn contains(&self, index: usize) -> bool {
+        index % self.count == self.index
+    }
+}
+
+impl std::fmt::Display for Shard {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn refused(spec: &str) -> String {
+        match Axis::parse(spec) {
+            Err(e @ SweepError::BadSpec { .. }) => e.to_string(),
+            other => panic!("`{spec}` should be refused, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn specs_parse_to_evenly_spaced_values() {
+        let a = Axis::parse("kp=0:1.2:121").unwrap();
+        assert_eq!(a.quantity, Quantity::Kp);
+        assert_eq!(a.count, 121);
+        assert_eq!(a.value(0), 0.0);
+        assert_eq!(a.value(120), 1.2);
+        approx::assert_relative_eq!(a.value(60), 0.6, max_relative = 1e-15);
+        assert_eq!(Axis::parse(&a.spec()).unwrap(), a);
+        let single = Axis::parse("magnetic.lambda1_per_s=7.69:7.69:1").unwrap();
+        assert_eq!(single.values(), vec![7.69]);
+        assert_eq!(
+            single.quantity,
+            Quantity::Key("magnetic.lambda1_per_s".into())
+        );
+    }
+
+    #[test]
+    fn bad_specs_say_what_is_wrong() {
+        assert!(refused("kp").contains("no `=`"));
+        assert!(refused("=0:1:3").contains("name"));
+        assert!(refused("kp=0:1").contains("2 part(s)"));
+        assert!(refused("kp=0:x:3").contains("STOP `x`"));
+        assert!(refused("kp=0:1:2.5").contains("COUNT `2.5`"));
+        assert!(refused("kp=0:1:0").contains("at least 1"));
+        assert!(refused("kp=1:0:5").contains("below STOP"));
+        assert!(refused("kp=0:1:1").contains("START = STOP"));
+        assert!(refused("kp=0:inf:3").contains("not finite"));
+    }
+
+    #[test]
+    fn grids_check_names_and_values_against_the_preset() {
+        let p = Preset::paper();
+        let axis = |s: &str| Axis::parse(s).unwrap();
+        let err =
+            Grid::new(p.clone(), axis("kp=0:1:3"), axis("magnetic.lambda_1=1:2:3")).unwrap_err();
+        assert!(err.to_string().contains("magnetic.lambda_1"), "{err}");
+        let err = Grid::new(p.clone(), axis("kp=-1:1:3"), axis("kd=0:1:3")).unwrap_err();
+        assert!(err.to_string().contains("kp_a_per_rad"), "{err}");
+        let err = Grid::new(p.clone(), axis("kp=0:1:3"), axis("kp=0:1:3")).unwrap_err();
+        assert_eq!(err, SweepError::SameQuantity("kp".into()));
+        // Each radius alone is valid; together some points are not.
+        let err = Grid::new(
+            p.clone(),
+            axis("clutch.inner_radius_m=0.02:0.05:4"),
+            axis("clutch.outer_radius_m=0.045:0.06:4"),
+        )
+        .unwrap_err();
+        assert!(matches!(err, SweepError::Point { .. }), "{err}");
+        let g = Grid::new(p, axis("kd=0:0.05:3"), axis("kp=0:1:2")).unwrap();
+        assert_eq!(g.len(), 6);
+        assert_eq!(g.point(4), (0.025, 1.0));
+        assert_eq!(g.gains_at(4), Some((1.0, 0.025)));
+        let q = g.preset_at(4).unwrap();
+        assert_eq!(
+            (q.controller.kp_a_per_rad, q.controller.kd_a_s_per_rad),
+            (1.0, 0.025)
+        );
+    }
+
+    #[test]
+    fn shards_partition_the_grid() {
+        let n = 4;
+        let mut all: Vec<usize> = (0..n)
+            .flat_map(|k| Shard { index: k, count: n }.indices(10))
+            .collect();
+        all.sort_unstable();
+        assert_eq!(all, (0..10).collect::<Vec<_>>());
+        assert_eq!(Shard::parse("2/4").unwrap(), Shard { index: 2, count: 4 });
+        for bad in ["4/4", "1", "a/2", "0/0", "-1/3"] {
+            assert!(Shard::parse(bad).is_err(), "{bad}");
+        }
+    }
+}

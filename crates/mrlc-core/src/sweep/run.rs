@@ -1,0 +1,196 @@
+//! Evaluating grid points: one full simulation and classification each,
+//! in parallel on a local thread pool, results in the order asked for.
+
+use super::{Grid, SweepError};
+use crate::classify::{classify, Class, ClassifierOptions};
+use crate::simulate::{simulate, Scenario, SimulationOptions};
+use rayon::prelude::*;
+
+/// How each point is simulated and classified.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PointOptions {
+    /// Initial state, run length and excitation. Default: the
+    /// [`Scenario::default`] start (θ = 0.5 rad, at rest, no field) run for
+    /// 100 s, about 20 periods of the paper preset's limit cycles.
+    pub scenario: Scenario,
+    /// Default: [`SimulationOptions::default`] (Dormand–Prince, rtol 1e-8,
+    /// atol 1e-10, no samples).
+    pub simulation: SimulationOptions,
+    /// Default: [`ClassifierOptions::default`].
+    pub classifier: ClassifierOptions,
+}
+
+impl Default for PointOptions {
+    fn default() -> Self {
+        PointOptions {
+            scenario: Scenario {
+                end_s: 100.0,
+                ..Scenario::default()
+            },
+            simulation: SimulationOptions::default(),
+            classifier: ClassifierOptions::default(),
+        }
+    }
+}
+
+/// The class of a point: the classifier's verdict, or `Failed` when the
+/// point could not be simulated (an integration error, e.g. the step limit).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum PointClass {
+    Classified(Class),
+    Failed,
+}
+
+impl PointClass {
+    pub const ALL: [PointClass; 5] = [
+        PointClass::Classified(Class::Converged),
+        PointClass::Classified(Class::LimitCycle),
+        PointClass::Classified(Class::Diverged),
+        PointClass::Classified(Class::Undetermined),
+        PointClass::Failed,
+    ];
+
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            PointClass::Classified(class) => class.as_str(),
+            PointClass::Failed => "failed",
+        }
+    }
+
+    /// The inverse of [`PointClass::as_str`].
+    pub fn parse(text: &str) -> Option<PointClass> {
+        PointClass::ALL.into_iter().find(|c| c.as_str() == text)
+    }
+}
+
+impl std::fmt::Display for PointClass {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// The outcome of one point (one row of a map).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PointResult {
+    pub class: PointClass,
+    /// Amplitude of the last full period, rad (0 when converged).
+    pub amplitude_rad: Option<f64>,
+    pub frequency_hz: Option<f64>,
+    pub growth_per_period: Option<f64>,
+    /// Why, in one sentence (the classifier's reason or the error).
+    pub reason: String,
+}
+
+/// Simulates and classifies grid point `index`.
+pub fn evaluate_point(grid: &Grid, index: usize, options: &PointOptions) -> PointResult {
+    let failed = |reason: String| PointResult {
+        class: PointClass::Failed,
+        amplitude_rad: None,
+        frequency_hz: None,
+        growth_per_period: None,
+        reason,
+    };
+    let model = match grid.preset_at(index).map(|p| p.model()) {
+        Ok(Ok(model)) => model,
+        Ok(Err(e)) => return failed(e.to_string()),
+        Err(e) => return failed(e.to_string()),
+    };
+    match simulate(&model, &options.scenario, &options.simulation, |_| {}) {
+        Ok(sim) => {
+            let c = classify(&sim, &options.classifier);
+            PointResult {
+                class: PointClass::Classified(c.class),
+                amplitude_rad: c.amplitude_rad,
+                frequency_hz: c.frequency_hz,
+                growth_per_period: c.growth_per_period,
+                reason: c.reason,
+            }
+        }
+        Err(e) => failed(e.to_string()),
+    }
+}
+
+/// Evaluates the grid points `indices` on a pool of `threads` worker threads
+/// (`None`: one per core), calling `on_done(index, &result)` from the worker
+/// as each point finishes (in any order). Returns the results in the order of
+/// `indices`, identical for any thread count.
+pub fn evaluate(
+    grid: &Grid,
+    indices: &[usize],
+    options: &PointOptions,
+    threads: Option<usize>,
+    on_done: impl Fn(usize, &PointResult) + Sync,
+) -> Result<Vec<PointResult>, SweepError> {
+    let threads = threads.unwrap_or(0);
+    // A local pool, so the caller's thread count holds whatever the global
+    // pool is.
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| SweepError::ThreadPool {
+            threads,
+            reason: e.to_string(),
+        })?;
+    Ok(pool.install(|| {
+        indices
+            .par_iter()
+            // One point per task: a point costs milliseconds, and neighbouring
+            // points cost very different amounts (limit cycles vs. rest).
+            .with_max_len(1)
+            .map(|&index| {
+                let result = evaluate_point(grid, index, options);
+                on_done(index, &result);
+                result
+            })
+            .collect()
+    }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::preset::Preset;
+    use crate::sweep::Axis;
+
+    fn small_grid() -> Grid {
+        Grid::new(
+            Preset::paper(),
+            Axis::parse("kp=0.1:0.7:3").unwrap(),
+            Axis::parse("kd=0:0.04:3").unwrap(),
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn results_do_not_depend_on_the_thread_count() {
+        let grid = small_grid();
+        let options = PointOptions {
+            scenario: Scenario {
+                end_s: 40.0,
+                ..PointOptions::default().scenario
+            },
+            ..PointOptions::default()
+        };
+        // Reversed, to check the results follow the order asked for.
+        let indices: Vec<usize> = (0..grid.len()).rev().collect();
+        let one = evaluate(&grid, &indices, &options, Some(1), |_, _| {}).unwrap();
+        let three = evaluate(&grid, &indices, &options, Some(3), |_, _| {}).unwrap();
+        assert_eq!(one, three);
+        for (&i, r) in indices.iter().zip(&one) {
+            assert_eq!(*r, evaluate_point(&grid, i, &options));
+        }
+        let at = |i: usize| &one[indices.iter().position(|&j| j == i).unwrap()];
+        // kp = 0.7, kd = 0 (point 2) oscillates; kp = 0.1, kd = 0.04 (point
+        // 6) converges: the paper preset's behaviour (COMMON.md facts).
+        assert_eq!(at(2).class, PointClass::Classified(Class::LimitCycle));
+        assert_eq!(at(6).class, PointClass::Classified(Class::Converged));
+    }
+
+    #[test]
+    fn classes_round_trip_through_their_names() {
+        for c in PointClass::ALL {
+            assert_eq!(PointClass::parse(c.as_str()), Some(c));
+        }
+        assert_eq!(PointClass::parse("stable"), None);
+    }
+}
