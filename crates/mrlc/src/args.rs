@@ -20,6 +20,8 @@ pub enum Command {
     Simulate(crate::commands::simulate::SimulateArgs),
     /// Draw the figures (PNG and SVG) of a `mrlc simulate --out DIR` folder.
     Plot(crate::commands::plot::PlotArgs),
+    /// Stability map over two swept quantities (gains or any preset value): parallel, resumable, shardable.
+    Map(crate::commands::map::MapArgs),
     /// Show the built-in presets.
     #[command(subcommand)]
     Preset(crate::commands::preset::PresetCommand),

@@ -3,6 +3,7 @@
 
 mod args;
 mod commands;
+mod map;
 mod plot;
 
 use clap::Parser;

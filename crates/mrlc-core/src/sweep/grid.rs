@@ -143,12 +143,20 @@ impl Axis {
         )
     }
 
-    /// The `index`-th value (the last one is `stop` exactly).
+    /// The `index`-th value: START and STOP exactly, and in between
+    /// START + index·(STOP − START)/(COUNT − 1) rounded to 15 significant
+    /// digits, so that `0:1.2:13` gives 0.1 rather than the
+    /// 0.09999999999999999 of binary arithmetic (the rounding moves a value
+    /// by less than 1e-14 of itself).
     pub fn value(&self, index: usize) -> f64 {
+        if index == 0 {
+            return self.start;
+        }
         if index + 1 >= self.count {
             return self.stop;
         }
-        self.start + (self.stop - self.start) * index as f64 / (self.count - 1) as f64
+        let raw = self.start + (self.stop - self.start) * index as f64 / (self.count - 1) as f64;
+        format!("{raw:.14e}").parse().unwrap_or(raw)
     }
 
     /// All values, in order.
@@ -342,7 +350,8 @@ mod tests {
         assert_eq!(a.count, 121);
         assert_eq!(a.value(0), 0.0);
         assert_eq!(a.value(120), 1.2);
-        approx::assert_relative_eq!(a.value(60), 0.6, max_relative = 1e-15);
+        assert_eq!(a.value(1), 0.01);
+        assert_eq!(a.value(60), 0.6);
         assert_eq!(Axis::parse(&a.spec()).unwrap(), a);
         let single = Axis::parse("magnetic.lambda1_per_s=7.69:7.69:1").unwrap();
         assert_eq!(single.values(), vec![7.69]);

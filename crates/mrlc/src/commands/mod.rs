@@ -1,5 +1,6 @@
 //! One module per subcommand.
 
+pub mod map;
 pub mod plot;
 pub mod preset;
 pub mod simulate;
@@ -12,5 +13,6 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Simulate(args) => simulate::run(&args),
         Command::Preset(command) => preset::run(&command),
         Command::Plot(args) => plot::run(&args),
+        Command::Map(args) => map::run(&args),
     }
 }

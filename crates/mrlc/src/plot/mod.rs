@@ -6,6 +6,7 @@
 //! fonts or fontconfig.
 
 pub mod chart;
+pub mod map;
 pub mod trajectory;
 
 use anyhow::{anyhow, Result};

@@ -1,0 +1,161 @@
+//! `mrlc map`: a stability map over two swept quantities, and
+//! `mrlc map merge`: the join of its shards. The folder layout and the
+//! resume rules are in `crate::map` and docs/map.md.
+
+use crate::args::{parse_list, GainArgs, ModelArgs};
+use crate::map::{self, Job};
+use anyhow::{Context, Result};
+use clap::{Args, Subcommand};
+use mrlc_core::sweep::{Axis, Grid, PointOptions, Shard};
+use mrlc_core::{Scenario, SimulationOptions};
+use std::path::PathBuf;
+
+#[derive(Debug, Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+pub struct MapArgs {
+    #[command(subcommand)]
+    pub command: Option<MapCommand>,
+    #[command(flatten)]
+    pub run: MapRunArgs,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum MapCommand {
+    /// Join the complete shards of one map (folders of `mrlc map --shard K/N`) into a whole map.
+    Merge(MergeArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// The shard folders, all N of them, in any order.
+    #[arg(required = true, value_name = "DIR")]
+    pub dirs: Vec<PathBuf>,
+    /// Folder for the whole map (created if missing).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Do not draw map.png / map.svg.
+    #[arg(long)]
+    pub no_plot: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct MapRunArgs {
+    /// First (horizontal) axis: NAME=START:STOP:COUNT, NAME `kp`, `kd` or a numeric preset key (e.g. magnetic.lambda1_per_s).
+    #[arg(
+        long,
+        value_name = "NAME=START:STOP:COUNT",
+        required = true,
+        allow_hyphen_values = true
+    )]
+    pub x: Option<String>,
+    /// Second (vertical) axis, as --x.
+    #[arg(
+        long,
+        value_name = "NAME=START:STOP:COUNT",
+        required = true,
+        allow_hyphen_values = true
+    )]
+    pub y: Option<String>,
+    #[command(flatten)]
+    pub model: ModelArgs,
+    /// Gains held fixed when not swept (default: the preset's).
+    #[command(flatten)]
+    pub gains: GainArgs,
+    /// Run length of every point, s.
+    #[arg(long, default_value_t = 100.0, value_name = "S")]
+    pub t_end: f64,
+    /// Initial state θ,θ̇,H1,H2 in rad, rad/s, A/m, A/m.
+    #[arg(
+        long,
+        default_value = "0.5,0,0,0",
+        value_name = "RAD,RAD_S,A_M,A_M",
+        allow_hyphen_values = true
+    )]
+    pub x0: String,
+    /// Relative tolerance of the integrator.
+    #[arg(long, default_value_t = 1e-8)]
+    pub rtol: f64,
+    /// Absolute tolerance of θ (rad) and θ̇ (rad/s).
+    #[arg(long, default_value_t = 1e-10)]
+    pub atol: f64,
+    /// Current limit of the driver, A (default: the preset's, normally none).
+    #[arg(long, value_name = "A")]
+    pub current_limit: Option<f64>,
+    /// Output folder; rerunning the same command on it resumes.
+    #[arg(long, value_name = "DIR", required = true)]
+    pub out: Option<PathBuf>,
+    /// Worker threads (default: one per core). The results do not depend on it.
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+    /// Compute only shard K of N (0 <= K < N): the points whose index is K modulo N.
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<String>,
+    /// Compute at most this many new points, then stop; rerun to continue.
+    #[arg(long, value_name = "N")]
+    pub max_points: Option<usize>,
+    /// Do not draw map.png / map.svg.
+    #[arg(long)]
+    pub no_plot: bool,
+}
+
+impl MapRunArgs {
+    fn options(&self) -> Result<PointOptions> {
+        let x0 = parse_list("--x0", &self.x0, 4)?;
+        let options = PointOptions {
+            scenario: Scenario {
+                initial_state: [x0[0], x0[1], x0[2], x0[3]],
+                end_s: self.t_end,
+                ..Scenario::default()
+            },
+            simulation: SimulationOptions {
+                rtol: self.rtol,
+                atol: self.atol,
+                ..SimulationOptions::default()
+            },
+            ..PointOptions::default()
+        };
+        // Refuse bad options before the folder is touched.
+        options.simulation.validate()?;
+        options.scenario.validate()?;
+        Ok(options)
+    }
+
+    fn job(&self) -> Result<Job> {
+        let mut preset = self.gains.apply(&self.model.load()?)?;
+        if let Some(limit) = self.current_limit {
+            preset.controller.current_limit_a = Some(limit);
+            preset.validate()?;
+        }
+        let axis = |flag: &str, spec: &Option<String>| -> Result<Axis> {
+            let spec = spec.as_deref().unwrap_or_default();
+            Axis::parse(spec).with_context(|| flag.to_string())
+        };
+        let grid = Grid::new(preset, axis("--x", &self.x)?, axis("--y", &self.y)?)?;
+        let shard = match &self.shard {
+            Some(text) => Shard::parse(text).context("--shard")?,
+            None => Shard::default(),
+        };
+        if self.threads == Some(0) {
+            anyhow::bail!("--threads must be at least 1");
+        }
+        Ok(Job {
+            grid,
+            options: self.options()?,
+            shard,
+            threads: self.threads,
+            max_points: self.max_points,
+            plot: !self.no_plot,
+        })
+    }
+}
+
+pub fn run(args: &MapArgs) -> Result<()> {
+    match &args.command {
+        Some(MapCommand::Merge(m)) => map::merge::merge(&m.dirs, &m.out, !m.no_plot),
+        None => {
+            let job = args.run.job()?;
+            let out = args.run.out.as_ref().context("--out is required")?;
+            map::run(out, &job)
+        }
+    }
+}

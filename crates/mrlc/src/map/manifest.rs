@@ -1,0 +1,163 @@
+//! `manifest.json`: everything that determines a map's numbers — the full
+//! preset, both axes, the run options and the shard — so that a folder is
+//! only ever resumed or merged with the same computation.
+
+use super::table::write_atomically;
+use anyhow::{bail, Context, Result};
+use mrlc_core::sweep::{Axis, Grid, PointOptions, Shard};
+use mrlc_core::Preset;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+pub const FILE: &str = "manifest.json";
+const FORMAT: &str = "mrlc-map/1";
+
+/// One axis: the spec is authoritative (parsed exactly on reading).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct AxisRecord {
+    pub spec: String,
+    pub column: String,
+}
+
+/// The simulation and classification of each point.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct RunRecord {
+    pub end_s: f64,
+    pub initial_state: [f64; 4],
+    pub rtol: f64,
+    pub atol: f64,
+    pub position_bound_rad: f64,
+    pub max_steps: u64,
+    /// The classifier's thresholds: always its defaults for now.
+    pub classifier: String,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct ShardRecord {
+    pub index: usize,
+    pub count: usize,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Manifest {
+    pub format: String,
+    /// Informative only: not compared on resume.
+    pub mrlc_version: String,
+    pub x: AxisRecord,
+    pub y: AxisRecord,
+    pub run: RunRecord,
+    pub shard: ShardRecord,
+    /// The full preset (with the fixed gains and options applied) as TOML.
+    pub preset_toml: String,
+}
+
+impl Manifest {
+    pub fn new(grid: &Grid, options: &PointOptions, shard: Shard) -> Manifest {
+        let axis = |a: &Axis| AxisRecord {
+            spec: a.spec(),
+            column: a.quantity.column().to_string(),
+        };
+        let s = &options.simulation;
+        Manifest {
+            format: FORMAT.into(),
+            mrlc_version: env!("CARGO_PKG_VERSION").into(),
+            x: axis(&grid.x),
+            y: axis(&grid.y),
+            run: RunRecord {
+                end_s: options.scenario.end_s,
+                initial_state: options.scenario.initial_state,
+                rtol: s.rtol,
+                atol: s.atol,
+                position_bound_rad: s.position_bound_rad,
+                max_steps: s.max_steps,
+                classifier: "default".into(),
+            },
+            shard: ShardRecord {
+                index: shard.index,
+                count: shard.count,
+            },
+            preset_toml: grid.base.to_toml_string(),
+        }
+    }
+
+    pub fn shard(&self) -> Shard {
+        Shard {
+            index: self.shard.index,
+            count: self.shard.count,
+        }
+    }
+
+    /// The grid, rebuilt exactly from the preset text and the axis specs.
+    pub fn grid(&self) -> Result<Grid> {
+        let preset = Preset::from_toml_str(&self.preset_toml).context("the manifest's preset")?;
+        let x = Axis::parse(&self.x.spec)?;
+        let y = Axis::parse(&self.y.spec)?;
+        Ok(Grid::new(preset, x, y)?)
+    }
+
+    pub fn read(dir: &Path) -> Result<Manifest> {
+        let path = dir.join(FILE);
+        let text = std::fs::read_to_string(&path).with_context(|| {
+            format!(
+                "cannot read {} (is {} a map folder?)",
+                path.display(),
+                dir.display()
+            )
+        })?;
+        let manifest: Manifest = serde_json::from_str(&text)
+            .with_context(|| format!("{} is not a map manifest", path.display()))?;
+        if manifest.format != FORMAT {
+            bail!(
+                "{} has format `{}`; this mrlc reads `{FORMAT}`",
+                path.display(),
+                manifest.format
+            );
+        }
+        Ok(manifest)
+    }
+
+    pub fn write(&self, dir: &Path) -> Result<()> {
+        let text = serde_json::to_string_pretty(self)? + "\n";
+        write_atomically(&dir.join(FILE), &text)
+    }
+
+    /// What differs from `other`, one phrase per difference (empty when they
+    /// describe the same computation). The shard index is left out when
+    /// `ignore_shard_index` (shards of one map differ only there).
+    pub fn differences(&self, other: &Manifest, ignore_shard_index: bool) -> Vec<String> {
+        // Through JSON text on both sides, so that equal numbers compare
+        // equal whatever the float parser does.
+        let value = |m: &Manifest| -> serde_json::Value {
+            serde_json::from_str(&serde_json::to_string(m).expect("a manifest serialises"))
+                .expect("a serialised manifest parses")
+        };
+        let (a, b) = (value(self), value(other));
+        let mut out = Vec::new();
+        for (field, what) in [
+            ("format", "format"),
+            ("x", "x axis"),
+            ("y", "y axis"),
+            ("run", "run options"),
+        ] {
+            if a[field] != b[field] {
+                out.push(format!("{what}: {} vs {}", a[field], b[field]));
+            }
+        }
+        if self.shard.count != other.shard.count
+            || (!ignore_shard_index && self.shard.index != other.shard.index)
+        {
+            out.push(format!("shard: {} vs {}", self.shard(), other.shard()));
+        }
+        if self.preset_toml != other.preset_toml {
+            let line = self
+                .preset_toml
+                .lines()
+                .zip(other.preset_toml.lines())
+                .find(|(x, y)| x != y)
+                .map(|(x, y)| format!("`{x}` vs `{y}`"))
+                .unwrap_or_else(|| "a different number of lines".into());
+            out.push(format!("preset: first difference {line}"));
+        }
+        out
+    }
+}

@@ -1,0 +1,301 @@
+//! The stability map figure: one cell per grid point coloured by class,
+//! limit cycles shaded by amplitude, and — when the axes are the gains — the
+//! exact Hurwitz boundary and the paper's eq. 29 boundary drawn over it,
+//! each for both linear dampings (model.md E2).
+
+use super::{drawing_error, Figure, FONT_FAMILY};
+use anyhow::{ensure, Result};
+use mrlc_core::analysis::conditions::{eq29_kd_min, eq29_kp_max, hurwitz_kd_min, hurwitz_kp_max};
+use mrlc_core::analysis::{Damping, LinearModel};
+use mrlc_core::classify::Class;
+use mrlc_core::sweep::{Axis, Grid, PointClass, PointResult, Quantity};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+const CONVERGED: RGBColor = RGBColor(198, 219, 239);
+const CYCLE_SMALL: RGBColor = RGBColor(253, 208, 162);
+const CYCLE_LARGE: RGBColor = RGBColor(165, 15, 21);
+const DIVERGED: RGBColor = RGBColor(30, 30, 30);
+const UNDETERMINED: RGBColor = RGBColor(160, 160, 160);
+const FAILED: RGBColor = RGBColor(200, 60, 200);
+
+/// A boundary in (x, y) axis coordinates.
+#[derive(Debug, Clone)]
+pub struct BoundaryLine {
+    pub label: String,
+    pub points: Vec<(f64, f64)>,
+    pub dashed: bool,
+    pub color: RGBColor,
+}
+
+#[derive(Debug, Clone)]
+pub struct MapFigure {
+    pub title: String,
+    pub x_label: String,
+    pub y_label: String,
+    /// Cell edges along x and y (one more than the values).
+    pub x_edges: Vec<f64>,
+    pub y_edges: Vec<f64>,
+    /// (class, amplitude) per point, in grid order (x fastest).
+    pub cells: Vec<(PointClass, Option<f64>)>,
+    /// Range of the limit cycles' amplitudes, rad (the shading spans it).
+    pub amplitude_range_rad: (f64, f64),
+    pub lines: Vec<BoundaryLine>,
+}
+
+fn label(q: &Quantity) -> String {
+    match q {
+        Quantity::Kp => "kp (A/rad)".into(),
+        Quantity::Kd => "kd (A·s/rad)".into(),
+        Quantity::Key(key) => key.clone(),
+    }
+}
+
+/// Edges halfway between values, the outer ones half a step beyond.
+fn edges(axis: &Axis) -> Vec<f64> {
+    let v = axis.values();
+    if v.len() == 1 {
+        let half = if v[0] != 0.0 { 0.05 * v[0].abs() } else { 0.5 };
+        return vec![v[0] - half, v[0] + half];
+    }
+    let mut e = vec![v[0] - 0.5 * (v[1] - v[0])];
+    e.extend(v.windows(2).map(|w| 0.5 * (w[0] + w[1])));
+    e.push(v[v.len() - 1] + 0.5 * (v[v.len() - 1] - v[v.len() - 2]));
+    e
+}
+
+/// The part of the straight boundary kd = kd_min(kp) inside the kp and kd
+/// ranges, clipped with its inverse kp_max(kd), as (kp, kd) points.
+fn clipped(
+    kd_min: impl Fn(f64) -> f64,
+    kp_max: impl Fn(f64) -> f64,
+    kp: (f64, f64),
+    kd: (f64, f64),
+) -> Vec<(f64, f64)> {
+    let a = kp.0.max(kp_max(kd.0));
+    let b = kp.1.min(kp_max(kd.1));
+    if a < b {
+        vec![(a, kd_min(a)), (b, kd_min(b))]
+    } else {
+        Vec::new()
+    }
+}
+
+/// The Hurwitz and eq. 29 boundaries for a (kp, kd) grid (either order).
+pub fn boundaries(grid: &Grid) -> Vec<BoundaryLine> {
+    let kp_on_x = match (&grid.x.quantity, &grid.y.quantity) {
+        (Quantity::Kp, Quantity::Kd) => true,
+        (Quantity::Kd, Quantity::Kp) => false,
+        _ => return Vec::new(),
+    };
+    let Ok(model) = grid.base.model() else {
+        return Vec::new();
+    };
+    let (kp_axis, kd_axis) = if kp_on_x {
+        (&grid.x, &grid.y)
+    } else {
+        (&grid.y, &grid.x)
+    };
+    let (kp_e, kd_e) = (edges(kp_axis), edges(kd_axis));
+    let kp = (kp_e[0].max(0.0), kp_e[kp_e.len() - 1]);
+    let kd = (kd_e[0].max(0.0), kd_e[kd_e.len() - 1]);
+    let mut lines = Vec::new();
+    for (damping, dashed) in [(Damping::Fluid, false), (Damping::Paper, true)] {
+        let Ok(lin) = LinearModel::new(&model, damping) else {
+            continue;
+        };
+        let which = match damping {
+            Damping::Fluid => "b_lin = b + 2℘2",
+            Damping::Paper => "b_lin = b",
+        };
+        let hurwitz = clipped(
+            |p| hurwitz_kd_min(&lin, p),
+            |d| hurwitz_kp_max(&lin, d),
+            kp,
+            kd,
+        );
+        let eq29 = clipped(|p| eq29_kd_min(&lin, p), |d| eq29_kp_max(&lin, d), kp, kd);
+        for (name, points, color) in [
+            ("exact Hurwitz", hurwitz, BLACK),
+            ("paper eq. 29", eq29, RGBColor(31, 119, 180)),
+        ] {
+            let points = points
+                .into_iter()
+                .map(|(p, d)| if kp_on_x { (p, d) } else { (d, p) })
+                .collect();
+            lines.push(BoundaryLine {
+                label: format!("{name}, {which}"),
+                points,
+                dashed,
+                color,
+            });
+        }
+    }
+    lines
+}
+
+impl MapFigure {
+    pub fn new(grid: &Grid, results: &[PointResult]) -> MapFigure {
+        let cells: Vec<_> = results.iter().map(|r| (r.class, r.amplitude_rad)).collect();
+        let amplitude_range_rad = results
+            .iter()
+            .filter(|r| r.class == PointClass::Classified(Class::LimitCycle))
+            .filter_map(|r| r.amplitude_rad)
+            .fold((f64::INFINITY, 0.0), |(lo, hi), a| (a.min(lo), a.max(hi)));
+        MapFigure {
+            title: format!("{}: stability map", grid.base.name),
+            x_label: label(&grid.x.quantity),
+            y_label: label(&grid.y.quantity),
+            x_edges: edges(&grid.x),
+            y_edges: edges(&grid.y),
+            cells,
+            amplitude_range_rad,
+            lines: boundaries(grid),
+        }
+    }
+
+    fn color(&self, class: PointClass, amplitude: Option<f64>) -> RGBColor {
+        match class {
+            PointClass::Classified(Class::Converged) => CONVERGED,
+            PointClass::Classified(Class::LimitCycle) => {
+                let (lo, hi) = self.amplitude_range_rad;
+                let t = match amplitude {
+                    Some(a) if hi > lo => ((a - lo) / (hi - lo)).clamp(0.0, 1.0),
+                    _ => 1.0,
+                };
+                let mix = |a: u8, b: u8| (a as f64 + t * (b as f64 - a as f64)).round() as u8;
+                RGBColor(
+                    mix(CYCLE_SMALL.0, CYCLE_LARGE.0),
+                    mix(CYCLE_SMALL.1, CYCLE_LARGE.1),
+                    mix(CYCLE_SMALL.2, CYCLE_LARGE.2),
+                )
+            }
+            PointClass::Classified(Class::Diverged) => DIVERGED,
+            PointClass::Classified(Class::Undetermined) => UNDETERMINED,
+            PointClass::Failed => FAILED,
+        }
+    }
+
+    fn draw_legend<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()> {
+        let font = (FONT_FAMILY, 15).into_font();
+        let mut y = 60;
+        let mut entry = |area: &DrawingArea<DB, Shift>,
+                         swatch: &dyn Fn(i32) -> Result<()>,
+                         text: String|
+         -> Result<()> {
+            swatch(y)?;
+            area.draw(&Text::new(text, (44, y - 2), font.clone()))
+                .map_err(drawing_error)?;
+            y += 26;
+            Ok(())
+        };
+        let boxed = |color: RGBColor| {
+            move |y: i32| -> Result<()> {
+                area.draw(&Rectangle::new([(10, y - 8), (34, y + 8)], color.filled()))
+                    .map_err(drawing_error)
+            }
+        };
+        let present = |c: PointClass| self.cells.iter().any(|(k, _)| *k == c);
+        entry(area, &boxed(CONVERGED), "converged".into())?;
+        if present(PointClass::Classified(Class::LimitCycle)) {
+            let (lo, hi) = self.amplitude_range_rad;
+            entry(
+                area,
+                &boxed(CYCLE_SMALL),
+                format!("limit cycle, amplitude {lo:.3} rad"),
+            )?;
+            entry(
+                area,
+                &boxed(CYCLE_LARGE),
+                format!("limit cycle, amplitude {hi:.3} rad"),
+            )?;
+        }
+        for (class, color) in [
+            (PointClass::Classified(Class::Diverged), DIVERGED),
+            (PointClass::Classified(Class::Undetermined), UNDETERMINED),
+            (PointClass::Failed, FAILED),
+        ] {
+            if present(class) {
+                entry(area, &boxed(color), class.as_str().replace('_', " "))?;
+            }
+        }
+        for line in &self.lines {
+            let (color, dashed) = (line.color, line.dashed);
+            let swatch = move |y: i32| -> Result<()> {
+                let segments: Vec<(i32, i32)> = if dashed {
+                    vec![(10, 17), (22, 29)]
+                } else {
+                    vec![(10, 34)]
+                };
+                for (a, b) in segments {
+                    area.draw(&PathElement::new(
+                        vec![(a, y), (b, y)],
+                        color.stroke_width(2),
+                    ))
+                    .map_err(drawing_error)?;
+                }
+                Ok(())
+            };
+            entry(area, &swatch, line.label.clone())?;
+        }
+        Ok(())
+    }
+}
+
+impl Figure for MapFigure {
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()> {
+        let nx = self.x_edges.len() - 1;
+        ensure!(
+            self.cells.len() == nx * (self.y_edges.len() - 1),
+            "the map has {} cells for a {}-column grid",
+            self.cells.len(),
+            nx
+        );
+        let width = area.dim_in_pixel().0;
+        let (plot_area, legend_area) = area.split_horizontally(width.saturating_sub(300));
+        let (x0, x1) = (self.x_edges[0], self.x_edges[nx]);
+        let (y0, y1) = (self.y_edges[0], self.y_edges[self.y_edges.len() - 1]);
+        let mut chart = ChartBuilder::on(&plot_area)
+            .caption(&self.title, (FONT_FAMILY, 24))
+            .margin(12)
+            .x_label_area_size(48)
+            .y_label_area_size(78)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(drawing_error)?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc(&self.x_label)
+            .y_desc(&self.y_label)
+            .axis_desc_style((FONT_FAMILY, 18))
+            .label_style((FONT_FAMILY, 15))
+            .draw()
+            .map_err(drawing_error)?;
+        chart
+            .draw_series(self.cells.iter().enumerate().map(|(i, &(class, amp))| {
+                let (ix, iy) = (i % nx, i / nx);
+                Rectangle::new(
+                    [
+                        (self.x_edges[ix], self.y_edges[iy]),
+                        (self.x_edges[ix + 1], self.y_edges[iy + 1]),
+                    ],
+                    self.color(class, amp).filled(),
+                )
+            }))
+            .map_err(drawing_error)?;
+        for line in &self.lines {
+            let style = line.color.stroke_width(3);
+            let points = line.points.iter().copied();
+            if line.dashed {
+                chart
+                    .draw_series(DashedLineSeries::new(points, 10, 6, style))
+                    .map_err(drawing_error)?;
+            } else {
+                chart
+                    .draw_series(LineSeries::new(points, style))
+                    .map_err(drawing_error)?;
+            }
+        }
+        self.draw_legend(&legend_area)
+    }
+}
