@@ -106,6 +106,8 @@ fn an_interrupted_run_resumes_to_the_same_map() {
         stderr(&second)
     );
     assert_eq!(read(&stopped.join("map.csv")), expected);
+    // Off a terminal, progress is plain lines on stderr.
+    assert!(stderr(&second).contains("map: computed 7 points"));
 
     // Killed mid-write: the journal's last line is torn and map.csv missing.
     let killed = tmp.path().join("killed");

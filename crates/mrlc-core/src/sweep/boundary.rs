@@ -30,6 +30,11 @@ pub struct BoundaryComparison {
     pub points_compared: usize,
     /// Undetermined or failed points, left out of the comparison.
     pub points_without_verdict: usize,
+    /// Of those, the points at kp = 0, where nothing pulls the link back.
+    pub without_verdict_at_zero_kp: usize,
+    /// Range of (kd − kd_min(kp)) in kd grid steps of the other points
+    /// without a verdict (where they lie relative to the boundary).
+    pub without_verdict_kd_steps_range: Option<[f64; 2]>,
     /// Hurwitz-stable points that did not converge.
     pub stable_but_oscillating: usize,
     /// Hurwitz-unstable points that converged.
@@ -62,6 +67,8 @@ pub fn compare_with_hurwitz(
         damping: linear.damping.as_str(),
         points_compared: 0,
         points_without_verdict: 0,
+        without_verdict_at_zero_kp: 0,
+        without_verdict_kd_steps_range: None,
         stable_but_oscillating: 0,
         unstable_but_converged: 0,
         wrong_side_fraction: 0.0,
@@ -70,11 +77,25 @@ pub fn compare_with_hurwitz(
     };
     for (index, result) in results.iter().enumerate() {
         let (kp, kd) = grid.gains_at(index)?;
+        let distance = kd - hurwitz_kd_min(linear, kp);
+        let steps = if kd_step > 0.0 {
+            distance / kd_step
+        } else {
+            f64::INFINITY
+        };
         let converged = match result.class {
             PointClass::Classified(Class::Converged) => true,
             PointClass::Classified(Class::LimitCycle | Class::Diverged) => false,
             PointClass::Classified(Class::Undetermined) | PointClass::Failed => {
                 out.points_without_verdict += 1;
+                if kp == 0.0 {
+                    out.without_verdict_at_zero_kp += 1;
+                } else {
+                    let [lo, hi] = out
+                        .without_verdict_kd_steps_range
+                        .unwrap_or([f64::INFINITY, f64::NEG_INFINITY]);
+                    out.without_verdict_kd_steps_range = Some([lo.min(steps), hi.max(steps)]);
+                }
                 continue;
             }
         };
@@ -88,12 +109,6 @@ pub fn compare_with_hurwitz(
         } else {
             out.unstable_but_converged += 1;
         }
-        let distance = kd - hurwitz_kd_min(linear, kp);
-        let steps = if kd_step > 0.0 {
-            distance / kd_step
-        } else {
-            f64::INFINITY
-        };
         out.max_kd_steps_from_boundary = out.max_kd_steps_from_boundary.max(steps.abs());
         out.wrong_side.push(WrongSide {
             index,
@@ -151,6 +166,8 @@ mod tests {
         let results: Vec<_> = classes.into_iter().map(result).collect();
         let c = compare_with_hurwitz(&grid, &results, &lin).unwrap();
         assert_eq!((c.points_compared, c.points_without_verdict), (4, 1));
+        let [lo, hi] = c.without_verdict_kd_steps_range.unwrap();
+        assert!(lo == hi && lo > 1.0 && lo < 2.0, "{lo}");
         assert_eq!((c.unstable_but_converged, c.stable_but_oscillating), (1, 0));
         assert_eq!(c.wrong_side_fraction, 0.25);
         assert_eq!(c.wrong_side[0].index, 2);

@@ -35,10 +35,8 @@ impl Progress {
         let bar = std::io::stderr().is_terminal().then(|| {
             let bar = ProgressBar::new(total as u64);
             bar.set_style(
-                ProgressStyle::with_template(
-                    "{bar:40} {pos}/{len} points  {per_sec}  elapsed {elapsed}  ETA {eta}",
-                )
-                .expect("the template is valid"),
+                ProgressStyle::with_template("{wide_bar} {pos}/{len} points {per_sec} ETA {eta}")
+                    .expect("the template is valid"),
             );
             bar
         });

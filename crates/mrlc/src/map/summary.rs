@@ -90,10 +90,14 @@ pub fn print(s: &MapSummary) {
         }
         println!();
         if h.points_without_verdict > 0 {
-            println!(
-                "  ({} undetermined or failed points left out)",
-                h.points_without_verdict
+            print!(
+                "  ({} undetermined or failed points left out: {} at kp = 0",
+                h.points_without_verdict, h.without_verdict_at_zero_kp
             );
+            if let Some([lo, hi]) = h.without_verdict_kd_steps_range {
+                print!(", the others {lo:.2} to {hi:.2} kd steps from the boundary");
+            }
+            println!(")");
         }
     }
     if let Some(note) = &s.hurwitz_note {
