@@ -21,6 +21,29 @@ pub struct WrongSide {
     pub kd_steps_from_boundary: f64,
 }
 
+/// Where a set of points lies.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct Region {
+    pub points: usize,
+    /// Smallest and largest kp, A/rad.
+    pub kp_range_a_per_rad: Option<[f64; 2]>,
+    /// Smallest and largest (kd − kd_min(kp)) in kd grid steps.
+    pub kd_steps_range: Option<[f64; 2]>,
+}
+
+fn widen(range: Option<[f64; 2]>, v: f64) -> Option<[f64; 2]> {
+    let [lo, hi] = range.unwrap_or([v, v]);
+    Some([lo.min(v), hi.max(v)])
+}
+
+impl Region {
+    fn add(&mut self, kp: f64, steps: f64) {
+        self.points += 1;
+        self.kp_range_a_per_rad = widen(self.kp_range_a_per_rad, kp);
+        self.kd_steps_range = widen(self.kd_steps_range, steps);
+    }
+}
+
 /// How a map agrees with the Hurwitz boundary.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct BoundaryComparison {
@@ -32,9 +55,10 @@ pub struct BoundaryComparison {
     pub points_without_verdict: usize,
     /// Of those, the points at kp = 0, where nothing pulls the link back.
     pub without_verdict_at_zero_kp: usize,
-    /// Range of (kd − kd_min(kp)) in kd grid steps of the other points
-    /// without a verdict (where they lie relative to the boundary).
-    pub without_verdict_kd_steps_range: Option<[f64; 2]>,
+    /// The other points without a verdict on the side Hurwitz calls stable.
+    pub without_verdict_stable_side: Region,
+    /// The other points without a verdict on the side Hurwitz calls unstable.
+    pub without_verdict_unstable_side: Region,
     /// Hurwitz-stable points that did not converge.
     pub stable_but_oscillating: usize,
     /// Hurwitz-unstable points that converged.
@@ -68,7 +92,8 @@ pub fn compare_with_hurwitz(
         points_compared: 0,
         points_without_verdict: 0,
         without_verdict_at_zero_kp: 0,
-        without_verdict_kd_steps_range: None,
+        without_verdict_stable_side: Region::default(),
+        without_verdict_unstable_side: Region::default(),
         stable_but_oscillating: 0,
         unstable_but_converged: 0,
         wrong_side_fraction: 0.0,
@@ -90,11 +115,10 @@ pub fn compare_with_hurwitz(
                 out.points_without_verdict += 1;
                 if kp == 0.0 {
                     out.without_verdict_at_zero_kp += 1;
+                } else if linear.hurwitz_stable(kp, kd) {
+                    out.without_verdict_stable_side.add(kp, steps);
                 } else {
-                    let [lo, hi] = out
-                        .without_verdict_kd_steps_range
-                        .unwrap_or([f64::INFINITY, f64::NEG_INFINITY]);
-                    out.without_verdict_kd_steps_range = Some([lo.min(steps), hi.max(steps)]);
+                    out.without_verdict_unstable_side.add(kp, steps);
                 }
                 continue;
             }
@@ -166,7 +190,12 @@ mod tests {
         let results: Vec<_> = classes.into_iter().map(result).collect();
         let c = compare_with_hurwitz(&grid, &results, &lin).unwrap();
         assert_eq!((c.points_compared, c.points_without_verdict), (4, 1));
-        let [lo, hi] = c.without_verdict_kd_steps_range.unwrap();
+        let side = &c.without_verdict_stable_side;
+        assert_eq!(
+            (side.points, c.without_verdict_unstable_side.points),
+            (1, 0)
+        );
+        let [lo, hi] = side.kd_steps_range.unwrap();
         assert!(lo == hi && lo > 1.0 && lo < 2.0, "{lo}");
         assert_eq!((c.unstable_but_converged, c.stable_but_oscillating), (1, 0));
         assert_eq!(c.wrong_side_fraction, 0.25);

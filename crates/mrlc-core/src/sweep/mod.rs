@@ -19,7 +19,7 @@ mod boundary;
 mod grid;
 mod run;
 
-pub use boundary::{compare_with_hurwitz, BoundaryComparison, WrongSide};
+pub use boundary::{compare_with_hurwitz, BoundaryComparison, Region, WrongSide};
 pub use grid::{Axis, Grid, Quantity, Shard};
 pub use run::{evaluate, evaluate_point, PointClass, PointOptions, PointResult};
 

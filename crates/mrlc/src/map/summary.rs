@@ -90,14 +90,23 @@ pub fn print(s: &MapSummary) {
         }
         println!();
         if h.points_without_verdict > 0 {
-            print!(
-                "  ({} undetermined or failed points left out: {} at kp = 0",
+            println!(
+                "  {} undetermined or failed points left out: {} at kp = 0",
                 h.points_without_verdict, h.without_verdict_at_zero_kp
             );
-            if let Some([lo, hi]) = h.without_verdict_kd_steps_range {
-                print!(", the others {lo:.2} to {hi:.2} kd steps from the boundary");
+            for (side, region) in [
+                ("stable", &h.without_verdict_stable_side),
+                ("unstable", &h.without_verdict_unstable_side),
+            ] {
+                if let (Some([k0, k1]), Some([s0, s1])) =
+                    (region.kp_range_a_per_rad, region.kd_steps_range)
+                {
+                    println!(
+                        "    {} on the {side} side: kp {k0}..{k1}, {s0:.2} to {s1:.2} kd steps from the boundary",
+                        region.points
+                    );
+                }
             }
-            println!(")");
         }
     }
     if let Some(note) = &s.hurwitz_note {
