@@ -204,9 +204,9 @@ impl Grid {
                 axis.quantity
                     .apply(&mut p, value)
                     .and_then(|()| p.validate())
-                    .map_err(|source| SweepError::Axis {
+                    .map_err(|error| SweepError::Axis {
                         name: axis.quantity.name().to_string(),
-                        source,
+                        error,
                     })?;
             }
         }
@@ -252,12 +252,12 @@ impl Grid {
             .apply(&mut p, x)
             .and_then(|()| self.y.quantity.apply(&mut p, y))
             .and_then(|()| p.validate())
-            .map_err(|source| SweepError::Point {
+            .map_err(|error| SweepError::Point {
                 name_x: self.x.quantity.name().to_string(),
                 x,
                 name_y: self.y.quantity.name().to_string(),
                 y,
-                source,
+                error,
             })?;
         Ok(p)
     }

@@ -32,22 +32,19 @@ pub enum SweepError {
         "bad grid spec `{spec}`: {reason} (expected NAME=START:STOP:COUNT, e.g. kp=0:1.2:121)"
     )]
     BadSpec { spec: String, reason: String },
-    #[error("axis `{name}`: {source}")]
-    Axis {
-        name: String,
-        #[source]
-        source: PresetError,
-    },
+    // The preset error is part of the message, not a `source` (hence not
+    // named `source`), so that error chains do not print it twice.
+    #[error("axis `{name}`: {error}")]
+    Axis { name: String, error: PresetError },
     #[error("both axes sweep `{0}`; choose two different quantities")]
     SameQuantity(String),
-    #[error("the point {name_x} = {x}, {name_y} = {y} is not a valid preset: {source}")]
+    #[error("the point {name_x} = {x}, {name_y} = {y} is not a valid preset: {error}")]
     Point {
         name_x: String,
         x: f64,
         name_y: String,
         y: f64,
-        #[source]
-        source: PresetError,
+        error: PresetError,
     },
     #[error("the grid has {points} points; at most {max} are allowed")]
     TooManyPoints { points: u128, max: usize },

@@ -122,9 +122,15 @@ impl Manifest {
     }
 
     /// What differs from `other`, one phrase per difference (empty when they
-    /// describe the same computation). The shard index is left out when
-    /// `ignore_shard_index` (shards of one map differ only there).
-    pub fn differences(&self, other: &Manifest, ignore_shard_index: bool) -> Vec<String> {
+    /// describe the same computation), naming the two sides `mine` and
+    /// `theirs`. The shard index is left out when `ignore_shard_index`
+    /// (shards of one map differ only there).
+    pub fn differences(
+        &self,
+        other: &Manifest,
+        ignore_shard_index: bool,
+        (mine, theirs): (&str, &str),
+    ) -> Vec<String> {
         // Through JSON text on both sides, so that equal numbers compare
         // equal whatever the float parser does.
         let value = |m: &Manifest| -> serde_json::Value {
@@ -133,30 +139,50 @@ impl Manifest {
         };
         let (a, b) = (value(self), value(other));
         let mut out = Vec::new();
-        for (field, what) in [
-            ("format", "format"),
-            ("x", "x axis"),
-            ("y", "y axis"),
-            ("run", "run options"),
-        ] {
-            if a[field] != b[field] {
-                out.push(format!("{what}: {} vs {}", a[field], b[field]));
+        let mut differ = |what: String, x: String, y: String| {
+            out.push(format!("{what}: {x} in {mine}, {y} in {theirs}"));
+        };
+        if a["format"] != b["format"] {
+            differ(
+                "format".into(),
+                a["format"].to_string(),
+                b["format"].to_string(),
+            );
+        }
+        for (field, what) in [("x", "x axis"), ("y", "y axis"), ("run", "run option")] {
+            let (Some(x), Some(y)) = (a[field].as_object(), b[field].as_object()) else {
+                continue;
+            };
+            for (key, vx) in x {
+                let vy = y.get(key).unwrap_or(&serde_json::Value::Null);
+                if vx != vy {
+                    differ(format!("{what} {key}"), vx.to_string(), vy.to_string());
+                }
             }
         }
         if self.shard.count != other.shard.count
             || (!ignore_shard_index && self.shard.index != other.shard.index)
         {
-            out.push(format!("shard: {} vs {}", self.shard(), other.shard()));
+            differ(
+                "shard".into(),
+                self.shard().to_string(),
+                other.shard().to_string(),
+            );
         }
         if self.preset_toml != other.preset_toml {
             let line = self
                 .preset_toml
                 .lines()
                 .zip(other.preset_toml.lines())
-                .find(|(x, y)| x != y)
-                .map(|(x, y)| format!("`{x}` vs `{y}`"))
-                .unwrap_or_else(|| "a different number of lines".into());
-            out.push(format!("preset: first difference {line}"));
+                .find(|(x, y)| x != y);
+            match line {
+                Some((x, y)) => differ("preset".into(), format!("`{x}`"), format!("`{y}`")),
+                None => differ(
+                    "preset".into(),
+                    format!("{} lines", self.preset_toml.lines().count()),
+                    format!("{} lines", other.preset_toml.lines().count()),
+                ),
+            }
         }
         out
     }

@@ -14,7 +14,8 @@ pub fn merge(dirs: &[PathBuf], out: &Path, plot: bool) -> Result<()> {
         .collect::<Result<_>>()?;
     let (first, first_dir) = (&manifests[0], &dirs[0]);
     for (m, dir) in manifests.iter().zip(dirs).skip(1) {
-        let differences = first.differences(m, true);
+        let (a, b) = (first_dir.display().to_string(), dir.display().to_string());
+        let differences = first.differences(m, true, (&a, &b));
         if !differences.is_empty() {
             bail!(
                 "{} and {} are not shards of the same map ({})",

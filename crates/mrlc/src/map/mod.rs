@@ -44,7 +44,7 @@ pub fn claim(dir: &Path, manifest: &Manifest) -> Result<()> {
         .with_context(|| format!("cannot create the output folder {}", dir.display()))?;
     if dir.join(manifest::FILE).exists() {
         let existing = Manifest::read(dir)?;
-        let differences = existing.differences(manifest, false);
+        let differences = existing.differences(manifest, false, ("the folder", "this command"));
         if !differences.is_empty() {
             bail!(
                 "{} holds a map made with other settings, refusing to mix them ({}); \
