@@ -148,7 +148,10 @@ fn a_folder_of_another_map_is_refused() {
         refused(&[&base[..], &["--x", X, "--y", Y, "--current-limit", "1"]].concat());
     assert!(other_preset.contains("preset"), "{other_preset}");
     let other_options = refused(&["map", "--x", X, "--y", Y, "--t-end", "31", "--out", d]);
-    assert!(other_options.contains("run options"), "{other_options}");
+    assert!(
+        other_options.contains("run option end_s: 30.0 in the folder, 31.0 in this command"),
+        "{other_options}"
+    );
     // A corrupt line in the middle of the journal is not silently dropped.
     map(&dir, &[]);
     let journal = dir.join("journal.csv");
