@@ -299,3 +299,39 @@ impl Figure for MapFigure {
         self.draw_legend(&legend_area)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mrlc_core::Preset;
+
+    fn grid(x: &str, y: &str) -> Grid {
+        Grid::new(
+            Preset::paper(),
+            Axis::parse(x).unwrap(),
+            Axis::parse(y).unwrap(),
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn boundaries_lie_on_their_curves_inside_the_map() {
+        let g = grid("kp=0:1.2:13", "kd=0:0.05:11");
+        let lin = LinearModel::new(&g.base.model().unwrap(), Damping::Fluid).unwrap();
+        let lines = boundaries(&g);
+        assert_eq!(lines.len(), 4);
+        let hurwitz = &lines[0];
+        assert!(hurwitz.label.contains("Hurwitz") && !hurwitz.dashed);
+        for &(kp, kd) in &hurwitz.points {
+            approx::assert_relative_eq!(kd, hurwitz_kd_min(&lin, kp), max_relative = 1e-9);
+            assert!((-0.05..=1.25).contains(&kp) && (0.0..=0.0525 + 1e-12).contains(&kd));
+        }
+        // It leaves through the top edge (half a step above kd = 0.05).
+        approx::assert_relative_eq!(hurwitz.points[1].1, 0.0525, max_relative = 1e-9);
+        // Swapped axes swap the coordinates.
+        let swapped = boundaries(&grid("kd=0:0.05:11", "kp=0:1.2:13"));
+        let flipped: Vec<_> = swapped[0].points.iter().map(|&(a, b)| (b, a)).collect();
+        assert_eq!(flipped, hurwitz.points);
+        assert!(boundaries(&grid("kp=0:1:3", "magnetic.lambda1_per_s=5:9:3")).is_empty());
+    }
+}
