@@ -32,6 +32,8 @@ pub enum Command {
     Orbit(crate::commands::orbit::OrbitArgs),
     /// Follow the limit cycle in one parameter (pseudo-arclength) and draw the bifurcation diagram.
     Continue(crate::commands::continuation::ContinueArgs),
+    /// Stability map over two swept quantities (gains or any preset value): parallel, resumable, shardable.
+    Map(crate::commands::map::MapArgs),
     /// Show the built-in presets.
     #[command(subcommand)]
     Preset(crate::commands::preset::PresetCommand),

@@ -4,6 +4,7 @@
 mod args;
 mod commands;
 mod log;
+mod map;
 mod plot;
 
 use clap::Parser;

@@ -5,6 +5,7 @@ pub mod bound;
 pub mod continuation;
 pub mod describe;
 pub mod identify;
+pub mod map;
 pub mod measure;
 pub mod orbit;
 pub mod plot;
@@ -29,5 +30,6 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Predict(args) => predict::run(&args),
         Command::Bound(args) => bound::run(&args),
         Command::Describe(args) => describe::run(&args),
+        Command::Map(args) => map::run(&args),
     }
 }

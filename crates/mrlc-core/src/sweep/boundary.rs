@@ -1,0 +1,207 @@
+//! A (kp, kd) map held against the exact Routh–Hurwitz boundary of the
+//! linear model (model.md §8): which classified points lie on the wrong
+//! side of it, and how far from it they are.
+
+use super::{Grid, PointClass, PointResult};
+use crate::analysis::conditions::hurwitz_kd_min;
+use crate::analysis::LinearModel;
+use crate::classify::Class;
+use serde::Serialize;
+
+/// One point whose class contradicts the linear prediction.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct WrongSide {
+    pub index: usize,
+    pub kp_a_per_rad: f64,
+    pub kd_a_s_per_rad: f64,
+    pub class: &'static str,
+    /// kd − kd_min(kp), A·s/rad: > 0 on the side Hurwitz calls stable.
+    pub kd_minus_boundary_a_s_per_rad: f64,
+    /// The same in kd grid steps (how many cells from the boundary).
+    pub kd_steps_from_boundary: f64,
+}
+
+/// Where a set of points lies.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct Region {
+    pub points: usize,
+    /// Smallest and largest kp, A/rad.
+    pub kp_range_a_per_rad: Option<[f64; 2]>,
+    /// Smallest and largest (kd − kd_min(kp)) in kd grid steps.
+    pub kd_steps_range: Option<[f64; 2]>,
+}
+
+fn widen(range: Option<[f64; 2]>, v: f64) -> Option<[f64; 2]> {
+    let [lo, hi] = range.unwrap_or([v, v]);
+    Some([lo.min(v), hi.max(v)])
+}
+
+impl Region {
+    fn add(&mut self, kp: f64, steps: f64) {
+        self.points += 1;
+        self.kp_range_a_per_rad = widen(self.kp_range_a_per_rad, kp);
+        self.kd_steps_range = widen(self.kd_steps_range, steps);
+    }
+}
+
+/// How a map agrees with the Hurwitz boundary.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BoundaryComparison {
+    /// Which linear damping the boundary uses (`fluid` or `paper`).
+    pub damping: &'static str,
+    /// Points with a verdict (converged, limit cycle or diverged).
+    pub points_compared: usize,
+    /// Undetermined or failed points, left out of the comparison.
+    pub points_without_verdict: usize,
+    /// Of those, the points at kp = 0, where nothing pulls the link back.
+    pub without_verdict_at_zero_kp: usize,
+    /// The other points without a verdict on the side Hurwitz calls stable.
+    pub without_verdict_stable_side: Region,
+    /// The other points without a verdict on the side Hurwitz calls unstable.
+    pub without_verdict_unstable_side: Region,
+    /// Hurwitz-stable points that did not converge.
+    pub stable_but_oscillating: usize,
+    /// Hurwitz-unstable points that converged.
+    pub unstable_but_converged: usize,
+    /// (stable_but_oscillating + unstable_but_converged) / points_compared.
+    pub wrong_side_fraction: f64,
+    /// Largest |kd − kd_min(kp)| of a wrong-side point, in kd grid steps.
+    pub max_kd_steps_from_boundary: f64,
+    /// Every wrong-side point, in grid order.
+    pub wrong_side: Vec<WrongSide>,
+}
+
+/// Compares the classes of a full (kp, kd) map (`results` in grid order)
+/// with the Hurwitz boundary of `linear`. `None` unless the axes are the
+/// two gains and `results` covers the grid.
+pub fn compare_with_hurwitz(
+    grid: &Grid,
+    results: &[PointResult],
+    linear: &LinearModel,
+) -> Option<BoundaryComparison> {
+    if results.len() != grid.len() {
+        return None;
+    }
+    grid.gains_at(0)?;
+    let kd_step = match (&grid.x.quantity, &grid.y.quantity) {
+        (super::Quantity::Kd, _) => grid.x.step(),
+        _ => grid.y.step(),
+    };
+    let mut out = BoundaryComparison {
+        damping: linear.damping.as_str(),
+        points_compared: 0,
+        points_without_verdict: 0,
+        without_verdict_at_zero_kp: 0,
+        without_verdict_stable_side: Region::default(),
+        without_verdict_unstable_side: Region::default(),
+        stable_but_oscillating: 0,
+        unstable_but_converged: 0,
+        wrong_side_fraction: 0.0,
+        max_kd_steps_from_boundary: 0.0,
+        wrong_side: Vec::new(),
+    };
+    for (index, result) in results.iter().enumerate() {
+        let (kp, kd) = grid.gains_at(index)?;
+        let distance = kd - hurwitz_kd_min(linear, kp);
+        let steps = if kd_step > 0.0 {
+            distance / kd_step
+        } else {
+            f64::INFINITY
+        };
+        let converged = match result.class {
+            PointClass::Classified(Class::Converged) => true,
+            PointClass::Classified(Class::LimitCycle | Class::Diverged) => false,
+            PointClass::Classified(Class::Undetermined) | PointClass::Failed => {
+                out.points_without_verdict += 1;
+                if kp == 0.0 {
+                    out.without_verdict_at_zero_kp += 1;
+                } else if linear.hurwitz_stable(kp, kd) {
+                    out.without_verdict_stable_side.add(kp, steps);
+                } else {
+                    out.without_verdict_unstable_side.add(kp, steps);
+                }
+                continue;
+            }
+        };
+        out.points_compared += 1;
+        let stable = linear.hurwitz_stable(kp, kd);
+        if stable == converged {
+            continue;
+        }
+        if stable {
+            out.stable_but_oscillating += 1;
+        } else {
+            out.unstable_but_converged += 1;
+        }
+        out.max_kd_steps_from_boundary = out.max_kd_steps_from_boundary.max(steps.abs());
+        out.wrong_side.push(WrongSide {
+            index,
+            kp_a_per_rad: kp,
+            kd_a_s_per_rad: kd,
+            class: result.class.as_str(),
+            kd_minus_boundary_a_s_per_rad: distance,
+            kd_steps_from_boundary: steps,
+        });
+    }
+    let wrong = out.stable_but_oscillating + out.unstable_but_converged;
+    out.wrong_side_fraction = if out.points_compared > 0 {
+        wrong as f64 / out.points_compared as f64
+    } else {
+        0.0
+    };
+    Some(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analysis::Damping;
+    use crate::preset::Preset;
+    use crate::sweep::Axis;
+
+    fn result(class: Class) -> PointResult {
+        PointResult {
+            class: PointClass::Classified(class),
+            amplitude_rad: None,
+            frequency_hz: None,
+            growth_per_period: None,
+            reason: String::new(),
+        }
+    }
+
+    #[test]
+    fn wrong_side_points_are_counted_and_located() {
+        let grid = Grid::new(
+            Preset::paper(),
+            Axis::parse("kp=0.5:0.5:1").unwrap(),
+            Axis::parse("kd=0:0.04:5").unwrap(),
+        )
+        .unwrap();
+        let lin = LinearModel::new(&grid.base.model().unwrap(), Damping::Fluid).unwrap();
+        // kd_min(0.5) ≈ 0.0238 (COMMON.md): kd = 0, 0.01, 0.02 unstable,
+        // 0.03, 0.04 stable. Put kd = 0.02 on the wrong side.
+        let classes = [
+            Class::LimitCycle,
+            Class::LimitCycle,
+            Class::Converged,
+            Class::Converged,
+            Class::Undetermined,
+        ];
+        let results: Vec<_> = classes.into_iter().map(result).collect();
+        let c = compare_with_hurwitz(&grid, &results, &lin).unwrap();
+        assert_eq!((c.points_compared, c.points_without_verdict), (4, 1));
+        let side = &c.without_verdict_stable_side;
+        assert_eq!(
+            (side.points, c.without_verdict_unstable_side.points),
+            (1, 0)
+        );
+        let [lo, hi] = side.kd_steps_range.unwrap();
+        assert!(lo == hi && lo > 1.0 && lo < 2.0, "{lo}");
+        assert_eq!((c.unstable_but_converged, c.stable_but_oscillating), (1, 0));
+        assert_eq!(c.wrong_side_fraction, 0.25);
+        assert_eq!(c.wrong_side[0].index, 2);
+        let steps = c.wrong_side[0].kd_steps_from_boundary;
+        assert!(steps < 0.0 && steps > -0.5, "{steps}");
+        assert!(compare_with_hurwitz(&grid, &results[..3], &lin).is_none());
+    }
+}
