@@ -6,17 +6,23 @@ use super::Context;
 use crate::plot::{Chart, Series, SeriesStyle};
 use anyhow::Result;
 use mrlc_core::analysis::{conditions, Damping, LinearModel};
+use plotters::prelude::SeriesLabelPosition;
+use rayon::prelude::*;
 use serde::Serialize;
 use std::fmt::Write as _;
 
 /// Magnetic time constants, s (the paper's Table I has 1/7.69 = 0.130 s).
 const TAU_T_S: [f64; 8] = [0.01, 0.02, 0.04, 0.07, 0.1, 0.13, 0.2, 0.3];
 const KP: f64 = 0.5;
+/// Bisection bracket on kd, A·s/rad: wide, not taken from the theory.
+const BRACKET: (f64, f64) = (0.0, 0.2);
 
 #[derive(Serialize)]
 struct Row {
     tau_t_s: f64,
     lambda_per_s: f64,
+    simulated_kd_min_a_s_per_rad: Option<f64>,
+    simulations: usize,
     exact_fluid_kd_min_a_s_per_rad: f64,
     exact_paper_kd_min_a_s_per_rad: f64,
     eq29_kd_min_a_s_per_rad: f64,
@@ -36,20 +42,30 @@ fn with_tau(ctx: &Context, tau_t_s: f64) -> Result<mrlc_core::Preset> {
         .with_value("magnetic.c2_per_m_s", m.c2_per_m_s * scale)?)
 }
 
+fn kd(value: Option<f64>) -> String {
+    value.map_or("undecided".into(), |k| format!("{k:.5}"))
+}
+
 pub fn claim(ctx: &Context) -> Result<ClaimReport> {
-    let mut rows = Vec::new();
-    for &tau in &TAU_T_S {
-        let model = with_tau(ctx, tau)?.model()?;
-        let fluid = LinearModel::new(&model, Damping::Fluid)?;
-        let paper = LinearModel::new(&model, Damping::Paper)?;
-        rows.push(Row {
-            tau_t_s: tau,
-            lambda_per_s: 1.0 / tau,
-            exact_fluid_kd_min_a_s_per_rad: conditions::hurwitz_kd_min(&fluid, KP),
-            exact_paper_kd_min_a_s_per_rad: conditions::hurwitz_kd_min(&paper, KP),
-            eq29_kd_min_a_s_per_rad: conditions::eq29_kd_min(&paper, KP),
-        });
-    }
+    let rows: Vec<Row> = TAU_T_S
+        .par_iter()
+        .map(|&tau| {
+            let preset = with_tau(ctx, tau)?;
+            let model = preset.model()?;
+            let fluid = LinearModel::new(&model, Damping::Fluid)?;
+            let paper = LinearModel::new(&model, Damping::Paper)?;
+            let simulated = ctx.simulated_kd_min(&preset, KP, BRACKET)?;
+            Ok(Row {
+                tau_t_s: tau,
+                lambda_per_s: 1.0 / tau,
+                simulated_kd_min_a_s_per_rad: simulated.kd_min,
+                simulations: simulated.simulations,
+                exact_fluid_kd_min_a_s_per_rad: conditions::hurwitz_kd_min(&fluid, KP),
+                exact_paper_kd_min_a_s_per_rad: conditions::hurwitz_kd_min(&paper, KP),
+                eq29_kd_min_a_s_per_rad: conditions::eq29_kd_min(&paper, KP),
+            })
+        })
+        .collect::<Result<_>>()?;
     let data = ctx.csv("kd_min_vs_tau_t", &rows)?;
     let series = |f: fn(&Row) -> f64| rows.iter().map(|r| (r.tau_t_s, f(r))).collect::<Vec<_>>();
     let chart = Chart::new(
@@ -74,31 +90,59 @@ pub fn claim(ctx: &Context) -> Result<ClaimReport> {
         series(|r| r.eq29_kd_min_a_s_per_rad),
         SeriesStyle::DashedLine,
         1,
-    ));
+    ))
+    .with(Series::new(
+        "simulated (bisection, full model)",
+        rows.iter()
+            .filter_map(|r| Some((r.tau_t_s, r.simulated_kd_min_a_s_per_rad?)))
+            .collect(),
+        SeriesStyle::Points(6),
+        3,
+    ))
+    .legend_at(SeriesLabelPosition::UpperLeft);
     let figure = ctx.figure(&chart, "kd_min_vs_tau_t", (1000, 640))?;
-    let increasing = rows
-        .windows(2)
-        .all(|w| w[1].exact_fluid_kd_min_a_s_per_rad >= w[0].exact_fluid_kd_min_a_s_per_rad);
+
+    // Judged on the simulated boundary (the full model): it must not fall as
+    // τ_T grows, and must grow over the range.
+    let simulated: Vec<f64> = rows
+        .iter()
+        .filter_map(|r| r.simulated_kd_min_a_s_per_rad)
+        .collect();
+    let increasing = simulated.len() == rows.len()
+        && simulated.windows(2).all(|w| w[1] >= w[0])
+        && simulated[simulated.len() - 1] > simulated[0];
+    let runs: usize = rows.iter().map(|r| r.simulations).sum();
     let mut findings = format!(
-        "kd_min at kp = {KP} as τ_T varies, with c scaled with λ so that k_T is unchanged:\n\n\
-         | τ_T (s) | λ (1/s) | exact, fluid | exact, b only | eq. 29 |\n|---|---|---|---|---|\n"
+        "kd_min at kp = {KP} as τ_T varies, with c scaled with λ so that k_T is unchanged. Simulated: bisection on kd \
+         in [{}, {}] to ±1e-4 with the full model ({runs} runs in all).\n\n\
+         | τ_T (s) | λ (1/s) | simulated | exact, fluid | exact, b only | eq. 29 |\n|---|---|---|---|---|---|\n",
+        BRACKET.0, BRACKET.1
     );
     for r in &rows {
         let _ = writeln!(
             findings,
-            "| {} | {:.2} | {:.5} | {:.5} | {:.5} |",
+            "| {} | {:.2} | {} | {:.5} | {:.5} | {:.5} |",
             r.tau_t_s,
             r.lambda_per_s,
+            kd(r.simulated_kd_min_a_s_per_rad),
             r.exact_fluid_kd_min_a_s_per_rad,
             r.exact_paper_kd_min_a_s_per_rad,
             r.eq29_kd_min_a_s_per_rad
         );
     }
+    let free = rows
+        .iter()
+        .filter(|r| r.simulated_kd_min_a_s_per_rad == Some(0.0))
+        .map(|r| r.tau_t_s)
+        .reduce(f64::max);
     let _ = write!(
         findings,
-        "\nkd_min grows with τ_T at every τ_T tried: **{}**. A faster magnetic circuit needs less derivative gain, so \
-         the stable region in (kp, kd) widens.",
-        if increasing { "yes" } else { "no" }
+        "\nThe simulated kd_min grows with τ_T over the range: **{}**. A faster magnetic circuit needs less \
+         derivative gain, so the stable region in (kp, kd) widens.{}",
+        if increasing { "yes" } else { "no" },
+        free.map_or(String::new(), |t| format!(
+            " With the fluid's own damping, up to τ_T = {t} s this kp needs no derivative gain at all."
+        )),
     );
     Ok(ClaimReport {
         number: 8,
@@ -106,17 +150,20 @@ pub fn claim(ctx: &Context) -> Result<ClaimReport> {
         paper: "\"it is required to minimize τ_T … high bandwidth magnetic circuit is essential if the goal is to avoid \
                 the occurrence of limit cycles\" (Sec. III-C, V)."
             .into(),
-        commands: vec![format!("mrlc reproduce {}   # this section: data/kd_min_vs_tau_t.csv", ctx.preset_flag)],
+        commands: vec![format!(
+            "mrlc bound {} --kp 0.5   # at Table I's τ_T; edit magnetic.lambda*_per_s in a copy for others",
+            ctx.preset_flag
+        )],
         findings,
         figures: vec![figure],
         data: vec![data],
         errata: vec!["E2", "E7"],
         verdict: if increasing { Verdict::Holds } else { Verdict::DoesNotHold },
         summary: format!(
-            "kd_min(kp = 0.5) from {:.4} at τ_T = {} s to {:.4} at {} s",
-            rows[0].exact_fluid_kd_min_a_s_per_rad,
+            "simulated kd_min(kp = 0.5) from {} at τ_T = {} s to {} at {} s",
+            kd(rows[0].simulated_kd_min_a_s_per_rad),
             rows[0].tau_t_s,
-            rows[rows.len() - 1].exact_fluid_kd_min_a_s_per_rad,
+            kd(rows[rows.len() - 1].simulated_kd_min_a_s_per_rad),
             rows[rows.len() - 1].tau_t_s
         ),
     })

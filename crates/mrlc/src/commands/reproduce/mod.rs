@@ -7,6 +7,7 @@ mod bandwidth;
 mod conditions;
 mod fig6;
 mod frequency;
+mod prediction;
 mod report;
 mod responses;
 
@@ -15,6 +16,9 @@ use crate::plot::{self, Figure};
 use anyhow::{Context as _, Result};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
+use mrlc_core::analysis::simulated_boundary::{
+    simulated_boundary, BoundaryOptions, BoundaryStatus, SearchedGain,
+};
 use mrlc_core::analysis::{Damping, LinearModel};
 use mrlc_core::simulate::Sample;
 use mrlc_core::{
@@ -106,6 +110,39 @@ impl Context {
     }
 }
 
+/// kd_min found by simulation (bisection with the full model and the
+/// classifier, `mrlc bound`), searched in `bracket`.
+pub struct SimulatedKdMin {
+    /// The boundary, A·s/rad: 0 when even kd = 0 settles; `None` when the
+    /// search did not decide.
+    pub kd_min: Option<f64>,
+    pub status: BoundaryStatus,
+    pub simulations: usize,
+    pub tolerance: f64,
+}
+
+impl Context {
+    pub fn simulated_kd_min(
+        &self,
+        preset: &Preset,
+        kp: f64,
+        bracket: (f64, f64),
+    ) -> Result<SimulatedKdMin> {
+        let model = preset.with_gains(kp, 0.0)?.model()?;
+        let options = BoundaryOptions::with_bracket(bracket.0, bracket.1);
+        let b = simulated_boundary(&model, SearchedGain::Kd { kp_a_per_rad: kp }, &options)?;
+        Ok(SimulatedKdMin {
+            kd_min: match b.status {
+                BoundaryStatus::SettledAtZero => Some(0.0),
+                _ => b.gain,
+            },
+            status: b.status,
+            simulations: b.simulations,
+            tolerance: b.tolerance,
+        })
+    }
+}
+
 type Claim = fn(&Context) -> Result<ClaimReport>;
 
 /// Progress on a terminal as a bar; otherwise one plain line per step.
@@ -171,11 +208,12 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
     std::fs::create_dir_all(&ctx.out)
         .with_context(|| format!("cannot create {}", ctx.out.display()))?;
 
-    let claims: [(&str, Claim); 7] = [
+    let claims: [(&str, Claim); 8] = [
         ("Fig. 6: torque against velocity", fig6::claim),
         ("Fig. 10: kp = 0.1, kd = 0", responses::fig10),
         ("Fig. 11: kp = 0.5, kd = 0", responses::fig11),
         ("Fig. 12: kd = 0.01 and 0.026", responses::fig12),
+        ("Eqs. 24-27: predicted cycle", prediction::claim),
         ("Eqs. 28-29: gains that satisfy them", conditions::claim),
         ("Eq. 30 and Fig. 13: frequency against kp", frequency::claim),
         ("Conclusion: magnetic bandwidth", bandwidth::claim),

@@ -111,6 +111,13 @@ pub fn fig12(ctx: &Context) -> Result<ClaimReport> {
     let eq29 = conditions::eq29_kd_min(&ctx.paper, 0.5);
     let exact_paper = conditions::hurwitz_kd_min(&ctx.paper, 0.5);
     let exact_fluid = conditions::hurwitz_kd_min(&ctx.fluid, 0.5);
+    // Bisection between the paper's own two simulated gains.
+    let simulated = ctx.simulated_kd_min(&ctx.preset, 0.5, (0.01, 0.026))?;
+    let simulated_text = simulated
+        .kd_min
+        .map_or(format!("undecided ({:?})", simulated.status), |k| {
+            format!("{k:.5}")
+        });
     let mut findings = format!(
         "{}\n\n{}\n\n",
         describe(0.5, 0.01, &below),
@@ -122,21 +129,31 @@ pub fn fig12(ctx: &Context) -> Result<ClaimReport> {
          | method | kd_min (A·s/rad) | vs 0.025 |\n|---|---|---|\n\
          | eq. 29 as printed (τ_l = J/b) | {eq29:.5} | {:+.1} % |\n\
          | exact Routh–Hurwitz, b_lin = b | {exact_paper:.5} | {:+.1} % |\n\
-         | exact Routh–Hurwitz, b_lin = b + 2℘2 | {exact_fluid:.5} | {:+.1} % |\n",
+         | exact Routh–Hurwitz, b_lin = b + 2℘2 | {exact_fluid:.5} | {:+.1} % |\n\
+         | simulated: bisection in [0.01, 0.026] to ±{:.0e}, {} runs of the full model | {simulated_text} | {} |\n",
         100.0 * (eq29 / PAPER_KD_MIN - 1.0),
         100.0 * (exact_paper / PAPER_KD_MIN - 1.0),
         100.0 * (exact_fluid / PAPER_KD_MIN - 1.0),
+        simulated.tolerance,
+        simulated.simulations,
+        simulated.kd_min.map_or("–".into(), |k| format!("{:+.1} %", 100.0 * (k / PAPER_KD_MIN - 1.0))),
     );
     // The simulations bracket the boundary; the model's own boundary is the
     // exact one with the fluid damping (for small velocities the full model
     // is exactly that linear model).
-    let bracketed = exact_fluid > 0.01 && exact_fluid < 0.026;
-    let reported_value = (exact_fluid / PAPER_KD_MIN - 1.0).abs() < 0.01;
+    let boundary = simulated.kd_min.unwrap_or(exact_fluid);
+    let bracketed = boundary > 0.01 && boundary < 0.026;
+    // "The value holds" if the simulated boundary is within 1 % of 0.025.
+    let reported_value = simulated
+        .kd_min
+        .is_some_and(|k| (k / PAPER_KD_MIN - 1.0).abs() < 0.01);
     let _ = write!(
         findings,
         "\nThe simulations put the boundary between 0.01 and 0.026, as the paper's do. Eq. 29 with Table I gives \
-         {eq29:.4}, not 0.025 (E7): it would call kd = 0.026 unsafe. The model's own boundary (exact, with the \
-         fluid damping that the full model has about zero velocity) is {exact_fluid:.4}.",
+         {eq29:.4}, not 0.025 (E7): it would call kd = 0.026 unsafe. The model's boundary by simulation is \
+         {simulated_text}, and the exact one with the fluid damping that the full model has about zero velocity is \
+         {exact_fluid:.5}: for small velocities the full model is exactly that linear model, so the two agree, and \
+         neither is 0.025 (it would be within 1 % for the verdict *holds*).",
     );
     Ok(ClaimReport {
         number: 4,
@@ -155,7 +172,7 @@ pub fn fig12(ctx: &Context) -> Result<ClaimReport> {
             _ => Verdict::DoesNotHold,
         },
         summary: format!(
-            "0.01 {}, 0.026 {}; kd_min = {exact_fluid:.4} (exact, fluid damping), eq. 29 gives {eq29:.4}",
+            "0.01 {}, 0.026 {}; kd_min = {simulated_text} (simulated), {exact_fluid:.4} (exact), eq. 29 gives {eq29:.4}",
             below.class.class, above.class.class
         ),
     })
