@@ -6,6 +6,8 @@ use crate::args::{parse_list, GainArgs, ModelArgs};
 use crate::plot::{self, bifurcation};
 use anyhow::{bail, Context, Result};
 use clap::Args;
+use mrlc_core::analysis::harmonic_balance::{predict, PredictionOptions};
+use mrlc_core::analysis::Damping;
 use mrlc_core::orbit::{continue_orbit, Branch, ContinuationOptions, Parameter};
 use mrlc_core::{classify, ClassifierOptions, Preset, Scenario, SimulationOptions};
 use rayon::prelude::*;
@@ -140,7 +142,9 @@ pub fn run(args: &ContinueArgs) -> Result<()> {
                 s.frequency_hz,
             )
         })),
-        &[],
+        &[describing_function_prediction(
+            &base, &parameter, args.from, args.to,
+        )?],
     );
     let written = plot::save(&figure, &args.out, "bifurcation", (1000, 900))?;
 
@@ -365,4 +369,46 @@ fn describe_end(end: &mrlc_core::orbit::BranchEnd) -> String {
         }
         PointLimit => "point limit reached".into(),
     }
+}
+
+/// The corrected harmonic-balance prediction (fluid damping, clutch-law
+/// roll-off along the cycle; `docs/analysis.md`) along the same parameter
+/// range, for the bifurcation diagram. Points without a predicted cycle are
+/// left out.
+fn describing_function_prediction(
+    base: &mrlc_core::Preset,
+    parameter: &Parameter,
+    from: f64,
+    to: f64,
+) -> Result<bifurcation::Prediction> {
+    const COUNT: usize = 60;
+    let mut amplitude = Vec::new();
+    let mut frequency = Vec::new();
+    for k in 0..=COUNT {
+        let value = from + (to - from) * k as f64 / COUNT as f64;
+        let preset = parameter.preset_at(base, value)?;
+        let model = preset.model()?;
+        let (kp, kd) = (
+            preset.controller.kp_a_per_rad,
+            preset.controller.kd_a_s_per_rad,
+        );
+        let Ok(p) = predict(
+            &model,
+            Damping::Fluid,
+            kp,
+            kd,
+            &PredictionOptions::default(),
+        ) else {
+            continue;
+        };
+        if let (true, Some(a), Some(f)) = (p.limit_cycle, p.amplitude_rad, p.frequency_hz) {
+            amplitude.push((value, a));
+            frequency.push((value, f));
+        }
+    }
+    Ok(bifurcation::Prediction {
+        label: "describing function (corrected, b + 2℘2)".into(),
+        amplitude,
+        frequency,
+    })
 }
