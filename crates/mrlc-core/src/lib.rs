@@ -24,7 +24,9 @@
 //! | physics | [`fluid`] (eqs. 1–2), [`clutch`] (eqs. 3–6), [`actuator`] (eq. 7), [`magnetic`] and [`controller`] (eqs. 8–9), [`model`] (the closed loop) |
 //! | parameters | [`preset`] |
 //! | numerics | [`ode`] (Dormand–Prince 5(4), RK4), [`roots`], [`quadrature`] |
-//! | simulation | [`simulate`], [`classify`] |
+//! | simulation | [`simulate`], [`classify`], [`sweep`] (maps over two quantities) |
+//! | analysis | [`analysis`] (linear model, describing functions, harmonic balance, conditions, simulated boundary), [`orbit`] (shooting, Floquet multipliers, continuation) |
+//! | measured data | [`measure`] (cycles in encoder logs, identification of τ_T and k_T/J) |
 
 pub mod actuator;
 pub mod analysis;

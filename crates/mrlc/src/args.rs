@@ -24,25 +24,25 @@ pub enum Command {
     Simulate(crate::commands::simulate::SimulateArgs),
     /// Draw the figures (PNG and SVG) of a `mrlc simulate --out DIR` folder.
     Plot(crate::commands::plot::PlotArgs),
-    /// Measure the limit cycle (frequency, amplitude, uncertainty) in an encoder log.
-    Measure(crate::commands::measure::MeasureArgs),
-    /// Fit τ_T and k_T/J to measured (kp, kd, frequency) points (model.md §7).
-    Identify(crate::commands::identify::IdentifyArgs),
-    /// Find the exact limit cycle by shooting: period, amplitude, Floquet multipliers, stability.
-    Orbit(crate::commands::orbit::OrbitArgs),
-    /// Follow the limit cycle in one parameter (pseudo-arclength) and draw the bifurcation diagram.
-    Continue(crate::commands::continuation::ContinueArgs),
-    /// Stability map over two swept quantities (gains or any preset value): parallel, resumable, shardable.
-    Map(crate::commands::map::MapArgs),
-    /// Show the built-in presets.
-    #[command(subcommand)]
-    Preset(crate::commands::preset::PresetCommand),
     /// Predict the limit cycle without simulating: linear model, Hurwitz stability, corrected harmonic balance and the paper's eqs. 24–27.
     Predict(crate::commands::predict::PredictArgs),
     /// Gain bound for no limit cycle (kd_min, or kp_max with --kd) by eq. 29, the exact Hurwitz boundary and simulation.
     Bound(crate::commands::bound::BoundArgs),
     /// Describing functions N(A) of the roll-off at given amplitudes.
     Describe(crate::commands::describe::DescribeArgs),
+    /// Find the exact limit cycle by shooting: period, amplitude, Floquet multipliers, stability.
+    Orbit(crate::commands::orbit::OrbitArgs),
+    /// Follow the limit cycle in one parameter (pseudo-arclength) and draw the bifurcation diagram.
+    Continue(crate::commands::continuation::ContinueArgs),
+    /// Stability map over two swept quantities (gains or any preset value): parallel, resumable, shardable.
+    Map(crate::commands::map::MapArgs),
+    /// Measure the limit cycle (frequency, amplitude, uncertainty) in an encoder log.
+    Measure(crate::commands::measure::MeasureArgs),
+    /// Fit τ_T and k_T/J to measured (kp, kd, frequency) points (model.md §7).
+    Identify(crate::commands::identify::IdentifyArgs),
+    /// Show the built-in presets.
+    #[command(subcommand)]
+    Preset(crate::commands::preset::PresetCommand),
 }
 
 /// Where the model parameters come from.
