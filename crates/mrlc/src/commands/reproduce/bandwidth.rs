@@ -67,7 +67,22 @@ pub fn claim(ctx: &Context) -> Result<ClaimReport> {
         })
         .collect::<Result<_>>()?;
     let data = ctx.csv("kd_min_vs_tau_t", &rows)?;
-    let series = |f: fn(&Row) -> f64| rows.iter().map(|r| (r.tau_t_s, f(r))).collect::<Vec<_>>();
+    // The formulas on a fine grid of τ_T, the simulations at the table's points.
+    let mut dense = Vec::new();
+    for k in 0..=120 {
+        let tau = 0.005 + 0.3 * k as f64 / 120.0;
+        let model = with_tau(ctx, tau)?.model()?;
+        let fluid = LinearModel::new(&model, Damping::Fluid)?;
+        let paper = LinearModel::new(&model, Damping::Paper)?;
+        dense.push((
+            tau,
+            conditions::hurwitz_kd_min(&fluid, KP),
+            conditions::hurwitz_kd_min(&paper, KP),
+            conditions::eq29_kd_min(&paper, KP),
+        ));
+    }
+    let curve =
+        |f: fn(&(f64, f64, f64, f64)) -> f64| dense.iter().map(|d| (d.0, f(d))).collect::<Vec<_>>();
     let chart = Chart::new(
         format!("Smallest derivative gain without limit cycle against τ_T (kp = {KP})"),
         "magnetic time constant τ_T (s)",
@@ -75,19 +90,19 @@ pub fn claim(ctx: &Context) -> Result<ClaimReport> {
     )
     .with(Series::new(
         "exact, b_lin = b + 2℘2",
-        series(|r| r.exact_fluid_kd_min_a_s_per_rad),
+        curve(|d| d.1),
         SeriesStyle::Line,
         0,
     ))
     .with(Series::new(
         "exact, b_lin = b",
-        series(|r| r.exact_paper_kd_min_a_s_per_rad),
+        curve(|d| d.2),
         SeriesStyle::DashedLine,
         2,
     ))
     .with(Series::new(
         "eq. 29 as printed",
-        series(|r| r.eq29_kd_min_a_s_per_rad),
+        curve(|d| d.3),
         SeriesStyle::DashedLine,
         1,
     ))

@@ -5,6 +5,8 @@ use super::report::{ClaimReport, Verdict};
 use super::Context;
 use crate::plot::{Chart, Series, SeriesStyle, Stacked};
 use anyhow::Result;
+use mrlc_core::analysis::harmonic_balance::{predict, PredictionOptions};
+use mrlc_core::analysis::Damping;
 use mrlc_core::measure::{identify, paper_fig13, IdentifyOptions, MeasuredPoint};
 use mrlc_core::{classify, Class, ClassifierOptions, Scenario, SimulationOptions};
 use plotters::prelude::SeriesLabelPosition;
@@ -27,6 +29,21 @@ struct Row {
     simulated_frequency_hz: Option<f64>,
     simulated_amplitude_rad: Option<f64>,
     eq30_frequency_hz: f64,
+    corrected_frequency_hz: Option<f64>,
+}
+
+/// The corrected harmonic-balance frequency (fluid damping, clutch-law
+/// roll-off along the cycle), when it predicts a cycle.
+fn corrected_hz(ctx: &Context, kp: f64) -> Option<f64> {
+    let p = predict(
+        &ctx.model,
+        Damping::Fluid,
+        kp,
+        0.0,
+        &PredictionOptions::default(),
+    )
+    .ok()?;
+    p.frequency_hz.filter(|_| p.limit_cycle)
 }
 
 /// Eq. 30 with E1 (k_l = 1/b): ω = √(kp·k_T·k_l/τ_l) = √(kp·k_T/J).
@@ -54,6 +71,7 @@ pub fn claim(ctx: &Context) -> Result<ClaimReport> {
                 simulated_frequency_hz: c.frequency_hz.filter(|_| cycle),
                 simulated_amplitude_rad: c.amplitude_rad.filter(|_| cycle),
                 eq30_frequency_hz: eq30_hz(ctx, kp),
+                corrected_frequency_hz: corrected_hz(ctx, kp),
             })
         })
         .collect::<Result<_>>()?;
@@ -83,6 +101,15 @@ pub fn claim(ctx: &Context) -> Result<ClaimReport> {
         eq30,
         SeriesStyle::DashedLine,
         1,
+    ))
+    .with(Series::new(
+        "corrected prediction (harmonic balance, §7)",
+        (0..=40)
+            .map(|k| 0.3 + 1.75 * k as f64 / 40.0)
+            .filter_map(|kp| Some((kp, corrected_hz(ctx, kp)?)))
+            .collect(),
+        SeriesStyle::Line,
+        2,
     ))
     .with(Series::new(
         "measured on the paper's robot (Fig. 13)",
@@ -135,15 +162,17 @@ pub fn claim(ctx: &Context) -> Result<ClaimReport> {
 
     let mut findings = String::from(
         "Simulated from θ = 2.5 rad (near the cycle, so cycles close to the boundary settle within 300 s):\n\n\
-         | kp (A/rad) | class | simulated f (Hz) | eq. 30 f (Hz) | amplitude (rad) |\n|---|---|---|---|---|\n",
+         | kp (A/rad) | class | simulated f (Hz) | corrected prediction f (Hz) | eq. 30 f (Hz) | amplitude (rad) |\n|---|---|---|---|---|---|\n",
     );
     for r in &rows {
         let _ = writeln!(
             findings,
-            "| {} | {} | {} | {:.4} | {} |",
+            "| {} | {} | {} | {} | {:.4} | {} |",
             r.kp_a_per_rad,
             r.class,
             r.simulated_frequency_hz
+                .map_or("-".into(), |f| format!("{f:.4}")),
+            r.corrected_frequency_hz
                 .map_or("-".into(), |f| format!("{f:.4}")),
             r.eq30_frequency_hz,
             r.simulated_amplitude_rad
