@@ -74,18 +74,22 @@ fn sorted(mut values: Vec<Multiplier>) -> Vec<Multiplier> {
     values
 }
 
+/// Complex eigenvalues as multipliers, by decreasing modulus.
+fn by_modulus(eigenvalues: &[nalgebra::Complex<f64>]) -> Vec<Multiplier> {
+    sorted(
+        eigenvalues
+            .iter()
+            .map(|z| Multiplier { re: z.re, im: z.im })
+            .collect(),
+    )
+}
+
 /// Eigenvalues of a 4×4 real matrix (rows), by decreasing modulus.
 pub fn eigenvalues4(rows: &[[f64; 4]; 4]) -> Result<Vec<Multiplier>, OrbitError> {
     let m = Matrix4::from_fn(|r, c| rows[r][c]);
     let schur =
         nalgebra::linalg::Schur::try_new(m, f64::EPSILON, 10_000).ok_or(OrbitError::Eigenvalues)?;
-    Ok(sorted(
-        schur
-            .complex_eigenvalues()
-            .iter()
-            .map(|z| Multiplier { re: z.re, im: z.im })
-            .collect(),
-    ))
+    Ok(by_modulus(schur.complex_eigenvalues().as_slice()))
 }
 
 /// Eigenvalues of a 3×3 real matrix (rows), by decreasing modulus.
@@ -93,13 +97,7 @@ pub fn eigenvalues3(rows: &[[f64; 3]; 3]) -> Result<Vec<Multiplier>, OrbitError>
     let m = Matrix3::from_fn(|r, c| rows[r][c]);
     let schur =
         nalgebra::linalg::Schur::try_new(m, f64::EPSILON, 10_000).ok_or(OrbitError::Eigenvalues)?;
-    Ok(sorted(
-        schur
-            .complex_eigenvalues()
-            .iter()
-            .map(|z| Multiplier { re: z.re, im: z.im })
-            .collect(),
-    ))
+    Ok(by_modulus(schur.complex_eigenvalues().as_slice()))
 }
 
 /// The multipliers of a monodromy matrix (rows) and the stability verdict.
