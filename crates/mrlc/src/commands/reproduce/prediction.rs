@@ -7,7 +7,7 @@ use super::Context;
 use crate::plot::{Chart, Series, SeriesStyle};
 use anyhow::Result;
 use mrlc_core::analysis::describing::{describing_function, paper_psi_s, DescribingOptions};
-use mrlc_core::analysis::harmonic_balance::{predict, PredictionOptions, RollOffModel};
+use mrlc_core::analysis::harmonic_balance::{predict, Prediction, PredictionOptions, RollOffModel};
 use mrlc_core::analysis::paper_eqs::{paper_prediction, PaperRoot};
 use mrlc_core::analysis::roll_off::RollOff;
 use mrlc_core::analysis::Damping;
@@ -62,23 +62,8 @@ pub fn claim(ctx: &Context) -> Result<ClaimReport> {
             let cycle = sim.class.class == Class::LimitCycle;
             let model = ctx.preset.with_gains(kp, kd)?.model()?;
             let orbit = find_orbit(&model, &ShootingOptions::default()).ok();
-            let corrected = predict(
-                &ctx.model,
-                Damping::Fluid,
-                kp,
-                kd,
-                &PredictionOptions::default(),
-            )?;
-            let dead_zone = predict(
-                &ctx.model,
-                Damping::Fluid,
-                kp,
-                kd,
-                &PredictionOptions {
-                    roll_off: RollOffModel::PaperDeadZone,
-                    ..PredictionOptions::default()
-                },
-            )?;
+            let corrected = corrected_prediction(ctx, kp, kd, RollOffModel::ClutchLawAlongCycle)?;
+            let dead_zone = corrected_prediction(ctx, kp, kd, RollOffModel::PaperDeadZone)?;
             let paper = paper_prediction(&ctx.paper, kp, kd);
             let square_root = paper.roots.iter().find(|r| r.root == PaperRoot::SquareRoot);
             Ok(Row {
@@ -195,27 +180,26 @@ pub fn claim(ctx: &Context) -> Result<ClaimReport> {
     })
 }
 
+/// The corrected harmonic balance (fluid damping) with a given roll-off model.
+fn corrected_prediction(
+    ctx: &Context,
+    kp: f64,
+    kd: f64,
+    roll_off: RollOffModel,
+) -> Result<Prediction> {
+    let options = PredictionOptions {
+        roll_off,
+        ..PredictionOptions::default()
+    };
+    Ok(predict(&ctx.model, Damping::Fluid, kp, kd, &options)?)
+}
+
 /// B(A) = b_lin − N(A) against the velocity amplitude, with B* and the
 /// predicted cycle, at kp = 0.5, kd = 0.
 fn describing_figure(ctx: &Context) -> Result<String> {
     let (kp, kd) = (0.5, 0.0);
-    let prediction = predict(
-        &ctx.model,
-        Damping::Fluid,
-        kp,
-        kd,
-        &PredictionOptions::default(),
-    )?;
-    let frozen = predict(
-        &ctx.model,
-        Damping::Fluid,
-        kp,
-        kd,
-        &PredictionOptions {
-            roll_off: RollOffModel::ClutchLaw,
-            ..PredictionOptions::default()
-        },
-    )?;
+    let prediction = corrected_prediction(ctx, kp, kd, RollOffModel::ClutchLawAlongCycle)?;
+    let frozen = corrected_prediction(ctx, kp, kd, RollOffModel::ClutchLaw)?;
     let actuator = &ctx.model.actuator;
     let b_lin = ctx.fluid.b_lin_n_m_s;
     let options = DescribingOptions::default();
