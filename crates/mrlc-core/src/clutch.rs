@@ -98,20 +98,11 @@ impl Clutch {
     /// ℘4(θ̇_r) of eq. 6 with R = min(R2, l_f·γ̇_y/|θ̇_r|), N·m·s. Equals ℘2
     /// at |θ̇_r| ≥ θ̇_y and the fully pre-yield slope at small slip.
     pub fn p4_n_m_s(&self, yield_stress_pa: f64, slip_rad_s: f64) -> f64 {
-        let radius = self.yield_radius_m(yield_stress_pa, slip_rad_s);
-        let g = &self.geometry;
-        let (eta, eta_r) = (
-            self.fluid.viscosity_pa_s,
-            self.fluid.pre_yield_viscosity_pa_s,
-        );
-        if eta_r.is_infinite() {
+        if self.fluid.pre_yield_viscosity_pa_s.is_infinite() {
             return self.p2_n_m_s;
         }
-        let n = f64::from(g.output_disks);
-        n * PI
-            * (eta * g.outer_radius_m.powi(4) - eta_r * g.inner_radius_m.powi(4)
-                + radius.powi(4) * (eta_r - eta))
-            / g.gap_m
+        let radius = self.yield_radius_m(yield_stress_pa, slip_rad_s);
+        self.fast.p4_fixed + self.fast.p4_scale * radius.powi(4)
     }
 
     /// R of eq. 6: the radius inside which the fluid is pre-yield, clamped to

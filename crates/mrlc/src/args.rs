@@ -59,14 +59,24 @@ pub struct ModelArgs {
 impl ModelArgs {
     /// The preset named or loaded, validated.
     pub fn load(&self) -> Result<Preset> {
+        Ok(self.load_with_text()?.0)
+    }
+
+    /// The preset and the TOML text it came from (the text carries the
+    /// values' sources as comments).
+    pub fn load_with_text(&self) -> Result<(Preset, String)> {
         match &self.config {
             Some(path) => {
                 let text = std::fs::read_to_string(path)
                     .with_context(|| format!("cannot read the config file {}", path.display()))?;
-                Preset::from_toml_str(&text)
-                    .with_context(|| format!("in the config file {}", path.display()))
+                let preset = Preset::from_toml_str(&text)
+                    .with_context(|| format!("in the config file {}", path.display()))?;
+                Ok((preset, text))
             }
-            None => Ok(Preset::builtin(&self.preset)?),
+            None => {
+                let text = Preset::builtin_text(&self.preset)?;
+                Ok((Preset::from_toml_str(text)?, text.to_string()))
+            }
         }
     }
 }

@@ -8,7 +8,7 @@ use anyhow::Result;
 use mrlc_core::analysis::harmonic_balance::{predict, PredictionOptions};
 use mrlc_core::analysis::Damping;
 use mrlc_core::measure::{identify, paper_fig13, IdentifyOptions, MeasuredPoint};
-use mrlc_core::{classify, Class, ClassifierOptions, Scenario, SimulationOptions};
+use mrlc_core::Class;
 use plotters::prelude::SeriesLabelPosition;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -55,15 +55,9 @@ pub fn claim(ctx: &Context) -> Result<ClaimReport> {
     let rows: Vec<Row> = KP_SWEEP
         .par_iter()
         .map(|&kp| {
-            let model = ctx.preset.with_gains(kp, 0.0)?.model()?;
-            let scenario = Scenario {
-                initial_state: [START_RAD, 0.0, 0.0, 0.0],
-                end_s: RUN_S,
-                ..Scenario::default()
-            };
-            let sim =
-                mrlc_core::simulate(&model, &scenario, &SimulationOptions::default(), |_| {})?;
-            let c = classify(&sim, &ClassifierOptions::default());
+            let c = ctx
+                .simulate_from(kp, 0.0, [START_RAD, 0.0, 0.0, 0.0], RUN_S, None)?
+                .class;
             let cycle = c.class == Class::LimitCycle;
             Ok(Row {
                 kp_a_per_rad: kp,

@@ -67,8 +67,27 @@ impl Context {
         end_s: f64,
         sample_rate_hz: Option<f64>,
     ) -> Result<Case> {
+        self.simulate_from(
+            kp,
+            kd,
+            Scenario::default().initial_state,
+            end_s,
+            sample_rate_hz,
+        )
+    }
+
+    /// Simulates the preset at these gains from `initial_state`.
+    pub fn simulate_from(
+        &self,
+        kp: f64,
+        kd: f64,
+        initial_state: mrlc_core::State,
+        end_s: f64,
+        sample_rate_hz: Option<f64>,
+    ) -> Result<Case> {
         let model = self.preset.with_gains(kp, kd)?.model()?;
         let scenario = Scenario {
+            initial_state,
             end_s,
             ..Scenario::default()
         };
@@ -188,11 +207,7 @@ impl Progress {
 
 pub fn run(args: &ReproduceArgs) -> Result<()> {
     let started = Instant::now();
-    let preset = args.model.load()?;
-    let preset_text = match &args.model.config {
-        Some(path) => std::fs::read_to_string(path)?,
-        None => Preset::builtin_text(&args.model.preset)?.to_string(),
-    };
+    let (preset, preset_text) = args.model.load_with_text()?;
     let model = preset.model()?;
     let ctx = Context {
         fluid: LinearModel::new(&model, Damping::Fluid)?,

@@ -60,43 +60,70 @@ fn describe(kp: f64, kd: f64, case: &Case) -> String {
     )
 }
 
-pub fn fig10(ctx: &Context) -> Result<ClaimReport> {
-    let (case, figures, data) = case(ctx, 0.1, 0.0, "fig10")?;
-    let holds = case.class.class == Class::Converged;
+/// A claim that one paper case ends in a given class (Figs. 10 and 11).
+struct SingleCase {
+    number: usize,
+    title: &'static str,
+    paper: &'static str,
+    kp: f64,
+    kd: f64,
+    stem: &'static str,
+    expected: Class,
+}
+
+fn single_case(ctx: &Context, claim: SingleCase) -> Result<ClaimReport> {
+    let (case, figures, data) = case(ctx, claim.kp, claim.kd, claim.stem)?;
+    let c = &case.class;
+    let summary = match (c.class, c.amplitude_rad, c.frequency_hz) {
+        (Class::LimitCycle, Some(a), Some(f)) => format!("{}, {a:.3} rad at {f:.4} Hz", c.class),
+        _ => c.class.to_string(),
+    };
     Ok(ClaimReport {
-        number: 2,
-        title: "Fig. 10: kp = 0.1, kd = 0 shows no limit cycle".into(),
-        paper: "\"Fig. 10 shows the simulation results for kp = 0.1 and kd = 0. As observed, no limit cycle was occurred.\"".into(),
-        commands: vec![command(ctx, 0.1, 0.0)],
-        findings: describe(0.1, 0.0, &case),
+        number: claim.number,
+        title: claim.title.into(),
+        paper: claim.paper.into(),
+        commands: vec![command(ctx, claim.kp, claim.kd)],
+        findings: describe(claim.kp, claim.kd, &case),
         figures,
         data: vec![data],
         errata: vec![],
-        verdict: if holds { Verdict::Holds } else { Verdict::DoesNotHold },
-        summary: format!("{}", case.class.class),
+        verdict: if c.class == claim.expected {
+            Verdict::Holds
+        } else {
+            Verdict::DoesNotHold
+        },
+        summary,
     })
 }
 
+pub fn fig10(ctx: &Context) -> Result<ClaimReport> {
+    single_case(
+        ctx,
+        SingleCase {
+            number: 2,
+            title: "Fig. 10: kp = 0.1, kd = 0 shows no limit cycle",
+            paper: "\"Fig. 10 shows the simulation results for kp = 0.1 and kd = 0. As observed, no limit cycle was occurred.\"",
+            kp: 0.1,
+            kd: 0.0,
+            stem: "fig10",
+            expected: Class::Converged,
+        },
+    )
+}
+
 pub fn fig11(ctx: &Context) -> Result<ClaimReport> {
-    let (case, figures, data) = case(ctx, 0.5, 0.0, "fig11")?;
-    let holds = case.class.class == Class::LimitCycle;
-    Ok(ClaimReport {
-        number: 3,
-        title: "Fig. 11: kp = 0.5, kd = 0 ends in a limit cycle".into(),
-        paper: "\"Fig. 11 shows the results for kp = 0.5 and kd = 0 when a limit cycle occurs in the response.\"".into(),
-        commands: vec![command(ctx, 0.5, 0.0)],
-        findings: describe(0.5, 0.0, &case),
-        figures,
-        data: vec![data],
-        errata: vec![],
-        verdict: if holds { Verdict::Holds } else { Verdict::DoesNotHold },
-        summary: format!(
-            "{}, {:.3} rad at {:.4} Hz",
-            case.class.class,
-            case.class.amplitude_rad.unwrap_or(f64::NAN),
-            case.class.frequency_hz.unwrap_or(f64::NAN)
-        ),
-    })
+    single_case(
+        ctx,
+        SingleCase {
+            number: 3,
+            title: "Fig. 11: kp = 0.5, kd = 0 ends in a limit cycle",
+            paper: "\"Fig. 11 shows the results for kp = 0.5 and kd = 0 when a limit cycle occurs in the response.\"",
+            kp: 0.5,
+            kd: 0.0,
+            stem: "fig11",
+            expected: Class::LimitCycle,
+        },
+    )
 }
 
 /// The paper's reported minimum derivative gain at kp = 0.5 (Sec. IV-A).
