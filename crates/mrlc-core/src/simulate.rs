@@ -289,19 +289,17 @@ impl<F: FnMut(&Sample)> Recorder<'_, F> {
                 self.next_sample += 1;
             }
         }
-        let (v0, v1) = (step.x0[VELOCITY], step.x1[VELOCITY]);
-        let falling = v0 > 0.0 && v1 <= 0.0;
-        let rising = v0 < 0.0 && v1 >= 0.0;
-        if falling || rising {
-            let time_s = step
-                .crossing(|x| x[VELOCITY], rising, 1e-12 * t1.abs().max(1.0))
-                .unwrap_or(t1);
-            let position_rad = step.state_at(time_s)[POSITION];
-            self.extrema.push(Extremum {
-                time_s,
-                position_rad,
-                maximum: falling,
-            });
+        // A maximum of θ where θ̇ falls through 0, a minimum where it rises;
+        // at most one of the two can start inside one step.
+        let tolerance_s = 1e-12 * t1.abs().max(1.0);
+        for rising in [false, true] {
+            if let Some(time_s) = step.crossing(|x| x[VELOCITY], rising, tolerance_s) {
+                self.extrema.push(Extremum {
+                    time_s,
+                    position_rad: step.state_at(time_s)[POSITION],
+                    maximum: !rising,
+                });
+            }
         }
         let excursion = (step.x1[POSITION] - self.excitation.reference_rad(t1)).abs();
         self.max_excursion_rad = self.max_excursion_rad.max(excursion);

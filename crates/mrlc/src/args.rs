@@ -101,16 +101,26 @@ impl GainArgs {
     }
 }
 
-/// Parses `a,b,c,...` into exactly `n` numbers, naming the flag on error.
-pub fn parse_list(flag: &str, text: &str, n: usize) -> Result<Vec<f64>> {
-    let values: Vec<f64> = text
-        .split(',')
+/// Parses `θ,θ̇,H1,H2` into a state, naming the flag on error.
+pub fn parse_state(flag: &str, text: &str) -> Result<mrlc_core::State> {
+    let v = parse_list(flag, text, 4)?;
+    Ok([v[0], v[1], v[2], v[3]])
+}
+
+/// Parses `a,b,c,...` into numbers, naming the flag on error.
+pub fn parse_numbers(flag: &str, text: &str) -> Result<Vec<f64>> {
+    text.split(',')
         .map(|p| {
             p.trim()
                 .parse::<f64>()
                 .with_context(|| format!("{flag}: `{}` is not a number", p.trim()))
         })
-        .collect::<Result<_>>()?;
+        .collect()
+}
+
+/// Parses `a,b,c,...` into exactly `n` numbers, naming the flag on error.
+pub fn parse_list(flag: &str, text: &str, n: usize) -> Result<Vec<f64>> {
+    let values = parse_numbers(flag, text)?;
     if values.len() != n {
         bail!(
             "{flag} takes {n} comma-separated numbers, got {} (`{text}`)",

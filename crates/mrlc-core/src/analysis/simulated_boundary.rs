@@ -103,6 +103,18 @@ pub enum BoundaryStatus {
     SettledAtZero,
 }
 
+impl BoundaryStatus {
+    /// The serialised name.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            BoundaryStatus::Found => "found",
+            BoundaryStatus::Undetermined => "undetermined",
+            BoundaryStatus::NotBracketed => "not_bracketed",
+            BoundaryStatus::SettledAtZero => "settled_at_zero",
+        }
+    }
+}
+
 /// The boundary by simulation.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SimulatedBoundary {
@@ -137,12 +149,41 @@ fn rolling_start_rad(model: &Model) -> f64 {
     }
 }
 
+impl BoundaryOptions {
+    /// Checks the search settings (and the run they use) before any run.
+    pub fn validate(&self) -> Result<(), SimulationError> {
+        let invalid = |field, value, allowed| {
+            Err(SimulationError::InvalidOption {
+                field,
+                value,
+                allowed,
+            })
+        };
+        let (low, high) = self.bracket;
+        if !(low >= 0.0 && low.is_finite()) {
+            return invalid("bracket low", low, ">= 0 and finite");
+        }
+        if !(high > low && high.is_finite()) {
+            return invalid("bracket high", high, "> bracket low and finite");
+        }
+        if !(self.tolerance > 0.0 && self.tolerance.is_finite()) {
+            return invalid("tolerance", self.tolerance, "> 0 and finite");
+        }
+        if self.max_end_s.is_nan() || self.max_end_s < self.scenario.end_s {
+            return invalid("max_end_s", self.max_end_s, ">= the scenario's end_s");
+        }
+        self.scenario.validate()?;
+        self.simulation.validate()
+    }
+}
+
 /// Finds the boundary on the searched gain.
 pub fn simulated_boundary(
     model: &Model,
     searched: SearchedGain,
     options: &BoundaryOptions,
 ) -> Result<SimulatedBoundary, SimulationError> {
+    options.validate()?;
     let mut simulations = 0;
     let mut probes = Vec::new();
     let mut probe = |gain: f64| -> Result<Class, SimulationError> {
@@ -180,8 +221,17 @@ pub fn simulated_boundary(
     let (mut low, mut high) = options.bracket;
     let mut status = BoundaryStatus::NotBracketed;
     let (mut oscillating, mut settled) = (None, None);
+    // Each end's verdict, kept until that end moves (no run is repeated).
+    let (mut known_low, mut known_high) = (None, None);
     for _ in 0..=6 {
-        let (c_low, c_high) = (side(probe(low)?), side(probe(high)?));
+        let c_low = match known_low {
+            Some(c) => c,
+            None => *known_low.insert(side(probe(low)?)),
+        };
+        let c_high = match known_high {
+            Some(c) => c,
+            None => *known_high.insert(side(probe(high)?)),
+        };
         let low_ok = c_low == Some(!settled_high);
         let high_ok = c_high == Some(settled_high);
         if low_ok && high_ok {
@@ -198,9 +248,11 @@ pub fn simulated_boundary(
         }
         if !low_ok {
             low *= 0.5;
+            known_low = None;
         }
         if !high_ok {
             high *= 2.0;
+            known_high = None;
         }
     }
     let bracketed = status == BoundaryStatus::Found;

@@ -214,13 +214,13 @@ fn print_methods(name: &str, unit: &str, m: &Methods) {
     match &m.simulated {
         None => println!("  simulated                            (skipped)"),
         Some(s) => {
-            let status = format!("{:?}", s.status).to_lowercase();
-            match (s.oscillating_gain, s.settled_gain, s.gain) {
-                (Some(o), Some(st), _) => println!(
-                    "  simulated (full model, bisection)    {:.6} {unit}  [{status}: oscillates at {o:.6}, settles at {st:.6}; tolerance {:.1e}]",
-                    0.5 * (o + st), s.tolerance
+            let status = s.status.as_str();
+            match (s.gain, s.oscillating_gain, s.settled_gain) {
+                (Some(g), Some(o), Some(st)) => println!(
+                    "  simulated (full model, bisection)    {g:.6} {unit}  [{status}: oscillates at {o:.6}, settles at {st:.6}; tolerance {:.1e}]",
+                    s.tolerance
                 ),
-                (_, _, Some(g)) => println!("  simulated (full model, bisection)    {g:.6} {unit}  [{status}]"),
+                (Some(g), _, _) => println!("  simulated (full model, bisection)    {g:.6} {unit}  [{status}]"),
                 _ => println!("  simulated (full model, bisection)    undetermined  [{status}]"),
             }
             let undetermined = s

@@ -2,7 +2,7 @@
 //! branch (CSV, JSON) and the bifurcation diagram with brute-force
 //! simulation points.
 
-use crate::args::{parse_list, GainArgs, ModelArgs};
+use crate::args::{parse_state, GainArgs, ModelArgs};
 use crate::plot::{self, bifurcation};
 use anyhow::{bail, Context, Result};
 use clap::Args;
@@ -102,7 +102,7 @@ pub fn run(args: &ContinueArgs) -> Result<()> {
     options
         .validate()
         .context("invalid continuation settings")?;
-    let x0 = parse_list("--sim-x0", &args.sim_x0, 4)?;
+    let x0 = parse_state("--sim-x0", &args.sim_x0)?;
     let branch =
         continue_orbit(&base, &parameter, args.from, args.to, &options).with_context(|| {
             format!(
@@ -110,7 +110,7 @@ pub fn run(args: &ContinueArgs) -> Result<()> {
                 parameter.key, args.from
             )
         })?;
-    let simulations = brute_force(&base, &parameter, args, [x0[0], x0[1], x0[2], x0[3]])?;
+    let simulations = brute_force(&base, &parameter, args, x0)?;
 
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create the output folder {}", args.out.display()))?;

@@ -4,8 +4,8 @@
 //! roll-off (amplitude in rad/s, N in N·m·s).
 
 use super::analysis_args::DampingArg;
-use crate::args::{GainArgs, ModelArgs};
-use anyhow::{bail, Context, Result};
+use crate::args::{parse_numbers, GainArgs, ModelArgs};
+use anyhow::{bail, Result};
 use clap::Args;
 use mrlc_core::analysis::describing::{
     describing_function, ContinuousDeadZone, DescribingOptions, SwitchedGain,
@@ -70,15 +70,7 @@ pub struct DescribeReport {
 pub fn run(args: &DescribeArgs) -> Result<()> {
     let preset = args.gains.apply(&args.model.load()?)?;
     let model = preset.model()?;
-    let amplitudes: Vec<f64> = args
-        .amplitudes
-        .split(',')
-        .map(|t| {
-            t.trim()
-                .parse::<f64>()
-                .with_context(|| format!("--amplitudes: `{}` is not a number", t.trim()))
-        })
-        .collect::<Result<_>>()?;
+    let amplitudes = parse_numbers("--amplitudes", &args.amplitudes)?;
     if let Some(a) = amplitudes.iter().find(|a| !(**a > 0.0 && a.is_finite())) {
         bail!("--amplitudes: {a} is out of range: allowed > 0 and finite");
     }

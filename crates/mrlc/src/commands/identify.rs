@@ -1,7 +1,7 @@
 //! `mrlc identify`: τ_T and k_T/J from measured (kp, kd, frequency) points
 //! with the corrected limit-cycle relations (model.md §7), beside eq. 30.
 
-use crate::args::parse_list;
+use crate::args::parse_numbers;
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use mrlc_core::measure::identify::{Estimate, FitMethod, UncertaintySource};
@@ -65,11 +65,10 @@ fn read_points(path: &Path) -> Result<Vec<MeasuredPoint>> {
 }
 
 fn parse_point(text: &str) -> Result<MeasuredPoint> {
-    let n = text.split(',').count();
-    if n != 3 && n != 4 {
+    let v = parse_numbers("--point", text)?;
+    if v.len() != 3 && v.len() != 4 {
         bail!("--point takes KP,KD,FREQ_HZ or KP,KD,FREQ_HZ,STD_HZ, got `{text}`");
     }
-    let v = parse_list("--point", text, n)?;
     Ok(MeasuredPoint {
         kp_a_per_rad: v[0],
         kd_a_s_per_rad: v[1],

@@ -2,7 +2,7 @@
 //! `mrlc map merge`: the join of its shards. The folder layout and the
 //! resume rules are in `crate::map` and docs/map.md.
 
-use crate::args::{parse_list, GainArgs, ModelArgs};
+use crate::args::{parse_state, GainArgs, ModelArgs};
 use crate::map::{self, Job};
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
@@ -100,10 +100,10 @@ pub struct MapRunArgs {
 
 impl MapRunArgs {
     fn options(&self) -> Result<PointOptions> {
-        let x0 = parse_list("--x0", &self.x0, 4)?;
+        let x0 = parse_state("--x0", &self.x0)?;
         let options = PointOptions {
             scenario: Scenario {
-                initial_state: [x0[0], x0[1], x0[2], x0[3]],
+                initial_state: x0,
                 end_s: self.t_end,
                 ..Scenario::default()
             },

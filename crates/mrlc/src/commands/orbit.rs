@@ -1,7 +1,7 @@
 //! `mrlc orbit`: the exact periodic orbit by shooting, its Floquet
 //! multipliers and stability.
 
-use crate::args::{parse_list, GainArgs, ModelArgs};
+use crate::args::{parse_state, GainArgs, ModelArgs};
 use anyhow::{Context, Result};
 use clap::Args;
 use mrlc_core::orbit::{find_orbit, PeriodicOrbit, ShootingOptions, Stability};
@@ -34,11 +34,11 @@ pub struct OrbitArgs {
 
 impl OrbitArgs {
     pub fn shooting_options(&self) -> Result<ShootingOptions> {
-        let x0 = parse_list("--warmup-x0", &self.warmup_x0, 4)?;
+        let x0 = parse_state("--warmup-x0", &self.warmup_x0)?;
         let options = ShootingOptions {
             rtol: self.rtol,
             atol: 0.1 * self.rtol,
-            warmup_initial_state: [x0[0], x0[1], x0[2], x0[3]],
+            warmup_initial_state: x0,
             warmup_duration_s: self.warmup_time,
             ..ShootingOptions::default()
         };

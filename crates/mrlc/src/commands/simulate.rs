@@ -1,6 +1,6 @@
 //! `mrlc simulate`: one run of the closed loop, its trajectory and verdict.
 
-use crate::args::{parse_list, GainArgs, ModelArgs};
+use crate::args::{parse_list, parse_state, GainArgs, ModelArgs};
 use anyhow::{Context, Result};
 use clap::Args;
 use mrlc_core::controller::{CurrentPulse, ReferenceStep};
@@ -109,9 +109,9 @@ pub struct InitialState {
 
 impl SimulateArgs {
     pub fn scenario(&self) -> Result<Scenario> {
-        let x0 = parse_list("--x0", &self.x0, 4)?;
+        let x0 = parse_state("--x0", &self.x0)?;
         let mut scenario = Scenario {
-            initial_state: [x0[0], x0[1], x0[2], x0[3]],
+            initial_state: x0,
             end_s: self.t_end,
             ..Scenario::default()
         };
