@@ -325,30 +325,42 @@ pub fn predict(
         );
         return Ok(out);
     };
-    let mut amp = find_root(excess, a0, a1, f0, f1, options.amplitude_tolerance_rad_s);
-    let (_, mut error) = cycle.damping(amp);
-    let h = 1e-6 * amp;
-    let mut slope = (cycle.damping(amp + h).0 - cycle.damping(amp - h).0) / (2.0 * h);
-    let mut b_real = b_star;
-    let mut omega = omega;
+    let frozen_amp = find_root(excess, a0, a1, f0, f1, options.amplitude_tolerance_rad_s);
+    // The frozen-field answer's error and dB/dA: three more describing-function
+    // evaluations, needed only when it is the answer.
+    let frozen = |amp: f64| {
+        let (_, error) = cycle.damping(amp);
+        let h = 1e-6 * amp;
+        let slope = (cycle.damping(amp + h).0 - cycle.damping(amp - h).0) / (2.0 * h);
+        (amp, omega, b_star, error, slope)
+    };
     let mut note = "";
-    if options.roll_off == RollOffModel::ClutchLawAlongCycle {
-        match along_cycle(model, &lin, (kp, kd), &cycle.rules, (amp, omega), options) {
-            Some(s) => {
-                (amp, omega, b_real, error, slope) =
-                    (s.amplitude, s.omega, s.b_real, s.error, s.slope);
-                out.quadrature_damping_n_m_s = s.b_imag;
-                out.critical_damping_n_m_s = Some(b_real);
-                out.frequency_rad_s = Some(omega);
-                out.frequency_hz = Some(omega / (2.0 * PI));
-            }
-            None => {
-                // Keep the frozen-field answer and say so in the output.
-                out.roll_off_model = RollOffModel::ClutchLaw;
-                note = "; the along-cycle balance did not converge, so this is the frozen-field result";
-            }
+    let along = (options.roll_off == RollOffModel::ClutchLawAlongCycle).then(|| {
+        along_cycle(
+            model,
+            &lin,
+            (kp, kd),
+            &cycle.rules,
+            (frozen_amp, omega),
+            options,
+        )
+    });
+    let (amp, omega, b_real, error, slope) = match along {
+        Some(Some(s)) => {
+            out.quadrature_damping_n_m_s = s.b_imag;
+            out.critical_damping_n_m_s = Some(s.b_real);
+            out.frequency_rad_s = Some(s.omega);
+            out.frequency_hz = Some(s.omega / (2.0 * PI));
+            (s.amplitude, s.omega, s.b_real, s.error, s.slope)
         }
-    }
+        Some(None) => {
+            // Keep the frozen-field answer and say so in the output.
+            out.roll_off_model = RollOffModel::ClutchLaw;
+            note = "; the along-cycle balance did not converge, so this is the frozen-field result";
+            frozen(frozen_amp)
+        }
+        None => frozen(frozen_amp),
+    };
     let [a3, a2, a1c, a0c] = lin.characteristic_polynomial(kp, kd, b_real * (1.0 + 1e-6));
     let hurwitz_above = a3 > 0.0 && a2 > 0.0 && a1c > 0.0 && a0c > 0.0 && a2 * a1c > a3 * a0c;
     let stable = slope > 0.0 && hurwitz_above;
