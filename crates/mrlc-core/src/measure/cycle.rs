@@ -34,8 +34,8 @@
 //! encoder resolution).
 
 use super::signal::{
-    common_slope, common_slope_xy, mean_and_std, quantile, refined_extreme, zero_of_line,
-    RunningMean,
+    common_slope, common_slope_xy, mean_and_std, quantile, quantiles, refined_extreme,
+    zero_of_line, RunningMean,
 };
 use serde::{Deserialize, Serialize};
 
@@ -247,8 +247,8 @@ pub fn measure_cycle(
 
     // Pass 1: a constant centre from the second half, where the cycle lives.
     let tail = &x[x.len() / 2..];
-    let centre = quantile(tail, 0.5);
-    let half_range = 0.5 * (quantile(tail, 0.98) - quantile(tail, 0.02));
+    let [centre, high, low] = quantiles(tail, [0.5, 0.98, 0.02]);
+    let half_range = 0.5 * (high - low);
     if half_range <= 0.0 {
         return Err(MeasureError::NoOscillation {
             reason: "the position is constant over the second half of the log".into(),

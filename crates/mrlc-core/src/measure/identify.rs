@@ -279,12 +279,7 @@ fn cost(points: &[MeasuredPoint], sigma: &[f64], log_a: f64, log_tau: f64) -> f6
         .iter()
         .zip(sigma)
         .map(|(p, s)| {
-            let f = predicted_frequency_hz(
-                log_a.exp(),
-                log_tau.exp(),
-                p.kp_a_per_rad,
-                p.kd_a_s_per_rad,
-            );
+            let f = predicted_frequency_hz(a, tau, p.kp_a_per_rad, p.kd_a_s_per_rad);
             ((p.frequency_hz - f) / s).powi(2)
         })
         .sum()
@@ -544,8 +539,9 @@ fn normal_equations(
     log_tau: f64,
 ) -> ([[f64; 2]; 2], [f64; 2]) {
     let (mut jtj, mut jtr) = ([[0.0; 2]; 2], [0.0; 2]);
+    let (a, tau) = (log_a.exp(), log_tau.exp());
     for (p, s) in points.iter().zip(sigma) {
-        let (f, g) = frequency_and_gradient(log_a.exp(), log_tau.exp(), p);
+        let (f, g) = frequency_and_gradient(a, tau, p);
         let r = (p.frequency_hz - f) / s;
         let g = [g[0] / s, g[1] / s];
         for i in 0..2 {

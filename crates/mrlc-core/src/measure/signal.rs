@@ -140,9 +140,14 @@ pub(crate) fn mean_and_std(v: &[f64]) -> (f64, f64) {
 
 /// The q-quantile of `v` (nearest rank on a sorted copy).
 pub(crate) fn quantile(v: &[f64], q: f64) -> f64 {
+    quantiles(v, [q])[0]
+}
+
+/// Several quantiles of one sample, sorting it once.
+pub(crate) fn quantiles<const N: usize>(v: &[f64], q: [f64; N]) -> [f64; N] {
     let mut s = v.to_vec();
     s.sort_by(f64::total_cmp);
-    s[((s.len() - 1) as f64 * q).round() as usize]
+    q.map(|q| s[((s.len() - 1) as f64 * q).round() as usize])
 }
 
 /// Running mean of a sampled signal over a window, from its cumulative

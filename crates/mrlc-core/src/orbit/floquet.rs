@@ -65,8 +65,13 @@ pub struct Floquet {
     /// Largest modulus of the three others.
     pub max_nontrivial_modulus: f64,
     pub stability: Stability,
+}
+
+impl Floquet {
     /// `stability == Stable`.
-    pub stable: bool,
+    pub fn stable(&self) -> bool {
+        self.stability == Stability::Stable
+    }
 }
 
 fn sorted(mut values: Vec<Multiplier>) -> Vec<Multiplier> {
@@ -125,7 +130,6 @@ pub fn floquet(monodromy: &[[f64; 4]; 4]) -> Result<Floquet, OrbitError> {
     };
     Ok(Floquet {
         trivial_multiplier_error: multipliers[trivial_index].distance_to_one(),
-        stable: stability == Stability::Stable,
         stability,
         max_nontrivial_modulus,
         trivial_index,
@@ -153,7 +157,7 @@ mod tests {
         let f = floquet(&m).unwrap();
         assert_abs_diff_eq!(f.trivial_multiplier_error, 0.0, epsilon = 1e-14);
         assert_abs_diff_eq!(f.max_nontrivial_modulus, 0.8, epsilon = 1e-14);
-        assert!(f.stable);
+        assert!(f.stable());
         let complex: Vec<_> = f.multipliers.iter().filter(|m| m.im != 0.0).collect();
         assert_eq!(complex.len(), 2);
         assert_abs_diff_eq!(complex[0].im.abs(), s, epsilon = 1e-14);
@@ -169,7 +173,7 @@ mod tests {
             [0.0, 0.0, 0.0, 0.2],
         ];
         let f = floquet(&m).unwrap();
-        assert!(!f.stable);
+        assert!(!f.stable());
         assert_eq!(f.stability, Stability::Unstable);
         assert_abs_diff_eq!(f.max_nontrivial_modulus, 1.5, epsilon = 1e-14);
         let mut m = m;

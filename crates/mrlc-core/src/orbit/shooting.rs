@@ -468,7 +468,7 @@ pub(crate) fn orbit_from(
         multipliers: f.multipliers,
         trivial_multiplier_error: f.trivial_multiplier_error,
         max_nontrivial_multiplier_modulus: f.max_nontrivial_modulus,
-        stable: f.stable,
+        stable: f.stability == Stability::Stable,
         stability: f.stability,
         return_map_multipliers: eigenvalues3(&e.jacobian)?,
         return_residual: e.residual_norm(),

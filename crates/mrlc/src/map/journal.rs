@@ -6,7 +6,7 @@
 //! newline is dropped (and cut from the file) and its point computed again.
 //! Any other malformed line is corruption and refused.
 
-use super::table::{self, RESULT_COLUMNS};
+use super::table;
 use anyhow::{bail, Context, Result};
 use mrlc_core::sweep::{Grid, PointResult, Shard};
 use std::collections::BTreeMap;
@@ -20,11 +20,7 @@ pub const FILE: &str = "journal.csv";
 pub type Records = BTreeMap<usize, PointResult>;
 
 fn header(grid: &Grid) -> String {
-    format!(
-        "index,{},{},{RESULT_COLUMNS}",
-        grid.x.quantity.column(),
-        grid.y.quantity.column()
-    )
+    format!("index,{}", table::map_header(grid))
 }
 
 /// The line of one point, newline included.
