@@ -9,7 +9,7 @@ use clap::Args;
 use mrlc_core::analysis::harmonic_balance::{predict, PredictionOptions};
 use mrlc_core::analysis::Damping;
 use mrlc_core::orbit::{continue_orbit, Branch, ContinuationOptions, Parameter};
-use mrlc_core::{classify, ClassifierOptions, Preset, Scenario, SimulationOptions};
+use mrlc_core::{classify, Class, ClassifierOptions, Preset, Scenario, SimulationOptions};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -56,7 +56,7 @@ pub struct ContinueArgs {
 #[derive(Debug, Clone, Serialize)]
 pub struct SimulationPoint {
     pub parameter_value: f64,
-    pub class: String,
+    pub class: Class,
     pub amplitude_rad: Option<f64>,
     pub period_s: Option<f64>,
     pub frequency_hz: Option<f64>,
@@ -134,14 +134,11 @@ pub fn run(args: &ContinueArgs) -> Result<()> {
         &format!("{} ({})", parameter.key, base.name),
         parameter.column_name(),
         &branch,
-        &bifurcation::simulation_marks(simulations.iter().map(|s| {
-            (
-                s.parameter_value,
-                s.class.as_str(),
-                s.amplitude_rad,
-                s.frequency_hz,
-            )
-        })),
+        &bifurcation::simulation_marks(
+            simulations
+                .iter()
+                .map(|s| (s.parameter_value, s.class, s.amplitude_rad, s.frequency_hz)),
+        ),
         &[describing_function_prediction(
             &base, &parameter, args.from, args.to,
         )?],
@@ -194,7 +191,7 @@ fn brute_force(
             let c = classify(&sim, &ClassifierOptions::default());
             Ok(SimulationPoint {
                 parameter_value: value,
-                class: c.class.to_string(),
+                class: c.class,
                 amplitude_rad: c.amplitude_rad,
                 period_s: c.period_s,
                 frequency_hz: c.frequency_hz,
@@ -296,7 +293,7 @@ fn write_simulations_csv(
     for s in points {
         w.write_record([
             s.parameter_value.to_string(),
-            s.class.clone(),
+            s.class.to_string(),
             opt(s.amplitude_rad),
             opt(s.period_s),
             opt(s.frequency_hz),

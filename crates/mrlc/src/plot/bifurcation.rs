@@ -5,6 +5,7 @@
 
 use super::{Chart, Series, SeriesStyle, Stacked};
 use mrlc_core::orbit::{Branch, Stability};
+use mrlc_core::Class;
 
 /// A brute-force simulation result at one parameter value.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -18,16 +19,16 @@ pub struct SimulationMark {
 }
 
 /// Marks from (value, class, amplitude, frequency) of classified runs.
-pub fn simulation_marks<'a>(
-    runs: impl Iterator<Item = (f64, &'a str, Option<f64>, Option<f64>)>,
+pub fn simulation_marks(
+    runs: impl Iterator<Item = (f64, Class, Option<f64>, Option<f64>)>,
 ) -> Vec<SimulationMark> {
     runs.map(|(parameter_value, class, amplitude, frequency)| {
-        let cycle = class == "limit_cycle";
+        let cycle = class == Class::LimitCycle;
         SimulationMark {
             parameter_value,
             amplitude_rad: amplitude.filter(|_| cycle),
             frequency_hz: frequency.filter(|_| cycle),
-            settles: class == "converged",
+            settles: class == Class::Converged,
         }
     })
     .collect()
