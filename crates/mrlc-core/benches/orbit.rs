@@ -6,8 +6,9 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use mrlc_core::ode::Stats;
 use mrlc_core::orbit::shooting::warmup_guess;
 use mrlc_core::orbit::{
-    continue_orbit, find_orbit, refine_orbit, ContinuationOptions, Parameter, ShootingOptions,
+    continue_orbit, find_orbit, refine_orbit, ContinuationOptions, ShootingOptions,
 };
+use mrlc_core::preset::Key;
 use mrlc_core::Preset;
 use std::hint::black_box;
 use std::time::Duration;
@@ -38,7 +39,7 @@ fn continuation(c: &mut Criterion) {
         b.iter(|| {
             continue_orbit(
                 black_box(&preset),
-                &Parameter::new("kp"),
+                &Key::Kp,
                 0.35,
                 2.0,
                 &ContinuationOptions::default(),

@@ -9,19 +9,24 @@ use mrlc_core::{Preset, Scenario, SimulationOptions};
 use std::hint::black_box;
 
 fn prediction(c: &mut Criterion) {
-    let model = Preset::paper().model().unwrap();
+    let model = Preset::paper()
+        .model()
+        .unwrap()
+        .with_gains(0.5, 0.01)
+        .unwrap();
     let mut group = c.benchmark_group("predict kp=0.5 kd=0.01");
     for roll_off in [
         RollOffModel::ClutchLawAlongCycle,
         RollOffModel::ClutchLaw,
         RollOffModel::PaperDeadZone,
     ] {
-        let options = PredictionOptions {
-            roll_off,
-            ..PredictionOptions::default()
+        let options = {
+            let mut o = PredictionOptions::default();
+            o.roll_off = roll_off;
+            o
         };
         group.bench_function(roll_off.as_str(), |b| {
-            b.iter(|| predict(black_box(&model), Damping::Fluid, 0.5, 0.01, &options).unwrap())
+            b.iter(|| predict(black_box(&model), &options).unwrap())
         });
     }
     let lin = LinearModel::new(&model, Damping::Fluid).unwrap();
@@ -30,7 +35,7 @@ fn prediction(c: &mut Criterion) {
     });
     group.sample_size(20);
     group.bench_function("simulate_100_s_for_comparison", |b| {
-        let m = model.with_gains(0.5, 0.01);
+        let m = model;
         let scenario = Scenario {
             end_s: 100.0,
             ..Scenario::default()

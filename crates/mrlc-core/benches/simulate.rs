@@ -14,9 +14,10 @@ fn paper_limit_cycle(c: &mut Criterion) {
         end_s: 100.0,
         ..Scenario::default()
     };
-    let options = SimulationOptions {
-        rtol: 1e-8,
-        ..SimulationOptions::default()
+    let options = {
+        let mut o = SimulationOptions::default();
+        o.rtol = 1e-8;
+        o
     };
     let sim = mrlc_core::simulate(&model, &scenario, &options, |_| {}).unwrap();
     eprintln!("work per run: {:?}", sim.stats);

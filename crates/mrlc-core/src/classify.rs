@@ -60,6 +60,7 @@ impl std::fmt::Display for Class {
 
 /// Thresholds of the classifier.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct ClassifierOptions {
     /// Full periods at the end of the run averaged for the reported cycle.
     /// Default 3.

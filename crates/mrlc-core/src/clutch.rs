@@ -22,17 +22,38 @@ pub struct ClutchGeometry {
 }
 
 /// A clutch: geometry and fluid, with the coefficients of eq. 6 precomputed.
+///
+/// The fields are private so that the coefficients always follow the
+/// geometry and the fluid: change either with [`Clutch::with_geometry`] or
+/// [`Clutch::with_fluid`], which recompute them.
+///
+/// ```
+/// use mrlc_core::clutch::{clutch_torque_n_m, clutch_torque_by_quadrature_n_m};
+/// use mrlc_core::Preset;
+///
+/// let clutch = *Preset::paper().model()?.actuator().clutch();
+/// let mut wider = *clutch.geometry();
+/// wider.outer_radius_m = 0.07;
+/// let wider = clutch.with_geometry(wider);
+/// // The closed form (eq. 5) and the quadrature of the shear stress agree
+/// // after the change: the coefficients were recomputed.
+/// let closed = clutch_torque_n_m(&wider, 3000.0, 1.0);
+/// let quadrature = clutch_torque_by_quadrature_n_m(&wider, 3000.0, 1.0);
+/// assert!((closed / quadrature - 1.0).abs() < 1e-6);
+/// assert!(closed > clutch_torque_n_m(&clutch, 3000.0, 1.0));
+/// # Ok::<(), mrlc_core::PresetError>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Clutch {
-    pub geometry: ClutchGeometry,
-    pub fluid: FluidModel,
+    geometry: ClutchGeometry,
+    fluid: FluidModel,
     /// ℘1 = 4Nπ(R2³ − R1³)/3, m³ (eq. 6).
-    pub p1_m3: f64,
+    p1_m3: f64,
     /// ℘2 = Nπη(R2⁴ − R1⁴)/l_f, N·m·s (eq. 6).
-    pub p2_n_m_s: f64,
+    p2_n_m_s: f64,
     /// Slope of the torque when the whole gap is pre-yield,
     /// Nπη_r(R2⁴ − R1⁴)/l_f, N·m·s (infinite in the Bingham limit).
-    pub pre_yield_slope_n_m_s: f64,
+    pre_yield_slope_n_m_s: f64,
     /// Constants of the hot path of [`clutch_torque_n_m`].
     fast: FastTerms,
 }
@@ -54,6 +75,9 @@ struct FastTerms {
 }
 
 impl Clutch {
+    /// The clutch of this geometry and fluid, its eq. 6 coefficients
+    /// computed. The values are taken as given: a [`crate::Preset`] checks
+    /// their ranges.
     pub fn new(geometry: ClutchGeometry, fluid: FluidModel) -> Self {
         let n = f64::from(geometry.output_disks);
         let (r1, r2, lf) = (
@@ -86,6 +110,43 @@ impl Clutch {
                 },
             },
         }
+    }
+
+    /// The same clutch with another geometry, coefficients recomputed.
+    pub fn with_geometry(&self, geometry: ClutchGeometry) -> Self {
+        Clutch::new(geometry, self.fluid)
+    }
+
+    /// The same clutch with another fluid, coefficients recomputed.
+    pub fn with_fluid(&self, fluid: FluidModel) -> Self {
+        Clutch::new(self.geometry, fluid)
+    }
+
+    /// The geometry.
+    pub fn geometry(&self) -> &ClutchGeometry {
+        &self.geometry
+    }
+
+    /// The fluid.
+    pub fn fluid(&self) -> &FluidModel {
+        &self.fluid
+    }
+
+    /// ℘1 = 4Nπ(R2³ − R1³)/3, m³ (eq. 6): post-yield torque per Pa of yield
+    /// stress.
+    pub fn p1_m3(&self) -> f64 {
+        self.p1_m3
+    }
+
+    /// ℘2 = Nπη(R2⁴ − R1⁴)/l_f, N·m·s (eq. 6): post-yield viscous slope.
+    pub fn p2_n_m_s(&self) -> f64 {
+        self.p2_n_m_s
+    }
+
+    /// Nπη_r(R2⁴ − R1⁴)/l_f, N·m·s: the torque's slope when the whole gap is
+    /// pre-yield (infinite in the Bingham limit).
+    pub fn pre_yield_slope_n_m_s(&self) -> f64 {
+        self.pre_yield_slope_n_m_s
     }
 
     /// θ̇_y = l_f·γ̇_y / R1, rad/s: the slip above which the whole disk is

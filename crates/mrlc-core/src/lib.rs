@@ -44,6 +44,24 @@ pub mod quadrature;
 pub mod roots;
 pub mod simulate;
 pub mod sweep;
+pub mod validate;
+
+/// The entry points a user needs, in one import: `use mrlc_core::prelude::*;`.
+pub mod prelude {
+    pub use crate::analysis::{
+        kd_min, kp_max, predict, simulated_kd_min, simulated_kp_max, BoundaryOptions, Damping,
+        LinearModel, Method, Prediction, PredictionOptions, RollOffModel,
+    };
+    pub use crate::classify::{classify, Class, Classification, ClassifierOptions};
+    pub use crate::measure::{measure_cycle, CycleMeasurement, CycleOptions};
+    pub use crate::model::{Model, State};
+    pub use crate::orbit::{
+        continue_orbit, find_orbit, Branch, ContinuationOptions, PeriodicOrbit, ShootingOptions,
+    };
+    pub use crate::preset::{Preset, PresetError};
+    pub use crate::simulate::{simulate, Scenario, Simulation, SimulationError, SimulationOptions};
+    pub use crate::validate::OutOfRange;
+}
 
 pub use classify::{classify, Class, Classification, ClassifierOptions};
 pub use model::{Model, State};

@@ -18,6 +18,7 @@ use crate::actuator::{Actuator, PairTorque};
 use crate::controller::{Excitation, PdController};
 use crate::magnetic::MagneticCircuit;
 use crate::ode::OdeSystem;
+use crate::validate::{non_negative, OutOfRange};
 
 /// Index of each state component.
 pub const POSITION: usize = 0;
@@ -28,17 +29,26 @@ pub const FIELD2: usize = 3;
 /// The state (θ_l rad, θ̇_l rad/s, H1 A/m, H2 A/m).
 pub type State = [f64; 4];
 
-/// A validated closed-loop model, ready to integrate. Build it from a
-/// [`crate::preset::Preset`].
+/// A validated closed-loop model, ready to integrate, and the one source of
+/// truth of every analysis: the gains, like every other value, are read from
+/// it. Build it from a [`crate::preset::Preset`] (which validates every
+/// value); change the gains with [`Model::with_gains`].
+///
+/// ```
+/// use mrlc_core::Preset;
+///
+/// let model = Preset::paper().model()?.with_gains(0.8, 0.01)?;
+/// assert_eq!(model.kp_a_per_rad(), 0.8);
+/// assert!(model.with_gains(-1.0, 0.0).is_err());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Model {
-    pub actuator: Actuator,
-    pub magnetic: MagneticCircuit,
-    /// J: inertia on the link axis (shaft plus link), kg·m².
-    pub inertia_kg_m2: f64,
-    /// b: viscous friction on the link, N·m·s.
-    pub viscous_friction_n_m_s: f64,
-    pub controller: PdController,
+    actuator: Actuator,
+    magnetic: MagneticCircuit,
+    inertia_kg_m2: f64,
+    viscous_friction_n_m_s: f64,
+    controller: PdController,
 }
 
 /// Every signal of the loop at one instant.
@@ -49,6 +59,58 @@ pub struct Signals {
 }
 
 impl Model {
+    /// Assembles a model from values a [`crate::Preset`] has validated.
+    pub(crate) fn from_parts(
+        actuator: Actuator,
+        magnetic: MagneticCircuit,
+        inertia_kg_m2: f64,
+        viscous_friction_n_m_s: f64,
+        controller: PdController,
+    ) -> Self {
+        Model {
+            actuator,
+            magnetic,
+            inertia_kg_m2,
+            viscous_friction_n_m_s,
+            controller,
+        }
+    }
+
+    /// The clutch pair.
+    pub fn actuator(&self) -> &Actuator {
+        &self.actuator
+    }
+
+    /// The two magnetic circuits.
+    pub fn magnetic(&self) -> &MagneticCircuit {
+        &self.magnetic
+    }
+
+    /// J: inertia on the link axis (shaft plus link), kg·m².
+    pub fn inertia_kg_m2(&self) -> f64 {
+        self.inertia_kg_m2
+    }
+
+    /// b: viscous friction on the link, N·m·s.
+    pub fn viscous_friction_n_m_s(&self) -> f64 {
+        self.viscous_friction_n_m_s
+    }
+
+    /// The PD controller (gains and current limit).
+    pub fn controller(&self) -> &PdController {
+        &self.controller
+    }
+
+    /// kp, A/rad.
+    pub fn kp_a_per_rad(&self) -> f64 {
+        self.controller.kp_a_per_rad
+    }
+
+    /// kd, A·s/rad.
+    pub fn kd_a_s_per_rad(&self) -> f64 {
+        self.controller.kd_a_s_per_rad
+    }
+
     /// Controller current and clutch torques at (t, x).
     #[inline]
     pub fn signals(&self, excitation: &Excitation, time_s: f64, x: &State) -> Signals {
@@ -78,11 +140,16 @@ impl Model {
         self.magnetic.c1_per_m_s / self.magnetic.lambda1_per_s
     }
 
-    /// The same model with other gains.
-    pub fn with_gains(mut self, kp_a_per_rad: f64, kd_a_s_per_rad: f64) -> Self {
-        self.controller.kp_a_per_rad = kp_a_per_rad;
-        self.controller.kd_a_s_per_rad = kd_a_s_per_rad;
-        self
+    /// The same model with other gains (kp A/rad, kd A·s/rad), each ≥ 0 and
+    /// finite.
+    pub fn with_gains(
+        mut self,
+        kp_a_per_rad: f64,
+        kd_a_s_per_rad: f64,
+    ) -> Result<Self, OutOfRange> {
+        self.controller.kp_a_per_rad = non_negative("kp", kp_a_per_rad, "A/rad")?;
+        self.controller.kd_a_s_per_rad = non_negative("kd", kd_a_s_per_rad, "A·s/rad")?;
+        Ok(self)
     }
 }
 

@@ -5,6 +5,7 @@
 use crate::controller::Excitation;
 use crate::model::{Driven, Model, State, POSITION, VELOCITY};
 use crate::ode::{dopri5, rk4, IntegrationError, Stats, Step, Tolerances};
+use crate::validate::{check, OutOfRange};
 use serde::{Deserialize, Serialize};
 use std::ops::ControlFlow;
 
@@ -45,6 +46,7 @@ pub enum Method {
 
 /// How to simulate.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct SimulationOptions {
     /// Default: Dormand–Prince.
     pub method: Method,
@@ -129,31 +131,10 @@ pub struct Simulation {
 /// Why a simulation could not be run or finished.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SimulationError {
-    #[error("{field} = {value} is out of range: allowed {allowed}")]
-    InvalidOption {
-        field: &'static str,
-        value: f64,
-        allowed: &'static str,
-    },
+    #[error(transparent)]
+    OutOfRange(#[from] OutOfRange),
     #[error("the integration failed: {0}")]
     Integration(#[from] IntegrationError),
-}
-
-fn check(
-    field: &'static str,
-    value: f64,
-    ok: bool,
-    allowed: &'static str,
-) -> Result<(), SimulationError> {
-    if ok && !value.is_nan() {
-        Ok(())
-    } else {
-        Err(SimulationError::InvalidOption {
-            field,
-            value,
-            allowed,
-        })
-    }
 }
 
 impl SimulationOptions {

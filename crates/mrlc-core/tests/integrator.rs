@@ -180,19 +180,22 @@ fn paper_cycle(options: SimulationOptions) -> (f64, f64) {
 
 #[test]
 fn limit_cycle_is_independent_of_the_integrator() {
-    let loose = paper_cycle(SimulationOptions {
-        rtol: 1e-6,
-        atol: 1e-8,
-        ..Default::default()
+    let loose = paper_cycle({
+        let mut o = SimulationOptions::default();
+        o.rtol = 1e-6;
+        o.atol = 1e-8;
+        o
     });
-    let tight = paper_cycle(SimulationOptions {
-        rtol: 1e-10,
-        atol: 1e-12,
-        ..Default::default()
+    let tight = paper_cycle({
+        let mut o = SimulationOptions::default();
+        o.rtol = 1e-10;
+        o.atol = 1e-12;
+        o
     });
-    let reference = paper_cycle(SimulationOptions {
-        method: Method::Rk4 { step_s: 2e-3 },
-        ..Default::default()
+    let reference = paper_cycle({
+        let mut o = SimulationOptions::default();
+        o.method = Method::Rk4 { step_s: 2e-3 };
+        o
     });
     let relative = |a: f64, b: f64| ((a - b) / b).abs();
     // Issue 2: better than 0.1 % between rtol 1e-6 and 1e-10, and with RK4.

@@ -69,16 +69,14 @@ fn points() -> Vec<Point> {
             let predictions = METHODS
                 .iter()
                 .map(|&(_, damping, roll_off)| {
-                    let options = PredictionOptions {
-                        roll_off,
-                        ..PredictionOptions::default()
-                    };
-                    predict(&model, damping, kp, kd, &options).unwrap()
+                    let mut options = PredictionOptions::default();
+                    options.damping = damping;
+                    options.roll_off = roll_off;
+                    predict(&model, &options).unwrap()
                 })
                 .collect();
             let lin = LinearModel::new(&model, Damping::Paper).unwrap();
-            let eq30 = (kp * lin.k_t_n_m_per_a * lin.k_l / lin.tau_l_s).sqrt()
-                / (2.0 * std::f64::consts::PI);
+            let eq30 = mrlc_core::analysis::paper_eqs::eq30_frequency_hz(&lin, kp);
             out.push(Point {
                 kp,
                 kd,

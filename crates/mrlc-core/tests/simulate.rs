@@ -14,9 +14,10 @@ fn samples_lie_on_the_grid_and_match_the_end_state() {
         end_s: 7.3,
         ..Scenario::default()
     };
-    let options = SimulationOptions {
-        sample_rate_hz: Some(10.0),
-        ..Default::default()
+    let options = {
+        let mut o = SimulationOptions::default();
+        o.sample_rate_hz = Some(10.0);
+        o
     };
     let mut samples: Vec<Sample> = Vec::new();
     let sim =
@@ -52,9 +53,10 @@ fn a_current_pulse_and_a_reference_step_are_integrated_across_their_edges() {
         excitation,
         ..Scenario::default()
     };
-    let options = SimulationOptions {
-        sample_rate_hz: Some(100.0),
-        ..Default::default()
+    let options = {
+        let mut o = SimulationOptions::default();
+        o.sample_rate_hz = Some(100.0);
+        o
     };
     let mut samples: Vec<Sample> = Vec::new();
     let sim =
@@ -81,9 +83,10 @@ fn a_current_pulse_and_a_reference_step_are_integrated_across_their_edges() {
 
 #[test]
 fn passing_the_position_bound_ends_the_run_as_diverged_with_its_time() {
-    let options = SimulationOptions {
-        position_bound_rad: 1.0,
-        ..Default::default()
+    let options = {
+        let mut o = SimulationOptions::default();
+        o.position_bound_rad = 1.0;
+        o
     };
     let sim =
         mrlc_core::simulate(&model(0.5, 0.0), &Scenario::default(), &options, |_| {}).unwrap();

@@ -28,9 +28,10 @@ fn json(out: &Output) -> Value {
 /// kg·m²): its cycles are in the 1–2.5 Hz range of the paper's Fig. 13 rig.
 fn rig_preset(lambda: f64) -> Preset {
     Preset::paper()
-        .with_value("link.link_inertia_kg_m2", 0.0)
-        .and_then(|p| p.with_value("magnetic.lambda1_per_s", lambda))
-        .and_then(|p| p.with_value("magnetic.lambda2_per_s", lambda))
+        .with_settings(&[
+            "link.link_inertia_kg_m2=0".parse().unwrap(),
+            format!("magnetic.lambda_per_s={lambda}").parse().unwrap(),
+        ])
         .unwrap()
 }
 

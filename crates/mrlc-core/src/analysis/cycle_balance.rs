@@ -126,10 +126,7 @@ mod tests {
         let model = Preset::paper().model().unwrap();
         let (kp, kd) = (1.0, 0.01);
         let p = predict(
-            &model,
-            Damping::Fluid,
-            kp,
-            kd,
+            &model.with_gains(kp, kd).unwrap(),
             &PredictionOptions::default(),
         )
         .unwrap();

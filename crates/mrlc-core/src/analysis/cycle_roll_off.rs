@@ -44,7 +44,7 @@ pub struct CycleField {
 
 impl CycleField {
     pub fn new(model: &Model, kp: f64, kd: f64, position_amplitude_rad: f64, omega: f64) -> Self {
-        let (lambda, c) = (model.magnetic.lambda1_per_s, model.magnetic.c1_per_m_s);
+        let (lambda, c) = (model.magnetic().lambda1_per_s, model.magnetic().c1_per_m_s);
         let r = lambda / omega;
         let m = (kp * kp + (kd * omega).powi(2)).sqrt();
         let k = c * position_amplitude_rad * m / (omega * (1.0 + r * r));
@@ -114,25 +114,25 @@ pub struct CycleRollOff<'a> {
 impl CycleRollOff<'_> {
     /// ψ1 + ψ2 at phase φ, N·m on the link.
     fn torque(&self, phi: f64) -> f64 {
-        let a = &self.model.actuator;
-        let c = &a.clutch;
-        let law = &c.fluid.yield_stress;
-        let g = a.gear_ratio;
+        let a = &self.model.actuator();
+        let c = &a.clutch();
+        let law = &c.fluid().yield_stress;
+        let g = a.gear_ratio();
         let v = self.velocity_amplitude_rad_s * phi.cos();
         let (h1, h2) = self.field.fields_a_m(phi);
         let (t1, t2) = (law.yield_stress_pa(h1), law.yield_stress_pa(h2));
         let (s1, s2) = a.slips_rad_s(v);
-        let d1 = clutch_torque_n_m(c, t1, s1) - c.p1_m3 * t1 - c.p2_n_m_s * s1;
-        let d2 = clutch_torque_n_m(c, t2, s2) + c.p1_m3 * t2 - c.p2_n_m_s * s2;
+        let d1 = clutch_torque_n_m(c, t1, s1) - c.p1_m3() * t1 - c.p2_n_m_s() * s1;
+        let d2 = clutch_torque_n_m(c, t2, s2) + c.p1_m3() * t2 - c.p2_n_m_s() * s2;
         g * (d1 + d2)
     }
 
     /// Functions of φ whose zeros are the kinks of ψ on [−π/2, π/2].
     fn kink_functions(&self, phi: f64) -> [f64; 5] {
-        let a = &self.model.actuator;
-        let c = &a.clutch;
-        let geometry = &c.geometry;
-        let law = &c.fluid.yield_stress;
+        let a = &self.model.actuator();
+        let c = &a.clutch();
+        let geometry = &c.geometry();
+        let law = &c.fluid().yield_stress;
         let v = self.velocity_amplitude_rad_s * phi.cos();
         let (s1, s2) = a.slips_rad_s(v);
         let (h1, h2) = self.field.fields_a_m(phi);
@@ -153,14 +153,15 @@ impl CycleRollOff<'_> {
     /// slip of the largest field the circuit can reach, c·X·M/λ; clutch 2
     /// (slip −θ̇_m − G·v for v ≥ 0) only if θ̇_y,max > θ̇_m.
     fn active_window(&self) -> f64 {
-        let a = &self.model.actuator;
-        let c = &a.clutch;
+        let a = &self.model.actuator();
+        let c = &a.clutch();
         let max_field = self.field.max_field_a_m();
-        let y_max = c.yield_slip_rad_s(c.fluid.yield_stress.yield_stress_pa(max_field));
-        if y_max >= a.motor_speed_rad_s {
+        let y_max = c.yield_slip_rad_s(c.fluid().yield_stress.yield_stress_pa(max_field));
+        if y_max >= a.motor_speed_rad_s() {
             return FRAC_PI_2;
         }
-        let cos = (a.motor_speed_rad_s - y_max) / (a.gear_ratio * self.velocity_amplitude_rad_s);
+        let cos =
+            (a.motor_speed_rad_s() - y_max) / (a.gear_ratio() * self.velocity_amplitude_rad_s);
         if cos >= 1.0 {
             0.0
         } else {
@@ -276,7 +277,7 @@ mod tests {
             assert!((h1 - f.field1_a_m(phi)).abs() < 1e-9 * peak);
             assert!((h2 - f.field1_a_m(phi + PI)).abs() < 1e-9 * peak);
         }
-        let (lambda, c) = (model.magnetic.lambda1_per_s, model.magnetic.c1_per_m_s);
+        let (lambda, c) = (model.magnetic().lambda1_per_s, model.magnetic().c1_per_m_s);
         let rate = |phi: f64, h: f64| {
             let i = -x * (kp * phi.sin() + kd * w * phi.cos());
             (-lambda * h + c * i.max(0.0)) / w

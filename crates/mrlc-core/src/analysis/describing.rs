@@ -35,6 +35,7 @@ pub trait OddNonlinearity {
 
 /// How to evaluate a describing function numerically.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[non_exhaustive]
 pub struct DescribingOptions {
     /// Gauss–Legendre nodes per smooth piece of the quarter period in the
     /// coarse rule; the returned value uses twice as many. Default 8.

@@ -66,7 +66,10 @@ impl RollOffModel {
 
 /// How to predict.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[non_exhaustive]
 pub struct PredictionOptions {
+    /// The linear damping b_lin (E2). Default: [`Damping::Fluid`].
+    pub damping: Damping,
     /// Default: [`RollOffModel::ClutchLawAlongCycle`].
     pub roll_off: RollOffModel,
     /// Quadrature of the describing function. Default: its default.
@@ -79,6 +82,7 @@ pub struct PredictionOptions {
 impl Default for PredictionOptions {
     fn default() -> Self {
         PredictionOptions {
+            damping: Damping::Fluid,
             roll_off: RollOffModel::ClutchLawAlongCycle,
             describing: DescribingOptions::default(),
             amplitude_tolerance_rad_s: 1e-8,
@@ -125,12 +129,6 @@ pub struct Prediction {
 pub enum PredictionError {
     #[error(transparent)]
     Linear(#[from] LinearModelError),
-    #[error("{field} = {value} is out of range: allowed {allowed}")]
-    InvalidGain {
-        field: &'static str,
-        value: f64,
-        allowed: &'static str,
-    },
 }
 
 /// B*: the positive root of τ_T·B² + (J + τ_T·k_T·kd)·B + J·k_T·(kd − τ_T·kp),
@@ -165,7 +163,7 @@ pub fn field_at_peak_velocity_a_m(
     position_amplitude_rad: f64,
     frequency_rad_s: f64,
 ) -> f64 {
-    let (lambda, c) = (model.magnetic.lambda1_per_s, model.magnetic.c1_per_m_s);
+    let (lambda, c) = (model.magnetic().lambda1_per_s, model.magnetic().c1_per_m_s);
     let w = frequency_rad_s;
     let r = lambda / w;
     let magnitude = (kp * kp + (kd * w).powi(2)).sqrt();
@@ -187,19 +185,24 @@ struct Cycle<'a> {
 
 impl Cycle<'_> {
     fn roll_off(&self, velocity_amplitude: f64) -> RollOff {
+        self.roll_off_at(velocity_amplitude, self.omega)
+    }
+
+    /// The roll-off on the cycle of velocity amplitude A at frequency ω.
+    fn roll_off_at(&self, velocity_amplitude: f64, omega: f64) -> RollOff {
         let h = field_at_peak_velocity_a_m(
             self.model,
             self.kp,
             self.kd,
-            velocity_amplitude / self.omega,
-            self.omega,
+            velocity_amplitude / omega,
+            omega,
         );
-        let a = &self.model.actuator;
+        let a = &self.model.actuator();
         RollOff {
-            clutch: a.clutch,
-            motor_speed_rad_s: a.motor_speed_rad_s,
-            gear_ratio: a.gear_ratio,
-            yield_stress_pa: a.clutch.fluid.yield_stress.yield_stress_pa(h),
+            clutch: *a.clutch(),
+            motor_speed_rad_s: a.motor_speed_rad_s(),
+            gear_ratio: a.gear_ratio(),
+            yield_stress_pa: a.clutch().fluid().yield_stress.yield_stress_pa(h),
         }
     }
 
@@ -215,7 +218,7 @@ impl Cycle<'_> {
                 let g = r.gear_ratio;
                 let dz = ContinuousDeadZone {
                     threshold: r.shape().threshold_rad_s,
-                    slope: g * g * c.pre_yield_slope_n_m_s,
+                    slope: g * g * c.pre_yield_slope_n_m_s(),
                 };
                 super::describing::DescribingValue {
                     gain: dz.closed_form(velocity_amplitude),
@@ -227,42 +230,23 @@ impl Cycle<'_> {
     }
 }
 
-/// Predicts the limit cycle of `model` with gains kp (A/rad), kd (A·s/rad)
-/// and link damping `damping` (E2).
-pub fn predict(
-    model: &Model,
-    damping: Damping,
-    kp: f64,
-    kd: f64,
-    options: &PredictionOptions,
-) -> Result<Prediction, PredictionError> {
-    for (field, value) in [("kp", kp), ("kd", kd)] {
-        if !(value >= 0.0 && value.is_finite()) {
-            return Err(PredictionError::InvalidGain {
-                field,
-                value,
-                allowed: ">= 0 and finite",
-            });
-        }
-    }
-    let lin = LinearModel::new(model, damping)?;
-    let mut out = Prediction {
-        damping,
-        roll_off_model: options.roll_off,
-        b_lin_n_m_s: lin.b_lin_n_m_s,
-        hurwitz_stable: lin.hurwitz_stable(kp, kd),
-        limit_cycle: false,
-        critical_damping_n_m_s: None,
-        frequency_rad_s: None,
-        frequency_hz: None,
-        velocity_amplitude_rad_s: None,
-        amplitude_rad: None,
-        stable: None,
-        roll_off: None,
-        describing_error_n_m_s: None,
-        quadrature_damping_n_m_s: 0.0,
-        reason: String::new(),
-    };
+/// Predicts the limit cycle of `model` at its gains, with the link damping
+/// and roll-off model of `options`.
+///
+/// ```
+/// use mrlc_core::prelude::*;
+///
+/// let model = Preset::paper().model()?.with_gains(0.5, 0.0)?;
+/// let p = predict(&model, &PredictionOptions::default())?;
+/// assert!(p.limit_cycle && !p.hurwitz_stable);
+/// // docs/validation.md: within 3 % of the simulated 0.1970 Hz.
+/// assert!((p.frequency_hz.unwrap() / 0.1970 - 1.0).abs() < 0.03);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn predict(model: &Model, options: &PredictionOptions) -> Result<Prediction, PredictionError> {
+    let (kp, kd) = (model.kp_a_per_rad(), model.kd_a_s_per_rad());
+    let lin = LinearModel::new(model, options.damping)?;
+    let mut out = Prediction::without_cycle(&lin, options, kp, kd);
     let Some(b_star) = critical_damping_n_m_s(&lin, kp, kd) else {
         out.reason = format!(
             "kd ≥ τ_T·kp = {:.4} A·s/rad: no damping B ≥ 0 puts a root of p on the imaginary axis",
@@ -290,13 +274,50 @@ pub fn predict(
         rules: DescribingRules::new(&options.describing),
         kind: options.roll_off,
     };
+    let Some(frozen_amplitude) = frozen_amplitude(&cycle, b_star, options) else {
+        out.reason = format!(
+            "B* = {b_star:.4e} N·m·s exceeds every damping the roll-off reaches up to 4θ̇_m: no bounded cycle predicted (the loop may diverge)"
+        );
+        return Ok(out);
+    };
+    let (solution, note) = solve_cycle(&cycle, options, frozen_amplitude, b_star, &mut out);
+    record_cycle(&mut out, &cycle, solution, note);
+    Ok(out)
+}
+
+impl Prediction {
+    /// The linear part of a prediction, no cycle yet.
+    fn without_cycle(lin: &LinearModel, options: &PredictionOptions, kp: f64, kd: f64) -> Self {
+        Prediction {
+            damping: options.damping,
+            roll_off_model: options.roll_off,
+            b_lin_n_m_s: lin.b_lin_n_m_s,
+            hurwitz_stable: lin.hurwitz_stable(kp, kd),
+            limit_cycle: false,
+            critical_damping_n_m_s: None,
+            frequency_rad_s: None,
+            frequency_hz: None,
+            velocity_amplitude_rad_s: None,
+            amplitude_rad: None,
+            stable: None,
+            roll_off: None,
+            describing_error_n_m_s: None,
+            quadrature_damping_n_m_s: 0.0,
+            reason: String::new(),
+        }
+    }
+}
+
+/// The velocity amplitude solving B(A) = B* with the field frozen at peak
+/// velocity, rad/s; `None` when the roll-off never reaches B* up to 4θ̇_m/G.
+fn frozen_amplitude(cycle: &Cycle, b_star: f64, options: &PredictionOptions) -> Option<f64> {
     let excess = |a: f64| cycle.damping(a).0 - b_star;
     // B(A) = b_lin until A passes the roll-off threshold δ(A) (which moves
     // with the field, so A = δ(A) is solved first); from there the steps
     // grow geometrically (0.1 %, 0.2 %, ...) so the steep ramp is not
     // stepped over and the first crossing of B* is bracketed in a few
     // evaluations.
-    let speed = model.actuator.motor_speed_rad_s / model.actuator.gear_ratio;
+    let speed = cycle.model.actuator().link_speed_limit_rad_s();
     let onset_gap = |a: f64| a - cycle.roll_off(a).shape().threshold_rad_s;
     let onset = find_root(
         onset_gap,
@@ -307,79 +328,119 @@ pub fn predict(
         1e-12 * speed,
     );
     let (mut lo, mut f_lo) = (onset, excess(onset));
-    let mut bracket = None;
     let mut step = 1e-3;
     while lo < 4.0 * speed {
         let a = lo * (1.0 + step);
         let f = excess(a);
         if f_lo < 0.0 && f >= 0.0 {
-            bracket = Some((lo, a, f_lo, f));
-            break;
+            return Some(find_root(
+                excess,
+                lo,
+                a,
+                f_lo,
+                f,
+                options.amplitude_tolerance_rad_s,
+            ));
         }
         (lo, f_lo) = (a, f);
         step = (2.0 * step).min(0.05);
     }
-    let Some((a0, a1, f0, f1)) = bracket else {
-        out.reason = format!(
-            "B* = {b_star:.4e} N·m·s exceeds every damping the roll-off reaches up to 4θ̇_m: no bounded cycle predicted (the loop may diverge)"
-        );
-        return Ok(out);
-    };
-    let frozen_amp = find_root(excess, a0, a1, f0, f1, options.amplitude_tolerance_rad_s);
+    None
+}
+
+/// A solved cycle: velocity amplitude (rad/s), ω (rad/s), the in-phase
+/// damping B (N·m·s), the error of N(A) and dB/dA there.
+struct CycleSolution {
+    amplitude: f64,
+    omega: f64,
+    b_real: f64,
+    error: f64,
+    slope: f64,
+}
+
+/// The cycle of the chosen roll-off model: along the cycle (started from
+/// the frozen-field amplitude, falling back to it, named, if the complex
+/// balance does not converge) or frozen. Returns the note for the reason.
+fn solve_cycle(
+    cycle: &Cycle,
+    options: &PredictionOptions,
+    frozen_amplitude: f64,
+    b_star: f64,
+    out: &mut Prediction,
+) -> (CycleSolution, &'static str) {
     // The frozen-field answer's error and dB/dA: three more describing-function
     // evaluations, needed only when it is the answer.
-    let frozen = |amp: f64| {
-        let (_, error) = cycle.damping(amp);
-        let h = 1e-6 * amp;
-        let slope = (cycle.damping(amp + h).0 - cycle.damping(amp - h).0) / (2.0 * h);
-        (amp, omega, b_star, error, slope)
+    let frozen = |amplitude: f64| {
+        let (_, error) = cycle.damping(amplitude);
+        let h = 1e-6 * amplitude;
+        let slope = (cycle.damping(amplitude + h).0 - cycle.damping(amplitude - h).0) / (2.0 * h);
+        CycleSolution {
+            amplitude,
+            omega: cycle.omega,
+            b_real: b_star,
+            error,
+            slope,
+        }
     };
-    let mut note = "";
-    let along = (options.roll_off == RollOffModel::ClutchLawAlongCycle).then(|| {
-        along_cycle(
-            model,
-            &lin,
-            (kp, kd),
-            &cycle.rules,
-            (frozen_amp, omega),
-            options,
-        )
-    });
-    let (amp, omega, b_real, error, slope) = match along {
-        Some(Some(s)) => {
+    if options.roll_off != RollOffModel::ClutchLawAlongCycle {
+        return (frozen(frozen_amplitude), "");
+    }
+    let along = along_cycle(
+        cycle.model,
+        cycle.lin,
+        (cycle.kp, cycle.kd),
+        &cycle.rules,
+        (frozen_amplitude, cycle.omega),
+        options,
+    );
+    match along {
+        Some(s) => {
             out.quadrature_damping_n_m_s = s.b_imag;
             out.critical_damping_n_m_s = Some(s.b_real);
             out.frequency_rad_s = Some(s.omega);
             out.frequency_hz = Some(s.omega / (2.0 * PI));
-            (s.amplitude, s.omega, s.b_real, s.error, s.slope)
+            let solution = CycleSolution {
+                amplitude: s.amplitude,
+                omega: s.omega,
+                b_real: s.b_real,
+                error: s.error,
+                slope: s.slope,
+            };
+            (solution, "")
         }
-        Some(None) => {
+        None => {
             // Keep the frozen-field answer and say so in the output.
             out.roll_off_model = RollOffModel::ClutchLaw;
-            note = "; the along-cycle balance did not converge, so this is the frozen-field result";
-            frozen(frozen_amp)
+            (
+                frozen(frozen_amplitude),
+                "; the along-cycle balance did not converge, so this is the frozen-field result",
+            )
         }
-        None => frozen(frozen_amp),
-    };
-    let [a3, a2, a1c, a0c] = lin.characteristic_polynomial(kp, kd, b_real * (1.0 + 1e-6));
-    let hurwitz_above = a3 > 0.0 && a2 > 0.0 && a1c > 0.0 && a0c > 0.0 && a2 * a1c > a3 * a0c;
-    let stable = slope > 0.0 && hurwitz_above;
+    }
+}
+
+/// Fills in the cycle and its stability (Loeb: dB/dA > 0 and p Hurwitz for
+/// B just above B*).
+fn record_cycle(out: &mut Prediction, cycle: &Cycle, s: CycleSolution, note: &str) {
+    let above = s.b_real * (1.0 + 1e-6);
+    let stable = s.slope > 0.0 && cycle.lin.hurwitz_stable_with(cycle.kp, cycle.kd, above);
     out.limit_cycle = true;
-    out.velocity_amplitude_rad_s = Some(amp);
-    out.amplitude_rad = Some(amp / omega);
+    out.velocity_amplitude_rad_s = Some(s.amplitude);
+    out.amplitude_rad = Some(s.amplitude / s.omega);
     out.stable = Some(stable);
-    out.roll_off = Some(Cycle { omega, ..cycle }.roll_off(amp).shape());
-    out.describing_error_n_m_s = Some(error);
+    out.roll_off = Some(cycle.roll_off_at(s.amplitude, s.omega).shape());
+    out.describing_error_n_m_s = Some(s.error);
     out.reason = format!(
-        "b_lin = {:.4e} < B* = {b_real:.4e} N·m·s, reached by the roll-off at A = {amp:.4} rad/s ({}){note}",
-        lin.b_lin_n_m_s,
+        "b_lin = {:.4e} < B* = {:.4e} N·m·s, reached by the roll-off at A = {:.4} rad/s ({}){note}",
+        cycle.lin.b_lin_n_m_s,
+        s.b_real,
+        s.amplitude,
         if stable {
             "dB/dA > 0: stable"
         } else {
             "dB/dA ≤ 0: unstable"
         }
     );
-    Ok(out)
 }
 
 #[cfg(test)]
@@ -429,7 +490,7 @@ mod tests {
         // by the trapezoid rule on 200 000 points.
         let model = paper();
         let (kp, kd, x, w) = (0.7, 0.012, 1.9, 1.4);
-        let (lambda, c) = (model.magnetic.lambda1_per_s, model.magnetic.c1_per_m_s);
+        let (lambda, c) = (model.magnetic().lambda1_per_s, model.magnetic().c1_per_m_s);
         let period = 2.0 * PI / w;
         let n = 200_000;
         let du = period / n as f64;
@@ -448,10 +509,7 @@ mod tests {
     #[test]
     fn paper_preset_at_kp_half_predicts_a_stable_cycle() {
         let p = predict(
-            &paper(),
-            Damping::Fluid,
-            0.5,
-            0.0,
+            &paper().with_gains(0.5, 0.0).unwrap(),
             &PredictionOptions::default(),
         )
         .unwrap();
@@ -459,10 +517,7 @@ mod tests {
         assert_eq!(p.stable, Some(true));
         assert!(p.describing_error_n_m_s.unwrap() < 1e-10);
         let p = predict(
-            &paper(),
-            Damping::Fluid,
-            0.1,
-            0.0,
+            &paper().with_gains(0.1, 0.0).unwrap(),
             &PredictionOptions::default(),
         )
         .unwrap();
@@ -471,16 +526,7 @@ mod tests {
 
     #[test]
     fn negative_gains_are_refused_with_their_name() {
-        let e = predict(
-            &paper(),
-            Damping::Fluid,
-            -1.0,
-            0.0,
-            &PredictionOptions::default(),
-        );
-        assert!(matches!(
-            e,
-            Err(PredictionError::InvalidGain { field: "kp", .. })
-        ));
+        let e = paper().with_gains(-1.0, 0.0).unwrap_err();
+        assert_eq!(e.field, "kp");
     }
 }

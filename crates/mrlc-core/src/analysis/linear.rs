@@ -80,7 +80,7 @@ pub struct LinearModel {
 
 impl LinearModel {
     pub fn new(model: &Model, damping: Damping) -> Result<Self, LinearModelError> {
-        let m = &model.magnetic;
+        let m = &model.magnetic();
         if m.lambda1_per_s != m.lambda2_per_s || m.c1_per_m_s != m.c2_per_m_s {
             return Err(LinearModelError::UnequalCircuits {
                 lambda1: m.lambda1_per_s,
@@ -89,21 +89,21 @@ impl LinearModel {
                 c2: m.c2_per_m_s,
             });
         }
-        let a = &model.actuator;
-        let g = a.gear_ratio;
-        let nu = a.clutch.fluid.yield_stress.slope_at_zero_pa_per_a_m();
+        let a = &model.actuator();
+        let g = a.gear_ratio();
+        let nu = a.clutch().fluid().yield_stress.slope_at_zero_pa_per_a_m();
         let b_lin = match damping {
-            Damping::Paper => model.viscous_friction_n_m_s,
-            Damping::Fluid => model.viscous_friction_n_m_s + 2.0 * g * g * a.clutch.p2_n_m_s,
+            Damping::Paper => model.viscous_friction_n_m_s(),
+            Damping::Fluid => model.viscous_friction_n_m_s() + 2.0 * g * g * a.clutch().p2_n_m_s(),
         };
         Ok(LinearModel {
             damping,
-            k_t_n_m_per_a: g * a.clutch.p1_m3 * nu * m.c1_per_m_s / m.lambda1_per_s,
+            k_t_n_m_per_a: g * a.clutch().p1_m3() * nu * m.c1_per_m_s / m.lambda1_per_s,
             tau_t_s: 1.0 / m.lambda1_per_s,
-            inertia_kg_m2: model.inertia_kg_m2,
+            inertia_kg_m2: model.inertia_kg_m2(),
             b_lin_n_m_s: b_lin,
             k_l: 1.0 / b_lin,
-            tau_l_s: model.inertia_kg_m2 / b_lin,
+            tau_l_s: model.inertia_kg_m2() / b_lin,
         })
     }
 
@@ -123,7 +123,13 @@ impl LinearModel {
     /// Routh–Hurwitz on p with B = b_lin (model.md §8): all coefficients
     /// positive and (J + b_lin·τ_T)(b_lin + k_T·kd) > J·τ_T·k_T·kp.
     pub fn hurwitz_stable(&self, kp: f64, kd: f64) -> bool {
-        let [a3, a2, a1, a0] = self.characteristic_polynomial(kp, kd, self.b_lin_n_m_s);
+        self.hurwitz_stable_with(kp, kd, self.b_lin_n_m_s)
+    }
+
+    /// Routh–Hurwitz on p with link damping B = `damping_n_m_s`: all
+    /// coefficients positive and a2·a1 > a3·a0.
+    pub fn hurwitz_stable_with(&self, kp: f64, kd: f64, damping_n_m_s: f64) -> bool {
+        let [a3, a2, a1, a0] = self.characteristic_polynomial(kp, kd, damping_n_m_s);
         a3 > 0.0 && a2 > 0.0 && a1 > 0.0 && a0 > 0.0 && a2 * a1 > a3 * a0
     }
 }

@@ -1,5 +1,6 @@
 //! Analysis of the loop without simulating it (model.md §5–8).
 
+pub mod bounds;
 pub mod conditions;
 pub mod cycle_balance;
 pub mod cycle_roll_off;
@@ -10,4 +11,9 @@ pub mod paper_eqs;
 pub mod roll_off;
 pub mod simulated_boundary;
 
-pub use linear::{Damping, LinearModel};
+pub use bounds::{kd_min, kp_max, simulated_kd_min, simulated_kp_max, BoundError, Method};
+pub use harmonic_balance::{predict, Prediction, PredictionError, PredictionOptions, RollOffModel};
+pub use linear::{Damping, LinearModel, LinearModelError};
+pub use simulated_boundary::{
+    BoundaryOptions, BoundaryOutcome, BoundaryStatus, Probe, SearchedGain, SimulatedBoundary,
+};

@@ -69,6 +69,13 @@ pub struct PaperPrediction {
 }
 
 /// Eq. 25's coefficients p0..p4 as printed.
+/// Eq. 30 with E1 (k_l = 1/b_lin): ω ≈ √(kp·k_T·k_l/τ_l) = √(kp·k_T/J), in
+/// Hz: the undamped natural frequency, an approximation of the cycle's.
+pub fn eq30_frequency_hz(lin: &LinearModel, kp: f64) -> f64 {
+    (kp * lin.k_t_n_m_per_a / lin.inertia_kg_m2).sqrt() / (2.0 * std::f64::consts::PI)
+}
+
+/// The coefficients of eq. 25 as printed.
 pub fn eq25_quartic(lin: &LinearModel, kp: f64, kd: f64) -> [f64; 5] {
     let (kt, kl, tl, tt) = (lin.k_t_n_m_per_a, lin.k_l, lin.tau_l_s, lin.tau_t_s);
     let ktl = kt * kl;

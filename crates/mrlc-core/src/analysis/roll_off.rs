@@ -67,7 +67,7 @@ impl RollOff {
             yield_stress_pa: self.yield_stress_pa,
             yield_slip_rad_s: ys,
             threshold_rad_s: ((self.motor_speed_rad_s - ys) / self.gear_ratio).max(0.0),
-            loss_at_motor_speed_n_m: self.clutch.p1_m3 * self.yield_stress_pa * self.gear_ratio,
+            loss_at_motor_speed_n_m: self.clutch.p1_m3() * self.yield_stress_pa * self.gear_ratio,
         }
     }
 }
@@ -78,7 +78,7 @@ impl OddNonlinearity for RollOff {
         let slip = self.motor_speed_rad_s - g * input.abs();
         let c = &self.clutch;
         let full = clutch_torque_n_m(c, self.yield_stress_pa, slip);
-        let post_yield = c.p1_m3 * self.yield_stress_pa + c.p2_n_m_s * slip;
+        let post_yield = c.p1_m3() * self.yield_stress_pa + c.p2_n_m_s() * slip;
         input.signum() * g * (full - post_yield)
     }
 
@@ -87,7 +87,7 @@ impl OddNonlinearity for RollOff {
     fn breakpoints(&self) -> Vec<f64> {
         let c = &self.clutch;
         let ys = c.yield_slip_rad_s(self.yield_stress_pa);
-        let inner = ys * c.geometry.inner_radius_m / c.geometry.outer_radius_m;
+        let inner = ys * c.geometry().inner_radius_m / c.geometry().outer_radius_m;
         [-ys, -inner, 0.0, inner, ys]
             .iter()
             .map(|s| (self.motor_speed_rad_s - s) / self.gear_ratio)
@@ -105,8 +105,8 @@ mod tests {
     fn roll_off(tau_y: f64) -> RollOff {
         let m = Preset::paper().model().unwrap();
         RollOff {
-            clutch: m.actuator.clutch,
-            motor_speed_rad_s: m.actuator.motor_speed_rad_s,
+            clutch: *m.actuator().clutch(),
+            motor_speed_rad_s: m.actuator().motor_speed_rad_s(),
             gear_ratio: 1.0,
             yield_stress_pa: tau_y,
         }
@@ -117,13 +117,13 @@ mod tests {
         // T = ℘1(τ_y1 − τ_y2) − 2℘2·v + ψ(v) when only clutch 1 has a field
         // and v > 0 (the other clutch slips at −θ̇_m − v, post-yield).
         let m = Preset::paper().model().unwrap();
-        let a = m.actuator;
+        let a = *m.actuator();
         let h = 3000.0;
-        let tau_y = a.clutch.fluid.yield_stress.yield_stress_pa(h);
+        let tau_y = a.clutch().fluid().yield_stress.yield_stress_pa(h);
         let r = roll_off(tau_y);
         for v in [0.0, 1.0, 2.7, 2.95, 3.0, 3.1, 4.0] {
             let full = a.torque(h, 0.0, v).total_n_m();
-            let split = a.clutch.p1_m3 * tau_y - 2.0 * a.clutch.p2_n_m_s * v + r.output(v);
+            let split = a.clutch().p1_m3() * tau_y - 2.0 * a.clutch().p2_n_m_s() * v + r.output(v);
             assert!((full - split).abs() < 1e-12, "v = {v}: {full} vs {split}");
         }
     }
@@ -154,7 +154,7 @@ mod tests {
         let c = r.clutch;
         let dz = ContinuousDeadZone {
             threshold: r.shape().threshold_rad_s,
-            slope: c.pre_yield_slope_n_m_s - c.p2_n_m_s,
+            slope: c.pre_yield_slope_n_m_s() - c.p2_n_m_s(),
         };
         let a = 2.99;
         let o = DescribingOptions::default();

@@ -23,13 +23,16 @@
 //! slow geometric decay (three periods suffice), but on the oscillating side
 //! a slowly growing motion is only judged once it has reached the roll-off.
 
+use super::conditions::{hurwitz_kd_min, hurwitz_kp_max};
 use super::linear::{Damping, LinearModel};
 use crate::classify::{classify, Class, ClassifierOptions};
 use crate::model::Model;
 use crate::simulate::{simulate, Scenario, SimulationError, SimulationOptions};
+use crate::validate::{check, non_negative, positive, OutOfRange};
 use serde::{Deserialize, Serialize};
 
-/// Which gain is searched, the other held.
+/// Which gain was searched, and the other gain's value (held, from the
+/// model).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum SearchedGain {
@@ -39,12 +42,39 @@ pub enum SearchedGain {
     Kp { kd_a_s_per_rad: f64 },
 }
 
+impl SearchedGain {
+    /// kd searched at the model's kp (`kd = true`), or kp at the model's kd.
+    fn of(model: &Model, kd: bool) -> Self {
+        if kd {
+            SearchedGain::Kd {
+                kp_a_per_rad: model.kp_a_per_rad(),
+            }
+        } else {
+            SearchedGain::Kp {
+                kd_a_s_per_rad: model.kd_a_s_per_rad(),
+            }
+        }
+    }
+
+    /// The model with the searched gain set to `gain`.
+    fn model_at(&self, model: &Model, gain: f64) -> Result<Model, OutOfRange> {
+        match *self {
+            SearchedGain::Kd { kp_a_per_rad } => model.with_gains(kp_a_per_rad, gain),
+            SearchedGain::Kp { kd_a_s_per_rad } => model.with_gains(gain, kd_a_s_per_rad),
+        }
+    }
+}
+
 /// How to search.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct BoundaryOptions {
     /// Initial bracket (low, high) on the searched gain; widened (low halved,
     /// high doubled, up to 6 times) until its ends fall on the two sides.
-    pub bracket: (f64, f64),
+    /// Default `None`: from the exact boundary with fluid damping
+    /// (0.5× and 2× it; (0, 0.01) A·s/rad when kd_min is 0, and (0, 0.01)
+    /// or (0.05, 1) when the linear analysis does not apply).
+    pub bracket: Option<(f64, f64)>,
     /// Bisection stops when the bracket is narrower than this, in the gain's
     /// unit. Default 1e-4.
     pub tolerance: f64,
@@ -56,15 +86,16 @@ pub struct BoundaryOptions {
     pub initial_position_rad: Option<f64>,
     /// Longest run an undetermined probe is extended to, s. Default 1600.
     pub max_end_s: f64,
+    /// How each probe is integrated. Default: its default.
     pub simulation: SimulationOptions,
+    /// How each probe is classified. Default: its default.
     pub classifier: ClassifierOptions,
 }
 
-impl BoundaryOptions {
-    /// Defaults with the given initial bracket.
-    pub fn with_bracket(low: f64, high: f64) -> Self {
+impl Default for BoundaryOptions {
+    fn default() -> Self {
         BoundaryOptions {
-            bracket: (low, high),
+            bracket: None,
             tolerance: 1e-4,
             scenario: Scenario {
                 end_s: 200.0,
@@ -87,15 +118,28 @@ pub struct Probe {
     pub end_s: f64,
 }
 
-/// How the search ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum BoundaryStatus {
-    /// Bracketed to the tolerance.
-    Found,
-    /// A probe stayed undetermined; the bracket is as narrow as the decided
-    /// probes make it.
-    Undetermined,
+/// How the search ended, with what each ending knows.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum BoundaryOutcome {
+    /// Bracketed to the tolerance: the boundary is `gain`, the midpoint of
+    /// the final bracket [`oscillating_gain`, `settled_gain`] (in either
+    /// order).
+    Found {
+        /// Midpoint of the final bracket.
+        gain: f64,
+        /// The bracket end that oscillated.
+        oscillating_gain: f64,
+        /// The bracket end that settled.
+        settled_gain: f64,
+    },
+    /// A probe stayed undetermined; the nearest decided gains on each side,
+    /// where there are any.
+    Undetermined {
+        /// Nearest gain that oscillated.
+        oscillating_gain: Option<f64>,
+        /// Nearest gain that settled.
+        settled_gain: Option<f64>,
+    },
     /// No bracket with one end on each side was found.
     NotBracketed,
     /// The low end of the bracket is 0 and already settles: no oscillation
@@ -103,29 +147,70 @@ pub enum BoundaryStatus {
     SettledAtZero,
 }
 
-impl BoundaryStatus {
-    /// The serialised name.
-    pub fn as_str(&self) -> &'static str {
+/// The serialised name of an outcome (`status` in JSON).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BoundaryStatus {
+    /// [`BoundaryOutcome::Found`].
+    Found,
+    /// [`BoundaryOutcome::Undetermined`].
+    Undetermined,
+    /// [`BoundaryOutcome::NotBracketed`].
+    NotBracketed,
+    /// [`BoundaryOutcome::SettledAtZero`].
+    SettledAtZero,
+}
+
+impl BoundaryOutcome {
+    /// The boundary gain: the bracket's midpoint when found, 0 when settled
+    /// at zero, otherwise none.
+    pub fn gain(&self) -> Option<f64> {
+        match *self {
+            BoundaryOutcome::Found { gain, .. } => Some(gain),
+            BoundaryOutcome::SettledAtZero => Some(0.0),
+            _ => None,
+        }
+    }
+
+    /// The nearest gains that oscillated and settled.
+    pub fn sides(&self) -> (Option<f64>, Option<f64>) {
+        match *self {
+            BoundaryOutcome::Found {
+                oscillating_gain,
+                settled_gain,
+                ..
+            } => (Some(oscillating_gain), Some(settled_gain)),
+            BoundaryOutcome::Undetermined {
+                oscillating_gain,
+                settled_gain,
+            } => (oscillating_gain, settled_gain),
+            _ => (None, None),
+        }
+    }
+
+    /// The status name of this outcome.
+    pub fn status(&self) -> BoundaryStatus {
         match self {
-            BoundaryStatus::Found => "found",
-            BoundaryStatus::Undetermined => "undetermined",
-            BoundaryStatus::NotBracketed => "not_bracketed",
-            BoundaryStatus::SettledAtZero => "settled_at_zero",
+            BoundaryOutcome::Found { .. } => BoundaryStatus::Found,
+            BoundaryOutcome::Undetermined { .. } => BoundaryStatus::Undetermined,
+            BoundaryOutcome::NotBracketed => BoundaryStatus::NotBracketed,
+            BoundaryOutcome::SettledAtZero => BoundaryStatus::SettledAtZero,
         }
     }
 }
 
 /// The boundary by simulation.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+///
+/// Serialised flat, as `{searched, status, gain, oscillating_gain,
+/// settled_gain, tolerance, simulations, probes}`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(into = "BoundaryRecord")]
 pub struct SimulatedBoundary {
+    /// Which gain was searched, at which value of the other.
     pub searched: SearchedGain,
-    pub status: BoundaryStatus,
-    /// Midpoint of the final bracket (None unless bracketed).
-    pub gain: Option<f64>,
-    /// Nearest gain that oscillated.
-    pub oscillating_gain: Option<f64>,
-    /// Nearest gain that settled.
-    pub settled_gain: Option<f64>,
+    /// How the search ended.
+    pub outcome: BoundaryOutcome,
+    /// The bisection tolerance, in the gain's unit.
     pub tolerance: f64,
     /// Simulations run, extensions included.
     pub simulations: usize,
@@ -133,17 +218,53 @@ pub struct SimulatedBoundary {
     pub probes: Vec<Probe>,
 }
 
+impl SimulatedBoundary {
+    /// The boundary gain, see [`BoundaryOutcome::gain`].
+    pub fn gain(&self) -> Option<f64> {
+        self.outcome.gain()
+    }
+}
+
+/// The flat JSON form of a [`SimulatedBoundary`].
+#[derive(Serialize)]
+struct BoundaryRecord {
+    searched: SearchedGain,
+    status: BoundaryStatus,
+    gain: Option<f64>,
+    oscillating_gain: Option<f64>,
+    settled_gain: Option<f64>,
+    tolerance: f64,
+    simulations: usize,
+    probes: Vec<Probe>,
+}
+
+impl From<SimulatedBoundary> for BoundaryRecord {
+    fn from(b: SimulatedBoundary) -> Self {
+        let (oscillating_gain, settled_gain) = b.outcome.sides();
+        BoundaryRecord {
+            searched: b.searched,
+            status: b.outcome.status(),
+            gain: b.outcome.gain(),
+            oscillating_gain,
+            settled_gain,
+            tolerance: b.tolerance,
+            simulations: b.simulations,
+            probes: b.probes,
+        }
+    }
+}
+
 /// θ0 = 1.5·(θ̇_m/G)/ω0 with ω0 = √(k_T·kp/(J + b_lin·τ_T)) (fluid damping;
 /// the undamped natural frequency when the analysis does not apply).
 fn rolling_start_rad(model: &Model) -> f64 {
-    let a = &model.actuator;
-    let kp = model.controller.kp_a_per_rad;
+    let a = &model.actuator();
+    let kp = model.controller().kp_a_per_rad;
     let omega = match LinearModel::new(model, Damping::Fluid) {
         Ok(l) => (l.k_t_n_m_per_a * kp / (l.inertia_kg_m2 + l.b_lin_n_m_s * l.tau_t_s)).sqrt(),
         Err(_) => 0.0,
     };
     if omega > 0.0 {
-        1.5 * a.motor_speed_rad_s / (a.gear_ratio * omega)
+        1.5 * a.motor_speed_rad_s() / (a.gear_ratio() * omega)
     } else {
         Scenario::default().initial_state[0]
     }
@@ -152,99 +273,127 @@ fn rolling_start_rad(model: &Model) -> f64 {
 impl BoundaryOptions {
     /// Checks the search settings (and the run they use) before any run.
     pub fn validate(&self) -> Result<(), SimulationError> {
-        let invalid = |field, value, allowed| {
-            Err(SimulationError::InvalidOption {
-                field,
-                value,
-                allowed,
-            })
-        };
-        let (low, high) = self.bracket;
-        if !(low >= 0.0 && low.is_finite()) {
-            return invalid("bracket low", low, ">= 0 and finite");
+        if let Some((low, high)) = self.bracket {
+            non_negative("bracket low", low, "")?;
+            check(
+                "bracket high",
+                high,
+                high > low && high.is_finite(),
+                "> bracket low and finite",
+            )?;
         }
-        if !(high > low && high.is_finite()) {
-            return invalid("bracket high", high, "> bracket low and finite");
-        }
-        if !(self.tolerance > 0.0 && self.tolerance.is_finite()) {
-            return invalid("tolerance", self.tolerance, "> 0 and finite");
-        }
-        if self.max_end_s.is_nan() || self.max_end_s < self.scenario.end_s {
-            return invalid("max_end_s", self.max_end_s, ">= the scenario's end_s");
-        }
+        positive("tolerance", self.tolerance, "")?;
+        check(
+            "max_end_s",
+            self.max_end_s,
+            self.max_end_s >= self.scenario.end_s,
+            ">= the scenario's end_s",
+        )?;
         self.scenario.validate()?;
         self.simulation.validate()
     }
+
+    /// The bracket to start from: the given one, or one around the exact
+    /// boundary with fluid damping.
+    fn initial_bracket(&self, model: &Model, searched: SearchedGain) -> (f64, f64) {
+        if let Some(bracket) = self.bracket {
+            return bracket;
+        }
+        let exact = LinearModel::new(model, Damping::Fluid)
+            .ok()
+            .map(|lin| match searched {
+                SearchedGain::Kd { kp_a_per_rad } => hurwitz_kd_min(&lin, kp_a_per_rad),
+                SearchedGain::Kp { kd_a_s_per_rad } => hurwitz_kp_max(&lin, kd_a_s_per_rad),
+            });
+        match (searched, exact) {
+            (_, Some(e)) if e > 0.0 && e.is_finite() => (0.5 * e, 2.0 * e),
+            (SearchedGain::Kd { .. }, _) => (0.0, 0.01),
+            (SearchedGain::Kp { .. }, _) => (0.05, 1.0),
+        }
+    }
 }
 
-/// Finds the boundary on the searched gain.
-pub fn simulated_boundary(
-    model: &Model,
+/// Runs and classifies the probes of one search, keeping their record.
+struct Prober<'a> {
+    model: &'a Model,
     searched: SearchedGain,
-    options: &BoundaryOptions,
-) -> Result<SimulatedBoundary, SimulationError> {
-    options.validate()?;
-    let mut simulations = 0;
-    let mut probes = Vec::new();
-    let mut probe = |gain: f64| -> Result<Class, SimulationError> {
-        let m = match searched {
-            SearchedGain::Kd { kp_a_per_rad } => model.with_gains(kp_a_per_rad, gain),
-            SearchedGain::Kp { kd_a_s_per_rad } => model.with_gains(gain, kd_a_s_per_rad),
-        };
-        let mut scenario = options.scenario;
-        match options.initial_position_rad {
-            Some(x) => scenario.initial_state = [x, 0.0, 0.0, 0.0],
-            None => scenario.initial_state = [rolling_start_rad(&m), 0.0, 0.0, 0.0],
-        }
+    options: &'a BoundaryOptions,
+    simulations: usize,
+    probes: Vec<Probe>,
+}
+
+impl Prober<'_> {
+    /// Which side `gain` is on: `Some(true)` settled, `Some(false)`
+    /// oscillating, `None` undetermined after the longest run allowed.
+    fn settles(&mut self, gain: f64) -> Result<Option<bool>, SimulationError> {
+        let m = self.searched.model_at(self.model, gain)?;
+        let mut scenario = self.options.scenario;
+        let start = self
+            .options
+            .initial_position_rad
+            .unwrap_or_else(|| rolling_start_rad(&m));
+        scenario.initial_state = [start, 0.0, 0.0, 0.0];
         loop {
-            let sim = simulate(&m, &scenario, &options.simulation, |_| {})?;
-            simulations += 1;
-            let class = classify(&sim, &options.classifier).class;
-            if class != Class::Undetermined || scenario.end_s * 2.0 > options.max_end_s {
-                probes.push(Probe {
+            let sim = simulate(&m, &scenario, &self.options.simulation, |_| {})?;
+            self.simulations += 1;
+            let class = classify(&sim, &self.options.classifier).class;
+            if class != Class::Undetermined || scenario.end_s * 2.0 > self.options.max_end_s {
+                self.probes.push(Probe {
                     gain,
                     class,
                     end_s: scenario.end_s,
                 });
-                return Ok(class);
+                return Ok(match class {
+                    Class::Converged => Some(true),
+                    Class::LimitCycle | Class::Diverged => Some(false),
+                    Class::Undetermined => None,
+                });
             }
             scenario.end_s *= 2.0;
         }
-    };
-    // Orientation: for kd the settled side is high, for kp it is low.
-    let settled_high = matches!(searched, SearchedGain::Kd { .. });
-    let side = |class: Class| match class {
-        Class::Converged => Some(true),
-        Class::LimitCycle | Class::Diverged => Some(false),
-        Class::Undetermined => None,
-    };
-    let (mut low, mut high) = options.bracket;
-    let mut status = BoundaryStatus::NotBracketed;
-    let (mut oscillating, mut settled) = (None, None);
-    // Each end's verdict, kept until that end moves (no run is repeated).
+    }
+}
+
+/// Where the bracketing phase ended.
+enum Bracketing {
+    /// (low, high) with one end on each side.
+    Bracket(f64, f64),
+    /// Ended without a bracket, with this outcome.
+    Ended(BoundaryOutcome),
+}
+
+/// Widens the bracket (low halved, high doubled, up to 6 times) until its
+/// ends fall on the two sides; each end's verdict is kept until it moves.
+fn bracket(
+    prober: &mut Prober,
+    settled_high: bool,
+    (mut low, mut high): (f64, f64),
+) -> Result<Bracketing, SimulationError> {
     let (mut known_low, mut known_high) = (None, None);
     for _ in 0..=6 {
         let c_low = match known_low {
             Some(c) => c,
-            None => *known_low.insert(side(probe(low)?)),
+            None => *known_low.insert(prober.settles(low)?),
         };
         let c_high = match known_high {
             Some(c) => c,
-            None => *known_high.insert(side(probe(high)?)),
+            None => *known_high.insert(prober.settles(high)?),
         };
         let low_ok = c_low == Some(!settled_high);
         let high_ok = c_high == Some(settled_high);
         if low_ok && high_ok {
-            status = BoundaryStatus::Found;
-            break;
+            return Ok(Bracketing::Bracket(low, high));
         }
         if low == 0.0 && settled_high && c_low == Some(true) {
-            status = BoundaryStatus::SettledAtZero;
-            break;
+            return Ok(Bracketing::Ended(BoundaryOutcome::SettledAtZero));
         }
         if c_low.is_none() || c_high.is_none() {
-            status = BoundaryStatus::Undetermined;
-            break;
+            let decided =
+                |end: f64, c: Option<bool>, settled: bool| (c == Some(settled)).then_some(end);
+            return Ok(Bracketing::Ended(BoundaryOutcome::Undetermined {
+                oscillating_gain: decided(low, c_low, false).or(decided(high, c_high, false)),
+                settled_gain: decided(low, c_low, true).or(decided(high, c_high, true)),
+            }));
         }
         if !low_ok {
             low *= 0.5;
@@ -255,39 +404,71 @@ pub fn simulated_boundary(
             known_high = None;
         }
     }
-    let bracketed = status == BoundaryStatus::Found;
-    if bracketed {
-        while high - low > options.tolerance {
-            let mid = 0.5 * (low + high);
-            match side(probe(mid)?) {
-                Some(s) if s == settled_high => high = mid,
-                Some(_) => low = mid,
-                None => {
-                    status = BoundaryStatus::Undetermined;
-                    break;
-                }
-            }
-        }
-        let (o, s) = if settled_high {
+    Ok(Bracketing::Ended(BoundaryOutcome::NotBracketed))
+}
+
+/// Bisects a bracket down to the tolerance.
+fn bisect(
+    prober: &mut Prober,
+    settled_high: bool,
+    (mut low, mut high): (f64, f64),
+) -> Result<BoundaryOutcome, SimulationError> {
+    let orient = |low: f64, high: f64| {
+        if settled_high {
             (low, high)
         } else {
             (high, low)
-        };
-        oscillating = Some(o);
-        settled = Some(s);
+        }
+    };
+    while high - low > prober.options.tolerance {
+        let mid = 0.5 * (low + high);
+        match prober.settles(mid)? {
+            Some(s) if s == settled_high => high = mid,
+            Some(_) => low = mid,
+            None => {
+                let (o, s) = orient(low, high);
+                return Ok(BoundaryOutcome::Undetermined {
+                    oscillating_gain: Some(o),
+                    settled_gain: Some(s),
+                });
+            }
+        }
     }
+    let (oscillating_gain, settled_gain) = orient(low, high);
+    Ok(BoundaryOutcome::Found {
+        gain: 0.5 * (low + high),
+        oscillating_gain,
+        settled_gain,
+    })
+}
+
+/// Finds the boundary on kd (`kd = true`: kd_min at the model's kp) or on
+/// kp (kp_max at the model's kd) by bracketing and bisection.
+pub(crate) fn search(
+    model: &Model,
+    kd: bool,
+    options: &BoundaryOptions,
+) -> Result<SimulatedBoundary, SimulationError> {
+    options.validate()?;
+    let searched = SearchedGain::of(model, kd);
+    let start = options.initial_bracket(model, searched);
+    let mut prober = Prober {
+        model,
+        searched,
+        options,
+        simulations: 0,
+        probes: Vec::new(),
+    };
+    // Orientation: for kd the settled side is high, for kp it is low.
+    let outcome = match bracket(&mut prober, kd, start)? {
+        Bracketing::Bracket(low, high) => bisect(&mut prober, kd, (low, high))?,
+        Bracketing::Ended(outcome) => outcome,
+    };
     Ok(SimulatedBoundary {
         searched,
-        status,
-        gain: if status == BoundaryStatus::SettledAtZero {
-            Some(0.0)
-        } else {
-            bracketed.then_some(0.5 * (low + high))
-        },
-        oscillating_gain: oscillating,
-        settled_gain: settled,
+        outcome,
         tolerance: options.tolerance,
-        simulations,
-        probes,
+        simulations: prober.simulations,
+        probes: prober.probes,
     })
 }

@@ -37,10 +37,12 @@ use super::signal::{
     common_slope, common_slope_xy, mean_and_std, quantile, quantiles, refined_extreme,
     zero_of_line, RunningMean,
 };
+use crate::validate::{at_least, check, finite, open_unit, positive, OutOfRange};
 use serde::{Deserialize, Serialize};
 
 /// Settings of the estimator.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[non_exhaustive]
 pub struct CycleOptions {
     /// Half-width of the Schmitt trigger's band, as a fraction of the cycle's
     /// half-range (amplitude). Must exceed the noise and quantisation
@@ -146,46 +148,27 @@ pub enum MeasureError {
         /// 100·(A_last/A_before − 1); 0 with fewer than two cycles.
         last_change_percent: f64,
     },
-    #[error("{field} = {value} is out of range: allowed {allowed}")]
-    InvalidOption {
-        field: &'static str,
-        value: f64,
-        allowed: &'static str,
-    },
+    #[error(transparent)]
+    OutOfRange(#[from] OutOfRange),
 }
 
 const MIN_SAMPLES: usize = 16;
 
 impl CycleOptions {
     pub fn validate(&self) -> Result<(), MeasureError> {
-        let bad = |field, value: f64, allowed| MeasureError::InvalidOption {
-            field,
-            value,
-            allowed,
-        };
-        let h = self.hysteresis_fraction;
-        if !(h > 0.0 && h < 1.0) {
-            return Err(bad("hysteresis_fraction", h, "in (0, 1)"));
-        }
-        let s = self.steady_tolerance;
-        if !(s > 0.0 && s.is_finite()) {
-            return Err(bad("steady_tolerance", s, "> 0 and finite"));
-        }
-        let s = self.steady_floor;
-        if !(s > 0.0 && s.is_finite()) {
-            return Err(bad("steady_floor", s, "> 0 and finite"));
-        }
-        if self.min_cycles < 2 {
-            return Err(bad("min_cycles", self.min_cycles as f64, ">= 2"));
-        }
+        open_unit("hysteresis_fraction", self.hysteresis_fraction)?;
+        positive("steady_tolerance", self.steady_tolerance, "")?;
+        positive("steady_floor", self.steady_floor, "")?;
+        at_least("min_cycles", self.min_cycles, 2)?;
         let w = self.peak_window_fraction;
-        if !(w > 0.0 && w <= 0.25) {
-            return Err(bad("peak_window_fraction", w, "in (0, 0.25]"));
-        }
+        check(
+            "peak_window_fraction",
+            w,
+            w > 0.0 && w <= 0.25,
+            "in (0, 0.25]",
+        )?;
         if let Some(t) = self.skip_before_s {
-            if !t.is_finite() {
-                return Err(bad("skip_before_s", t, "finite"));
-            }
+            finite("skip_before_s", t)?;
         }
         Ok(())
     }

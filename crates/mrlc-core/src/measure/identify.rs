@@ -25,6 +25,7 @@
 //! limit: it gives a but says nothing about τ_T, and predicts f ∝ √kp. It is
 //! fitted beside the corrected relations for comparison.
 
+use crate::validate::{non_negative, positive, OutOfRange};
 use serde::Serialize;
 use std::f64::consts::PI;
 
@@ -46,6 +47,7 @@ const TAU_SEARCH_MAX_S: f64 = 100.0;
 
 /// Settings of the fit.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[non_exhaustive]
 pub struct IdentifyOptions {
     /// Relative standard deviation assumed for a frequency that carries none
     /// when the residuals cannot estimate it (two points, an exact solve).
@@ -175,21 +177,12 @@ pub struct Identification {
 pub enum IdentifyError {
     #[error("{count} points given; at least 2 at different gains are needed")]
     TooFewPoints { count: usize },
-    #[error("point {index}: {field} = {value} is out of range: allowed {allowed}")]
-    InvalidPoint {
-        index: usize,
-        field: &'static str,
-        value: f64,
-        allowed: &'static str,
-    },
+    #[error("point {index}: {error}")]
+    InvalidPoint { index: usize, error: OutOfRange },
     #[error("the points do not fix τ_T: {reason}")]
     NotIdentifiable { reason: String },
-    #[error("{field} = {value} is out of range: allowed {allowed}")]
-    InvalidOption {
-        field: &'static str,
-        value: f64,
-        allowed: &'static str,
-    },
+    #[error(transparent)]
+    OutOfRange(#[from] OutOfRange),
 }
 
 /// The positive root ω² of τ²x² + (1 − a·kd·τ)x − a·kp = 0, in the form
@@ -222,36 +215,22 @@ fn frequency_and_gradient(a: f64, tau: f64, p: &MeasuredPoint) -> (f64, [f64; 2]
 }
 
 fn validate(points: &[MeasuredPoint], options: &IdentifyOptions) -> Result<(), IdentifyError> {
-    let r = options.assumed_frequency_rel_std;
-    if !(r > 0.0 && r.is_finite()) {
-        return Err(IdentifyError::InvalidOption {
-            field: "assumed_frequency_rel_std",
-            value: r,
-            allowed: "> 0 and finite",
-        });
-    }
+    positive(
+        "assumed_frequency_rel_std",
+        options.assumed_frequency_rel_std,
+        "",
+    )?;
     for (index, p) in points.iter().enumerate() {
-        let bad = |field, value, allowed| IdentifyError::InvalidPoint {
-            index,
-            field,
-            value,
-            allowed,
-        };
-        let (kp, kd, f) = (p.kp_a_per_rad, p.kd_a_s_per_rad, p.frequency_hz);
-        if !(kp > 0.0 && kp.is_finite()) {
-            return Err(bad("kp_a_per_rad", kp, "> 0 and finite"));
-        }
-        if !(kd >= 0.0 && kd.is_finite()) {
-            return Err(bad("kd_a_s_per_rad", kd, ">= 0 and finite"));
-        }
-        if !(f > 0.0 && f.is_finite()) {
-            return Err(bad("frequency_hz", f, "> 0 and finite"));
-        }
-        if let Some(s) = p.frequency_std_hz {
-            if !(s > 0.0 && s.is_finite()) {
-                return Err(bad("frequency_std_hz", s, "> 0 and finite"));
+        let checked = || -> Result<(), OutOfRange> {
+            positive("kp_a_per_rad", p.kp_a_per_rad, "A/rad")?;
+            non_negative("kd_a_s_per_rad", p.kd_a_s_per_rad, "A·s/rad")?;
+            positive("frequency_hz", p.frequency_hz, "Hz")?;
+            if let Some(s) = p.frequency_std_hz {
+                positive("frequency_std_hz", s, "Hz")?;
             }
-        }
+            Ok(())
+        };
+        checked().map_err(|error| IdentifyError::InvalidPoint { index, error })?;
     }
     let distinct = points.iter().any(|p| {
         (p.kp_a_per_rad, p.kd_a_s_per_rad) != (points[0].kp_a_per_rad, points[0].kd_a_s_per_rad)

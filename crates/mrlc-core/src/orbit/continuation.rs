@@ -32,44 +32,13 @@ use super::variational::ParameterProbe;
 use super::{check, OrbitError};
 use crate::model::{Model, POSITION};
 use crate::ode::Stats;
-use crate::preset::{Preset, PresetError};
+use crate::preset::{Key, Preset, PresetError};
 use nalgebra::{Matrix4, Vector4};
 use serde::{Deserialize, Serialize};
 
-/// The continuation parameter: `kp`, `kd`, or any numeric preset key
-/// (`section.key`, e.g. `magnetic.lambda1_per_s`).
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Parameter {
-    /// The preset key (`kp` is `controller.kp_a_per_rad`, `kd` is
-    /// `controller.kd_a_s_per_rad`).
-    pub key: String,
-}
-
-impl Parameter {
-    pub fn new(name: &str) -> Parameter {
-        let key = match name {
-            "kp" => "controller.kp_a_per_rad",
-            "kd" => "controller.kd_a_s_per_rad",
-            other => other,
-        };
-        Parameter {
-            key: key.to_string(),
-        }
-    }
-
-    /// The key's last part, which carries the unit (`kp_a_per_rad`).
-    pub fn column_name(&self) -> &str {
-        self.key.rsplit('.').next().unwrap_or(&self.key)
-    }
-
-    /// The preset with the parameter set to `value`, validated.
-    pub fn preset_at(&self, base: &Preset, value: f64) -> Result<Preset, PresetError> {
-        base.with_value(&self.key, value)
-    }
-}
-
 /// How to follow the branch.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct ContinuationOptions {
     /// First arclength step, in scaled units (the parameter's whole range
     /// is 1). Default 0.05.
@@ -133,7 +102,8 @@ impl ContinuationOptions {
             self.min_amplitude_rad,
             self.min_amplitude_rad >= 0.0,
             ">= 0 rad",
-        )
+        )?;
+        Ok(())
     }
 }
 
@@ -203,7 +173,7 @@ struct Models {
 
 struct Continuer<'a> {
     base: &'a Preset,
-    parameter: &'a Parameter,
+    parameter: &'a Key,
     from: f64,
     to: f64,
     options: &'a ContinuationOptions,
@@ -216,7 +186,7 @@ impl Continuer<'_> {
     }
 
     fn model(&self, s: f64) -> Result<Model, PresetError> {
-        self.parameter.preset_at(self.base, self.value(s))?.model()
+        self.base.with(self.parameter, self.value(s))?.model()
     }
 
     fn models(&self, s: f64) -> Result<Models, OrbitError> {
@@ -343,7 +313,7 @@ impl Continuer<'_> {
 /// the branch and says why.
 pub fn continue_orbit(
     base: &Preset,
-    parameter: &Parameter,
+    parameter: &Key,
     from: f64,
     to: f64,
     options: &ContinuationOptions,
@@ -449,7 +419,7 @@ pub fn continue_orbit(
         }
     };
     Ok(Branch {
-        parameter: parameter.key.clone(),
+        parameter: parameter.path().to_string(),
         from,
         to,
         points,

@@ -25,15 +25,16 @@ pub mod variational;
 #[cfg(test)]
 mod tests;
 
-pub use continuation::{
-    continue_orbit, Branch, BranchEnd, BranchPoint, ContinuationOptions, Parameter,
-};
+pub use continuation::{continue_orbit, Branch, BranchEnd, BranchPoint, ContinuationOptions};
 pub use floquet::{Floquet, Multiplier, Stability};
 pub use shooting::{find_orbit, refine_orbit, NewtonStep, PeriodicOrbit, ShootingOptions};
 
 use crate::model::Model;
 use crate::ode::IntegrationError;
 use crate::preset::PresetError;
+use crate::validate::OutOfRange;
+
+pub(crate) use crate::validate::check;
 
 /// Weight of each state component in scaled units: 1 rad, 1 rad/s and the
 /// field of one steady ampere, A/m.
@@ -45,12 +46,8 @@ pub(crate) fn state_scale(model: &Model) -> [f64; 4] {
 /// Why no periodic orbit could be computed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum OrbitError {
-    #[error("{field} = {value} is out of range: allowed {allowed}")]
-    InvalidOption {
-        field: &'static str,
-        value: f64,
-        allowed: &'static str,
-    },
+    #[error(transparent)]
+    OutOfRange(#[from] OutOfRange),
     #[error("the warm-up simulation ({duration_s} s) ends without oscillation: {reason}; the loop probably settles to rest (no limit cycle to start from)")]
     NoOscillation { duration_s: f64, reason: String },
     #[error("the trajectory from θ = {position_rad:.6} rad did not return to the section θ̇ = 0 (falling, θ > 0) within {max_time_s} s")]
@@ -72,21 +69,4 @@ pub enum OrbitError {
     Integration(#[from] IntegrationError),
     #[error(transparent)]
     Preset(#[from] PresetError),
-}
-
-pub(crate) fn check(
-    field: &'static str,
-    value: f64,
-    ok: bool,
-    allowed: &'static str,
-) -> Result<(), OrbitError> {
-    if ok && !value.is_nan() {
-        Ok(())
-    } else {
-        Err(OrbitError::InvalidOption {
-            field,
-            value,
-            allowed,
-        })
-    }
 }

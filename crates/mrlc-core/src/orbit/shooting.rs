@@ -31,6 +31,7 @@ use std::ops::ControlFlow;
 
 /// How to shoot.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct ShootingOptions {
     /// Relative tolerance of the integrations inside shooting. Default 1e-11
     /// (finite-difference Jacobians need the flow far more accurately than a

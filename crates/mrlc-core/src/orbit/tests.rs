@@ -7,7 +7,7 @@ use super::*;
 use crate::analysis::conditions::hurwitz_kp_max;
 use crate::analysis::{Damping, LinearModel};
 use crate::classify::{classify, Class, ClassifierOptions};
-use crate::preset::Preset;
+use crate::preset::{Key, Preset};
 use crate::simulate::{simulate, Scenario, SimulationOptions};
 
 fn paper(kp: f64, kd: f64) -> crate::model::Model {
@@ -155,7 +155,7 @@ fn bad_options_are_refused_with_their_field() {
         ..ShootingOptions::default()
     };
     match find_orbit(&paper(0.5, 0.0), &options) {
-        Err(OrbitError::InvalidOption { field, .. }) => assert_eq!(field, "rtol"),
+        Err(OrbitError::OutOfRange(e)) => assert_eq!(e.field, "rtol"),
         other => panic!("{other:?}"),
     }
 }
@@ -167,7 +167,7 @@ fn bad_options_are_refused_with_their_field() {
 fn continuation_in_kp_reaches_the_end_and_matches_direct_shooting() {
     let branch = continue_orbit(
         &Preset::paper().with_gains(0.35, 0.0).unwrap(),
-        &Parameter::new("kp"),
+        &Key::Kp,
         0.35,
         2.0,
         &ContinuationOptions::default(),
@@ -202,7 +202,7 @@ fn continuation_in_kp_reaches_the_end_and_matches_direct_shooting() {
 fn continuation_down_in_kp_shrinks_into_the_equilibrium_at_the_hurwitz_boundary() {
     let branch = continue_orbit(
         &Preset::paper().with_gains(0.35, 0.0).unwrap(),
-        &Parameter::new("kp"),
+        &Key::Kp,
         0.35,
         0.2,
         &ContinuationOptions::default(),

@@ -84,7 +84,7 @@ pub fn compare_with_hurwitz(
     }
     grid.gains_at(0)?;
     let kd_step = match (&grid.x.quantity, &grid.y.quantity) {
-        (super::Quantity::Kd, _) => grid.x.step(),
+        (crate::preset::Key::Kd, _) => grid.x.step(),
         _ => grid.y.step(),
     };
     let mut out = BoundaryComparison {

@@ -1,70 +1,17 @@
 //! Axes, the grid they span, and shards of it.
 
 use super::SweepError;
-use crate::preset::Preset;
+use crate::preset::{Key, Preset, Setting, SettingValue};
 
 /// The largest grid accepted: far beyond any map worth plotting, small
 /// enough that the index arithmetic and the result table stay in memory.
 pub const MAX_POINTS: usize = 100_000_000;
 
-/// What an axis sweeps.
-#[derive(Debug, Clone, PartialEq, Eq, Hash)]
-pub enum Quantity {
-    /// The proportional gain kp, A/rad (`controller.kp_a_per_rad`).
-    Kp,
-    /// The derivative gain kd, A·s/rad (`controller.kd_a_s_per_rad`).
-    Kd,
-    /// Any other numeric preset value, by its TOML key (`section.key`).
-    Key(String),
-}
-
-impl Quantity {
-    /// `kp` and `kd` (or their full keys) are the gains; anything else is a
-    /// preset key, checked against the preset when the grid is built.
-    pub fn from_name(name: &str) -> Quantity {
-        match name {
-            "kp" | "controller.kp_a_per_rad" => Quantity::Kp,
-            "kd" | "controller.kd_a_s_per_rad" => Quantity::Kd,
-            key => Quantity::Key(key.to_string()),
-        }
-    }
-
-    /// The short name used in specs and messages (`kp`, `kd`, or the key).
-    pub fn name(&self) -> &str {
-        match self {
-            Quantity::Kp => "kp",
-            Quantity::Kd => "kd",
-            Quantity::Key(key) => key,
-        }
-    }
-
-    /// The column name in tables: the quantity with its unit
-    /// (`kp_a_per_rad`, `kd_a_s_per_rad`, or the TOML key, which carries its
-    /// unit already).
-    pub fn column(&self) -> &str {
-        match self {
-            Quantity::Kp => "kp_a_per_rad",
-            Quantity::Kd => "kd_a_s_per_rad",
-            Quantity::Key(key) => key,
-        }
-    }
-
-    /// `preset` with this quantity set to `value` (not yet validated for the
-    /// gains; [`Grid::preset_at`] validates the result).
-    fn apply(&self, preset: &mut Preset, value: f64) -> Result<(), crate::PresetError> {
-        match self {
-            Quantity::Kp => preset.controller.kp_a_per_rad = value,
-            Quantity::Kd => preset.controller.kd_a_s_per_rad = value,
-            Quantity::Key(key) => *preset = preset.with_value(key, value)?,
-        }
-        Ok(())
-    }
-}
-
 /// One axis: `count` values evenly spaced from `start` to `stop` inclusive.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Axis {
-    pub quantity: Quantity,
+    /// What the axis sweeps: a key of the one vocabulary.
+    pub quantity: Key,
     pub start: f64,
     pub stop: f64,
     pub count: usize,
@@ -124,8 +71,12 @@ impl Axis {
                 "START must be below STOP (got {start} and {stop})"
             )));
         }
+        let quantity = name.parse().map_err(|error| SweepError::Axis {
+            name: name.trim().to_string(),
+            error,
+        })?;
         Ok(Axis {
-            quantity: Quantity::from_name(name),
+            quantity,
             start,
             stop,
             count,
@@ -200,10 +151,7 @@ impl Grid {
         }
         for axis in [&x, &y] {
             for value in axis.values() {
-                let mut p = base.clone();
-                axis.quantity
-                    .apply(&mut p, value)
-                    .and_then(|()| p.validate())
+                base.with(&axis.quantity, value)
                     .map_err(|error| SweepError::Axis {
                         name: axis.quantity.name().to_string(),
                         error,
@@ -211,11 +159,8 @@ impl Grid {
             }
         }
         let grid = Grid { base, x, y };
-        let both_keys = matches!(
-            (&grid.x.quantity, &grid.y.quantity),
-            (Quantity::Key(_), Quantity::Key(_))
-        );
-        if both_keys {
+        let both_values = !grid.x.quantity.is_gain() && !grid.y.quantity.is_gain();
+        if both_values {
             for index in 0..grid.len() {
                 grid.preset_at(index)?;
             }
@@ -246,20 +191,19 @@ impl Grid {
     /// The base preset with both swept values of point `index`, validated.
     pub fn preset_at(&self, index: usize) -> Result<Preset, SweepError> {
         let (x, y) = self.point(index);
-        let mut p = self.base.clone();
-        self.x
-            .quantity
-            .apply(&mut p, x)
-            .and_then(|()| self.y.quantity.apply(&mut p, y))
-            .and_then(|()| p.validate())
+        let setting = |key: &Key, value| Setting {
+            key: key.clone(),
+            value: SettingValue::Number(value),
+        };
+        self.base
+            .with_settings(&[setting(&self.x.quantity, x), setting(&self.y.quantity, y)])
             .map_err(|error| SweepError::Point {
                 name_x: self.x.quantity.name().to_string(),
                 x,
                 name_y: self.y.quantity.name().to_string(),
                 y,
                 error,
-            })?;
-        Ok(p)
+            })
     }
 
     /// The (kp, kd) of point `index` when the axes are the two gains, in
@@ -267,8 +211,8 @@ impl Grid {
     pub fn gains_at(&self, index: usize) -> Option<(f64, f64)> {
         let (x, y) = self.point(index);
         match (&self.x.quantity, &self.y.quantity) {
-            (Quantity::Kp, Quantity::Kd) => Some((x, y)),
-            (Quantity::Kd, Quantity::Kp) => Some((y, x)),
+            (Key::Kp, Key::Kd) => Some((x, y)),
+            (Key::Kd, Key::Kp) => Some((y, x)),
             _ => None,
         }
     }
@@ -346,7 +290,7 @@ mod tests {
     #[test]
     fn specs_parse_to_evenly_spaced_values() {
         let a = Axis::parse("kp=0:1.2:121").unwrap();
-        assert_eq!(a.quantity, Quantity::Kp);
+        assert_eq!(a.quantity, Key::Kp);
         assert_eq!(a.count, 121);
         assert_eq!(a.value(0), 0.0);
         assert_eq!(a.value(120), 1.2);
@@ -357,7 +301,7 @@ mod tests {
         assert_eq!(single.values(), vec![7.69]);
         assert_eq!(
             single.quantity,
-            Quantity::Key("magnetic.lambda1_per_s".into())
+            "magnetic.lambda1_per_s".parse::<Key>().unwrap()
         );
     }
 
@@ -378,8 +322,8 @@ mod tests {
     fn grids_check_names_and_values_against_the_preset() {
         let p = Preset::paper();
         let axis = |s: &str| Axis::parse(s).unwrap();
-        let err =
-            Grid::new(p.clone(), axis("kp=0:1:3"), axis("magnetic.lambda_1=1:2:3")).unwrap_err();
+        // An unknown key is refused as the axis is parsed.
+        let err = Axis::parse("magnetic.lambda_1=1:2:3").unwrap_err();
         assert!(err.to_string().contains("magnetic.lambda_1"), "{err}");
         let err = Grid::new(p.clone(), axis("kp=-1:1:3"), axis("kd=0:1:3")).unwrap_err();
         assert!(err.to_string().contains("kp_a_per_rad"), "{err}");

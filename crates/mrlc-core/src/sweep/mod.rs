@@ -5,8 +5,9 @@
 //! ## Conventions
 //!
 //! * An axis is `NAME=START:STOP:COUNT`: COUNT values evenly spaced from
-//!   START to STOP inclusive. NAME is `kp`, `kd` or any numeric key of the
-//!   preset TOML (`magnetic.lambda1_per_s`, ...).
+//!   START to STOP inclusive. NAME is any numeric [`crate::preset::Key`]:
+//!   `kp`, `kd`, a key of the preset TOML (`magnetic.lambda1_per_s`, ...) or
+//!   a tied key (`magnetic.time_constant_s`, ...).
 //! * Grid order: point `i` has x index `i % nx` and y index `i / nx`, so x
 //!   varies fastest (row by row in y).
 //! * Shard `K/N` (0 ≤ K < N) holds the points `i` with `i % N == K`:
@@ -20,7 +21,7 @@ mod grid;
 mod run;
 
 pub use boundary::{compare_with_hurwitz, BoundaryComparison, Region, WrongSide};
-pub use grid::{Axis, Grid, Quantity, Shard};
+pub use grid::{Axis, Grid, Shard};
 pub use run::{evaluate, evaluate_point, PointClass, PointOptions, PointResult};
 
 use crate::preset::PresetError;

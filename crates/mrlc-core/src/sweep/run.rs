@@ -8,6 +8,7 @@ use rayon::prelude::*;
 
 /// How each point is simulated and classified.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct PointOptions {
     /// Initial state, run length and excitation. Default: the
     /// [`Scenario::default`] start (θ = 0.5 rad, at rest, no field) run for

@@ -3,13 +3,12 @@
 //! and bisection with the full model), side by side (model.md §8, E7).
 
 use crate::args::ModelArgs;
-use anyhow::{bail, Result};
+use anyhow::Result;
 use clap::Args;
-use mrlc_core::analysis::conditions::{eq29_kd_min, eq29_kp_max, hurwitz_kd_min, hurwitz_kp_max};
-use mrlc_core::analysis::simulated_boundary::{
-    simulated_boundary, BoundaryOptions, SearchedGain, SimulatedBoundary,
+use mrlc_core::analysis::{
+    kd_min, kp_max, simulated_kd_min, simulated_kp_max, BoundaryOptions, Damping, Method,
+    SimulatedBoundary,
 };
-use mrlc_core::analysis::{Damping, LinearModel};
 use serde::Serialize;
 
 /// The paper's reported kd_min at kp = 0.5 (Sec. IV-A, Fig. 12).
@@ -91,33 +90,11 @@ pub struct BoundReport {
 
 pub fn run(args: &BoundArgs) -> Result<()> {
     let preset = args.model.load()?;
-    let model = preset.model()?;
-    let paper = LinearModel::new(&model, Damping::Paper)?;
-    let fluid = LinearModel::new(&model, Damping::Fluid)?;
-    for (name, v) in [("--kp", args.kp), ("--kd", args.kd)] {
-        if let Some(v) = v {
-            if !(v >= 0.0 && v.is_finite()) {
-                bail!("{name} = {v} is out of range: allowed >= 0 and finite");
-            }
-        }
-    }
-    if !(args.tolerance > 0.0 && args.tolerance.is_finite()) {
-        bail!(
-            "--tolerance = {} is out of range: allowed > 0",
-            args.tolerance
-        );
-    }
-    if !(args.t_end > 0.0 && args.max_t_end >= args.t_end) {
-        bail!("--t-end must be > 0 s and --max-t-end >= --t-end");
-    }
+    let mut options = BoundaryOptions::default();
+    options.tolerance = args.tolerance;
+    options.scenario.end_s = args.t_end;
+    options.max_end_s = args.max_t_end;
     let simulate = !args.no_simulated;
-    let options = |low: f64, high: f64| {
-        let mut o = BoundaryOptions::with_bracket(low, high);
-        o.tolerance = args.tolerance;
-        o.scenario.end_s = args.t_end;
-        o.max_end_s = args.max_t_end;
-        o
-    };
     let mut report = BoundReport {
         preset: preset.name.clone(),
         kp_a_per_rad: None,
@@ -127,44 +104,27 @@ pub fn run(args: &BoundArgs) -> Result<()> {
         e7: Vec::new(),
     };
     if let Some(kd) = args.kd {
-        let exact = hurwitz_kp_max(&fluid, kd);
+        let model = preset.model()?.with_gains(0.0, kd)?;
         report.kd_a_s_per_rad = Some(kd);
         report.kp_max = Some(Methods {
-            paper_eq29: eq29_kp_max(&paper, kd),
-            exact_paper_damping: hurwitz_kp_max(&paper, kd),
-            exact_fluid_damping: exact,
-            simulated: if simulate {
-                Some(simulated_boundary(
-                    &model,
-                    SearchedGain::Kp { kd_a_s_per_rad: kd },
-                    &options(0.5 * exact, 2.0 * exact),
-                )?)
-            } else {
-                None
-            },
+            paper_eq29: kp_max(&model, Method::PaperEq29)?,
+            exact_paper_damping: kp_max(&model, Method::Exact(Damping::Paper))?,
+            exact_fluid_damping: kp_max(&model, Method::Exact(Damping::Fluid))?,
+            simulated: simulate
+                .then(|| simulated_kp_max(&model, &options))
+                .transpose()?,
         });
     } else {
         let kp = args.kp.unwrap_or(preset.controller.kp_a_per_rad);
-        let exact = hurwitz_kd_min(&fluid, kp);
+        let model = preset.model()?.with_gains(kp, 0.0)?;
         report.kp_a_per_rad = Some(kp);
         let methods = Methods {
-            paper_eq29: eq29_kd_min(&paper, kp),
-            exact_paper_damping: hurwitz_kd_min(&paper, kp),
-            exact_fluid_damping: exact,
-            simulated: if simulate {
-                let (low, high) = if exact > 0.0 {
-                    (0.5 * exact, 2.0 * exact)
-                } else {
-                    (0.0, 0.01)
-                };
-                Some(simulated_boundary(
-                    &model,
-                    SearchedGain::Kd { kp_a_per_rad: kp },
-                    &options(low, high),
-                )?)
-            } else {
-                None
-            },
+            paper_eq29: kd_min(&model, Method::PaperEq29)?,
+            exact_paper_damping: kd_min(&model, Method::Exact(Damping::Paper))?,
+            exact_fluid_damping: kd_min(&model, Method::Exact(Damping::Fluid))?,
+            simulated: simulate
+                .then(|| simulated_kd_min(&model, &options))
+                .transpose()?,
         };
         if kp == PAPER_KD_MIN_KP {
             report.e7 = e7_rows(&methods);
@@ -193,7 +153,7 @@ fn e7_rows(m: &Methods) -> Vec<E7Row> {
         row("paper_eq29", Some(m.paper_eq29)),
         row("exact_paper_damping", Some(m.exact_paper_damping)),
         row("exact_fluid_damping", Some(m.exact_fluid_damping)),
-        row("simulated", m.simulated.as_ref().and_then(|s| s.gain)),
+        row("simulated", m.simulated.as_ref().and_then(|s| s.gain())),
     ]
 }
 
@@ -214,8 +174,12 @@ fn print_methods(name: &str, unit: &str, m: &Methods) {
     match &m.simulated {
         None => println!("  simulated                            (skipped)"),
         Some(s) => {
-            let status = s.status.as_str();
-            match (s.gain, s.oscillating_gain, s.settled_gain) {
+            let status = serde_json::to_value(s.outcome.status())
+                .ok()
+                .and_then(|v| v.as_str().map(str::to_string))
+                .unwrap_or_default();
+            let (oscillating, settled) = s.outcome.sides();
+            match (s.gain(), oscillating, settled) {
                 (Some(g), Some(o), Some(st)) => println!(
                     "  simulated (full model, bisection)    {g:.6} {unit}  [{status}: oscillates at {o:.6}, settles at {st:.6}; tolerance {:.1e}]",
                     s.tolerance

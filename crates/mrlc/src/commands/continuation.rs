@@ -6,9 +6,9 @@ use crate::args::{parse_state, GainArgs, ModelArgs};
 use crate::plot::{self, bifurcation};
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use mrlc_core::analysis::harmonic_balance::{predict, PredictionOptions};
-use mrlc_core::analysis::Damping;
-use mrlc_core::orbit::{continue_orbit, Branch, ContinuationOptions, Parameter};
+use mrlc_core::analysis::{predict, PredictionOptions};
+use mrlc_core::orbit::{continue_orbit, Branch, ContinuationOptions};
+use mrlc_core::preset::Key;
 use mrlc_core::{classify, Class, ClassifierOptions, Preset, Scenario, SimulationOptions};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -78,13 +78,11 @@ struct BranchSummary<'a> {
 
 pub fn run(args: &ContinueArgs) -> Result<()> {
     let base = args.gains.apply(&args.model.load()?)?;
-    let parameter = Parameter::new(&args.param);
-    // Refuse an unknown key or an out-of-range value before any work.
-    parameter
-        .preset_at(&base, args.from)
+    let parameter: Key = args.param.parse().context("--param")?;
+    // Refuse an out-of-range value before any work.
+    base.with(&parameter, args.from)
         .with_context(|| format!("--param {} --from {}", args.param, args.from))?;
-    parameter
-        .preset_at(&base, args.to)
+    base.with(&parameter, args.to)
         .with_context(|| format!("--param {} --to {}", args.param, args.to))?;
     if args.from == args.to {
         bail!(
@@ -92,12 +90,13 @@ pub fn run(args: &ContinueArgs) -> Result<()> {
             args.from
         );
     }
-    let options = ContinuationOptions {
-        max_step: args.max_step,
-        initial_step: ContinuationOptions::default()
+    let options = {
+        let mut o = ContinuationOptions::default();
+        o.max_step = args.max_step;
+        o.initial_step = ContinuationOptions::default()
             .initial_step
-            .min(args.max_step),
-        ..ContinuationOptions::default()
+            .min(args.max_step);
+        o
     };
     options
         .validate()
@@ -107,7 +106,8 @@ pub fn run(args: &ContinueArgs) -> Result<()> {
         continue_orbit(&base, &parameter, args.from, args.to, &options).with_context(|| {
             format!(
                 "no periodic orbit to start from at {} = {}",
-                parameter.key, args.from
+                parameter.path(),
+                args.from
             )
         })?;
     let simulations = brute_force(&base, &parameter, args, x0)?;
@@ -118,7 +118,7 @@ pub fn run(args: &ContinueArgs) -> Result<()> {
     write_simulations_csv(&args.out.join("simulations.csv"), &parameter, &simulations)?;
     let summary = BranchSummary {
         preset: &base.name,
-        parameter: &parameter.key,
+        parameter: parameter.path(),
         from: args.from,
         to: args.to,
         points: branch.points.len(),
@@ -131,8 +131,8 @@ pub fn run(args: &ContinueArgs) -> Result<()> {
     std::fs::write(&json_path, serde_json::to_string_pretty(&summary)? + "\n")
         .with_context(|| format!("cannot write {}", json_path.display()))?;
     let figure = bifurcation::diagram(
-        &format!("{} ({})", parameter.key, base.name),
-        parameter.column_name(),
+        &format!("{} ({})", parameter.path(), base.name),
+        parameter.column(),
         &branch,
         &bifurcation::simulation_marks(
             simulations
@@ -159,7 +159,7 @@ pub fn run(args: &ContinueArgs) -> Result<()> {
 /// Simulate + classify at evenly spaced parameter values, in grid order.
 fn brute_force(
     base: &Preset,
-    parameter: &Parameter,
+    parameter: &Key,
     args: &ContinueArgs,
     initial_state: [f64; 4],
 ) -> Result<Vec<SimulationPoint>> {
@@ -185,9 +185,11 @@ fn brute_force(
     values
         .par_iter()
         .map(|&value| {
-            let model = parameter.preset_at(base, value)?.model()?;
+            let model = base.with(parameter, value)?.model()?;
             let sim = mrlc_core::simulate(&model, &scenario, &SimulationOptions::default(), |_| {})
-                .with_context(|| format!("the simulation at {} = {value} failed", parameter.key))?;
+                .with_context(|| {
+                    format!("the simulation at {} = {value} failed", parameter.path())
+                })?;
             let c = classify(&sim, &ClassifierOptions::default());
             Ok(SimulationPoint {
                 parameter_value: value,
@@ -200,11 +202,11 @@ fn brute_force(
         .collect()
 }
 
-fn write_branch_csv(path: &Path, parameter: &Parameter, branch: &Branch) -> Result<()> {
+fn write_branch_csv(path: &Path, parameter: &Key, branch: &Branch) -> Result<()> {
     let mut w =
         csv::Writer::from_path(path).with_context(|| format!("cannot write {}", path.display()))?;
     let mut header: Vec<String> = [
-        parameter.column_name(),
+        parameter.column(),
         "period_s",
         "frequency_hz",
         "amplitude_rad",
@@ -275,15 +277,11 @@ fn write_branch_csv(path: &Path, parameter: &Parameter, branch: &Branch) -> Resu
     Ok(())
 }
 
-fn write_simulations_csv(
-    path: &Path,
-    parameter: &Parameter,
-    points: &[SimulationPoint],
-) -> Result<()> {
+fn write_simulations_csv(path: &Path, parameter: &Key, points: &[SimulationPoint]) -> Result<()> {
     let mut w =
         csv::Writer::from_path(path).with_context(|| format!("cannot write {}", path.display()))?;
     w.write_record([
-        parameter.column_name(),
+        parameter.column(),
         "class",
         "amplitude_rad",
         "period_s",
@@ -304,10 +302,10 @@ fn write_simulations_csv(
     Ok(())
 }
 
-fn print_summary(parameter: &Parameter, branch: &Branch, simulations: &[SimulationPoint]) {
+fn print_summary(parameter: &Key, branch: &Branch, simulations: &[SimulationPoint]) {
     println!(
         "{} from {} to {}: {} orbits, {} rejected steps, {} integrator steps",
-        parameter.key,
+        parameter.path(),
         branch.from,
         branch.to,
         branch.points.len(),
@@ -317,7 +315,7 @@ fn print_summary(parameter: &Parameter, branch: &Branch, simulations: &[Simulati
     println!("end                {}", describe_end(&branch.end));
     println!(
         "{:>14}  {:>12}  {:>12}  {:>13}  {:>10}  stability",
-        parameter.column_name(),
+        parameter.column(),
         "period_s",
         "frequency_hz",
         "amplitude_rad",
@@ -374,7 +372,7 @@ fn describe_end(end: &mrlc_core::orbit::BranchEnd) -> String {
 /// left out.
 fn describing_function_prediction(
     base: &mrlc_core::Preset,
-    parameter: &Parameter,
+    parameter: &Key,
     from: f64,
     to: f64,
 ) -> Result<bifurcation::Prediction> {
@@ -383,19 +381,8 @@ fn describing_function_prediction(
     let mut frequency = Vec::new();
     for k in 0..=COUNT {
         let value = from + (to - from) * k as f64 / COUNT as f64;
-        let preset = parameter.preset_at(base, value)?;
-        let model = preset.model()?;
-        let (kp, kd) = (
-            preset.controller.kp_a_per_rad,
-            preset.controller.kd_a_s_per_rad,
-        );
-        let Ok(p) = predict(
-            &model,
-            Damping::Fluid,
-            kp,
-            kd,
-            &PredictionOptions::default(),
-        ) else {
+        let model = base.with(parameter, value)?.model()?;
+        let Ok(p) = predict(&model, &PredictionOptions::default()) else {
             continue;
         };
         if let (true, Some(a), Some(f)) = (p.limit_cycle, p.amplitude_rad, p.frequency_hz) {

@@ -3,7 +3,6 @@
 //! unit slope) against their numerical projections, and the clutch-law
 //! roll-off (amplitude in rad/s, N in N·m·s).
 
-use super::analysis_args::DampingArg;
 use crate::args::{parse_numbers, GainArgs, ModelArgs};
 use anyhow::{bail, Result};
 use clap::Args;
@@ -77,24 +76,17 @@ pub fn run(args: &DescribeArgs) -> Result<()> {
     if args.nodes == 0 || args.nodes > 200 {
         bail!("--nodes = {} is out of range: allowed 1..=200", args.nodes);
     }
-    let options = DescribingOptions {
-        nodes_per_piece: args.nodes,
+    let options = {
+        let mut o = DescribingOptions::default();
+        o.nodes_per_piece = args.nodes;
+        o
     };
     let (tau_y, source) = match args.yield_stress {
         Some(t) if t >= 0.0 && t.is_finite() => (t, "given (--yield-stress)".to_string()),
         Some(t) => bail!("--yield-stress = {t} is out of range: allowed >= 0 Pa and finite"),
         None => {
-            let (kp, kd) = (
-                preset.controller.kp_a_per_rad,
-                preset.controller.kd_a_s_per_rad,
-            );
-            let p = predict(
-                &model,
-                DampingArg::Fluid.into(),
-                kp,
-                kd,
-                &PredictionOptions::default(),
-            )?;
+            let (kp, kd) = (model.kp_a_per_rad(), model.kd_a_s_per_rad());
+            let p = predict(&model, &PredictionOptions::default())?;
             match p.roll_off {
                 Some(r) => (
                     r.yield_stress_pa,
@@ -130,11 +122,11 @@ pub fn run(args: &DescribeArgs) -> Result<()> {
             },
         )
     };
-    let a = &model.actuator;
+    let a = &model.actuator();
     let roll_off = RollOff {
-        clutch: a.clutch,
-        motor_speed_rad_s: a.motor_speed_rad_s,
-        gear_ratio: a.gear_ratio,
+        clutch: *a.clutch(),
+        motor_speed_rad_s: a.motor_speed_rad_s(),
+        gear_ratio: a.gear_ratio(),
         yield_stress_pa: tau_y,
     };
     let (dz, sg): (Vec<_>, Vec<_>) = amplitudes.iter().map(|&x| unit(x)).unzip();

@@ -78,8 +78,10 @@ fn parse_point(text: &str) -> Result<MeasuredPoint> {
 }
 
 pub fn run(args: &IdentifyArgs) -> Result<()> {
-    let options = IdentifyOptions {
-        assumed_frequency_rel_std: args.frequency_rel_std,
+    let options = {
+        let mut o = IdentifyOptions::default();
+        o.assumed_frequency_rel_std = args.frequency_rel_std;
+        o
     };
     if args.paper {
         let cmp = paper_fig13(&options).context("identification on the paper's points failed")?;

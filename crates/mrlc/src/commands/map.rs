@@ -101,18 +101,20 @@ pub struct MapRunArgs {
 impl MapRunArgs {
     fn options(&self) -> Result<PointOptions> {
         let x0 = parse_state("--x0", &self.x0)?;
-        let options = PointOptions {
-            scenario: Scenario {
+        let options = {
+            let mut o = PointOptions::default();
+            o.scenario = Scenario {
                 initial_state: x0,
                 end_s: self.t_end,
                 ..Scenario::default()
-            },
-            simulation: SimulationOptions {
-                rtol: self.rtol,
-                atol: self.atol,
-                ..SimulationOptions::default()
-            },
-            ..PointOptions::default()
+            };
+            o.simulation = {
+                let mut o = SimulationOptions::default();
+                o.rtol = self.rtol;
+                o.atol = self.atol;
+                o
+            };
+            o
         };
         // Refuse bad options before the folder is touched.
         options.simulation.validate()?;

@@ -159,13 +159,14 @@ pub fn run(args: &MeasureArgs) -> Result<()> {
         seconds,
         rad_per_unit,
     )?;
-    let options = CycleOptions {
-        hysteresis_fraction: args.hysteresis,
-        steady_tolerance: args.steady_tolerance,
-        steady_floor: args.steady_floor,
-        min_cycles: args.min_cycles,
-        skip_before_s: args.skip_before.map(|t| t * seconds),
-        ..CycleOptions::default()
+    let options = {
+        let mut o = CycleOptions::default();
+        o.hysteresis_fraction = args.hysteresis;
+        o.steady_tolerance = args.steady_tolerance;
+        o.steady_floor = args.steady_floor;
+        o.min_cycles = args.min_cycles;
+        o.skip_before_s = args.skip_before.map(|t| t * seconds);
+        o
     };
     let m = measure_cycle(&time, &position, &options)
         .with_context(|| format!("cannot measure a limit cycle in {}", args.log.display()))?;

@@ -35,12 +35,13 @@ pub struct OrbitArgs {
 impl OrbitArgs {
     pub fn shooting_options(&self) -> Result<ShootingOptions> {
         let x0 = parse_state("--warmup-x0", &self.warmup_x0)?;
-        let options = ShootingOptions {
-            rtol: self.rtol,
-            atol: 0.1 * self.rtol,
-            warmup_initial_state: x0,
-            warmup_duration_s: self.warmup_time,
-            ..ShootingOptions::default()
+        let options = {
+            let mut o = ShootingOptions::default();
+            o.rtol = self.rtol;
+            o.atol = 0.1 * self.rtol;
+            o.warmup_initial_state = x0;
+            o.warmup_duration_s = self.warmup_time;
+            o
         };
         options.validate()?;
         Ok(options)

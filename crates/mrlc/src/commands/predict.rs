@@ -6,6 +6,7 @@ use crate::args::{GainArgs, ModelArgs};
 use anyhow::{Context, Result};
 use clap::Args;
 use mrlc_core::analysis::harmonic_balance::{predict, Prediction, PredictionOptions};
+use mrlc_core::analysis::paper_eqs::eq30_frequency_hz;
 use mrlc_core::analysis::paper_eqs::{paper_prediction, PaperPrediction, PaperRoot};
 use mrlc_core::analysis::{Damping, LinearModel};
 use serde::Serialize;
@@ -42,16 +43,12 @@ pub fn run(args: &PredictArgs) -> Result<()> {
     let preset = args.gains.apply(&args.model.load()?)?;
     let model = preset.model()?;
     let damping: Damping = args.analysis.damping.into();
-    let (kp, kd) = (
-        preset.controller.kp_a_per_rad,
-        preset.controller.kd_a_s_per_rad,
-    );
+    let (kp, kd) = (model.kp_a_per_rad(), model.kd_a_s_per_rad());
     let lin = LinearModel::new(&model, damping).context("the linear analysis does not apply")?;
-    let options = PredictionOptions {
-        roll_off: args.analysis.roll_off.into(),
-        ..PredictionOptions::default()
-    };
-    let corrected = predict(&model, damping, kp, kd, &options)?;
+    let mut options = PredictionOptions::default();
+    options.damping = damping;
+    options.roll_off = args.analysis.roll_off.into();
+    let corrected = predict(&model, &options)?;
     let report = PredictReport {
         preset: preset.name.clone(),
         kp_a_per_rad: kp,
@@ -59,8 +56,7 @@ pub fn run(args: &PredictArgs) -> Result<()> {
         damping,
         damping_meaning: damping.describe(),
         hurwitz_stable: corrected.hurwitz_stable,
-        eq30_frequency_hz: (kp * lin.k_t_n_m_per_a * lin.k_l / lin.tau_l_s).sqrt()
-            / (2.0 * std::f64::consts::PI),
+        eq30_frequency_hz: eq30_frequency_hz(&lin, kp),
         paper: paper_prediction(&lin, kp, kd),
         linear: lin,
         corrected,

@@ -135,11 +135,12 @@ impl SimulateArgs {
 
     /// Integrator options (validated), sampling at --sample-rate.
     pub fn options(&self) -> Result<SimulationOptions> {
-        let options = SimulationOptions {
-            rtol: self.rtol,
-            atol: self.atol,
-            sample_rate_hz: Some(self.sample_rate),
-            ..SimulationOptions::default()
+        let options = {
+            let mut o = SimulationOptions::default();
+            o.rtol = self.rtol;
+            o.atol = self.atol;
+            o.sample_rate_hz = Some(self.sample_rate);
+            o
         };
         options.validate()?;
         Ok(options)

@@ -8,7 +8,8 @@ use anyhow::{ensure, Result};
 use mrlc_core::analysis::conditions::{eq29_kd_min, eq29_kp_max, hurwitz_kd_min, hurwitz_kp_max};
 use mrlc_core::analysis::{Damping, LinearModel};
 use mrlc_core::classify::Class;
-use mrlc_core::sweep::{Axis, Grid, PointClass, PointResult, Quantity};
+use mrlc_core::preset::Key;
+use mrlc_core::sweep::{Axis, Grid, PointClass, PointResult};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -43,11 +44,11 @@ pub struct MapFigure {
     pub lines: Vec<BoundaryLine>,
 }
 
-fn label(q: &Quantity) -> String {
+fn label(q: &Key) -> String {
     match q {
-        Quantity::Kp => "kp (A/rad)".into(),
-        Quantity::Kd => "kd (A·s/rad)".into(),
-        Quantity::Key(key) => key.clone(),
+        Key::Kp => "kp (A/rad)".into(),
+        Key::Kd => "kd (A·s/rad)".into(),
+        key => key.name().to_string(),
     }
 }
 
@@ -84,8 +85,8 @@ fn clipped(
 /// The Hurwitz and eq. 29 boundaries for a (kp, kd) grid (either order).
 pub fn boundaries(grid: &Grid) -> Vec<BoundaryLine> {
     let kp_on_x = match (&grid.x.quantity, &grid.y.quantity) {
-        (Quantity::Kp, Quantity::Kd) => true,
-        (Quantity::Kd, Quantity::Kp) => false,
+        (Key::Kp, Key::Kd) => true,
+        (Key::Kd, Key::Kp) => false,
         _ => return Vec::new(),
     };
     let Ok(model) = grid.base.model() else {

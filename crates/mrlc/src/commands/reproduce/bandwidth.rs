@@ -29,17 +29,11 @@ struct Row {
 }
 
 /// The preset with τ_T = 1/λ for both circuits, c scaled with λ so that the
-/// torque per ampere k_T stays the same (a faster circuit, not a weaker one).
+/// torque per ampere k_T stays the same (a faster circuit, not a weaker one):
+/// the tied key `magnetic.time_constant_s`.
 fn with_tau(ctx: &Context, tau_t_s: f64) -> Result<mrlc_core::Preset> {
-    let m = &ctx.preset.magnetic;
-    let lambda = 1.0 / tau_t_s;
-    let scale = lambda / m.lambda1_per_s;
-    Ok(ctx
-        .preset
-        .with_value("magnetic.lambda1_per_s", lambda)?
-        .with_value("magnetic.lambda2_per_s", lambda)?
-        .with_value("magnetic.c1_per_m_s", m.c1_per_m_s * scale)?
-        .with_value("magnetic.c2_per_m_s", m.c2_per_m_s * scale)?)
+    let key = mrlc_core::preset::Key::Tied(mrlc_core::preset::Tied::TimeConstantS);
+    Ok(ctx.preset.with(&key, tau_t_s)?)
 }
 
 fn kd(value: Option<f64>) -> String {

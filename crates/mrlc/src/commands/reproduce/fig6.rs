@@ -23,8 +23,8 @@ struct Row {
 }
 
 pub fn claim(ctx: &Context) -> Result<ClaimReport> {
-    let actuator = &ctx.model.actuator;
-    let motor = actuator.motor_speed_rad_s;
+    let actuator = &ctx.model.actuator();
+    let motor = actuator.motor_speed_rad_s();
     let count = 801;
     let velocities: Vec<f64> = (0..count)
         .map(|k| -1.4 * motor + 2.8 * motor * k as f64 / (count - 1) as f64)
@@ -84,8 +84,8 @@ pub fn claim(ctx: &Context) -> Result<ClaimReport> {
             k,
         ));
 
-        let tau_y = actuator.clutch.fluid.yield_stress.yield_stress_pa(h);
-        let yield_slip = actuator.clutch.yield_slip_rad_s(tau_y);
+        let tau_y = actuator.clutch().fluid().yield_stress.yield_stress_pa(h);
+        let yield_slip = actuator.clutch().yield_slip_rad_s(tau_y);
         let at_rest = actuator.torque(h, 0.0, 0.0).clutch1_n_m;
         let at_motor = actuator.torque(h, 0.0, motor).clutch1_n_m;
         // Roll-off: from θ̇_m − θ̇_y to θ̇_m the driving torque falls monotonically to zero.
@@ -100,10 +100,11 @@ pub fn claim(ctx: &Context) -> Result<ClaimReport> {
             "| {h} | {yield_slip:.4} | {at_rest:.4} | {start:.4} | {at_motor:.1} |"
         );
     }
-    let no_field = -2.0 * actuator.gear_ratio * actuator.gear_ratio * actuator.clutch.p2_n_m_s;
+    let no_field =
+        -2.0 * actuator.gear_ratio() * actuator.gear_ratio() * actuator.clutch().p2_n_m_s();
     let damping: Vec<(f64, f64)> = velocities
         .iter()
-        .map(|&v| (v, ctx.model.actuator.torque(0.0, 0.0, v).total_n_m()))
+        .map(|&v| (v, ctx.model.actuator().torque(0.0, 0.0, v).total_n_m()))
         .collect();
     pair = pair.with(Series::new(
         "no field: −2℘2·θ̇_l",

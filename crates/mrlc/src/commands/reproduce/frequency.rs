@@ -6,13 +6,11 @@ use super::Context;
 use crate::plot::{Chart, Series, SeriesStyle, Stacked};
 use anyhow::Result;
 use mrlc_core::analysis::harmonic_balance::{predict, PredictionOptions};
-use mrlc_core::analysis::Damping;
 use mrlc_core::measure::{identify, paper_fig13, IdentifyOptions, MeasuredPoint};
 use mrlc_core::Class;
 use plotters::prelude::SeriesLabelPosition;
 use rayon::prelude::*;
 use serde::Serialize;
-use std::f64::consts::PI;
 use std::fmt::Write as _;
 
 /// The paper's measured limit-cycle frequencies, (kp A/rad, Hz) (Fig. 13).
@@ -36,10 +34,7 @@ struct Row {
 /// roll-off along the cycle), when it predicts a cycle.
 fn corrected_hz(ctx: &Context, kp: f64) -> Option<f64> {
     let p = predict(
-        &ctx.model,
-        Damping::Fluid,
-        kp,
-        0.0,
+        &ctx.model.with_gains(kp, 0.0).ok()?,
         &PredictionOptions::default(),
     )
     .ok()?;
@@ -48,7 +43,7 @@ fn corrected_hz(ctx: &Context, kp: f64) -> Option<f64> {
 
 /// Eq. 30 with E1 (k_l = 1/b): ω = √(kp·k_T·k_l/τ_l) = √(kp·k_T/J).
 pub fn eq30_hz(ctx: &Context, kp: f64) -> f64 {
-    (kp * ctx.fluid.k_t_n_m_per_a / ctx.fluid.inertia_kg_m2).sqrt() / (2.0 * PI)
+    mrlc_core::analysis::paper_eqs::eq30_frequency_hz(&ctx.fluid, kp)
 }
 
 pub fn claim(ctx: &Context) -> Result<ClaimReport> {

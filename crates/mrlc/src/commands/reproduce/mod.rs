@@ -16,9 +16,7 @@ use crate::plot::{self, Figure};
 use anyhow::{Context as _, Result};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use mrlc_core::analysis::simulated_boundary::{
-    simulated_boundary, BoundaryOptions, BoundaryStatus, SearchedGain,
-};
+use mrlc_core::analysis::{simulated_kd_min, BoundaryOptions, BoundaryStatus};
 use mrlc_core::analysis::{Damping, LinearModel};
 use mrlc_core::simulate::Sample;
 use mrlc_core::{
@@ -91,9 +89,10 @@ impl Context {
             end_s,
             ..Scenario::default()
         };
-        let options = SimulationOptions {
-            sample_rate_hz,
-            ..SimulationOptions::default()
+        let options = {
+            let mut o = SimulationOptions::default();
+            o.sample_rate_hz = sample_rate_hz;
+            o
         };
         let mut samples = Vec::new();
         let sim = mrlc_core::simulate(&model, &scenario, &options, |s| samples.push(*s))
@@ -148,14 +147,12 @@ impl Context {
         bracket: (f64, f64),
     ) -> Result<SimulatedKdMin> {
         let model = preset.with_gains(kp, 0.0)?.model()?;
-        let options = BoundaryOptions::with_bracket(bracket.0, bracket.1);
-        let b = simulated_boundary(&model, SearchedGain::Kd { kp_a_per_rad: kp }, &options)?;
+        let mut options = BoundaryOptions::default();
+        options.bracket = Some(bracket);
+        let b = simulated_kd_min(&model, &options)?;
         Ok(SimulatedKdMin {
-            kd_min: match b.status {
-                BoundaryStatus::SettledAtZero => Some(0.0),
-                _ => b.gain,
-            },
-            status: b.status,
+            kd_min: b.gain(),
+            status: b.outcome.status(),
             simulations: b.simulations,
             tolerance: b.tolerance,
         })

@@ -10,7 +10,6 @@ use mrlc_core::analysis::describing::{describing_function, paper_psi_s, Describi
 use mrlc_core::analysis::harmonic_balance::{predict, Prediction, PredictionOptions, RollOffModel};
 use mrlc_core::analysis::paper_eqs::{paper_prediction, PaperRoot};
 use mrlc_core::analysis::roll_off::RollOff;
-use mrlc_core::analysis::Damping;
 use mrlc_core::orbit::{find_orbit, ShootingOptions};
 use mrlc_core::Class;
 use plotters::prelude::SeriesLabelPosition;
@@ -187,11 +186,12 @@ fn corrected_prediction(
     kd: f64,
     roll_off: RollOffModel,
 ) -> Result<Prediction> {
-    let options = PredictionOptions {
-        roll_off,
-        ..PredictionOptions::default()
+    let options = {
+        let mut o = PredictionOptions::default();
+        o.roll_off = roll_off;
+        o
     };
-    Ok(predict(&ctx.model, Damping::Fluid, kp, kd, &options)?)
+    Ok(predict(&ctx.model.with_gains(kp, kd)?, &options)?)
 }
 
 /// B(A) = b_lin − N(A) against the velocity amplitude, with B* and the
@@ -200,10 +200,10 @@ fn describing_figure(ctx: &Context) -> Result<String> {
     let (kp, kd) = (0.5, 0.0);
     let prediction = corrected_prediction(ctx, kp, kd, RollOffModel::ClutchLawAlongCycle)?;
     let frozen = corrected_prediction(ctx, kp, kd, RollOffModel::ClutchLaw)?;
-    let actuator = &ctx.model.actuator;
+    let actuator = &ctx.model.actuator();
     let b_lin = ctx.fluid.b_lin_n_m_s;
     let options = DescribingOptions::default();
-    let motor = actuator.motor_speed_rad_s / actuator.gear_ratio;
+    let motor = actuator.motor_speed_rad_s() / actuator.gear_ratio();
     let amplitudes: Vec<f64> = (1..=300)
         .map(|k| 0.5 * motor + 1.5 * motor * k as f64 / 300.0)
         .collect();
@@ -215,9 +215,9 @@ fn describing_figure(ctx: &Context) -> Result<String> {
     .legend_at(SeriesLabelPosition::UpperLeft);
     if let Some(shape) = frozen.roll_off {
         let roll_off = RollOff {
-            clutch: actuator.clutch,
-            motor_speed_rad_s: actuator.motor_speed_rad_s,
-            gear_ratio: actuator.gear_ratio,
+            clutch: *actuator.clutch(),
+            motor_speed_rad_s: actuator.motor_speed_rad_s(),
+            gear_ratio: actuator.gear_ratio(),
             yield_stress_pa: shape.yield_stress_pa,
         };
         let curve = amplitudes
@@ -235,7 +235,9 @@ fn describing_figure(ctx: &Context) -> Result<String> {
         ));
         // The paper's ψ (eq. 14) with its δ = θ̇_m − θ̇_y and the pre-yield slope as ℘4.
         let delta = shape.threshold_rad_s;
-        let p4 = actuator.clutch.pre_yield_slope_n_m_s * actuator.gear_ratio * actuator.gear_ratio;
+        let p4 = actuator.clutch().pre_yield_slope_n_m_s()
+            * actuator.gear_ratio()
+            * actuator.gear_ratio();
         let dead_zone = amplitudes
             .iter()
             .map(|&a| {

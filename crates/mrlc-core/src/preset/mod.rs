@@ -8,10 +8,16 @@ use crate::controller::PdController;
 use crate::fluid::{FluidModel, YieldStressLaw};
 use crate::magnetic::MagneticCircuit;
 use crate::model::Model;
+use crate::validate::{check, non_negative, positive, OutOfRange};
 use serde::{Deserialize, Serialize};
 
+mod key;
+mod tree;
+
+pub use key::{Key, KeyInfo, Setting, SettingValue, Tied, ValueKind, KEYS};
+
 /// Text of the built-in `paper` preset.
-pub const PAPER_TOML: &str = include_str!("../presets/paper.toml");
+pub const PAPER_TOML: &str = include_str!("../../presets/paper.toml");
 
 /// Names of the built-in presets.
 pub const BUILTIN: &[&str] = &["paper"];
@@ -97,44 +103,22 @@ pub enum PresetError {
     Unknown(String),
     #[error("invalid preset: {0}")]
     Parse(String),
-    #[error("{field} = {value} is out of range: allowed {allowed}")]
-    OutOfRange {
-        field: String,
-        value: f64,
-        allowed: String,
-    },
-    #[error("`{key}` is not a numeric value of the preset (numeric keys look like `magnetic.lambda1_per_s`)")]
+    #[error(transparent)]
+    OutOfRange(#[from] OutOfRange),
+    #[error("`{key}` is not a key of the preset (keys look like `magnetic.lambda1_per_s`; `mrlc preset keys` lists them all)")]
     UnknownKey { key: String },
-}
-
-fn check(field: &str, value: f64, ok: bool, allowed: impl Into<String>) -> Result<(), PresetError> {
-    if ok && !value.is_nan() {
-        Ok(())
-    } else {
-        Err(PresetError::OutOfRange {
-            field: field.to_string(),
-            value,
-            allowed: allowed.into(),
-        })
-    }
-}
-
-fn positive(field: &str, value: f64, unit: &str) -> Result<(), PresetError> {
-    check(
-        field,
-        value,
-        value > 0.0 && value.is_finite(),
-        format!("> 0 {unit} and finite"),
-    )
-}
-
-fn non_negative(field: &str, value: f64, unit: &str) -> Result<(), PresetError> {
-    check(
-        field,
-        value,
-        value >= 0.0 && value.is_finite(),
-        format!(">= 0 {unit} and finite"),
-    )
+    #[error("`{key}` is not a number")]
+    NotNumeric { key: String },
+    #[error("the preset has no `{key}` (an optional value not set)")]
+    Absent { key: String },
+    #[error("`{key}` ties two values that differ here ({first} and {second}); set it, or read them one by one")]
+    UntiedValues {
+        key: String,
+        first: f64,
+        second: f64,
+    },
+    #[error("bad setting `{text}`: {reason} (expected KEY=VALUE, e.g. magnetic.lambda_per_s=20)")]
+    BadSetting { text: String, reason: String },
 }
 
 impl Preset {
@@ -171,13 +155,7 @@ impl Preset {
     /// Checks every value against its physical range.
     pub fn validate(&self) -> Result<(), PresetError> {
         let c = &self.clutch;
-        if c.output_disks == 0 {
-            return Err(PresetError::OutOfRange {
-                field: "clutch.output_disks".into(),
-                value: 0.0,
-                allowed: ">= 1".into(),
-            });
-        }
+        crate::validate::at_least("clutch.output_disks", c.output_disks as usize, 1)?;
         positive("clutch.inner_radius_m", c.inner_radius_m, "m")?;
         check(
             "clutch.outer_radius_m",
@@ -202,11 +180,13 @@ impl Preset {
             ),
         )?;
         match f.yield_stress {
-            YieldStressLaw::Linear { slope_pa_per_a_m } => non_negative(
-                "fluid.yield_stress.slope_pa_per_a_m",
-                slope_pa_per_a_m,
-                "Pa/(A/m)",
-            )?,
+            YieldStressLaw::Linear { slope_pa_per_a_m } => {
+                non_negative(
+                    "fluid.yield_stress.slope_pa_per_a_m",
+                    slope_pa_per_a_m,
+                    "Pa/(A/m)",
+                )?;
+            }
             YieldStressLaw::Tanh {
                 slope_pa_per_a_m,
                 saturation_pa,
@@ -267,55 +247,31 @@ impl Preset {
         Ok(p)
     }
 
-    /// The same preset with one numeric value replaced, by its TOML key
-    /// (`section.key`, e.g. `magnetic.lambda1_per_s`), validated.
-    pub fn with_value(&self, key: &str, value: f64) -> Result<Preset, PresetError> {
-        let mut tree =
-            toml::Value::try_from(self).map_err(|e| PresetError::Parse(e.to_string()))?;
-        let unknown = || PresetError::UnknownKey {
-            key: key.to_string(),
-        };
-        let mut node = &mut tree;
-        let parts: Vec<&str> = key.split('.').collect();
-        for part in &parts[..parts.len() - 1] {
-            node = node.get_mut(part).ok_or_else(unknown)?;
-        }
-        let leaf = node.get_mut(parts[parts.len() - 1]).ok_or_else(unknown)?;
-        *leaf = match leaf {
-            toml::Value::Float(_) => toml::Value::Float(value),
-            toml::Value::Integer(_) if value.fract() == 0.0 && value.abs() < 1e15 => {
-                toml::Value::Integer(value as i64)
-            }
-            toml::Value::Integer(_) => {
-                return Err(PresetError::OutOfRange {
-                    field: key.to_string(),
-                    value,
-                    allowed: "a whole number".into(),
-                })
-            }
-            _ => return Err(unknown()),
-        };
-        let preset: Preset = tree
-            .try_into()
-            .map_err(|e: toml::de::Error| PresetError::Parse(e.to_string()))?;
-        preset.validate()?;
-        Ok(preset)
+    /// The preset as a TOML table.
+    fn tree(&self) -> Result<toml::Table, PresetError> {
+        toml::Table::try_from(self).map_err(|e| PresetError::Parse(e.to_string()))
+    }
+
+    /// The preset a TOML table describes, not yet validated.
+    fn from_tree_unvalidated(tree: toml::Table) -> Result<Preset, PresetError> {
+        tree.try_into()
+            .map_err(|e: toml::de::Error| PresetError::Parse(e.to_string()))
     }
 
     /// The closed-loop model of this preset.
     pub fn model(&self) -> Result<Model, PresetError> {
         self.validate()?;
-        Ok(Model {
-            actuator: Actuator {
-                clutch: Clutch::new(self.clutch, self.fluid),
-                motor_speed_rad_s: self.motor.speed_rad_s,
-                gear_ratio: self.link.gear_ratio,
-            },
-            magnetic: self.magnetic,
-            inertia_kg_m2: self.link.shaft_inertia_kg_m2 + self.link.link_inertia_kg_m2,
-            viscous_friction_n_m_s: self.link.viscous_friction_n_m_s,
-            controller: self.controller,
-        })
+        Ok(Model::from_parts(
+            Actuator::new(
+                Clutch::new(self.clutch, self.fluid),
+                self.motor.speed_rad_s,
+                self.link.gear_ratio,
+            ),
+            self.magnetic,
+            self.link.shaft_inertia_kg_m2 + self.link.link_inertia_kg_m2,
+            self.link.viscous_friction_n_m_s,
+            self.controller,
+        ))
     }
 }
 
@@ -330,7 +286,7 @@ mod tests {
 
     fn refused_field(result: Result<Preset, PresetError>) -> String {
         match result {
-            Err(PresetError::OutOfRange { field, .. }) => field,
+            Err(PresetError::OutOfRange(OutOfRange { field, .. })) => field,
             other => panic!("expected an out-of-range error, got {other:?}"),
         }
     }
@@ -340,7 +296,7 @@ mod tests {
         let p = Preset::paper();
         assert_eq!(Preset::from_toml_str(&p.to_toml_string()).unwrap(), p);
         approx::assert_relative_eq!(
-            p.model().unwrap().inertia_kg_m2,
+            p.model().unwrap().inertia_kg_m2(),
             0.1337,
             max_relative = 1e-12
         );
@@ -394,7 +350,8 @@ mod tests {
             // Each documented key is a real, numeric (or law) key of the preset.
             if v.key != "fluid.yield_stress.law" {
                 let number: f64 = v.value.parse().unwrap_or_else(|_| panic!("{}", v.key));
-                Preset::paper().with_value(&v.key, number).unwrap();
+                let key: Key = v.key.parse().unwrap();
+                Preset::paper().with(&key, number).unwrap();
             }
         }
         let r1 = values
@@ -414,27 +371,136 @@ mod tests {
         assert!(p.fluid.pre_yield_viscosity_pa_s.is_infinite());
     }
 
+    fn key(name: &str) -> Key {
+        name.parse().unwrap()
+    }
+
     #[test]
     fn values_are_replaced_by_key() {
         let p = Preset::paper()
-            .with_value("magnetic.lambda1_per_s", 20.0)
+            .with(&key("magnetic.lambda1_per_s"), 20.0)
             .unwrap();
         assert_eq!(p.magnetic.lambda1_per_s, 20.0);
+        assert_eq!(p.magnetic.lambda2_per_s, 7.69);
         let p = Preset::paper()
-            .with_value("clutch.output_disks", 3.0)
+            .with(&key("clutch.output_disks"), 3.0)
             .unwrap();
         assert_eq!(p.clutch.output_disks, 3);
         assert!(matches!(
-            Preset::paper().with_value("magnetic.lambda_1", 1.0),
+            Preset::paper().with(&key("clutch.output_disks"), 2.5),
+            Err(PresetError::OutOfRange(_))
+        ));
+        assert!(matches!(
+            "magnetic.lambda_1".parse::<Key>(),
             Err(PresetError::UnknownKey { .. })
         ));
         assert!(matches!(
-            Preset::paper().with_value("link.gear_ratio", -1.0),
-            Err(PresetError::OutOfRange { .. })
+            Preset::paper().with(&key("link.gear_ratio"), -1.0),
+            Err(PresetError::OutOfRange(_))
         ));
         assert!(matches!(
-            Preset::paper().with_value("name", 1.0),
+            "name".parse::<Key>(),
             Err(PresetError::UnknownKey { .. })
         ));
+        assert_eq!(key("kp"), key("controller.kp_a_per_rad"));
+        assert_eq!(key("kd").column(), "kd_a_s_per_rad");
+    }
+
+    #[test]
+    fn every_key_of_the_table_is_a_value_of_the_paper_preset_or_optional() {
+        // The table of keys against the embedded TOML: every leaf of the
+        // file is in the table, and every table entry but the optional ones
+        // is in the file.
+        let optional = [
+            "fluid.yield_stress.saturation_pa",
+            "controller.current_limit_a",
+        ];
+        let in_file: Vec<String> = annotated_values(PAPER_TOML)
+            .into_iter()
+            .map(|v| v.key)
+            .filter(|k| k != "name")
+            .collect();
+        let in_table: Vec<&str> = KEYS.iter().map(|k| k.key).collect();
+        for k in &in_file {
+            assert!(in_table.contains(&k.as_str()), "{k} missing from KEYS");
+        }
+        for k in &in_table {
+            assert!(
+                in_file.iter().any(|f| f == k) || optional.contains(k),
+                "{k}"
+            );
+        }
+        let paper = Preset::paper();
+        for info in KEYS.iter().filter(|k| k.kind != ValueKind::Text) {
+            match Key::Value(info).get(&paper) {
+                Ok(v) => assert!(v.is_finite()),
+                Err(PresetError::Absent { .. }) => assert!(optional.contains(&info.key)),
+                Err(e) => panic!("{}: {e}", info.key),
+            }
+        }
+    }
+
+    #[test]
+    fn tied_keys_set_both_clutches() {
+        let paper = Preset::paper();
+        let p = paper.with(&key("magnetic.c_per_m_s"), 2e4).unwrap();
+        assert_eq!((p.magnetic.c1_per_m_s, p.magnetic.c2_per_m_s), (2e4, 2e4));
+        let tau = key("magnetic.time_constant_s");
+        let p = paper.with(&tau, 0.04).unwrap();
+        approx::assert_relative_eq!(tau.get(&p).unwrap(), 0.04, max_relative = 1e-15);
+        approx::assert_relative_eq!(p.magnetic.lambda1_per_s, 25.0, max_relative = 1e-15);
+        // k_T = G·℘1·ν·c/λ is held: the linear model's k_T is unchanged.
+        let k_t = |p: &Preset| {
+            let m = p.model().unwrap();
+            crate::analysis::LinearModel::new(&m, crate::analysis::Damping::Fluid)
+                .unwrap()
+                .k_t_n_m_per_a
+        };
+        approx::assert_relative_eq!(k_t(&p), k_t(&paper), max_relative = 1e-14);
+        // Unequal clutches: the tied value is undefined, but setting it
+        // ties them again, each clutch keeping its own k_T.
+        let unequal = paper.with(&key("magnetic.lambda2_per_s"), 10.0).unwrap();
+        assert!(matches!(
+            tau.get(&unequal),
+            Err(PresetError::UntiedValues { .. })
+        ));
+        let tied = unequal.with(&tau, 0.1).unwrap();
+        approx::assert_relative_eq!(
+            tied.magnetic.c2_per_m_s / tied.magnetic.lambda2_per_s,
+            unequal.magnetic.c2_per_m_s / 10.0,
+            max_relative = 1e-14
+        );
+        assert!(paper.with(&tau, 0.0).is_err());
+    }
+
+    #[test]
+    fn settings_apply_in_order_and_validate_once() {
+        let settings: Vec<Setting> = [
+            "fluid.yield_stress.law=tanh",
+            "fluid.yield_stress.saturation_pa=40000",
+            "kp=0.8",
+            "controller.current_limit_a = 1.5",
+        ]
+        .iter()
+        .map(|s| s.parse().unwrap())
+        .collect();
+        let p = Preset::paper().with_settings(&settings).unwrap();
+        assert!(matches!(
+            p.fluid.yield_stress,
+            crate::fluid::YieldStressLaw::Tanh { saturation_pa, .. } if saturation_pa == 40000.0
+        ));
+        assert_eq!(p.controller.kp_a_per_rad, 0.8);
+        assert_eq!(p.controller.current_limit_a, Some(1.5));
+        assert_eq!(settings[2].to_string(), "kp=0.8");
+        assert!(matches!(
+            "kp".parse::<Setting>(),
+            Err(PresetError::BadSetting { .. })
+        ));
+        assert!(matches!(
+            "kp=fast".parse::<Setting>(),
+            Err(PresetError::BadSetting { .. })
+        ));
+        let alone: Setting = "fluid.yield_stress.law=tanh".parse().unwrap();
+        assert!(Preset::paper().with_settings(&[alone]).is_err());
     }
 }

@@ -1,0 +1,143 @@
+//! The gain bounds for no limit cycle, by every method (model.md §8, E7):
+//! the front door to [`super::conditions`] (closed forms) and
+//! [`super::simulated_boundary`] (bisection with the full model).
+//!
+//! Every function reads the held gain from the [`Model`]: [`kd_min`] is the
+//! bound on kd at the model's kp, [`kp_max`] the bound on kp at the model's
+//! kd.
+//!
+//! ```
+//! use mrlc_core::prelude::*;
+//!
+//! let model = Preset::paper().model()?.with_gains(0.5, 0.0)?;
+//! let eq29 = kd_min(&model, Method::PaperEq29)?;
+//! let exact = kd_min(&model, Method::Exact(Damping::Fluid))?;
+//! // E7: eq. 29 as printed is about 2.7 times the exact boundary.
+//! assert!(eq29 > 2.5 * exact && exact > 0.0238 && exact < 0.0239);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+use super::conditions::{eq29_kd_min, eq29_kp_max, hurwitz_kd_min, hurwitz_kp_max};
+use super::linear::{Damping, LinearModel, LinearModelError};
+use super::simulated_boundary::{search, BoundaryOptions, BoundaryStatus, SimulatedBoundary};
+use crate::model::Model;
+use crate::simulate::SimulationError;
+
+/// How a bound is computed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Method {
+    /// The paper's eq. 29 as printed, with b_lin = b (its τ_l = J/b).
+    PaperEq29,
+    /// The exact Routh–Hurwitz boundary of the linear model with this
+    /// damping (E2).
+    Exact(Damping),
+    /// Bisection with the full nonlinear model and the classifier, with
+    /// [`BoundaryOptions::default`] (its bracket from the exact boundary).
+    /// For the whole record use [`simulated_kd_min`] / [`simulated_kp_max`].
+    Simulated,
+}
+
+/// Why a bound could not be computed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum BoundError {
+    /// The linear analysis does not apply (unequal circuits).
+    #[error(transparent)]
+    Linear(#[from] LinearModelError),
+    /// A probe could not be simulated.
+    #[error(transparent)]
+    Simulation(#[from] SimulationError),
+    /// The simulated search ended without a boundary.
+    #[error(
+        "the simulated search ended without a boundary ({status:?}, {simulations} simulations)"
+    )]
+    NotFound {
+        /// How it ended.
+        status: BoundaryStatus,
+        /// Simulations run.
+        simulations: usize,
+    },
+}
+
+/// kd_min at the model's kp, A·s/rad: no limit cycle for kd ≥ kd_min.
+pub fn kd_min(model: &Model, method: Method) -> Result<f64, BoundError> {
+    let kp = model.kp_a_per_rad();
+    match method {
+        Method::PaperEq29 => Ok(eq29_kd_min(&LinearModel::new(model, Damping::Paper)?, kp)),
+        Method::Exact(damping) => Ok(hurwitz_kd_min(&LinearModel::new(model, damping)?, kp)),
+        Method::Simulated => value(simulated_kd_min(model, &BoundaryOptions::default())?),
+    }
+}
+
+/// kp_max at the model's kd, A/rad: no limit cycle for kp ≤ kp_max.
+pub fn kp_max(model: &Model, method: Method) -> Result<f64, BoundError> {
+    let kd = model.kd_a_s_per_rad();
+    match method {
+        Method::PaperEq29 => Ok(eq29_kp_max(&LinearModel::new(model, Damping::Paper)?, kd)),
+        Method::Exact(damping) => Ok(hurwitz_kp_max(&LinearModel::new(model, damping)?, kd)),
+        Method::Simulated => value(simulated_kp_max(model, &BoundaryOptions::default())?),
+    }
+}
+
+/// kd_min at the model's kp by simulation, with the whole search record.
+pub fn simulated_kd_min(
+    model: &Model,
+    options: &BoundaryOptions,
+) -> Result<SimulatedBoundary, SimulationError> {
+    search(model, true, options)
+}
+
+/// kp_max at the model's kd by simulation, with the whole search record.
+pub fn simulated_kp_max(
+    model: &Model,
+    options: &BoundaryOptions,
+) -> Result<SimulatedBoundary, SimulationError> {
+    search(model, false, options)
+}
+
+fn value(boundary: SimulatedBoundary) -> Result<f64, BoundError> {
+    boundary.gain().ok_or(BoundError::NotFound {
+        status: boundary.outcome.status(),
+        simulations: boundary.simulations,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::preset::Preset;
+
+    #[test]
+    fn each_method_reads_the_held_gain_from_the_model() {
+        let model = Preset::paper().model().unwrap();
+        let lin = LinearModel::new(&model, Damping::Fluid).unwrap();
+        for kp in [0.3, 0.5, 1.0] {
+            let m = model.with_gains(kp, 0.0).unwrap();
+            assert_eq!(
+                kd_min(&m, Method::Exact(Damping::Fluid)).unwrap(),
+                hurwitz_kd_min(&lin, kp)
+            );
+        }
+        let m = model.with_gains(0.0, 0.02).unwrap();
+        assert_eq!(
+            kp_max(&m, Method::PaperEq29).unwrap(),
+            eq29_kp_max(&LinearModel::new(&m, Damping::Paper).unwrap(), 0.02)
+        );
+    }
+
+    #[test]
+    fn the_simulated_bound_brackets_itself_from_the_exact_one() {
+        // Reference: the exact boundary with fluid damping (model.md §8);
+        // the simulated one lies within the bisection tolerance plus 0.5 %.
+        let model = Preset::paper()
+            .model()
+            .unwrap()
+            .with_gains(0.5, 0.0)
+            .unwrap();
+        let exact = kd_min(&model, Method::Exact(Damping::Fluid)).unwrap();
+        let simulated = kd_min(&model, Method::Simulated).unwrap();
+        assert!(
+            (simulated - exact).abs() < 1e-4 + 0.005 * exact,
+            "{simulated} vs {exact}"
+        );
+    }
+}
