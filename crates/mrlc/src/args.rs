@@ -2,7 +2,8 @@
 
 use anyhow::{bail, Context, Result};
 use clap::{Args, Parser, Subcommand};
-use mrlc_core::Preset;
+use mrlc_core::preset::Setting;
+use mrlc_core::{Preset, PresetError};
 use std::path::PathBuf;
 
 /// Design and analysis of antagonistic magneto-rheological clutch actuators:
@@ -54,30 +55,50 @@ pub struct ModelArgs {
     /// A preset TOML file (an edited copy of `mrlc preset show paper`); overrides --preset.
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
+    /// Set one preset value after --preset/--config (repeatable; applied in
+    /// order, validated like a config value): any key of `mrlc preset keys`,
+    /// e.g. kp=0.8, magnetic.time_constant_s=0.05, clutch.output_disks=3.
+    #[arg(long = "set", value_name = "KEY=VALUE", value_parser = parse_setting)]
+    pub settings: Vec<Setting>,
+}
+
+fn parse_setting(text: &str) -> Result<Setting, PresetError> {
+    text.parse()
 }
 
 impl ModelArgs {
-    /// The preset named or loaded, validated.
+    /// The preset named or loaded, with the --set values applied, validated.
     pub fn load(&self) -> Result<Preset> {
         Ok(self.load_with_text()?.0)
     }
 
-    /// The preset and the TOML text it came from (the text carries the
-    /// values' sources as comments).
+    /// The preset (with the --set values applied) and the TOML text it came
+    /// from (the text carries the values' sources as comments; the --set
+    /// values are not in it).
     pub fn load_with_text(&self) -> Result<(Preset, String)> {
-        match &self.config {
+        let (preset, text) = match &self.config {
             Some(path) => {
                 let text = std::fs::read_to_string(path)
                     .with_context(|| format!("cannot read the config file {}", path.display()))?;
                 let preset = Preset::from_toml_str(&text)
                     .with_context(|| format!("in the config file {}", path.display()))?;
-                Ok((preset, text))
+                (preset, text)
             }
             None => {
                 let text = Preset::builtin_text(&self.preset)?;
-                Ok((Preset::from_toml_str(text)?, text.to_string()))
+                (Preset::from_toml_str(text)?, text.to_string())
             }
-        }
+        };
+        let preset = preset
+            .with_settings(&self.settings)
+            .with_context(|| format!("with --set {}", self.settings_text().join(" --set ")))?;
+        Ok((preset, text))
+    }
+
+    /// The --set values as given (`key=value`), for the outputs that record
+    /// the preset.
+    pub fn settings_text(&self) -> Vec<String> {
+        self.settings.iter().map(ToString::to_string).collect()
     }
 }
 

@@ -153,7 +153,10 @@ fn bad_input_fails_with_a_message_naming_it() {
         (vec!["describe", "--amplitudes", "1,x"], "--amplitudes"),
         (vec!["describe", "--amplitudes", "1,-2"], "--amplitudes"),
         (vec!["bound", "--kd", "-0.1"], "kd = -0.1 is out of range"),
-        (vec!["bound", "--tolerance", "0"], "tolerance = 0 is out of range"),
+        (
+            vec!["bound", "--tolerance", "0"],
+            "tolerance = 0 is out of range",
+        ),
         (vec!["predict", "--damping", "viscous"], "viscous"),
     ] {
         let out = mrlc(&args);

@@ -179,3 +179,63 @@ fn preset_show_prints_a_loadable_preset_with_sources() {
         String::from_utf8_lossy(&out.stderr)
     );
 }
+
+fn json(args: &[&str]) -> Value {
+    let dir = tempfile::tempdir().unwrap();
+    let out = mrlc(args, dir.path());
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("--json prints JSON")
+}
+
+#[test]
+fn set_applies_after_the_preset_and_is_recorded() {
+    // --set kp=… is the same run as --kp …; a tied key is the same run as
+    // the config file that spells out the values it ties.
+    let by_flag = json(&["simulate", "--kp", "0.8", "--t-end", "60", "--json"]);
+    let by_set = json(&["simulate", "--set", "kp=0.8", "--t-end", "60", "--json"]);
+    assert_eq!(by_flag["amplitude_rad"], by_set["amplitude_rad"]);
+    assert_eq!(by_set["settings"][0], "kp=0.8");
+
+    let dir = tempfile::tempdir().unwrap();
+    let paper = mrlc_core::Preset::paper();
+    let tied = paper
+        .with(&"magnetic.time_constant_s".parse().unwrap(), 0.05)
+        .unwrap();
+    let config = dir.path().join("fast.toml");
+    std::fs::write(&config, tied.to_toml_string()).unwrap();
+    let by_config = json(&[
+        "simulate",
+        "--config",
+        config.to_str().unwrap(),
+        "--t-end",
+        "60",
+        "--json",
+    ]);
+    let by_tied = json(&[
+        "simulate",
+        "--set",
+        "magnetic.time_constant_s=0.05",
+        "--t-end",
+        "60",
+        "--json",
+    ]);
+    assert_eq!(by_config["period_s"], by_tied["period_s"]);
+    assert_ne!(by_tied["period_s"], by_set["period_s"]);
+
+    let dir = tempfile::tempdir().unwrap();
+    for (set, needle) in [
+        ("magnetic.lambda_x=3", "not a key of the preset"),
+        ("kp=-3", "controller.kp_a_per_rad = -3 is out of range"),
+        ("kp", "expected KEY=VALUE"),
+        ("clutch.output_disks=2.5", "a whole number"),
+    ] {
+        let out = mrlc(&["predict", "--set", set], dir.path());
+        assert!(!out.status.success(), "{set}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(needle), "{set}: {err}");
+    }
+}

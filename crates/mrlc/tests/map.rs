@@ -294,3 +294,38 @@ fn preset_keys_can_be_swept_and_the_figure_is_drawn() {
     assert!(String::from_utf8_lossy(&out.stdout).contains("no Hurwitz comparison"));
     assert!(dir.join("map.png").exists() && dir.join("map.svg").exists());
 }
+
+#[test]
+fn a_tied_key_is_an_axis_and_set_values_reach_the_manifest() {
+    // The τ_T axis holds k_T (c scaled with λ); --set is part of the base
+    // preset the manifest records, so a resume with another --set is refused.
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path().to_str().unwrap();
+    let y = "magnetic.time_constant_s=0.05:0.13:2";
+    let base = ["map", "--x", X, "--y", y, "--t-end", "30", "--out", d];
+    ok(&[
+        &base[..],
+        &["--no-plot", "--set", "link.link_inertia_kg_m2=0.1"],
+    ]
+    .concat());
+    let table = read(&dir.path().join("map.csv"));
+    assert!(
+        table
+            .lines()
+            .next()
+            .unwrap()
+            .contains("magnetic.time_constant_s"),
+        "{table}"
+    );
+    assert_eq!(table.lines().count(), 1 + 4 * 2, "{table}");
+    let manifest = read(&dir.path().join("manifest.json"));
+    assert!(manifest.contains("link_inertia_kg_m2 = 0.1"), "{manifest}");
+    let other = refused(
+        &[
+            &base[..],
+            &["--no-plot", "--set", "link.link_inertia_kg_m2=0.2"],
+        ]
+        .concat(),
+    );
+    assert!(other.contains("preset"), "{other}");
+}

@@ -84,6 +84,8 @@ pub struct SimulateArgs {
 #[derive(Debug, Serialize)]
 pub struct Summary {
     pub preset: String,
+    /// The --set values applied to the preset, `key=value`.
+    pub settings: Vec<String>,
     pub kp_a_per_rad: f64,
     pub kd_a_s_per_rad: f64,
     #[serde(flatten)]
@@ -197,6 +199,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     let classification = classify(&sim, &ClassifierOptions::default());
     let summary = Summary {
         preset: preset.name.clone(),
+        settings: args.model.settings_text(),
         kp_a_per_rad: preset.controller.kp_a_per_rad,
         kd_a_s_per_rad: preset.controller.kd_a_s_per_rad,
         classification,
