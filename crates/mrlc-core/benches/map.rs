@@ -1,4 +1,4 @@
-//! The issue-5 benchmark: a 100 × 100 (kp, kd) map of 100 s runs of the
+//! The map benchmark of docs/map.md: a 100 × 100 (kp, kd) map of 100 s runs of the
 //! paper preset (kp 0:1.2, kd 0:0.05), every point simulated and classified,
 //! on one worker thread per core. Target: ≤ 15 s on the 2-core build
 //! machine. Each iteration takes seconds, so the sample is small and flat.

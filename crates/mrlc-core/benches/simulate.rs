@@ -1,4 +1,4 @@
-//! Speed of one simulation (issue 2): a 100 s run of the paper preset at
+//! Speed of one simulation (target: a 100 s run in ≤ 2 ms, docs/simulation.md): a 100 s run of the paper preset at
 //! kp = 0.5, kd = 0 (the Fig. 11 limit cycle) at rtol 1e-8.
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};

@@ -1,5 +1,5 @@
 //! Predicted against simulated limit cycles over kp ∈ [0.35, 2] A/rad,
-//! kd ∈ [0, 0.03] A·s/rad, paper preset (issue 3). Prints the table of
+//! kd ∈ [0, 0.03] A·s/rad, paper preset. Prints the table of
 //! docs/validation.md:
 //!
 //! ```sh
@@ -9,7 +9,7 @@
 //! The reference is the full nonlinear model (Dormand–Prince, rtol 1e-8,
 //! 400 s from θ = 0.5 rad) classified by `classify`: its frequency is the
 //! mean over the last three periods, its amplitude half the peak-to-peak of
-//! θ over the last period. Targets (issue 3): frequency within 5 %,
+//! θ over the last period. Targets (docs/validation.md): frequency within 5 %,
 //! amplitude within 15 %, and the same verdict (cycle or not).
 
 use mrlc_core::analysis::harmonic_balance::{predict, Prediction, PredictionOptions, RollOffModel};

@@ -1,5 +1,5 @@
 //! `mrlc predict`, `mrlc bound` and `mrlc describe` run as a user would
-//! (issue 3).
+//! (docs/analysis.md).
 
 use serde_json::Value;
 use std::process::{Command, Output};
@@ -37,7 +37,7 @@ fn predict_json_has_the_keys_of_the_issue_and_names_the_damping() {
     let c = &v["corrected"];
     assert_eq!(c["limit_cycle"], true);
     assert_eq!(c["stable"], true);
-    // Simulated with the full model (COMMON.md facts, rtol 1e-8): 0.19704 Hz,
+    // Simulated with the full model (`mrlc simulate --kp 0.5 --kd 0 --t-end 300`, rtol 1e-8): 0.19704 Hz,
     // 2.4487 rad; the issue's targets are 5 % and 15 %.
     assert!((f(&c["frequency_hz"]) / 0.19704 - 1.0).abs() < 0.05, "{c}");
     assert!((f(&c["amplitude_rad"]) / 2.4487 - 1.0).abs() < 0.15, "{c}");

@@ -1,5 +1,5 @@
 //! `mrlc simulate --log`, `mrlc measure` and `mrlc identify` on simulated
-//! rig logs whose truth is known (issue 7).
+//! rig logs whose truth is known (docs/measurement.md).
 
 use mrlc_core::analysis::{Damping, LinearModel};
 use mrlc_core::Preset;
