@@ -6,15 +6,19 @@ use super::Context;
 use crate::plot::{Chart, Series, SeriesStyle, Stacked};
 use anyhow::Result;
 use mrlc_core::analysis::harmonic_balance::{predict, PredictionOptions};
-use mrlc_core::measure::{identify, paper_fig13, IdentifyOptions, MeasuredPoint};
+use mrlc_core::measure::{identify, paper_fig13, IdentifyOptions, MeasuredPoint, FIG13_POINTS};
 use mrlc_core::Class;
 use plotters::prelude::SeriesLabelPosition;
 use rayon::prelude::*;
 use serde::Serialize;
 use std::fmt::Write as _;
 
-/// The paper's measured limit-cycle frequencies, (kp A/rad, Hz) (Fig. 13).
-pub const MEASURED: [(f64, f64); 2] = [(1.0, 1.9048), (2.0, 2.4876)];
+/// The paper's measured limit-cycle frequencies, (kp A/rad, Hz) (Fig. 13),
+/// read from [`FIG13_POINTS`].
+pub const MEASURED: [(f64, f64); 2] = [
+    (FIG13_POINTS[0].kp_a_per_rad, FIG13_POINTS[0].frequency_hz),
+    (FIG13_POINTS[1].kp_a_per_rad, FIG13_POINTS[1].frequency_hz),
+];
 const KP_SWEEP: [f64; 12] = [0.35, 0.4, 0.5, 0.6, 0.75, 0.9, 1.0, 1.2, 1.4, 1.6, 1.8, 2.0];
 /// Start near the cycle so that even kp close to the boundary settles in the run.
 const START_RAD: f64 = 2.5;
@@ -47,6 +51,47 @@ pub fn eq30_hz(ctx: &Context, kp: f64) -> f64 {
 }
 
 pub fn claim(ctx: &Context) -> Result<ClaimReport> {
+    let data = compute(ctx)?;
+    let decision = decide(&data);
+    render(ctx, &data, &decision)
+}
+
+/// The numbers behind the claim: the simulated sweep and the corrected
+/// prediction's curve.
+struct FrequencyData {
+    rows: Vec<Row>,
+    /// (kp, simulated frequency) of the runs that settled to a cycle.
+    simulated: Vec<(f64, f64)>,
+    /// (kp, corrected prediction) on a fine grid, where it predicts a cycle.
+    corrected: Vec<(f64, f64)>,
+}
+
+impl FrequencyData {
+    /// The simulated frequency at this kp of the sweep, if it cycled.
+    fn at(&self, kp: f64) -> Option<f64> {
+        self.simulated.iter().find(|p| p.0 == kp).map(|p| p.1)
+    }
+}
+
+/// The simulated trend between kp = 1 and kp = 2, and the two criteria.
+struct Trend {
+    f1: f64,
+    f2: f64,
+    ratio: f64,
+    exponent: f64,
+    /// The exponent is within 0.1 of ½.
+    trend: bool,
+    /// Both frequencies are within 10 % of the measured ones.
+    values: bool,
+}
+
+struct Decision {
+    /// `None` when kp = 1 or kp = 2 did not settle to a cycle.
+    trend: Option<Trend>,
+    verdict: Verdict,
+}
+
+fn compute(ctx: &Context) -> Result<FrequencyData> {
     let rows: Vec<Row> = KP_SWEEP
         .par_iter()
         .map(|&kp| {
@@ -64,16 +109,89 @@ pub fn claim(ctx: &Context) -> Result<ClaimReport> {
             })
         })
         .collect::<Result<_>>()?;
-    let data = ctx.csv("fig13_frequency_vs_kp", &rows)?;
-    let simulated: Vec<(f64, f64)> = rows
+    let simulated = rows
         .iter()
         .filter_map(|r| Some((r.kp_a_per_rad, r.simulated_frequency_hz?)))
         .collect();
-    let eq30: Vec<(f64, f64)> = (0..=100)
-        .map(|k| 0.3 + 1.75 * k as f64 / 100.0)
-        .map(|kp| (kp, eq30_hz(ctx, kp)))
+    let corrected = (0..=40)
+        .map(|k| 0.3 + 1.75 * k as f64 / 40.0)
+        .filter_map(|kp| Some((kp, corrected_hz(ctx, kp)?)))
         .collect();
-    let at = |kp: f64| simulated.iter().find(|p| p.0 == kp).map(|p| p.1);
+    Ok(FrequencyData {
+        rows,
+        simulated,
+        corrected,
+    })
+}
+
+fn decide(data: &FrequencyData) -> Decision {
+    let (Some(f1), Some(f2)) = (data.at(1.0), data.at(2.0)) else {
+        return Decision {
+            trend: None,
+            verdict: Verdict::DoesNotHold,
+        };
+    };
+    let ratio = f2 / f1;
+    let exponent = ratio.ln() / 2f64.ln();
+    // The trend holds if the exponent is within 0.1 of ½; the values
+    // hold if both frequencies are within 10 % of the measured ones.
+    let trend = (exponent - 0.5).abs() <= 0.1;
+    let values = [(f1, MEASURED[0].1), (f2, MEASURED[1].1)]
+        .iter()
+        .all(|(f, m)| (f / m - 1.0).abs() <= 0.1);
+    let verdict = match (trend, values) {
+        (true, true) => Verdict::Holds,
+        (true, false) => Verdict::HoldsWithDifferentValue,
+        _ => Verdict::DoesNotHold,
+    };
+    Decision {
+        trend: Some(Trend {
+            f1,
+            f2,
+            ratio,
+            exponent,
+            trend,
+            values,
+        }),
+        verdict,
+    }
+}
+
+fn render(ctx: &Context, data: &FrequencyData, decision: &Decision) -> Result<ClaimReport> {
+    let csv = ctx.csv("fig13_frequency_vs_kp", &data.rows)?;
+    let figure = figure(ctx, data)?;
+    let mut findings = findings(data, decision);
+    findings.push_str(&identification(ctx, data.at(1.0), data.at(2.0))?);
+    let measured_ratio = MEASURED[1].1 / MEASURED[0].1;
+    Ok(ClaimReport {
+        number: 7,
+        title: "Eq. 30, Fig. 13: for kd = 0 the frequency grows about as √kp".into(),
+        paper: "\"the frequency of the limit cycle is expected to grow proportionally with the root square of kp. The \
+                limit cycle frequencies for kp = 1 and kp = 2 were f = 1.9048 Hz and f = 2.4876 Hz … approximately √2 \
+                times\" (Sec. IV-B, eq. 30)."
+            .into(),
+        commands: vec![
+            format!("mrlc simulate {} --kp 1 --kd 0 --x0 2.5,0,0,0", ctx.preset_flag),
+            "mrlc identify --paper".into(),
+        ],
+        findings,
+        figures: vec![figure],
+        data: vec![csv],
+        errata: vec!["E1 (k_l = 1/b, so eq. 30 is √(kp·k_T/J))"],
+        verdict: decision.verdict,
+        summary: match &decision.trend {
+            Some(t) => format!(
+                "simulated ratio {:.3} vs √2 = 1.414 and measured {measured_ratio:.3}",
+                t.ratio
+            ),
+            None => "no cycle at kp = 1 or 2".into(),
+        },
+    })
+}
+
+/// The two stacked charts: absolute frequencies, and relative to kp = 1.
+fn figure(ctx: &Context, data: &FrequencyData) -> Result<String> {
+    let fine = || (0..=100).map(|k| 0.3 + 1.75 * k as f64 / 100.0);
     let absolute = Chart::new(
         "Limit-cycle frequency against kp (kd = 0)",
         "proportional gain kp (A/rad)",
@@ -81,22 +199,19 @@ pub fn claim(ctx: &Context) -> Result<ClaimReport> {
     )
     .with(Series::new(
         "simulation (full model)",
-        simulated.clone(),
+        data.simulated.clone(),
         SeriesStyle::Points(5),
         0,
     ))
     .with(Series::new(
         "eq. 30 with E1: √(kp·k_T/J)/2π",
-        eq30,
+        fine().map(|kp| (kp, eq30_hz(ctx, kp))).collect(),
         SeriesStyle::DashedLine,
         1,
     ))
     .with(Series::new(
         "corrected prediction (harmonic balance, §7)",
-        (0..=40)
-            .map(|k| 0.3 + 1.75 * k as f64 / 40.0)
-            .filter_map(|kp| Some((kp, corrected_hz(ctx, kp)?)))
-            .collect(),
+        data.corrected.clone(),
         SeriesStyle::Line,
         2,
     ))
@@ -115,10 +230,7 @@ pub fn claim(ctx: &Context) -> Result<ClaimReport> {
     )
     .with(Series::new(
         "√kp (eq. 30)",
-        (0..=100)
-            .map(|k| 0.3 + 1.75 * k as f64 / 100.0)
-            .map(|kp| (kp, kp.sqrt()))
-            .collect(),
+        fine().map(|kp| (kp, kp.sqrt())).collect(),
         SeriesStyle::DashedLine,
         1,
     ))
@@ -132,28 +244,31 @@ pub fn claim(ctx: &Context) -> Result<ClaimReport> {
         3,
     ))
     .legend_at(SeriesLabelPosition::UpperLeft);
-    if let Some(f1) = at(1.0) {
+    if let Some(f1) = data.at(1.0) {
         relative = relative.with(Series::new(
             "simulation",
-            simulated.iter().map(|&(kp, f)| (kp, f / f1)).collect(),
+            data.simulated.iter().map(|&(kp, f)| (kp, f / f1)).collect(),
             SeriesStyle::Points(5),
             0,
         ));
     }
-    let figure = ctx.figure(
+    ctx.figure(
         &Stacked {
             charts: vec![absolute, relative],
             side_by_side: false,
         },
         "fig13_frequency_vs_kp",
         (1000, 1000),
-    )?;
+    )
+}
 
+/// The sweep's table, then the trend against √kp and the measured points.
+fn findings(data: &FrequencyData, decision: &Decision) -> String {
     let mut findings = String::from(
         "Simulated from θ = 2.5 rad (near the cycle, so cycles close to the boundary settle within 300 s):\n\n\
          | kp (A/rad) | class | simulated f (Hz) | corrected prediction f (Hz) | eq. 30 f (Hz) | amplitude (rad) |\n|---|---|---|---|---|---|\n",
     );
-    for r in &rows {
+    for r in &data.rows {
         let _ = writeln!(
             findings,
             "| {} | {} | {} | {} | {:.4} | {} |",
@@ -168,67 +283,29 @@ pub fn claim(ctx: &Context) -> Result<ClaimReport> {
                 .map_or("-".into(), |a| format!("{a:.3}")),
         );
     }
-    let measured_ratio = MEASURED[1].1 / MEASURED[0].1;
-    let verdict = match (at(1.0), at(2.0)) {
-        (Some(f1), Some(f2)) => {
-            let ratio = f2 / f1;
-            let exponent = ratio.ln() / 2f64.ln();
-            let _ = write!(
-                findings,
-                "\nFrequency ratio f(kp = 2)/f(kp = 1): simulation {ratio:.4} (f ∝ kp^{exponent:.3}), eq. 30 √2 = {:.4}, \
-                 measured {measured_ratio:.4} (kp^{:.3}). The preset's absolute frequencies ({f1:.3} and {f2:.3} Hz) \
-                 are far below the robot's (1.9048 and 2.4876 Hz): the preset's coil gain c and the link inertia are \
-                 assumed or taken from Table I, not identified on that robot (see the identification below).",
-                2f64.sqrt(),
-                measured_ratio.ln() / 2f64.ln(),
-            );
-            // The trend holds if the exponent is within 0.1 of ½; the values
-            // hold if both frequencies are within 10 % of the measured ones.
-            let trend = (exponent - 0.5).abs() <= 0.1;
-            let values = [(f1, MEASURED[0].1), (f2, MEASURED[1].1)]
-                .iter()
-                .all(|(f, m)| (f / m - 1.0).abs() <= 0.1);
-            let _ = write!(
-                findings,
-                "\n\nCriteria: the √kp trend holds if the exponent is within 0.1 of 0.5 (here {}); the measured values \
-                 hold if both simulated frequencies are within 10 % of them (here {}).",
-                if trend { "yes" } else { "no" },
-                if values { "yes" } else { "no" },
-            );
-            match (trend, values) {
-                (true, true) => Verdict::Holds,
-                (true, false) => Verdict::HoldsWithDifferentValue,
-                _ => Verdict::DoesNotHold,
-            }
-        }
-        _ => {
-            findings
-                .push_str("\nkp = 1 or kp = 2 did not settle to a limit cycle in the simulation.");
-            Verdict::DoesNotHold
-        }
+    let Some(t) = &decision.trend else {
+        findings.push_str("\nkp = 1 or kp = 2 did not settle to a limit cycle in the simulation.");
+        return findings;
     };
-    findings.push_str(&identification(ctx, at(1.0), at(2.0))?);
-    Ok(ClaimReport {
-        number: 7,
-        title: "Eq. 30, Fig. 13: for kd = 0 the frequency grows about as √kp".into(),
-        paper: "\"the frequency of the limit cycle is expected to grow proportionally with the root square of kp. The \
-                limit cycle frequencies for kp = 1 and kp = 2 were f = 1.9048 Hz and f = 2.4876 Hz … approximately √2 \
-                times\" (Sec. IV-B, eq. 30)."
-            .into(),
-        commands: vec![
-            format!("mrlc simulate {} --kp 1 --kd 0 --x0 2.5,0,0,0", ctx.preset_flag),
-            "mrlc identify --paper".into(),
-        ],
+    let measured_ratio = MEASURED[1].1 / MEASURED[0].1;
+    let (ratio, exponent, f1, f2) = (t.ratio, t.exponent, t.f1, t.f2);
+    let _ = write!(
         findings,
-        figures: vec![figure],
-        data: vec![data],
-        errata: vec!["E1 (k_l = 1/b, so eq. 30 is √(kp·k_T/J))"],
-        verdict,
-        summary: match (at(1.0), at(2.0)) {
-            (Some(f1), Some(f2)) => format!("simulated ratio {:.3} vs √2 = 1.414 and measured {measured_ratio:.3}", f2 / f1),
-            _ => "no cycle at kp = 1 or 2".into(),
-        },
-    })
+        "\nFrequency ratio f(kp = 2)/f(kp = 1): simulation {ratio:.4} (f ∝ kp^{exponent:.3}), eq. 30 √2 = {:.4}, \
+         measured {measured_ratio:.4} (kp^{:.3}). The preset's absolute frequencies ({f1:.3} and {f2:.3} Hz) \
+         are far below the robot's (1.9048 and 2.4876 Hz): the preset's coil gain c and the link inertia are \
+         assumed or taken from Table I, not identified on that robot (see the identification below).",
+        2f64.sqrt(),
+        measured_ratio.ln() / 2f64.ln(),
+    );
+    let _ = write!(
+        findings,
+        "\n\nCriteria: the √kp trend holds if the exponent is within 0.1 of 0.5 (here {}); the measured values \
+         hold if both simulated frequencies are within 10 % of them (here {}).",
+        if t.trend { "yes" } else { "no" },
+        if t.values { "yes" } else { "no" },
+    );
+    findings
 }
 
 /// What τ_T the measured frequencies imply under the corrected relations
