@@ -41,6 +41,22 @@ fn kd(value: Option<f64>) -> String {
 }
 
 pub fn claim(ctx: &Context) -> Result<ClaimReport> {
+    let data = compute(ctx)?;
+    let verdict = verdict(&data);
+    render(ctx, &data, verdict)
+}
+
+/// The formulas at one τ_T: (τ_T, exact fluid, exact paper, eq. 29).
+type Formulas = (f64, f64, f64, f64);
+
+struct BandwidthData {
+    /// The table's points, each with its simulated boundary.
+    rows: Vec<Row>,
+    /// The formulas on a fine grid of τ_T.
+    dense: Vec<Formulas>,
+}
+
+fn compute(ctx: &Context) -> Result<BandwidthData> {
     let rows: Vec<Row> = TAU_T_S
         .par_iter()
         .map(|&tau| {
@@ -60,8 +76,6 @@ pub fn claim(ctx: &Context) -> Result<ClaimReport> {
             })
         })
         .collect::<Result<_>>()?;
-    let data = ctx.csv("kd_min_vs_tau_t", &rows)?;
-    // The formulas on a fine grid of τ_T, the simulations at the table's points.
     let mut dense = Vec::new();
     for k in 0..=120 {
         let tau = 0.005 + 0.3 * k as f64 / 120.0;
@@ -75,8 +89,60 @@ pub fn claim(ctx: &Context) -> Result<ClaimReport> {
             conditions::eq29_kd_min(&paper, KP),
         ));
     }
+    Ok(BandwidthData { rows, dense })
+}
+
+/// Judged on the simulated boundary (the full model): it must not fall as
+/// τ_T grows, and must grow over the range.
+fn verdict(data: &BandwidthData) -> Verdict {
+    let rows = &data.rows;
+    let simulated: Vec<f64> = rows
+        .iter()
+        .filter_map(|r| r.simulated_kd_min_a_s_per_rad)
+        .collect();
+    let increasing = simulated.len() == rows.len()
+        && simulated.windows(2).all(|w| w[1] >= w[0])
+        && simulated[simulated.len() - 1] > simulated[0];
+    if increasing {
+        Verdict::Holds
+    } else {
+        Verdict::DoesNotHold
+    }
+}
+
+fn render(ctx: &Context, data: &BandwidthData, verdict: Verdict) -> Result<ClaimReport> {
+    let rows = &data.rows;
+    let csv = ctx.csv("kd_min_vs_tau_t", rows)?;
+    let figure = figure(ctx, data)?;
+    Ok(ClaimReport {
+        number: 8,
+        title: "Conclusion: a faster magnetic circuit widens the stable gain region".into(),
+        paper: "\"it is required to minimize τ_T … high bandwidth magnetic circuit is essential if the goal is to avoid \
+                the occurrence of limit cycles\" (Sec. III-C, V)."
+            .into(),
+        commands: vec![format!(
+            "mrlc bound {} --kp 0.5   # at Table I's τ_T; edit magnetic.lambda*_per_s in a copy for others",
+            ctx.preset_flag
+        )],
+        findings: findings(data, verdict),
+        figures: vec![figure],
+        data: vec![csv],
+        errata: vec!["E2", "E7"],
+        verdict,
+        summary: format!(
+            "simulated kd_min(kp = 0.5) from {} at τ_T = {} s to {} at {} s",
+            kd(rows[0].simulated_kd_min_a_s_per_rad),
+            rows[0].tau_t_s,
+            kd(rows[rows.len() - 1].simulated_kd_min_a_s_per_rad),
+            rows[rows.len() - 1].tau_t_s
+        ),
+    })
+}
+
+/// The formulas on the fine grid of τ_T, the simulations at the table's points.
+fn figure(ctx: &Context, data: &BandwidthData) -> Result<String> {
     let curve =
-        |f: fn(&(f64, f64, f64, f64)) -> f64| dense.iter().map(|d| (d.0, f(d))).collect::<Vec<_>>();
+        |f: fn(&Formulas) -> f64| data.dense.iter().map(|d| (d.0, f(d))).collect::<Vec<_>>();
     let chart = Chart::new(
         format!("Smallest derivative gain without limit cycle against τ_T (kp = {KP})"),
         "magnetic time constant τ_T (s)",
@@ -102,24 +168,19 @@ pub fn claim(ctx: &Context) -> Result<ClaimReport> {
     ))
     .with(Series::new(
         "simulated (bisection, full model)",
-        rows.iter()
+        data.rows
+            .iter()
             .filter_map(|r| Some((r.tau_t_s, r.simulated_kd_min_a_s_per_rad?)))
             .collect(),
         SeriesStyle::Points(6),
         3,
     ))
     .legend_at(SeriesLabelPosition::UpperLeft);
-    let figure = ctx.figure(&chart, "kd_min_vs_tau_t", (1000, 640))?;
+    ctx.figure(&chart, "kd_min_vs_tau_t", (1000, 640))
+}
 
-    // Judged on the simulated boundary (the full model): it must not fall as
-    // τ_T grows, and must grow over the range.
-    let simulated: Vec<f64> = rows
-        .iter()
-        .filter_map(|r| r.simulated_kd_min_a_s_per_rad)
-        .collect();
-    let increasing = simulated.len() == rows.len()
-        && simulated.windows(2).all(|w| w[1] >= w[0])
-        && simulated[simulated.len() - 1] > simulated[0];
+fn findings(data: &BandwidthData, verdict: Verdict) -> String {
+    let rows = &data.rows;
     let runs: usize = rows.iter().map(|r| r.simulations).sum();
     let mut findings = format!(
         "kd_min at kp = {KP} as τ_T varies, with c scaled with λ so that k_T is unchanged. Simulated: bisection on kd \
@@ -127,7 +188,7 @@ pub fn claim(ctx: &Context) -> Result<ClaimReport> {
          | τ_T (s) | λ (1/s) | simulated | exact, fluid | exact, b only | eq. 29 |\n|---|---|---|---|---|---|\n",
         BRACKET.0, BRACKET.1
     );
-    for r in &rows {
+    for r in rows {
         let _ = writeln!(
             findings,
             "| {} | {:.2} | {} | {:.5} | {:.5} | {:.5} |",
@@ -148,32 +209,10 @@ pub fn claim(ctx: &Context) -> Result<ClaimReport> {
         findings,
         "\nThe simulated kd_min grows with τ_T over the range: **{}**. A faster magnetic circuit needs less \
          derivative gain, so the stable region in (kp, kd) widens.{}",
-        if increasing { "yes" } else { "no" },
+        if verdict == Verdict::Holds { "yes" } else { "no" },
         free.map_or(String::new(), |t| format!(
             " With the fluid's own damping, up to τ_T = {t} s this kp needs no derivative gain at all."
         )),
     );
-    Ok(ClaimReport {
-        number: 8,
-        title: "Conclusion: a faster magnetic circuit widens the stable gain region".into(),
-        paper: "\"it is required to minimize τ_T … high bandwidth magnetic circuit is essential if the goal is to avoid \
-                the occurrence of limit cycles\" (Sec. III-C, V)."
-            .into(),
-        commands: vec![format!(
-            "mrlc bound {} --kp 0.5   # at Table I's τ_T; edit magnetic.lambda*_per_s in a copy for others",
-            ctx.preset_flag
-        )],
-        findings,
-        figures: vec![figure],
-        data: vec![data],
-        errata: vec!["E2", "E7"],
-        verdict: if increasing { Verdict::Holds } else { Verdict::DoesNotHold },
-        summary: format!(
-            "simulated kd_min(kp = 0.5) from {} at τ_T = {} s to {} at {} s",
-            kd(rows[0].simulated_kd_min_a_s_per_rad),
-            rows[0].tau_t_s,
-            kd(rows[rows.len() - 1].simulated_kd_min_a_s_per_rad),
-            rows[rows.len() - 1].tau_t_s
-        ),
-    })
+    findings
 }
