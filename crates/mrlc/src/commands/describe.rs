@@ -11,6 +11,7 @@ use mrlc_core::analysis::describing::{
 };
 use mrlc_core::analysis::harmonic_balance::{predict, PredictionOptions};
 use mrlc_core::analysis::roll_off::{RollOff, RollOffShape};
+use mrlc_core::Model;
 use serde::Serialize;
 
 #[derive(Debug, Args)]
@@ -69,59 +70,8 @@ pub struct DescribeReport {
 pub fn run(args: &DescribeArgs) -> Result<()> {
     let preset = args.gains.apply(&args.model.load()?)?;
     let model = preset.model()?;
-    let amplitudes = parse_numbers("--amplitudes", &args.amplitudes)?;
-    if let Some(a) = amplitudes.iter().find(|a| !(**a > 0.0 && a.is_finite())) {
-        bail!("--amplitudes: {a} is out of range: allowed > 0 and finite");
-    }
-    if args.nodes == 0 || args.nodes > 200 {
-        bail!("--nodes = {} is out of range: allowed 1..=200", args.nodes);
-    }
-    let options = {
-        let mut o = DescribingOptions::default();
-        o.nodes_per_piece = args.nodes;
-        o
-    };
-    let (tau_y, source) = match args.yield_stress {
-        Some(t) if t >= 0.0 && t.is_finite() => (t, "given (--yield-stress)".to_string()),
-        Some(t) => bail!("--yield-stress = {t} is out of range: allowed >= 0 Pa and finite"),
-        None => {
-            let (kp, kd) = (model.kp_a_per_rad(), model.kd_a_s_per_rad());
-            let p = predict(&model, &PredictionOptions::default())?;
-            match p.roll_off {
-                Some(r) => (
-                    r.yield_stress_pa,
-                    format!("field at peak velocity of the predicted cycle (fluid damping, kp = {kp}, kd = {kd})"),
-                ),
-                None => bail!("no limit cycle is predicted at kp = {kp}, kd = {kd}; give --yield-stress PA"),
-            }
-        }
-    };
-    let unit = |x: f64| {
-        let dz = ContinuousDeadZone {
-            threshold: 1.0,
-            slope: 1.0,
-        };
-        let sg = SwitchedGain {
-            threshold: 1.0,
-            slope: 1.0,
-        };
-        let n1 = describing_function(&dz, x, &options);
-        let n2 = describing_function(&sg, x, &options);
-        (
-            ClosedFormRow {
-                amplitude_over_threshold: x,
-                closed_form: dz.closed_form(x),
-                numerical: n1.gain,
-                numerical_error_estimate: n1.error_estimate,
-            },
-            ClosedFormRow {
-                amplitude_over_threshold: x,
-                closed_form: sg.closed_form(x),
-                numerical: n2.gain,
-                numerical_error_estimate: n2.error_estimate,
-            },
-        )
-    };
+    let (amplitudes, options) = inputs(args)?;
+    let (tau_y, source) = yield_stress(args, &model)?;
     let a = &model.actuator();
     let roll_off = RollOff {
         clutch: *a.clutch(),
@@ -129,7 +79,10 @@ pub fn run(args: &DescribeArgs) -> Result<()> {
         gear_ratio: a.gear_ratio(),
         yield_stress_pa: tau_y,
     };
-    let (dz, sg): (Vec<_>, Vec<_>) = amplitudes.iter().map(|&x| unit(x)).unzip();
+    let (dz, sg): (Vec<_>, Vec<_>) = amplitudes
+        .iter()
+        .map(|&x| closed_forms(x, &options))
+        .unzip();
     let report = DescribeReport {
         preset: preset.name.clone(),
         continuous_dead_zone: dz,
@@ -154,6 +107,69 @@ pub fn run(args: &DescribeArgs) -> Result<()> {
         print_report(&report);
     }
     Ok(())
+}
+
+/// The amplitudes and the quadrature options, checked.
+fn inputs(args: &DescribeArgs) -> Result<(Vec<f64>, DescribingOptions)> {
+    let amplitudes = parse_numbers("--amplitudes", &args.amplitudes)?;
+    if let Some(a) = amplitudes.iter().find(|a| !(**a > 0.0 && a.is_finite())) {
+        bail!("--amplitudes: {a} is out of range: allowed > 0 and finite");
+    }
+    if args.nodes == 0 || args.nodes > 200 {
+        bail!("--nodes = {} is out of range: allowed 1..=200", args.nodes);
+    }
+    let mut options = DescribingOptions::default();
+    options.nodes_per_piece = args.nodes;
+    Ok((amplitudes, options))
+}
+
+/// τ_y of the driving clutch, given or from the predicted cycle, and where
+/// it came from.
+fn yield_stress(args: &DescribeArgs, model: &Model) -> Result<(f64, String)> {
+    match args.yield_stress {
+        Some(t) if t >= 0.0 && t.is_finite() => Ok((t, "given (--yield-stress)".to_string())),
+        Some(t) => bail!("--yield-stress = {t} is out of range: allowed >= 0 Pa and finite"),
+        None => {
+            let (kp, kd) = (model.kp_a_per_rad(), model.kd_a_s_per_rad());
+            let p = predict(model, &PredictionOptions::default())?;
+            match p.roll_off {
+                Some(r) => Ok((
+                    r.yield_stress_pa,
+                    format!("field at peak velocity of the predicted cycle (fluid damping, kp = {kp}, kd = {kd})"),
+                )),
+                None => bail!("no limit cycle is predicted at kp = {kp}, kd = {kd}; give --yield-stress PA"),
+            }
+        }
+    }
+}
+
+/// Both closed forms of E4 at A/δ = x, per unit slope, against their
+/// numerical projections.
+fn closed_forms(x: f64, options: &DescribingOptions) -> (ClosedFormRow, ClosedFormRow) {
+    let dz = ContinuousDeadZone {
+        threshold: 1.0,
+        slope: 1.0,
+    };
+    let sg = SwitchedGain {
+        threshold: 1.0,
+        slope: 1.0,
+    };
+    let n1 = describing_function(&dz, x, options);
+    let n2 = describing_function(&sg, x, options);
+    (
+        ClosedFormRow {
+            amplitude_over_threshold: x,
+            closed_form: dz.closed_form(x),
+            numerical: n1.gain,
+            numerical_error_estimate: n1.error_estimate,
+        },
+        ClosedFormRow {
+            amplitude_over_threshold: x,
+            closed_form: sg.closed_form(x),
+            numerical: n2.gain,
+            numerical_error_estimate: n2.error_estimate,
+        },
+    )
 }
 
 fn print_report(r: &DescribeReport) {
