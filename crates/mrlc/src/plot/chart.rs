@@ -3,6 +3,7 @@
 
 use super::{drawing_error, Figure, FONT_FAMILY, PALETTE};
 use anyhow::{ensure, Result};
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -112,8 +113,35 @@ impl Chart {
     }
 }
 
+/// The chart's coordinates once built.
+type Plot<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
 impl Figure for Chart {
     fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()> {
+        let mut chart = self.frame(area)?;
+        for s in &self.series {
+            self.draw_series(&mut chart, s)?;
+        }
+        if self.legend && self.series.iter().any(|s| !s.label.is_empty()) {
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.85))
+                .border_style(RGBColor(180, 180, 180))
+                .label_font((FONT_FAMILY, 15))
+                .position(self.legend_position.clone())
+                .draw()
+                .map_err(drawing_error)?;
+        }
+        Ok(())
+    }
+}
+
+impl Chart {
+    /// Caption, axes and mesh, fitted to the data unless ranges are fixed.
+    fn frame<'a, DB: DrawingBackend>(
+        &self,
+        area: &'a DrawingArea<DB, Shift>,
+    ) -> Result<Plot<'a, DB>> {
         let (x0, x1) = self.fitted(|p| p.0, self.x_range);
         let (y0, y1) = self.fitted(|p| p.1, self.y_range);
         ensure!(
@@ -138,71 +166,64 @@ impl Figure for Chart {
             .bold_line_style(RGBColor(225, 225, 225))
             .draw()
             .map_err(drawing_error)?;
-        for s in &self.series {
-            let color = PALETTE[s.color % PALETTE.len()];
-            let points = s
-                .points
-                .iter()
-                .copied()
-                .filter(|(x, y)| x.is_finite() && y.is_finite());
-            let legend_color = color;
-            let drawn = match s.style {
-                SeriesStyle::Line => chart
-                    .draw_series(LineSeries::new(points, color.stroke_width(2)))
-                    .map_err(drawing_error)?,
-                SeriesStyle::ThinLine => chart
-                    .draw_series(LineSeries::new(points, color.stroke_width(1)))
-                    .map_err(drawing_error)?,
-                SeriesStyle::DashedLine => chart
-                    .draw_series(DashedLineSeries::new(points, 8, 5, color.stroke_width(2)))
-                    .map_err(drawing_error)?,
-                SeriesStyle::Points(r) => chart
-                    .draw_series(points.map(|p| Circle::new(p, r, color.filled())))
-                    .map_err(drawing_error)?,
-                SeriesStyle::Rings(r) => chart
-                    .draw_series(points.map(|p| Circle::new(p, r, color.stroke_width(2))))
-                    .map_err(drawing_error)?,
-                SeriesStyle::Crosses(r) => chart
-                    .draw_series(points.map(|p| Cross::new(p, r, color.stroke_width(2))))
-                    .map_err(drawing_error)?,
-            };
-            if self.legend && !s.label.is_empty() {
-                let style = s.style;
-                drawn.label(s.label.clone()).legend(
-                    move |(x, y)| -> DynElement<'static, DB, (i32, i32)> {
-                        match style {
-                            SeriesStyle::Line | SeriesStyle::ThinLine | SeriesStyle::DashedLine => {
-                                PathElement::new(
-                                    vec![(x, y), (x + 22, y)],
-                                    legend_color.stroke_width(2),
-                                )
-                                .into_dyn()
-                            }
-                            SeriesStyle::Rings(_) => {
-                                Circle::new((x + 11, y), 5, legend_color.stroke_width(2)).into_dyn()
-                            }
-                            SeriesStyle::Crosses(_) => {
-                                Cross::new((x + 11, y), 5, legend_color.stroke_width(2)).into_dyn()
-                            }
-                            SeriesStyle::Points(_) => {
-                                Circle::new((x + 11, y), 5, legend_color.filled()).into_dyn()
-                            }
-                        }
-                    },
-                );
-            }
-        }
-        if self.legend && self.series.iter().any(|s| !s.label.is_empty()) {
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.85))
-                .border_style(RGBColor(180, 180, 180))
-                .label_font((FONT_FAMILY, 15))
-                .position(self.legend_position.clone())
-                .draw()
-                .map_err(drawing_error)?;
+        Ok(chart)
+    }
+
+    /// One series in its style, with its legend entry if it has a label.
+    fn draw_series<'a, DB: DrawingBackend + 'a>(
+        &self,
+        chart: &mut Plot<'a, DB>,
+        s: &Series,
+    ) -> Result<()> {
+        let color = PALETTE[s.color % PALETTE.len()];
+        let points = s
+            .points
+            .iter()
+            .copied()
+            .filter(|(x, y)| x.is_finite() && y.is_finite());
+        let drawn = match s.style {
+            SeriesStyle::Line => chart
+                .draw_series(LineSeries::new(points, color.stroke_width(2)))
+                .map_err(drawing_error)?,
+            SeriesStyle::ThinLine => chart
+                .draw_series(LineSeries::new(points, color.stroke_width(1)))
+                .map_err(drawing_error)?,
+            SeriesStyle::DashedLine => chart
+                .draw_series(DashedLineSeries::new(points, 8, 5, color.stroke_width(2)))
+                .map_err(drawing_error)?,
+            SeriesStyle::Points(r) => chart
+                .draw_series(points.map(|p| Circle::new(p, r, color.filled())))
+                .map_err(drawing_error)?,
+            SeriesStyle::Rings(r) => chart
+                .draw_series(points.map(|p| Circle::new(p, r, color.stroke_width(2))))
+                .map_err(drawing_error)?,
+            SeriesStyle::Crosses(r) => chart
+                .draw_series(points.map(|p| Cross::new(p, r, color.stroke_width(2))))
+                .map_err(drawing_error)?,
+        };
+        if self.legend && !s.label.is_empty() {
+            let style = s.style;
+            drawn
+                .label(s.label.clone())
+                .legend(move |at| legend_mark::<DB>(style, color, at));
         }
         Ok(())
+    }
+}
+
+/// The legend's sample of a series: a short line or one marker.
+fn legend_mark<DB: DrawingBackend>(
+    style: SeriesStyle,
+    color: RGBColor,
+    (x, y): (i32, i32),
+) -> DynElement<'static, DB, (i32, i32)> {
+    match style {
+        SeriesStyle::Line | SeriesStyle::ThinLine | SeriesStyle::DashedLine => {
+            PathElement::new(vec![(x, y), (x + 22, y)], color.stroke_width(2)).into_dyn()
+        }
+        SeriesStyle::Rings(_) => Circle::new((x + 11, y), 5, color.stroke_width(2)).into_dyn(),
+        SeriesStyle::Crosses(_) => Cross::new((x + 11, y), 5, color.stroke_width(2)).into_dyn(),
+        SeriesStyle::Points(_) => Circle::new((x + 11, y), 5, color.filled()).into_dyn(),
     }
 }
 
