@@ -74,13 +74,22 @@ fn opt(v: Option<f64>, digits: usize, unit: &str) -> String {
 }
 
 fn print_report(r: &PredictReport) {
-    let l = &r.linear;
     println!(
         "preset {}  kp = {} A/rad  kd = {} A·s/rad",
         r.preset, r.kp_a_per_rad, r.kd_a_s_per_rad
     );
     println!("damping {}: {}", r.damping.as_str(), r.damping_meaning);
     println!();
+    print_linear(&r.linear, r.hurwitz_stable);
+    println!();
+    print_corrected(&r.corrected);
+    println!();
+    print_paper(&r.paper);
+    println!();
+    println!("eq. 30 approximation: f ≈ {:.5} Hz", r.eq30_frequency_hz);
+}
+
+fn print_linear(l: &LinearModel, hurwitz_stable: bool) {
     println!("linear model (eqs. 18–19, E1–E2)");
     println!("  k_T    {:.6} N·m/A", l.k_t_n_m_per_a);
     println!("  τ_T    {:.6} s", l.tau_t_s);
@@ -90,14 +99,11 @@ fn print_report(r: &PredictReport) {
     println!("  τ_l    {:.6} s", l.tau_l_s);
     println!(
         "  Hurwitz (B = b_lin): {}",
-        if r.hurwitz_stable {
-            "stable"
-        } else {
-            "unstable"
-        }
+        if hurwitz_stable { "stable" } else { "unstable" }
     );
-    let c = &r.corrected;
-    println!();
+}
+
+fn print_corrected(c: &Prediction) {
     println!(
         "corrected harmonic balance (§7; roll-off: {})",
         c.roll_off_model.as_str()
@@ -131,10 +137,12 @@ fn print_report(r: &PredictReport) {
         );
     }
     println!("  {}", c.reason);
-    println!();
+}
+
+fn print_paper(paper: &PaperPrediction) {
     println!("paper's eqs. 24–27 as printed (k_l = 1/b_lin by E1)");
     println!("  root of eq. 26         β            f (eq. 24)     Ψ (eq. 27)       eq. 25 residual  p(jω) = 0");
-    for root in &r.paper.roots {
+    for root in &paper.roots {
         let name = match root.root {
             PaperRoot::KpTauLOverKd => "β = kp·τ_l/kd",
             PaperRoot::SquareRoot => "square root",
@@ -154,7 +162,5 @@ fn print_report(r: &PredictReport) {
             }
         );
     }
-    println!("  {}", r.paper.note);
-    println!();
-    println!("eq. 30 approximation: f ≈ {:.5} Hz", r.eq30_frequency_hz);
+    println!("  {}", paper.note);
 }
