@@ -9,6 +9,7 @@ use mrlc_core::analysis::{
     kd_min, kp_max, simulated_kd_min, simulated_kp_max, BoundaryOptions, Damping, Method,
     SimulatedBoundary,
 };
+use mrlc_core::Model;
 use serde::Serialize;
 
 /// The paper's reported kd_min at kp = 0.5 (Sec. IV-A, Fig. 12).
@@ -90,10 +91,7 @@ pub struct BoundReport {
 
 pub fn run(args: &BoundArgs) -> Result<()> {
     let preset = args.model.load()?;
-    let mut options = BoundaryOptions::default();
-    options.tolerance = args.tolerance;
-    options.scenario.end_s = args.t_end;
-    options.max_end_s = args.max_t_end;
+    let options = boundary_options(args);
     let simulate = !args.no_simulated;
     let mut report = BoundReport {
         preset: preset.name.clone(),
@@ -106,26 +104,12 @@ pub fn run(args: &BoundArgs) -> Result<()> {
     if let Some(kd) = args.kd {
         let model = preset.model()?.with_gains(0.0, kd)?;
         report.kd_a_s_per_rad = Some(kd);
-        report.kp_max = Some(Methods {
-            paper_eq29: kp_max(&model, Method::PaperEq29)?,
-            exact_paper_damping: kp_max(&model, Method::Exact(Damping::Paper))?,
-            exact_fluid_damping: kp_max(&model, Method::Exact(Damping::Fluid))?,
-            simulated: simulate
-                .then(|| simulated_kp_max(&model, &options))
-                .transpose()?,
-        });
+        report.kp_max = Some(kp_max_methods(&model, simulate.then_some(&options))?);
     } else {
         let kp = args.kp.unwrap_or(preset.controller.kp_a_per_rad);
         let model = preset.model()?.with_gains(kp, 0.0)?;
         report.kp_a_per_rad = Some(kp);
-        let methods = Methods {
-            paper_eq29: kd_min(&model, Method::PaperEq29)?,
-            exact_paper_damping: kd_min(&model, Method::Exact(Damping::Paper))?,
-            exact_fluid_damping: kd_min(&model, Method::Exact(Damping::Fluid))?,
-            simulated: simulate
-                .then(|| simulated_kd_min(&model, &options))
-                .transpose()?,
-        };
+        let methods = kd_min_methods(&model, simulate.then_some(&options))?;
         if kp == PAPER_KD_MIN_KP {
             report.e7 = e7_rows(&methods);
         }
@@ -137,6 +121,39 @@ pub fn run(args: &BoundArgs) -> Result<()> {
         print_report(&report);
     }
     Ok(())
+}
+
+/// The bisection's tolerance and probe lengths from the flags.
+fn boundary_options(args: &BoundArgs) -> BoundaryOptions {
+    let mut options = BoundaryOptions::default();
+    options.tolerance = args.tolerance;
+    options.scenario.end_s = args.t_end;
+    options.max_end_s = args.max_t_end;
+    options
+}
+
+/// kp_max at the model's kd by every method; simulated only with `simulate`.
+fn kp_max_methods(model: &Model, simulate: Option<&BoundaryOptions>) -> Result<Methods> {
+    Ok(Methods {
+        paper_eq29: kp_max(model, Method::PaperEq29)?,
+        exact_paper_damping: kp_max(model, Method::Exact(Damping::Paper))?,
+        exact_fluid_damping: kp_max(model, Method::Exact(Damping::Fluid))?,
+        simulated: simulate
+            .map(|options| simulated_kp_max(model, options))
+            .transpose()?,
+    })
+}
+
+/// kd_min at the model's kp by every method; simulated only with `simulate`.
+fn kd_min_methods(model: &Model, simulate: Option<&BoundaryOptions>) -> Result<Methods> {
+    Ok(Methods {
+        paper_eq29: kd_min(model, Method::PaperEq29)?,
+        exact_paper_damping: kd_min(model, Method::Exact(Damping::Paper))?,
+        exact_fluid_damping: kd_min(model, Method::Exact(Damping::Fluid))?,
+        simulated: simulate
+            .map(|options| simulated_kd_min(model, options))
+            .transpose()?,
+    })
 }
 
 fn e7_rows(m: &Methods) -> Vec<E7Row> {
@@ -173,32 +190,35 @@ fn print_methods(name: &str, unit: &str, m: &Methods) {
     );
     match &m.simulated {
         None => println!("  simulated                            (skipped)"),
-        Some(s) => {
-            let status = serde_json::to_value(s.outcome.status())
-                .ok()
-                .and_then(|v| v.as_str().map(str::to_string))
-                .unwrap_or_default();
-            let (oscillating, settled) = s.outcome.sides();
-            match (s.gain(), oscillating, settled) {
-                (Some(g), Some(o), Some(st)) => println!(
-                    "  simulated (full model, bisection)    {g:.6} {unit}  [{status}: oscillates at {o:.6}, settles at {st:.6}; tolerance {:.1e}]",
-                    s.tolerance
-                ),
-                (Some(g), _, _) => println!("  simulated (full model, bisection)    {g:.6} {unit}  [{status}]"),
-                _ => println!("  simulated (full model, bisection)    undetermined  [{status}]"),
-            }
-            let undetermined = s
-                .probes
-                .iter()
-                .filter(|p| p.class == mrlc_core::Class::Undetermined)
-                .map(|p| format!("{:.6}", p.gain))
-                .collect::<Vec<_>>();
-            if !undetermined.is_empty() {
-                println!("    undetermined probes at {}", undetermined.join(", "));
-            }
-            println!("    {} simulations run", s.simulations);
-        }
+        Some(s) => print_simulated(unit, s),
     }
+}
+
+/// The simulated boundary: the gain, the bracket and the probes.
+fn print_simulated(unit: &str, s: &SimulatedBoundary) {
+    let status = serde_json::to_value(s.outcome.status())
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_string))
+        .unwrap_or_default();
+    let (oscillating, settled) = s.outcome.sides();
+    match (s.gain(), oscillating, settled) {
+        (Some(g), Some(o), Some(st)) => println!(
+            "  simulated (full model, bisection)    {g:.6} {unit}  [{status}: oscillates at {o:.6}, settles at {st:.6}; tolerance {:.1e}]",
+            s.tolerance
+        ),
+        (Some(g), _, _) => println!("  simulated (full model, bisection)    {g:.6} {unit}  [{status}]"),
+        _ => println!("  simulated (full model, bisection)    undetermined  [{status}]"),
+    }
+    let undetermined = s
+        .probes
+        .iter()
+        .filter(|p| p.class == mrlc_core::Class::Undetermined)
+        .map(|p| format!("{:.6}", p.gain))
+        .collect::<Vec<_>>();
+    if !undetermined.is_empty() {
+        println!("    undetermined probes at {}", undetermined.join(", "));
+    }
+    println!("    {} simulations run", s.simulations);
 }
 
 fn print_report(r: &BoundReport) {
