@@ -6,7 +6,10 @@ use clap::Args;
 use mrlc_core::controller::{CurrentPulse, ReferenceStep};
 use mrlc_core::ode::Stats;
 use mrlc_core::simulate::{Sample, Termination};
-use mrlc_core::{classify, Classification, ClassifierOptions, Scenario, SimulationOptions};
+use mrlc_core::preset::Key;
+use mrlc_core::{
+    classify, Classification, ClassifierOptions, Model, Scenario, Simulation, SimulationOptions,
+};
 use serde::Serialize;
 use std::fs::File;
 use std::io::BufWriter;
@@ -152,12 +155,45 @@ impl SimulateArgs {
 pub fn run(args: &SimulateArgs) -> Result<()> {
     let mut preset = args.gains.apply(&args.model.load()?)?;
     if let Some(limit) = args.current_limit {
-        preset.controller.current_limit_a = Some(limit);
-        preset.validate()?;
+        let key: Key = "controller.current_limit_a".parse()?;
+        preset = preset.with(&key, limit)?;
     }
     let model = preset.model()?;
     let scenario = args.scenario()?;
     let mut options = args.options()?;
+    let sim = simulate_to_files(args, &model, &scenario, &mut options)?;
+    let summary = Summary {
+        preset: preset.name.clone(),
+        settings: args.model.settings_text(),
+        kp_a_per_rad: model.kp_a_per_rad(),
+        kd_a_s_per_rad: model.kd_a_s_per_rad(),
+        classification: classify(&sim, &ClassifierOptions::default()),
+        termination: sim.termination,
+        final_time_s: sim.final_time_s,
+        final_position_rad: sim.final_state[0],
+        final_velocity_rad_s: sim.final_state[1],
+        stats: sim.stats,
+        rtol: options.rtol,
+        atol: options.atol,
+        end_s: scenario.end_s,
+        initial_state: InitialState {
+            position_rad: scenario.initial_state[0],
+            velocity_rad_s: scenario.initial_state[1],
+            field1_a_m: scenario.initial_state[2],
+            field2_a_m: scenario.initial_state[3],
+        },
+    };
+    report(args, &summary)
+}
+
+/// Runs the simulation, writing `trajectory.csv` (with --out) and the rig
+/// log (with --log) as the samples come.
+fn simulate_to_files(
+    args: &SimulateArgs,
+    model: &Model,
+    scenario: &Scenario,
+    options: &mut SimulationOptions,
+) -> Result<Simulation> {
     let mut writer = None;
     if let Some(dir) = &args.out {
         std::fs::create_dir_all(dir)
@@ -169,10 +205,10 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     } else {
         options.sample_rate_hz = None;
     }
-    let (mut rig_log, every) = crate::log::open_for(args, &mut options)?;
+    let (mut rig_log, every) = crate::log::open_for(args, options)?;
     let mut index = 0u64;
     let mut write_error = None;
-    let sim = mrlc_core::simulate(&model, &scenario, &options, |sample: &Sample| {
+    let sim = mrlc_core::simulate(model, scenario, options, |sample: &Sample| {
         if let Some(log) = rig_log.as_mut() {
             log.record(sample.time_s, sample.position_rad);
         }
@@ -196,29 +232,12 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     if let Some(mut w) = writer {
         w.flush().context("cannot write trajectory.csv")?;
     }
-    let classification = classify(&sim, &ClassifierOptions::default());
-    let summary = Summary {
-        preset: preset.name.clone(),
-        settings: args.model.settings_text(),
-        kp_a_per_rad: preset.controller.kp_a_per_rad,
-        kd_a_s_per_rad: preset.controller.kd_a_s_per_rad,
-        classification,
-        termination: sim.termination,
-        final_time_s: sim.final_time_s,
-        final_position_rad: sim.final_state[0],
-        final_velocity_rad_s: sim.final_state[1],
-        stats: sim.stats,
-        rtol: options.rtol,
-        atol: options.atol,
-        end_s: scenario.end_s,
-        initial_state: InitialState {
-            position_rad: scenario.initial_state[0],
-            velocity_rad_s: scenario.initial_state[1],
-            field1_a_m: scenario.initial_state[2],
-            field2_a_m: scenario.initial_state[3],
-        },
-    };
-    let json = serde_json::to_string_pretty(&summary)?;
+    Ok(sim)
+}
+
+/// Writes `summary.json` (with --out) and prints the summary.
+fn report(args: &SimulateArgs, summary: &Summary) -> Result<()> {
+    let json = serde_json::to_string_pretty(summary)?;
     if let Some(dir) = &args.out {
         let path = dir.join("summary.json");
         std::fs::write(&path, format!("{json}\n"))
@@ -227,7 +246,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     if args.json {
         println!("{json}");
     } else {
-        print_summary(&summary);
+        print_summary(summary);
         if let Some(dir) = &args.out {
             println!(
                 "wrote {0}/trajectory.csv and {0}/summary.json",
