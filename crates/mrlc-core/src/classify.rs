@@ -42,6 +42,7 @@ pub enum Class {
 }
 
 impl Class {
+    /// The serialised name (`converged`, `limit_cycle`, `diverged`, `undetermined`).
     pub fn as_str(&self) -> &'static str {
         match self {
             Class::Converged => "converged",
@@ -104,12 +105,14 @@ impl Default for ClassifierOptions {
 /// The classification of a run and the cycle it settled to.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Classification {
+    /// The verdict.
     pub class: Class,
     /// Half the peak-to-peak of θ over the last full period, rad (0 when
     /// converged to rest; `None` without oscillation).
     pub amplitude_rad: Option<f64>,
     /// Mean time between maxima over the last periods, s.
     pub period_s: Option<f64>,
+    /// 1/period, Hz.
     pub frequency_hz: Option<f64>,
     /// A(last period)/A(period before), averaged over the settled periods.
     pub growth_per_period: Option<f64>,

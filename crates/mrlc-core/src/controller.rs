@@ -22,7 +22,9 @@ pub struct PdController {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ReferenceStep {
+    /// Time of the step, s.
     pub time_s: f64,
+    /// Reference after the step, rad.
     pub position_rad: f64,
 }
 
@@ -31,8 +33,11 @@ pub struct ReferenceStep {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CurrentPulse {
+    /// Start of the pulse (included), s.
     pub start_s: f64,
+    /// End of the pulse (excluded), s.
     pub end_s: f64,
+    /// Current added during the pulse, A (the paper's 0.1).
     pub current_a: f64,
 }
 
@@ -41,8 +46,10 @@ pub struct CurrentPulse {
 #[serde(deny_unknown_fields)]
 pub struct Excitation {
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// A reference step, if any (default none: θ_ref = 0).
     pub reference_step: Option<ReferenceStep>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// A current pulse, if any (default none).
     pub current_pulse: Option<CurrentPulse>,
 }
 

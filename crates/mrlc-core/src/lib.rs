@@ -1,3 +1,5 @@
+#![warn(missing_docs)]
+
 //! # mrlc-core
 //!
 //! Models and analysis of antagonistically coupled magneto-rheological (MR)

@@ -22,8 +22,11 @@ use crate::validate::{non_negative, OutOfRange};
 
 /// Index of each state component.
 pub const POSITION: usize = 0;
+/// θ̇_l, rad/s.
 pub const VELOCITY: usize = 1;
+/// H1, clutch 1's field, A/m.
 pub const FIELD1: usize = 2;
+/// H2, clutch 2's field, A/m.
 pub const FIELD2: usize = 3;
 
 /// The state (θ_l rad, θ̇_l rad/s, H1 A/m, H2 A/m).
@@ -54,7 +57,9 @@ pub struct Model {
 /// Every signal of the loop at one instant.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Signals {
+    /// Controller output i (eq. 8), A.
     pub current_a: f64,
+    /// The two clutches' torques and their sum.
     pub torque: PairTorque,
 }
 
@@ -156,7 +161,9 @@ impl Model {
 /// The model driven by an excitation: the ODE the integrators see.
 #[derive(Debug, Clone, Copy)]
 pub struct Driven<'a> {
+    /// The closed loop.
     pub model: &'a Model,
+    /// What drives it besides its initial state.
     pub excitation: &'a Excitation,
 }
 

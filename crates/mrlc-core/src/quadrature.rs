@@ -6,7 +6,9 @@
 /// Nodes and weights of the n-point Gauss–Legendre rule on [−1, 1].
 #[derive(Debug, Clone)]
 pub struct GaussLegendre {
+    /// Nodes in [−1, 1], increasing.
     pub nodes: Vec<f64>,
+    /// Weights, summing to 2.
     pub weights: Vec<f64>,
 }
 

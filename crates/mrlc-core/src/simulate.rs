@@ -20,6 +20,7 @@ pub struct Scenario {
     pub start_s: f64,
     /// End time, s. Default 300.
     pub end_s: f64,
+    /// Reference step and current pulse, if any (default none).
     pub excitation: Excitation,
 }
 
@@ -41,7 +42,10 @@ pub enum Method {
     /// Adaptive Dormand–Prince 5(4) (the default).
     DormandPrince,
     /// Fixed-step classic RK4, the slow reference.
-    Rk4 { step_s: f64 },
+    Rk4 {
+        /// Fixed step, s.
+        step_s: f64,
+    },
 }
 
 /// How to simulate.
@@ -80,20 +84,30 @@ impl Default for SimulationOptions {
 /// One row of a trajectory (the header of `trajectory.csv`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Sample {
+    /// t, s.
     pub time_s: f64,
+    /// θ_l, rad.
     pub position_rad: f64,
+    /// θ̇_l, rad/s.
     pub velocity_rad_s: f64,
+    /// H1, A/m.
     pub field1_a_m: f64,
+    /// H2, A/m.
     pub field2_a_m: f64,
+    /// Controller output i, A.
     pub current_a: f64,
+    /// Clutch 1's torque on the link, N·m.
     pub torque1_n_m: f64,
+    /// Clutch 2's torque on the link, N·m.
     pub torque2_n_m: f64,
 }
 
 /// A turning point of θ (θ̇ = 0), located on the dense output.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Extremum {
+    /// Time of the turning point, s.
     pub time_s: f64,
+    /// θ there, rad.
     pub position_rad: f64,
     /// True for a maximum of θ (θ̇ falls through 0), false for a minimum.
     pub maximum: bool,
@@ -107,8 +121,11 @@ pub enum Termination {
     Completed,
     /// |θ − θ_ref| passed the bound.
     PositionBound {
+        /// Time the bound was passed, s.
         time_s: f64,
+        /// θ there, rad.
         position_rad: f64,
+        /// The bound on |θ − θ_ref|, rad.
         bound_rad: f64,
     },
 }
@@ -116,8 +133,11 @@ pub enum Termination {
 /// The record of a run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Simulation {
+    /// Why the run ended.
     pub termination: Termination,
+    /// Time reached, s.
     pub final_time_s: f64,
+    /// State there.
     pub final_state: State,
     /// Turning points of θ in time order.
     pub extrema: Vec<Extremum>,
@@ -125,6 +145,7 @@ pub struct Simulation {
     pub max_excursion_rad: f64,
     /// Reference position at the end, rad (the equilibrium the loop seeks).
     pub final_reference_rad: f64,
+    /// Integration work.
     pub stats: Stats,
 }
 
@@ -132,12 +153,15 @@ pub struct Simulation {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SimulationError {
     #[error(transparent)]
+    /// An option or the scenario is out of range.
     OutOfRange(#[from] OutOfRange),
     #[error("the integration failed: {0}")]
+    /// The integration failed.
     Integration(#[from] IntegrationError),
 }
 
 impl SimulationOptions {
+    /// Checks every option's range.
     pub fn validate(&self) -> Result<(), SimulationError> {
         check(
             "rtol",
@@ -178,6 +202,7 @@ impl SimulationOptions {
 }
 
 impl Scenario {
+    /// Checks that the initial state and times are finite and the end follows the start.
     pub fn validate(&self) -> Result<(), SimulationError> {
         const NAMES: [&str; 4] = [
             "initial position_rad",

@@ -43,6 +43,8 @@ pub struct CycleField {
 }
 
 impl CycleField {
+    /// The field along the cycle θ = X·sin(ωt) (X = `position_amplitude_rad`,
+    /// ω = `omega` in rad/s) under the gains kp (A/rad) and kd (A·s/rad).
     pub fn new(model: &Model, kp: f64, kd: f64, position_amplitude_rad: f64, omega: f64) -> Self {
         let (lambda, c) = (model.magnetic().lambda1_per_s, model.magnetic().c1_per_m_s);
         let r = lambda / omega;
@@ -106,8 +108,11 @@ impl CycleField {
 
 /// The roll-off of both clutches along a cycle of velocity amplitude A at ω.
 pub struct CycleRollOff<'a> {
+    /// The loop whose clutches roll off.
     pub model: &'a Model,
+    /// Clutch 1's periodic field along the cycle.
     pub field: CycleField,
+    /// Velocity amplitude A = ωX of the cycle, rad/s.
     pub velocity_amplitude_rad_s: f64,
 }
 

@@ -65,6 +65,8 @@ pub struct DescribingRules {
 }
 
 impl DescribingRules {
+    /// The coarse and fine Gauss–Legendre rules the options ask for (the
+    /// default pair is built once and shared).
     pub fn new(options: &DescribingOptions) -> Self {
         // Building a rule costs tens of microseconds (Newton on Pₙ), more
         // than a whole prediction otherwise; the default pair is built once.

@@ -55,6 +55,7 @@ pub enum RollOffModel {
 }
 
 impl RollOffModel {
+    /// The serialised name (`clutch_law`, ...), as used in option values and reports.
     pub fn as_str(&self) -> &'static str {
         match self {
             RollOffModel::ClutchLaw => "clutch_law",
@@ -93,7 +94,9 @@ impl Default for PredictionOptions {
 /// The corrected prediction for one gain pair.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Prediction {
+    /// The damping b_lin of the linear model the balance is made against.
     pub damping: Damping,
+    /// The roll-off law whose describing function B(A) is balanced.
     pub roll_off_model: RollOffModel,
     /// b_lin, N·m·s.
     pub b_lin_n_m_s: f64,
@@ -106,6 +109,7 @@ pub struct Prediction {
     pub critical_damping_n_m_s: Option<f64>,
     /// ω at B*, rad/s (the frequency the cycle would have).
     pub frequency_rad_s: Option<f64>,
+    /// f = ω/2π at B*, Hz.
     pub frequency_hz: Option<f64>,
     /// A: velocity amplitude solving B(A) = B*, rad/s.
     pub velocity_amplitude_rad_s: Option<f64>,
@@ -128,6 +132,7 @@ pub struct Prediction {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum PredictionError {
     #[error(transparent)]
+    /// The linear model does not apply to this model.
     Linear(#[from] LinearModelError),
 }
 

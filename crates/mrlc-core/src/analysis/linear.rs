@@ -32,6 +32,7 @@ pub enum Damping {
 }
 
 impl Damping {
+    /// The serialised name (`paper` or `fluid`).
     pub fn as_str(&self) -> &'static str {
         match self {
             Damping::Paper => "paper",
@@ -52,10 +53,15 @@ impl Damping {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum LinearModelError {
     #[error("the linear analysis needs identical magnetic circuits: λ1 = {lambda1} 1/s, λ2 = {lambda2} 1/s, c1 = {c1} 1/(m·s), c2 = {c2} 1/(m·s)")]
+    /// The two magnetic circuits differ (λ or c), so G_T is not common to both clutches.
     UnequalCircuits {
+        /// λ1 of clutch 1's circuit, 1/s.
         lambda1: f64,
+        /// λ2 of clutch 2's circuit, 1/s.
         lambda2: f64,
+        /// c1 of clutch 1's circuit, 1/(m·s).
         c1: f64,
+        /// c2 of clutch 2's circuit, 1/(m·s).
         c2: f64,
     },
 }
@@ -63,6 +69,7 @@ pub enum LinearModelError {
 /// The parameters of G_T and G_l for one choice of damping.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct LinearModel {
+    /// Which damping b_lin the model uses.
     pub damping: Damping,
     /// k_T = G·℘1·ν·c/λ, N·m/A (ν: the yield law's slope at H = 0).
     pub k_t_n_m_per_a: f64,
@@ -79,6 +86,8 @@ pub struct LinearModel {
 }
 
 impl LinearModel {
+    /// The linear model of `model` (eqs. 10–13) with the chosen damping; refused
+    /// when the two magnetic circuits differ.
     pub fn new(model: &Model, damping: Damping) -> Result<Self, LinearModelError> {
         let m = &model.magnetic();
         if m.lambda1_per_s != m.lambda2_per_s || m.c1_per_m_s != m.c2_per_m_s {

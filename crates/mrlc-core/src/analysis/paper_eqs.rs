@@ -36,6 +36,7 @@ pub enum PaperRoot {
 /// One root of eq. 26 carried through eqs. 24 and 27.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PaperBeta {
+    /// Which root of eq. 26 this is.
     pub root: PaperRoot,
     /// β, dimensionless.
     pub beta: f64,
@@ -65,6 +66,7 @@ pub struct PaperPrediction {
     pub quartic: [f64; 5],
     /// The roots of eq. 26 that exist (β₁ needs kd > 0).
     pub roots: Vec<PaperBeta>,
+    /// Which errata (E5, E6) apply to these roots, in one sentence.
     pub note: String,
 }
 

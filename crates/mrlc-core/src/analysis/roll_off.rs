@@ -38,6 +38,7 @@ use serde::{Deserialize, Serialize};
 /// (torques and slips scaled by the gear ratio G).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RollOff {
+    /// The clutch whose law rolls off.
     pub clutch: Clutch,
     /// θ̇_m, rad/s.
     pub motor_speed_rad_s: f64,
@@ -61,6 +62,7 @@ pub struct RollOffShape {
 }
 
 impl RollOff {
+    /// The roll-off's shape (threshold, loss and slopes) at this yield stress.
     pub fn shape(&self) -> RollOffShape {
         let ys = self.clutch.yield_slip_rad_s(self.yield_stress_pa);
         RollOffShape {

@@ -37,9 +37,15 @@ use serde::{Deserialize, Serialize};
 #[serde(rename_all = "snake_case")]
 pub enum SearchedGain {
     /// kd_min at this kp, A/rad: oscillating below, settled above.
-    Kd { kp_a_per_rad: f64 },
+    Kd {
+        /// The held kp, A/rad.
+        kp_a_per_rad: f64,
+    },
     /// kp_max at this kd, A·s/rad: settled below, oscillating above.
-    Kp { kd_a_s_per_rad: f64 },
+    Kp {
+        /// The held kd, A·s/rad.
+        kd_a_s_per_rad: f64,
+    },
 }
 
 impl SearchedGain {
@@ -112,7 +118,9 @@ impl Default for BoundaryOptions {
 /// One simulated gain.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Probe {
+    /// The searched gain's value (kd in A·s/rad or kp in A/rad).
     pub gain: f64,
+    /// The class the simulation at this gain settled to.
     pub class: Class,
     /// Length of the run that decided (or the longest tried), s.
     pub end_s: f64,

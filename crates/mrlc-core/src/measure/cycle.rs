@@ -82,6 +82,7 @@ impl Default for CycleOptions {
 pub struct CycleRecord {
     /// Time of the upward crossing that starts the cycle, s.
     pub start_s: f64,
+    /// Time to the next upward crossing, s.
     pub period_s: f64,
     /// Half the peak-to-peak of the detrended position, rad.
     pub amplitude_rad: f64,
@@ -92,9 +93,11 @@ pub struct CycleRecord {
 /// The measured limit cycle.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CycleMeasurement {
+    /// Mean frequency over the steady cycles, Hz.
     pub frequency_hz: f64,
     /// One standard error of the frequency, Hz.
     pub frequency_std_hz: f64,
+    /// Mean period over the steady cycles, s.
     pub period_s: f64,
     /// One standard error of the period, s.
     pub period_std_s: f64,
@@ -112,8 +115,11 @@ pub struct CycleMeasurement {
     pub crossing_jitter_s: f64,
     /// Start and end of the steady part, s.
     pub steady_from_s: f64,
+    /// End of the steady part, s.
     pub steady_to_s: f64,
+    /// Number of steady cycles the estimates use.
     pub cycles_used: usize,
+    /// Number of full cycles detected (steady or not).
     pub cycles_detected: usize,
     /// Every detected cycle, in time order.
     pub cycles: Vec<CycleRecord>,
@@ -123,38 +129,68 @@ pub struct CycleMeasurement {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum MeasureError {
     #[error("{time} time samples but {position} position samples")]
-    LengthMismatch { time: usize, position: usize },
+    /// The time and position series have different lengths.
+    LengthMismatch {
+        /// Number of time samples.
+        time: usize,
+        /// Number of position samples.
+        position: usize,
+    },
     #[error("{quantity} sample {index} is {value}; every sample must be finite")]
+    /// A sample is NaN or infinite.
     NotFinite {
+        /// Which series (`time` or `position`).
         quantity: &'static str,
+        /// Index of the sample.
         index: usize,
+        /// Its value.
         value: f64,
     },
     #[error("time must increase: sample {index} is at {time_s} s, after {previous_s} s")]
+    /// Time does not strictly increase.
     TimeNotIncreasing {
+        /// Index of the offending sample.
         index: usize,
+        /// Time of the sample before, s.
         previous_s: f64,
+        /// Time of the offending sample, s.
         time_s: f64,
     },
     #[error("{count} samples to analyse; at least {needed} are needed")]
-    TooFewSamples { count: usize, needed: usize },
+    /// Too few samples in the analysed window.
+    TooFewSamples {
+        /// Samples in the window.
+        count: usize,
+        /// Samples needed.
+        needed: usize,
+    },
     #[error("no oscillation: {reason}")]
-    NoOscillation { reason: String },
+    /// The position does not oscillate about its centre line.
+    NoOscillation {
+        /// Why, in one sentence.
+        reason: String,
+    },
     #[error("{found} cycles found, {steady} of them steady; at least {needed} steady cycles are needed (the last cycle's amplitude changed by {last_change_percent:+.2} % from the one before; log longer, or loosen the steady tolerance)")]
+    /// Too few steady cycles to measure.
     TooFewCycles {
+        /// Full cycles found.
         found: usize,
+        /// Of which steady.
         steady: usize,
+        /// Steady cycles needed (`min_cycles`).
         needed: usize,
         /// 100·(A_last/A_before − 1); 0 with fewer than two cycles.
         last_change_percent: f64,
     },
     #[error(transparent)]
+    /// An option is out of range.
     OutOfRange(#[from] OutOfRange),
 }
 
 const MIN_SAMPLES: usize = 16;
 
 impl CycleOptions {
+    /// Checks every option's range.
     pub fn validate(&self) -> Result<(), MeasureError> {
         open_unit("hysteresis_fraction", self.hysteresis_fraction)?;
         positive("steady_tolerance", self.steady_tolerance, "")?;

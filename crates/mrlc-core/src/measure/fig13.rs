@@ -33,8 +33,11 @@ pub const FIG13_POINTS: [MeasuredPoint; 2] = [
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Fig13Comparison {
     #[serde(flatten)]
+    /// The identification from the Fig. 13 points.
     pub identification: Identification,
+    /// λ of Table I, 1/s.
     pub table1_lambda_per_s: f64,
+    /// 1/λ of Table I, s.
     pub table1_tau_t_s: f64,
     /// Identified τ_T over Table I's 1/λ.
     pub tau_t_ratio_to_table1: f64,

@@ -66,12 +66,15 @@ impl Default for IdentifyOptions {
 /// An estimate with its standard deviation and a 95 % interval.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Estimate {
+    /// The estimate, in `unit`.
     pub value: f64,
     /// One standard deviation (linearised).
     pub std: f64,
     /// 95 % interval, taken symmetric in the logarithm so it stays positive.
     pub low: f64,
+    /// Upper end of the 95 % interval.
     pub high: f64,
+    /// Unit of the value and its bounds (`s`, `1/(A·s²)`, `1/s`).
     pub unit: String,
 }
 
@@ -91,12 +94,17 @@ pub enum UncertaintySource {
 /// The fit at one point.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PointFit {
+    /// kp of the point, A/rad.
     pub kp_a_per_rad: f64,
+    /// kd of the point, A·s/rad.
     pub kd_a_s_per_rad: f64,
+    /// Measured frequency, Hz.
     pub frequency_hz: f64,
     /// The standard deviation used in the fit, Hz.
     pub frequency_std_hz: f64,
+    /// Frequency of the fitted relation at these gains, Hz.
     pub predicted_frequency_hz: f64,
+    /// Measured − predicted, Hz.
     pub residual_hz: f64,
     /// B/J = ω²τ_T − a·kd at the fitted parameters, 1/s.
     pub damping_over_inertia_per_s: f64,
@@ -130,8 +138,11 @@ pub struct Eq30Fit {
 /// Another (τ_T, k_T/J) that fits the points locally best.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Alternative {
+    /// τ_T, s.
     pub tau_t_s: f64,
+    /// a = k_T/J, 1/(A·s²).
     pub k_t_over_j: f64,
+    /// Σ(residual/std)² at this minimum.
     pub chi_square: f64,
 }
 
@@ -148,7 +159,9 @@ pub enum FitMethod {
 /// The identified τ_T and k_T/J.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Identification {
+    /// Exact solve (two points) or least squares.
     pub method: FitMethod,
+    /// τ_T, the torque lag, s.
     pub tau_t_s: Estimate,
     /// a = k_T/J, 1/(A·s²).
     pub k_t_over_j: Estimate,
@@ -156,19 +169,23 @@ pub struct Identification {
     pub lambda_per_s: Estimate,
     /// Correlation of the τ_T and a estimates.
     pub correlation: f64,
+    /// Where the frequency uncertainties came from.
     pub uncertainty_source: UncertaintySource,
     /// Σ(residual/std)², and its degrees of freedom (n − 2).
     pub chi_square: f64,
+    /// n − 2.
     pub degrees_of_freedom: usize,
     /// Factor applied to the covariance: χ²/dof for residual-based
     /// uncertainties, max(1, χ²/dof) for given ones, 1 for assumed ones.
     pub covariance_scale: f64,
+    /// The fit at each point, in input order.
     pub points: Vec<PointFit>,
     /// Present for an exact solve: one entry per point.
     pub sensitivity: Option<Vec<Sensitivity>>,
     /// Other local minima of the fit (another branch of the relation), best
     /// first; an exact solve lists every other exact solution here.
     pub alternatives: Vec<Alternative>,
+    /// The same points under eq. 30 (f ∝ √kp, no τ_T), for comparison.
     pub eq30: Eq30Fit,
 }
 
@@ -176,12 +193,27 @@ pub struct Identification {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum IdentifyError {
     #[error("{count} points given; at least 2 at different gains are needed")]
-    TooFewPoints { count: usize },
+    /// Fewer than two points.
+    TooFewPoints {
+        /// Number of points given.
+        count: usize,
+    },
     #[error("point {index}: {error}")]
-    InvalidPoint { index: usize, error: OutOfRange },
+    /// A point is out of range.
+    InvalidPoint {
+        /// Index of the point.
+        index: usize,
+        /// What is wrong with it.
+        error: OutOfRange,
+    },
     #[error("the points do not fix τ_T: {reason}")]
-    NotIdentifiable { reason: String },
+    /// The points do not fix τ_T (e.g. all at one gain pair, or no solution).
+    NotIdentifiable {
+        /// Why, in one sentence.
+        reason: String,
+    },
     #[error(transparent)]
+    /// An option is out of range.
     OutOfRange(#[from] OutOfRange),
 }
 

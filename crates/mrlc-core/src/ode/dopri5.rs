@@ -57,7 +57,9 @@ const EXPONENT: f64 = 0.2 - BETA * 0.75;
 /// Where an integration stopped.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Outcome<const N: usize> {
+    /// Time reached, s.
     pub time_s: f64,
+    /// State there.
     pub state: [f64; N],
     /// True when the observer asked to stop before `t_end`.
     pub stopped_by_observer: bool,

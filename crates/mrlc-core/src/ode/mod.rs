@@ -43,11 +43,27 @@ impl std::ops::AddAssign for Stats {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum IntegrationError {
     #[error("step size collapsed to {step_s:.3e} s at t = {time_s} s (the solution is not smooth enough for the tolerances, or it blows up)")]
-    StepSizeTooSmall { time_s: f64, step_s: f64 },
+    /// The step size fell below its floor.
+    StepSizeTooSmall {
+        /// Time reached, s.
+        time_s: f64,
+        /// The rejected step size, s.
+        step_s: f64,
+    },
     #[error("gave up at t = {time_s} s after {max_steps} steps (raise the step limit or loosen the tolerances)")]
-    TooManySteps { time_s: f64, max_steps: u64 },
+    /// The step limit was reached.
+    TooManySteps {
+        /// Time reached, s.
+        time_s: f64,
+        /// The step limit.
+        max_steps: u64,
+    },
     #[error("the state became non-finite (NaN or infinite) at t = {time_s} s")]
-    NonFinite { time_s: f64 },
+    /// The state became NaN or infinite.
+    NonFinite {
+        /// Time of the step that produced it, s.
+        time_s: f64,
+    },
 }
 
 /// One accepted step from `t0` to `t0 + h`, with its continuous extension
@@ -60,9 +76,13 @@ pub enum IntegrationError {
 /// the cubic Hermite interpolant of the end values and slopes.
 #[derive(Debug, Clone, Copy)]
 pub struct Step<const N: usize> {
+    /// Start of the step, s.
     pub t0: f64,
+    /// Step size, s.
     pub h: f64,
+    /// State at `t0`.
     pub x0: [f64; N],
+    /// State at `t0 + h`.
     pub x1: [f64; N],
     coefficients: [[f64; N]; 4],
 }
@@ -99,6 +119,7 @@ impl<const N: usize> Step<N> {
         Step::new(t0, h, x0, x1, c)
     }
 
+    /// End of the step, `t0 + h`, s.
     pub fn t1(&self) -> f64 {
         self.t0 + self.h
     }

@@ -76,6 +76,7 @@ impl Default for ContinuationOptions {
 }
 
 impl ContinuationOptions {
+    /// Checks every option's range (the shooting options included).
     pub fn validate(&self) -> Result<(), OrbitError> {
         self.shooting.validate()?;
         check("min_step", self.min_step, self.min_step > 0.0, "> 0")?;
@@ -126,16 +127,23 @@ pub enum BranchEnd {
     ReachedEnd,
     /// The orbit shrank into the equilibrium near this parameter value.
     ShrankIntoEquilibrium {
+        /// Parameter value at the last point, in its own unit.
         parameter_value: f64,
+        /// The orbit's amplitude there, rad.
         amplitude_rad: f64,
     },
     /// Newton failed even with the smallest step, beyond the last point.
     NewtonFailed {
+        /// Parameter value Newton failed at, in its own unit.
         parameter_value: f64,
+        /// Newton's error.
         message: String,
     },
     /// The branch turned back past the start value (a fold).
-    TurnedBack { parameter_value: f64 },
+    TurnedBack {
+        /// Parameter value where the branch turned back, in its own unit.
+        parameter_value: f64,
+    },
     /// The point limit was reached.
     PointLimit,
 }
@@ -145,10 +153,13 @@ pub enum BranchEnd {
 pub struct Branch {
     /// The preset key continued in.
     pub parameter: String,
+    /// Start value of the parameter, in its own unit.
     pub from: f64,
+    /// End value asked for, in its own unit.
     pub to: f64,
     /// Points in the order followed.
     pub points: Vec<BranchPoint>,
+    /// Why the branch ends.
     pub end: BranchEnd,
     /// Failed corrector attempts (each followed by a smaller step).
     pub rejected_steps: usize,

@@ -17,7 +17,9 @@ use serde::{Deserialize, Serialize};
 /// One multiplier μ = re + j·im.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Multiplier {
+    /// Real part.
     pub re: f64,
+    /// Imaginary part.
     pub im: f64,
 }
 
@@ -64,6 +66,7 @@ pub struct Floquet {
     pub trivial_multiplier_error: f64,
     /// Largest modulus of the three others.
     pub max_nontrivial_modulus: f64,
+    /// Stability from the non-trivial multipliers' moduli.
     pub stability: Stability,
 }
 

@@ -47,26 +47,55 @@ pub(crate) fn state_scale(model: &Model) -> [f64; 4] {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum OrbitError {
     #[error(transparent)]
+    /// An option is out of range.
     OutOfRange(#[from] OutOfRange),
     #[error("the warm-up simulation ({duration_s} s) ends without oscillation: {reason}; the loop probably settles to rest (no limit cycle to start from)")]
-    NoOscillation { duration_s: f64, reason: String },
+    /// The warm-up simulation does not oscillate (no cycle to start from).
+    NoOscillation {
+        /// Length of the warm-up, s.
+        duration_s: f64,
+        /// The classifier's reason.
+        reason: String,
+    },
     #[error("the trajectory from θ = {position_rad:.6} rad did not return to the section θ̇ = 0 (falling, θ > 0) within {max_time_s} s")]
-    NoReturn { position_rad: f64, max_time_s: f64 },
+    /// A trajectory did not come back to the section Σ in time.
+    NoReturn {
+        /// θ the trajectory started from, rad.
+        position_rad: f64,
+        /// The return time limit, s.
+        max_time_s: f64,
+    },
     #[error("the return map's Jacobian is singular at Newton iteration {iteration} (a multiplier equals 1: fold or degenerate centre)")]
-    SingularJacobian { iteration: usize },
+    /// The return map's Jacobian is singular (a multiplier equals 1).
+    SingularJacobian {
+        /// Newton iteration, from 0.
+        iteration: usize,
+    },
     #[error("Newton did not converge in {iterations} iterations: {reason} (residual {residual:.3e} in scaled units, tolerance {tolerance:.1e})")]
+    /// Newton did not converge.
     NotConverged {
+        /// Iterations made.
         iterations: usize,
+        /// Last residual, scaled units.
         residual: f64,
+        /// Tolerance asked for, scaled units.
         tolerance: f64,
+        /// Why it stopped.
         reason: &'static str,
     },
     #[error("the orbit shrank into the equilibrium (amplitude {amplitude_rad:.3e} rad)")]
-    ShrankIntoEquilibrium { amplitude_rad: f64 },
+    /// The orbit shrank into the equilibrium.
+    ShrankIntoEquilibrium {
+        /// The last amplitude, rad.
+        amplitude_rad: f64,
+    },
     #[error("the monodromy matrix's eigenvalues did not converge")]
+    /// The monodromy matrix's eigenvalues did not converge.
     Eigenvalues,
     #[error("the integration failed: {0}")]
+    /// An integration failed.
     Integration(#[from] IntegrationError),
     #[error(transparent)]
+    /// The model's preset was refused (e.g. a continued parameter out of range).
     Preset(#[from] PresetError),
 }

@@ -47,8 +47,9 @@ pub struct Revolution<const N: usize> {
     pub state: [f64; N],
     /// θ at the minimum passed on the way, rad.
     pub position_min_rad: f64,
-    /// Range of θ̇ over the revolution, rad/s (sampled on the dense output).
+    /// Smallest θ̇ over the revolution, rad/s (sampled on the dense output).
     pub velocity_min_rad_s: f64,
+    /// Largest θ̇ over the revolution, rad/s (sampled on the dense output).
     pub velocity_max_rad_s: f64,
 }
 

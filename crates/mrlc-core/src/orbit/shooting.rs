@@ -86,6 +86,7 @@ impl Default for ShootingOptions {
 }
 
 impl ShootingOptions {
+    /// Checks every option's range.
     pub fn validate(&self) -> Result<(), OrbitError> {
         check(
             "rtol",
@@ -145,6 +146,7 @@ impl ShootingOptions {
 /// One Newton iteration, as reported.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct NewtonStep {
+    /// Iteration number, from 0.
     pub iteration: usize,
     /// max |P(y) − y| at the iterate, scaled units.
     pub residual: f64,
@@ -160,8 +162,11 @@ pub struct NewtonStep {
 /// The fixed point on Σ.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct SectionPoint {
+    /// θ, rad.
     pub position_rad: f64,
+    /// H1, A/m.
     pub field1_a_m: f64,
+    /// H2, A/m.
     pub field2_a_m: f64,
 }
 
@@ -170,13 +175,19 @@ pub struct SectionPoint {
 pub struct PeriodicOrbit {
     /// The orbit's point on Σ (θ̇ = 0 there).
     pub fixed_point: SectionPoint,
+    /// T, s.
     pub period_s: f64,
+    /// 1/T, Hz.
     pub frequency_hz: f64,
     /// Half the peak-to-peak of θ, rad.
     pub amplitude_rad: f64,
+    /// Largest θ along the orbit, rad.
     pub position_max_rad: f64,
+    /// Smallest θ along the orbit, rad.
     pub position_min_rad: f64,
+    /// Smallest θ̇ along the orbit, rad/s.
     pub velocity_min_rad_s: f64,
+    /// Largest θ̇ along the orbit, rad/s.
     pub velocity_max_rad_s: f64,
     /// Floquet multipliers (monodromy eigenvalues), by decreasing modulus.
     pub multipliers: Vec<Multiplier>,
@@ -196,6 +207,7 @@ pub struct PeriodicOrbit {
     pub return_residual: f64,
     /// Monodromy matrix ∂x(T)/∂x(0), rows, SI units.
     pub monodromy: [[f64; 4]; 4],
+    /// Newton's iterations, in order.
     pub newton: Vec<NewtonStep>,
     /// Integration work, warm-up included.
     pub stats: Stats,

@@ -47,7 +47,9 @@ pub const FREE: Excitation = Excitation {
 /// The model at two nearby values of the scaled parameter, for ∂f/∂s.
 #[derive(Debug, Clone, Copy)]
 pub struct ParameterProbe<'a> {
+    /// The model at the upper parameter value.
     pub upper: &'a Model,
+    /// The model at the lower parameter value.
     pub lower: &'a Model,
     /// s(upper) − s(lower), scaled parameter units.
     pub span: f64,
@@ -56,7 +58,9 @@ pub struct ParameterProbe<'a> {
 /// The augmented ODE.
 #[derive(Debug, Clone, Copy)]
 pub struct Variational<'a> {
+    /// The model whose flow is differentiated.
     pub model: &'a Model,
+    /// With a parameter probe, also ∂x/∂s (for continuation); `None` for ∂x/∂x0 only.
     pub parameter: Option<ParameterProbe<'a>>,
     /// Scaled units of the state (see [`super::state_scale`]).
     pub scale: State,

@@ -87,12 +87,19 @@ pub struct Link {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Preset {
+    /// Name of the parameter set (`paper` for the built-in one).
     pub name: String,
+    /// Clutch geometry (eqs. 3–6).
     pub clutch: ClutchGeometry,
+    /// MR fluid (eqs. 1–2).
     pub fluid: FluidModel,
+    /// Magnetic circuits (eq. 9).
     pub magnetic: MagneticCircuit,
+    /// Link: inertia and viscous damping (eq. 7).
     pub link: Link,
+    /// Input motor: speed and gear ratio.
     pub motor: Motor,
+    /// PD gains and current limits (eq. 8).
     pub controller: PdController,
 }
 
@@ -100,25 +107,50 @@ pub struct Preset {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum PresetError {
     #[error("unknown preset `{0}` (built in: paper)")]
+    /// No built-in preset of this name.
     Unknown(String),
     #[error("invalid preset: {0}")]
+    /// The TOML does not parse into a preset.
     Parse(String),
     #[error(transparent)]
+    /// A value is out of range.
     OutOfRange(#[from] OutOfRange),
     #[error("`{key}` is not a key of the preset (keys look like `magnetic.lambda1_per_s`; `mrlc preset keys` lists them all)")]
-    UnknownKey { key: String },
-    #[error("`{key}` is not a number")]
-    NotNumeric { key: String },
-    #[error("the preset has no `{key}` (an optional value not set)")]
-    Absent { key: String },
-    #[error("`{key}` ties two values that differ here ({first} and {second}); set it, or read them one by one")]
-    UntiedValues {
+    /// Not a key of the preset.
+    UnknownKey {
+        /// The key as given.
         key: String,
+    },
+    #[error("`{key}` is not a number")]
+    /// The key names a value that is not a number.
+    NotNumeric {
+        /// The key as given.
+        key: String,
+    },
+    #[error("the preset has no `{key}` (an optional value not set)")]
+    /// The key names an optional value that is not set.
+    Absent {
+        /// The key as given.
+        key: String,
+    },
+    #[error("`{key}` ties two values that differ here ({first} and {second}); set it, or read them one by one")]
+    /// A tied key (e.g. `magnetic.lambda_per_s`) whose values differ.
+    UntiedValues {
+        /// The tied key.
+        key: String,
+        /// Its first value.
         first: f64,
+        /// Its second value.
         second: f64,
     },
     #[error("bad setting `{text}`: {reason} (expected KEY=VALUE, e.g. magnetic.lambda_per_s=20)")]
-    BadSetting { text: String, reason: String },
+    /// A setting that is not KEY=VALUE with a numeric or known value.
+    BadSetting {
+        /// The setting as given.
+        text: String,
+        /// Why it was refused.
+        reason: String,
+    },
 }
 
 impl Preset {

@@ -11,9 +11,13 @@ use serde::Serialize;
 /// One point whose class contradicts the linear prediction.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct WrongSide {
+    /// Index of the point in the grid.
     pub index: usize,
+    /// kp, A/rad.
     pub kp_a_per_rad: f64,
+    /// kd, A·s/rad.
     pub kd_a_s_per_rad: f64,
+    /// The class found, by its serialised name.
     pub class: &'static str,
     /// kd − kd_min(kp), A·s/rad: > 0 on the side Hurwitz calls stable.
     pub kd_minus_boundary_a_s_per_rad: f64,
@@ -24,6 +28,7 @@ pub struct WrongSide {
 /// Where a set of points lies.
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct Region {
+    /// Number of points.
     pub points: usize,
     /// Smallest and largest kp, A/rad.
     pub kp_range_a_per_rad: Option<[f64; 2]>,

@@ -12,8 +12,11 @@ pub const MAX_POINTS: usize = 100_000_000;
 pub struct Axis {
     /// What the axis sweeps: a key of the one vocabulary.
     pub quantity: Key,
+    /// First value, in the quantity's unit.
     pub start: f64,
+    /// Last value, in the quantity's unit.
     pub stop: f64,
+    /// Number of values (≥ 1).
     pub count: usize,
 }
 
@@ -128,8 +131,11 @@ impl Axis {
 /// A two-axis grid over a base preset.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Grid {
+    /// The preset every point starts from.
     pub base: Preset,
+    /// The first (fastest-varying) axis.
     pub x: Axis,
+    /// The second axis.
     pub y: Axis,
 }
 
@@ -173,6 +179,7 @@ impl Grid {
         self.x.count * self.y.count
     }
 
+    /// True when the grid has no points.
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
@@ -221,7 +228,9 @@ impl Grid {
 /// Shard `index` of `count` (0-based, as a Slurm array task id).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct Shard {
+    /// This shard, 0-based.
     pub index: usize,
+    /// Number of shards.
     pub count: usize,
 }
 

@@ -32,25 +32,62 @@ pub enum SweepError {
     #[error(
         "bad grid spec `{spec}`: {reason} (expected NAME=START:STOP:COUNT, e.g. kp=0:1.2:121)"
     )]
-    BadSpec { spec: String, reason: String },
+    /// An axis spec that is not NAME=START:STOP:COUNT.
+    BadSpec {
+        /// The spec as given.
+        spec: String,
+        /// Why it was refused.
+        reason: String,
+    },
     // The preset error is part of the message, not a `source` (hence not
     // named `source`), so that error chains do not print it twice.
     #[error("axis `{name}`: {error}")]
-    Axis { name: String, error: PresetError },
+    /// An axis names no preset quantity.
+    Axis {
+        /// The axis name as given.
+        name: String,
+        /// The preset's error.
+        error: PresetError,
+    },
     #[error("both axes sweep `{0}`; choose two different quantities")]
+    /// Both axes sweep the same quantity (its name).
     SameQuantity(String),
     #[error("the point {name_x} = {x}, {name_y} = {y} is not a valid preset: {error}")]
+    /// A grid point is not a valid preset.
     Point {
+        /// Quantity of the x axis.
         name_x: String,
+        /// x value.
         x: f64,
+        /// Quantity of the y axis.
         name_y: String,
+        /// y value.
         y: f64,
+        /// The preset's error.
         error: PresetError,
     },
     #[error("the grid has {points} points; at most {max} are allowed")]
-    TooManyPoints { points: u128, max: usize },
+    /// The grid is too large.
+    TooManyPoints {
+        /// Points asked for.
+        points: u128,
+        /// The limit.
+        max: usize,
+    },
     #[error("bad shard `{spec}`: {reason} (expected K/N with 0 <= K < N, e.g. 0/4)")]
-    BadShard { spec: String, reason: String },
+    /// A shard spec that is not K/N with 0 ≤ K < N.
+    BadShard {
+        /// The spec as given.
+        spec: String,
+        /// Why it was refused.
+        reason: String,
+    },
     #[error("cannot start {threads} worker threads: {reason}")]
-    ThreadPool { threads: usize, reason: String },
+    /// The worker thread pool could not be built.
+    ThreadPool {
+        /// Threads asked for.
+        threads: usize,
+        /// The pool's error.
+        reason: String,
+    },
 }

@@ -38,11 +38,14 @@ impl Default for PointOptions {
 /// point could not be simulated (an integration error, e.g. the step limit).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum PointClass {
+    /// The classifier's verdict.
     Classified(Class),
+    /// The point could not be simulated.
     Failed,
 }
 
 impl PointClass {
+    /// Every class, in the order maps and summaries list them.
     pub const ALL: [PointClass; 5] = [
         PointClass::Classified(Class::Converged),
         PointClass::Classified(Class::LimitCycle),
@@ -51,6 +54,7 @@ impl PointClass {
         PointClass::Failed,
     ];
 
+    /// The serialised name (a [`Class`]'s, or `failed`).
     pub fn as_str(&self) -> &'static str {
         match self {
             PointClass::Classified(class) => class.as_str(),
@@ -73,10 +77,13 @@ impl std::fmt::Display for PointClass {
 /// The outcome of one point (one row of a map).
 #[derive(Debug, Clone, PartialEq)]
 pub struct PointResult {
+    /// The point's class.
     pub class: PointClass,
     /// Amplitude of the last full period, rad (0 when converged).
     pub amplitude_rad: Option<f64>,
+    /// 1/period of the last periods, Hz.
     pub frequency_hz: Option<f64>,
+    /// A(last period)/A(period before).
     pub growth_per_period: Option<f64>,
     /// Why, in one sentence (the classifier's reason or the error).
     pub reason: String,
