@@ -125,6 +125,22 @@ pub struct Classification {
 }
 
 /// Classifies a simulated run.
+///
+/// # Example
+///
+/// With a large kd the paper preset settles to rest (kd above kd_min, eq. 29):
+///
+/// ```
+/// use mrlc_core::prelude::*;
+///
+/// let model = Preset::paper().model()?.with_gains(0.5, 0.05)?;
+/// let scenario = Scenario { end_s: 60.0, ..Scenario::default() };
+/// let sim = simulate(&model, &scenario, &SimulationOptions::default(), |_| {})?;
+/// let c = classify(&sim, &ClassifierOptions::default());
+/// assert_eq!(c.class, Class::Converged);
+/// assert!(c.amplitude_rad.map_or(true, |a| a < 1e-3));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn classify(sim: &Simulation, options: &ClassifierOptions) -> Classification {
     if let Termination::PositionBound {
         time_s,

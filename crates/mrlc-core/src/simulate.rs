@@ -323,6 +323,24 @@ impl<F: FnMut(&Sample)> Recorder<'_, F> {
 
 /// Simulates `model` over `scenario`, handing samples (if a rate is set) to
 /// `on_sample` as they are produced, in time order.
+///
+/// # Example
+///
+/// The paper preset at kp = 0.5 A/rad, kd = 0 settles to a limit cycle of
+/// about 2.449 rad at 0.197 Hz over the default 300 s (README, `mrlc simulate`):
+///
+/// ```
+/// use mrlc_core::prelude::*;
+///
+/// let model = Preset::paper().model()?.with_gains(0.5, 0.0)?;
+/// let sim = simulate(&model, &Scenario::default(), &SimulationOptions::default(), |_| {})?;
+/// assert_eq!(sim.final_time_s, 300.0);
+/// let c = classify(&sim, &ClassifierOptions::default());
+/// assert_eq!(c.class, Class::LimitCycle);
+/// assert!((c.amplitude_rad.unwrap() - 2.449).abs() < 1e-3);
+/// assert!((c.frequency_hz.unwrap() - 0.197).abs() < 1e-3);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn simulate(
     model: &Model,
     scenario: &Scenario,

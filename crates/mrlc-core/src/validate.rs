@@ -36,6 +36,16 @@ pub fn check(
 }
 
 /// `value` > 0 and finite; `unit` is printed after the bound (may be "").
+///
+/// ```
+/// use mrlc_core::validate::positive;
+///
+/// assert_eq!(positive("inertia_kg_m2", 0.1337, "kg·m²"), Ok(0.1337));
+/// assert!(positive("inertia_kg_m2", 0.0, "kg·m²").is_err());
+/// assert!(positive("inertia_kg_m2", f64::NAN, "kg·m²").is_err());
+/// let err = positive("end_s", -1.0, "s").unwrap_err();
+/// assert_eq!(err.field, "end_s");
+/// ```
 pub fn positive(field: &str, value: f64, unit: &str) -> Result<f64, OutOfRange> {
     check(
         field,

@@ -88,6 +88,21 @@ pub struct LinearModel {
 impl LinearModel {
     /// The linear model of `model` (eqs. 10–13) with the chosen damping; refused
     /// when the two magnetic circuits differ.
+    ///
+    /// ```
+    /// use mrlc_core::prelude::*;
+    ///
+    /// let model = Preset::paper().model()?;
+    /// let paper = LinearModel::new(&model, Damping::Paper)?;
+    /// // Table I: λ = 7.69 1/s, so τ_T = 1/λ ≈ 0.130 s; b = 4e-4 N·m·s.
+    /// assert!((paper.tau_t_s - 0.130).abs() < 1e-3);
+    /// assert_eq!(paper.b_lin_n_m_s, 4e-4);
+    /// // The fluid's own damping adds 2G²℘2 to b.
+    /// let fluid = LinearModel::new(&model, Damping::Fluid)?;
+    /// assert!(fluid.b_lin_n_m_s > paper.b_lin_n_m_s);
+    /// assert!((fluid.tau_l_s - fluid.inertia_kg_m2 / fluid.b_lin_n_m_s).abs() < 1e-12);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn new(model: &Model, damping: Damping) -> Result<Self, LinearModelError> {
         let m = &model.magnetic();
         if m.lambda1_per_s != m.lambda2_per_s || m.c1_per_m_s != m.c2_per_m_s {

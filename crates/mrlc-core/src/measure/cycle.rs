@@ -246,6 +246,24 @@ pub fn validate_samples(time_s: &[f64], position_rad: &[f64]) -> Result<(), Meas
 }
 
 /// Measures the limit cycle in a log of θ(t) (see the module docs).
+///
+/// # Example
+///
+/// A synthetic log: 0.3 rad at 0.5 Hz, sampled at 100 Hz for 20 s.
+///
+/// ```
+/// use mrlc_core::prelude::*;
+/// use std::f64::consts::PI;
+///
+/// let t: Vec<f64> = (0..2000).map(|i| i as f64 * 0.01).collect();
+/// let x: Vec<f64> = t.iter().map(|t| 0.3 * (2.0 * PI * 0.5 * t).sin()).collect();
+/// let m = measure_cycle(&t, &x, &CycleOptions::default())?;
+/// assert!((m.frequency_hz - 0.5).abs() < 1e-6);
+/// assert!((m.period_s - 2.0).abs() < 1e-5);
+/// assert!((m.amplitude_rad - 0.3).abs() < 1e-3);
+/// assert!(measure_cycle(&t, &x[1..], &CycleOptions::default()).is_err());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn measure_cycle(
     time_s: &[f64],
     position_rad: &[f64],

@@ -322,6 +322,27 @@ impl Continuer<'_> {
 /// `to`. The first orbit is found by [`find_orbit`] (warm-up simulation and
 /// shooting) at `from`; failing there is an error, any later failure ends
 /// the branch and says why.
+///
+/// # Example
+///
+/// A few points of the kp branch from 0.5 A/rad (kd = 0): the period
+/// shortens as kp grows (eq. 30: f ∝ √kp).
+///
+/// ```
+/// use mrlc_core::prelude::*;
+/// use mrlc_core::preset::Key;
+///
+/// let kp: Key = "kp".parse()?;
+/// let mut options = ContinuationOptions::default();
+/// options.max_points = 3;
+/// let branch = continue_orbit(&Preset::paper(), &kp, 0.5, 0.6, &options)?;
+/// assert_eq!(branch.points.len(), 3);
+/// assert!((branch.points[0].orbit.period_s - 5.075).abs() < 1e-3);
+/// assert!(branch.points.windows(2).all(|w| {
+///     w[1].parameter_value > w[0].parameter_value && w[1].orbit.period_s < w[0].orbit.period_s
+/// }));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn continue_orbit(
     base: &Preset,
     parameter: &Key,

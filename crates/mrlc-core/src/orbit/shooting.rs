@@ -389,6 +389,22 @@ pub fn warmup_guess(
 }
 
 /// The periodic orbit of `model`, started from a warm-up simulation.
+///
+/// # Example
+///
+/// At kp = 0.5 A/rad, kd = 0 the paper preset's cycle has a period of about
+/// 5.075 s (docs: the simulated cycle's 0.197 Hz) and is stable:
+///
+/// ```
+/// use mrlc_core::prelude::*;
+///
+/// let model = Preset::paper().model()?.with_gains(0.5, 0.0)?;
+/// let orbit = find_orbit(&model, &ShootingOptions::default())?;
+/// assert!((orbit.period_s - 5.075).abs() < 1e-3);
+/// assert!((orbit.amplitude_rad - 2.449).abs() < 1e-3);
+/// assert!(orbit.stable);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn find_orbit(model: &Model, options: &ShootingOptions) -> Result<PeriodicOrbit, OrbitError> {
     let mut stats = Stats::default();
     let guess = warmup_guess(model, options, &mut stats)?;

@@ -173,6 +173,17 @@ impl Preset {
     }
 
     /// Parses and validates a preset.
+    ///
+    /// ```
+    /// use mrlc_core::Preset;
+    ///
+    /// let text = Preset::builtin_text("paper")?;
+    /// assert_eq!(Preset::from_toml_str(text)?, Preset::paper());
+    /// let negative = text.replace("link_inertia_kg_m2 = ", "link_inertia_kg_m2 = -");
+    /// assert!(Preset::from_toml_str(&negative).is_err());
+    /// assert!(Preset::from_toml_str("name = 'x'").is_err());
+    /// # Ok::<(), mrlc_core::PresetError>(())
+    /// ```
     pub fn from_toml_str(text: &str) -> Result<Preset, PresetError> {
         let preset: Preset = toml::from_str(text).map_err(|e| PresetError::Parse(e.to_string()))?;
         preset.validate()?;

@@ -24,6 +24,18 @@ impl Axis {
     /// Parses `NAME=START:STOP:COUNT`. COUNT ≥ 1; with COUNT = 1, START and
     /// STOP must be equal; otherwise START < STOP. The name is checked
     /// against a preset by [`Grid::new`].
+    ///
+    /// ```
+    /// use mrlc_core::sweep::Axis;
+    ///
+    /// // The README's map axis: kp from 0 to 1.2 A/rad in 0.01 steps.
+    /// let axis = Axis::parse("kp=0:1.2:121")?;
+    /// assert_eq!((axis.start, axis.stop, axis.count), (0.0, 1.2, 121));
+    /// assert_eq!(axis.value(5), 0.05);
+    /// assert!(Axis::parse("kp=1:0:3").is_err());
+    /// assert!(Axis::parse("kp=0:1").is_err());
+    /// # Ok::<(), mrlc_core::sweep::SweepError>(())
+    /// ```
     pub fn parse(spec: &str) -> Result<Axis, SweepError> {
         let bad = |reason: String| SweepError::BadSpec {
             spec: spec.to_string(),
@@ -144,6 +156,20 @@ impl Grid {
     /// sweep never starts on a grid that fails half way: each value alone,
     /// and every combination when both axes are preset keys (which may
     /// constrain each other, e.g. the inner and outer radii).
+    ///
+    /// ```
+    /// use mrlc_core::sweep::{Axis, Grid};
+    /// use mrlc_core::Preset;
+    ///
+    /// // The README's map: 121 kp values by 101 kd values, x fastest.
+    /// let x = Axis::parse("kp=0:1.2:121")?;
+    /// let y = Axis::parse("kd=0:0.05:101")?;
+    /// let grid = Grid::new(Preset::paper(), x.clone(), y)?;
+    /// assert_eq!(grid.len(), 121 * 101);
+    /// assert_eq!(grid.point(122), (0.01, 0.0005));
+    /// assert!(Grid::new(Preset::paper(), x.clone(), x).is_err());
+    /// # Ok::<(), mrlc_core::sweep::SweepError>(())
+    /// ```
     pub fn new(base: Preset, x: Axis, y: Axis) -> Result<Grid, SweepError> {
         if x.quantity == y.quantity {
             return Err(SweepError::SameQuantity(x.quantity.name().to_string()));
