@@ -326,57 +326,125 @@ pub fn identify(
         .collect();
     let all_given = points.iter().all(|p| p.frequency_std_hz.is_some());
 
-    // Global search: the cost profile over τ (1 µs .. 100 s, with the best
-    // of a few candidate a for each), then Levenberg–Marquardt from every
-    // local minimum of the profile. Once kd > 0 the relation can have two
-    // branches that fit about equally; every distinct minimum is kept.
+    let minima = search(points, &sigma);
+    let best = best_minimum(&minima)?;
+    let alternatives: Vec<Alternative> = minima[1..]
+        .iter()
+        .filter(|m| m.log_tau.exp() >= 1e-5)
+        .map(|m| Alternative {
+            tau_t_s: m.log_tau.exp(),
+            k_t_over_j: m.log_a.exp(),
+            chi_square: m.chi_square,
+        })
+        .collect();
+    let (a, tau) = (best.log_a.exp(), best.log_tau.exp());
+    let cov = covariance(points, &sigma, &best, all_given)?;
+    let estimate = |value: f64, log_std: f64, unit: &str| Estimate {
+        value,
+        std: value * log_std,
+        low: value * (-cov.coverage * log_std).exp(),
+        high: value * (cov.coverage * log_std).exp(),
+        unit: unit.to_string(),
+    };
+    let (sa, st) = (cov.matrix[0][0].sqrt(), cov.matrix[1][1].sqrt());
+
+    let eq30 = fit_eq30(points, &sigma);
+    let fits = point_fits(points, &sigma, a, tau, &eq30);
+    let method = if n == 2 {
+        FitMethod::ExactSolve
+    } else {
+        FitMethod::LeastSquares
+    };
+    let sensitivity = (n == 2)
+        .then(|| exact_sensitivity(points, a, tau))
+        .flatten();
+    if n == 2 {
+        check_exact_solve(&fits)?;
+    }
+    let tau_estimate = estimate(tau, st, "s");
+    let lambda = Estimate {
+        value: 1.0 / tau,
+        std: st / tau,
+        low: 1.0 / tau_estimate.high,
+        high: 1.0 / tau_estimate.low,
+        unit: "1/s".into(),
+    };
+    Ok(Identification {
+        method,
+        tau_t_s: tau_estimate,
+        k_t_over_j: estimate(a, sa, "1/(A·s²)"),
+        lambda_per_s: lambda,
+        correlation: cov.matrix[0][1] / (sa * st),
+        uncertainty_source: cov.source,
+        chi_square: best.chi_square,
+        degrees_of_freedom: cov.degrees_of_freedom,
+        covariance_scale: cov.scale,
+        points: fits,
+        sensitivity,
+        alternatives,
+        eq30,
+    })
+}
+
+/// A local minimum of the fit's cost, in (ln a, ln τ).
+#[derive(Debug, Clone, Copy)]
+struct Minimum {
+    /// ln(k_T/J), k_T/J in 1/(A·s²).
+    log_a: f64,
+    /// ln τ_T, τ_T in s.
+    log_tau: f64,
+    /// Σ(residual/std)² there.
+    chi_square: f64,
+}
+
+/// The global search: the cost profile over τ (1 µs .. 100 s, with the best
+/// of a few candidate a for each), then Levenberg–Marquardt from every local
+/// minimum of the profile. Once kd > 0 the relation can have two branches
+/// that fit about equally; every distinct minimum is kept, lowest cost
+/// first, ties (exact solves) to the smaller τ.
+fn search(points: &[MeasuredPoint], sigma: &[f64]) -> Vec<Minimum> {
     let grid: Vec<(f64, f64, f64)> = (0..=400)
         .map(|k| {
             let tau = 1e-6 * (TAU_SEARCH_MAX_S / 1e-6).powf(k as f64 / 400.0);
-            let (c, a) = profile(points, &sigma, tau);
+            let (c, a) = profile(points, sigma, tau);
             (tau, a, c)
         })
         .collect();
-    let mut minima: Vec<(f64, f64, f64)> = Vec::new();
+    let mut minima: Vec<Minimum> = Vec::new();
     for k in 0..grid.len() {
         let c = grid[k].2;
         let left = k == 0 || grid[k - 1].2 >= c;
         let right = k + 1 == grid.len() || grid[k + 1].2 > c;
         if c.is_finite() && left && right {
-            let (la, lt, c) = refine(points, &sigma, grid[k].1.ln(), grid[k].0.ln());
+            let m = refine(points, sigma, grid[k].1.ln(), grid[k].0.ln());
             let duplicate = minima
                 .iter()
-                .any(|m| (m.1 - lt).abs() < 1e-6 && (m.0 - la).abs() < 1e-6);
+                .any(|o| (o.log_tau - m.log_tau).abs() < 1e-6 && (o.log_a - m.log_a).abs() < 1e-6);
             if !duplicate {
-                minima.push((la, lt, c));
+                minima.push(m);
             }
         }
     }
-    // Lowest cost first; ties (exact solves) to the smaller τ.
     minima.sort_by(|x, y| {
-        let tie = 1e-12 * (1.0 + x.2.min(y.2));
-        if (x.2 - y.2).abs() <= tie {
-            x.1.total_cmp(&y.1)
+        let tie = 1e-12 * (1.0 + x.chi_square.min(y.chi_square));
+        if (x.chi_square - y.chi_square).abs() <= tie {
+            x.log_tau.total_cmp(&y.log_tau)
         } else {
-            x.2.total_cmp(&y.2)
+            x.chi_square.total_cmp(&y.chi_square)
         }
     });
-    let Some(&(log_a, log_tau, best)) = minima.first() else {
+    minima
+}
+
+/// The best minimum, refused when there is none or its τ_T runs to 0 or ∞.
+fn best_minimum(minima: &[Minimum]) -> Result<Minimum, IdentifyError> {
+    let Some(&best) = minima.first() else {
         return Err(IdentifyError::NotIdentifiable {
             reason: "no positive k_T/J with positive damping at every point fits for any τ_T"
                 .into(),
         });
     };
-    let alternatives: Vec<Alternative> = minima[1..]
-        .iter()
-        .filter(|m| m.1.exp() >= 1e-5)
-        .map(|m| Alternative {
-            tau_t_s: m.1.exp(),
-            k_t_over_j: m.0.exp(),
-            chi_square: m.2,
-        })
-        .collect();
-    let (a, tau) = (log_a.exp(), log_tau.exp());
+    let tau = best.log_tau.exp();
     if tau < 1e-5 {
         return Err(IdentifyError::NotIdentifiable {
             reason: format!(
@@ -395,17 +463,45 @@ pub fn identify(
             ),
         });
     }
-    let (jtj, _) = normal_equations(points, &sigma, log_a, log_tau);
-    let dof = n - 2;
+    Ok(best)
+}
+
+/// The covariance of (ln a, ln τ) at the best fit and how it was scaled.
+struct Covariance {
+    /// Scaled covariance matrix, rows (ln a, ln τ).
+    matrix: [[f64; 2]; 2],
+    /// Where the frequency uncertainties came from.
+    source: UncertaintySource,
+    /// Factor applied to (JᵀWJ)⁻¹.
+    scale: f64,
+    /// n − 2.
+    degrees_of_freedom: usize,
+    /// Half-width of the 95 % interval in standard deviations.
+    coverage: f64,
+}
+
+/// The covariance at `best`; refused when the fit is singular.
+fn covariance(
+    points: &[MeasuredPoint],
+    sigma: &[f64],
+    best: &Minimum,
+    all_given: bool,
+) -> Result<Covariance, IdentifyError> {
+    let (jtj, _) = normal_equations(points, sigma, best.log_a, best.log_tau);
+    let dof = points.len() - 2;
     // Given uncertainties that the residuals contradict (χ²/dof > 1) are
     // scaled up by χ²/dof (the Birge ratio squared), never down.
     let (source, scale) = if all_given {
-        let birge = if dof > 0 { best / dof as f64 } else { 1.0 };
+        let birge = if dof > 0 {
+            best.chi_square / dof as f64
+        } else {
+            1.0
+        };
         (UncertaintySource::Given, birge.max(1.0))
     } else if dof == 0 {
         (UncertaintySource::Assumed, 1.0)
     } else {
-        (UncertaintySource::Residuals, best / dof as f64)
+        (UncertaintySource::Residuals, best.chi_square / dof as f64)
     };
     let det = jtj[0][0] * jtj[1][1] - jtj[0][1] * jtj[1][0];
     if det <= 0.0 || det.is_nan() {
@@ -413,7 +509,7 @@ pub fn identify(
             reason: "the points do not separate τ_T from k_T/J (singular fit)".into(),
         });
     }
-    let cov = [
+    let matrix = [
         [jtj[1][1] / det * scale, -jtj[0][1] / det * scale],
         [-jtj[1][0] / det * scale, jtj[0][0] / det * scale],
     ];
@@ -422,19 +518,26 @@ pub fn identify(
     } else {
         1.959_964
     };
-    let estimate = |value: f64, log_std: f64, unit: &str| Estimate {
-        value,
-        std: value * log_std,
-        low: value * (-coverage * log_std).exp(),
-        high: value * (coverage * log_std).exp(),
-        unit: unit.to_string(),
-    };
-    let (sa, st) = (cov[0][0].sqrt(), cov[1][1].sqrt());
+    Ok(Covariance {
+        matrix,
+        source,
+        scale,
+        degrees_of_freedom: dof,
+        coverage,
+    })
+}
 
-    let eq30 = fit_eq30(points, &sigma);
-    let fits: Vec<PointFit> = points
+/// The fit at each point under the identified a (1/(A·s²)) and τ (s).
+fn point_fits(
+    points: &[MeasuredPoint],
+    sigma: &[f64],
+    a: f64,
+    tau: f64,
+    eq30: &Eq30Fit,
+) -> Vec<PointFit> {
+    points
         .iter()
-        .zip(&sigma)
+        .zip(sigma)
         .map(|(p, &s)| {
             let f = predicted_frequency_hz(a, tau, p.kp_a_per_rad, p.kd_a_s_per_rad);
             let w = (2.0 * PI * p.frequency_hz).powi(2);
@@ -449,53 +552,24 @@ pub fn identify(
                 eq30_frequency_hz: (eq30.k_t_over_j * p.kp_a_per_rad).sqrt() / (2.0 * PI),
             }
         })
-        .collect();
+        .collect()
+}
 
-    let method = if n == 2 {
-        FitMethod::ExactSolve
-    } else {
-        FitMethod::LeastSquares
-    };
-    let sensitivity = (n == 2)
-        .then(|| exact_sensitivity(points, a, tau))
-        .flatten();
-    if n == 2 {
-        let worst = fits
-            .iter()
-            .map(|f| (f.residual_hz / f.frequency_hz).abs())
-            .fold(0.0, f64::max);
-        if worst > 1e-9 {
-            return Err(IdentifyError::NotIdentifiable {
-                reason: format!(
-                    "no (τ_T > 0, k_T/J > 0) satisfies both points (closest misses by {:.3} %)",
-                    100.0 * worst
-                ),
-            });
-        }
+/// An exact solve (two points) must reproduce both frequencies.
+fn check_exact_solve(fits: &[PointFit]) -> Result<(), IdentifyError> {
+    let worst = fits
+        .iter()
+        .map(|f| (f.residual_hz / f.frequency_hz).abs())
+        .fold(0.0, f64::max);
+    if worst > 1e-9 {
+        return Err(IdentifyError::NotIdentifiable {
+            reason: format!(
+                "no (τ_T > 0, k_T/J > 0) satisfies both points (closest misses by {:.3} %)",
+                100.0 * worst
+            ),
+        });
     }
-    let tau_estimate = estimate(tau, st, "s");
-    let lambda = Estimate {
-        value: 1.0 / tau,
-        std: st / tau,
-        low: 1.0 / tau_estimate.high,
-        high: 1.0 / tau_estimate.low,
-        unit: "1/s".into(),
-    };
-    Ok(Identification {
-        method,
-        tau_t_s: tau_estimate,
-        k_t_over_j: estimate(a, sa, "1/(A·s²)"),
-        lambda_per_s: lambda,
-        correlation: cov[0][1] / (sa * st),
-        uncertainty_source: source,
-        chi_square: best,
-        degrees_of_freedom: dof,
-        covariance_scale: scale,
-        points: fits,
-        sensitivity,
-        alternatives,
-        eq30,
-    })
+    Ok(())
 }
 
 /// min over a few candidate a of the cost at τ, and that a.
@@ -512,7 +586,7 @@ fn profile(points: &[MeasuredPoint], sigma: &[f64], tau: f64) -> (f64, f64) {
 }
 
 /// Levenberg–Marquardt in (ln a, ln τ) from a start; returns the end and its cost.
-fn refine(points: &[MeasuredPoint], sigma: &[f64], log_a: f64, log_tau: f64) -> (f64, f64, f64) {
+fn refine(points: &[MeasuredPoint], sigma: &[f64], log_a: f64, log_tau: f64) -> Minimum {
     let (mut log_a, mut log_tau) = (log_a, log_tau);
     let mut best = cost(points, sigma, log_a, log_tau);
     let mut damping = 1e-3;
@@ -539,7 +613,11 @@ fn refine(points: &[MeasuredPoint], sigma: &[f64], log_a: f64, log_tau: f64) -> 
             }
         }
     }
-    (log_a, log_tau, best)
+    Minimum {
+        log_a,
+        log_tau,
+        chi_square: best,
+    }
 }
 
 /// JᵀWJ and −JᵀWr in (ln a, ln τ).
