@@ -271,54 +271,16 @@ pub fn measure_cycle(
 ) -> Result<CycleMeasurement, MeasureError> {
     options.validate()?;
     validate_samples(time_s, position_rad)?;
-    let first = options
-        .skip_before_s
-        .map_or(0, |skip| time_s.partition_point(|&t| t < skip));
-    let (t, x) = (&time_s[first..], &position_rad[first..]);
-    if t.len() < MIN_SAMPLES {
-        return Err(MeasureError::TooFewSamples {
-            count: t.len(),
-            needed: MIN_SAMPLES,
-        });
-    }
-
-    // Pass 1: a constant centre from the second half, where the cycle lives.
-    let tail = &x[x.len() / 2..];
-    let [centre, high, low] = quantiles(tail, [0.5, 0.98, 0.02]);
-    let half_range = 0.5 * (high - low);
-    if half_range <= 0.0 {
-        return Err(MeasureError::NoOscillation {
-            reason: "the position is constant over the second half of the log".into(),
-        });
-    }
-    let band = options.hysteresis_fraction * half_range;
-    let y: Vec<f64> = x.iter().map(|v| v - centre).collect();
-    let (ups, _) = crossings(t, &y, band);
-    let mut period = recent_period(&ups).ok_or_else(|| MeasureError::NoOscillation {
-        reason: format!(
-            "fewer than 3 upward crossings of the centre {centre:.6} rad (half-range {half_range:.3e} rad)"
-        ),
-    })?;
-
-    // Passes 2 and 3: a running mean over one period as the centre line.
+    let (t, x) = analysed_window(time_s, position_rad, options)?;
     let mean = RunningMean::new(t, x);
-    let mut y = Vec::new();
-    let mut ups = Vec::new();
-    let mut downs = Vec::new();
-    for _ in 0..2 {
-        y = t
-            .iter()
-            .zip(x)
-            .map(|(&ti, &xi)| xi - mean.over(ti, period))
-            .collect();
-        (ups, downs) = crossings(t, &y, band);
-        period = recent_period(&ups).ok_or_else(|| MeasureError::NoOscillation {
-            reason: "fewer than 3 upward crossings about the running mean".into(),
-        })?;
-    }
-
+    let Detrended {
+        y,
+        ups,
+        downs,
+        period_s: period,
+    } = detrend(t, x, &mean, options)?;
     let half_window = options.peak_window_fraction * period;
-    let mut cycles: Vec<CycleRecord> = ups
+    let cycles: Vec<CycleRecord> = ups
         .windows(2)
         .map(|w| CycleRecord {
             start_s: w[0],
@@ -327,23 +289,8 @@ pub fn measure_cycle(
             steady: false,
         })
         .collect();
-    let steady = steady_suffix(&cycles, options);
+    let (cycles, steady) = mark_steady(cycles, options)?;
     let found = cycles.len();
-    if steady < options.min_cycles {
-        let last_change_percent = match cycles.as_slice() {
-            [.., before, last] => 100.0 * (last.amplitude_rad / before.amplitude_rad - 1.0),
-            _ => 0.0,
-        };
-        return Err(MeasureError::TooFewCycles {
-            found,
-            steady,
-            needed: options.min_cycles,
-            last_change_percent,
-        });
-    }
-    for c in &mut cycles[found - steady..] {
-        c.steady = true;
-    }
     let used = &cycles[found - steady..];
     let steady_from_s = used[0].start_s;
     let steady_to_s = ups[ups.len() - 1];
@@ -381,6 +328,111 @@ pub fn measure_cycle(
         cycles_detected: found,
         cycles,
     })
+}
+
+/// The samples from `skip_before_s` on; refused when too few remain.
+fn analysed_window<'a>(
+    time_s: &'a [f64],
+    position_rad: &'a [f64],
+    options: &CycleOptions,
+) -> Result<(&'a [f64], &'a [f64]), MeasureError> {
+    let first = options
+        .skip_before_s
+        .map_or(0, |skip| time_s.partition_point(|&t| t < skip));
+    let (t, x) = (&time_s[first..], &position_rad[first..]);
+    if t.len() < MIN_SAMPLES {
+        return Err(MeasureError::TooFewSamples {
+            count: t.len(),
+            needed: MIN_SAMPLES,
+        });
+    }
+    Ok((t, x))
+}
+
+/// The position about its centre line, with its crossings.
+struct Detrended {
+    /// θ minus the centre line, rad.
+    y: Vec<f64>,
+    /// Upward crossings of the centre line, s.
+    ups: Vec<f64>,
+    /// Downward crossings, s.
+    downs: Vec<f64>,
+    /// The recent period, s (the running mean's window).
+    period_s: f64,
+}
+
+/// Three passes: a constant centre from the second half (where the cycle
+/// lives) gives a first period; then twice a running mean over one period
+/// as the centre line.
+fn detrend(
+    t: &[f64],
+    x: &[f64],
+    mean: &RunningMean,
+    options: &CycleOptions,
+) -> Result<Detrended, MeasureError> {
+    let tail = &x[x.len() / 2..];
+    let [centre, high, low] = quantiles(tail, [0.5, 0.98, 0.02]);
+    let half_range = 0.5 * (high - low);
+    if half_range <= 0.0 {
+        return Err(MeasureError::NoOscillation {
+            reason: "the position is constant over the second half of the log".into(),
+        });
+    }
+    let band = options.hysteresis_fraction * half_range;
+    let y: Vec<f64> = x.iter().map(|v| v - centre).collect();
+    let (ups, _) = crossings(t, &y, band);
+    let mut period = recent_period(&ups).ok_or_else(|| MeasureError::NoOscillation {
+        reason: format!(
+            "fewer than 3 upward crossings of the centre {centre:.6} rad (half-range {half_range:.3e} rad)"
+        ),
+    })?;
+
+    let mut y = Vec::new();
+    let mut ups = Vec::new();
+    let mut downs = Vec::new();
+    for _ in 0..2 {
+        y = t
+            .iter()
+            .zip(x)
+            .map(|(&ti, &xi)| xi - mean.over(ti, period))
+            .collect();
+        (ups, downs) = crossings(t, &y, band);
+        period = recent_period(&ups).ok_or_else(|| MeasureError::NoOscillation {
+            reason: "fewer than 3 upward crossings about the running mean".into(),
+        })?;
+    }
+    Ok(Detrended {
+        y,
+        ups,
+        downs,
+        period_s: period,
+    })
+}
+
+/// Marks the steady suffix of `cycles` and returns its length; refused when
+/// it is shorter than `min_cycles`.
+fn mark_steady(
+    mut cycles: Vec<CycleRecord>,
+    options: &CycleOptions,
+) -> Result<(Vec<CycleRecord>, usize), MeasureError> {
+    let steady = steady_suffix(&cycles, options);
+    let found = cycles.len();
+    if steady < options.min_cycles {
+        let last_change_percent = match cycles.as_slice() {
+            [.., before, last] => 100.0 * (last.amplitude_rad / before.amplitude_rad - 1.0),
+            _ => 0.0,
+        };
+        return Err(MeasureError::TooFewCycles {
+            found,
+            steady,
+            needed: options.min_cycles,
+            last_change_percent,
+        });
+    }
+    for c in &mut cycles[found - steady..] {
+        c.steady = true;
+    }
+    Ok((cycles, steady))
 }
 
 /// Upward and downward zero crossings of `y` through a Schmitt trigger of
