@@ -361,44 +361,20 @@ pub fn continue_orbit(
         options,
         stats: Stats::default(),
     };
-    let start_model = c.model(0.0)?;
-    let first: PeriodicOrbit = find_orbit(&start_model, &options.shooting)?;
-    c.stats += first.stats;
-    let y0 = super::shooting::scale(
-        &start_model,
-        &[
-            first.fixed_point.position_rad,
-            0.0,
-            first.fixed_point.field1_a_m,
-            first.fixed_point.field2_a_m,
-        ],
-    );
-    let mut z0 = [y0[0], y0[1], y0[2], 0.0];
-    let (e0, _) = c.evaluate(&z0)?;
-    let mut t0 = Continuer::tangent(&e0, &[0.0, 0.0, 0.0, 1.0])
-        .ok_or(OrbitError::SingularJacobian { iteration: 0 })?;
-    let mut points = vec![BranchPoint {
-        parameter_value: from,
-        orbit: first,
-        step: 0.0,
-    }];
+    let (first, mut z0, mut t0) = c.start()?;
+    let mut points = vec![first];
     let mut step = options.initial_step;
     let mut rejected_steps = 0;
     let end = loop {
         if points.len() >= options.max_points {
             break BranchEnd::PointLimit;
         }
-        let predicted: [f64; 4] = std::array::from_fn(|k| z0[k] + step * t0[k]);
-        let target = t0.iter().zip(&predicted).map(|(a, b)| a * b).sum::<f64>();
-        let attempt = c
-            .correct(predicted, &t0, target)
-            .and_then(|(e, model, n, z)| {
-                let t = Continuer::tangent(&e, &t0)
-                    .ok_or(OrbitError::SingularJacobian { iteration: n })?;
-                let point = c.point(&e, &model, z[3], n, step)?;
-                Ok((point, n, z, t))
-            });
-        let (point, iterations, z, t) = match attempt {
+        let Corrected {
+            point,
+            iterations,
+            z,
+            tangent: t,
+        } = match c.advance(&z0, &t0, step) {
             Ok(found) => found,
             Err(error) => {
                 rejected_steps += 1;
@@ -413,24 +389,7 @@ pub fn continue_orbit(
             }
         };
         if z[3] > 1.0 {
-            // Past the end value: land on s = 1 from the chord between z0 and z.
-            let fraction = (1.0 - z0[3]) / (z[3] - z0[3]);
-            let guess: [f64; 4] = std::array::from_fn(|k| z0[k] + fraction * (z[k] - z0[k]));
-            let landed = c
-                .correct(guess, &[0.0, 0.0, 0.0, 1.0], 1.0)
-                .and_then(|(e, model, n, _)| c.point(&e, &model, 1.0, n, step * fraction));
-            match landed {
-                Ok(p) => {
-                    points.push(p);
-                    break BranchEnd::ReachedEnd;
-                }
-                Err(error) => {
-                    break BranchEnd::NewtonFailed {
-                        parameter_value: to,
-                        message: error.to_string(),
-                    }
-                }
-            }
+            break c.land_on_end(&z0, &z, step, &mut points);
         }
         let amplitude_rad = point.orbit.amplitude_rad;
         let parameter_value = point.parameter_value;
@@ -459,4 +418,91 @@ pub fn continue_orbit(
         rejected_steps,
         stats: c.stats,
     })
+}
+
+/// A corrected point of the branch and where the next step starts.
+struct Corrected {
+    point: BranchPoint,
+    /// Corrector iterations it took.
+    iterations: usize,
+    /// Its (scaled fixed point, s).
+    z: [f64; 4],
+    /// The unit tangent there.
+    tangent: [f64; 4],
+}
+
+impl Continuer<'_> {
+    /// The first orbit (warm-up and shooting at `from`), its z and the
+    /// tangent there.
+    fn start(&mut self) -> Result<(BranchPoint, [f64; 4], [f64; 4]), OrbitError> {
+        let start_model = self.model(0.0)?;
+        let first: PeriodicOrbit = find_orbit(&start_model, &self.options.shooting)?;
+        self.stats += first.stats;
+        let y0 = super::shooting::scale(
+            &start_model,
+            &[
+                first.fixed_point.position_rad,
+                0.0,
+                first.fixed_point.field1_a_m,
+                first.fixed_point.field2_a_m,
+            ],
+        );
+        let z0 = [y0[0], y0[1], y0[2], 0.0];
+        let (e0, _) = self.evaluate(&z0)?;
+        let t0 = Continuer::tangent(&e0, &[0.0, 0.0, 0.0, 1.0])
+            .ok_or(OrbitError::SingularJacobian { iteration: 0 })?;
+        let first = BranchPoint {
+            parameter_value: self.from,
+            orbit: first,
+            step: 0.0,
+        };
+        Ok((first, z0, t0))
+    }
+
+    /// Predictor along the tangent `t0` from `z0` by `step`, then the
+    /// pseudo-arclength corrector.
+    fn advance(
+        &mut self,
+        z0: &[f64; 4],
+        t0: &[f64; 4],
+        step: f64,
+    ) -> Result<Corrected, OrbitError> {
+        let predicted: [f64; 4] = std::array::from_fn(|k| z0[k] + step * t0[k]);
+        let target = t0.iter().zip(&predicted).map(|(a, b)| a * b).sum::<f64>();
+        let (e, model, n, z) = self.correct(predicted, t0, target)?;
+        let tangent =
+            Continuer::tangent(&e, t0).ok_or(OrbitError::SingularJacobian { iteration: n })?;
+        let point = self.point(&e, &model, z[3], n, step)?;
+        Ok(Corrected {
+            point,
+            iterations: n,
+            z,
+            tangent,
+        })
+    }
+
+    /// Past the end value: land on s = 1 from the chord between z0 and z.
+    fn land_on_end(
+        &mut self,
+        z0: &[f64; 4],
+        z: &[f64; 4],
+        step: f64,
+        points: &mut Vec<BranchPoint>,
+    ) -> BranchEnd {
+        let fraction = (1.0 - z0[3]) / (z[3] - z0[3]);
+        let guess: [f64; 4] = std::array::from_fn(|k| z0[k] + fraction * (z[k] - z0[k]));
+        let landed = self
+            .correct(guess, &[0.0, 0.0, 0.0, 1.0], 1.0)
+            .and_then(|(e, model, n, _)| self.point(&e, &model, 1.0, n, step * fraction));
+        match landed {
+            Ok(p) => {
+                points.push(p);
+                BranchEnd::ReachedEnd
+            }
+            Err(error) => BranchEnd::NewtonFailed {
+                parameter_value: self.to,
+                message: error.to_string(),
+            },
+        }
+    }
 }
