@@ -175,23 +175,8 @@ pub fn classify_extrema(
     final_offset_rad: f64,
     options: &ClassifierOptions,
 ) -> Classification {
-    let half: Vec<f64> = extrema
-        .windows(2)
-        .map(|w| 0.5 * (w[1].position_rad - w[0].position_rad).abs())
-        .collect();
-    let amplitude: Vec<f64> = half.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect();
-    let periods_observed = extrema.len().saturating_sub(1) / 2;
-    let maxima: Vec<f64> = extrema
-        .iter()
-        .filter(|e| e.maximum)
-        .map(|e| e.time_s)
-        .collect();
-    let m = options
-        .settled_periods
-        .max(1)
-        .min(maxima.len().saturating_sub(1));
-    let period_s =
-        (m >= 1).then(|| (maxima[maxima.len() - 1] - maxima[maxima.len() - 1 - m]) / m as f64);
+    let amplitude = swing_amplitudes(extrema);
+    let period_s = mean_period_s(extrema, options);
     let mut out = Classification {
         class: Class::Undetermined,
         amplitude_rad: amplitude.last().copied(),
@@ -199,7 +184,7 @@ pub fn classify_extrema(
         frequency_hz: period_s.map(|p| 1.0 / p),
         growth_per_period: None,
         extrapolated_amplitude_rad: None,
-        periods_observed,
+        periods_observed: extrema.len().saturating_sub(1) / 2,
         reason: String::new(),
     };
 
@@ -228,6 +213,40 @@ pub fn classify_extrema(
         out.reason = format!("the oscillation decayed to rest (amplitude {last:.2e} rad)");
         return out;
     }
+    judge_trend(&mut out, &amplitude, options);
+    out
+}
+
+/// The amplitude of each swing: the mean of two consecutive half-swings
+/// (half the distance between neighbouring turning points), rad.
+fn swing_amplitudes(extrema: &[Extremum]) -> Vec<f64> {
+    let half: Vec<f64> = extrema
+        .windows(2)
+        .map(|w| 0.5 * (w[1].position_rad - w[0].position_rad).abs())
+        .collect();
+    half.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect()
+}
+
+/// Mean time between maxima over the last `settled_periods` periods, s
+/// (`None` with fewer than two maxima).
+fn mean_period_s(extrema: &[Extremum], options: &ClassifierOptions) -> Option<f64> {
+    let maxima: Vec<f64> = extrema
+        .iter()
+        .filter(|e| e.maximum)
+        .map(|e| e.time_s)
+        .collect();
+    let m = options
+        .settled_periods
+        .max(1)
+        .min(maxima.len().saturating_sub(1));
+    (m >= 1).then(|| (maxima[maxima.len() - 1] - maxima[maxima.len() - 1 - m]) / m as f64)
+}
+
+/// The verdict from the trend of at least five amplitudes whose last is
+/// above rest: settled, exponential, or heading to a limit (Aitken).
+fn judge_trend(out: &mut Classification, amplitude: &[f64], options: &ClassifierOptions) {
+    let n = amplitude.len();
+    let last = amplitude[n - 1];
     let spans = options.settled_periods.max(1).min((n - 1) / 2);
     let growth = (last / amplitude[n - 1 - 2 * spans]).powf(1.0 / spans as f64);
     out.growth_per_period = Some(growth);
@@ -241,7 +260,7 @@ pub fn classify_extrema(
         out.extrapolated_amplitude_rad = Some(last);
         out.reason =
             format!("the amplitude settled to {last:.4} rad (growth {growth:.8} per period)");
-        return out;
+        return;
     }
     // A pure exponential (μ equal to the growth ratio): the linear regime
     // about the equilibrium, however close the ratio is to 1.
@@ -256,7 +275,7 @@ pub fn classify_extrema(
                 "growing exponentially ({growth:.6} per period): the equilibrium is unstable, but the run ends before the growth saturates; run longer"
             );
         }
-        return out;
+        return;
     }
     let heading = (mu > 0.0 && mu < 1.0).then(|| last + d1 * mu / (1.0 - mu));
     out.extrapolated_amplitude_rad = heading;
@@ -282,7 +301,6 @@ pub fn classify_extrema(
             out.reason = format!("no consistent trend (growth {growth:.6} per period, difference ratio {mu:.3}); run longer");
         }
     }
-    out
 }
 
 #[cfg(test)]
