@@ -42,6 +42,7 @@ pub enum Class {
 }
 
 impl Class {
+    /// The serialised name (`converged`, `limit_cycle`, `diverged`, `undetermined`).
     pub fn as_str(&self) -> &'static str {
         match self {
             Class::Converged => "converged",
@@ -104,12 +105,14 @@ impl Default for ClassifierOptions {
 /// The classification of a run and the cycle it settled to.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Classification {
+    /// The verdict.
     pub class: Class,
     /// Half the peak-to-peak of θ over the last full period, rad (0 when
     /// converged to rest; `None` without oscillation).
     pub amplitude_rad: Option<f64>,
     /// Mean time between maxima over the last periods, s.
     pub period_s: Option<f64>,
+    /// 1/period, Hz.
     pub frequency_hz: Option<f64>,
     /// A(last period)/A(period before), averaged over the settled periods.
     pub growth_per_period: Option<f64>,
@@ -122,6 +125,22 @@ pub struct Classification {
 }
 
 /// Classifies a simulated run.
+///
+/// # Example
+///
+/// With a large kd the paper preset settles to rest (kd above kd_min, eq. 29):
+///
+/// ```
+/// use mrlc_core::prelude::*;
+///
+/// let model = Preset::paper().model()?.with_gains(0.5, 0.05)?;
+/// let scenario = Scenario { end_s: 60.0, ..Scenario::default() };
+/// let sim = simulate(&model, &scenario, &SimulationOptions::default(), |_| {})?;
+/// let c = classify(&sim, &ClassifierOptions::default());
+/// assert_eq!(c.class, Class::Converged);
+/// assert!(c.amplitude_rad.map_or(true, |a| a < 1e-3));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn classify(sim: &Simulation, options: &ClassifierOptions) -> Classification {
     if let Termination::PositionBound {
         time_s,
@@ -156,23 +175,8 @@ pub fn classify_extrema(
     final_offset_rad: f64,
     options: &ClassifierOptions,
 ) -> Classification {
-    let half: Vec<f64> = extrema
-        .windows(2)
-        .map(|w| 0.5 * (w[1].position_rad - w[0].position_rad).abs())
-        .collect();
-    let amplitude: Vec<f64> = half.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect();
-    let periods_observed = extrema.len().saturating_sub(1) / 2;
-    let maxima: Vec<f64> = extrema
-        .iter()
-        .filter(|e| e.maximum)
-        .map(|e| e.time_s)
-        .collect();
-    let m = options
-        .settled_periods
-        .max(1)
-        .min(maxima.len().saturating_sub(1));
-    let period_s =
-        (m >= 1).then(|| (maxima[maxima.len() - 1] - maxima[maxima.len() - 1 - m]) / m as f64);
+    let amplitude = swing_amplitudes(extrema);
+    let period_s = mean_period_s(extrema, options);
     let mut out = Classification {
         class: Class::Undetermined,
         amplitude_rad: amplitude.last().copied(),
@@ -180,7 +184,7 @@ pub fn classify_extrema(
         frequency_hz: period_s.map(|p| 1.0 / p),
         growth_per_period: None,
         extrapolated_amplitude_rad: None,
-        periods_observed,
+        periods_observed: extrema.len().saturating_sub(1) / 2,
         reason: String::new(),
     };
 
@@ -209,6 +213,40 @@ pub fn classify_extrema(
         out.reason = format!("the oscillation decayed to rest (amplitude {last:.2e} rad)");
         return out;
     }
+    judge_trend(&mut out, &amplitude, options);
+    out
+}
+
+/// The amplitude of each swing: the mean of two consecutive half-swings
+/// (half the distance between neighbouring turning points), rad.
+fn swing_amplitudes(extrema: &[Extremum]) -> Vec<f64> {
+    let half: Vec<f64> = extrema
+        .windows(2)
+        .map(|w| 0.5 * (w[1].position_rad - w[0].position_rad).abs())
+        .collect();
+    half.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect()
+}
+
+/// Mean time between maxima over the last `settled_periods` periods, s
+/// (`None` with fewer than two maxima).
+fn mean_period_s(extrema: &[Extremum], options: &ClassifierOptions) -> Option<f64> {
+    let maxima: Vec<f64> = extrema
+        .iter()
+        .filter(|e| e.maximum)
+        .map(|e| e.time_s)
+        .collect();
+    let m = options
+        .settled_periods
+        .max(1)
+        .min(maxima.len().saturating_sub(1));
+    (m >= 1).then(|| (maxima[maxima.len() - 1] - maxima[maxima.len() - 1 - m]) / m as f64)
+}
+
+/// The verdict from the trend of at least five amplitudes whose last is
+/// above rest: settled, exponential, or heading to a limit (Aitken).
+fn judge_trend(out: &mut Classification, amplitude: &[f64], options: &ClassifierOptions) {
+    let n = amplitude.len();
+    let last = amplitude[n - 1];
     let spans = options.settled_periods.max(1).min((n - 1) / 2);
     let growth = (last / amplitude[n - 1 - 2 * spans]).powf(1.0 / spans as f64);
     out.growth_per_period = Some(growth);
@@ -222,7 +260,7 @@ pub fn classify_extrema(
         out.extrapolated_amplitude_rad = Some(last);
         out.reason =
             format!("the amplitude settled to {last:.4} rad (growth {growth:.8} per period)");
-        return out;
+        return;
     }
     // A pure exponential (μ equal to the growth ratio): the linear regime
     // about the equilibrium, however close the ratio is to 1.
@@ -237,7 +275,7 @@ pub fn classify_extrema(
                 "growing exponentially ({growth:.6} per period): the equilibrium is unstable, but the run ends before the growth saturates; run longer"
             );
         }
-        return out;
+        return;
     }
     let heading = (mu > 0.0 && mu < 1.0).then(|| last + d1 * mu / (1.0 - mu));
     out.extrapolated_amplitude_rad = heading;
@@ -263,7 +301,6 @@ pub fn classify_extrema(
             out.reason = format!("no consistent trend (growth {growth:.6} per period, difference ratio {mu:.3}); run longer");
         }
     }
-    out
 }
 
 #[cfg(test)]

@@ -32,6 +32,7 @@ pub enum Damping {
 }
 
 impl Damping {
+    /// The serialised name (`paper` or `fluid`).
     pub fn as_str(&self) -> &'static str {
         match self {
             Damping::Paper => "paper",
@@ -52,10 +53,15 @@ impl Damping {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum LinearModelError {
     #[error("the linear analysis needs identical magnetic circuits: λ1 = {lambda1} 1/s, λ2 = {lambda2} 1/s, c1 = {c1} 1/(m·s), c2 = {c2} 1/(m·s)")]
+    /// The two magnetic circuits differ (λ or c), so G_T is not common to both clutches.
     UnequalCircuits {
+        /// λ1 of clutch 1's circuit, 1/s.
         lambda1: f64,
+        /// λ2 of clutch 2's circuit, 1/s.
         lambda2: f64,
+        /// c1 of clutch 1's circuit, 1/(m·s).
         c1: f64,
+        /// c2 of clutch 2's circuit, 1/(m·s).
         c2: f64,
     },
 }
@@ -63,6 +69,7 @@ pub enum LinearModelError {
 /// The parameters of G_T and G_l for one choice of damping.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct LinearModel {
+    /// Which damping b_lin the model uses.
     pub damping: Damping,
     /// k_T = G·℘1·ν·c/λ, N·m/A (ν: the yield law's slope at H = 0).
     pub k_t_n_m_per_a: f64,
@@ -79,6 +86,23 @@ pub struct LinearModel {
 }
 
 impl LinearModel {
+    /// The linear model of `model` (eqs. 10–13) with the chosen damping; refused
+    /// when the two magnetic circuits differ.
+    ///
+    /// ```
+    /// use mrlc_core::prelude::*;
+    ///
+    /// let model = Preset::paper().model()?;
+    /// let paper = LinearModel::new(&model, Damping::Paper)?;
+    /// // Table I: λ = 7.69 1/s, so τ_T = 1/λ ≈ 0.130 s; b = 4e-4 N·m·s.
+    /// assert!((paper.tau_t_s - 0.130).abs() < 1e-3);
+    /// assert_eq!(paper.b_lin_n_m_s, 4e-4);
+    /// // The fluid's own damping adds 2G²℘2 to b.
+    /// let fluid = LinearModel::new(&model, Damping::Fluid)?;
+    /// assert!(fluid.b_lin_n_m_s > paper.b_lin_n_m_s);
+    /// assert!((fluid.tau_l_s - fluid.inertia_kg_m2 / fluid.b_lin_n_m_s).abs() < 1e-12);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn new(model: &Model, damping: Damping) -> Result<Self, LinearModelError> {
         let m = &model.magnetic();
         if m.lambda1_per_s != m.lambda2_per_s || m.c1_per_m_s != m.c2_per_m_s {

@@ -82,6 +82,7 @@ impl Default for CycleOptions {
 pub struct CycleRecord {
     /// Time of the upward crossing that starts the cycle, s.
     pub start_s: f64,
+    /// Time to the next upward crossing, s.
     pub period_s: f64,
     /// Half the peak-to-peak of the detrended position, rad.
     pub amplitude_rad: f64,
@@ -92,9 +93,11 @@ pub struct CycleRecord {
 /// The measured limit cycle.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CycleMeasurement {
+    /// Mean frequency over the steady cycles, Hz.
     pub frequency_hz: f64,
     /// One standard error of the frequency, Hz.
     pub frequency_std_hz: f64,
+    /// Mean period over the steady cycles, s.
     pub period_s: f64,
     /// One standard error of the period, s.
     pub period_std_s: f64,
@@ -112,8 +115,11 @@ pub struct CycleMeasurement {
     pub crossing_jitter_s: f64,
     /// Start and end of the steady part, s.
     pub steady_from_s: f64,
+    /// End of the steady part, s.
     pub steady_to_s: f64,
+    /// Number of steady cycles the estimates use.
     pub cycles_used: usize,
+    /// Number of full cycles detected (steady or not).
     pub cycles_detected: usize,
     /// Every detected cycle, in time order.
     pub cycles: Vec<CycleRecord>,
@@ -123,38 +129,68 @@ pub struct CycleMeasurement {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum MeasureError {
     #[error("{time} time samples but {position} position samples")]
-    LengthMismatch { time: usize, position: usize },
+    /// The time and position series have different lengths.
+    LengthMismatch {
+        /// Number of time samples.
+        time: usize,
+        /// Number of position samples.
+        position: usize,
+    },
     #[error("{quantity} sample {index} is {value}; every sample must be finite")]
+    /// A sample is NaN or infinite.
     NotFinite {
+        /// Which series (`time` or `position`).
         quantity: &'static str,
+        /// Index of the sample.
         index: usize,
+        /// Its value.
         value: f64,
     },
     #[error("time must increase: sample {index} is at {time_s} s, after {previous_s} s")]
+    /// Time does not strictly increase.
     TimeNotIncreasing {
+        /// Index of the offending sample.
         index: usize,
+        /// Time of the sample before, s.
         previous_s: f64,
+        /// Time of the offending sample, s.
         time_s: f64,
     },
     #[error("{count} samples to analyse; at least {needed} are needed")]
-    TooFewSamples { count: usize, needed: usize },
+    /// Too few samples in the analysed window.
+    TooFewSamples {
+        /// Samples in the window.
+        count: usize,
+        /// Samples needed.
+        needed: usize,
+    },
     #[error("no oscillation: {reason}")]
-    NoOscillation { reason: String },
+    /// The position does not oscillate about its centre line.
+    NoOscillation {
+        /// Why, in one sentence.
+        reason: String,
+    },
     #[error("{found} cycles found, {steady} of them steady; at least {needed} steady cycles are needed (the last cycle's amplitude changed by {last_change_percent:+.2} % from the one before; log longer, or loosen the steady tolerance)")]
+    /// Too few steady cycles to measure.
     TooFewCycles {
+        /// Full cycles found.
         found: usize,
+        /// Of which steady.
         steady: usize,
+        /// Steady cycles needed (`min_cycles`).
         needed: usize,
         /// 100·(A_last/A_before − 1); 0 with fewer than two cycles.
         last_change_percent: f64,
     },
     #[error(transparent)]
+    /// An option is out of range.
     OutOfRange(#[from] OutOfRange),
 }
 
 const MIN_SAMPLES: usize = 16;
 
 impl CycleOptions {
+    /// Checks every option's range.
     pub fn validate(&self) -> Result<(), MeasureError> {
         open_unit("hysteresis_fraction", self.hysteresis_fraction)?;
         positive("steady_tolerance", self.steady_tolerance, "")?;
@@ -210,6 +246,24 @@ pub fn validate_samples(time_s: &[f64], position_rad: &[f64]) -> Result<(), Meas
 }
 
 /// Measures the limit cycle in a log of θ(t) (see the module docs).
+///
+/// # Example
+///
+/// A synthetic log: 0.3 rad at 0.5 Hz, sampled at 100 Hz for 20 s.
+///
+/// ```
+/// use mrlc_core::prelude::*;
+/// use std::f64::consts::PI;
+///
+/// let t: Vec<f64> = (0..2000).map(|i| i as f64 * 0.01).collect();
+/// let x: Vec<f64> = t.iter().map(|t| 0.3 * (2.0 * PI * 0.5 * t).sin()).collect();
+/// let m = measure_cycle(&t, &x, &CycleOptions::default())?;
+/// assert!((m.frequency_hz - 0.5).abs() < 1e-6);
+/// assert!((m.period_s - 2.0).abs() < 1e-5);
+/// assert!((m.amplitude_rad - 0.3).abs() < 1e-3);
+/// assert!(measure_cycle(&t, &x[1..], &CycleOptions::default()).is_err());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn measure_cycle(
     time_s: &[f64],
     position_rad: &[f64],
@@ -217,54 +271,16 @@ pub fn measure_cycle(
 ) -> Result<CycleMeasurement, MeasureError> {
     options.validate()?;
     validate_samples(time_s, position_rad)?;
-    let first = options
-        .skip_before_s
-        .map_or(0, |skip| time_s.partition_point(|&t| t < skip));
-    let (t, x) = (&time_s[first..], &position_rad[first..]);
-    if t.len() < MIN_SAMPLES {
-        return Err(MeasureError::TooFewSamples {
-            count: t.len(),
-            needed: MIN_SAMPLES,
-        });
-    }
-
-    // Pass 1: a constant centre from the second half, where the cycle lives.
-    let tail = &x[x.len() / 2..];
-    let [centre, high, low] = quantiles(tail, [0.5, 0.98, 0.02]);
-    let half_range = 0.5 * (high - low);
-    if half_range <= 0.0 {
-        return Err(MeasureError::NoOscillation {
-            reason: "the position is constant over the second half of the log".into(),
-        });
-    }
-    let band = options.hysteresis_fraction * half_range;
-    let y: Vec<f64> = x.iter().map(|v| v - centre).collect();
-    let (ups, _) = crossings(t, &y, band);
-    let mut period = recent_period(&ups).ok_or_else(|| MeasureError::NoOscillation {
-        reason: format!(
-            "fewer than 3 upward crossings of the centre {centre:.6} rad (half-range {half_range:.3e} rad)"
-        ),
-    })?;
-
-    // Passes 2 and 3: a running mean over one period as the centre line.
+    let (t, x) = analysed_window(time_s, position_rad, options)?;
     let mean = RunningMean::new(t, x);
-    let mut y = Vec::new();
-    let mut ups = Vec::new();
-    let mut downs = Vec::new();
-    for _ in 0..2 {
-        y = t
-            .iter()
-            .zip(x)
-            .map(|(&ti, &xi)| xi - mean.over(ti, period))
-            .collect();
-        (ups, downs) = crossings(t, &y, band);
-        period = recent_period(&ups).ok_or_else(|| MeasureError::NoOscillation {
-            reason: "fewer than 3 upward crossings about the running mean".into(),
-        })?;
-    }
-
+    let Detrended {
+        y,
+        ups,
+        downs,
+        period_s: period,
+    } = detrend(t, x, &mean, options)?;
     let half_window = options.peak_window_fraction * period;
-    let mut cycles: Vec<CycleRecord> = ups
+    let cycles: Vec<CycleRecord> = ups
         .windows(2)
         .map(|w| CycleRecord {
             start_s: w[0],
@@ -273,23 +289,8 @@ pub fn measure_cycle(
             steady: false,
         })
         .collect();
-    let steady = steady_suffix(&cycles, options);
+    let (cycles, steady) = mark_steady(cycles, options)?;
     let found = cycles.len();
-    if steady < options.min_cycles {
-        let last_change_percent = match cycles.as_slice() {
-            [.., before, last] => 100.0 * (last.amplitude_rad / before.amplitude_rad - 1.0),
-            _ => 0.0,
-        };
-        return Err(MeasureError::TooFewCycles {
-            found,
-            steady,
-            needed: options.min_cycles,
-            last_change_percent,
-        });
-    }
-    for c in &mut cycles[found - steady..] {
-        c.steady = true;
-    }
     let used = &cycles[found - steady..];
     let steady_from_s = used[0].start_s;
     let steady_to_s = ups[ups.len() - 1];
@@ -327,6 +328,111 @@ pub fn measure_cycle(
         cycles_detected: found,
         cycles,
     })
+}
+
+/// The samples from `skip_before_s` on; refused when too few remain.
+fn analysed_window<'a>(
+    time_s: &'a [f64],
+    position_rad: &'a [f64],
+    options: &CycleOptions,
+) -> Result<(&'a [f64], &'a [f64]), MeasureError> {
+    let first = options
+        .skip_before_s
+        .map_or(0, |skip| time_s.partition_point(|&t| t < skip));
+    let (t, x) = (&time_s[first..], &position_rad[first..]);
+    if t.len() < MIN_SAMPLES {
+        return Err(MeasureError::TooFewSamples {
+            count: t.len(),
+            needed: MIN_SAMPLES,
+        });
+    }
+    Ok((t, x))
+}
+
+/// The position about its centre line, with its crossings.
+struct Detrended {
+    /// θ minus the centre line, rad.
+    y: Vec<f64>,
+    /// Upward crossings of the centre line, s.
+    ups: Vec<f64>,
+    /// Downward crossings, s.
+    downs: Vec<f64>,
+    /// The recent period, s (the running mean's window).
+    period_s: f64,
+}
+
+/// Three passes: a constant centre from the second half (where the cycle
+/// lives) gives a first period; then twice a running mean over one period
+/// as the centre line.
+fn detrend(
+    t: &[f64],
+    x: &[f64],
+    mean: &RunningMean,
+    options: &CycleOptions,
+) -> Result<Detrended, MeasureError> {
+    let tail = &x[x.len() / 2..];
+    let [centre, high, low] = quantiles(tail, [0.5, 0.98, 0.02]);
+    let half_range = 0.5 * (high - low);
+    if half_range <= 0.0 {
+        return Err(MeasureError::NoOscillation {
+            reason: "the position is constant over the second half of the log".into(),
+        });
+    }
+    let band = options.hysteresis_fraction * half_range;
+    let y: Vec<f64> = x.iter().map(|v| v - centre).collect();
+    let (ups, _) = crossings(t, &y, band);
+    let mut period = recent_period(&ups).ok_or_else(|| MeasureError::NoOscillation {
+        reason: format!(
+            "fewer than 3 upward crossings of the centre {centre:.6} rad (half-range {half_range:.3e} rad)"
+        ),
+    })?;
+
+    let mut y = Vec::new();
+    let mut ups = Vec::new();
+    let mut downs = Vec::new();
+    for _ in 0..2 {
+        y = t
+            .iter()
+            .zip(x)
+            .map(|(&ti, &xi)| xi - mean.over(ti, period))
+            .collect();
+        (ups, downs) = crossings(t, &y, band);
+        period = recent_period(&ups).ok_or_else(|| MeasureError::NoOscillation {
+            reason: "fewer than 3 upward crossings about the running mean".into(),
+        })?;
+    }
+    Ok(Detrended {
+        y,
+        ups,
+        downs,
+        period_s: period,
+    })
+}
+
+/// Marks the steady suffix of `cycles` and returns its length; refused when
+/// it is shorter than `min_cycles`.
+fn mark_steady(
+    mut cycles: Vec<CycleRecord>,
+    options: &CycleOptions,
+) -> Result<(Vec<CycleRecord>, usize), MeasureError> {
+    let steady = steady_suffix(&cycles, options);
+    let found = cycles.len();
+    if steady < options.min_cycles {
+        let last_change_percent = match cycles.as_slice() {
+            [.., before, last] => 100.0 * (last.amplitude_rad / before.amplitude_rad - 1.0),
+            _ => 0.0,
+        };
+        return Err(MeasureError::TooFewCycles {
+            found,
+            steady,
+            needed: options.min_cycles,
+            last_change_percent,
+        });
+    }
+    for c in &mut cycles[found - steady..] {
+        c.steady = true;
+    }
+    Ok((cycles, steady))
 }
 
 /// Upward and downward zero crossings of `y` through a Schmitt trigger of

@@ -12,8 +12,11 @@ pub const MAX_POINTS: usize = 100_000_000;
 pub struct Axis {
     /// What the axis sweeps: a key of the one vocabulary.
     pub quantity: Key,
+    /// First value, in the quantity's unit.
     pub start: f64,
+    /// Last value, in the quantity's unit.
     pub stop: f64,
+    /// Number of values (≥ 1).
     pub count: usize,
 }
 
@@ -21,6 +24,18 @@ impl Axis {
     /// Parses `NAME=START:STOP:COUNT`. COUNT ≥ 1; with COUNT = 1, START and
     /// STOP must be equal; otherwise START < STOP. The name is checked
     /// against a preset by [`Grid::new`].
+    ///
+    /// ```
+    /// use mrlc_core::sweep::Axis;
+    ///
+    /// // The README's map axis: kp from 0 to 1.2 A/rad in 0.01 steps.
+    /// let axis = Axis::parse("kp=0:1.2:121")?;
+    /// assert_eq!((axis.start, axis.stop, axis.count), (0.0, 1.2, 121));
+    /// assert_eq!(axis.value(5), 0.05);
+    /// assert!(Axis::parse("kp=1:0:3").is_err());
+    /// assert!(Axis::parse("kp=0:1").is_err());
+    /// # Ok::<(), mrlc_core::sweep::SweepError>(())
+    /// ```
     pub fn parse(spec: &str) -> Result<Axis, SweepError> {
         let bad = |reason: String| SweepError::BadSpec {
             spec: spec.to_string(),
@@ -128,8 +143,11 @@ impl Axis {
 /// A two-axis grid over a base preset.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Grid {
+    /// The preset every point starts from.
     pub base: Preset,
+    /// The first (fastest-varying) axis.
     pub x: Axis,
+    /// The second axis.
     pub y: Axis,
 }
 
@@ -138,6 +156,20 @@ impl Grid {
     /// sweep never starts on a grid that fails half way: each value alone,
     /// and every combination when both axes are preset keys (which may
     /// constrain each other, e.g. the inner and outer radii).
+    ///
+    /// ```
+    /// use mrlc_core::sweep::{Axis, Grid};
+    /// use mrlc_core::Preset;
+    ///
+    /// // The README's map: 121 kp values by 101 kd values, x fastest.
+    /// let x = Axis::parse("kp=0:1.2:121")?;
+    /// let y = Axis::parse("kd=0:0.05:101")?;
+    /// let grid = Grid::new(Preset::paper(), x.clone(), y)?;
+    /// assert_eq!(grid.len(), 121 * 101);
+    /// assert_eq!(grid.point(122), (0.01, 0.0005));
+    /// assert!(Grid::new(Preset::paper(), x.clone(), x).is_err());
+    /// # Ok::<(), mrlc_core::sweep::SweepError>(())
+    /// ```
     pub fn new(base: Preset, x: Axis, y: Axis) -> Result<Grid, SweepError> {
         if x.quantity == y.quantity {
             return Err(SweepError::SameQuantity(x.quantity.name().to_string()));
@@ -173,6 +205,7 @@ impl Grid {
         self.x.count * self.y.count
     }
 
+    /// True when the grid has no points.
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
@@ -221,7 +254,9 @@ impl Grid {
 /// Shard `index` of `count` (0-based, as a Slurm array task id).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct Shard {
+    /// This shard, 0-based.
     pub index: usize,
+    /// Number of shards.
     pub count: usize,
 }
 
