@@ -5,8 +5,8 @@ use anyhow::{Context, Result};
 use clap::Args;
 use mrlc_core::controller::{CurrentPulse, ReferenceStep};
 use mrlc_core::ode::Stats;
-use mrlc_core::simulate::{Sample, Termination};
 use mrlc_core::preset::Key;
+use mrlc_core::simulate::{Sample, Termination};
 use mrlc_core::{
     classify, Classification, ClassifierOptions, Model, Scenario, Simulation, SimulationOptions,
 };
