@@ -27,8 +27,9 @@ use crate::simulate::{Extremum, Simulation, Termination};
 use serde::{Deserialize, Serialize};
 
 /// The verdict on a run.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, strum::IntoStaticStr)]
 #[serde(rename_all = "snake_case")]
+#[strum(serialize_all = "snake_case")]
 pub enum Class {
     /// The motion dies out (to the reference).
     Converged,
@@ -44,12 +45,7 @@ pub enum Class {
 impl Class {
     /// The serialised name (`converged`, `limit_cycle`, `diverged`, `undetermined`).
     pub fn as_str(&self) -> &'static str {
-        match self {
-            Class::Converged => "converged",
-            Class::LimitCycle => "limit_cycle",
-            Class::Diverged => "diverged",
-            Class::Undetermined => "undetermined",
-        }
+        self.into()
     }
 }
 
@@ -378,5 +374,34 @@ mod tests {
             classify_extrema(&[], 1e-9, 1e-12, &ClassifierOptions::default()).class,
             Class::Converged
         );
+    }
+}
+
+#[cfg(test)]
+mod name_tests {
+    use super::Class;
+    use crate::analysis::{Damping, RollOffModel};
+
+    fn serde_name<T: serde::Serialize>(value: &T) -> String {
+        serde_json::to_value(value)
+            .unwrap()
+            .as_str()
+            .unwrap()
+            .to_string()
+    }
+
+    #[test]
+    fn printed_names_are_the_serialised_names() {
+        use Class::*;
+        for c in [Converged, LimitCycle, Diverged, Undetermined] {
+            assert_eq!(c.as_str(), serde_name(&c));
+        }
+        for d in [Damping::Paper, Damping::Fluid] {
+            assert_eq!(d.as_str(), serde_name(&d));
+        }
+        use RollOffModel::*;
+        for r in [ClutchLaw, ClutchLawAlongCycle, PaperDeadZone] {
+            assert_eq!(r.as_str(), serde_name(&r));
+        }
     }
 }

@@ -375,38 +375,14 @@ pub fn simulate(
     };
 
     let mut stats = Stats::default();
-    let mut t = scenario.start_s;
-    let mut x = scenario.initial_state;
-    let mut segment_ends: Vec<f64> = excitation
-        .breakpoints_s()
-        .into_iter()
-        .filter(|&b| b > scenario.start_s && b < scenario.end_s)
-        .collect();
-    segment_ends.push(scenario.end_s);
-    for end in segment_ends {
-        if end <= t {
-            continue;
-        }
-        let (state, stopped) = match options.method {
-            Method::DormandPrince => {
-                let out = dopri5::integrate(&system, t, x, end, &tolerances, &mut stats, |s| {
-                    recorder.observe(s)
-                })?;
-                tolerances.initial_step_s = Some(out.last_step_s);
-                (out.state, out.stopped_by_observer)
-            }
-            Method::Rk4 { step_s } => {
-                rk4::integrate(&system, t, x, end, step_s, &mut stats, |s| {
-                    recorder.observe(s)
-                })?
-            }
-        };
-        x = state;
-        if stopped {
-            break;
-        }
-        t = end;
-    }
+    let x = integrate_segments(
+        &system,
+        scenario,
+        options.method,
+        &mut tolerances,
+        &mut stats,
+        &mut recorder,
+    )?;
     let final_time_s = match recorder.bound_hit {
         Some(Termination::PositionBound { time_s, .. }) => time_s,
         _ => scenario.end_s,
@@ -427,4 +403,49 @@ pub fn simulate(
         final_reference_rad: excitation.reference_rad(final_time_s),
         stats,
     })
+}
+
+/// Integrates from the scenario's start to its end, restarting the
+/// integrator at every breakpoint of the excitation (where the right-hand
+/// side jumps); returns the state where the run stopped.
+fn integrate_segments<S: FnMut(&Sample)>(
+    system: &Driven,
+    scenario: &Scenario,
+    method: Method,
+    tolerances: &mut Tolerances<4>,
+    stats: &mut Stats,
+    recorder: &mut Recorder<'_, S>,
+) -> Result<State, SimulationError> {
+    let mut t = scenario.start_s;
+    let mut x = scenario.initial_state;
+    let mut segment_ends: Vec<f64> = system
+        .excitation
+        .breakpoints_s()
+        .into_iter()
+        .filter(|&b| b > scenario.start_s && b < scenario.end_s)
+        .collect();
+    segment_ends.push(scenario.end_s);
+    for end in segment_ends {
+        if end <= t {
+            continue;
+        }
+        let (state, stopped) = match method {
+            Method::DormandPrince => {
+                let out = dopri5::integrate(system, t, x, end, tolerances, stats, |s| {
+                    recorder.observe(s)
+                })?;
+                tolerances.initial_step_s = Some(out.last_step_s);
+                (out.state, out.stopped_by_observer)
+            }
+            Method::Rk4 { step_s } => {
+                rk4::integrate(system, t, x, end, step_s, stats, |s| recorder.observe(s))?
+            }
+        };
+        x = state;
+        if stopped {
+            break;
+        }
+        t = end;
+    }
+    Ok(x)
 }

@@ -6,6 +6,7 @@ mod commands;
 mod log;
 mod map;
 mod plot;
+mod table;
 
 use clap::Parser;
 use std::process::ExitCode;

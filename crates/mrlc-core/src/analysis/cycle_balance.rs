@@ -20,6 +20,87 @@ pub(crate) struct AlongCycle {
     pub slope: f64,
 }
 
+/// The two real equations of the complex balance at one (A, ω).
+struct Balance<'a> {
+    model: &'a Model,
+    lin: &'a LinearModel,
+    kp: f64,
+    kd: f64,
+    rules: &'a DescribingRules,
+    /// k_T·kp: the residuals are relative to it.
+    scale: f64,
+}
+
+/// The residual of the balance at one point, with the damping found there.
+#[derive(Clone, Copy)]
+struct Residual {
+    real: f64,
+    imag: f64,
+    /// B_r, N·m·s.
+    b_real: f64,
+    /// B_i, N·m·s.
+    b_imag: f64,
+    /// Error estimate of N.
+    error: f64,
+}
+
+impl Residual {
+    fn norm(&self) -> f64 {
+        self.real.hypot(self.imag)
+    }
+}
+
+impl Balance<'_> {
+    fn residual(&self, a: f64, w: f64) -> Residual {
+        let (j, tt, kt) = (
+            self.lin.inertia_kg_m2,
+            self.lin.tau_t_s,
+            self.lin.k_t_n_m_per_a,
+        );
+        let (re, im) = CycleRollOff {
+            model: self.model,
+            field: CycleField::new(self.model, self.kp, self.kd, a / w, w),
+            velocity_amplitude_rad_s: a,
+        }
+        .describing(self.rules);
+        let (br, bi) = (self.lin.b_lin_n_m_s - re.gain, -im.gain);
+        let real = kt * self.kp - j * w * w - br * tt * w * w - bi * w;
+        let imag = -j * tt * w.powi(3) + br * w - bi * tt * w * w + kt * self.kd * w;
+        Residual {
+            real: real / self.scale,
+            imag: imag / self.scale,
+            b_real: br,
+            b_imag: bi,
+            error: re.error_estimate.max(im.error_estimate),
+        }
+    }
+
+    /// The finite-difference Jacobian of (real, imag) in (A, ω) at `r`, and
+    /// ∂B_r/∂A at fixed ω (for Loeb's criterion).
+    fn jacobian(&self, a: f64, w: f64, r: &Residual) -> ([[f64; 2]; 2], f64) {
+        let (ha, hw) = (1e-7 * a, 1e-7 * w);
+        let ra = self.residual(a + ha, w);
+        let rw = self.residual(a, w + hw);
+        let m = [
+            [(ra.real - r.real) / ha, (rw.real - r.real) / hw],
+            [(ra.imag - r.imag) / ha, (rw.imag - r.imag) / hw],
+        ];
+        (m, (ra.b_real - r.b_real) / ha)
+    }
+}
+
+/// The Newton step −M⁻¹·r, or `None` when M is singular.
+fn newton_step(m: &[[f64; 2]; 2], r: &Residual) -> Option<(f64, f64)> {
+    let det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
+    if det == 0.0 || !det.is_finite() {
+        return None;
+    }
+    Some((
+        -(m[1][1] * r.real - m[0][1] * r.imag) / det,
+        -(-m[1][0] * r.real + m[0][0] * r.imag) / det,
+    ))
+}
+
 /// Harmonic balance with the complex damping B(A, ω) = b_lin − N(A, ω) of
 /// the along-cycle roll-off: Newton's method on the two real equations of
 ///
@@ -27,8 +108,10 @@ pub(crate) struct AlongCycle {
 /// (jωJ + B)·jω·(jωτ_T + 1) + k_T·(kp + jω·kd) = 0
 /// ```
 ///
-/// in (A, ω), with a finite-difference Jacobian and step halving, started
-/// from the frozen-field solution.
+/// in (A, ω), with a finite-difference Jacobian, started from the
+/// frozen-field solution. Chord Newton: the Jacobian is formed at the start
+/// (which is close) and refreshed only when a step fails to reduce the
+/// residual.
 pub(crate) fn along_cycle(
     model: &Model,
     lin: &LinearModel,
@@ -37,74 +120,43 @@ pub(crate) fn along_cycle(
     (amplitude, omega): (f64, f64),
     options: &PredictionOptions,
 ) -> Option<AlongCycle> {
-    let (j, tt, kt) = (lin.inertia_kg_m2, lin.tau_t_s, lin.k_t_n_m_per_a);
-    let scale = kt * kp.max(1e-12);
-    // Returns (residual re, residual im, B_r, B_i, error of N).
-    let residual = |a: f64, w: f64| {
-        let (re, im) = CycleRollOff {
-            model,
-            field: CycleField::new(model, kp, kd, a / w, w),
-            velocity_amplitude_rad_s: a,
-        }
-        .describing(rules);
-        let (br, bi) = (lin.b_lin_n_m_s - re.gain, -im.gain);
-        let real = kt * kp - j * w * w - br * tt * w * w - bi * w;
-        let imag = -j * tt * w.powi(3) + br * w - bi * tt * w * w + kt * kd * w;
-        (
-            real / scale,
-            imag / scale,
-            br,
-            bi,
-            re.error_estimate.max(im.error_estimate),
-        )
+    let balance = Balance {
+        model,
+        lin,
+        kp,
+        kd,
+        rules,
+        scale: lin.k_t_n_m_per_a * kp.max(1e-12),
     };
     let (mut a, mut w) = (amplitude, omega);
-    let mut r = residual(a, w);
-    // Chord Newton: the Jacobian is formed at the frozen-field start (which
-    // is close) and refreshed only when a step fails to reduce |residual|.
-    let jacobian = |a: f64, w: f64, r: &(f64, f64, f64, f64, f64)| {
-        let (ha, hw) = (1e-7 * a, 1e-7 * w);
-        let ra = residual(a + ha, w);
-        let rw = residual(a, w + hw);
-        let m = [
-            [(ra.0 - r.0) / ha, (rw.0 - r.0) / hw],
-            [(ra.1 - r.1) / ha, (rw.1 - r.1) / hw],
-        ];
-        // ∂B_r/∂A at fixed ω, for Loeb's criterion.
-        (m, (ra.2 - r.2) / ha)
-    };
-    let (mut m, mut slope) = jacobian(a, w, &r);
+    let mut r = balance.residual(a, w);
+    let (mut m, mut slope) = balance.jacobian(a, w, &r);
     let mut fresh = true;
     for _ in 0..40 {
-        let det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
-        if det == 0.0 || !det.is_finite() {
-            return None;
-        }
-        let da = -(m[1][1] * r.0 - m[0][1] * r.1) / det;
-        let dw = -(-m[1][0] * r.0 + m[0][0] * r.1) / det;
-        let norm = r.0.hypot(r.1);
+        let (da, dw) = newton_step(&m, &r)?;
+        let norm = r.norm();
         let (a1, w1) = (a + da, w + dw);
-        let r1 = (a1 > 0.0 && w1 > 0.0).then(|| residual(a1, w1));
+        let r1 = (a1 > 0.0 && w1 > 0.0).then(|| balance.residual(a1, w1));
         match r1 {
-            Some(r1) if r1.0.hypot(r1.1) < norm || norm < 1e-12 => {
+            Some(r1) if r1.norm() < norm || norm < 1e-12 => {
                 let converged = da.abs() <= options.amplitude_tolerance_rad_s.max(1e-12 * a)
                     && dw.abs() <= 1e-10 * w;
                 (a, w, r) = (a1, w1, r1);
                 fresh = false;
-                if converged || r.0.hypot(r.1) < 1e-12 {
+                if converged || r.norm() < 1e-12 {
                     return Some(AlongCycle {
                         amplitude: a,
                         omega: w,
-                        b_real: r.2,
-                        b_imag: r.3,
-                        error: r.4,
+                        b_real: r.b_real,
+                        b_imag: r.b_imag,
+                        error: r.error,
                         slope,
                     });
                 }
             }
             _ if fresh => return None,
             _ => {
-                (m, slope) = jacobian(a, w, &r);
+                (m, slope) = balance.jacobian(a, w, &r);
                 fresh = true;
             }
         }

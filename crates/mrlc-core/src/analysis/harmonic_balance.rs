@@ -36,8 +36,11 @@ use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
 /// Which roll-off nonlinearity the prediction uses.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, strum::IntoStaticStr,
+)]
 #[serde(rename_all = "snake_case")]
+#[strum(serialize_all = "snake_case")]
 pub enum RollOffModel {
     /// The full clutch torque law ([`RollOff`]) with the field frozen at its
     /// value at peak velocity: a real describing function, so the frequency
@@ -57,11 +60,7 @@ pub enum RollOffModel {
 impl RollOffModel {
     /// The serialised name (`clutch_law`, ...), as used in option values and reports.
     pub fn as_str(&self) -> &'static str {
-        match self {
-            RollOffModel::ClutchLaw => "clutch_law",
-            RollOffModel::ClutchLawAlongCycle => "clutch_law_along_cycle",
-            RollOffModel::PaperDeadZone => "paper_dead_zone",
-        }
+        self.into()
     }
 }
 

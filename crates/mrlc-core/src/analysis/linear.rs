@@ -21,8 +21,11 @@ use crate::model::Model;
 use serde::{Deserialize, Serialize};
 
 /// Which linear damping the analysis uses (model.md E2).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize, strum::IntoStaticStr,
+)]
 #[serde(rename_all = "snake_case")]
+#[strum(serialize_all = "snake_case")]
 pub enum Damping {
     /// b_lin = b, the paper's choice (fluid viscosity neglected).
     Paper,
@@ -34,10 +37,7 @@ pub enum Damping {
 impl Damping {
     /// The serialised name (`paper` or `fluid`).
     pub fn as_str(&self) -> &'static str {
-        match self {
-            Damping::Paper => "paper",
-            Damping::Fluid => "fluid",
-        }
+        self.into()
     }
 
     /// What the choice means, for reports.

@@ -22,7 +22,9 @@ mod run;
 
 pub use boundary::{compare_with_hurwitz, BoundaryComparison, Region, WrongSide};
 pub use grid::{Axis, Grid, Shard};
-pub use run::{evaluate, evaluate_point, PointClass, PointOptions, PointResult};
+pub use run::{
+    evaluate, evaluate_line, evaluate_point, evaluate_preset, PointClass, PointOptions, PointResult,
+};
 
 use crate::preset::PresetError;
 

@@ -3,6 +3,7 @@
 
 use super::{Grid, SweepError};
 use crate::classify::{classify, Class, ClassifierOptions};
+use crate::preset::{Key, Preset};
 use crate::simulate::{simulate, Scenario, SimulationOptions};
 use rayon::prelude::*;
 
@@ -91,17 +92,17 @@ pub struct PointResult {
 
 /// Simulates and classifies grid point `index`.
 pub fn evaluate_point(grid: &Grid, index: usize, options: &PointOptions) -> PointResult {
-    let failed = |reason: String| PointResult {
-        class: PointClass::Failed,
-        amplitude_rad: None,
-        frequency_hz: None,
-        growth_per_period: None,
-        reason,
-    };
-    let model = match grid.preset_at(index).map(|p| p.model()) {
-        Ok(Ok(model)) => model,
-        Ok(Err(e)) => return failed(e.to_string()),
-        Err(e) => return failed(e.to_string()),
+    match grid.preset_at(index) {
+        Ok(preset) => evaluate_preset(&preset, options),
+        Err(e) => PointResult::failed(e.to_string()),
+    }
+}
+
+/// Simulates and classifies one preset at its gains.
+pub fn evaluate_preset(preset: &Preset, options: &PointOptions) -> PointResult {
+    let model = match preset.model() {
+        Ok(model) => model,
+        Err(e) => return PointResult::failed(e.to_string()),
     };
     match simulate(&model, &options.scenario, &options.simulation, |_| {}) {
         Ok(sim) => {
@@ -114,7 +115,52 @@ pub fn evaluate_point(grid: &Grid, index: usize, options: &PointOptions) -> Poin
                 reason: c.reason,
             }
         }
-        Err(e) => failed(e.to_string()),
+        Err(e) => PointResult::failed(e.to_string()),
+    }
+}
+
+/// Simulates and classifies `base` with `key` at each of `values` (a line
+/// sweep, as `mrlc continue` checks its branch with), in parallel on the
+/// global pool; the results are in the order of `values`. A value the
+/// preset refuses is a [`PointClass::Failed`] point with the reason.
+///
+/// ```
+/// use mrlc_core::prelude::*;
+/// use mrlc_core::preset::Key;
+/// use mrlc_core::sweep::{evaluate_line, PointClass, PointOptions};
+///
+/// let mut options = PointOptions::default();
+/// options.scenario.end_s = 100.0;
+/// let line = evaluate_line(&Preset::paper(), &Key::Kp, &[0.1, 0.5], &options);
+/// // kp 0.1 settles, kp 0.5 oscillates (Figs. 10-11).
+/// assert_eq!(line[0].class, PointClass::Classified(Class::Converged));
+/// assert_eq!(line[1].class, PointClass::Classified(Class::LimitCycle));
+/// ```
+pub fn evaluate_line(
+    base: &Preset,
+    key: &Key,
+    values: &[f64],
+    options: &PointOptions,
+) -> Vec<PointResult> {
+    values
+        .par_iter()
+        .with_max_len(1)
+        .map(|&value| match base.with(key, value) {
+            Ok(preset) => evaluate_preset(&preset, options),
+            Err(e) => PointResult::failed(format!("{key} = {value}: {e}")),
+        })
+        .collect()
+}
+
+impl PointResult {
+    fn failed(reason: String) -> PointResult {
+        PointResult {
+            class: PointClass::Failed,
+            amplitude_rad: None,
+            frequency_hz: None,
+            growth_per_period: None,
+            reason,
+        }
     }
 }
 

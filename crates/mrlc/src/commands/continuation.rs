@@ -4,13 +4,14 @@
 
 use crate::args::{parse_state, GainArgs, ModelArgs};
 use crate::plot::{self, bifurcation};
+use crate::table::write_csv;
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use mrlc_core::analysis::{predict, PredictionOptions};
-use mrlc_core::orbit::{continue_orbit, Branch, ContinuationOptions};
+use mrlc_core::orbit::{continue_orbit, Branch, BranchPoint, ContinuationOptions, Stability};
 use mrlc_core::preset::Key;
-use mrlc_core::{classify, Class, ClassifierOptions, Preset, Scenario, SimulationOptions};
-use rayon::prelude::*;
+use mrlc_core::sweep::{evaluate_line, PointClass, PointOptions};
+use mrlc_core::{Class, Preset, Scenario};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -174,132 +175,107 @@ fn brute_force(
             args.from + f * (args.to - args.from)
         })
         .collect();
-    let scenario = Scenario {
+    let mut options = PointOptions::default();
+    options.scenario = Scenario {
         initial_state,
         end_s: args.sim_time,
         ..Scenario::default()
     };
-    scenario
+    options
+        .scenario
         .validate()
         .context("invalid brute-force simulation settings")?;
-    values
-        .par_iter()
-        .map(|&value| {
-            let model = base.with(parameter, value)?.model()?;
-            let sim = mrlc_core::simulate(&model, &scenario, &SimulationOptions::default(), |_| {})
-                .with_context(|| {
-                    format!("the simulation at {} = {value} failed", parameter.path())
-                })?;
-            let c = classify(&sim, &ClassifierOptions::default());
-            Ok(SimulationPoint {
+    evaluate_line(base, parameter, &values, &options)
+        .into_iter()
+        .zip(values)
+        .map(|(r, value)| match r.class {
+            PointClass::Classified(class) => Ok(SimulationPoint {
                 parameter_value: value,
-                class: c.class,
-                amplitude_rad: c.amplitude_rad,
-                period_s: c.period_s,
-                frequency_hz: c.frequency_hz,
-            })
+                class,
+                amplitude_rad: r.amplitude_rad,
+                period_s: r.frequency_hz.map(|f| 1.0 / f),
+                frequency_hz: r.frequency_hz,
+            }),
+            PointClass::Failed => Err(anyhow::anyhow!(
+                "the simulation at {} = {value} failed: {}",
+                parameter.path(),
+                r.reason
+            )),
         })
         .collect()
 }
 
-fn write_branch_csv(path: &Path, parameter: &Key, branch: &Branch) -> Result<()> {
-    let mut w =
-        csv::Writer::from_path(path).with_context(|| format!("cannot write {}", path.display()))?;
-    let mut header: Vec<String> = [
-        parameter.column(),
-        "period_s",
-        "frequency_hz",
-        "amplitude_rad",
-        "position_max_rad",
-        "position_min_rad",
-        "velocity_min_rad_s",
-        "velocity_max_rad_s",
-        "field1_a_m",
-        "field2_a_m",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect();
-    for k in 1..=4 {
-        header.push(format!("multiplier{k}_re"));
-        header.push(format!("multiplier{k}_im"));
-    }
-    header.extend(
-        [
-            "max_nontrivial_multiplier_modulus",
-            "trivial_multiplier_error",
-            "stable",
-            "stability",
-            "return_residual",
-            "newton_iterations",
-            "arclength_step",
-        ]
-        .map(String::from),
-    );
-    w.write_record(&header)?;
-    for p in &branch.points {
+/// One row of `branch.csv`.
+#[derive(Serialize)]
+struct BranchRow {
+    parameter_value: f64,
+    period_s: f64,
+    frequency_hz: f64,
+    amplitude_rad: f64,
+    position_max_rad: f64,
+    position_min_rad: f64,
+    velocity_min_rad_s: f64,
+    velocity_max_rad_s: f64,
+    field1_a_m: f64,
+    field2_a_m: f64,
+    multiplier1_re: Option<f64>,
+    multiplier1_im: Option<f64>,
+    multiplier2_re: Option<f64>,
+    multiplier2_im: Option<f64>,
+    multiplier3_re: Option<f64>,
+    multiplier3_im: Option<f64>,
+    multiplier4_re: Option<f64>,
+    multiplier4_im: Option<f64>,
+    max_nontrivial_multiplier_modulus: f64,
+    trivial_multiplier_error: f64,
+    stable: bool,
+    stability: Stability,
+    return_residual: f64,
+    newton_iterations: usize,
+    arclength_step: f64,
+}
+
+impl BranchRow {
+    fn new(p: &BranchPoint) -> Self {
         let o = &p.orbit;
-        let mut row: Vec<String> = [
-            p.parameter_value,
-            o.period_s,
-            o.frequency_hz,
-            o.amplitude_rad,
-            o.position_max_rad,
-            o.position_min_rad,
-            o.velocity_min_rad_s,
-            o.velocity_max_rad_s,
-            o.fixed_point.field1_a_m,
-            o.fixed_point.field2_a_m,
-        ]
-        .iter()
-        .map(|v| v.to_string())
-        .collect();
-        for m in &o.multipliers {
-            row.push(m.re.to_string());
-            row.push(m.im.to_string());
+        let m = |k: usize| o.multipliers.get(k);
+        BranchRow {
+            parameter_value: p.parameter_value,
+            period_s: o.period_s,
+            frequency_hz: o.frequency_hz,
+            amplitude_rad: o.amplitude_rad,
+            position_max_rad: o.position_max_rad,
+            position_min_rad: o.position_min_rad,
+            velocity_min_rad_s: o.velocity_min_rad_s,
+            velocity_max_rad_s: o.velocity_max_rad_s,
+            field1_a_m: o.fixed_point.field1_a_m,
+            field2_a_m: o.fixed_point.field2_a_m,
+            multiplier1_re: m(0).map(|m| m.re),
+            multiplier1_im: m(0).map(|m| m.im),
+            multiplier2_re: m(1).map(|m| m.re),
+            multiplier2_im: m(1).map(|m| m.im),
+            multiplier3_re: m(2).map(|m| m.re),
+            multiplier3_im: m(2).map(|m| m.im),
+            multiplier4_re: m(3).map(|m| m.re),
+            multiplier4_im: m(3).map(|m| m.im),
+            max_nontrivial_multiplier_modulus: o.max_nontrivial_multiplier_modulus,
+            trivial_multiplier_error: o.trivial_multiplier_error,
+            stable: o.stable,
+            stability: o.stability,
+            return_residual: o.return_residual,
+            newton_iterations: o.newton.last().map_or(0, |s| s.iteration),
+            arclength_step: p.step,
         }
-        row.push(o.max_nontrivial_multiplier_modulus.to_string());
-        row.push(o.trivial_multiplier_error.to_string());
-        row.push(o.stable.to_string());
-        row.push(
-            serde_json::to_value(o.stability)?
-                .as_str()
-                .unwrap_or("")
-                .to_string(),
-        );
-        row.push(o.return_residual.to_string());
-        row.push(o.newton.last().map_or(0, |s| s.iteration).to_string());
-        row.push(p.step.to_string());
-        w.write_record(&row)?;
     }
-    w.flush()
-        .with_context(|| format!("cannot write {}", path.display()))?;
-    Ok(())
+}
+
+fn write_branch_csv(path: &Path, parameter: &Key, branch: &Branch) -> Result<()> {
+    let rows: Vec<BranchRow> = branch.points.iter().map(BranchRow::new).collect();
+    write_csv(path, &rows, &[("parameter_value", parameter.column())])
 }
 
 fn write_simulations_csv(path: &Path, parameter: &Key, points: &[SimulationPoint]) -> Result<()> {
-    let mut w =
-        csv::Writer::from_path(path).with_context(|| format!("cannot write {}", path.display()))?;
-    w.write_record([
-        parameter.column(),
-        "class",
-        "amplitude_rad",
-        "period_s",
-        "frequency_hz",
-    ])?;
-    let opt = |v: Option<f64>| v.map_or(String::new(), |v| v.to_string());
-    for s in points {
-        w.write_record([
-            s.parameter_value.to_string(),
-            s.class.to_string(),
-            opt(s.amplitude_rad),
-            opt(s.period_s),
-            opt(s.frequency_hz),
-        ])?;
-    }
-    w.flush()
-        .with_context(|| format!("cannot write {}", path.display()))?;
-    Ok(())
+    write_csv(path, points, &[("parameter_value", parameter.column())])
 }
 
 fn print_summary(parameter: &Key, branch: &Branch, simulations: &[SimulationPoint]) {

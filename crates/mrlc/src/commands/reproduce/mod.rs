@@ -117,13 +117,7 @@ impl Context {
         let dir = self.out.join("data");
         std::fs::create_dir_all(&dir)
             .with_context(|| format!("cannot create {}", dir.display()))?;
-        let path = dir.join(format!("{name}.csv"));
-        let mut writer = csv::Writer::from_path(&path)
-            .with_context(|| format!("cannot write {}", path.display()))?;
-        for row in rows {
-            writer.serialize(row)?;
-        }
-        writer.flush()?;
+        crate::table::write_csv(&dir.join(format!("{name}.csv")), rows, &[])?;
         Ok(format!("data/{name}.csv"))
     }
 }
