@@ -224,13 +224,8 @@ impl<const N: usize> Trial<N> {
             k7,
             ..
         } = self;
-        let mut coefficients = [[0.0; N]; 4];
+        let mut coefficients = super::hermite_coefficients(h, x, x_new, k1, k7);
         for k in 0..N {
-            let diff = x_new[k] - x[k];
-            let bspl = h * k1[k] - diff;
-            coefficients[0][k] = diff;
-            coefficients[1][k] = bspl;
-            coefficients[2][k] = diff - h * k7[k] - bspl;
             coefficients[3][k] =
                 h * (D1 * k1[k] + D3 * k3[k] + D4 * k4[k] + D5 * k5[k] + D6 * k6[k] + D7 * k7[k]);
         }

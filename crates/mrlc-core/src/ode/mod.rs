@@ -108,15 +108,7 @@ impl<const N: usize> Step<N> {
         f0: &[f64; N],
         f1: &[f64; N],
     ) -> Self {
-        let mut c = [[0.0; N]; 4];
-        for k in 0..N {
-            let diff = x1[k] - x0[k];
-            let r3 = h * f0[k] - diff;
-            c[0][k] = diff;
-            c[1][k] = r3;
-            c[2][k] = diff - h * f1[k] - r3;
-        }
-        Step::new(t0, h, x0, x1, c)
+        Step::new(t0, h, x0, x1, hermite_coefficients(h, &x0, &x1, f0, f1))
     }
 
     /// End of the step, `t0 + h`, s.
@@ -171,6 +163,27 @@ impl<const N: usize> Step<N> {
             time_tolerance_s,
         ))
     }
+}
+
+/// The first three coefficients of the continuous extension (see [`Step`])
+/// of the cubic Hermite interpolant with end slopes f0, f1; the fourth,
+/// zero for a cubic, carries a higher-order method's correction.
+pub(crate) fn hermite_coefficients<const N: usize>(
+    h: f64,
+    x0: &[f64; N],
+    x1: &[f64; N],
+    f0: &[f64; N],
+    f1: &[f64; N],
+) -> [[f64; N]; 4] {
+    let mut c = [[0.0; N]; 4];
+    for k in 0..N {
+        let diff = x1[k] - x0[k];
+        let r3 = h * f0[k] - diff;
+        c[0][k] = diff;
+        c[1][k] = r3;
+        c[2][k] = diff - h * f1[k] - r3;
+    }
+    c
 }
 
 /// Tolerances and limits of the adaptive integrator.
