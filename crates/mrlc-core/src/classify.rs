@@ -40,6 +40,10 @@ pub enum Class {
     /// The run does not decide (too short, too few oscillations, or no
     /// consistent trend).
     Undetermined,
+    /// No position feedback (kp = 0): the link comes to rest wherever its
+    /// motion dies out; there is no equilibrium to converge to
+    /// ([`crate::decide`]).
+    Neutral,
 }
 
 impl Class {
@@ -114,6 +118,9 @@ pub struct Classification {
     pub growth_per_period: Option<f64>,
     /// A∞ of Aitken's extrapolation, rad, when it exists.
     pub extrapolated_amplitude_rad: Option<f64>,
+    /// The verdict rests on Aitken's extrapolation (a geometric approach
+    /// assumed), not on the run alone; [`crate::decide`] confirms it.
+    pub extrapolated: bool,
     /// Full periods observed.
     pub periods_observed: usize,
     /// One sentence saying why.
@@ -151,6 +158,7 @@ pub fn classify(sim: &Simulation, options: &ClassifierOptions) -> Classification
             frequency_hz: None,
             growth_per_period: None,
             extrapolated_amplitude_rad: None,
+            extrapolated: false,
             periods_observed: sim.extrema.len() / 2,
             reason: format!("θ = {position_rad:.3} rad passed the bound of {bound_rad} rad at t = {time_s:.3} s"),
         };
@@ -180,6 +188,7 @@ pub fn classify_extrema(
         frequency_hz: period_s.map(|p| 1.0 / p),
         growth_per_period: None,
         extrapolated_amplitude_rad: None,
+        extrapolated: false,
         periods_observed: extrema.len().saturating_sub(1) / 2,
         reason: String::new(),
     };
@@ -275,6 +284,7 @@ fn judge_trend(out: &mut Classification, amplitude: &[f64], options: &Classifier
     }
     let heading = (mu > 0.0 && mu < 1.0).then(|| last + d1 * mu / (1.0 - mu));
     out.extrapolated_amplitude_rad = heading;
+    out.extrapolated = heading.is_some();
     match heading {
         Some(limit) if growth < 1.0 && limit <= options.vanishing_fraction * last => {
             out.class = Class::Converged;
@@ -393,7 +403,7 @@ mod name_tests {
     #[test]
     fn printed_names_are_the_serialised_names() {
         use Class::*;
-        for c in [Converged, LimitCycle, Diverged, Undetermined] {
+        for c in [Converged, LimitCycle, Diverged, Undetermined, Neutral] {
             assert_eq!(c.as_str(), serde_name(&c));
         }
         for d in [Damping::Paper, Damping::Fluid] {

@@ -35,6 +35,7 @@ pub mod analysis;
 pub mod classify;
 pub mod clutch;
 pub mod controller;
+pub mod decide;
 pub mod fluid;
 pub mod magnetic;
 pub mod measure;

@@ -149,6 +149,22 @@ pub struct Simulation {
     pub stats: Stats,
 }
 
+impl Simulation {
+    /// Appends a run that continues this one from its end (same model):
+    /// extrema, work and the end state of `later`.
+    pub fn append(&mut self, later: Simulation) {
+        self.termination = later.termination;
+        self.final_time_s = later.final_time_s;
+        self.final_state = later.final_state;
+        self.extrema.extend(later.extrema);
+        self.max_excursion_rad = self.max_excursion_rad.max(later.max_excursion_rad);
+        self.final_reference_rad = later.final_reference_rad;
+        self.stats.steps += later.stats.steps;
+        self.stats.rejected_steps += later.stats.rejected_steps;
+        self.stats.rhs_evaluations += later.stats.rhs_evaluations;
+    }
+}
+
 /// Why a simulation could not be run or finished.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SimulationError {

@@ -48,22 +48,44 @@ fn a_gain_that_settles_at_zero_kd_reports_kd_min_zero() {
 }
 
 #[test]
-fn too_short_runs_from_a_small_start_are_reported_undetermined_not_guessed() {
+fn too_short_runs_from_a_small_start_are_decided_by_orbits_not_guessed() {
     // From θ = 0.5 rad just below kd_min the motion grows too slowly to reach
-    // the cycle in 100 s: the probe must come back undetermined.
-    let model = Preset::paper().model().unwrap();
+    // the cycle in 100 s: the run alone is undetermined (growing
+    // exponentially). The decision shoots for the cycle from a large
+    // deflection and finds it stable, so the search still brackets the exact
+    // boundary (model.md §8, fluid damping) to its tolerance.
+    use mrlc_core::decide::DecidedBy;
+    let model = Preset::paper()
+        .model()
+        .unwrap()
+        .with_gains(0.5, 0.0)
+        .unwrap();
     let mut options = BoundaryOptions::default();
     options.bracket = Some((0.0236, 0.0240));
     options.initial_position_rad = Some(0.5);
     options.scenario.end_s = 100.0;
     options.max_end_s = 100.0;
-    let b = simulated_kd_min(&model.with_gains(0.5, 0.0).unwrap(), &options).unwrap();
+    let b = simulated_kd_min(&model, &options).unwrap();
+    let exact = kd_min(&model, Method::Exact(Damping::Fluid)).unwrap();
+    let BoundaryOutcome::Found {
+        oscillating_gain,
+        settled_gain,
+        ..
+    } = b.outcome
+    else {
+        panic!("{b:?}")
+    };
     assert!(
-        matches!(b.outcome, BoundaryOutcome::Undetermined { .. }),
+        oscillating_gain <= exact && exact <= settled_gain,
+        "{b:?} vs {exact}"
+    );
+    assert!(
+        b.probes
+            .iter()
+            .any(|p| p.decided_by == DecidedBy::Orbit && p.class == Class::LimitCycle),
         "{b:?}"
     );
-    assert!(b.gain().is_none());
-    assert!(b.probes.iter().any(|p| p.class == Class::Undetermined));
+    assert!(b.probes.iter().all(|p| p.class != Class::Undetermined));
 }
 
 #[test]
@@ -88,4 +110,35 @@ fn slow_linear_decay_just_above_the_boundary_is_converged_not_a_cycle() {
     let c = classify(&sim, &ClassifierOptions::default());
     assert_eq!(c.class, Class::Converged, "{c:?}");
     assert!(c.growth_per_period.unwrap() > 0.999, "{c:?}");
+}
+
+#[test]
+fn a_saturating_law_slow_decay_is_not_read_as_a_cycle() {
+    // With a tanh yield law (τ_sat = 3000 Pa, so the cycle's field saturates)
+    // runs just above the exact boundary decay slowly at an amplitude-
+    // dependent rate, which Aitken's extrapolation read as "approaching a
+    // cycle": the simulated kd_min came out 3.5 % above the exact one
+    // (0.02467 against 0.02384). Decided by orbits, it brackets the exact
+    // boundary (the origin's linearisation uses the law's slope at H = 0).
+    let preset = Preset::paper()
+        .with_settings(&[
+            "fluid.yield_stress.law=tanh".parse().unwrap(),
+            "fluid.yield_stress.saturation_pa=3000".parse().unwrap(),
+        ])
+        .unwrap();
+    let model = preset.model().unwrap().with_gains(0.5, 0.0).unwrap();
+    let exact = kd_min(&model, Method::Exact(Damping::Fluid)).unwrap();
+    let b = simulated_kd_min(&model, &BoundaryOptions::default()).unwrap();
+    let BoundaryOutcome::Found {
+        oscillating_gain,
+        settled_gain,
+        ..
+    } = b.outcome
+    else {
+        panic!("{b:?}")
+    };
+    assert!(
+        oscillating_gain <= exact && exact <= settled_gain,
+        "{b:?} vs {exact}"
+    );
 }

@@ -75,7 +75,7 @@ fn the_map_is_byte_identical_for_any_thread_count() {
     let lines: Vec<&str> = maps[0].lines().collect();
     assert_eq!(
         lines[0],
-        "kp_a_per_rad,kd_a_s_per_rad,class,amplitude_rad,frequency_hz,growth_per_period"
+        "kp_a_per_rad,kd_a_s_per_rad,class,amplitude_rad,frequency_hz,growth_per_period,decided_by"
     );
     assert_eq!(lines.len(), 1 + 12);
     // Grid order: x fastest.

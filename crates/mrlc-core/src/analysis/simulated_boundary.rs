@@ -25,7 +25,8 @@
 
 use super::conditions::{hurwitz_kd_min, hurwitz_kp_max};
 use super::linear::{Damping, LinearModel};
-use crate::classify::{classify, Class, ClassifierOptions};
+use crate::classify::{Class, ClassifierOptions};
+use crate::decide::{decide, DecideOptions, DecidedBy, Run};
 use crate::model::Model;
 use crate::simulate::{simulate, Scenario, SimulationError, SimulationOptions};
 use crate::validate::{check, non_negative, positive, OutOfRange};
@@ -96,6 +97,8 @@ pub struct BoundaryOptions {
     pub simulation: SimulationOptions,
     /// How each probe is classified. Default: its default.
     pub classifier: ClassifierOptions,
+    /// How a probe the run alone leaves open is decided. Default: its default.
+    pub decide: DecideOptions,
 }
 
 impl Default for BoundaryOptions {
@@ -111,6 +114,7 @@ impl Default for BoundaryOptions {
             max_end_s: 1600.0,
             simulation: SimulationOptions::default(),
             classifier: ClassifierOptions::default(),
+            decide: DecideOptions::default(),
         }
     }
 }
@@ -124,6 +128,8 @@ pub struct Probe {
     pub class: Class,
     /// Length of the run that decided (or the longest tried), s.
     pub end_s: f64,
+    /// How the class was decided ([`crate::decide`]).
+    pub decided_by: DecidedBy,
 }
 
 /// How the search ended, with what each ending knows.
@@ -344,17 +350,25 @@ impl Prober<'_> {
         loop {
             let sim = simulate(&m, &scenario, &self.options.simulation, |_| {})?;
             self.simulations += 1;
-            let class = classify(&sim, &self.options.classifier).class;
+            let run = Run {
+                model: &m,
+                scenario: &scenario,
+                options: &self.options.simulation,
+                simulation: &sim,
+            };
+            let d = decide(&run, &self.options.classifier, &self.options.decide);
+            let class = d.classification.class;
             if class != Class::Undetermined || scenario.end_s * 2.0 > self.options.max_end_s {
                 self.probes.push(Probe {
                     gain,
                     class,
                     end_s: scenario.end_s,
+                    decided_by: d.decided_by,
                 });
                 return Ok(match class {
                     Class::Converged => Some(true),
                     Class::LimitCycle | Class::Diverged => Some(false),
-                    Class::Undetermined => None,
+                    Class::Undetermined | Class::Neutral => None,
                 });
             }
             scenario.end_s *= 2.0;

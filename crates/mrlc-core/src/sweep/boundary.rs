@@ -58,6 +58,8 @@ pub struct BoundaryComparison {
     pub points_compared: usize,
     /// Undetermined or failed points, left out of the comparison.
     pub points_without_verdict: usize,
+    /// `neutral` points (kp = 0: no equilibrium to compare), left out too.
+    pub neutral: usize,
     /// Of those, the points at kp = 0, where nothing pulls the link back.
     pub without_verdict_at_zero_kp: usize,
     /// The other points without a verdict on the side Hurwitz calls stable.
@@ -96,6 +98,7 @@ pub fn compare_with_hurwitz(
         damping: linear.damping.as_str(),
         points_compared: 0,
         points_without_verdict: 0,
+        neutral: 0,
         without_verdict_at_zero_kp: 0,
         without_verdict_stable_side: Region::default(),
         without_verdict_unstable_side: Region::default(),
@@ -116,6 +119,10 @@ pub fn compare_with_hurwitz(
         let converged = match result.class {
             PointClass::Classified(Class::Converged) => true,
             PointClass::Classified(Class::LimitCycle | Class::Diverged) => false,
+            PointClass::Classified(Class::Neutral) => {
+                out.neutral += 1;
+                continue;
+            }
             PointClass::Classified(Class::Undetermined) | PointClass::Failed => {
                 out.points_without_verdict += 1;
                 if kp == 0.0 {
@@ -170,6 +177,7 @@ mod tests {
             amplitude_rad: None,
             frequency_hz: None,
             growth_per_period: None,
+            decided_by: crate::decide::DecidedBy::Simulation,
             reason: String::new(),
         }
     }

@@ -2,7 +2,8 @@
 //! in parallel on a local thread pool, results in the order asked for.
 
 use super::{Grid, SweepError};
-use crate::classify::{classify, Class, ClassifierOptions};
+use crate::classify::{Class, ClassifierOptions};
+use crate::decide::{decide, DecideOptions, DecidedBy, Run};
 use crate::preset::{Key, Preset};
 use crate::simulate::{simulate, Scenario, SimulationOptions};
 use rayon::prelude::*;
@@ -20,6 +21,9 @@ pub struct PointOptions {
     pub simulation: SimulationOptions,
     /// Default: [`ClassifierOptions::default`].
     pub classifier: ClassifierOptions,
+    /// How a point the run alone leaves open is decided (orbits, a longer
+    /// run). Default: [`DecideOptions::default`].
+    pub decide: DecideOptions,
 }
 
 impl Default for PointOptions {
@@ -31,6 +35,7 @@ impl Default for PointOptions {
             },
             simulation: SimulationOptions::default(),
             classifier: ClassifierOptions::default(),
+            decide: DecideOptions::default(),
         }
     }
 }
@@ -47,11 +52,12 @@ pub enum PointClass {
 
 impl PointClass {
     /// Every class, in the order maps and summaries list them.
-    pub const ALL: [PointClass; 5] = [
+    pub const ALL: [PointClass; 6] = [
         PointClass::Classified(Class::Converged),
         PointClass::Classified(Class::LimitCycle),
         PointClass::Classified(Class::Diverged),
         PointClass::Classified(Class::Undetermined),
+        PointClass::Classified(Class::Neutral),
         PointClass::Failed,
     ];
 
@@ -86,6 +92,8 @@ pub struct PointResult {
     pub frequency_hz: Option<f64>,
     /// A(last period)/A(period before).
     pub growth_per_period: Option<f64>,
+    /// How the class was decided.
+    pub decided_by: DecidedBy,
     /// Why, in one sentence (the classifier's reason or the error).
     pub reason: String,
 }
@@ -105,13 +113,21 @@ pub fn evaluate_preset(preset: &Preset, options: &PointOptions) -> PointResult {
         Err(e) => return PointResult::failed(e.to_string()),
     };
     match simulate(&model, &options.scenario, &options.simulation, |_| {}) {
-        Ok(sim) => {
-            let c = classify(&sim, &options.classifier);
+        Ok(simulation) => {
+            let run = Run {
+                model: &model,
+                scenario: &options.scenario,
+                options: &options.simulation,
+                simulation: &simulation,
+            };
+            let d = decide(&run, &options.classifier, &options.decide);
+            let c = d.classification;
             PointResult {
                 class: PointClass::Classified(c.class),
                 amplitude_rad: c.amplitude_rad,
                 frequency_hz: c.frequency_hz,
                 growth_per_period: c.growth_per_period,
+                decided_by: d.decided_by,
                 reason: c.reason,
             }
         }
@@ -159,6 +175,7 @@ impl PointResult {
             amplitude_rad: None,
             frequency_hz: None,
             growth_per_period: None,
+            decided_by: DecidedBy::Undecided,
             reason,
         }
     }

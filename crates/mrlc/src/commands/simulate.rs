@@ -4,12 +4,11 @@ use crate::args::{parse_list, parse_state, GainArgs, ModelArgs};
 use anyhow::{Context, Result};
 use clap::Args;
 use mrlc_core::controller::{CurrentPulse, ReferenceStep};
+use mrlc_core::decide::{decide, DecideOptions, Decided, Run};
 use mrlc_core::ode::Stats;
 use mrlc_core::preset::Key;
 use mrlc_core::simulate::{Sample, Termination};
-use mrlc_core::{
-    classify, Classification, ClassifierOptions, Model, Scenario, Simulation, SimulationOptions,
-};
+use mrlc_core::{ClassifierOptions, Model, Scenario, Simulation, SimulationOptions};
 use serde::Serialize;
 use std::fs::File;
 use std::io::BufWriter;
@@ -91,8 +90,10 @@ pub struct Summary {
     pub settings: Vec<String>,
     pub kp_a_per_rad: f64,
     pub kd_a_s_per_rad: f64,
+    /// The verdict and how it was decided (the classifier, confirmed by an
+    /// exact orbit or a longer run where the run alone does not decide).
     #[serde(flatten)]
-    pub classification: Classification,
+    pub decided: Decided,
     pub termination: Termination,
     pub final_time_s: f64,
     pub final_position_rad: f64,
@@ -167,7 +168,16 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         settings: args.model.settings_text(),
         kp_a_per_rad: model.kp_a_per_rad(),
         kd_a_s_per_rad: model.kd_a_s_per_rad(),
-        classification: classify(&sim, &ClassifierOptions::default()),
+        decided: decide(
+            &Run {
+                model: &model,
+                scenario: &scenario,
+                options: &options,
+                simulation: &sim,
+            },
+            &ClassifierOptions::default(),
+            &DecideOptions::default(),
+        ),
         termination: sim.termination,
         final_time_s: sim.final_time_s,
         final_position_rad: sim.final_state[0],
@@ -258,13 +268,17 @@ fn report(args: &SimulateArgs, summary: &Summary) -> Result<()> {
 }
 
 fn print_summary(s: &Summary) {
-    let c = &s.classification;
+    let c = &s.decided.classification;
     let opt = |v: Option<f64>, unit: &str| v.map_or("-".to_string(), |v| format!("{v:.6} {unit}"));
     println!(
         "preset {}  kp = {} A/rad  kd = {} A·s/rad  t_end = {} s",
         s.preset, s.kp_a_per_rad, s.kd_a_s_per_rad, s.end_s
     );
-    println!("class              {}", c.class);
+    println!(
+        "class              {} (decided by {})",
+        c.class,
+        s.decided.decided_by.as_str()
+    );
     println!("reason             {}", c.reason);
     println!("amplitude          {}", opt(c.amplitude_rad, "rad"));
     println!("period             {}", opt(c.period_s, "s"));

@@ -4,11 +4,12 @@
 //! to uninterrupted ones).
 
 use anyhow::{bail, Context, Result};
+use mrlc_core::decide::DecidedBy;
 use mrlc_core::sweep::{Grid, PointClass, PointResult};
 use std::path::Path;
 
 /// The result columns after the two swept values.
-pub const RESULT_COLUMNS: &str = "class,amplitude_rad,frequency_hz,growth_per_period";
+pub const RESULT_COLUMNS: &str = "class,amplitude_rad,frequency_hz,growth_per_period,decided_by";
 
 fn number(v: f64) -> String {
     format!("{v}")
@@ -18,17 +19,19 @@ fn optional(v: Option<f64>) -> String {
     v.map(number).unwrap_or_default()
 }
 
-/// `x,y,class,amplitude_rad,frequency_hz,growth_per_period` of point `index`.
+/// `x,y,class,amplitude_rad,frequency_hz,growth_per_period,decided_by` of
+/// point `index`.
 pub fn row(grid: &Grid, index: usize, result: &PointResult) -> String {
     let (x, y) = grid.point(index);
     format!(
-        "{},{},{},{},{},{}",
+        "{},{},{},{},{},{},{}",
         number(x),
         number(y),
         result.class,
         optional(result.amplitude_rad),
         optional(result.frequency_hz),
-        optional(result.growth_per_period)
+        optional(result.growth_per_period),
+        result.decided_by.as_str()
     )
 }
 
@@ -44,8 +47,8 @@ pub fn map_header(grid: &Grid) -> String {
 /// Parses the fields of a row written by [`row`] (without any leading index)
 /// for point `index`, checking that its swept values are that point's.
 pub fn parse_row(grid: &Grid, index: usize, fields: &[&str]) -> Result<PointResult> {
-    if fields.len() != 6 {
-        bail!("expected 6 fields after the index, found {}", fields.len());
+    if fields.len() != 7 {
+        bail!("expected 7 fields after the index, found {}", fields.len());
     }
     let (x, y) = grid.point(index);
     if fields[0] != number(x) || fields[1] != number(y) {
@@ -76,6 +79,8 @@ pub fn parse_row(grid: &Grid, index: usize, fields: &[&str]) -> Result<PointResu
         amplitude_rad: value(fields[3])?,
         frequency_hz: value(fields[4])?,
         growth_per_period: value(fields[5])?,
+        decided_by: DecidedBy::parse(fields[6])
+            .with_context(|| format!("`{}` is not a way of deciding", fields[6]))?,
         reason: String::new(),
     })
 }

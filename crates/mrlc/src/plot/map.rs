@@ -18,6 +18,7 @@ const CYCLE_SMALL: RGBColor = RGBColor(253, 208, 162);
 const CYCLE_LARGE: RGBColor = RGBColor(165, 15, 21);
 const DIVERGED: RGBColor = RGBColor(30, 30, 30);
 const UNDETERMINED: RGBColor = RGBColor(160, 160, 160);
+const NEUTRAL: RGBColor = RGBColor(199, 233, 192);
 const FAILED: RGBColor = RGBColor(200, 60, 200);
 
 /// A boundary in (x, y) axis coordinates.
@@ -173,21 +174,68 @@ impl MapFigure {
             }
             PointClass::Classified(Class::Diverged) => DIVERGED,
             PointClass::Classified(Class::Undetermined) => UNDETERMINED,
+            PointClass::Classified(Class::Neutral) => NEUTRAL,
             PointClass::Failed => FAILED,
         }
     }
 
+    /// The amplitude colour bar of the limit cycles, from legend row `y`;
+    /// returns the row after it.
+    fn draw_colour_bar<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        y: i32,
+    ) -> Result<i32> {
+        const STEPS: i32 = 60;
+        const HEIGHT: i32 = 150;
+        let font = (FONT_FAMILY, 15).into_font();
+        let (lo, hi) = self.amplitude_range_rad;
+        area.draw(&Text::new(
+            "limit cycle, amplitude (rad)",
+            (10, y - 2),
+            font.clone(),
+        ))
+        .map_err(drawing_error)?;
+        let top = y + 22;
+        for k in 0..STEPS {
+            let t = 1.0 - (k as f64 + 0.5) / STEPS as f64;
+            let amplitude = lo + t * (hi - lo);
+            let color = self.color(PointClass::Classified(Class::LimitCycle), Some(amplitude));
+            let y0 = top + k * HEIGHT / STEPS;
+            let y1 = top + (k + 1) * HEIGHT / STEPS;
+            area.draw(&Rectangle::new([(10, y0), (34, y1)], color.filled()))
+                .map_err(drawing_error)?;
+        }
+        area.draw(&Rectangle::new(
+            [(10, top), (34, top + HEIGHT)],
+            BLACK.stroke_width(1),
+        ))
+        .map_err(drawing_error)?;
+        for (fraction, value) in [(0.0, hi), (0.5, 0.5 * (lo + hi)), (1.0, lo)] {
+            let ty = top + (fraction * HEIGHT as f64) as i32;
+            area.draw(&PathElement::new(vec![(34, ty), (40, ty)], BLACK))
+                .map_err(drawing_error)?;
+            area.draw(&Text::new(
+                format!("{value:.3}"),
+                (44, ty - 8),
+                font.clone(),
+            ))
+            .map_err(drawing_error)?;
+        }
+        Ok(top + HEIGHT + 30)
+    }
+
     fn draw_legend<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()> {
         let font = (FONT_FAMILY, 15).into_font();
-        let mut y = 60;
-        let mut entry = |area: &DrawingArea<DB, Shift>,
-                         swatch: &dyn Fn(i32) -> Result<()>,
-                         text: String|
+        let y = std::cell::Cell::new(60);
+        let entry = |area: &DrawingArea<DB, Shift>,
+                     swatch: &dyn Fn(i32) -> Result<()>,
+                     text: String|
          -> Result<()> {
-            swatch(y)?;
-            area.draw(&Text::new(text, (44, y - 2), font.clone()))
+            swatch(y.get())?;
+            area.draw(&Text::new(text, (44, y.get() - 2), font.clone()))
                 .map_err(drawing_error)?;
-            y += 26;
+            y.set(y.get() + 26);
             Ok(())
         };
         let boxed = |color: RGBColor| {
@@ -199,21 +247,12 @@ impl MapFigure {
         let present = |c: PointClass| self.cells.iter().any(|(k, _)| *k == c);
         entry(area, &boxed(CONVERGED), "converged".into())?;
         if present(PointClass::Classified(Class::LimitCycle)) {
-            let (lo, hi) = self.amplitude_range_rad;
-            entry(
-                area,
-                &boxed(CYCLE_SMALL),
-                format!("limit cycle, amplitude {lo:.3} rad"),
-            )?;
-            entry(
-                area,
-                &boxed(CYCLE_LARGE),
-                format!("limit cycle, amplitude {hi:.3} rad"),
-            )?;
+            y.set(self.draw_colour_bar(area, y.get())?);
         }
         for (class, color) in [
             (PointClass::Classified(Class::Diverged), DIVERGED),
             (PointClass::Classified(Class::Undetermined), UNDETERMINED),
+            (PointClass::Classified(Class::Neutral), NEUTRAL),
             (PointClass::Failed, FAILED),
         ] {
             if present(class) {

@@ -1,0 +1,308 @@
+//! A classification that decides: the classifier's verdict on a run,
+//! confirmed or settled by the exact machinery where the run alone does not
+//! decide (docs/simulation.md, "How a verdict is decided").
+//!
+//! [`crate::classify`] reads a run's turning points. Its verdict is final
+//! when the run shows it directly: a cycle whose amplitude no longer changes,
+//! a decay that is a pure exponential (the linear regime), a decay to rest,
+//! a run past the position bound. Two kinds of verdict are not final:
+//!
+//! * **extrapolated** ones (Aitken's Δ², which assumes a geometric approach;
+//!   with a saturating yield law the rate depends on the amplitude and a slow
+//!   decay can be read as "approaching a cycle");
+//! * **undetermined** ones (too few oscillations, exponential growth cut off
+//!   by the end of the run, no consistent trend).
+//!
+//! For these [`decide`] shoots for a periodic orbit ([`crate::orbit`]): from
+//! the run's end state, and, if the motion grows, from a large deflection
+//! (from where the cycles of this loop are reached in a few periods). A
+//! converged orbit whose non-trivial Floquet multipliers lie inside the unit
+//! circle is a `limit_cycle` with its exact amplitude and period. No orbit,
+//! a decaying envelope and an origin that is stable by the exact linear
+//! analysis is `converged`. A run with too few oscillations is continued
+//! (up to [`DecideOptions::max_extension_factor`] times its length) and
+//! classified again. kp = 0 has a verdict of its own, [`Class::Neutral`]:
+//! without position feedback the link comes to rest wherever its motion
+//! dies out. What none of this decides stays `undetermined`, with the reason.
+
+use crate::analysis::{Damping, LinearModel};
+use crate::classify::{classify, Class, Classification, ClassifierOptions};
+use crate::model::Model;
+use crate::orbit::{find_orbit, PeriodicOrbit, ShootingOptions, Stability};
+use crate::simulate::{simulate, Scenario, Simulation, SimulationOptions, Termination};
+use serde::{Deserialize, Serialize};
+
+/// How a verdict was reached.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, strum::IntoStaticStr)]
+#[serde(rename_all = "snake_case")]
+#[strum(serialize_all = "snake_case")]
+pub enum DecidedBy {
+    /// The run shows it (settled amplitude, pure exponential, rest, bound).
+    Simulation,
+    /// The run continued from its end until it showed it.
+    Extension,
+    /// An exact periodic orbit (shooting), or its absence together with the
+    /// exact linear stability of the origin.
+    Orbit,
+    /// The loop's structure: kp = 0 has no position feedback.
+    Structure,
+    /// Nothing decided.
+    Undecided,
+}
+
+impl DecidedBy {
+    /// Every way, in the order summaries list them.
+    pub const ALL: [DecidedBy; 5] = [
+        DecidedBy::Simulation,
+        DecidedBy::Extension,
+        DecidedBy::Orbit,
+        DecidedBy::Structure,
+        DecidedBy::Undecided,
+    ];
+
+    /// The serialised name.
+    pub fn as_str(&self) -> &'static str {
+        self.into()
+    }
+
+    /// The inverse of [`DecidedBy::as_str`].
+    pub fn parse(text: &str) -> Option<DecidedBy> {
+        DecidedBy::ALL.into_iter().find(|d| d.as_str() == text)
+    }
+}
+
+/// How to decide.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub struct DecideOptions {
+    /// Shooting settings of the confirming orbits (the warm-up start and
+    /// length are set per attempt). Default: [`ShootingOptions::default`].
+    pub shooting: ShootingOptions,
+    /// A run with too few oscillations is continued up to this many times
+    /// its length in all. Default 8.
+    pub max_extension_factor: f64,
+}
+
+impl Default for DecideOptions {
+    fn default() -> Self {
+        DecideOptions {
+            shooting: ShootingOptions::default(),
+            max_extension_factor: 8.0,
+        }
+    }
+}
+
+/// A run to decide: the model, what was simulated, and the record.
+#[derive(Debug, Clone, Copy)]
+pub struct Run<'a> {
+    /// The model simulated.
+    pub model: &'a Model,
+    /// The scenario simulated (needed to continue the run).
+    pub scenario: &'a Scenario,
+    /// The integration settings (needed to continue the run).
+    pub options: &'a SimulationOptions,
+    /// The record of the run.
+    pub simulation: &'a Simulation,
+}
+
+/// A decided verdict.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Decided {
+    /// The verdict, with the exact amplitude and period when an orbit
+    /// decided it.
+    #[serde(flatten)]
+    pub classification: Classification,
+    /// How it was decided.
+    pub decided_by: DecidedBy,
+}
+
+/// Classifies `run` and decides what the run alone leaves open (see the
+/// module docs).
+///
+/// ```
+/// use mrlc_core::decide::{decide, DecideOptions, DecidedBy, Run};
+/// use mrlc_core::prelude::*;
+///
+/// // kp = 0.5, kd = 0.02 is below kd_min = 0.0238: the origin is unstable
+/// // and a 30 s run from 0.5 rad ends while the motion still grows.
+/// let model = Preset::paper().model()?.with_gains(0.5, 0.02)?;
+/// let scenario = Scenario { end_s: 30.0, ..Scenario::default() };
+/// let options = SimulationOptions::default();
+/// let simulation = simulate(&model, &scenario, &options, |_| {})?;
+/// assert_ne!(classify(&simulation, &ClassifierOptions::default()).class, Class::LimitCycle);
+/// let run = Run { model: &model, scenario: &scenario, options: &options, simulation: &simulation };
+/// let d = decide(&run, &ClassifierOptions::default(), &DecideOptions::default());
+/// assert_eq!(d.classification.class, Class::LimitCycle);
+/// assert_eq!(d.decided_by, DecidedBy::Orbit);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn decide(run: &Run, classifier: &ClassifierOptions, options: &DecideOptions) -> Decided {
+    let c = classify(run.simulation, classifier);
+    if run.model.kp_a_per_rad() == 0.0 {
+        return neutral(c);
+    }
+    if is_final(&c) {
+        return decided(c, DecidedBy::Simulation);
+    }
+    if c.class == Class::Undetermined && c.growth_per_period.is_none() {
+        // Too few oscillations: continue the run, then confirm what it says.
+        let (scenario, simulation) = extended(run, classifier, options);
+        let longer = Run {
+            scenario: &scenario,
+            simulation: &simulation,
+            ..*run
+        };
+        let c = classify(&simulation, classifier);
+        let note = format!(" (the run continued to {:.0} s)", simulation.final_time_s);
+        let mut d = if is_final(&c) {
+            decided(c, DecidedBy::Extension)
+        } else {
+            by_orbit(&longer, &c, options).unwrap_or_else(|| decided(c, DecidedBy::Undecided))
+        };
+        d.classification.reason.push_str(&note);
+        return d;
+    }
+    by_orbit(run, &c, options).unwrap_or_else(|| decided(c, DecidedBy::Undecided))
+}
+
+/// Whether the classifier's verdict stands on the run alone.
+fn is_final(c: &Classification) -> bool {
+    match c.class {
+        Class::Diverged | Class::Neutral => true,
+        Class::LimitCycle | Class::Converged => !c.extrapolated,
+        Class::Undetermined => false,
+    }
+}
+
+fn decided(classification: Classification, decided_by: DecidedBy) -> Decided {
+    let decided_by = if classification.class == Class::Undetermined {
+        DecidedBy::Undecided
+    } else {
+        decided_by
+    };
+    Decided {
+        classification,
+        decided_by,
+    }
+}
+
+fn neutral(mut c: Classification) -> Decided {
+    c.class = Class::Neutral;
+    c.extrapolated = false;
+    c.reason = "kp = 0: no position feedback, so the link comes to rest wherever its motion dies out (no equilibrium to converge to, no cycle)".into();
+    decided(c, DecidedBy::Structure)
+}
+
+/// Whether the origin is stable by the exact linear analysis (fluid
+/// damping); `None` when it does not apply (unequal circuits).
+fn origin_stable(model: &Model) -> Option<bool> {
+    LinearModel::new(model, Damping::Fluid)
+        .ok()
+        .map(|lin| lin.hurwitz_stable(model.kp_a_per_rad(), model.kd_a_s_per_rad()))
+}
+
+/// The verdict an orbit search gives, if any.
+fn by_orbit(run: &Run, c: &Classification, options: &DecideOptions) -> Option<Decided> {
+    let growth = c.growth_per_period;
+    let period = c.period_s.unwrap_or(10.0).clamp(0.01, 1e4);
+    let mut shooting = options.shooting;
+    shooting.warmup_initial_state = run.simulation.final_state;
+    shooting.warmup_duration_s = 4.0 * period;
+    shooting.max_return_time_s = shooting.max_return_time_s.max(4.0 * period);
+    let from_end = find_orbit(run.model, &shooting);
+    if let Ok(orbit) = &from_end {
+        match orbit.stability {
+            Stability::Stable => return Some(cycle(c, orbit, "the run's end")),
+            _ if growth.is_some_and(|g| g < 1.0)
+                && c.amplitude_rad.is_some_and(|a| a < orbit.amplitude_rad) =>
+            {
+                return Some(rest(
+                    c,
+                    format!(
+                        "decaying ({:.6} per period) inside an unstable cycle of amplitude {:.4} rad (exact orbit)",
+                        growth.unwrap_or(f64::NAN),
+                        orbit.amplitude_rad
+                    ),
+                ))
+            }
+            _ => {}
+        }
+    }
+    match growth {
+        Some(g) if g < 1.0 && from_end.is_err() => match origin_stable(run.model) {
+            Some(true) => Some(rest(
+                c,
+                format!("decaying ({g:.6} per period), no periodic orbit near the run's end (shooting did not converge) and the origin is stable by the exact linear analysis"),
+            )),
+            _ => None,
+        },
+        Some(g) if g > 1.0 => {
+            let mut large = shooting;
+            large.warmup_initial_state = options.shooting.warmup_initial_state;
+            large.warmup_duration_s = options.shooting.warmup_duration_s;
+            match find_orbit(run.model, &large) {
+                Ok(orbit) if orbit.stability == Stability::Stable => {
+                    Some(cycle(c, &orbit, "a large deflection"))
+                }
+                _ => None,
+            }
+        }
+        _ => None,
+    }
+}
+
+/// A limit cycle with the orbit's exact amplitude and period.
+fn cycle(c: &Classification, orbit: &PeriodicOrbit, start: &str) -> Decided {
+    let mut out = c.clone();
+    out.class = Class::LimitCycle;
+    out.extrapolated = false;
+    out.amplitude_rad = Some(orbit.amplitude_rad);
+    out.period_s = Some(orbit.period_s);
+    out.frequency_hz = Some(orbit.frequency_hz);
+    out.extrapolated_amplitude_rad = Some(orbit.amplitude_rad);
+    out.reason = format!(
+        "an exact stable periodic orbit (shooting from {start}): amplitude {:.4} rad, period {:.4} s, largest non-trivial |μ| {:.4}; the run said: {}",
+        orbit.amplitude_rad, orbit.period_s, orbit.max_nontrivial_multiplier_modulus, c.reason
+    );
+    decided(out, DecidedBy::Orbit)
+}
+
+/// Converged to rest, for `why`.
+fn rest(c: &Classification, why: String) -> Decided {
+    let mut out = c.clone();
+    out.class = Class::Converged;
+    out.extrapolated = false;
+    out.amplitude_rad = Some(0.0);
+    out.extrapolated_amplitude_rad = Some(0.0);
+    out.reason = why;
+    decided(out, DecidedBy::Orbit)
+}
+
+/// A run with too few oscillations continued from its end, doubling its
+/// length up to the allowed factor, until the classifier has enough
+/// oscillations to read (or the run stops early).
+fn extended(
+    run: &Run,
+    classifier: &ClassifierOptions,
+    options: &DecideOptions,
+) -> (Scenario, Simulation) {
+    let start = run.scenario.start_s;
+    let limit = start + options.max_extension_factor * (run.scenario.end_s - start);
+    let mut record = run.simulation.clone();
+    let mut scenario = *run.scenario;
+    while record.final_time_s < limit && record.termination == Termination::Completed {
+        let mut next = scenario;
+        next.start_s = record.final_time_s;
+        next.end_s = (2.0 * record.final_time_s - start).min(limit);
+        next.initial_state = record.final_state;
+        let Ok(more) = simulate(run.model, &next, run.options, |_| {}) else {
+            break;
+        };
+        record.append(more);
+        scenario.end_s = next.end_s;
+        if classify(&record, classifier).growth_per_period.is_some() {
+            break;
+        }
+    }
+    (scenario, record)
+}
