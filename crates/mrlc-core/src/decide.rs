@@ -15,7 +15,8 @@
 //!
 //! For these [`decide`] shoots for a periodic orbit ([`crate::orbit`]): from
 //! the run's end state, and, if the motion grows, from a large deflection
-//! (from where the cycles of this loop are reached in a few periods). A
+//! ([`crate::analysis::linear::rolling_start_rad`], from where the cycles
+//! of this loop are reached in a few periods). A
 //! converged orbit whose non-trivial Floquet multipliers lie inside the unit
 //! circle is a `limit_cycle` with its exact amplitude and period. No orbit,
 //! a decaying envelope and an origin that is stable by the exact linear
@@ -25,6 +26,7 @@
 //! without position feedback the link comes to rest wherever its motion
 //! dies out. What none of this decides stays `undetermined`, with the reason.
 
+use crate::analysis::linear::rolling_start_rad;
 use crate::analysis::{Damping, LinearModel};
 use crate::classify::{classify, Class, Classification, ClassifierOptions};
 use crate::model::Model;
@@ -238,8 +240,8 @@ fn by_orbit(run: &Run, c: &Classification, options: &DecideOptions) -> Option<De
         },
         Some(g) if g > 1.0 => {
             let mut large = shooting;
-            large.warmup_initial_state = options.shooting.warmup_initial_state;
-            large.warmup_duration_s = options.shooting.warmup_duration_s;
+            large.warmup_initial_state = [rolling_start_rad(run.model), 0.0, 0.0, 0.0];
+            large.warmup_duration_s = options.shooting.warmup_duration_s.max(20.0 * period);
             match find_orbit(run.model, &large) {
                 Ok(orbit) if orbit.stability == Stability::Stable => {
                     Some(cycle(c, &orbit, "a large deflection"))

@@ -8,14 +8,18 @@ use serde::{Deserialize, Serialize};
 
 /// Viscosities of a biviscous MR fluid (paper eq. 1, Fig. 4).
 ///
-/// The Bingham model is the limit `pre_yield_viscosity_pa_s = inf`.
+/// The Bingham model is the limit `pre_yield_viscosity_pa_s = inf`: the
+/// stress functions here accept it, but a [`crate::Preset`] refuses it, since
+/// the closed loop's right-hand side is continuous only for finite η_r
+/// (docs/model.md §3).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FluidModel {
     /// η: post-yield (plastic) viscosity, Pa·s. Paper preset: 0.28 (MRF-140CG datasheet).
     pub viscosity_pa_s: f64,
-    /// η_r: pre-yield viscosity, Pa·s, must exceed η; `inf` gives the Bingham
-    /// model. Paper preset: 100·η (assumed).
+    /// η_r: pre-yield viscosity, Pa·s, must exceed η and be finite in a
+    /// preset (`inf`, the Bingham limit, is refused there). Paper preset:
+    /// 100·η (assumed).
     pub pre_yield_viscosity_pa_s: f64,
     /// Yield stress against field strength.
     pub yield_stress: YieldStressLaw,

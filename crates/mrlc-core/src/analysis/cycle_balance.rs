@@ -135,11 +135,19 @@ pub(crate) fn along_cycle(
     for _ in 0..40 {
         let (da, dw) = newton_step(&m, &r)?;
         let norm = r.norm();
-        let (a1, w1) = (a + da, w + dw);
-        let r1 = (a1 > 0.0 && w1 > 0.0).then(|| balance.residual(a1, w1));
-        match r1 {
-            Some(r1) if r1.norm() < norm || norm < 1e-12 => {
-                let converged = da.abs() <= options.amplitude_tolerance_rad_s.max(1e-12 * a)
+        // Backtracking: the full step first, then halves of it while the
+        // Jacobian is fresh (a stale one is refreshed instead).
+        let halvings = if fresh { 8 } else { 0 };
+        let accepted = (0..=halvings).find_map(|k| {
+            let t = 0.5f64.powi(k);
+            let (a1, w1) = (a + t * da, w + t * dw);
+            let r1 = (a1 > 0.0 && w1 > 0.0).then(|| balance.residual(a1, w1))?;
+            (r1.norm() < norm || norm < 1e-12).then_some((t, a1, w1, r1))
+        });
+        match accepted {
+            Some((t, a1, w1, r1)) => {
+                let converged = t == 1.0
+                    && da.abs() <= options.amplitude_tolerance_rad_s.max(1e-12 * a)
                     && dw.abs() <= 1e-10 * w;
                 (a, w, r) = (a1, w1, r1);
                 fresh = false;
@@ -153,9 +161,13 @@ pub(crate) fn along_cycle(
                         slope,
                     });
                 }
+                if t < 1.0 {
+                    (m, slope) = balance.jacobian(a, w, &r);
+                    fresh = true;
+                }
             }
-            _ if fresh => return None,
-            _ => {
+            None if fresh => return None,
+            None => {
                 (m, slope) = balance.jacobian(a, w, &r);
                 fresh = true;
             }

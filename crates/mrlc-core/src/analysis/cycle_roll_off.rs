@@ -19,6 +19,7 @@
 
 use super::describing::{DescribingRules, DescribingValue};
 use crate::clutch::clutch_torque_n_m;
+use crate::fluid::YieldStressLaw;
 use crate::model::Model;
 use crate::quadrature::GaussLegendre;
 use crate::roots::find_root;
@@ -129,7 +130,21 @@ impl CycleRollOff<'_> {
         let (s1, s2) = a.slips_rad_s(v);
         let d1 = clutch_torque_n_m(c, t1, s1) - c.p1_m3() * t1 - c.p2_n_m_s() * s1;
         let d2 = clutch_torque_n_m(c, t2, s2) + c.p1_m3() * t2 - c.p2_n_m_s() * s2;
-        g * (d1 + d2)
+        // A saturating law: the post-yield torque ℘1·(τ_y1 − τ_y2) falls short
+        // of the linear model's ℘1·ν·(H1 − H2) (zero for the linear law).
+        let nu = law.slope_at_zero_pa_per_a_m();
+        let saturation = c.p1_m3() * ((t1 - nu * h1) - (t2 - nu * h2));
+        g * (d1 + d2 + saturation)
+    }
+
+    /// Whether the yield law departs from its slope at H = 0 (then the
+    /// saturation acts over the whole cycle, not only where a clutch rolls
+    /// off).
+    fn saturating(&self) -> bool {
+        matches!(
+            self.model.actuator().clutch().fluid().yield_stress,
+            YieldStressLaw::Tanh { .. }
+        )
     }
 
     /// Functions of φ whose zeros are the kinks of ψ on [−π/2, π/2].
@@ -177,11 +192,16 @@ impl CycleRollOff<'_> {
     fn cuts(&self) -> Vec<f64> {
         let window = self.active_window();
         let mut cuts = vec![-FRAC_PI_2, FRAC_PI_2];
+        // The current changes sign at ξ = 0: the fields' derivatives jump.
+        let field_kink = -self.field.current_phase;
+        if self.saturating() && field_kink.abs() < FRAC_PI_2 {
+            cuts.push(field_kink);
+        }
         if window == 0.0 {
+            cuts.sort_by(f64::total_cmp);
             return cuts;
         }
         cuts.extend([-window, window]);
-        let field_kink = -self.field.current_phase;
         if field_kink.abs() < window {
             cuts.push(field_kink);
         }
@@ -216,14 +236,15 @@ impl CycleRollOff<'_> {
     pub fn describing(&self, rules: &DescribingRules) -> (DescribingValue, DescribingValue) {
         // Between kinks each clutch is either wholly post-yield and driving
         // its own way (ψ_k ≡ 0) or not; only the pieces where some ψ_k is
-        // active are integrated.
+        // active are integrated (all of them with a saturating law).
         let all_cuts = self.cuts();
+        let saturating = self.saturating();
         let cuts: Vec<[f64; 2]> = all_cuts
             .windows(2)
             .map(|w| [w[0], w[1]])
             .filter(|w| {
                 let f = self.kink_functions(0.5 * (w[0] + w[1]));
-                !(f[0] > 0.0 && f[2] > 0.0 && f[3] > 0.0)
+                saturating || !(f[0] > 0.0 && f[2] > 0.0 && f[3] > 0.0)
             })
             .collect();
         // One pass per rule: both projections share every torque evaluation.

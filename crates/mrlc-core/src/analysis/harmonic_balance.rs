@@ -26,10 +26,12 @@
 //! and solves the resulting complex balance in
 //! [`super::cycle_balance`], started from the frozen-field solution.
 
-use super::cycle_balance::along_cycle;
+use super::cycle_balance::{along_cycle, AlongCycle};
+use super::cycle_roll_off::CycleField;
 use super::describing::{ContinuousDeadZone, DescribingOptions, DescribingRules};
 use super::linear::{Damping, LinearModel, LinearModelError};
 use super::roll_off::{RollOff, RollOffShape};
+use crate::fluid::YieldStressLaw;
 use crate::model::Model;
 use crate::roots::find_root;
 use serde::{Deserialize, Serialize};
@@ -123,8 +125,32 @@ pub struct Prediction {
     /// Quadrature part B_i = −Im N of the complex damping at the solution,
     /// N·m·s (only with [`RollOffModel::ClutchLawAlongCycle`]; 0 otherwise).
     pub quadrature_damping_n_m_s: f64,
+    /// Where the predicted cycle lies outside the analysis' assumptions
+    /// (empty: within them).
+    pub validity: Vec<Validity>,
+    /// A cycle is predicted and no validity flag is raised.
+    pub confident: bool,
     /// One sentence saying why.
     pub reason: String,
+}
+
+/// An assumption of the harmonic balance that the predicted cycle breaks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Validity {
+    /// The velocity amplitude exceeds θ̇_m/G, the largest speed the pair
+    /// can drive the link to: the assumed sinusoid cannot be the motion.
+    VelocityBeyondMotorSpeed,
+    /// The yield law saturates on the cycle (ν·H_max/τ_sat > 1, the tanh
+    /// law's gain below 76 % of its slope at H = 0): the first harmonic of a
+    /// strongly nonlinear field-to-torque law; expect larger errors.
+    YieldLawSaturated,
+    /// A saturating yield law with the frozen-field roll-off, which does not
+    /// model the saturation.
+    SaturationNotModelled,
+    /// The along-cycle balance did not converge; the frozen-field result is
+    /// reported instead.
+    FrozenFieldFallback,
 }
 
 /// Why a prediction cannot be made.
@@ -278,13 +304,13 @@ pub fn predict(model: &Model, options: &PredictionOptions) -> Result<Prediction,
         rules: DescribingRules::new(&options.describing),
         kind: options.roll_off,
     };
-    let Some(frozen_amplitude) = frozen_amplitude(&cycle, b_star, options) else {
+    let frozen = frozen_amplitude(&cycle, b_star, options);
+    let Some((solution, note)) = solve_cycle(&cycle, options, frozen, b_star, &mut out) else {
         out.reason = format!(
             "B* = {b_star:.4e} N·m·s exceeds every damping the roll-off reaches up to 4θ̇_m: no bounded cycle predicted (the loop may diverge)"
         );
         return Ok(out);
     };
-    let (solution, note) = solve_cycle(&cycle, options, frozen_amplitude, b_star, &mut out);
     record_cycle(&mut out, &cycle, solution, note);
     Ok(out)
 }
@@ -307,6 +333,8 @@ impl Prediction {
             roll_off: None,
             describing_error_n_m_s: None,
             quadrature_damping_n_m_s: 0.0,
+            validity: Vec::new(),
+            confident: false,
             reason: String::new(),
         }
     }
@@ -368,10 +396,10 @@ struct CycleSolution {
 fn solve_cycle(
     cycle: &Cycle,
     options: &PredictionOptions,
-    frozen_amplitude: f64,
+    frozen_amplitude: Option<f64>,
     b_star: f64,
     out: &mut Prediction,
-) -> (CycleSolution, &'static str) {
+) -> Option<(CycleSolution, &'static str)> {
     // The frozen-field answer's error and dB/dA: three more describing-function
     // evaluations, needed only when it is the answer.
     let frozen = |amplitude: f64| {
@@ -387,17 +415,9 @@ fn solve_cycle(
         }
     };
     if options.roll_off != RollOffModel::ClutchLawAlongCycle {
-        return (frozen(frozen_amplitude), "");
+        return frozen_amplitude.map(|a| (frozen(a), ""));
     }
-    let along = along_cycle(
-        cycle.model,
-        cycle.lin,
-        (cycle.kp, cycle.kd),
-        &cycle.rules,
-        (frozen_amplitude, cycle.omega),
-        options,
-    );
-    match along {
+    match solve_along_cycle(cycle, options, frozen_amplitude) {
         Some(s) => {
             out.quadrature_damping_n_m_s = s.b_imag;
             out.critical_damping_n_m_s = Some(s.b_real);
@@ -410,17 +430,110 @@ fn solve_cycle(
                 error: s.error,
                 slope: s.slope,
             };
-            (solution, "")
+            Some((solution, ""))
         }
         None => {
             // Keep the frozen-field answer and say so in the output.
             out.roll_off_model = RollOffModel::ClutchLaw;
-            (
-                frozen(frozen_amplitude),
-                "; the along-cycle balance did not converge, so this is the frozen-field result",
-            )
+            frozen_amplitude.map(|a| {
+                (
+                    frozen(a),
+                    "; the along-cycle balance did not converge, so this is the frozen-field result",
+                )
+            })
         }
     }
+}
+
+/// The flags of a solved cycle (see [`Validity`]).
+fn validity(out: &Prediction, cycle: &Cycle, s: &CycleSolution, fell_back: bool) -> Vec<Validity> {
+    let mut flags = Vec::new();
+    let actuator = cycle.model.actuator();
+    if s.amplitude > actuator.link_speed_limit_rad_s() {
+        flags.push(Validity::VelocityBeyondMotorSpeed);
+    }
+    if let YieldStressLaw::Tanh {
+        slope_pa_per_a_m,
+        saturation_pa,
+    } = actuator.clutch().fluid().yield_stress
+    {
+        let field = CycleField::new(
+            cycle.model,
+            cycle.kp,
+            cycle.kd,
+            s.amplitude / s.omega,
+            s.omega,
+        );
+        let depth = slope_pa_per_a_m * field.max_field_a_m() / saturation_pa;
+        if depth > 1.0 {
+            flags.push(Validity::YieldLawSaturated);
+        }
+        if out.roll_off_model != RollOffModel::ClutchLawAlongCycle && depth > 0.1 {
+            flags.push(Validity::SaturationNotModelled);
+        }
+    }
+    if fell_back {
+        flags.push(Validity::FrozenFieldFallback);
+    }
+    flags
+}
+
+/// The along-cycle balance: Newton from the frozen-field solution, and
+/// where that fails (the along-cycle field or a saturating law moves the
+/// solution far from it) from a ladder of amplitudes between 0.3 and 4
+/// times θ̇_m/G; of the solutions found the Loeb-stable one of largest
+/// amplitude (the cycle a large motion settles to), else the largest.
+fn solve_along_cycle(
+    cycle: &Cycle,
+    options: &PredictionOptions,
+    frozen_amplitude: Option<f64>,
+) -> Option<AlongCycle> {
+    let solve = |amplitude: f64| {
+        along_cycle(
+            cycle.model,
+            cycle.lin,
+            (cycle.kp, cycle.kd),
+            &cycle.rules,
+            (amplitude, cycle.omega),
+            options,
+        )
+    };
+    if let Some(s) = frozen_amplitude.and_then(solve) {
+        return Some(s);
+    }
+    const LADDER: usize = 12;
+    let speed = cycle.model.actuator().link_speed_limit_rad_s();
+    let stable = |s: &AlongCycle| {
+        s.slope > 0.0
+            && cycle
+                .lin
+                .hurwitz_stable_with(cycle.kp, cycle.kd, s.b_real * (1.0 + 1e-6))
+    };
+    let start = |k: usize| speed * 0.3 * (4.0f64 / 0.3).powf(k as f64 / (LADDER - 1) as f64);
+    // A saturating law slows the cycle well below the linear frequency.
+    let found: Vec<AlongCycle> = [1.0, 0.6, 0.4]
+        .into_iter()
+        .map(|factor| {
+            (0..LADDER)
+                .filter_map(|k| {
+                    along_cycle(
+                        cycle.model,
+                        cycle.lin,
+                        (cycle.kp, cycle.kd),
+                        &cycle.rules,
+                        (start(k), factor * cycle.omega),
+                        options,
+                    )
+                })
+                .collect::<Vec<_>>()
+        })
+        .find(|v| !v.is_empty())
+        .unwrap_or_default();
+    found.into_iter().max_by(|x, y| {
+        (stable(x), x.amplitude)
+            .partial_cmp(&(stable(y), y.amplitude))
+            .unwrap_or(std::cmp::Ordering::Equal)
+    })
 }
 
 /// Fills in the cycle and its stability (Loeb: dB/dA > 0 and p Hurwitz for
@@ -434,6 +547,8 @@ fn record_cycle(out: &mut Prediction, cycle: &Cycle, s: CycleSolution, note: &st
     out.stable = Some(stable);
     out.roll_off = Some(cycle.roll_off_at(s.amplitude, s.omega).shape());
     out.describing_error_n_m_s = Some(s.error);
+    out.validity = validity(out, cycle, &s, !note.is_empty());
+    out.confident = out.validity.is_empty();
     out.reason = format!(
         "b_lin = {:.4e} < B* = {:.4e} N·m·s, reached by the roll-off at A = {:.4} rad/s ({}){note}",
         cycle.lin.b_lin_n_m_s,

@@ -12,7 +12,9 @@ pub mod roll_off;
 pub mod simulated_boundary;
 
 pub use bounds::{kd_min, kp_max, simulated_kd_min, simulated_kp_max, BoundError, Method};
-pub use harmonic_balance::{predict, Prediction, PredictionError, PredictionOptions, RollOffModel};
+pub use harmonic_balance::{
+    predict, Prediction, PredictionError, PredictionOptions, RollOffModel, Validity,
+};
 pub use linear::{Damping, LinearModel, LinearModelError};
 pub use simulated_boundary::{
     BoundaryOptions, BoundaryOutcome, BoundaryStatus, Probe, SearchedGain, SimulatedBoundary,

@@ -268,22 +268,6 @@ impl From<SimulatedBoundary> for BoundaryRecord {
     }
 }
 
-/// θ0 = 1.5·(θ̇_m/G)/ω0 with ω0 = √(k_T·kp/(J + b_lin·τ_T)) (fluid damping;
-/// the undamped natural frequency when the analysis does not apply).
-fn rolling_start_rad(model: &Model) -> f64 {
-    let a = &model.actuator();
-    let kp = model.controller().kp_a_per_rad;
-    let omega = match LinearModel::new(model, Damping::Fluid) {
-        Ok(l) => (l.k_t_n_m_per_a * kp / (l.inertia_kg_m2 + l.b_lin_n_m_s * l.tau_t_s)).sqrt(),
-        Err(_) => 0.0,
-    };
-    if omega > 0.0 {
-        1.5 * a.motor_speed_rad_s() / (a.gear_ratio() * omega)
-    } else {
-        Scenario::default().initial_state[0]
-    }
-}
-
 impl BoundaryOptions {
     /// Checks the search settings (and the run they use) before any run.
     pub fn validate(&self) -> Result<(), SimulationError> {
@@ -345,7 +329,7 @@ impl Prober<'_> {
         let start = self
             .options
             .initial_position_rad
-            .unwrap_or_else(|| rolling_start_rad(&m));
+            .unwrap_or_else(|| super::linear::rolling_start_rad(&m));
         scenario.initial_state = [start, 0.0, 0.0, 0.0];
         loop {
             let sim = simulate(&m, &scenario, &self.options.simulation, |_| {})?;

@@ -213,12 +213,15 @@ impl Preset {
 
         let f = &self.fluid;
         non_negative("fluid.viscosity_pa_s", f.viscosity_pa_s, "Pa·s")?;
+        // η_r = ∞ (Bingham) makes the clutch torque jump at zero slip, and
+        // the link then sticks at θ̇_m/G (a sliding mode the integrator
+        // cannot step through): refused, a large finite η_r models it.
         check(
             "fluid.pre_yield_viscosity_pa_s",
             f.pre_yield_viscosity_pa_s,
-            f.pre_yield_viscosity_pa_s > f.viscosity_pa_s,
+            f.pre_yield_viscosity_pa_s > f.viscosity_pa_s && f.pre_yield_viscosity_pa_s.is_finite(),
             format!(
-                "> fluid.viscosity_pa_s = {} Pa·s (inf for the Bingham model)",
+                "> fluid.viscosity_pa_s = {} Pa·s and finite (the Bingham limit inf is not simulated: the torque jumps at zero slip; use a large finite value such as 1000·η)",
                 f.viscosity_pa_s
             ),
         )?;
@@ -405,13 +408,27 @@ mod tests {
     }
 
     #[test]
-    fn bingham_fluid_is_accepted() {
-        let p = edited(
+    fn bingham_fluid_is_refused_naming_the_field() {
+        // η_r = ∞ once ran 10⁷ steps and gave up (the link sticks at motor
+        // speed); it is refused up front, and 1000·η is accepted.
+        assert_eq!(
+            refused_field(edited(
+                "pre_yield_viscosity_pa_s = 28.0",
+                "pre_yield_viscosity_pa_s = inf",
+            )),
+            "fluid.pre_yield_viscosity_pa_s"
+        );
+        let err = edited(
             "pre_yield_viscosity_pa_s = 28.0",
             "pre_yield_viscosity_pa_s = inf",
         )
+        .unwrap_err();
+        assert!(err.to_string().contains("Bingham"), "{err}");
+        edited(
+            "pre_yield_viscosity_pa_s = 28.0",
+            "pre_yield_viscosity_pa_s = 280.0",
+        )
         .unwrap();
-        assert!(p.fluid.pre_yield_viscosity_pa_s.is_infinite());
     }
 
     fn key(name: &str) -> Key {

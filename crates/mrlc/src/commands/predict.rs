@@ -137,6 +137,26 @@ fn print_corrected(c: &Prediction) {
         );
     }
     println!("  {}", c.reason);
+    if c.limit_cycle {
+        let flags: Vec<String> = c
+            .validity
+            .iter()
+            .map(|v| {
+                serde_json::to_value(v)
+                    .ok()
+                    .and_then(|v| v.as_str().map(str::to_string))
+                    .unwrap_or_default()
+            })
+            .collect();
+        if flags.is_empty() {
+            println!("  within the analysis' assumptions (confident)");
+        } else {
+            println!(
+                "  NOT confident, outside the analysis' assumptions: {}",
+                flags.join(", ")
+            );
+        }
+    }
 }
 
 fn print_paper(paper: &PaperPrediction) {
