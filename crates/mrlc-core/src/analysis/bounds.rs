@@ -22,6 +22,7 @@ use super::linear::{Damping, LinearModel, LinearModelError};
 use super::simulated_boundary::{search, BoundaryOptions, BoundaryStatus, SimulatedBoundary};
 use crate::model::Model;
 use crate::simulate::SimulationError;
+use serde::Serialize;
 
 /// How a bound is computed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -94,6 +95,63 @@ pub fn simulated_kp_max(
     search(model, false, options)
 }
 
+/// What a cycle-free bound rests on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CycleFreeBasis {
+    /// The exact boundary of the origin's linearisation (fluid damping).
+    ExactFluidDamping,
+    /// The simulated boundary, stricter than the exact one: a stable cycle
+    /// coexists with the stable origin beyond the exact boundary (a fold of
+    /// the cycle branch), and runs from a large deflection reach it.
+    Simulated,
+}
+
+/// The bound that keeps the loop free of cycles from any start: the
+/// stricter of the exact and the simulated boundary, and which it is.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CycleFree {
+    /// The bound, in the gain's unit (kd_min: A·s/rad, kp_max: A/rad).
+    pub value: f64,
+    /// Which boundary it is.
+    pub by: CycleFreeBasis,
+    /// One sentence saying why.
+    pub note: String,
+}
+
+/// The cycle-free kd_min (`kd = true`, no cycle for kd ≥ it) or kp_max
+/// (no cycle for kp ≤ it) from the exact boundary and, when given, the
+/// simulated one: the simulated boundary counts only where a gain beyond
+/// the exact boundary still oscillated.
+pub fn cycle_free(exact: f64, simulated: Option<&SimulatedBoundary>, kd: bool) -> CycleFree {
+    let beyond = |oscillating: f64| {
+        if kd {
+            oscillating > exact
+        } else {
+            oscillating < exact
+        }
+    };
+    match simulated.map(|s| s.outcome.sides()) {
+        Some((Some(oscillating), Some(settled))) if beyond(oscillating) => CycleFree {
+            value: settled,
+            by: CycleFreeBasis::Simulated,
+            note: format!(
+                "a gain beyond the exact boundary ({exact:.6}) still oscillates ({oscillating:.6}): a stable cycle coexists with the stable origin, so the cycle-free bound is the simulated one, {settled:.6}"
+            ),
+        },
+        Some(_) => CycleFree {
+            value: exact,
+            by: CycleFreeBasis::ExactFluidDamping,
+            note: "the simulated boundary agrees with the exact one (no cycle beyond it from a large deflection)".into(),
+        },
+        None => CycleFree {
+            value: exact,
+            by: CycleFreeBasis::ExactFluidDamping,
+            note: "the exact boundary of the origin's linearisation; not checked by simulation for coexisting cycles".into(),
+        },
+    }
+}
+
 fn value(boundary: SimulatedBoundary) -> Result<f64, BoundError> {
     boundary.gain().ok_or(BoundError::NotFound {
         status: boundary.outcome.status(),
@@ -122,6 +180,34 @@ mod tests {
             kp_max(&m, Method::PaperEq29).unwrap(),
             eq29_kp_max(&LinearModel::new(&m, Damping::Paper).unwrap(), 0.02)
         );
+    }
+
+    #[test]
+    fn the_cycle_free_bound_is_the_stricter_of_exact_and_simulated() {
+        use crate::analysis::simulated_boundary::{BoundaryOutcome, SearchedGain};
+        let boundary = |oscillating_gain: f64, settled_gain: f64| SimulatedBoundary {
+            searched: SearchedGain::Kd { kp_a_per_rad: 0.5 },
+            outcome: BoundaryOutcome::Found {
+                gain: 0.5 * (oscillating_gain + settled_gain),
+                oscillating_gain,
+                settled_gain,
+            },
+            tolerance: 1e-4,
+            simulations: 10,
+            probes: Vec::new(),
+        };
+        // Bracketing the exact kd_min: the exact one stands.
+        let c = cycle_free(0.0238, Some(&boundary(0.0237, 0.0239)), true);
+        assert_eq!((c.value, c.by), (0.0238, CycleFreeBasis::ExactFluidDamping));
+        // Oscillating beyond it (a cycle coexisting with the stable origin):
+        // the settled end of the simulated bracket.
+        let c = cycle_free(0.0238, Some(&boundary(0.0300, 0.0301)), true);
+        assert_eq!((c.value, c.by), (0.0301, CycleFreeBasis::Simulated));
+        // kp_max: beyond means below.
+        let c = cycle_free(0.31, Some(&boundary(0.30, 0.29)), false);
+        assert_eq!((c.value, c.by), (0.29, CycleFreeBasis::Simulated));
+        let c = cycle_free(0.31, None, false);
+        assert_eq!(c.by, CycleFreeBasis::ExactFluidDamping);
     }
 
     #[test]

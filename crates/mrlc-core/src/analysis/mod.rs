@@ -11,7 +11,10 @@ pub mod paper_eqs;
 pub mod roll_off;
 pub mod simulated_boundary;
 
-pub use bounds::{kd_min, kp_max, simulated_kd_min, simulated_kp_max, BoundError, Method};
+pub use bounds::{
+    cycle_free, kd_min, kp_max, simulated_kd_min, simulated_kp_max, BoundError, CycleFree,
+    CycleFreeBasis, Method,
+};
 pub use harmonic_balance::{
     predict, Prediction, PredictionError, PredictionOptions, RollOffModel, Validity,
 };

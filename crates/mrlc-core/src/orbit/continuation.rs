@@ -165,6 +165,44 @@ pub struct Branch {
     pub rejected_steps: usize,
     /// Integration work of the whole continuation.
     pub stats: Stats,
+    /// Turning points of the branch in the parameter (folds).
+    pub folds: Vec<Fold>,
+}
+
+/// A fold: the branch turns back in the parameter. Between a fold and the
+/// branch's other end two cycles coexist (typically a stable and an
+/// unstable one), so the cycle-free side of the parameter ends at the fold,
+/// not where the cycle is born from the equilibrium.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Fold {
+    /// The extreme parameter value reached, in its own unit (the middle of
+    /// the three points around the turn).
+    pub parameter_value: f64,
+    /// Amplitude of the orbit there, rad.
+    pub amplitude_rad: f64,
+    /// Period of the orbit there, s.
+    pub period_s: f64,
+}
+
+/// The folds of a branch followed over a parameter range of width `span`:
+/// the interior points where the parameter's increments change sign, both
+/// increments larger than 1e-7·span (the corrector's zig-zag in the last
+/// digits, where an orbit shrinks into the equilibrium, is not a fold).
+pub fn folds(points: &[BranchPoint], span: f64) -> Vec<Fold> {
+    let tiny = 1e-7 * span.abs();
+    points
+        .windows(3)
+        .filter(|w| {
+            let before = w[1].parameter_value - w[0].parameter_value;
+            let after = w[2].parameter_value - w[1].parameter_value;
+            before * after < 0.0 && before.abs().min(after.abs()) > tiny
+        })
+        .map(|w| Fold {
+            parameter_value: w[1].parameter_value,
+            amplitude_rad: w[1].orbit.amplitude_rad,
+            period_s: w[1].orbit.period_s,
+        })
+        .collect()
 }
 
 impl Branch {
@@ -413,6 +451,7 @@ pub fn continue_orbit(
         parameter: parameter.path().to_string(),
         from,
         to,
+        folds: folds(&points, to - from),
         points,
         end,
         rejected_steps,

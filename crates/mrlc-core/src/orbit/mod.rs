@@ -25,7 +25,9 @@ pub mod variational;
 #[cfg(test)]
 mod tests;
 
-pub use continuation::{continue_orbit, Branch, BranchEnd, BranchPoint, ContinuationOptions};
+pub use continuation::{
+    continue_orbit, folds, Branch, BranchEnd, BranchPoint, ContinuationOptions, Fold,
+};
 pub use floquet::{Floquet, Multiplier, Stability};
 pub use shooting::{find_orbit, refine_orbit, NewtonStep, PeriodicOrbit, ShootingOptions};
 

@@ -220,3 +220,27 @@ fn continuation_down_in_kp_shrinks_into_the_equilibrium_at_the_hurwitz_boundary(
         other => panic!("{other:?}"),
     }
 }
+
+#[test]
+fn folds_are_where_the_parameter_turns_back() {
+    // A synthetic branch 0 → 1 → 2 → 1.5 → 1: one fold at 2.
+    let model = Preset::paper()
+        .model()
+        .unwrap()
+        .with_gains(0.5, 0.0)
+        .unwrap();
+    let orbit = find_orbit(&model, &ShootingOptions::default()).unwrap();
+    let point = |v: f64| BranchPoint {
+        parameter_value: v,
+        orbit: orbit.clone(),
+        step: 0.1,
+    };
+    let points: Vec<BranchPoint> = [0.0, 1.0, 2.0, 1.5, 1.0].map(point).into();
+    let f = folds(&points, 2.0);
+    assert_eq!(f.len(), 1);
+    assert_eq!(f[0].parameter_value, 2.0);
+    assert!(folds(&points[..3], 2.0).is_empty());
+    // A zig-zag in the last digits is not a fold.
+    let zigzag: Vec<BranchPoint> = [1.0, 1.0 + 1e-12, 1.0].map(point).into();
+    assert!(folds(&zigzag, 2.0).is_empty());
+}

@@ -6,8 +6,8 @@ use crate::args::ModelArgs;
 use anyhow::Result;
 use clap::Args;
 use mrlc_core::analysis::{
-    kd_min, kp_max, simulated_kd_min, simulated_kp_max, BoundaryOptions, Damping, Method,
-    SimulatedBoundary,
+    cycle_free, kd_min, kp_max, simulated_kd_min, simulated_kp_max, BoundaryOptions, CycleFree,
+    Damping, Method, SimulatedBoundary,
 };
 use mrlc_core::Model;
 use serde::Serialize;
@@ -60,6 +60,8 @@ pub struct Methods {
     pub exact_paper_damping: f64,
     pub exact_fluid_damping: f64,
     pub simulated: Option<SimulatedBoundary>,
+    /// The stricter of the exact (fluid damping) and the simulated boundary.
+    pub cycle_free: CycleFree,
 }
 
 #[derive(Debug, Serialize)]
@@ -134,25 +136,31 @@ fn boundary_options(args: &BoundArgs) -> BoundaryOptions {
 
 /// kp_max at the model's kd by every method; simulated only with `simulate`.
 fn kp_max_methods(model: &Model, simulate: Option<&BoundaryOptions>) -> Result<Methods> {
+    let exact = kp_max(model, Method::Exact(Damping::Fluid))?;
+    let simulated = simulate
+        .map(|options| simulated_kp_max(model, options))
+        .transpose()?;
     Ok(Methods {
         paper_eq29: kp_max(model, Method::PaperEq29)?,
         exact_paper_damping: kp_max(model, Method::Exact(Damping::Paper))?,
-        exact_fluid_damping: kp_max(model, Method::Exact(Damping::Fluid))?,
-        simulated: simulate
-            .map(|options| simulated_kp_max(model, options))
-            .transpose()?,
+        exact_fluid_damping: exact,
+        cycle_free: cycle_free(exact, simulated.as_ref(), false),
+        simulated,
     })
 }
 
 /// kd_min at the model's kp by every method; simulated only with `simulate`.
 fn kd_min_methods(model: &Model, simulate: Option<&BoundaryOptions>) -> Result<Methods> {
+    let exact = kd_min(model, Method::Exact(Damping::Fluid))?;
+    let simulated = simulate
+        .map(|options| simulated_kd_min(model, options))
+        .transpose()?;
     Ok(Methods {
         paper_eq29: kd_min(model, Method::PaperEq29)?,
         exact_paper_damping: kd_min(model, Method::Exact(Damping::Paper))?,
-        exact_fluid_damping: kd_min(model, Method::Exact(Damping::Fluid))?,
-        simulated: simulate
-            .map(|options| simulated_kd_min(model, options))
-            .transpose()?,
+        exact_fluid_damping: exact,
+        cycle_free: cycle_free(exact, simulated.as_ref(), true),
+        simulated,
     })
 }
 
@@ -192,6 +200,10 @@ fn print_methods(name: &str, unit: &str, m: &Methods) {
         None => println!("  simulated                            (skipped)"),
         Some(s) => print_simulated(unit, s),
     }
+    println!(
+        "  cycle-free bound                     {:.6} {unit}  [{}]",
+        m.cycle_free.value, m.cycle_free.note
+    );
 }
 
 /// The simulated boundary: the gain, the bracket and the probes.

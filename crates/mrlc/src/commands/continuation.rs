@@ -72,6 +72,7 @@ struct BranchSummary<'a> {
     to: f64,
     points: usize,
     end: &'a mrlc_core::orbit::BranchEnd,
+    folds: &'a [mrlc_core::orbit::Fold],
     rejected_steps: usize,
     stats: mrlc_core::ode::Stats,
     simulations: &'a [SimulationPoint],
@@ -124,6 +125,7 @@ pub fn run(args: &ContinueArgs) -> Result<()> {
         to: args.to,
         points: branch.points.len(),
         end: &branch.end,
+        folds: &branch.folds,
         rejected_steps: branch.rejected_steps,
         stats: branch.stats,
         simulations: &simulations,
@@ -289,6 +291,15 @@ fn print_summary(parameter: &Key, branch: &Branch, simulations: &[SimulationPoin
         branch.stats.steps
     );
     println!("end                {}", describe_end(&branch.end));
+    for f in &branch.folds {
+        println!(
+            "fold               at {} = {:.6}: the branch turns back (amplitude {:.4} rad, period {:.4} s); two cycles coexist on one side of it",
+            parameter.path(),
+            f.parameter_value,
+            f.amplitude_rad,
+            f.period_s
+        );
+    }
     println!(
         "{:>14}  {:>12}  {:>12}  {:>13}  {:>10}  stability",
         parameter.column(),
