@@ -2,7 +2,8 @@
 //! `time_s,position_rad` at the logger's rate, the angle disturbed by
 //! optional Gaussian noise and then quantised to whole encoder counts, as the
 //! paper's optical encoder at 1 kHz would record it. Deterministic for a
-//! given seed.
+//! given seed. Time stamps carry microseconds, more at rates above 100 kHz,
+//! so that no two samples share one.
 
 use anyhow::{bail, Context, Result};
 use rand::rngs::StdRng;
@@ -23,8 +24,29 @@ pub struct RigLogOptions {
     pub seed: u64,
 }
 
+/// Decimals of the log's time stamps at `rate_hz`: enough that samples
+/// 1/rate apart never print alike (the stamp's resolution is below the
+/// sample period), and at least the microseconds of a 1 kHz rig.
+pub fn time_decimals(rate_hz: f64) -> usize {
+    let needed = rate_hz.log10().ceil() + 1.0;
+    if needed.is_finite() {
+        (needed.max(6.0) as usize).min(17)
+    } else {
+        6
+    }
+}
+
+/// Bytes of one log row, about, for a run to `end_s` at `rate_hz`: the time
+/// stamp, a comma, the angle with 9 decimals (and sign), a newline.
+pub fn row_bytes(end_s: f64, rate_hz: f64) -> f64 {
+    let whole_digits = end_s.abs().max(1.0).log10().floor() + 1.0;
+    whole_digits + 1.0 + time_decimals(rate_hz) as f64 + 1.0 + 12.0 + 1.0
+}
+
 pub struct RigLog {
     path: PathBuf,
+    /// Decimals of the time stamps ([`time_decimals`]).
+    time_decimals: usize,
     writer: csv::Writer<BufWriter<File>>,
     quantum_rad: Option<f64>,
     noise_rad: f64,
@@ -33,7 +55,7 @@ pub struct RigLog {
 }
 
 impl RigLog {
-    pub fn create(path: &Path, options: &RigLogOptions) -> Result<RigLog> {
+    pub fn create(path: &Path, rate_hz: f64, options: &RigLogOptions) -> Result<RigLog> {
         if !(options.noise_rad >= 0.0 && options.noise_rad.is_finite()) {
             bail!(
                 "--noise-rad = {} is out of range: allowed >= 0 and finite",
@@ -51,6 +73,7 @@ impl RigLog {
             .with_context(|| format!("cannot write {}", path.display()))?;
         Ok(RigLog {
             path: path.to_path_buf(),
+            time_decimals: time_decimals(rate_hz),
             writer,
             quantum_rad: options.encoder_counts.map(|n| 2.0 * PI / n as f64),
             noise_rad: options.noise_rad,
@@ -74,10 +97,10 @@ impl RigLog {
         }
         // No "-0.000" in the file.
         angle += 0.0;
-        if let Err(e) = self
-            .writer
-            .write_record([format!("{time_s:.6}"), format!("{angle:.9}")])
-        {
+        if let Err(e) = self.writer.write_record([
+            format!("{time_s:.*}", self.time_decimals),
+            format!("{angle:.9}"),
+        ]) {
             self.error = Some(e);
         }
     }
@@ -130,6 +153,7 @@ pub fn open_for(
     options.validate()?;
     let log = RigLog::create(
         path,
+        args.log_rate,
         &RigLogOptions {
             encoder_counts: args.encoder_counts,
             noise_rad: args.noise_rad,

@@ -5,27 +5,51 @@ mod args;
 mod commands;
 mod log;
 mod map;
+mod output;
 mod plot;
 mod table;
 
-use clap::Parser;
+use clap::{CommandFactory, FromArgMatches};
+use std::io::Write;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
     restore_default_sigpipe();
-    let cli = args::Cli::parse();
-    match commands::run(cli) {
+    output::install_panic_hook();
+    let cli = match args::Cli::from_arg_matches(&command().get_matches()) {
+        Ok(cli) => cli,
+        Err(error) => error.format(&mut command()).exit(),
+    };
+    match commands::run(cli).and_then(|()| output::flush()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(error) => {
-            eprintln!("error: {error:#}");
+            // stderr may be unwritable too; the exit code still says it.
+            let _ = writeln!(std::io::stderr(), "error: {error:#}");
             ExitCode::from(1)
         }
     }
 }
 
+/// The command tree, every command accepting negative numbers as values
+/// (`--t-end -1`), so that the library's range check answers, not clap's
+/// "unexpected argument '-1'".
+fn command() -> clap::Command {
+    fn negatives(command: clap::Command) -> clap::Command {
+        let command = command.allow_negative_numbers(true);
+        let names: Vec<String> = command
+            .get_subcommands()
+            .map(|s| s.get_name().to_string())
+            .collect();
+        names
+            .iter()
+            .fold(command, |c, name| c.mut_subcommand(name, negatives))
+    }
+    negatives(args::Cli::command())
+}
+
 /// Lets `mrlc … | head` end quietly, as other Unix tools do, instead of
-/// panicking in `println!` when the reader closes the pipe: Rust ignores
-/// SIGPIPE by default, so writes fail with EPIPE.
+/// failing in a write when the reader closes the pipe: Rust ignores SIGPIPE
+/// by default, so writes fail with EPIPE.
 fn restore_default_sigpipe() {
     #[cfg(unix)]
     // SAFETY: called first thing in main, before any thread starts;

@@ -268,6 +268,31 @@ impl Default for Shard {
 }
 
 impl Shard {
+    /// Shard `index` of `count`, checked: 0 ≤ index < count.
+    ///
+    /// ```
+    /// use mrlc_core::sweep::Shard;
+    ///
+    /// assert!(Shard::new(1, 2).is_ok());
+    /// assert!(Shard::new(7, 2).is_err());
+    /// assert!(Shard::new(0, 0).is_err());
+    /// ```
+    pub fn new(index: usize, count: usize) -> Result<Shard, SweepError> {
+        let bad = |reason: String| SweepError::BadShard {
+            spec: format!("{index}/{count}"),
+            reason,
+        };
+        if count == 0 {
+            return Err(bad("N must be at least 1".into()));
+        }
+        if index >= count {
+            return Err(bad(format!(
+                "K = {index} is not below N = {count} (shards are numbered from 0)"
+            )));
+        }
+        Ok(Shard { index, count })
+    }
+
     /// Parses `K/N` with 0 ≤ K < N.
     pub fn parse(spec: &str) -> Result<Shard, SweepError> {
         let bad = |reason: String| SweepError::BadShard {
@@ -283,15 +308,10 @@ impl Shard {
                 .map_err(|_| bad(format!("{what} `{}` is not a whole number", text.trim())))
         };
         let (index, count) = (whole("K", k)?, whole("N", n)?);
-        if count == 0 {
-            return Err(bad("N must be at least 1".into()));
-        }
-        if index >= count {
-            return Err(bad(format!(
-                "K = {index} is not below N = {count} (shards are numbered from 0)"
-            )));
-        }
-        Ok(Shard { index, count })
+        Shard::new(index, count).map_err(|e| match e {
+            SweepError::BadShard { reason, .. } => bad(reason),
+            other => other,
+        })
     }
 
     /// The grid indices of this shard, ascending.

@@ -23,7 +23,8 @@ mod run;
 pub use boundary::{compare_with_hurwitz, BoundaryComparison, Region, WrongSide};
 pub use grid::{Axis, Grid, Shard};
 pub use run::{
-    evaluate, evaluate_line, evaluate_point, evaluate_preset, PointClass, PointOptions, PointResult,
+    check_threads, evaluate, evaluate_line, evaluate_point, evaluate_preset, PointClass,
+    PointOptions, PointResult, MAX_THREADS,
 };
 
 use crate::preset::PresetError;
@@ -84,6 +85,9 @@ pub enum SweepError {
         /// Why it was refused.
         reason: String,
     },
+    #[error(transparent)]
+    /// An option out of its range (the thread count).
+    OutOfRange(#[from] crate::validate::OutOfRange),
     #[error("cannot start {threads} worker threads: {reason}")]
     /// The worker thread pool could not be built.
     ThreadPool {

@@ -6,6 +6,7 @@ use crate::classify::{Class, ClassifierOptions};
 use crate::decide::{decide, DecideOptions, DecidedBy, Run};
 use crate::preset::{Key, Preset};
 use crate::simulate::{simulate, Scenario, SimulationOptions};
+use crate::validate::{self, OutOfRange};
 use rayon::prelude::*;
 
 /// How each point is simulated and classified.
@@ -179,10 +180,57 @@ impl PointResult {
             reason,
         }
     }
+
+    /// Checks the values a result can hold, for a result read back from a
+    /// file (a map's journal): the amplitude in 0..=2·`position_bound_rad`
+    /// (a run stops as diverged once |θ − θ_ref| passes the bound, so no
+    /// half or whole swing is larger), the frequency > 0 and finite, the
+    /// growth ratio ≥ 0 and finite.
+    ///
+    /// ```
+    /// use mrlc_core::sweep::{evaluate_preset, PointOptions};
+    /// use mrlc_core::Preset;
+    ///
+    /// let options = PointOptions::default();
+    /// let mut result = evaluate_preset(&Preset::paper(), &options);
+    /// assert!(result.validate(options.simulation.position_bound_rad).is_ok());
+    /// result.amplitude_rad = Some(1e300);
+    /// assert!(result.validate(options.simulation.position_bound_rad).is_err());
+    /// ```
+    pub fn validate(&self, position_bound_rad: f64) -> Result<(), OutOfRange> {
+        if let Some(a) = self.amplitude_rad {
+            validate::within("amplitude_rad", a, 0.0, 2.0 * position_bound_rad, "rad")?;
+        }
+        if let Some(f) = self.frequency_hz {
+            validate::positive("frequency_hz", f, "Hz")?;
+        }
+        if let Some(g) = self.growth_per_period {
+            validate::non_negative("growth_per_period", g, "")?;
+        }
+        Ok(())
+    }
+}
+
+/// Most worker threads [`evaluate`] starts: well above the cores of the
+/// machines this tool targets, low enough that a slip (`--threads 100000`)
+/// cannot exhaust the process's threads.
+pub const MAX_THREADS: usize = 256;
+
+/// A worker thread count, checked: 1..=[`MAX_THREADS`].
+///
+/// ```
+/// use mrlc_core::sweep::check_threads;
+///
+/// assert_eq!(check_threads(4), Ok(4));
+/// assert!(check_threads(0).is_err());
+/// assert!(check_threads(100_000).is_err());
+/// ```
+pub fn check_threads(threads: usize) -> Result<usize, OutOfRange> {
+    validate::within("threads", threads as f64, 1.0, MAX_THREADS as f64, "").map(|_| threads)
 }
 
 /// Evaluates the grid points `indices` on a pool of `threads` worker threads
-/// (`None`: one per core), calling `on_done(index, &result)` from the worker
+/// (`None`: one per core; at most [`MAX_THREADS`]), calling `on_done(index, &result)` from the worker
 /// as each point finishes (in any order). Returns the results in the order of
 /// `indices`, identical for any thread count.
 pub fn evaluate(
@@ -192,6 +240,9 @@ pub fn evaluate(
     threads: Option<usize>,
     on_done: impl Fn(usize, &PointResult) + Sync,
 ) -> Result<Vec<PointResult>, SweepError> {
+    if let Some(threads) = threads {
+        check_threads(threads)?;
+    }
     let threads = threads.unwrap_or(0);
     // A local pool, so the caller's thread count holds whatever the global
     // pool is.

@@ -4,6 +4,7 @@
 //! roll-off (amplitude in rad/s, N in N·m·s).
 
 use crate::args::{parse_numbers, GainArgs, ModelArgs};
+use crate::output::outln;
 use anyhow::{bail, Result};
 use clap::Args;
 use mrlc_core::analysis::describing::{
@@ -11,6 +12,7 @@ use mrlc_core::analysis::describing::{
 };
 use mrlc_core::analysis::harmonic_balance::{predict, PredictionOptions};
 use mrlc_core::analysis::roll_off::{RollOff, RollOffShape};
+use mrlc_core::validate::check;
 use mrlc_core::Model;
 use serde::Serialize;
 
@@ -20,8 +22,13 @@ pub struct DescribeArgs {
     pub model: ModelArgs,
     #[command(flatten)]
     pub gains: GainArgs,
-    /// Amplitudes: A/δ for the closed forms, rad/s for the clutch roll-off.
-    #[arg(long, default_value = "1.2,2,5", value_name = "A,A,...")]
+    /// Amplitudes, each in (0, 1e6]: A/δ for the closed forms, rad/s for the clutch roll-off.
+    #[arg(
+        long,
+        default_value = "1.2,2,5",
+        value_name = "A,A,...",
+        allow_hyphen_values = true
+    )]
     pub amplitudes: String,
     /// Yield stress of the driving clutch for the clutch roll-off, Pa
     /// (default: the field at peak velocity of the predicted cycle with
@@ -35,6 +42,13 @@ pub struct DescribeArgs {
     #[arg(long)]
     pub json: bool,
 }
+
+/// Largest amplitude accepted (in δ, or rad/s): a million times the
+/// threshold, or a million rad/s, is far past any physical swing, N(A) is
+/// its large-amplitude asymptote to all printed digits long before, and
+/// the numerical projection loses digits beyond (at 1e308 its products
+/// overflow and it returns −0 against the closed form's −1).
+const AMPLITUDE_MAX: f64 = 1e6;
 
 #[derive(Debug, Serialize)]
 pub struct ClosedFormRow {
@@ -102,9 +116,9 @@ pub fn run(args: &DescribeArgs) -> Result<()> {
         yield_stress_source: source,
     };
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        outln!("{}", serde_json::to_string_pretty(&report)?)?;
     } else {
-        print_report(&report);
+        print_report(&report)?;
     }
     Ok(())
 }
@@ -112,8 +126,13 @@ pub fn run(args: &DescribeArgs) -> Result<()> {
 /// The amplitudes and the quadrature options, checked.
 fn inputs(args: &DescribeArgs) -> Result<(Vec<f64>, DescribingOptions)> {
     let amplitudes = parse_numbers("--amplitudes", &args.amplitudes)?;
-    if let Some(a) = amplitudes.iter().find(|a| !(**a > 0.0 && a.is_finite())) {
-        bail!("--amplitudes: {a} is out of range: allowed > 0 and finite");
+    for &a in &amplitudes {
+        check(
+            "--amplitudes",
+            a,
+            a > 0.0 && a <= AMPLITUDE_MAX,
+            format!("> 0 and <= {AMPLITUDE_MAX:e}"),
+        )?;
     }
     if args.nodes == 0 || args.nodes > 200 {
         bail!("--nodes = {} is out of range: allowed 1..=200", args.nodes);
@@ -172,14 +191,14 @@ fn closed_forms(x: f64, options: &DescribingOptions) -> (ClosedFormRow, ClosedFo
     )
 }
 
-fn print_report(r: &DescribeReport) {
-    println!("preset {}", r.preset);
-    println!("closed forms of E4, N/k against A/δ (closed form | numerical, error)");
-    println!(
+fn print_report(r: &DescribeReport) -> Result<()> {
+    outln!("preset {}", r.preset)?;
+    outln!("closed forms of E4, N/k against A/δ (closed form | numerical, error)")?;
+    outln!(
         "  A/δ        continuous dead zone (eqs. 16–17)          switched gain (eq. 14 as printed)"
-    );
+    )?;
     for (d, s) in r.continuous_dead_zone.iter().zip(&r.switched_gain) {
-        println!(
+        outln!(
             "  {:<10} {:<+12.8} | {:<+12.8} ±{:<8.1e}   {:<+12.8} | {:<+12.8} ±{:.1e}",
             d.amplitude_over_threshold,
             d.closed_form,
@@ -188,19 +207,25 @@ fn print_report(r: &DescribeReport) {
             s.closed_form,
             s.numerical,
             s.numerical_error_estimate
-        );
+        )?;
     }
     let s = &r.clutch_roll_off_shape;
-    println!();
-    println!(
+    outln!()?;
+    outln!(
         "clutch-law roll-off: τ_y = {:.1} Pa ({}), θ̇_y = {:.4} rad/s, δ = {:.4} rad/s",
-        s.yield_stress_pa, r.yield_stress_source, s.yield_slip_rad_s, s.threshold_rad_s
-    );
-    println!("  A (rad/s)  N(A) (N·m·s)     error (N·m·s)");
+        s.yield_stress_pa,
+        r.yield_stress_source,
+        s.yield_slip_rad_s,
+        s.threshold_rad_s
+    )?;
+    outln!("  A (rad/s)  N(A) (N·m·s)     error (N·m·s)")?;
     for row in &r.clutch_roll_off {
-        println!(
+        outln!(
             "  {:<10} {:<+16.8e} {:.1e}",
-            row.amplitude_rad_s, row.describing_n_m_s, row.error_estimate_n_m_s
-        );
+            row.amplitude_rad_s,
+            row.describing_n_m_s,
+            row.error_estimate_n_m_s
+        )?;
     }
+    Ok(())
 }

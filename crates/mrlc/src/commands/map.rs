@@ -6,7 +6,7 @@ use crate::args::{parse_state, GainArgs, ModelArgs};
 use crate::map::{self, Job};
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
-use mrlc_core::sweep::{Axis, Grid, PointOptions, Shard};
+use mrlc_core::sweep::{check_threads, Axis, Grid, PointOptions, Shard};
 use mrlc_core::{Scenario, SimulationOptions};
 use std::path::PathBuf;
 
@@ -84,7 +84,10 @@ pub struct MapRunArgs {
     /// Output folder; rerunning the same command on it resumes.
     #[arg(long, value_name = "DIR", required = true)]
     pub out: Option<PathBuf>,
-    /// Worker threads (default: one per core). The results do not depend on it.
+    /// Accepted-step limit of each point's integration (the library's default: 10 000 000).
+    #[arg(long, value_name = "N", default_value_t = SimulationOptions::default().max_steps)]
+    pub max_steps: u64,
+    /// Worker threads, 1..=256 (default: one per core). The results do not depend on it.
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
     /// Compute only shard K of N (0 <= K < N): the points whose index is K modulo N.
@@ -112,6 +115,7 @@ impl MapRunArgs {
                 let mut o = SimulationOptions::default();
                 o.rtol = self.rtol;
                 o.atol = self.atol;
+                o.max_steps = self.max_steps;
                 o
             };
             o
@@ -137,8 +141,8 @@ impl MapRunArgs {
             Some(text) => Shard::parse(text).context("--shard")?,
             None => Shard::default(),
         };
-        if self.threads == Some(0) {
-            anyhow::bail!("--threads must be at least 1");
+        if let Some(threads) = self.threads {
+            check_threads(threads).context("--threads")?;
         }
         Ok(Job {
             grid,

@@ -1,5 +1,6 @@
 //! `mrlc plot DIR`: the figures of a `mrlc simulate --out DIR` folder.
 
+use crate::output::outln;
 use crate::plot::{self, trajectory};
 use anyhow::{bail, Context, Result};
 use clap::Args;
@@ -12,7 +13,8 @@ pub struct PlotArgs {
     pub dir: PathBuf,
 }
 
-/// Reads a `trajectory.csv`, naming the line of any malformed row.
+/// Reads a `trajectory.csv`, naming the line of any malformed row or
+/// non-finite value (a figure of NaN would be a blank panel).
 pub fn read_trajectory(path: &Path) -> Result<Vec<Sample>> {
     let mut reader =
         csv::Reader::from_path(path).with_context(|| format!("cannot read {}", path.display()))?;
@@ -26,6 +28,23 @@ pub fn read_trajectory(path: &Path) -> Result<Vec<Sample>> {
                 index + 2
             )
         })?;
+        let values = [
+            ("time_s", sample.time_s),
+            ("position_rad", sample.position_rad),
+            ("velocity_rad_s", sample.velocity_rad_s),
+            ("field1_a_m", sample.field1_a_m),
+            ("field2_a_m", sample.field2_a_m),
+            ("current_a", sample.current_a),
+            ("torque1_n_m", sample.torque1_n_m),
+            ("torque2_n_m", sample.torque2_n_m),
+        ];
+        if let Some((name, value)) = values.iter().find(|(_, v)| !v.is_finite()) {
+            bail!(
+                "{}: line {}: {name} = {value} is not a finite number; nothing to draw",
+                path.display(),
+                index + 2
+            );
+        }
         samples.push(sample);
     }
     if samples.is_empty() {
@@ -50,7 +69,7 @@ pub fn run(args: &PlotArgs) -> Result<()> {
         (800, 700),
     )?);
     for path in written {
-        println!("wrote {}", path.display());
+        outln!("wrote {}", path.display())?;
     }
     Ok(())
 }

@@ -1,13 +1,14 @@
 //! `mrlc simulate`: one run of the closed loop, its trajectory and verdict.
 
 use crate::args::{parse_list, parse_state, GainArgs, ModelArgs};
-use anyhow::{Context, Result};
+use crate::output::outln;
+use anyhow::{bail, Context, Result};
 use clap::Args;
 use mrlc_core::controller::{CurrentPulse, ReferenceStep};
 use mrlc_core::decide::{decide, DecideOptions, Decided, Run};
-use mrlc_core::ode::Stats;
+use mrlc_core::ode::{IntegrationError, Stats};
 use mrlc_core::preset::Key;
-use mrlc_core::simulate::{Sample, Termination};
+use mrlc_core::simulate::{Sample, SimulationError, Termination};
 use mrlc_core::{ClassifierOptions, Model, Scenario, Simulation, SimulationOptions};
 use serde::Serialize;
 use std::fs::File;
@@ -80,7 +81,22 @@ pub struct SimulateArgs {
     /// Seed of the log's noise.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Accepted-step limit of the integration (the library's default: 10 000 000).
+    #[arg(long, value_name = "N", default_value_t = SimulationOptions::default().max_steps)]
+    pub max_steps: u64,
+    /// Refuse to start when trajectory.csv and the log together would pass this size, bytes.
+    #[arg(long, value_name = "BYTES", default_value_t = MAX_OUTPUT_BYTES)]
+    pub max_output_bytes: u64,
 }
+
+/// Default of `--max-output-bytes`: 1 GB, hours of trajectory at the
+/// default rate and far more than any figure or measurement needs.
+pub const MAX_OUTPUT_BYTES: u64 = 1_000_000_000;
+
+/// Bytes of one `trajectory.csv` row, an upper estimate: eight numbers in
+/// shortest round-trip form (rows of the paper preset's runs: 145–155 bytes
+/// on average, 164 at most).
+const TRAJECTORY_ROW_BYTES: f64 = 170.0;
 
 /// `summary.json`.
 #[derive(Debug, Serialize)]
@@ -146,6 +162,7 @@ impl SimulateArgs {
             o.rtol = self.rtol;
             o.atol = self.atol;
             o.sample_rate_hz = Some(self.sample_rate);
+            o.max_steps = self.max_steps;
             o
         };
         options.validate()?;
@@ -161,7 +178,9 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     }
     let model = preset.model()?;
     let scenario = args.scenario()?;
+    scenario.validate()?;
     let mut options = args.options()?;
+    check_output_size(args)?;
     let sim = simulate_to_files(args, &model, &scenario, &mut options)?;
     let summary = Summary {
         preset: preset.name.clone(),
@@ -194,6 +213,44 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         },
     };
     report(args, &summary)
+}
+
+/// Refuses, before any file is written, outputs larger than
+/// `--max-output-bytes`, naming the flags that shrink them.
+fn check_output_size(args: &SimulateArgs) -> Result<()> {
+    let rows = |rate_hz: f64| (args.t_end.max(0.0) * rate_hz).floor() + 1.0;
+    let mut parts = Vec::new();
+    if args.out.is_some() {
+        let n = rows(args.sample_rate);
+        parts.push(("trajectory.csv", n, n * TRAJECTORY_ROW_BYTES));
+    }
+    if args.log.is_some() && args.log_rate > 0.0 && args.log_rate.is_finite() {
+        let n = rows(args.log_rate);
+        let row_bytes = crate::log::row_bytes(args.t_end, args.log_rate);
+        parts.push(("the log", n, n * row_bytes));
+    }
+    let total: f64 = parts.iter().map(|p| p.2).sum();
+    if total > args.max_output_bytes as f64 {
+        let what: Vec<String> = parts
+            .iter()
+            .map(|(file, rows, bytes)| format!("{file}: {rows:.3e} rows, {bytes:.2e} bytes"))
+            .collect();
+        let mut shrink = vec![format!("shorten --t-end ({} s)", args.t_end)];
+        if args.out.is_some() {
+            shrink.push(format!("lower --sample-rate ({} Hz)", args.sample_rate));
+        }
+        if args.log.is_some() {
+            shrink.push(format!("lower --log-rate ({} Hz)", args.log_rate));
+        }
+        bail!(
+            "the outputs would take about {total:.2e} bytes ({}), more than \
+             --max-output-bytes = {}; {}, or raise --max-output-bytes",
+            what.join("; "),
+            args.max_output_bytes,
+            shrink.join(", ")
+        );
+    }
+    Ok(())
 }
 
 /// Runs the simulation, writing `trajectory.csv` (with --out) and the rig
@@ -232,7 +289,15 @@ fn simulate_to_files(
             }
         }
     })
-    .context("the simulation failed")?;
+    .map_err(|e| {
+        let hint = match &e {
+            SimulationError::Integration(IntegrationError::TooManySteps { .. }) => {
+                " (raise --max-steps or loosen --rtol/--atol)"
+            }
+            _ => "",
+        };
+        anyhow::Error::new(e).context(format!("the simulation failed{hint}"))
+    })?;
     if let Some(log) = rig_log {
         log.finish()?;
     }
@@ -254,42 +319,48 @@ fn report(args: &SimulateArgs, summary: &Summary) -> Result<()> {
             .with_context(|| format!("cannot write {}", path.display()))?;
     }
     if args.json {
-        println!("{json}");
+        outln!("{json}")?;
     } else {
-        print_summary(summary);
+        print_summary(summary)?;
         if let Some(dir) = &args.out {
-            println!(
+            outln!(
                 "wrote {0}/trajectory.csv and {0}/summary.json",
                 dir.display()
-            );
+            )?;
         }
     }
     Ok(())
 }
 
-fn print_summary(s: &Summary) {
+fn print_summary(s: &Summary) -> Result<()> {
     let c = &s.decided.classification;
     let opt = |v: Option<f64>, unit: &str| v.map_or("-".to_string(), |v| format!("{v:.6} {unit}"));
-    println!(
+    outln!(
         "preset {}  kp = {} A/rad  kd = {} A·s/rad  t_end = {} s",
-        s.preset, s.kp_a_per_rad, s.kd_a_s_per_rad, s.end_s
-    );
-    println!(
+        s.preset,
+        s.kp_a_per_rad,
+        s.kd_a_s_per_rad,
+        s.end_s
+    )?;
+    outln!(
         "class              {} (decided by {})",
         c.class,
         s.decided.decided_by.as_str()
-    );
-    println!("reason             {}", c.reason);
-    println!("amplitude          {}", opt(c.amplitude_rad, "rad"));
-    println!("period             {}", opt(c.period_s, "s"));
-    println!("frequency          {}", opt(c.frequency_hz, "Hz"));
-    println!(
+    )?;
+    outln!("reason             {}", c.reason)?;
+    outln!("amplitude          {}", opt(c.amplitude_rad, "rad"))?;
+    outln!("period             {}", opt(c.period_s, "s"))?;
+    outln!("frequency          {}", opt(c.frequency_hz, "Hz"))?;
+    outln!(
         "growth per period  {}",
         c.growth_per_period
             .map_or("-".into(), |g| format!("{g:.6}"))
-    );
-    println!(
+    )?;
+    outln!(
         "integrator         {} steps, {} rejected, {} right-hand-side evaluations",
-        s.stats.steps, s.stats.rejected_steps, s.stats.rhs_evaluations
-    );
+        s.stats.steps,
+        s.stats.rejected_steps,
+        s.stats.rhs_evaluations
+    )?;
+    Ok(())
 }

@@ -2,15 +2,19 @@
 //! preset, both axes, the run options and the shard — so that a folder is
 //! only ever resumed or merged with the same computation.
 
-use super::table::write_atomically;
+use super::table::{read_limited, write_atomically};
 use anyhow::{bail, Context, Result};
 use mrlc_core::sweep::{Axis, Grid, PointOptions, Shard};
 use mrlc_core::Preset;
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 use std::path::Path;
 
 pub const FILE: &str = "manifest.json";
-const FORMAT: &str = "mrlc-map/1";
+/// `mrlc-map/2`: journal lines carry a CRC-32 (format 1 had none).
+const FORMAT: &str = "mrlc-map/2";
+/// Far above any manifest mrlc writes (a preset and a few options).
+const SIZE_MAX_BYTES: u64 = 1 << 20;
 
 /// One axis: the spec is authoritative (parsed exactly on reading).
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -97,7 +101,7 @@ impl Manifest {
 
     pub fn read(dir: &Path) -> Result<Manifest> {
         let path = dir.join(FILE);
-        let text = std::fs::read_to_string(&path).with_context(|| {
+        let text = read_limited(&path, SIZE_MAX_BYTES)?.with_context(|| {
             format!(
                 "cannot read {} (is {} a map folder?)",
                 path.display(),
@@ -113,6 +117,14 @@ impl Manifest {
                 manifest.format
             );
         }
+        Shard::new(manifest.shard.index, manifest.shard.count).with_context(|| {
+            format!(
+                "{} is damaged: its shard is index {}, count {}",
+                path.display(),
+                manifest.shard.index,
+                manifest.shard.count
+            )
+        })?;
         Ok(manifest)
     }
 
@@ -170,20 +182,61 @@ impl Manifest {
             );
         }
         if self.preset_toml != other.preset_toml {
-            let line = self
-                .preset_toml
-                .lines()
-                .zip(other.preset_toml.lines())
-                .find(|(x, y)| x != y);
-            match line {
-                Some((x, y)) => differ("preset".into(), format!("`{x}`"), format!("`{y}`")),
-                None => differ(
-                    "preset".into(),
-                    format!("{} lines", self.preset_toml.lines().count()),
-                    format!("{} lines", other.preset_toml.lines().count()),
-                ),
+            match (
+                preset_values(&self.preset_toml),
+                preset_values(&other.preset_toml),
+            ) {
+                (Some(x), Some(y)) => {
+                    let keys: std::collections::BTreeSet<&String> =
+                        x.keys().chain(y.keys()).collect();
+                    for key in keys {
+                        let shown =
+                            |v: Option<&toml::Value>| v.map_or("absent".into(), |v| v.to_string());
+                        let (vx, vy) = (x.get(key), y.get(key));
+                        if vx != vy {
+                            differ(format!("preset {key}"), shown(vx), shown(vy));
+                        }
+                    }
+                }
+                // Not TOML on one side: name the first differing line.
+                _ => {
+                    let line = self
+                        .preset_toml
+                        .lines()
+                        .zip(other.preset_toml.lines())
+                        .find(|(x, y)| x != y)
+                        .unwrap_or(("(end)", "(end)"));
+                    differ(
+                        "preset".into(),
+                        format!("`{}`", line.0),
+                        format!("`{}`", line.1),
+                    );
+                }
             }
         }
         out
     }
+}
+
+/// The values of a preset's TOML by dotted key (`controller.kp_a_per_rad`).
+fn preset_values(text: &str) -> Option<BTreeMap<String, toml::Value>> {
+    fn flatten(prefix: &str, table: &toml::Table, out: &mut BTreeMap<String, toml::Value>) {
+        for (key, value) in table {
+            let key = if prefix.is_empty() {
+                key.clone()
+            } else {
+                format!("{prefix}.{key}")
+            };
+            match value {
+                toml::Value::Table(inner) => flatten(&key, inner, out),
+                other => {
+                    out.insert(key, other.clone());
+                }
+            }
+        }
+    }
+    let table: toml::Table = text.parse().ok()?;
+    let mut out = BTreeMap::new();
+    flatten("", &table, &mut out);
+    Some(out)
 }

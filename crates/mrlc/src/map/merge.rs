@@ -3,6 +3,7 @@
 
 use super::journal::{self, Records};
 use super::manifest::{Manifest, ShardRecord};
+use crate::output::outln;
 use anyhow::{bail, Result};
 use mrlc_core::sweep::Shard;
 use std::path::{Path, PathBuf};
@@ -53,23 +54,26 @@ pub fn merge(dirs: &[PathBuf], out: &Path, plot: bool) -> Result<()> {
     let mut records = Records::new();
     for (m, dir) in manifests.iter().zip(dirs) {
         let shard = m.shard();
-        let part = journal::read(dir, &grid, shard)?;
+        let part = journal::read(dir, &grid, shard, m.run.position_bound_rad)?;
         let expected = shard.indices(grid.len()).len();
-        if part.len() < expected {
+        if part.records.len() < expected {
+            let damage = part
+                .damage_note()
+                .map_or(String::new(), |note| format!(", {note}"));
             bail!(
-                "shard {shard} in {} is incomplete: {} of {expected} points; \
+                "shard {shard} in {} is incomplete: {} of {expected} points{damage}; \
                  rerun its `mrlc map` command to finish it",
                 dir.display(),
-                part.len()
+                part.records.len()
             );
         }
-        records.extend(part);
+        records.extend(part.records);
     }
 
     let mut whole = first.clone();
     whole.shard = ShardRecord { index: 0, count: 1 };
-    super::claim(out, &whole)?;
+    let _lock = super::claim(out, &whole)?;
     journal::write_all(out, &grid, &records)?;
-    println!("merged {count} shards into {}", out.display());
+    outln!("merged {count} shards into {}", out.display())?;
     super::finish(out, &grid, Shard::default(), &records, plot)
 }

@@ -2,20 +2,24 @@
 //!
 //! | file | written | content |
 //! |---|---|---|
+//! | `map.lock` | first | the pid of the run holding the folder ([`lock`]) |
 //! | `manifest.json` | first | preset, axes, run options, shard ([`manifest`]) |
 //! | `journal.csv` | as points finish | every finished point ([`journal`]) |
 //! | `map.csv` | when complete | the points in grid order ([`table`]) |
 //! | `summary.json`, `map.png`, `map.svg` | when a whole map is complete | class counts, Hurwitz comparison, figure |
 
 pub mod journal;
+pub mod lock;
 pub mod manifest;
 pub mod merge;
 pub mod progress;
 pub mod summary;
 pub mod table;
 
+use crate::output::outln;
 use anyhow::{bail, Context, Result};
 use journal::{Journal, Records};
+use lock::FolderLock;
 use manifest::Manifest;
 use mrlc_core::sweep::{evaluate, Grid, PointClass, PointOptions, Shard};
 use progress::Progress;
@@ -37,11 +41,13 @@ pub struct Job {
     pub plot: bool,
 }
 
-/// Prepares `dir` for `manifest`: creates it, or checks that the map it
-/// already holds is the same computation.
-pub fn claim(dir: &Path, manifest: &Manifest) -> Result<()> {
+/// Prepares `dir` for `manifest`: creates it and locks it, or checks that
+/// the map it already holds is the same computation. The folder stays
+/// locked while the returned lock lives.
+pub fn claim(dir: &Path, manifest: &Manifest) -> Result<FolderLock> {
     std::fs::create_dir_all(dir)
         .with_context(|| format!("cannot create the output folder {}", dir.display()))?;
+    let lock = FolderLock::acquire(dir)?;
     if dir.join(manifest::FILE).exists() {
         let existing = Manifest::read(dir)?;
         let differences = existing.differences(manifest, false, ("the folder", "this command"));
@@ -63,7 +69,7 @@ pub fn claim(dir: &Path, manifest: &Manifest) -> Result<()> {
     } else {
         manifest.write(dir)?;
     }
-    Ok(())
+    Ok(lock)
 }
 
 struct Shared {
@@ -77,8 +83,13 @@ struct Shared {
 /// complete, writes its table (and for a whole map its summary and figure).
 pub fn run(dir: &Path, job: &Job) -> Result<()> {
     let grid = &job.grid;
-    claim(dir, &Manifest::new(grid, &job.options, job.shard))?;
-    let (journal, mut records) = Journal::open(dir, grid, job.shard)?;
+    let _lock = claim(dir, &Manifest::new(grid, &job.options, job.shard))?;
+    let bound_rad = job.options.simulation.position_bound_rad;
+    let (journal, contents) = Journal::open(dir, grid, job.shard, bound_rad)?;
+    if let Some(note) = contents.damage_note() {
+        eprintln!("map: {note}; their points are computed again");
+    }
+    let mut records = contents.records;
     let wanted = job.shard.indices(grid.len());
     let missing: Vec<usize> = wanted
         .iter()
@@ -137,19 +148,30 @@ pub fn run(dir: &Path, job: &Job) -> Result<()> {
             s.progress.tick();
         },
     )?;
-    let shared = shared.into_inner().unwrap_or_else(|e| e.into_inner());
+    let mut shared = shared.into_inner().unwrap_or_else(|e| e.into_inner());
     shared.progress.finish();
+    if shared.error.is_none() {
+        shared.error = shared.journal.sync().err();
+    }
     if let Some(e) = shared.error {
         return Err(e.context("the journal could not be written; finished points may be lost"));
     }
+    if shared.failures > 0 {
+        eprintln!(
+            "map: {} points failed; one that gave up at the step limit may succeed with a \
+             larger --max-steps, one whose step size collapsed with looser --rtol/--atol \
+             (in another --out folder: both are part of the map's manifest)",
+            shared.failures
+        );
+    }
     records.extend(missing.into_iter().zip(results));
     if records.len() < wanted.len() {
-        println!(
+        outln!(
             "{} of {} points done; run the same command again to compute the remaining {}",
             records.len(),
             wanted.len(),
             wanted.len() - records.len()
-        );
+        )?;
         return Ok(());
     }
     finish(dir, grid, job.shard, &records, job.plot)
@@ -160,21 +182,21 @@ pub fn finish(dir: &Path, grid: &Grid, shard: Shard, records: &Records, plot: bo
     let points: Vec<_> = records.iter().map(|(&i, r)| (i, r)).collect();
     let map_csv = dir.join("map.csv");
     table::write_map(&map_csv, grid, &points)?;
-    println!("wrote {}", map_csv.display());
+    outln!("wrote {}", map_csv.display())?;
     if shard.count > 1 {
-        println!("shard {shard} complete; join the shards with `mrlc map merge DIR... --out DIR`");
+        outln!("shard {shard} complete; join the shards with `mrlc map merge DIR... --out DIR`")?;
         return Ok(());
     }
     let results: Vec<_> = records.values().cloned().collect();
     let summary = summary::summarise(grid, &results);
     let path = dir.join("summary.json");
     table::write_atomically(&path, &(serde_json::to_string_pretty(&summary)? + "\n"))?;
-    summary::print(&summary);
-    println!("wrote {}", path.display());
+    summary::print(&summary)?;
+    outln!("wrote {}", path.display())?;
     if plot {
         let figure = crate::plot::map::MapFigure::new(grid, &results);
         for path in crate::plot::save(&figure, dir, "map", (1100, 760))? {
-            println!("wrote {}", path.display());
+            outln!("wrote {}", path.display())?;
         }
     }
     Ok(())

@@ -2,6 +2,7 @@
 //! gains, the agreement with the exact Hurwitz boundary for both choices of
 //! linear damping (model.md E2).
 
+use crate::output::{out, outln};
 use mrlc_core::analysis::{Damping, LinearModel};
 use mrlc_core::sweep::{compare_with_hurwitz, BoundaryComparison, Grid, PointClass, PointResult};
 use serde::Serialize;
@@ -60,40 +61,41 @@ pub fn summarise(grid: &Grid, results: &[PointResult]) -> MapSummary {
     }
 }
 
-pub fn print(s: &MapSummary) {
-    println!("map {} × {}: {} points", s.x, s.y, s.points);
+pub fn print(s: &MapSummary) -> anyhow::Result<()> {
+    outln!("map {} × {}: {} points", s.x, s.y, s.points)?;
     for c in &s.classes {
         if c.points > 0 {
-            println!("  {:<13} {}", c.class, c.points);
+            outln!("  {:<13} {}", c.class, c.points)?;
         }
     }
     for h in &s.hurwitz {
         let wrong = h.stable_but_oscillating + h.unstable_but_converged;
-        print!(
+        out!(
             "Hurwitz boundary ({} damping): {wrong} of {} classified points on the wrong side ({:.2} %)",
             h.damping,
             h.points_compared,
             100.0 * h.wrong_side_fraction
-        );
+        )?;
         if wrong > 0 {
             let kp = |f: fn(f64, f64) -> f64, init: f64| {
                 h.wrong_side.iter().map(|w| w.kp_a_per_rad).fold(init, f)
             };
-            print!(
+            out!(
                 ": {} oscillating above it, {} converged below it, all within {:.2} kd steps of it, kp {}..{}",
                 h.stable_but_oscillating,
                 h.unstable_but_converged,
                 h.max_kd_steps_from_boundary,
                 kp(f64::min, f64::INFINITY),
                 kp(f64::max, f64::NEG_INFINITY)
-            );
+            )?;
         }
-        println!();
+        outln!()?;
         if h.points_without_verdict > 0 {
-            println!(
+            outln!(
                 "  {} undetermined or failed points left out: {} at kp = 0",
-                h.points_without_verdict, h.without_verdict_at_zero_kp
-            );
+                h.points_without_verdict,
+                h.without_verdict_at_zero_kp
+            )?;
             for (side, region) in [
                 ("stable", &h.without_verdict_stable_side),
                 ("unstable", &h.without_verdict_unstable_side),
@@ -101,15 +103,16 @@ pub fn print(s: &MapSummary) {
                 if let (Some([k0, k1]), Some([s0, s1])) =
                     (region.kp_range_a_per_rad, region.kd_steps_range)
                 {
-                    println!(
+                    outln!(
                         "    {} on the {side} side: kp {k0}..{k1}, {s0:.2} to {s1:.2} kd steps from the boundary",
                         region.points
-                    );
+                    )?;
                 }
             }
         }
     }
     if let Some(note) = &s.hurwitz_note {
-        println!("no Hurwitz comparison: {note}");
+        outln!("no Hurwitz comparison: {note}")?;
     }
+    Ok(())
 }

@@ -6,6 +6,8 @@
 use anyhow::{bail, Context, Result};
 use mrlc_core::decide::DecidedBy;
 use mrlc_core::sweep::{Grid, PointClass, PointResult};
+use std::fs::File;
+use std::io::{Read, Write};
 use std::path::Path;
 
 /// The result columns after the two swept values.
@@ -97,9 +99,64 @@ pub fn write_map(path: &Path, grid: &Grid, points: &[(usize, &PointResult)]) -> 
     write_atomically(path, &text)
 }
 
-/// Writes `text` to `path` through `path.tmp` and a rename.
+/// Writes `text` to `path` through `path.tmp`, an fsync and a rename, so
+/// that neither a kill nor a power cut leaves half a file under `path`.
 pub fn write_atomically(path: &Path, text: &str) -> Result<()> {
     let tmp = path.with_extension("tmp");
-    std::fs::write(&tmp, text).with_context(|| format!("cannot write {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))
+    let write = || -> std::io::Result<()> {
+        let mut file = File::create(&tmp)?;
+        file.write_all(text.as_bytes())?;
+        file.sync_all()
+    };
+    write().with_context(|| format!("cannot write {}", tmp.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))?;
+    sync_folder(path);
+    Ok(())
+}
+
+/// Makes a rename in the folder of `path` durable where the platform can
+/// (opening a folder fails on Windows; the rename is then as durable as the
+/// file system makes it).
+pub fn sync_folder(path: &Path) {
+    if let Some(dir) = path.parent() {
+        if let Ok(dir) = File::open(dir) {
+            let _ = dir.sync_all();
+        }
+    }
+}
+
+/// Reads the text of a file that mrlc wrote, refusing anything else before
+/// reading it whole: a path that is not a regular file (a symlink to
+/// `/dev/zero`, a FIFO) and a file longer than `limit_bytes`. `Ok(None)`
+/// when it does not exist.
+pub fn read_limited(path: &Path, limit_bytes: u64) -> Result<Option<String>> {
+    let not_regular = || {
+        anyhow::anyhow!(
+            "{} is not a regular file; refusing to read it",
+            path.display()
+        )
+    };
+    // Checked before opening: opening a FIFO would block.
+    match std::fs::metadata(path) {
+        Ok(m) if m.is_file() => {}
+        Ok(_) => return Err(not_regular()),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => return Err(e).with_context(|| format!("cannot read {}", path.display())),
+    }
+    let file = File::open(path).with_context(|| format!("cannot read {}", path.display()))?;
+    // Checked again on what was opened, in case the path changed meanwhile.
+    if !file.metadata().is_ok_and(|m| m.is_file()) {
+        return Err(not_regular());
+    }
+    let mut text = String::new();
+    file.take(limit_bytes + 1)
+        .read_to_string(&mut text)
+        .with_context(|| format!("cannot read {} as text", path.display()))?;
+    if text.len() as u64 > limit_bytes {
+        bail!(
+            "{} is longer than {limit_bytes} bytes, more than mrlc writes there; refusing to read it",
+            path.display()
+        );
+    }
+    Ok(Some(text))
 }

@@ -113,6 +113,22 @@ impl Chart {
     }
 }
 
+/// Largest magnitude an axis may reach. Far beyond any physical value here,
+/// and far enough below f64::MAX that the plotting library's tick search
+/// (which steps through the range) always ends.
+const AXIS_LIMIT: f64 = 1e100;
+
+/// Whether an axis over `lo..hi` can be laid out: finite ends within
+/// ±[`AXIS_LIMIT`] and a span wider than rounding at that magnitude.
+fn drawable(lo: f64, hi: f64) -> bool {
+    let magnitude = lo.abs().max(hi.abs());
+    lo.is_finite()
+        && hi.is_finite()
+        && magnitude <= AXIS_LIMIT
+        && hi - lo > 1e-12 * magnitude
+        && hi > lo
+}
+
 /// The chart's coordinates once built.
 type Plot<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
@@ -144,11 +160,15 @@ impl Chart {
     ) -> Result<Plot<'a, DB>> {
         let (x0, x1) = self.fitted(|p| p.0, self.x_range);
         let (y0, y1) = self.fitted(|p| p.1, self.y_range);
-        ensure!(
-            x1 > x0 && y1 > y0,
-            "empty axis range in figure `{}`",
-            self.title
-        );
+        for (axis, lo, hi) in [("x", x0, x1), ("y", y0, y1)] {
+            ensure!(
+                drawable(lo, hi),
+                "cannot draw figure `{}`: its {axis} axis would run from {lo:e} to {hi:e}, \
+                 an empty, non-finite or absurd range (values beyond ±{:e} are not drawn)",
+                self.title,
+                AXIS_LIMIT
+            );
+        }
         let mut chart = ChartBuilder::on(area)
             .caption(&self.title, (FONT_FAMILY, 24))
             .margin(12)
