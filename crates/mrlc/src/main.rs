@@ -32,10 +32,19 @@ fn main() -> ExitCode {
 
 /// The command tree, every command accepting negative numbers as values
 /// (`--t-end -1`), so that the library's range check answers, not clap's
-/// "unexpected argument '-1'".
+/// "unexpected argument '-1'". clap's test for a negative number knows no
+/// signed exponent (`-1e-8`) nor `-inf`, so an option that takes one `f64`
+/// also takes any value starting with `-`: it goes to the number parser,
+/// which names the option if it is not a number.
 fn command() -> clap::Command {
     fn negatives(command: clap::Command) -> clap::Command {
-        let command = command.allow_negative_numbers(true);
+        let command = command.allow_negative_numbers(true).mut_args(|arg| {
+            if arg.get_value_parser().type_id() == std::any::TypeId::of::<f64>() {
+                arg.allow_hyphen_values(true)
+            } else {
+                arg
+            }
+        });
         let names: Vec<String> = command
             .get_subcommands()
             .map(|s| s.get_name().to_string())

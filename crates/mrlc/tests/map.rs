@@ -152,13 +152,21 @@ fn a_folder_of_another_map_is_refused() {
         other_options.contains("run option end_s: 30.0 in the folder, 31.0 in this command"),
         "{other_options}"
     );
-    // A corrupt line in the middle of the journal is not silently dropped.
+    // A corrupt line in the middle of the journal is never trusted: it is
+    // dropped, said so, and its point computed again.
     map(&dir, &[]);
+    let expected = read(&dir.join("map.csv"));
     let journal = dir.join("journal.csv");
     let text = read(&journal).replacen(",converged,", ",convergd,", 1);
     std::fs::write(&journal, text).unwrap();
-    let corrupt = refused(&[&base[..], &["--x", X, "--y", Y]].concat());
-    assert!(corrupt.contains("corrupt"), "{corrupt}");
+    let repaired = map(&dir, &[]);
+    assert!(
+        stderr(&repaired).contains("1 damaged journal line dropped"),
+        "{}",
+        stderr(&repaired)
+    );
+    assert!(stderr(&repaired).contains("11 already in the journal, computing 1"));
+    assert_eq!(read(&dir.join("map.csv")), expected);
 }
 
 #[test]
