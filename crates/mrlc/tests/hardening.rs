@@ -254,6 +254,18 @@ fn plot_refuses_non_finite_and_absurd_values() {
     let large = write("large", &["0,1e200,0,0,0,0,0,0", "0.01,0,0,0,0,0,0,0"]);
     let out = run_within(&["plot", &large], Duration::from_secs(30));
     assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    #[cfg(unix)]
+    {
+        let zero = tmp.path().join("zero");
+        std::fs::create_dir_all(&zero).unwrap();
+        std::os::unix::fs::symlink("/dev/zero", zero.join("trajectory.csv")).unwrap();
+        let out = run_within(&["plot", zero.to_str().unwrap()], Duration::from_secs(30));
+        assert!(
+            stderr(&out).contains("is not a regular file"),
+            "{}",
+            stderr(&out)
+        );
+    }
 }
 
 #[test]

@@ -16,6 +16,13 @@ pub struct PlotArgs {
 /// Reads a `trajectory.csv`, naming the line of any malformed row or
 /// non-finite value (a figure of NaN would be a blank panel).
 pub fn read_trajectory(path: &Path) -> Result<Vec<Sample>> {
+    // A device or FIFO (a symlink to /dev/zero) would be read forever.
+    if std::fs::metadata(path).is_ok_and(|m| !m.is_file()) {
+        bail!(
+            "{} is not a regular file; refusing to read it",
+            path.display()
+        );
+    }
     let mut reader =
         csv::Reader::from_path(path).with_context(|| format!("cannot read {}", path.display()))?;
     let mut samples = Vec::new();
