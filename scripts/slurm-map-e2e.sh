@@ -142,6 +142,7 @@ node_line=$(slurmd -C | grep '^NodeName=' | sed 's/ UpTime=.*//') ||
 node=$(sed 's/^NodeName=\([^ ]*\).*/\1/' <<< "$node_line")
 cpus=$(sed -n 's/.* CPUs=\([0-9]*\).*/\1/p' <<< "$node_line")
 [[ -n $node && -n $cpus ]] || fail "could not read the node name and CPU count from: $node_line"
+mkdir -p "$tmp/spool/$node"
 
 free_port() {
     local port=$1

@@ -23,8 +23,12 @@ fn check(field: &str) {
             again, axis,
             "{field:?} does not round-trip through its spec"
         );
-        let _ = axis.values();
-        let _ = axis.step();
+        // COUNT is capped by `Grid::new` (`MAX_POINTS`), not by the parser:
+        // list the values of small axes only, the ends of any.
+        if axis.count <= 100_000 {
+            let _ = axis.values();
+        }
+        let _ = (axis.value(0), axis.value(axis.count - 1), axis.step());
     }
     if let Ok(shard) = Shard::parse(field) {
         assert_eq!(Shard::parse(&shard.to_string()), Ok(shard));
