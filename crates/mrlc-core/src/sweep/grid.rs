@@ -76,6 +76,11 @@ impl Axis {
         if count == 0 {
             return Err(bad("COUNT must be at least 1".into()));
         }
+        if count > MAX_POINTS {
+            // Found by fuzzing: an axis of 10⁸ values is refused before
+            // anything lists them, not only when the grid is built.
+            return Err(bad(format!("COUNT must be at most {MAX_POINTS}")));
+        }
         if count == 1 && start != stop {
             return Err(bad(format!(
                 "COUNT = 1 needs START = STOP (got {start} and {stop})"
@@ -368,6 +373,7 @@ mod tests {
         assert!(refused("kp=0:x:3").contains("STOP `x`"));
         assert!(refused("kp=0:1:2.5").contains("COUNT `2.5`"));
         assert!(refused("kp=0:1:0").contains("at least 1"));
+        assert!(refused("kd=0:0.05:107777771777").contains("at most"));
         assert!(refused("kp=1:0:5").contains("below STOP"));
         assert!(refused("kp=0:1:1").contains("START = STOP"));
         assert!(refused("kp=0:inf:3").contains("not finite"));
