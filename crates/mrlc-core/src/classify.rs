@@ -107,8 +107,9 @@ impl Default for ClassifierOptions {
 pub struct Classification {
     /// The verdict.
     pub class: Class,
-    /// Half the peak-to-peak of θ over the last full period, rad (0 when
-    /// converged to rest; `None` without oscillation).
+    /// The last full period's amplitude, rad: the mean of two neighbouring
+    /// half-swings, each half the distance between consecutive turning
+    /// points (0 when converged to rest; `None` without oscillation).
     pub amplitude_rad: Option<f64>,
     /// Mean time between maxima over the last periods, s.
     pub period_s: Option<f64>,
