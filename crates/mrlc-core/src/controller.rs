@@ -1,5 +1,6 @@
 //! The PD position controller and its excitations (paper Fig. 7, eq. 9).
 
+use crate::sampled::VelocitySource;
 use serde::{Deserialize, Serialize};
 
 /// PD controller i = kp·(θ_ref − θ_l) + kd·(θ̇_ref − θ̇_l) (+ pulse), optionally
@@ -14,6 +15,21 @@ pub struct PdController {
     /// Largest current magnitude the driver delivers, A; absent = no limit.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub current_limit_a: Option<f64>,
+    /// Ts: the controller's sample period, s; absent: the continuous loop
+    /// of model.md §4 ([`crate::sampled`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sample_period_s: Option<f64>,
+    /// d: computation and transport delay of a sampled controller, s
+    /// (absent: 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub delay_s: Option<f64>,
+    /// Where a sampled controller's velocity comes from. Default: the model.
+    #[serde(default, skip_serializing_if = "VelocitySource::is_model")]
+    pub velocity: VelocitySource,
+    /// f_c: first-order low-pass on a sampled controller's velocity, Hz
+    /// (absent: none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocity_filter_hz: Option<f64>,
 }
 
 /// A position reference step: θ_ref = 0 before `time_s`, `position_rad` from

@@ -45,6 +45,7 @@ pub mod orbit;
 pub mod preset;
 pub mod quadrature;
 pub mod roots;
+pub mod sampled;
 pub mod simulate;
 pub mod sweep;
 pub mod validate;

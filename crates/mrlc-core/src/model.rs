@@ -18,6 +18,7 @@ use crate::actuator::{Actuator, PairTorque};
 use crate::controller::{Excitation, PdController};
 use crate::magnetic::MagneticCircuit;
 use crate::ode::OdeSystem;
+use crate::sampled::SampledLoop;
 use crate::validate::{non_negative, OutOfRange};
 
 /// Index of each state component.
@@ -52,6 +53,7 @@ pub struct Model {
     inertia_kg_m2: f64,
     viscous_friction_n_m_s: f64,
     controller: PdController,
+    sampled: Option<SampledLoop>,
 }
 
 /// Every signal of the loop at one instant.
@@ -71,6 +73,7 @@ impl Model {
         inertia_kg_m2: f64,
         viscous_friction_n_m_s: f64,
         controller: PdController,
+        sampled: Option<SampledLoop>,
     ) -> Self {
         Model {
             actuator,
@@ -78,7 +81,14 @@ impl Model {
             inertia_kg_m2,
             viscous_friction_n_m_s,
             controller,
+            sampled,
         }
+    }
+
+    /// The rig's sampled loop (model.md §11), if the controller is sampled;
+    /// `None`: the continuous loop of §4.
+    pub fn sampled(&self) -> Option<&SampledLoop> {
+        self.sampled.as_ref()
     }
 
     /// The clutch pair.

@@ -8,6 +8,7 @@ use crate::controller::PdController;
 use crate::fluid::{FluidModel, YieldStressLaw};
 use crate::magnetic::MagneticCircuit;
 use crate::model::Model;
+use crate::sampled::{Driver, Encoder, SampledLoop};
 use crate::validate::{check, non_negative, positive, OutOfRange};
 use serde::{Deserialize, Serialize};
 
@@ -101,6 +102,12 @@ pub struct Preset {
     pub motor: Motor,
     /// PD gains and current limits (eq. 8).
     pub controller: PdController,
+    /// The position encoder of a sampled loop (absent: exact position).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub encoder: Option<Encoder>,
+    /// The current driver of a sampled loop (absent: instantaneous).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub driver: Option<Driver>,
 }
 
 /// Why a preset was refused.
@@ -277,6 +284,7 @@ impl Preset {
         if let Some(limit) = k.current_limit_a {
             positive("controller.current_limit_a", limit, "A")?;
         }
+        self.sampled_loop()?;
         Ok(())
     }
 
@@ -304,6 +312,19 @@ impl Preset {
             .map_err(|e: toml::de::Error| PresetError::Parse(e.to_string()))
     }
 
+    /// The sampled loop of this preset, if its controller is sampled.
+    pub fn sampled_loop(&self) -> Result<Option<SampledLoop>, PresetError> {
+        let k = &self.controller;
+        Ok(SampledLoop::from_parts(
+            k.sample_period_s,
+            k.delay_s,
+            k.velocity,
+            k.velocity_filter_hz,
+            self.encoder,
+            self.driver,
+        )?)
+    }
+
     /// The closed-loop model of this preset.
     pub fn model(&self) -> Result<Model, PresetError> {
         self.validate()?;
@@ -317,6 +338,7 @@ impl Preset {
             self.link.shaft_inertia_kg_m2 + self.link.link_inertia_kg_m2,
             self.link.viscous_friction_n_m_s,
             self.controller,
+            self.sampled_loop()?,
         ))
     }
 }
@@ -474,6 +496,12 @@ mod tests {
         let optional = [
             "fluid.yield_stress.saturation_pa",
             "controller.current_limit_a",
+            "controller.sample_period_s",
+            "controller.delay_s",
+            "controller.velocity",
+            "controller.velocity_filter_hz",
+            "encoder.counts_per_rev",
+            "driver.bandwidth_hz",
         ];
         let in_file: Vec<String> = annotated_values(PAPER_TOML)
             .into_iter()
