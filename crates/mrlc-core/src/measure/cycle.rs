@@ -3,39 +3,50 @@
 //!
 //! The log may be quantised by an encoder, noisy, slowly drifting, unevenly
 //! sampled, and may start with a transient (the paper's 100 mA pulse, or the
-//! approach to the cycle). The estimator, in order (`docs/measurement.md`):
+//! approach to the cycle). Its cycles need not be sinusoidal: the rig's are
+//! close to trapezoids (velocity clipped near the motor speed), and any
+//! shape with one maximum and one minimum per period is measured. The
+//! estimator, in order (`docs/measurement.md` §2):
 //!
-//! 1. **Centre line.** A first guess is the median of the log's second half;
-//!    a rough period from its crossings then sets a running mean over exactly
-//!    one period, which removes the oscillation (every harmonic) and keeps any
-//!    slow drift. This is refined once with the better period.
+//! 1. **Centre line.** A first guess is the mid-range of the log's second
+//!    half; a rough period from its crossings then sets a running mean over
+//!    exactly one period, which removes the oscillation (every harmonic) and
+//!    keeps any slow drift. This is refined once with the better period.
 //! 2. **Crossings.** A Schmitt trigger with a band of ±`hysteresis_fraction`
 //!    of the half-range finds each passage of the detrended position through
 //!    zero, immune to chatter from noise and encoder steps; the crossing time
-//!    is where a least-squares line through every sample inside the band
-//!    meets zero, so it averages quantisation and noise and needs no even
-//!    sampling.
+//!    comes from a least-squares line through the samples near the zero
+//!    ([`events`](super::events)), so a dwell inside the band cannot move it.
 //! 3. **Cycles.** Each pair of upward crossings is a cycle; its amplitude is
-//!    half its peak-to-peak, each peak from a least-squares parabola over
-//!    ±`peak_window_fraction` of a period around the extreme sample.
+//!    half its peak-to-peak, each extreme the sampled one or the vertex of a
+//!    least-squares parabola over ±`peak_window_fraction` of a period,
+//!    whichever has the finer resolution (the parabola only wins on a smooth
+//!    peak in noise; a corner or a flat top keeps its sample).
 //! 4. **Transient.** Walking back from the last cycle, cycles are kept while
 //!    period and amplitude stay near the medians of the final cycles (within
 //!    five times those cycles' own robust scatter, clamped to
 //!    [`steady_floor`, `steady_tolerance`]); the first that does not marks
-//!    the transient's end.
+//!    the transient's end. With fewer than `min_cycles` such cycles the log
+//!    is a trend: the cycles whose period alone is steady (at least the last
+//!    `min_cycles`) are used, and a log-linear fit of their amplitudes gives
+//!    the growth per period and the class, [`CycleClass::Decaying`] or
+//!    [`CycleClass::Growing`] (or [`CycleClass::LimitCycle`] if the fitted
+//!    growth is within two standard errors of 1).
 //! 5. **Estimates.** The period is the common slope of a least-squares line
-//!    through the up- and down-crossing times of the steady cycles against
+//!    through the up- and down-crossing times of the used cycles against
 //!    their index (separate intercepts); its standard error, from the
 //!    residuals, is the stated uncertainty. The amplitude is the mean over
-//!    the steady cycles, its uncertainty the standard error of that mean.
+//!    the used cycles (a limit cycle) or the fit at the last cycle (a
+//!    trend). Its uncertainty adds in quadrature the statistical error, the
+//!    mean resolution of the cycles' extremes, and any disagreement between
+//!    a refined and the sampled extremes beyond their resolutions.
 //!
-//! The uncertainties are statistical (one standard deviation) and do not
-//! include systematic errors of the logger (a wrong clock, a miscounted
-//! encoder resolution).
+//! The uncertainties do not include systematic errors of the logger (a
+//! wrong clock, a miscounted encoder resolution).
 
+use super::events::{crossings, cycle_extremes};
 use super::signal::{
-    common_slope, common_slope_xy, mean_and_std, quantile, quantiles, refined_extreme,
-    zero_of_line, RunningMean,
+    common_slope, mean_and_std, noise_floor, quantile, quantiles, Line, RunningMean,
 };
 use crate::validate::{at_least, check, finite, open_unit, positive, OutOfRange};
 use serde::{Deserialize, Serialize};
@@ -86,40 +97,83 @@ pub struct CycleRecord {
     pub period_s: f64,
     /// Half the peak-to-peak of the detrended position, rad.
     pub amplitude_rad: f64,
-    /// Whether the cycle belongs to the steady part used for the estimates.
+    /// Resolution of that amplitude (the mean of its two extremes'), rad.
+    pub amplitude_resolution_rad: f64,
+    /// Half the peak-to-peak of the sampled extremes alone, rad.
+    pub amplitude_sampled_rad: f64,
+    /// Whether the cycle belongs to the part used for the estimates.
     pub steady: bool,
 }
 
-/// The measured limit cycle.
+/// What the amplitude does over the used cycles.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, strum::IntoStaticStr)]
+#[serde(rename_all = "snake_case")]
+#[strum(serialize_all = "snake_case")]
+pub enum CycleClass {
+    /// A settled cycle: amplitude and period steady (`limit_cycle`).
+    LimitCycle,
+    /// The amplitude shrinks from period to period (`decaying`).
+    Decaying,
+    /// The amplitude grows from period to period (`growing`).
+    Growing,
+}
+
+impl CycleClass {
+    /// The serialised name.
+    pub fn as_str(&self) -> &'static str {
+        self.into()
+    }
+}
+
+/// The measured limit cycle, or the trend of a log that has none yet.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CycleMeasurement {
-    /// Mean frequency over the steady cycles, Hz.
+    /// What the amplitude does over the used cycles.
+    pub class: CycleClass,
+    /// Mean frequency over the used cycles, Hz.
     pub frequency_hz: f64,
     /// One standard error of the frequency, Hz.
     pub frequency_std_hz: f64,
-    /// Mean period over the steady cycles, s.
+    /// Mean period over the used cycles, s.
     pub period_s: f64,
     /// One standard error of the period, s.
     pub period_std_s: f64,
-    /// Mean half peak-to-peak over the steady cycles, rad.
+    /// The amplitude (half peak-to-peak), rad: the mean over the used cycles
+    /// of a limit cycle; the fitted value at the last cycle of a trend.
     pub amplitude_rad: f64,
-    /// Standard error of that mean, rad.
+    /// Its uncertainty (one σ), rad: √(statistical² + resolution² +
+    /// disagreement²), see `docs/measurement.md` §2.
     pub amplitude_std_rad: f64,
-    /// Amplitude ratio per period over the steady cycles (1 for a settled cycle).
+    /// Standard deviation of the per-cycle amplitudes about the mean (limit
+    /// cycle) or about the exponential fit (trend), rad.
+    pub amplitude_spread_rad: f64,
+    /// Mean resolution of the used cycles' amplitudes, rad.
+    pub amplitude_resolution_rad: f64,
+    /// The same estimate from the sampled extremes alone, rad.
+    pub amplitude_sampled_rad: f64,
+    /// Fraction of the used cycles' extremes taken from a parabola's vertex
+    /// rather than the sample (0 to 1).
+    pub refined_extreme_fraction: f64,
+    /// Noise floor of the log (noise or quantisation, one σ), rad.
+    pub noise_rad: f64,
+    /// Amplitude ratio per period over the used cycles, from a least-squares
+    /// line through ln A against the cycle index (1 for a settled cycle).
     pub growth_per_period: f64,
-    /// Mean of the centre line over the steady cycles, rad.
+    /// One standard error of that ratio.
+    pub growth_per_period_std: f64,
+    /// Mean of the centre line over the used cycles, rad.
     pub centre_rad: f64,
-    /// Slope of the centre line over the steady cycles, rad/s.
+    /// Slope of the centre line over the used cycles, rad/s.
     pub drift_rad_s: f64,
     /// RMS residual of the crossing times about the fitted period, s.
     pub crossing_jitter_s: f64,
-    /// Start and end of the steady part, s.
+    /// Start of the used part, s.
     pub steady_from_s: f64,
-    /// End of the steady part, s.
+    /// End of the used part, s.
     pub steady_to_s: f64,
-    /// Number of steady cycles the estimates use.
+    /// Number of cycles the estimates use.
     pub cycles_used: usize,
-    /// Number of full cycles detected (steady or not).
+    /// Number of full cycles detected (used or not).
     pub cycles_detected: usize,
     /// Every detected cycle, in time order.
     pub cycles: Vec<CycleRecord>,
@@ -170,17 +224,13 @@ pub enum MeasureError {
         /// Why, in one sentence.
         reason: String,
     },
-    #[error("{found} cycles found, {steady} of them steady; at least {needed} steady cycles are needed (the last cycle's amplitude changed by {last_change_percent:+.2} % from the one before; log longer, or loosen the steady tolerance)")]
-    /// Too few steady cycles to measure.
+    #[error("{found} full cycles found; at least {needed} are needed (log longer)")]
+    /// Too few full cycles to measure.
     TooFewCycles {
         /// Full cycles found.
         found: usize,
-        /// Of which steady.
-        steady: usize,
-        /// Steady cycles needed (`min_cycles`).
+        /// Cycles needed (`min_cycles`).
         needed: usize,
-        /// 100·(A_last/A_before − 1); 0 with fewer than two cycles.
-        last_change_percent: f64,
     },
     #[error(transparent)]
     /// An option is out of range.
@@ -273,30 +323,20 @@ pub fn measure_cycle(
     validate_samples(time_s, position_rad)?;
     let (t, x) = analysed_window(time_s, position_rad, options)?;
     let mean = RunningMean::new(t, x);
-    let Detrended {
-        y,
-        ups,
-        downs,
-        period_s: period,
-    } = detrend(t, x, &mean, options)?;
-    let half_window = options.peak_window_fraction * period;
-    let cycles: Vec<CycleRecord> = ups
-        .windows(2)
-        .map(|w| CycleRecord {
-            start_s: w[0],
-            period_s: w[1] - w[0],
-            amplitude_rad: 0.5 * peak_to_peak(t, &y, w[0], w[1], half_window),
-            steady: false,
-        })
-        .collect();
-    let (cycles, steady) = mark_steady(cycles, options)?;
+    let detrended = detrend(t, x, &mean, options)?;
+    let noise_rad = noise_floor(t, x, &detrended.y);
+    let mut cycles = measure_cycles(t, &detrended, noise_rad, options);
+    let Selection { used, class } = select(&cycles, options)?;
     let found = cycles.len();
-    let used = &cycles[found - steady..];
-    let steady_from_s = used[0].start_s;
+    for c in &mut cycles[found - used.len()..] {
+        c.record.steady = true;
+    }
+    let Detrended { ups, downs, .. } = detrended;
+    let steady_from_s = used[0].record.start_s;
     let steady_to_s = ups[ups.len() - 1];
 
-    // Common slope through the up- and down-crossings of the steady part.
-    let ups_used = &ups[ups.len() - steady - 1..];
+    // Common slope through the up- and down-crossings of the used part.
+    let ups_used = &ups[ups.len() - used.len() - 1..];
     let downs_used: Vec<f64> = downs
         .iter()
         .copied()
@@ -304,30 +344,218 @@ pub fn measure_cycle(
         .collect();
     let fit = common_slope(&[ups_used, &downs_used]);
     let period_s = fit.slope;
-    let amplitudes: Vec<f64> = used.iter().map(|c| c.amplitude_rad).collect();
-    let (amplitude_rad, amplitude_spread) = mean_and_std(&amplitudes);
-    let growth_per_period =
-        (amplitudes[steady - 1] / amplitudes[0]).powf(1.0 / (steady - 1) as f64);
+    let amplitude = amplitude_estimate(&used, class);
     let centres: Vec<f64> = ups_used.iter().map(|&u| mean.over(u, period_s)).collect();
-    let centre_fit = common_slope_xy(ups_used, &centres);
+    let drift_rad_s = Line::fit(ups_used, &centres).map_or(0.0, |l| l.slope);
 
     Ok(CycleMeasurement {
+        class,
         frequency_hz: 1.0 / period_s,
         frequency_std_hz: fit.slope_std / (period_s * period_s),
         period_s,
         period_std_s: fit.slope_std,
-        amplitude_rad,
-        amplitude_std_rad: amplitude_spread / (steady as f64).sqrt(),
-        growth_per_period,
+        amplitude_rad: amplitude.amplitude_rad,
+        amplitude_std_rad: amplitude.std_rad,
+        amplitude_spread_rad: amplitude.spread_rad,
+        amplitude_resolution_rad: amplitude.resolution_rad,
+        amplitude_sampled_rad: amplitude.sampled_rad,
+        refined_extreme_fraction: used.iter().map(|c| c.refined_extremes).sum::<usize>() as f64
+            / (2 * used.len()) as f64,
+        noise_rad,
+        growth_per_period: amplitude.growth.value,
+        growth_per_period_std: amplitude.growth.std,
         centre_rad: mean_and_std(&centres).0,
-        drift_rad_s: centre_fit,
+        drift_rad_s,
         crossing_jitter_s: fit.residual_rms,
         steady_from_s,
         steady_to_s,
-        cycles_used: steady,
+        cycles_used: used.len(),
         cycles_detected: found,
-        cycles,
+        cycles: cycles.into_iter().map(|c| c.record).collect(),
     })
+}
+
+/// A cycle with what the estimates need beyond its record.
+#[derive(Debug, Clone, Copy)]
+struct Cycle {
+    record: CycleRecord,
+    /// Resolution of the sampled extremes' amplitude, rad.
+    sampled_resolution_rad: f64,
+    /// How many of its two extremes are a parabola's vertex.
+    refined_extremes: usize,
+}
+
+impl Cycle {
+    /// How far the amplitude and the sampled one disagree beyond their
+    /// resolutions, rad (0 when they agree, or when no extreme is refined).
+    fn disagreement_rad(&self) -> f64 {
+        let r = &self.record;
+        ((r.amplitude_rad - r.amplitude_sampled_rad).abs()
+            - (r.amplitude_resolution_rad + self.sampled_resolution_rad))
+            .max(0.0)
+    }
+}
+
+/// Every full cycle between consecutive upward crossings.
+fn measure_cycles(
+    t: &[f64],
+    detrended: &Detrended,
+    noise_rad: f64,
+    options: &CycleOptions,
+) -> Vec<Cycle> {
+    let half_window = options.peak_window_fraction * detrended.period_s;
+    detrended
+        .ups
+        .windows(2)
+        .filter_map(|w| {
+            let (high, low) = cycle_extremes(t, &detrended.y, w[0], w[1], half_window, noise_rad)?;
+            Some(Cycle {
+                record: CycleRecord {
+                    start_s: w[0],
+                    period_s: w[1] - w[0],
+                    amplitude_rad: 0.5 * (high.value - low.value),
+                    amplitude_resolution_rad: 0.5 * (high.resolution + low.resolution),
+                    amplitude_sampled_rad: 0.5 * (high.sampled - low.sampled),
+                    steady: false,
+                },
+                sampled_resolution_rad: 0.5 * (high.sampled_resolution + low.sampled_resolution),
+                refined_extremes: usize::from(high.refined) + usize::from(low.refined),
+            })
+        })
+        .collect()
+}
+
+/// The cycles the estimates use (a suffix of the log's) and their class.
+struct Selection {
+    used: Vec<Cycle>,
+    class: CycleClass,
+}
+
+/// The steady suffix if it has `min_cycles`; else the trend's: the suffix
+/// whose period alone is steady, at least `min_cycles` long, classed by its
+/// growth (module docs, step 4). Refused with fewer than `min_cycles` cycles.
+fn select(cycles: &[Cycle], options: &CycleOptions) -> Result<Selection, MeasureError> {
+    let found = cycles.len();
+    if found < options.min_cycles {
+        return Err(MeasureError::TooFewCycles {
+            found,
+            needed: options.min_cycles,
+        });
+    }
+    let records: Vec<CycleRecord> = cycles.iter().map(|c| c.record).collect();
+    let steady = steady_suffix(&records, options, true);
+    if steady >= options.min_cycles {
+        return Ok(Selection {
+            used: cycles[found - steady..].to_vec(),
+            class: CycleClass::LimitCycle,
+        });
+    }
+    let trend = steady_suffix(&records, options, false).max(options.min_cycles);
+    let used = cycles[found - trend..].to_vec();
+    let growth = growth_fit(&used);
+    let class = if (growth.log_slope).abs() <= 2.0 * growth.log_slope_std {
+        CycleClass::LimitCycle
+    } else if growth.log_slope < 0.0 {
+        CycleClass::Decaying
+    } else {
+        CycleClass::Growing
+    };
+    Ok(Selection { used, class })
+}
+
+/// A value with its standard error.
+#[derive(Debug, Clone, Copy)]
+struct Estimate {
+    value: f64,
+    std: f64,
+}
+
+/// The least-squares line through ln A against the cycle index.
+struct GrowthFit {
+    line: Option<Line>,
+    log_slope: f64,
+    log_slope_std: f64,
+}
+
+fn growth_fit(used: &[Cycle]) -> GrowthFit {
+    let index: Vec<f64> = (0..used.len()).map(|k| k as f64).collect();
+    let log_amplitude: Vec<f64> = used
+        .iter()
+        .map(|c| c.record.amplitude_rad.max(f64::MIN_POSITIVE).ln())
+        .collect();
+    let line = Line::fit(&index, &log_amplitude);
+    GrowthFit {
+        line,
+        log_slope: line.map_or(0.0, |l| l.slope),
+        log_slope_std: line.map_or(0.0, |l| l.slope_std),
+    }
+}
+
+/// The amplitude estimates of the used cycles.
+struct Amplitude {
+    amplitude_rad: f64,
+    std_rad: f64,
+    spread_rad: f64,
+    resolution_rad: f64,
+    sampled_rad: f64,
+    growth: Estimate,
+}
+
+/// The amplitude (mean, or the exponential fit at the last cycle of a
+/// trend) and its uncertainty √(statistical² + resolution² + disagreement²),
+/// each term as `docs/measurement.md` §2 defines it.
+fn amplitude_estimate(used: &[Cycle], class: CycleClass) -> Amplitude {
+    let n = used.len();
+    let amplitudes: Vec<f64> = used.iter().map(|c| c.record.amplitude_rad).collect();
+    let sampled: Vec<f64> = used
+        .iter()
+        .map(|c| c.record.amplitude_sampled_rad)
+        .collect();
+    let mean_of = |f: &dyn Fn(&Cycle) -> f64| used.iter().map(f).sum::<f64>() / n as f64;
+    let resolution_rad = mean_of(&|c| c.record.amplitude_resolution_rad);
+    let disagreement_rad = mean_of(&|c| c.disagreement_rad());
+    let growth = growth_fit(used);
+    let growth_estimate = Estimate {
+        value: growth.log_slope.exp(),
+        std: growth.log_slope.exp() * growth.log_slope_std,
+    };
+    let (amplitude_rad, statistical_rad, spread_rad, sampled_rad) = match (class, growth.line) {
+        (CycleClass::Decaying | CycleClass::Growing, Some(line)) => {
+            let last = (n - 1) as f64;
+            let a = line.at(last).exp();
+            let sampled_line = Line::fit(
+                &(0..n).map(|k| k as f64).collect::<Vec<_>>(),
+                &sampled
+                    .iter()
+                    .map(|v| v.max(f64::MIN_POSITIVE).ln())
+                    .collect::<Vec<_>>(),
+            );
+            (
+                a,
+                a * line.std_at(last, n),
+                a * line.residual_std,
+                sampled_line.map_or(sampled[n - 1], |l| l.at(last).exp()),
+            )
+        }
+        _ => {
+            let (mean, spread) = mean_and_std(&amplitudes);
+            (
+                mean,
+                spread / (n as f64).sqrt(),
+                spread,
+                mean_and_std(&sampled).0,
+            )
+        }
+    };
+    Amplitude {
+        amplitude_rad,
+        std_rad: (statistical_rad.powi(2) + resolution_rad.powi(2) + disagreement_rad.powi(2))
+            .sqrt(),
+        spread_rad,
+        resolution_rad,
+        sampled_rad,
+        growth: growth_estimate,
+    }
 }
 
 /// The samples from `skip_before_s` on; refused when too few remain.
@@ -361,7 +589,7 @@ struct Detrended {
     period_s: f64,
 }
 
-/// Three passes: a constant centre from the second half (where the cycle
+/// Three passes: a constant centre (the mid-range) from the second half (where the cycle
 /// lives) gives a first period; then twice a running mean over one period
 /// as the centre line.
 fn detrend(
@@ -371,8 +599,10 @@ fn detrend(
     options: &CycleOptions,
 ) -> Result<Detrended, MeasureError> {
     let tail = &x[x.len() / 2..];
-    let [centre, high, low] = quantiles(tail, [0.5, 0.98, 0.02]);
-    let half_range = 0.5 * (high - low);
+    // The mid-range, not the median: a square or dwelling wave spends most
+    // of its time at its levels, where the median sits.
+    let [high, low] = quantiles(tail, [0.98, 0.02]);
+    let (centre, half_range) = (0.5 * (high + low), 0.5 * (high - low));
     if half_range <= 0.0 {
         return Err(MeasureError::NoOscillation {
             reason: "the position is constant over the second half of the log".into(),
@@ -409,63 +639,6 @@ fn detrend(
     })
 }
 
-/// Marks the steady suffix of `cycles` and returns its length; refused when
-/// it is shorter than `min_cycles`.
-fn mark_steady(
-    mut cycles: Vec<CycleRecord>,
-    options: &CycleOptions,
-) -> Result<(Vec<CycleRecord>, usize), MeasureError> {
-    let steady = steady_suffix(&cycles, options);
-    let found = cycles.len();
-    if steady < options.min_cycles {
-        let last_change_percent = match cycles.as_slice() {
-            [.., before, last] => 100.0 * (last.amplitude_rad / before.amplitude_rad - 1.0),
-            _ => 0.0,
-        };
-        return Err(MeasureError::TooFewCycles {
-            found,
-            steady,
-            needed: options.min_cycles,
-            last_change_percent,
-        });
-    }
-    for c in &mut cycles[found - steady..] {
-        c.steady = true;
-    }
-    Ok((cycles, steady))
-}
-
-/// Upward and downward zero crossings of `y` through a Schmitt trigger of
-/// half-band `band`, each timed by a least-squares line through the samples
-/// inside the band.
-fn crossings(t: &[f64], y: &[f64], band: f64) -> (Vec<f64>, Vec<f64>) {
-    let mut ups = Vec::new();
-    let mut downs = Vec::new();
-    // +1: last seen above the band, -1: below, 0: not yet outside it.
-    let mut side = 0i8;
-    let mut last_outside = 0usize;
-    for (i, &v) in y.iter().enumerate() {
-        if v >= band {
-            if side == -1 {
-                if let Some(c) = zero_of_line(&t[last_outside..=i], &y[last_outside..=i]) {
-                    ups.push(c);
-                }
-            }
-            side = 1;
-            last_outside = i;
-        } else if v <= -band {
-            if side == 1 {
-                if let Some(c) = zero_of_line(&t[last_outside..=i], &y[last_outside..=i]) {
-                    downs.push(c);
-                }
-            }
-            side = -1;
-            last_outside = i;
-        }
-    }
-    (ups, downs)
-}
-
 /// Median spacing of the last upward crossings (up to 8 cycles), if there are
 /// at least two cycles.
 fn recent_period(ups: &[f64]) -> Option<f64> {
@@ -479,26 +652,9 @@ fn recent_period(ups: &[f64]) -> Option<f64> {
     Some(quantile(&spacings, 0.5))
 }
 
-/// Peak-to-peak of `y` on [from, to), each extreme refined by a parabola.
-fn peak_to_peak(t: &[f64], y: &[f64], from: f64, to: f64, half_window: f64) -> f64 {
-    let (i0, i1) = (
-        t.partition_point(|&v| v < from),
-        t.partition_point(|&v| v < to),
-    );
-    let (mut imax, mut imin) = (i0, i0);
-    for i in i0..i1 {
-        if y[i] > y[imax] {
-            imax = i;
-        }
-        if y[i] < y[imin] {
-            imin = i;
-        }
-    }
-    refined_extreme(t, y, imax, half_window) - refined_extreme(t, y, imin, half_window)
-}
-
-/// How many of the last cycles are steady (see the module docs, step 4).
-fn steady_suffix(cycles: &[CycleRecord], options: &CycleOptions) -> usize {
+/// How many of the last cycles are steady (see the module docs, step 4): in
+/// period, and in amplitude too when `amplitude`.
+fn steady_suffix(cycles: &[CycleRecord], options: &CycleOptions, amplitude: bool) -> usize {
     let reference = &cycles[cycles.len().saturating_sub(2 * options.min_cycles)..];
     if reference.is_empty() {
         return 0;
@@ -512,7 +668,7 @@ fn steady_suffix(cycles: &[CycleRecord], options: &CycleOptions) -> usize {
         .rev()
         .take_while(|c| {
             (c.period_s / p_ref - 1.0).abs() <= p_tol
-                && (c.amplitude_rad / a_ref - 1.0).abs() <= a_tol
+                && (!amplitude || (c.amplitude_rad / a_ref - 1.0).abs() <= a_tol)
         })
         .count()
 }

@@ -7,10 +7,13 @@
 //! `docs/measurement.md` explains the estimators and their uncertainties.
 
 pub mod cycle;
+mod events;
 pub mod fig13;
 pub mod identify;
 mod signal;
 
-pub use cycle::{measure_cycle, CycleMeasurement, CycleOptions, MeasureError};
+pub use cycle::{
+    measure_cycle, CycleClass, CycleMeasurement, CycleOptions, CycleRecord, MeasureError,
+};
 pub use fig13::{paper_fig13, Fig13Comparison, FIG13_POINTS, TABLE1_LAMBDA_PER_S};
 pub use identify::{identify, Identification, IdentifyError, IdentifyOptions, MeasuredPoint};

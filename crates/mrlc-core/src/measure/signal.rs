@@ -1,30 +1,102 @@
 //! Small least-squares and signal helpers of the cycle estimator: a line's
 //! zero, a parabola's vertex, a slope shared by several event series, a
-//! running mean over uneven samples, quantiles.
+//! running mean over uneven samples, quantiles, the noise floor of a log.
 
-/// Where the least-squares line through (t, y) crosses zero, if it is not flat.
-pub(crate) fn zero_of_line(t: &[f64], y: &[f64]) -> Option<f64> {
-    let n = t.len() as f64;
-    let t_mean = t.iter().sum::<f64>() / n;
-    let y_mean = y.iter().sum::<f64>() / n;
-    let (mut sty, mut stt) = (0.0, 0.0);
-    for (&ti, &yi) in t.iter().zip(y) {
-        sty += (ti - t_mean) * (yi - y_mean);
-        stt += (ti - t_mean) * (ti - t_mean);
-    }
-    let slope = sty / stt;
-    (stt > 0.0 && slope != 0.0 && slope.is_finite()).then(|| t_mean - y_mean / slope)
+/// A least-squares straight line y ≈ y_mean + slope·(x − x_mean).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Line {
+    pub x_mean: f64,
+    pub y_mean: f64,
+    pub slope: f64,
+    /// Standard error of the slope (0 with two points).
+    pub slope_std: f64,
+    /// Standard deviation of the residuals (n − 2 degrees of freedom; 0 with two points).
+    pub residual_std: f64,
+    /// Σ(x − x_mean)².
+    pub sxx: f64,
 }
 
-/// The vertex of a least-squares parabola through the samples within
-/// `half_window` of sample `i`; the sample itself when the fit is unusable
-/// (too few samples, or a vertex outside the window).
-pub(crate) fn refined_extreme(t: &[f64], y: &[f64], i: usize, half_window: f64) -> f64 {
+impl Line {
+    /// The line through (x, y); `None` with fewer than two points or all x equal.
+    pub(crate) fn fit(x: &[f64], y: &[f64]) -> Option<Line> {
+        let n = x.len();
+        if n < 2 {
+            return None;
+        }
+        let x_mean = x.iter().sum::<f64>() / n as f64;
+        let y_mean = y.iter().sum::<f64>() / n as f64;
+        let (mut sxy, mut sxx) = (0.0, 0.0);
+        for (&a, &b) in x.iter().zip(y) {
+            sxy += (a - x_mean) * (b - y_mean);
+            sxx += (a - x_mean) * (a - x_mean);
+        }
+        let slope = sxy / sxx;
+        if !(sxx > 0.0 && slope.is_finite()) {
+            return None;
+        }
+        let rss: f64 = x
+            .iter()
+            .zip(y)
+            .map(|(&a, &b)| (b - y_mean - slope * (a - x_mean)).powi(2))
+            .sum();
+        let residual_std = if n > 2 {
+            (rss / (n - 2) as f64).sqrt()
+        } else {
+            0.0
+        };
+        Some(Line {
+            x_mean,
+            y_mean,
+            slope,
+            slope_std: residual_std / sxx.sqrt(),
+            residual_std,
+            sxx,
+        })
+    }
+
+    /// The value at `x`.
+    pub(crate) fn at(&self, x: f64) -> f64 {
+        self.y_mean + self.slope * (x - self.x_mean)
+    }
+
+    /// Standard error of the fitted value at `x`.
+    pub(crate) fn std_at(&self, x: f64, n: usize) -> f64 {
+        self.residual_std * (1.0 / n as f64 + (x - self.x_mean).powi(2) / self.sxx).sqrt()
+    }
+
+    /// Where the line crosses zero, if it is not flat.
+    pub(crate) fn zero(&self) -> Option<f64> {
+        let z = self.x_mean - self.y_mean / self.slope;
+        (self.slope != 0.0 && z.is_finite()).then_some(z)
+    }
+}
+
+/// A least-squares parabola through the samples around an extreme.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct ParabolaPeak {
+    /// The vertex value, rad.
+    pub value: f64,
+    /// RMS residual of the samples about the parabola, rad.
+    pub residual_rms: f64,
+    /// Samples in the fit.
+    pub samples: usize,
+}
+
+/// The least-squares parabola through the samples within `half_window` of
+/// sample `i`, if it has a vertex of the asked kind (a maximum when
+/// `maximum`) inside the window and at least five samples.
+pub(crate) fn parabola_peak(
+    t: &[f64],
+    y: &[f64],
+    i: usize,
+    half_window: f64,
+    maximum: bool,
+) -> Option<ParabolaPeak> {
     let centre = t[i];
     let lo = t.partition_point(|&v| v < centre - half_window);
     let hi = t.partition_point(|&v| v <= centre + half_window);
     if hi - lo < 5 {
-        return y[i];
+        return None;
     }
     // Normal equations of y ≈ c0 + c1·u + c2·u², u scaled to [-1, 1].
     let mut s = [0.0; 5];
@@ -41,14 +113,23 @@ pub(crate) fn refined_extreme(t: &[f64], y: &[f64], i: usize, half_window: f64) 
         }
     }
     let m = [[s[0], s[1], s[2]], [s[1], s[2], s[3]], [s[2], s[3], s[4]]];
-    let Some([c0, c1, c2]) = solve3(m, r) else {
-        return y[i];
-    };
+    let [c0, c1, c2] = solve3(m, r)?;
     let vertex = -c1 / (2.0 * c2);
-    if c2 == 0.0 || !vertex.is_finite() || vertex.abs() > 1.0 {
-        return y[i];
+    let right_kind = if maximum { c2 < 0.0 } else { c2 > 0.0 };
+    if !right_kind || !vertex.is_finite() || vertex.abs() > 1.0 {
+        return None;
     }
-    c0 - c1 * c1 / (4.0 * c2)
+    let rss: f64 = (lo..hi)
+        .map(|k| {
+            let u = (t[k] - centre) / half_window;
+            (y[k] - (c0 + c1 * u + c2 * u * u)).powi(2)
+        })
+        .sum();
+    Some(ParabolaPeak {
+        value: c0 - c1 * c1 / (4.0 * c2),
+        residual_rms: (rss / (hi - lo) as f64).sqrt(),
+        samples: hi - lo,
+    })
 }
 
 /// Cramer's rule for a 3×3 system; `None` when singular.
@@ -109,22 +190,6 @@ pub(crate) fn common_slope(series: &[&[f64]]) -> SlopeFit {
         slope,
         slope_std: (rss / dof / sxx).sqrt(),
         residual_rms: (rss / count as f64).sqrt(),
-    }
-}
-
-/// Least-squares slope of y against x.
-pub(crate) fn common_slope_xy(x: &[f64], y: &[f64]) -> f64 {
-    let n = x.len() as f64;
-    let (xm, ym) = (x.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
-    let (mut sxy, mut sxx) = (0.0, 0.0);
-    for (&a, &b) in x.iter().zip(y) {
-        sxy += (a - xm) * (b - ym);
-        sxx += (a - xm) * (a - xm);
-    }
-    if sxx > 0.0 {
-        sxy / sxx
-    } else {
-        0.0
     }
 }
 
@@ -191,5 +256,53 @@ impl<'a> RunningMean<'a> {
         let a = (time - 0.5 * width).clamp(first, last - width);
         let b = a + width;
         (self.integral_at(b) - self.integral_at(a)) / width
+    }
+}
+
+/// The noise floor of a sampled signal, rad: the larger of a robust noise
+/// estimate and the quantisation step's standard deviation.
+///
+/// Noise: each sample's deviation from the straight line through its two
+/// neighbours, r = y_i − interp(y_{i−1}, y_{i+1}), has variance 1.5σ² for
+/// white noise on even sampling, while a smooth signal contributes only its
+/// curvature times the spacing squared; σ = 1.4826·median|r|/√1.5.
+/// Quantisation: the step q of [`quantisation_step`] contributes q/√12 (it
+/// can hide from r on a slow signal, whose samples mostly repeat).
+pub(crate) fn noise_floor(t: &[f64], raw: &[f64], y: &[f64]) -> f64 {
+    let r: Vec<f64> = (1..y.len().saturating_sub(1))
+        .map(|i| {
+            let w = (t[i] - t[i - 1]) / (t[i + 1] - t[i - 1]);
+            (y[i] - (y[i - 1] + w * (y[i + 1] - y[i - 1]))).abs()
+        })
+        .collect();
+    let noise = if r.is_empty() {
+        0.0
+    } else {
+        1.4826 * quantile(&r, 0.5) / 1.5f64.sqrt()
+    };
+    noise.max(quantisation_step(raw) / 12f64.sqrt())
+}
+
+/// The step of a quantised signal (an encoder count), rad: the smallest
+/// non-zero change between consecutive samples, if at least 90 % of the
+/// changes are whole multiples of it; 0 for a signal that is not quantised.
+pub(crate) fn quantisation_step(raw: &[f64]) -> f64 {
+    let changes: Vec<f64> = raw
+        .windows(2)
+        .map(|w| (w[1] - w[0]).abs())
+        .filter(|&d| d > 0.0)
+        .collect();
+    let step = changes.iter().copied().fold(f64::INFINITY, f64::min);
+    if changes.is_empty() || !step.is_finite() {
+        return 0.0;
+    }
+    let whole = changes
+        .iter()
+        .filter(|&&d| ((d / step) - (d / step).round()).abs() <= 0.01)
+        .count();
+    if whole as f64 >= 0.9 * changes.len() as f64 {
+        step
+    } else {
+        0.0
     }
 }
