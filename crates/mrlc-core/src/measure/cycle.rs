@@ -323,8 +323,8 @@ pub fn measure_cycle(
     validate_samples(time_s, position_rad)?;
     let (t, x) = analysed_window(time_s, position_rad, options)?;
     let mean = RunningMean::new(t, x);
-    let detrended = detrend(t, x, &mean, options)?;
-    let noise_rad = noise_floor(t, x, &detrended.y);
+    let noise_rad = noise_floor(t, x);
+    let detrended = detrend(t, x, &mean, noise_rad, options)?;
     let mut cycles = measure_cycles(t, &detrended, noise_rad, options);
     let Selection { used, class } = select(&cycles, options)?;
     let found = cycles.len();
@@ -344,9 +344,11 @@ pub fn measure_cycle(
         .collect();
     let fit = common_slope(&[ups_used, &downs_used]);
     let period_s = fit.slope;
-    let amplitude = amplitude_estimate(&used, class);
     let centres: Vec<f64> = ups_used.iter().map(|&u| mean.over(u, period_s)).collect();
-    let drift_rad_s = Line::fit(ups_used, &centres).map_or(0.0, |l| l.slope);
+    let centre_line = Line::fit(ups_used, &centres);
+    let drift_rad_s = centre_line.map_or(0.0, |l| l.slope);
+    let centre_scatter_rad = centre_line.map_or(0.0, |l| l.residual_std);
+    let amplitude = amplitude_estimate(&used, class, centre_scatter_rad);
 
     Ok(CycleMeasurement {
         class,
@@ -502,9 +504,11 @@ struct Amplitude {
 }
 
 /// The amplitude (mean, or the exponential fit at the last cycle of a
-/// trend) and its uncertainty √(statistical² + resolution² + disagreement²),
-/// each term as `docs/measurement.md` §2 defines it.
-fn amplitude_estimate(used: &[Cycle], class: CycleClass) -> Amplitude {
+/// trend) and its uncertainty √(statistical² + resolution² + disagreement² +
+/// centre²), each term as `docs/measurement.md` §2 defines it; the centre
+/// term is the scatter of the centre line about its drift, which the
+/// detrended extremes carry.
+fn amplitude_estimate(used: &[Cycle], class: CycleClass, centre_scatter_rad: f64) -> Amplitude {
     let n = used.len();
     let amplitudes: Vec<f64> = used.iter().map(|c| c.record.amplitude_rad).collect();
     let sampled: Vec<f64> = used
@@ -549,8 +553,11 @@ fn amplitude_estimate(used: &[Cycle], class: CycleClass) -> Amplitude {
     };
     Amplitude {
         amplitude_rad,
-        std_rad: (statistical_rad.powi(2) + resolution_rad.powi(2) + disagreement_rad.powi(2))
-            .sqrt(),
+        std_rad: (statistical_rad.powi(2)
+            + resolution_rad.powi(2)
+            + disagreement_rad.powi(2)
+            + centre_scatter_rad.powi(2))
+        .sqrt(),
         spread_rad,
         resolution_rad,
         sampled_rad,
@@ -579,7 +586,7 @@ fn analysed_window<'a>(
 
 /// The position about its centre line, with its crossings.
 struct Detrended {
-    /// θ minus the centre line, rad.
+    /// θ about the cycles' centre line ([`about_cycle_centres`]), rad.
     y: Vec<f64>,
     /// Upward crossings of the centre line, s.
     ups: Vec<f64>,
@@ -589,13 +596,15 @@ struct Detrended {
     period_s: f64,
 }
 
-/// Three passes: a constant centre (the mid-range) from the second half (where the cycle
-/// lives) gives a first period; then twice a running mean over one period
-/// as the centre line.
+/// Three passes: a constant centre (the mid-range) from the second half
+/// (where the cycle lives) gives a first period; then twice a running mean
+/// over one period as the centre line for the crossings. The extremes are
+/// measured about [`about_cycle_centres`].
 fn detrend(
     t: &[f64],
     x: &[f64],
     mean: &RunningMean,
+    noise_rad: f64,
     options: &CycleOptions,
 ) -> Result<Detrended, MeasureError> {
     let tail = &x[x.len() / 2..];
@@ -610,46 +619,81 @@ fn detrend(
     }
     let band = options.hysteresis_fraction * half_range;
     let y: Vec<f64> = x.iter().map(|v| v - centre).collect();
-    let (ups, _) = crossings(t, &y, band);
+    let (ups, _) = crossings(t, &y, band, noise_rad);
     let mut period = recent_period(&ups).ok_or_else(|| MeasureError::NoOscillation {
         reason: format!(
             "fewer than 3 upward crossings of the centre {centre:.6} rad (half-range {half_range:.3e} rad)"
         ),
     })?;
 
-    let mut y = Vec::new();
     let mut ups = Vec::new();
     let mut downs = Vec::new();
     for _ in 0..2 {
-        y = t
+        let y: Vec<f64> = t
             .iter()
             .zip(x)
             .map(|(&ti, &xi)| xi - mean.over(ti, period))
             .collect();
-        (ups, downs) = crossings(t, &y, band);
+        (ups, downs) = crossings(t, &y, band, noise_rad);
         period = recent_period(&ups).ok_or_else(|| MeasureError::NoOscillation {
             reason: "fewer than 3 upward crossings about the running mean".into(),
         })?;
     }
     Ok(Detrended {
-        y,
+        y: about_cycle_centres(t, x, &ups, mean, period),
         ups,
         downs,
         period_s: period,
     })
 }
 
-/// Median spacing of the last upward crossings (up to 8 cycles), if there are
-/// at least two cycles.
+/// `x` about a centre line through the running mean at each cycle's middle,
+/// linear between them (constant beyond the first and last): the drift, with
+/// none of the sample-to-sample wobble that a running mean of the sampled
+/// interpolant picks up at corners (which would make a clipped top look
+/// sloped to a part in 10⁶).
+fn about_cycle_centres(
+    t: &[f64],
+    x: &[f64],
+    ups: &[f64],
+    mean: &RunningMean,
+    period: f64,
+) -> Vec<f64> {
+    let nodes: Vec<(f64, f64)> = ups
+        .windows(2)
+        .map(|w| {
+            let middle = 0.5 * (w[0] + w[1]);
+            (middle, mean.over(middle, period))
+        })
+        .collect();
+    let centre = |time: f64| {
+        let k = nodes.partition_point(|n| n.0 <= time);
+        match (k.checked_sub(1).map(|j| nodes[j]), nodes.get(k)) {
+            (Some((t0, c0)), Some(&(t1, c1))) => c0 + (c1 - c0) * (time - t0) / (t1 - t0),
+            (Some((_, c)), None) | (None, Some(&(_, c))) => c,
+            (None, None) => mean.over(time, period),
+        }
+    };
+    t.iter().zip(x).map(|(&ti, &xi)| xi - centre(ti)).collect()
+}
+
+/// The period of the last upward crossings (up to 8 cycles), if there are
+/// at least two cycles: the least-squares slope of their times against
+/// their index when every spacing is within 5 % of the median spacing (it
+/// averages the crossings' jitter, which the running mean's window would
+/// otherwise carry into the centre line), else the median spacing.
 fn recent_period(ups: &[f64]) -> Option<f64> {
     if ups.len() < 3 {
         return None;
     }
-    let spacings: Vec<f64> = ups[ups.len().saturating_sub(9)..]
-        .windows(2)
-        .map(|w| w[1] - w[0])
-        .collect();
-    Some(quantile(&spacings, 0.5))
+    let recent = &ups[ups.len().saturating_sub(9)..];
+    let spacings: Vec<f64> = recent.windows(2).map(|w| w[1] - w[0]).collect();
+    let median = quantile(&spacings, 0.5);
+    if spacings.iter().any(|s| (s / median - 1.0).abs() > 0.05) {
+        return Some(median);
+    }
+    let index: Vec<f64> = (0..recent.len()).map(|k| k as f64).collect();
+    Some(Line::fit(&index, recent).map_or(median, |l| l.slope))
 }
 
 /// How many of the last cycles are steady (see the module docs, step 4): in

@@ -5,18 +5,20 @@
 use super::signal::{parabola_peak, Line};
 
 /// Upward and downward zero crossings of `y` through a Schmitt trigger of
-/// half-band `band`.
+/// half-band `band`; `noise` is the log's noise floor, rad.
 ///
 /// A passage runs from the last sample beyond the band on one side to the
 /// first beyond it on the other. Its crossing is timed by a least-squares
-/// line through the samples near the zero of the piecewise-linear
-/// interpolant only: those within half the band's transit time (½·band/slope,
-/// the slope from the few samples around the zero) of the first and last
-/// zero. The result is kept between those zeros' samples. The position may
-/// therefore dwell anywhere inside the band, for as long as it likes,
-/// without moving the crossing (a line through every sample in the band
-/// turned flat on such a dwell, and its zero could land outside the log).
-pub(crate) fn crossings(t: &[f64], y: &[f64], band: f64) -> (Vec<f64>, Vec<f64>) {
+/// line through the samples near the zeros of the piecewise-linear
+/// interpolant: first those within half the band's transit time
+/// (½·band/slope, the slope from the few samples around the zeros), and
+/// while the line's residuals exceed twice the noise floor (a dwell, a kink
+/// or curvature), half as far, down to the two samples either side. The
+/// result is kept between the zeros' samples. The position may therefore
+/// dwell anywhere inside the band, for as long as it likes, without moving
+/// the crossing (a line through every sample in the band turned flat on
+/// such a dwell, and its zero could land outside the log).
+pub(crate) fn crossings(t: &[f64], y: &[f64], band: f64, noise: f64) -> (Vec<f64>, Vec<f64>) {
     let mut ups = Vec::new();
     let mut downs = Vec::new();
     // +1: last seen above the band, -1: below, 0: not yet outside it.
@@ -31,7 +33,7 @@ pub(crate) fn crossings(t: &[f64], y: &[f64], band: f64) -> (Vec<f64>, Vec<f64>)
             continue;
         };
         if side == -now {
-            let c = passage_zero(t, y, last_outside, i, band);
+            let c = passage_zero(t, y, (last_outside, i), band, noise);
             if now == 1 {
                 ups.push(c);
             } else {
@@ -46,7 +48,7 @@ pub(crate) fn crossings(t: &[f64], y: &[f64], band: f64) -> (Vec<f64>, Vec<f64>)
 
 /// The zero of one passage through the band, samples `a..=b` (see
 /// [`crossings`]); always within [t[a], t[b]].
-fn passage_zero(t: &[f64], y: &[f64], a: usize, b: usize, band: f64) -> f64 {
+fn passage_zero(t: &[f64], y: &[f64], (a, b): (usize, usize), band: f64, noise: f64) -> f64 {
     let changes = |j: &usize| (y[*j] > 0.0) != (y[*j + 1] > 0.0);
     // y[a] and y[b] lie on opposite sides, so both exist.
     let first = (a..b).find(changes).unwrap_or(a);
@@ -55,27 +57,45 @@ fn passage_zero(t: &[f64], y: &[f64], a: usize, b: usize, band: f64) -> f64 {
     let (early, late) = (t[first], t[last + 1]);
     let fallback = 0.5 * (interpolated(first) + interpolated(last));
     let direction = (y[b] - y[a]).signum();
-    let near = (first.saturating_sub(2).max(a), (last + 3).min(b + 1));
-    let Some(local) = Line::fit(&t[near.0..near.1], &y[near.0..near.1]) else {
+    let rising = |line: &Line| line.slope * direction > 0.0;
+    let near = (first.saturating_sub(1).max(a), (last + 3).min(b + 1));
+    let Some(local) = Line::fit(&t[near.0..near.1], &y[near.0..near.1]).filter(rising) else {
         return fallback.clamp(early, late);
     };
-    if local.slope * direction <= 0.0 {
-        return fallback.clamp(early, late);
+    let mut reach = 0.5 * band / local.slope.abs();
+    let mut best = local;
+    loop {
+        let lo = a + t[a..=b].partition_point(|&v| v < early - reach);
+        let hi = a + t[a..=b].partition_point(|&v| v <= late + reach);
+        if hi - lo <= near.1 - near.0 {
+            break;
+        }
+        if let Some(line) = Line::fit(&t[lo..hi], &y[lo..hi]).filter(rising) {
+            if line.residual_std <= 2.0 * noise {
+                best = line;
+                break;
+            }
+        }
+        reach *= 0.5;
     }
-    let reach = 0.5 * band / local.slope.abs();
-    let lo = a + t[a..=b].partition_point(|&v| v < early - reach);
-    let hi = a + t[a..=b].partition_point(|&v| v <= late + reach);
-    Line::fit(&t[lo..hi], &y[lo..hi])
-        .filter(|line| line.slope * direction > 0.0)
-        .and_then(|line| line.zero())
-        .unwrap_or(fallback)
-        .clamp(early, late)
+    best.zero().unwrap_or(fallback).clamp(early, late)
 }
+
+/// How far a least-squares parabola's vertex misses a peak with a quartic
+/// term, per unit of its RMS residual: 9/8 (u⁴ on [−1, 1] leaves 3/35 at the
+/// vertex and (8/35)/3 RMS), rounded up to 1.2 for uneven sampling and the
+/// higher terms.
+const QUARTIC_BIAS_PER_RMS: f64 = 1.2;
+
+/// Samples within this fraction of an extreme's value (beyond twice the
+/// noise floor) count as flat with it: a clipped top detrended by a centre
+/// line that moves by parts per billion over the cycle is still flat.
+const FLAT_TOLERANCE: f64 = 1e-6;
 
 /// One extreme of a cycle.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Extreme {
-    /// The estimate, rad: the parabola's vertex or the sampled extreme.
+    /// The estimate, rad: the sampled extreme, a parabola's vertex or a corner.
     pub value: f64,
     /// The sampled extreme, rad.
     pub sampled: f64,
@@ -83,13 +103,13 @@ pub(crate) struct Extreme {
     pub resolution: f64,
     /// Resolution of the sampled extreme alone, rad.
     pub sampled_resolution: f64,
-    /// Whether the estimate is the parabola's vertex.
+    /// Whether the estimate is a fit (vertex or corner), not the sample.
     pub refined: bool,
 }
 
 /// The extreme of `y` at sample `i` (a maximum when `maximum`).
 ///
-/// Two estimates, each with a resolution, and the finer one is kept:
+/// Up to three estimates, each with a resolution, and the finest is kept:
 ///
 /// * the **sampled** extreme y_i. The true extreme lies between samples; a
 ///   peak, smooth or a corner, cannot rise above y_i by more than half the
@@ -98,13 +118,16 @@ pub(crate) struct Extreme {
 ///   resolution |Δy|/2 + 2σ. Exact on a flat (clipped, dwelling) top.
 /// * the **vertex** of a least-squares parabola over ±`half_window` (when
 ///   one with a vertex of the right kind fits there): resolution
-///   √(max(0, rms² − σ²) + 2.25·σ²/n), the misfit beyond noise (a corner,
+///   √(1.2²·max(0, rms² − σ²) + 2.25·σ²/n), the misfit beyond noise (a corner,
 ///   a flat top, a sinusoid's quartic term) plus the standard error of the
 ///   vertex from n noisy samples.
 ///
-/// On a clean log the sample wins on every shape; with noise the parabola
-/// wins on a smooth peak and loses on a corner or a flat top, whose misfit
-/// shows in its residual.
+/// * the **corner** where straight lines through the samples on either side
+///   meet ([`corner`]), for a triangle's sharp peak.
+///
+/// On a clean log the sample wins on a smooth or flat peak and the corner on
+/// a sharp one; with noise the parabola wins on a smooth peak and loses on a
+/// corner or a flat top, whose misfit shows in its residual.
 pub(crate) fn extreme(
     t: &[f64],
     y: &[f64],
@@ -127,25 +150,84 @@ pub(crate) fn extreme(
         sampled_resolution,
         refined: false,
     };
-    let Some(fit) = parabola_peak(t, y, i, half_window, maximum) else {
-        return sampled;
-    };
-    let misfit_sq = (fit.residual_rms.powi(2) - noise * noise).max(0.0);
-    let resolution = (misfit_sq + 2.25 * noise * noise / fit.samples as f64).sqrt();
-    if resolution < sampled_resolution {
-        Extreme {
-            value: fit.value,
-            resolution,
-            refined: true,
-            ..sampled
+    let mut best = sampled;
+    if let Some(fit) = parabola_peak(t, y, i, half_window, maximum) {
+        let misfit_sq =
+            QUARTIC_BIAS_PER_RMS.powi(2) * (fit.residual_rms.powi(2) - noise * noise).max(0.0);
+        let resolution = (misfit_sq + 2.25 * noise * noise / fit.samples as f64).sqrt();
+        if resolution < best.resolution {
+            best = Extreme {
+                value: fit.value,
+                resolution,
+                refined: true,
+                ..sampled
+            };
         }
-    } else {
-        sampled
     }
+    if let Some((value, resolution)) = corner(t, y, i, half_window, noise, maximum) {
+        if resolution < best.resolution {
+            best = Extreme {
+                value,
+                resolution,
+                refined: true,
+                ..sampled
+            };
+        }
+    }
+    best
+}
+
+/// A corner at sample `i`: the intersection of least-squares lines through
+/// the samples on either side within `half_window`, if both are straight
+/// (residuals within twice the noise floor), rise towards the corner, and
+/// meet between the neighbours of `i`. Sample `i` is tried on either side.
+/// Returns the value and its resolution (the larger standard error of the two
+/// lines there, or the noise floor over √n when that is larger).
+fn corner(
+    t: &[f64],
+    y: &[f64],
+    i: usize,
+    half_window: f64,
+    noise: f64,
+    maximum: bool,
+) -> Option<(f64, f64)> {
+    let lo = t.partition_point(|&v| v < t[i] - half_window);
+    let hi = t.partition_point(|&v| v <= t[i] + half_window);
+    if i < lo + 3 || hi < i + 4 {
+        return None;
+    }
+    let toward = if maximum { 1.0 } else { -1.0 };
+    [i + 1, i]
+        .into_iter()
+        .filter_map(|split| {
+            let left = Line::fit(&t[lo..split], &y[lo..split])?;
+            let right = Line::fit(&t[split..hi], &y[split..hi])?;
+            let straight = |l: &Line| l.residual_std <= 2.0 * noise + 1e-12 * y[i].abs();
+            let rising_to_corner = left.slope * toward > 0.0 && right.slope * toward < 0.0;
+            if !(rising_to_corner && straight(&left) && straight(&right)) {
+                return None;
+            }
+            // left.at(tc) = right.at(tc)
+            let tc = (right.y_mean - left.y_mean + left.slope * left.x_mean
+                - right.slope * right.x_mean)
+                / (left.slope - right.slope);
+            if !(tc >= t[i - 1] && tc <= t[i + 1]) {
+                return None;
+            }
+            let (n_left, n_right) = (split - lo, hi - split);
+            let resolution = left
+                .std_at(tc, n_left)
+                .max(right.std_at(tc, n_right))
+                .max(noise / ((hi - lo) as f64).sqrt());
+            Some((left.at(tc), resolution))
+        })
+        .min_by(|a, b| a.1.total_cmp(&b.1))
 }
 
 /// The extremes of `y` on [from, to): (maximum, minimum), `None` when no
-/// sample lies there.
+/// sample lies there. A flat extreme (a clipped or dwelling top: samples
+/// within twice the noise floor of the extreme) is measured at the middle of
+/// its run of samples, whose neighbours are flat too.
 pub(crate) fn cycle_extremes(
     t: &[f64],
     y: &[f64],
@@ -156,15 +238,24 @@ pub(crate) fn cycle_extremes(
 ) -> Option<(Extreme, Extreme)> {
     let (i0, i1) = (
         t.partition_point(|&v| v < from),
-        t.partition_point(|&v| v < to),
+        t.partition_point(|&v| v < to).min(y.len()),
     );
-    let range = i0..i1.min(y.len());
-    let imax = range.clone().max_by(|&a, &b| y[a].total_cmp(&y[b]))?;
-    let imin = range.min_by(|&a, &b| y[a].total_cmp(&y[b]))?;
-    Some((
-        extreme(t, y, imax, half_window, noise, true),
-        extreme(t, y, imin, half_window, noise, false),
-    ))
+    let imax = (i0..i1).max_by(|&a, &b| y[a].total_cmp(&y[b]))?;
+    let imin = (i0..i1).min_by(|&a, &b| y[a].total_cmp(&y[b]))?;
+    let at_middle_of_run = |i: usize, maximum: bool| {
+        let sign = if maximum { 1.0 } else { -1.0 };
+        let tolerance = 2.0 * noise + FLAT_TOLERANCE * y[i].abs();
+        let flat = |j: usize| sign * (y[i] - y[j]) <= tolerance;
+        let first = (i0..i).rev().take_while(|&j| flat(j)).last().unwrap_or(i);
+        let last = (i + 1..i1).take_while(|&j| flat(j)).last().unwrap_or(i);
+        let mut e = extreme(t, y, (first + last) / 2, half_window, noise, maximum);
+        // The run's middle may sit below the extreme sample by up to the tolerance.
+        let below = (y[i] - e.sampled).abs();
+        e.resolution += below;
+        e.sampled_resolution += below;
+        e
+    };
+    Some((at_middle_of_run(imax, true), at_middle_of_run(imin, false)))
 }
 
 #[cfg(test)]
@@ -191,7 +282,7 @@ mod tests {
         let mut y = y;
         y[0] = -0.3;
         y[399] = 0.3;
-        let (ups, downs) = crossings(&t, &y, 0.25);
+        let (ups, downs) = crossings(&t, &y, 0.25, 0.0);
         assert!(downs.is_empty());
         assert_eq!(ups.len(), 1);
         let truth = 0.3 + 0.2475 / 20.0;
@@ -199,13 +290,13 @@ mod tests {
     }
 
     #[test]
-    fn sampled_extreme_is_kept_on_a_corner_and_a_flat_top() {
+    fn a_corner_is_intersected_and_a_flat_top_keeps_its_sample() {
         let t: Vec<f64> = (0..201).map(|i| i as f64 * 1e-3).collect();
         // A corner at t = 0.1003 s between samples, slope ±4 rad/s.
         let corner: Vec<f64> = t.iter().map(|&t| 1.0 - 4.0 * (t - 0.1003).abs()).collect();
         let e = extreme(&t, &corner, 100, 0.03, 0.0, true);
-        assert!(!e.refined);
-        assert!((1.0 - e.value) <= e.resolution, "{e:?}");
+        assert!(e.refined, "{e:?}");
+        assert!((1.0 - e.value).abs() <= 1e-12, "{e:?}");
         let flat: Vec<f64> = t
             .iter()
             .map(|&t| (3.0 - 30.0 * (t - 0.1).abs()).min(1.0))

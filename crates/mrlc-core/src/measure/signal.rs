@@ -262,25 +262,37 @@ impl<'a> RunningMean<'a> {
 /// The noise floor of a sampled signal, rad: the larger of a robust noise
 /// estimate and the quantisation step's standard deviation.
 ///
-/// Noise: each sample's deviation from the straight line through its two
-/// neighbours, r = y_i − interp(y_{i−1}, y_{i+1}), has variance 1.5σ² for
-/// white noise on even sampling, while a smooth signal contributes only its
-/// curvature times the spacing squared; σ = 1.4826·median|r|/√1.5.
-/// Quantisation: the step q of [`quantisation_step`] contributes q/√12 (it
-/// can hide from r on a slow signal, whose samples mostly repeat).
-pub(crate) fn noise_floor(t: &[f64], raw: &[f64], y: &[f64]) -> f64 {
-    let r: Vec<f64> = (1..y.len().saturating_sub(1))
+/// Noise: each sample's deviation r from the cubic through its two
+/// neighbours on each side (Lagrange weights wₖ) has variance
+/// (1 + Σwₖ²)·σ² for white noise, while a smooth signal contributes only
+/// its fourth derivative times the spacing⁴; σ = 1.4826·median(|r|/√(1 + Σwₖ²)).
+/// Corners and steps are rare enough not to move the median. Quantisation:
+/// the step q of [`quantisation_step`] contributes q/√12 (it can hide from r
+/// on a slow signal, whose samples mostly repeat).
+pub(crate) fn noise_floor(t: &[f64], y: &[f64]) -> f64 {
+    let deviations: Vec<f64> = (2..y.len().saturating_sub(2))
         .map(|i| {
-            let w = (t[i] - t[i - 1]) / (t[i + 1] - t[i - 1]);
-            (y[i] - (y[i - 1] + w * (y[i + 1] - y[i - 1]))).abs()
+            let nodes = [i - 2, i - 1, i + 1, i + 2];
+            let mut predicted = 0.0;
+            let mut weights_sq = 0.0;
+            for &k in &nodes {
+                let w: f64 = nodes
+                    .iter()
+                    .filter(|&&m| m != k)
+                    .map(|&m| (t[i] - t[m]) / (t[k] - t[m]))
+                    .product();
+                predicted += w * y[k];
+                weights_sq += w * w;
+            }
+            (y[i] - predicted).abs() / (1.0 + weights_sq).sqrt()
         })
         .collect();
-    let noise = if r.is_empty() {
+    let noise = if deviations.is_empty() {
         0.0
     } else {
-        1.4826 * quantile(&r, 0.5) / 1.5f64.sqrt()
+        1.4826 * quantile(&deviations, 0.5)
     };
-    noise.max(quantisation_step(raw) / 12f64.sqrt())
+    noise.max(quantisation_step(y) / 12f64.sqrt())
 }
 
 /// The step of a quantised signal (an encoder count), rad: the smallest
