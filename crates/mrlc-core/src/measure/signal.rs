@@ -295,9 +295,13 @@ pub(crate) fn noise_floor(t: &[f64], y: &[f64]) -> f64 {
     noise.max(quantisation_step(y) / 12f64.sqrt())
 }
 
+/// Largest quantisation step recognised, as a fraction of the signal's range.
+const MAX_STEP_OF_RANGE: f64 = 0.05;
+
 /// The step of a quantised signal (an encoder count), rad: the smallest
 /// non-zero change between consecutive samples, if at least 90 % of the
-/// changes are whole multiples of it; 0 for a signal that is not quantised.
+/// changes are whole multiples of it and it is at most 5 % of the range; 0
+/// for a signal that is not quantised.
 pub(crate) fn quantisation_step(raw: &[f64]) -> f64 {
     let changes: Vec<f64> = raw
         .windows(2)
@@ -305,7 +309,12 @@ pub(crate) fn quantisation_step(raw: &[f64]) -> f64 {
         .filter(|&d| d > 0.0)
         .collect();
     let step = changes.iter().copied().fold(f64::INFINITY, f64::min);
-    if changes.is_empty() || !step.is_finite() {
+    let (high, low) = raw
+        .iter()
+        .fold((f64::MIN, f64::MAX), |(h, l), &v| (h.max(v), l.min(v)));
+    // An encoder resolves a swing in many counts; a square wave's one jump
+    // is not a quantum.
+    if changes.is_empty() || !step.is_finite() || step > MAX_STEP_OF_RANGE * (high - low) {
         return 0.0;
     }
     let whole = changes

@@ -248,7 +248,10 @@ mod tests {
     #[test]
     fn square_wave_is_an_oscillation() {
         let w = Waveform::new(Shape::Square, 1.0, 1.0, &Sampling::default());
-        check_periodic(&w, &measure(&w));
+        let m = measure(&w);
+        check_periodic(&w, &m);
+        // Its flat levels are exact: no quantum read into its jumps.
+        assert!(m.amplitude_std_rad < 1e-9, "{}", m.amplitude_std_rad);
     }
 
     /// Issue (hostile tester): a ±1 rad, 1 Hz wave resting at ±0.2475 rad

@@ -1,23 +1,33 @@
 //! `mrlc measure LOG.csv`: the limit cycle's frequency and amplitude in an
-//! encoder log (see `docs/measurement.md`).
+//! encoder log, or the trend of one that has not settled (see
+//! `docs/measurement.md`). Reading the log is bounded: a size limit, a line
+//! limit, and every refusal names the line.
 
 use anyhow::{bail, Context, Result};
 use clap::{Args, ValueEnum};
-use mrlc_core::measure::{measure_cycle, CycleMeasurement, CycleOptions};
+use mrlc_core::measure::{measure_cycle, CycleClass, CycleMeasurement, CycleOptions};
 use serde::Serialize;
 use std::f64::consts::PI;
+use std::fs::File;
+use std::io::{BufRead, BufReader, Read};
 use std::path::{Path, PathBuf};
 
 #[derive(Debug, Args)]
 pub struct MeasureArgs {
-    /// The log: a CSV file with a header row.
+    /// The log: delimited text, one sample a line, with or without a header row.
     pub log: PathBuf,
-    /// Name of the time column.
-    #[arg(long, default_value = "time_s", value_name = "NAME")]
-    pub time_column: String,
-    /// Name of the position column.
-    #[arg(long, default_value = "position_rad", value_name = "NAME")]
-    pub position_column: String,
+    /// The time column: a header name or a 1-based index [default: time_s, or 1 without a header].
+    #[arg(long, value_name = "NAME|N")]
+    pub time_column: Option<String>,
+    /// The position column: a header name or a 1-based index [default: position_rad, or 2 without a header].
+    #[arg(long, value_name = "NAME|N")]
+    pub position_column: Option<String>,
+    /// Field delimiter [default: sniffed from the first line: tab, semicolon, comma, else whitespace].
+    #[arg(long, value_enum)]
+    pub delimiter: Option<Delimiter>,
+    /// Refuse a log larger than this many bytes (1 GiB by default).
+    #[arg(long, value_name = "BYTES", default_value_t = DEFAULT_MAX_BYTES)]
+    pub max_bytes: u64,
     /// Unit of the time column.
     #[arg(long, value_enum, default_value_t = TimeUnit::S)]
     pub time_unit: TimeUnit,
@@ -79,65 +89,255 @@ struct Report<'a> {
     measurement: &'a CycleMeasurement,
 }
 
+/// Default of `--max-bytes`: 1 GiB.
+pub const DEFAULT_MAX_BYTES: u64 = 1 << 30;
+/// Longest line accepted, bytes (64 KiB): a log line is two numbers and a
+/// few more columns; a longer one is not a log (or has no newlines at all).
+pub const MAX_LINE_BYTES: usize = 64 << 10;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Delimiter {
+    Comma,
+    Tab,
+    Semicolon,
+    /// Runs of spaces or tabs.
+    Whitespace,
+}
+
+impl Delimiter {
+    /// The delimiter of a log from its first line: tab, semicolon or comma,
+    /// the first of them the line contains, else whitespace. (Semicolon
+    /// before comma: a semicolon log may use decimal commas in a header.)
+    fn sniff(line: &str) -> Delimiter {
+        [
+            ('\t', Delimiter::Tab),
+            (';', Delimiter::Semicolon),
+            (',', Delimiter::Comma),
+        ]
+        .into_iter()
+        .find(|(c, _)| line.contains(*c))
+        .map_or(Delimiter::Whitespace, |(_, d)| d)
+    }
+
+    fn split<'a>(self, line: &'a str) -> Vec<&'a str> {
+        let unquote = |f: &'a str| {
+            let f = f.trim();
+            f.strip_prefix('"')
+                .and_then(|f| f.strip_suffix('"'))
+                .unwrap_or(f)
+        };
+        match self {
+            Delimiter::Comma => line.split(',').map(unquote).collect(),
+            Delimiter::Tab => line.split('\t').map(unquote).collect(),
+            Delimiter::Semicolon => line.split(';').map(unquote).collect(),
+            Delimiter::Whitespace => line.split_whitespace().map(unquote).collect(),
+        }
+    }
+}
+
+/// A column chosen by header name or by 1-based index.
+#[derive(Debug, Clone, PartialEq, Eq)]
+enum Column {
+    Name(String),
+    Index(usize),
+}
+
+impl Column {
+    fn parse(
+        text: Option<&str>,
+        flag: &str,
+        default_name: &str,
+        default_index: usize,
+        header: bool,
+    ) -> Result<Column> {
+        match text {
+            None if header => Ok(Column::Name(default_name.to_string())),
+            None => Ok(Column::Index(default_index)),
+            Some(t) if !t.is_empty() && t.bytes().all(|b| b.is_ascii_digit()) => match t.parse() {
+                Ok(i) if i >= 1 => Ok(Column::Index(i)),
+                _ => bail!("{flag} = {t} is out of range: allowed a header name or an index >= 1"),
+            },
+            Some(t) if header => Ok(Column::Name(t.to_string())),
+            Some(t) => {
+                bail!("{flag} `{t}`: the log has no header row; give a 1-based column index")
+            }
+        }
+    }
+}
+
+/// How to read a log: its columns, delimiter, units and size limit.
+pub struct LogFormat<'a> {
+    pub time_column: Option<&'a str>,
+    pub position_column: Option<&'a str>,
+    pub delimiter: Option<Delimiter>,
+    pub seconds_per_unit: f64,
+    pub rad_per_unit: f64,
+    pub max_bytes: u64,
+}
+
+/// Lines of a text source, read with bounded memory: each at most
+/// [`MAX_LINE_BYTES`], all together at most `max_bytes`; numbered from 1.
+struct BoundedLines<R> {
+    reader: R,
+    max_bytes: u64,
+    read: u64,
+    number: usize,
+    buffer: Vec<u8>,
+}
+
+impl<R: BufRead> BoundedLines<R> {
+    /// The next line (without its end of line), or `None` at the end.
+    fn next_line(&mut self) -> Result<Option<(usize, &str)>> {
+        self.buffer.clear();
+        self.number += 1;
+        let n = (&mut self.reader)
+            .take(MAX_LINE_BYTES as u64 + 1)
+            .read_until(b'\n', &mut self.buffer)
+            .with_context(|| format!("line {}: cannot read", self.number))?;
+        if n == 0 {
+            return Ok(None);
+        }
+        self.read += n as u64;
+        if self.read > self.max_bytes {
+            bail!(
+                "line {}: the log is larger than --max-bytes {} bytes",
+                self.number,
+                self.max_bytes
+            );
+        }
+        if self.buffer.last() != Some(&b'\n') && self.buffer.len() > MAX_LINE_BYTES {
+            bail!(
+                "line {} is longer than {} KiB: not a log of samples (no line breaks?)",
+                self.number,
+                MAX_LINE_BYTES >> 10
+            );
+        }
+        let text = std::str::from_utf8(&self.buffer)
+            .with_context(|| format!("line {} is not UTF-8 text", self.number))?;
+        Ok(Some((self.number, text.trim_end_matches(['\n', '\r']))))
+    }
+}
+
 /// The (time s, position rad) columns of a log, checked line by line.
-pub fn read_log(
-    path: &Path,
-    time_column: &str,
-    position_column: &str,
-    seconds_per_unit: f64,
-    rad_per_unit: f64,
-) -> Result<(Vec<f64>, Vec<f64>)> {
-    let mut reader = csv::ReaderBuilder::new()
-        .trim(csv::Trim::All)
-        .from_path(path)
-        .with_context(|| format!("cannot read the log {}", path.display()))?;
-    let headers = reader
-        .headers()
-        .with_context(|| format!("cannot read the header row of {}", path.display()))?
-        .clone();
-    let column = |name: &str| {
-        headers.iter().position(|h| h == name).with_context(|| {
-            let names: Vec<&str> = headers.iter().collect();
-            format!(
-                "{}: no column `{name}` (columns: {}); choose one with --time-column / --position-column",
+///
+/// Blank lines and lines starting with `#` are skipped. The first other line
+/// is a header row unless every field in it is a number.
+pub fn read_log(path: &Path, format: &LogFormat) -> Result<(Vec<f64>, Vec<f64>)> {
+    let file =
+        File::open(path).with_context(|| format!("cannot read the log {}", path.display()))?;
+    let size = file.metadata().map(|m| (m.is_file(), m.len()));
+    if let Ok((true, len)) = size {
+        if len > format.max_bytes {
+            bail!(
+                "{}: {len} bytes, larger than --max-bytes {} (raise it to read this log)",
                 path.display(),
-                names.join(", ")
-            )
-        })
+                format.max_bytes
+            );
+        }
+    }
+    let mut lines = BoundedLines {
+        reader: BufReader::new(file),
+        max_bytes: format.max_bytes,
+        read: 0,
+        number: 0,
+        buffer: Vec::new(),
     };
-    let (it, ix) = (column(time_column)?, column(position_column)?);
-    let (mut time, mut position) = (Vec::new(), Vec::new());
-    for record in reader.records() {
-        let record = record.with_context(|| format!("{}: malformed CSV", path.display()))?;
-        let line = record.position().map_or(0, |p| p.line());
+    read_samples(&mut lines, format).with_context(|| format!("{}", path.display()))
+}
+
+fn read_samples<R: BufRead>(
+    lines: &mut BoundedLines<R>,
+    format: &LogFormat,
+) -> Result<(Vec<f64>, Vec<f64>)> {
+    let mut time: Vec<f64> = Vec::new();
+    let mut position: Vec<f64> = Vec::new();
+    let mut layout: Option<(Delimiter, usize, usize, [String; 2])> = None;
+    let mut previous_line = 0;
+    while let Some((line, text)) = lines.next_line()? {
+        let trimmed = text.trim();
+        if trimmed.is_empty() || trimmed.starts_with('#') {
+            continue;
+        }
+        let (delimiter, it, ix, names) = match &layout {
+            Some(l) => l.clone(),
+            None => {
+                let delimiter = format
+                    .delimiter
+                    .unwrap_or_else(|| Delimiter::sniff(trimmed));
+                let fields = delimiter.split(trimmed);
+                let header = fields.iter().any(|f| f.parse::<f64>().is_err());
+                let time_column =
+                    Column::parse(format.time_column, "--time-column", "time_s", 1, header)?;
+                let position_column = Column::parse(
+                    format.position_column,
+                    "--position-column",
+                    "position_rad",
+                    2,
+                    header,
+                )?;
+                let find = |c: &Column| -> Result<(usize, String)> {
+                    match c {
+                        Column::Index(i) => Ok((
+                            i - 1,
+                            if header {
+                                fields.get(i - 1).map_or(format!("column {i}"), |f| f.to_string())
+                            } else {
+                                format!("column {i}")
+                            },
+                        )),
+                        Column::Name(name) => fields
+                            .iter()
+                            .position(|h| h == name)
+                            .map(|i| (i, name.clone()))
+                            .with_context(|| {
+                                format!(
+                                    "line {line}: no column `{name}` (columns: {}); choose one with --time-column / --position-column (a name or a 1-based index)",
+                                    fields.join(", ")
+                                )
+                            }),
+                    }
+                };
+                let ((it, tn), (ix, xn)) = (find(&time_column)?, find(&position_column)?);
+                let l = (delimiter, it, ix, [tn, xn]);
+                layout = Some(l.clone());
+                if header {
+                    continue;
+                }
+                l
+            }
+        };
+        let fields = delimiter.split(trimmed);
         let field = |i: usize, name: &str| -> Result<f64> {
-            let text = record.get(i).unwrap_or("");
-            let value: f64 = text.parse().with_context(|| {
-                format!(
-                    "{} line {line}: {name} `{text}` is not a number",
-                    path.display()
-                )
-            })?;
-            if !value.is_finite() {
+            let Some(text) = fields.get(i) else {
                 bail!(
-                    "{} line {line}: {name} is {value}; every sample must be finite",
-                    path.display()
+                    "line {line}: no {name} (column {}): the line has {} fields",
+                    i + 1,
+                    fields.len()
                 );
+            };
+            let value: f64 = text
+                .parse()
+                .with_context(|| format!("line {line}: {name} `{text}` is not a number"))?;
+            if !value.is_finite() {
+                bail!("line {line}: {name} is {value}; every sample must be finite");
             }
             Ok(value)
         };
-        let t = field(it, time_column)? * seconds_per_unit;
-        let x = field(ix, position_column)? * rad_per_unit;
+        let t = field(it, &names[0])? * format.seconds_per_unit;
+        let x = field(ix, &names[1])? * format.rad_per_unit;
         if let Some(&previous) = time.last() {
-            if t <= previous {
+            if t == previous {
                 bail!(
-                    "{} line {line}: time {t} s does not increase (previous sample at {previous} s)",
-                    path.display()
+                    "line {line}: time {t} s repeats line {previous_line}'s: the time stamps are too coarse for the sampling rate (log more decimals)"
                 );
+            }
+            if t < previous {
+                bail!("line {line}: time {t} s does not increase (previous sample at {previous} s, line {previous_line})");
             }
         }
         time.push(t);
         position.push(x);
+        previous_line = line;
     }
     Ok((time, position))
 }
@@ -154,10 +354,14 @@ pub fn run(args: &MeasureArgs) -> Result<()> {
     let seconds = args.time_unit.seconds();
     let (time, position) = read_log(
         &args.log,
-        &args.time_column,
-        &args.position_column,
-        seconds,
-        rad_per_unit,
+        &LogFormat {
+            time_column: args.time_column.as_deref(),
+            position_column: args.position_column.as_deref(),
+            delimiter: args.delimiter,
+            seconds_per_unit: seconds,
+            rad_per_unit,
+            max_bytes: args.max_bytes,
+        },
     )?;
     let options = {
         let mut o = CycleOptions::default();
@@ -194,16 +398,32 @@ pub fn run(args: &MeasureArgs) -> Result<()> {
         "period             {:.6} ± {:.6} s",
         m.period_s, m.period_std_s
     );
+    println!("class              {}", m.class.as_str());
+    let amplitude_label = match m.class {
+        CycleClass::LimitCycle => "half peak-to-peak, mean over the steady cycles",
+        CycleClass::Decaying | CycleClass::Growing => "half peak-to-peak, at the last cycle",
+    };
     println!(
-        "amplitude          {:.6} ± {:.6} rad (half peak-to-peak)",
+        "amplitude          {:.6} ± {:.6} rad ({amplitude_label})",
         m.amplitude_rad, m.amplitude_std_rad
     );
     println!(
-        "steady part        {:.3} s to {:.3} s: {} of {} cycles used",
+        "  of which         spread {:.2e}, resolution {:.2e} rad; sampled extremes alone {:.6} rad; noise floor {:.2e} rad",
+        m.amplitude_spread_rad, m.amplitude_resolution_rad, m.amplitude_sampled_rad, m.noise_rad
+    );
+    let part = match m.class {
+        CycleClass::LimitCycle => "steady part",
+        CycleClass::Decaying | CycleClass::Growing => "trend part",
+    };
+    println!(
+        "{part:<19}{:.3} s to {:.3} s: {} of {} cycles used",
         m.steady_from_s, m.steady_to_s, m.cycles_used, m.cycles_detected
     );
-    println!("growth per period  {:.6}", m.growth_per_period);
-    if (m.growth_per_period - 1.0).abs() > 1e-3 {
+    println!(
+        "growth per period  {:.6} ± {:.6}",
+        m.growth_per_period, m.growth_per_period_std
+    );
+    if m.class == CycleClass::LimitCycle && (m.growth_per_period - 1.0).abs() > 1e-3 {
         println!(
             "warning            the amplitude still changes by {:+.3} % per period: the cycle may not be settled",
             100.0 * (m.growth_per_period - 1.0)
