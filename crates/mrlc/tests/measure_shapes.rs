@@ -177,39 +177,21 @@ fn unbounded_and_oversized_inputs_are_refused_naming_the_line() {
     );
 }
 
-/// Issue (hostile tester): `simulate --log-rate 1e7` writes 6-decimal time
-/// stamps with duplicates; measure's refusal names the line and the problem.
+/// Issue (hostile tester): `simulate --log-rate 1e7` wrote 6-decimal time
+/// stamps with duplicates. The log writer now prints enough digits (its own
+/// test in tests/hardening.rs); here a log with stamps rounded to 1e-6 s at
+/// 10 MHz, as it was, is refused naming the line and the problem.
 #[test]
 fn repeated_time_stamps_are_refused_naming_the_line_and_the_cause() {
     let dir = tempfile::tempdir().unwrap();
-    let out = mrlc(
-        dir.path(),
-        &[
-            "simulate",
-            "--t-end",
-            "0.01",
-            "--log",
-            "fast.csv",
-            "--log-rate",
-            "1e7",
-        ],
-    );
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let log = std::fs::read_to_string(dir.path().join("fast.csv")).unwrap();
-    // The first repeated stamp, as a file line number (header is line 1).
-    let lines: Vec<&str> = log.lines().collect();
-    let repeat = (2..lines.len())
-        .find(|&i| lines[i].split(',').next() == lines[i - 1].split(',').next())
-        .expect("a 1e7 Hz log at 6 decimals repeats its stamps");
-    fails_with(
-        dir.path(),
-        &["measure", "fast.csv"],
-        &format!("line {}: time", repeat + 1),
-    );
+    let mut text = String::from("time_s,position_rad\n");
+    for k in 0..2000 {
+        let t = k as f64 * 1e-7;
+        text.push_str(&format!("{t:.6},{:.9}\n", (2.0 * std::f64::consts::PI * t).sin()));
+    }
+    std::fs::write(dir.path().join("fast.csv"), text).unwrap();
+    // Line 2 holds t = 0.000000, line 3 the same rounded stamp.
+    fails_with(dir.path(), &["measure", "fast.csv"], "line 3: time");
     fails_with(
         dir.path(),
         &["measure", "fast.csv"],
