@@ -19,7 +19,7 @@ use crate::controller::{Excitation, PdController};
 use crate::magnetic::MagneticCircuit;
 use crate::ode::OdeSystem;
 use crate::sampled::SampledLoop;
-use crate::validate::{non_negative, OutOfRange};
+use crate::validate::{at_most, non_negative, OutOfRange};
 
 /// Index of each state component.
 pub const POSITION: usize = 0;
@@ -162,8 +162,11 @@ impl Model {
         kp_a_per_rad: f64,
         kd_a_s_per_rad: f64,
     ) -> Result<Self, OutOfRange> {
-        self.controller.kp_a_per_rad = non_negative("kp", kp_a_per_rad, "A/rad")?;
-        self.controller.kd_a_s_per_rad = non_negative("kd", kd_a_s_per_rad, "A·s/rad")?;
+        let kp = non_negative("kp", kp_a_per_rad, "A/rad")?;
+        let kd = non_negative("kd", kd_a_s_per_rad, "A·s/rad")?;
+        // The preset's physical bounds (beyond them kp² overflows).
+        self.controller.kp_a_per_rad = at_most("kp", kp, 1e6, "A/rad")?;
+        self.controller.kd_a_s_per_rad = at_most("kd", kd, 1e6, "A·s/rad")?;
         Ok(self)
     }
 }

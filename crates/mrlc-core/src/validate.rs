@@ -6,7 +6,7 @@
 
 /// A value outside its allowed range. NaN is never in range.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{field} = {value} is out of range: allowed {allowed}")]
+#[error("{field} = {} is out of range: allowed {allowed}", number(*value))]
 pub struct OutOfRange {
     /// The field, as a user names it (a preset key such as
     /// `magnetic.lambda1_per_s`, or an option such as `rtol`).
@@ -15,6 +15,18 @@ pub struct OutOfRange {
     pub value: f64,
     /// The allowed range in words, with its unit (`> 0 s and finite`).
     pub allowed: String,
+}
+
+/// A number as messages print it: plain digits in [1e-4, 1e15), otherwise
+/// the shortest exponent form (1.35e154, not 155 digits); both read back
+/// exactly.
+pub fn number(value: f64) -> String {
+    let magnitude = value.abs();
+    if value == 0.0 || !value.is_finite() || (1e-4..1e15).contains(&magnitude) {
+        format!("{value}")
+    } else {
+        format!("{value:e}")
+    }
 }
 
 /// `Ok(value)` when `ok` holds and `value` is not NaN, else the refusal.
@@ -85,6 +97,22 @@ pub fn within(field: &str, value: f64, low: f64, high: f64, unit: &str) -> Resul
     )
 }
 
+/// `value` ≤ `max` (a physical bound far beyond any actuator, below where
+/// floating point breaks: products of such values stay finite and terms
+/// that should cancel do not lose every digit).
+pub fn at_most(field: &str, value: f64, max: f64, unit: &str) -> Result<f64, OutOfRange> {
+    check(
+        field,
+        value,
+        value <= max,
+        with_unit(
+            &format!("<= {max:e}"),
+            unit,
+            " (a physical bound; beyond it floating point breaks)",
+        ),
+    )
+}
+
 /// A count: `value` ≥ `min`.
 pub fn at_least(field: &str, value: usize, min: usize) -> Result<usize, OutOfRange> {
     check(field, value as f64, value >= min, format!(">= {min}")).map(|_| value)
@@ -115,6 +143,12 @@ mod tests {
         assert!(open_unit("rtol", 1.0).is_err());
         assert!(within("nodes", 201.0, 1.0, 200.0, "").is_err());
         assert_eq!(at_least("count", 2, 2), Ok(2));
+        assert_eq!(
+            at_most("kp", 1.35e154, 1e6, "A/rad").unwrap_err().to_string(),
+            "kp = 1.35e154 is out of range: allowed <= 1e6 A/rad (a physical bound; beyond it floating point breaks)"
+        );
+        assert_eq!(number(0.5), "0.5");
+        assert_eq!(number(-1e-9), "-1e-9");
         assert_eq!(
             at_least("count", 1, 2).unwrap_err().to_string(),
             "count = 1 is out of range: allowed >= 2"

@@ -127,7 +127,7 @@ fn negative_values_reach_the_range_checks() {
     assert!(e.contains("end_s = -1 is out of range"), "{e}");
     // Signed exponents and infinities, which clap's number test misses.
     let e = refused(&["simulate", "--rtol", "-1e-8"]);
-    assert!(e.contains("rtol = -0.00000001 is out of range"), "{e}");
+    assert!(e.contains("rtol = -1e-8 is out of range"), "{e}");
     let e = refused(&["simulate", "--t-end", "-inf"]);
     assert!(e.contains("end_s = -inf is out of range"), "{e}");
     let mut args = map_args(d, &[]);
@@ -278,7 +278,7 @@ fn describe_refuses_amplitudes_beyond_its_bound() {
         "1e308",
     ]);
     assert!(
-        e.contains("--amplitudes = 1000000000") && e.contains("allowed > 0 and <= 1e6"),
+        e.contains("--amplitudes = 1e308") && e.contains("allowed > 0 and <= 1e6"),
         "{e}"
     );
     let out = ok(&[

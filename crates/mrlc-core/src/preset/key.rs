@@ -400,7 +400,9 @@ impl FromStr for Setting {
 impl fmt::Display for Setting {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match &self.value {
-            SettingValue::Number(v) => write!(f, "{}={v}", self.key),
+            SettingValue::Number(v) => {
+                write!(f, "{}={}", self.key, crate::validate::number(*v))
+            }
             SettingValue::Text(t) => write!(f, "{}={t}", self.key),
         }
     }

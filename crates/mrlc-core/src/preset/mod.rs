@@ -9,7 +9,7 @@ use crate::fluid::{FluidModel, YieldStressLaw};
 use crate::magnetic::MagneticCircuit;
 use crate::model::Model;
 use crate::sampled::{Driver, Encoder, SampledLoop};
-use crate::validate::{check, non_negative, positive, OutOfRange};
+use crate::validate::{at_most, check, non_negative, positive, OutOfRange};
 use serde::{Deserialize, Serialize};
 
 mod key;
@@ -285,6 +285,84 @@ impl Preset {
             positive("controller.current_limit_a", limit, "A")?;
         }
         self.sampled_loop()?;
+        self.check_upper_bounds()
+    }
+
+    /// Upper bounds far beyond any actuator, where floating point would
+    /// break (a motor at 1e300 rad/s made the two clutch torques cancel to
+    /// zero, kp = 1e154 overflowed kp² in the prediction).
+    fn check_upper_bounds(&self) -> Result<(), PresetError> {
+        let (c, f, m, l, k) = (
+            &self.clutch,
+            &self.fluid,
+            &self.magnetic,
+            &self.link,
+            &self.controller,
+        );
+        let mut bounds: Vec<(&str, f64, f64, &str)> = vec![
+            ("clutch.output_disks", f64::from(c.output_disks), 1e3, ""),
+            ("clutch.outer_radius_m", c.outer_radius_m, 10.0, "m"),
+            ("clutch.gap_m", c.gap_m, 0.1, "m"),
+            ("fluid.viscosity_pa_s", f.viscosity_pa_s, 1e6, "Pa·s"),
+            (
+                "fluid.pre_yield_viscosity_pa_s",
+                f.pre_yield_viscosity_pa_s,
+                1e9,
+                "Pa·s",
+            ),
+            (
+                "fluid.yield_stress.slope_pa_per_a_m",
+                f.yield_stress.slope_at_zero_pa_per_a_m(),
+                1e3,
+                "Pa/(A/m)",
+            ),
+            ("magnetic.lambda1_per_s", m.lambda1_per_s, 1e6, "1/s"),
+            ("magnetic.lambda2_per_s", m.lambda2_per_s, 1e6, "1/s"),
+            ("magnetic.c1_per_m_s", m.c1_per_m_s, 1e12, "1/(m·s)"),
+            ("magnetic.c2_per_m_s", m.c2_per_m_s, 1e12, "1/(m·s)"),
+            (
+                "link.shaft_inertia_kg_m2",
+                l.shaft_inertia_kg_m2,
+                1e6,
+                "kg·m²",
+            ),
+            (
+                "link.link_inertia_kg_m2",
+                l.link_inertia_kg_m2,
+                1e6,
+                "kg·m²",
+            ),
+            (
+                "link.viscous_friction_n_m_s",
+                l.viscous_friction_n_m_s,
+                1e6,
+                "N·m·s",
+            ),
+            ("link.gear_ratio", l.gear_ratio, 1e4, ""),
+            ("motor.speed_rad_s", self.motor.speed_rad_s, 1e5, "rad/s"),
+            ("controller.kp_a_per_rad", k.kp_a_per_rad, 1e6, "A/rad"),
+            (
+                "controller.kd_a_s_per_rad",
+                k.kd_a_s_per_rad,
+                1e6,
+                "A·s/rad",
+            ),
+        ];
+        if let YieldStressLaw::Tanh { saturation_pa, .. } = f.yield_stress {
+            bounds.push(("fluid.yield_stress.saturation_pa", saturation_pa, 1e7, "Pa"));
+        }
+        if let Some(limit) = k.current_limit_a {
+            bounds.push(("controller.current_limit_a", limit, 1e6, "A"));
+        }
+        for (field, value, max, unit) in bounds {
+            at_most(field, value, max, unit)?;
+        }
+        check(
+            "link.gear_ratio",
+            l.gear_ratio,
+            l.gear_ratio >= 1e-4,
+            ">= 1e-4 (a physical bound)",
+        )?;
         Ok(())
     }
 
@@ -427,6 +505,25 @@ mod tests {
             .find(|v| v.key == "clutch.inner_radius_m")
             .unwrap();
         assert!(r1.note.contains("Table I"));
+    }
+
+    #[test]
+    fn values_where_floating_point_breaks_are_refused() {
+        // Found by a hostile tester: θ̇_m = 1e300 was accepted and the two
+        // clutch torques cancelled (the link never moved); kp = 1.35e154
+        // overflowed kp² and the prediction looped forever.
+        for (key, value) in [
+            ("motor.speed_rad_s", 1e300),
+            ("kp", 1.35e154),
+            ("kd", 1e200),
+            ("link.gear_ratio", 1e-9),
+            ("clutch.gap_m", 5.0),
+        ] {
+            let err = Preset::paper()
+                .with(&key.parse().unwrap(), value)
+                .unwrap_err();
+            assert!(err.to_string().contains("physical bound"), "{key}: {err}");
+        }
     }
 
     #[test]
