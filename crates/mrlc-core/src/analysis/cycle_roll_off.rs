@@ -31,7 +31,8 @@ const KINK_SAMPLES: usize = 24;
 /// The periodic field of clutch 1 along θ = X·sin φ, i = −X(kp·sin φ + kd·ω·cos φ).
 #[derive(Debug, Clone, Copy)]
 pub struct CycleField {
-    /// φ_i = atan2(kd·ω, kp): i = −X·M·sin(φ + φ_i).
+    /// φ_i = atan2(kd·ω, kp) (or arg C(jω) of a sampled loop):
+    /// i = −X·M·sin(φ + φ_i).
     pub current_phase: f64,
     /// r = λ/ω.
     decay_per_radian: f64,
@@ -47,12 +48,36 @@ impl CycleField {
     /// The field along the cycle θ = X·sin(ωt) (X = `position_amplitude_rad`,
     /// ω = `omega` in rad/s) under the gains kp (A/rad) and kd (A·s/rad).
     pub fn new(model: &Model, kp: f64, kd: f64, position_amplitude_rad: f64, omega: f64) -> Self {
+        let m = (kp * kp + (kd * omega).powi(2)).sqrt();
+        Self::from_current_phasor(
+            model,
+            m,
+            (kd * omega).atan2(kp),
+            position_amplitude_rad,
+            omega,
+        )
+    }
+
+    /// The field along the cycle θ = X·sin(ωt) when the current's
+    /// fundamental is i = −X·M·sin(φ + φ_i): M = |C(jω)| (A/rad) and
+    /// φ_i = arg C(jω) (rad, any sign) of the controller's complex gain C
+    /// (the continuous PD's C = kp + jω·kd gives [`CycleField::new`]; a
+    /// sampled loop's hold, delay, filter and driver lag only change M and
+    /// φ_i). The current is taken as that sinusoid, half-wave rectified by
+    /// each clutch: its higher harmonics (the hold's steps) are ignored.
+    pub fn from_current_phasor(
+        model: &Model,
+        magnitude_a_per_rad: f64,
+        phase_rad: f64,
+        position_amplitude_rad: f64,
+        omega: f64,
+    ) -> Self {
         let (lambda, c) = (model.magnetic().lambda1_per_s, model.magnetic().c1_per_m_s);
         let r = lambda / omega;
-        let m = (kp * kp + (kd * omega).powi(2)).sqrt();
+        let m = magnitude_a_per_rad;
         let k = c * position_amplitude_rad * m / (omega * (1.0 + r * r));
         CycleField {
-            current_phase: (kd * omega).atan2(kp),
+            current_phase: phase_rad,
             decay_per_radian: r,
             scale_a_m: k,
             peak_end_a_m: k / -(-PI * r).exp_m1(),
@@ -192,8 +217,15 @@ impl CycleRollOff<'_> {
     fn cuts(&self) -> Vec<f64> {
         let window = self.active_window();
         let mut cuts = vec![-FRAC_PI_2, FRAC_PI_2];
-        // The current changes sign at ξ = 0: the fields' derivatives jump.
-        let field_kink = -self.field.current_phase;
+        // The current changes sign at ξ = 0 and ξ = π: the fields'
+        // derivatives jump. The continuous PD's −φ_i ∈ (−π/2, 0] is in the
+        // window already; a sampled loop's lag can move it out, and then
+        // the other sign change, π away, is the one inside.
+        let field_kink = match -self.field.current_phase {
+            k if k >= FRAC_PI_2 => k - PI,
+            k if k < -FRAC_PI_2 => k + PI,
+            k => k,
+        };
         if self.saturating() && field_kink.abs() < FRAC_PI_2 {
             cuts.push(field_kink);
         }

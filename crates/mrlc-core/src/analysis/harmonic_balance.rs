@@ -26,14 +26,14 @@
 //! and solves the resulting complex balance in
 //! [`super::cycle_balance`], started from the frozen-field solution.
 
-use super::cycle_balance::{along_cycle, AlongCycle};
-use super::cycle_roll_off::CycleField;
+use super::cycle_balance::{along_cycle, AlongCycle, ControllerGain};
 use super::describing::{ContinuousDeadZone, DescribingOptions, DescribingRules};
 use super::linear::{Damping, LinearModel, LinearModelError};
 use super::roll_off::{RollOff, RollOffShape};
 use crate::fluid::YieldStressLaw;
 use crate::model::Model;
 use crate::roots::find_root;
+use nalgebra::Complex;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
@@ -101,7 +101,11 @@ pub struct Prediction {
     pub roll_off_model: RollOffModel,
     /// b_lin, N·m·s.
     pub b_lin_n_m_s: f64,
-    /// Routh–Hurwitz on p with B = b_lin: the origin is stable.
+    /// Routh–Hurwitz on p with B = b_lin: the origin is stable. For a
+    /// sampled loop its frequency-response analogue: the damping B* that
+    /// puts the first root on the imaginary axis is absent or at most b_lin
+    /// (the exact test is the sampled loop's eigenvalues,
+    /// model.md §11).
     pub hurwitz_stable: bool,
     /// A limit cycle is predicted.
     pub limit_cycle: bool,
@@ -151,6 +155,13 @@ pub enum Validity {
     /// The along-cycle balance did not converge; the frozen-field result is
     /// reported instead.
     FrozenFieldFallback,
+    /// A sampled loop whose predicted frequency is above 1/(10·Ts): the
+    /// held current is far from the sinusoid the first harmonic of the hold
+    /// assumes, and the cycle's clocking by the samples matters.
+    HoldApproximationPoor,
+    /// A sampled loop with an encoder: the quantisation of the position is
+    /// not in the prediction (nor is the current limit, in any loop).
+    QuantizationIgnored,
 }
 
 /// Why a prediction cannot be made.
@@ -173,6 +184,48 @@ pub fn critical_damping_n_m_s(lin: &LinearModel, kp: f64, kd: f64) -> Option<f64
 /// ω at damping B, from the imaginary part of p(jω) = 0: ω² = (B + k_T·kd)/(J·τ_T).
 pub fn frequency_at_damping_rad_s(lin: &LinearModel, kd: f64, damping_n_m_s: f64) -> f64 {
     ((damping_n_m_s + lin.k_t_n_m_per_a * kd) / (lin.inertia_kg_m2 * lin.tau_t_s)).sqrt()
+}
+
+/// The sampled loop's B* and ω*: the first ω (from below) at which a real
+/// damping B puts a root of (jωJ + B)·jω·(jωτ_T + 1) + k_T·C(jω) = 0 on the
+/// imaginary axis, and that B (N·m·s, rad/s).
+///
+/// With G = jω·(1 + jωτ_T), B(ω) = −jωJ − k_T·C(jω)/G; ω* is the first root
+/// of Im B(ω) (positive as ω → 0, where C/G → kp/(jω)), bracketed by
+/// geometric steps of 2 % from 10⁻³ of the undamped frequency √(k_T·kp/J)
+/// up to the Nyquist frequency π/Ts, then bisected. `None` without a
+/// crossing or when B* ≤ 0. As Ts → 0 it tends to
+/// [`critical_damping_n_m_s`] and [`frequency_at_damping_rad_s`].
+pub fn sampled_critical_damping(lin: &LinearModel, gain: &ControllerGain) -> Option<(f64, f64)> {
+    let ControllerGain::Sampled { sampled, .. } = gain else {
+        let (kp, kd) = (gain.kp(), gain.kd());
+        return critical_damping_n_m_s(lin, kp, kd)
+            .map(|b| (b, frequency_at_damping_rad_s(lin, kd, b)));
+    };
+    let (j, tt, kt) = (lin.inertia_kg_m2, lin.tau_t_s, lin.k_t_n_m_per_a);
+    let damping = |w: f64| {
+        let (cr, ci) = gain.at(w);
+        let g = Complex::new(-tt * w * w, w);
+        Complex::new(0.0, -w * j) - Complex::new(kt * cr, kt * ci) / g
+    };
+    let nyquist = PI / sampled.sample_period_s;
+    let undamped = (kt * gain.kp() / j).sqrt();
+    if !(undamped > 0.0) {
+        return None;
+    }
+    let mut lo = 1e-3 * undamped.min(nyquist);
+    let mut f_lo = damping(lo).im;
+    while lo < nyquist {
+        let w = (1.02 * lo).min(nyquist);
+        let f = damping(w).im;
+        if f_lo > 0.0 && f <= 0.0 {
+            let omega = find_root(|w| damping(w).im, lo, w, f_lo, f, 1e-13 * w);
+            let b = damping(omega).re;
+            return (b > 0.0).then_some((b, omega));
+        }
+        (lo, f_lo) = (w, f);
+    }
+    None
 }
 
 /// The field of the driving clutch at the instant of peak velocity, A/m, on
@@ -208,6 +261,8 @@ struct Cycle<'a> {
     lin: &'a LinearModel,
     kp: f64,
     kd: f64,
+    /// C(jω): the continuous PD, or the sampled loop's.
+    gain: ControllerGain,
     omega: f64,
     rules: DescribingRules,
     kind: RollOffModel,
@@ -220,13 +275,19 @@ impl Cycle<'_> {
 
     /// The roll-off on the cycle of velocity amplitude A at frequency ω.
     fn roll_off_at(&self, velocity_amplitude: f64, omega: f64) -> RollOff {
-        let h = field_at_peak_velocity_a_m(
-            self.model,
-            self.kp,
-            self.kd,
-            velocity_amplitude / omega,
-            omega,
-        );
+        let h = match self.gain {
+            ControllerGain::Continuous { .. } => field_at_peak_velocity_a_m(
+                self.model,
+                self.kp,
+                self.kd,
+                velocity_amplitude / omega,
+                omega,
+            ),
+            ControllerGain::Sampled { .. } => self
+                .gain
+                .field(self.model, velocity_amplitude / omega, omega)
+                .field1_a_m(0.0),
+        };
         let a = &self.model.actuator();
         RollOff {
             clutch: *a.clutch(),
@@ -277,14 +338,26 @@ pub fn predict(model: &Model, options: &PredictionOptions) -> Result<Prediction,
     let (kp, kd) = (model.kp_a_per_rad(), model.kd_a_s_per_rad());
     let lin = LinearModel::new(model, options.damping)?;
     let mut out = Prediction::without_cycle(&lin, options, kp, kd);
-    let Some(b_star) = critical_damping_n_m_s(&lin, kp, kd) else {
-        out.reason = format!(
-            "kd ≥ τ_T·kp = {:.4} A·s/rad: no damping B ≥ 0 puts a root of p on the imaginary axis",
-            lin.tau_t_s * kp
-        );
+    let gain = ControllerGain::of(model);
+    let critical = match gain {
+        ControllerGain::Continuous { .. } => critical_damping_n_m_s(&lin, kp, kd)
+            .map(|b| (b, frequency_at_damping_rad_s(&lin, kd, b))),
+        ControllerGain::Sampled { .. } => {
+            let critical = sampled_critical_damping(&lin, &gain);
+            out.hurwitz_stable = critical.is_none_or(|(b, _)| b <= lin.b_lin_n_m_s);
+            critical
+        }
+    };
+    let Some((b_star, omega)) = critical else {
+        out.reason = match gain {
+            ControllerGain::Continuous { .. } => format!(
+                "kd ≥ τ_T·kp = {:.4} A·s/rad: no damping B ≥ 0 puts a root of p on the imaginary axis",
+                lin.tau_t_s * kp
+            ),
+            ControllerGain::Sampled { .. } => "no damping B > 0 puts a root of the sampled loop's characteristic equation on the imaginary axis below the Nyquist frequency".to_string(),
+        };
         return Ok(out);
     };
-    let omega = frequency_at_damping_rad_s(&lin, kd, b_star);
     out.critical_damping_n_m_s = Some(b_star);
     out.frequency_rad_s = Some(omega);
     out.frequency_hz = Some(omega / (2.0 * PI));
@@ -300,6 +373,7 @@ pub fn predict(model: &Model, options: &PredictionOptions) -> Result<Prediction,
         lin: &lin,
         kp,
         kd,
+        gain,
         omega,
         rules: DescribingRules::new(&options.describing),
         kind: options.roll_off,
@@ -457,13 +531,9 @@ fn validity(out: &Prediction, cycle: &Cycle, s: &CycleSolution, fell_back: bool)
         saturation_pa,
     } = actuator.clutch().fluid().yield_stress
     {
-        let field = CycleField::new(
-            cycle.model,
-            cycle.kp,
-            cycle.kd,
-            s.amplitude / s.omega,
-            s.omega,
-        );
+        let field = cycle
+            .gain
+            .field(cycle.model, s.amplitude / s.omega, s.omega);
         let depth = slope_pa_per_a_m * field.max_field_a_m() / saturation_pa;
         if depth > 1.0 {
             flags.push(Validity::YieldLawSaturated);
@@ -474,6 +544,14 @@ fn validity(out: &Prediction, cycle: &Cycle, s: &CycleSolution, fell_back: bool)
     }
     if fell_back {
         flags.push(Validity::FrozenFieldFallback);
+    }
+    if let Some(sampled) = cycle.model.sampled() {
+        if s.omega / (2.0 * PI) > 0.1 / sampled.sample_period_s {
+            flags.push(Validity::HoldApproximationPoor);
+        }
+        if sampled.quantum_rad.is_some() {
+            flags.push(Validity::QuantizationIgnored);
+        }
     }
     flags
 }
@@ -492,7 +570,7 @@ fn solve_along_cycle(
         along_cycle(
             cycle.model,
             cycle.lin,
-            (cycle.kp, cycle.kd),
+            cycle.gain,
             &cycle.rules,
             (amplitude, cycle.omega),
             options,
@@ -503,12 +581,7 @@ fn solve_along_cycle(
     }
     const LADDER: usize = 12;
     let speed = cycle.model.actuator().link_speed_limit_rad_s();
-    let stable = |s: &AlongCycle| {
-        s.slope > 0.0
-            && cycle
-                .lin
-                .hurwitz_stable_with(cycle.kp, cycle.kd, s.b_real * (1.0 + 1e-6))
-    };
+    let stable = |s: &AlongCycle| s.slope > 0.0 && stabilised_above(cycle, s.b_real);
     let start = |k: usize| speed * 0.3 * (4.0f64 / 0.3).powf(k as f64 / (LADDER - 1) as f64);
     // A saturating law slows the cycle well below the linear frequency.
     let found: Vec<AlongCycle> = [1.0, 0.6, 0.4]
@@ -519,7 +592,7 @@ fn solve_along_cycle(
                     along_cycle(
                         cycle.model,
                         cycle.lin,
-                        (cycle.kp, cycle.kd),
+                        cycle.gain,
                         &cycle.rules,
                         (start(k), factor * cycle.omega),
                         options,
@@ -536,11 +609,23 @@ fn solve_along_cycle(
     })
 }
 
+/// The second half of Loeb's criterion: p is Hurwitz for B just above B*.
+/// For a sampled loop (no polynomial) only dB/dA > 0 is asked: at the first
+/// crossing, more damping moves the root back into the left half-plane.
+fn stabilised_above(cycle: &Cycle, b_star: f64) -> bool {
+    match cycle.gain {
+        ControllerGain::Continuous { .. } => {
+            let above = b_star * (1.0 + 1e-6);
+            cycle.lin.hurwitz_stable_with(cycle.kp, cycle.kd, above)
+        }
+        ControllerGain::Sampled { .. } => true,
+    }
+}
+
 /// Fills in the cycle and its stability (Loeb: dB/dA > 0 and p Hurwitz for
 /// B just above B*).
 fn record_cycle(out: &mut Prediction, cycle: &Cycle, s: CycleSolution, note: &str) {
-    let above = s.b_real * (1.0 + 1e-6);
-    let stable = s.slope > 0.0 && cycle.lin.hurwitz_stable_with(cycle.kp, cycle.kd, above);
+    let stable = s.slope > 0.0 && stabilised_above(cycle, s.b_real);
     out.limit_cycle = true;
     out.velocity_amplitude_rad_s = Some(s.amplitude);
     out.amplitude_rad = Some(s.amplitude / s.omega);
