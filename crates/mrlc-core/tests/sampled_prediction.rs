@@ -86,6 +86,68 @@ fn a_vanishing_sample_period_gives_the_continuous_prediction() {
     }
 }
 
+/// The complex characteristic function (jωJ + B)·jω·(jωτ_T + 1) + k_T·C(jω)
+/// at (A, ω), B = b_lin − N(A, ω) with N from the field of the current
+/// phasor of the test's own C(jω).
+fn characteristic(preset: &Preset, a: f64, w: f64) -> Complex<f64> {
+    let model = preset.model().unwrap();
+    let c = controller_gain(preset, w);
+    let lin = LinearModel::new(&model, Damping::Fluid).unwrap();
+    let (re, im) = CycleRollOff {
+        model: &model,
+        field: CycleField::from_current_phasor(&model, c.norm(), c.arg(), a / w, w),
+        velocity_amplitude_rad_s: a,
+    }
+    .describing(&DescribingRules::new(&DescribingOptions::default()));
+    let b = Complex::new(lin.b_lin_n_m_s - re.gain, -im.gain);
+    let s = Complex::new(0.0, w);
+    let (j, tt, kt) = (lin.inertia_kg_m2, lin.tau_t_s, lin.k_t_n_m_per_a);
+    (s * j + b) * s * (s * tt + 1.0) + kt * c
+}
+
+/// Bisection of f on [lo, hi] (which must bracket a sign change) to 60 halvings.
+fn bisect(mut f: impl FnMut(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
+    let f_lo = f(lo);
+    assert!((f_lo < 0.0) != (f(hi) < 0.0), "no bracket on [{lo}, {hi}]");
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if (f(mid) < 0.0) == (f_lo < 0.0) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+#[test]
+fn nested_bisection_finds_the_same_sampled_cycle() {
+    // Brute force against Newton: for each ω the imaginary part (where the
+    // damping B_r·ω acts) is bisected in A, and the real part (where J·ω²
+    // acts) at that A(ω) is bisected in ω, over ±20 % and ±5 % of the
+    // prediction (one root there). Tolerance 1e-7 relative.
+    for preset in [
+        sampled(0.5, 0.0, 0.005, 0.005),
+        sampled(0.5, 0.01, 0.01, 0.01),
+    ] {
+        let p = predicted(&preset);
+        let (a0, w0) = (
+            p.velocity_amplitude_rad_s.unwrap(),
+            p.frequency_rad_s.unwrap(),
+        );
+        let amplitude_at =
+            |w: f64| bisect(|a| characteristic(&preset, a, w).im, 0.8 * a0, 1.2 * a0);
+        let w = bisect(
+            |w| characteristic(&preset, amplitude_at(w), w).re,
+            0.95 * w0,
+            1.05 * w0,
+        );
+        let a = amplitude_at(w);
+        assert!((w / w0 - 1.0).abs() < 1e-7, "ω {w} vs {w0}");
+        assert!((a / a0 - 1.0).abs() < 1e-7, "A {a} vs {a0}");
+    }
+}
+
 /// |(jωJ + B)·jω·(jωτ_T + 1) + k_T·C(jω)| / (k_T·kp) at the predicted cycle,
 /// with N(A, ω) recomputed from the field of the current phasor of the
 /// test's own C(jω).
