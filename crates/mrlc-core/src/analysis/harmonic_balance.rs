@@ -210,7 +210,7 @@ pub fn sampled_critical_damping(lin: &LinearModel, gain: &ControllerGain) -> Opt
     };
     let nyquist = PI / sampled.sample_period_s;
     let undamped = (kt * gain.kp() / j).sqrt();
-    if !(undamped > 0.0) {
+    if undamped.is_nan() || undamped <= 0.0 {
         return None;
     }
     let mut lo = 1e-3 * undamped.min(nyquist);
