@@ -25,6 +25,14 @@
 //! fixed as in the paper. The default lets the field follow the whole cycle
 //! and solves the resulting complex balance in
 //! [`super::cycle_balance`], started from the frozen-field solution.
+//!
+//! A sampled loop (model.md §11, [`Model::sampled`]) enters through the
+//! controller's fundamental C(jω) ([`ControllerGain`]: hold, delay,
+//! differencing, filter, driver lag) in place of kp + jω·kd, both in the
+//! characteristic equation and in the current that powers the clutches;
+//! B* and ω* are then [`sampled_critical_damping`]'s. Quantisation and the
+//! current limit are not modelled ([`Validity::QuantizationIgnored`],
+//! [`Validity::HoldApproximationPoor`]).
 
 use super::cycle_balance::{along_cycle, AlongCycle, ControllerGain};
 use super::describing::{ContinuousDeadZone, DescribingOptions, DescribingRules};
