@@ -10,6 +10,7 @@ mod frequency;
 mod prediction;
 mod report;
 mod responses;
+mod rig;
 
 use crate::args::ModelArgs;
 use crate::plot::{self, Figure};
@@ -214,7 +215,7 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
     std::fs::create_dir_all(&ctx.out)
         .with_context(|| format!("cannot create {}", ctx.out.display()))?;
 
-    let claims: [(&str, Claim); 8] = [
+    let claims: [(&str, Claim); 9] = [
         ("Fig. 6: torque against velocity", fig6::claim),
         ("Fig. 10: kp = 0.1, kd = 0", responses::fig10),
         ("Fig. 11: kp = 0.5, kd = 0", responses::fig11),
@@ -223,6 +224,7 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         ("Eqs. 28-29: gains that satisfy them", conditions::claim),
         ("Eq. 30 and Fig. 13: frequency against kp", frequency::claim),
         ("Conclusion: magnetic bandwidth", bandwidth::claim),
+        ("Sec. IV: the 1 kHz sampled rig", rig::claim),
     ];
     let progress = Progress::new(claims.len());
     let mut reports = Vec::new();
