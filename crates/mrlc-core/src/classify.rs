@@ -21,6 +21,12 @@
 //!    fraction of Aₙ (`converged`), to a cycle if it is a large one
 //!    (`limit_cycle`).
 //!
+//! 4. With a quantised position (an encoder, `Simulation::quantum_rad`), a
+//!    sustained or irregular oscillation whose last amplitudes are all at
+//!    most `ClassifierOptions::quantization_counts` encoder steps is a
+//!    `quantization_cycle`: chatter of a few counts of a loop that the
+//!    linear analysis may call stable, not a roll-off cycle.
+//!
 //! Anything that fits none of these is `undetermined`, never a guess.
 
 use crate::simulate::{Extremum, Simulation, Termination};
@@ -44,10 +50,14 @@ pub enum Class {
     /// motion dies out; there is no equilibrium to converge to
     /// ([`crate::decide`]).
     Neutral,
+    /// A sustained oscillation of a few encoder counts: the chatter the
+    /// quantised position measurement alone sustains (model.md §11).
+    QuantizationCycle,
 }
 
 impl Class {
-    /// The serialised name (`converged`, `limit_cycle`, `diverged`, `undetermined`).
+    /// The serialised name (`converged`, `limit_cycle`, `diverged`,
+    /// `undetermined`, `neutral`, `quantization_cycle`).
     pub fn as_str(&self) -> &'static str {
         self.into()
     }
@@ -85,6 +95,9 @@ pub struct ClassifierOptions {
     pub vanishing_fraction: f64,
     /// A∞/Aₙ above which a decaying oscillation is heading to a cycle. Default 0.5.
     pub persisting_fraction: f64,
+    /// With a quantised position: largest amplitude, in encoder counts, of
+    /// a quantisation cycle. Default 5.
+    pub quantization_counts: f64,
 }
 
 impl Default for ClassifierOptions {
@@ -98,6 +111,7 @@ impl Default for ClassifierOptions {
             geometric_tolerance: 0.05,
             vanishing_fraction: 0.1,
             persisting_fraction: 0.5,
+            quantization_counts: 5.0,
         }
     }
 }
@@ -122,6 +136,8 @@ pub struct Classification {
     /// The verdict rests on Aitken's extrapolation (a geometric approach
     /// assumed), not on the run alone; [`crate::decide`] confirms it.
     pub extrapolated: bool,
+    /// `amplitude_rad` in encoder counts, when the position is quantised.
+    pub amplitude_counts: Option<f64>,
     /// Full periods observed.
     pub periods_observed: usize,
     /// One sentence saying why.
@@ -160,6 +176,7 @@ pub fn classify(sim: &Simulation, options: &ClassifierOptions) -> Classification
             growth_per_period: None,
             extrapolated_amplitude_rad: None,
             extrapolated: false,
+            amplitude_counts: None,
             periods_observed: sim.extrema.len() / 2,
             reason: format!("θ = {position_rad:.3} rad passed the bound of {bound_rad} rad at t = {time_s:.3} s"),
         };
@@ -168,7 +185,45 @@ pub fn classify(sim: &Simulation, options: &ClassifierOptions) -> Classification
         .rest_floor_rad
         .max(options.rest_fraction * sim.max_excursion_rad);
     let offset = (sim.final_state[0] - sim.final_reference_rad).abs();
-    classify_extrema(&sim.extrema, rest, offset, options)
+    let mut out = classify_extrema(&sim.extrema, rest, offset, options);
+    if let Some(q) = sim.quantum_rad {
+        out.amplitude_counts = out.amplitude_rad.map(|a| a / q);
+        recognise_quantization_cycle(&mut out, &sim.extrema, rest, q, options);
+    }
+    out
+}
+
+/// Rule 4: a sustained or irregular oscillation (not one decaying to rest)
+/// whose last 2·`settled_periods` + 1 swing amplitudes all lie above rest
+/// and at most `quantization_counts` steps q.
+fn recognise_quantization_cycle(
+    out: &mut Classification,
+    extrema: &[Extremum],
+    rest_rad: f64,
+    quantum_rad: f64,
+    options: &ClassifierOptions,
+) {
+    if !matches!(out.class, Class::LimitCycle | Class::Undetermined) {
+        return;
+    }
+    let amplitude = swing_amplitudes(extrema);
+    let window = 2 * options.settled_periods.max(1) + 1;
+    if amplitude.len() < window.max(5) {
+        return;
+    }
+    let limit = options.quantization_counts * quantum_rad;
+    let recent = &amplitude[amplitude.len() - window..];
+    if recent.iter().all(|&a| a > rest_rad && a <= limit) {
+        let last = amplitude[amplitude.len() - 1];
+        out.class = Class::QuantizationCycle;
+        out.amplitude_rad = Some(last);
+        out.amplitude_counts = Some(last / quantum_rad);
+        out.reason = format!(
+            "a quantisation cycle: the last {window} swings are all at most {} encoder counts (now {:.2} counts, {last:.3e} rad)",
+            options.quantization_counts,
+            last / quantum_rad
+        );
+    }
 }
 
 /// The classifier on a bare list of extrema; `rest_rad` is the amplitude
@@ -190,6 +245,7 @@ pub fn classify_extrema(
         growth_per_period: None,
         extrapolated_amplitude_rad: None,
         extrapolated: false,
+        amplitude_counts: None,
         periods_observed: extrema.len().saturating_sub(1) / 2,
         reason: String::new(),
     };
@@ -404,7 +460,14 @@ mod name_tests {
     #[test]
     fn printed_names_are_the_serialised_names() {
         use Class::*;
-        for c in [Converged, LimitCycle, Diverged, Undetermined, Neutral] {
+        for c in [
+            Converged,
+            LimitCycle,
+            Diverged,
+            Undetermined,
+            Neutral,
+            QuantizationCycle,
+        ] {
             assert_eq!(c.as_str(), serde_name(&c));
         }
         for d in [Damping::Paper, Damping::Fluid] {

@@ -170,7 +170,7 @@ pub fn decide(run: &Run, classifier: &ClassifierOptions, options: &DecideOptions
 /// Whether the classifier's verdict stands on the run alone.
 fn is_final(c: &Classification) -> bool {
     match c.class {
-        Class::Diverged | Class::Neutral => true,
+        Class::Diverged | Class::Neutral | Class::QuantizationCycle => true,
         Class::LimitCycle | Class::Converged => !c.extrapolated,
         Class::Undetermined => false,
     }

@@ -140,7 +140,20 @@ impl Model {
     /// ẋ = f(t, x) (eqs. 8–9).
     #[inline]
     pub fn derivative(&self, excitation: &Excitation, time_s: f64, x: &State) -> State {
-        let s = self.signals(excitation, time_s, x);
+        let current_a = self
+            .controller
+            .current_a(excitation, time_s, x[POSITION], x[VELOCITY]);
+        self.derivative_at_current(current_a, x)
+    }
+
+    /// ẋ with the coil current given (the sampled loop's held, lagged
+    /// current, model.md §11), A.
+    #[inline]
+    pub fn derivative_at_current(&self, current_a: f64, x: &State) -> State {
+        let s = Signals {
+            current_a,
+            torque: self.actuator.torque(x[FIELD1], x[FIELD2], x[VELOCITY]),
+        };
         let (dh1, dh2) = self
             .magnetic
             .field_rates_a_m_s(x[FIELD1], x[FIELD2], s.current_a);

@@ -1,12 +1,24 @@
 //! Simulation of the closed loop: integration across the excitation's
 //! breakpoints, sampling on a fixed grid from the dense output, and the
 //! record of oscillation extrema that the limit-cycle classifier reads.
+//!
+//! With a sampled controller ([`Model::sampled`], model.md §11) the loop is
+//! clocked: the controller runs at t_k = start + k·Ts on the measured
+//! (quantised) position and a model or differenced velocity, its command is
+//! applied from t_k + d (a queue holds the commands in flight), and the
+//! driver's current follows the held command with a first-order lag whose
+//! closed form i(t) = i_cmd + (i0 − i_cmd)·e^{−2π·f_drv·(t − t0)} needs no
+//! extra state. The integrator stops at every sample and every application
+//! instant and never steps across one. Without a sample period the
+//! continuous loop of §4 runs unchanged.
 
 use crate::controller::Excitation;
 use crate::model::{Driven, Model, State, POSITION, VELOCITY};
-use crate::ode::{dopri5, rk4, IntegrationError, Stats, Step, Tolerances};
+use crate::ode::{dopri5, rk4, IntegrationError, OdeSystem, Stats, Step, Tolerances};
+use crate::sampled::{SampledLoop, VelocitySource};
 use crate::validate::{check, OutOfRange};
 use serde::{Deserialize, Serialize};
+use std::collections::VecDeque;
 use std::ops::ControlFlow;
 
 /// What to simulate besides the model: where it starts, how long, and what
@@ -94,8 +106,13 @@ pub struct Sample {
     pub field1_a_m: f64,
     /// H2, A/m.
     pub field2_a_m: f64,
-    /// Controller output i, A.
+    /// The coil current i the clutches see, A: the controller output of
+    /// the continuous loop; with a sampled loop the driver's (lagged)
+    /// current.
     pub current_a: f64,
+    /// The current the driver is commanded, A: the held, delayed sample of
+    /// a sampled controller; equal to `current_a` in the continuous loop.
+    pub commanded_current_a: f64,
     /// Clutch 1's torque on the link, N·m.
     pub torque1_n_m: f64,
     /// Clutch 2's torque on the link, N·m.
@@ -147,6 +164,9 @@ pub struct Simulation {
     pub final_reference_rad: f64,
     /// Integration work.
     pub stats: Stats,
+    /// The encoder's resolution q, rad, when the loop measures a quantised
+    /// position (the classifier counts a cycle's amplitude in it).
+    pub quantum_rad: Option<f64>,
 }
 
 impl Simulation {
@@ -263,9 +283,53 @@ impl Scenario {
     }
 }
 
+/// The driver's current between two events of a sampled loop: the held
+/// command and the first-order approach to it from `start_a` at `start_s`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Held {
+    command_a: f64,
+    start_a: f64,
+    start_s: f64,
+    /// 2π·f_drv, 1/s; infinite without a driver lag.
+    rate_per_s: f64,
+}
+
+impl Held {
+    #[inline]
+    fn current_at(&self, time_s: f64) -> f64 {
+        if self.rate_per_s.is_infinite() {
+            self.command_a
+        } else {
+            self.command_a
+                + (self.start_a - self.command_a)
+                    * (-(time_s - self.start_s) * self.rate_per_s).exp()
+        }
+    }
+}
+
+/// The plant driven by the held current: the right-hand side between two
+/// events of a sampled loop.
+struct HeldSystem<'a> {
+    model: &'a Model,
+    held: Held,
+}
+
+impl OdeSystem<4> for HeldSystem<'_> {
+    #[inline]
+    fn derivative(&self, time_s: f64, state: &State) -> State {
+        self.model
+            .derivative_at_current(self.held.current_at(time_s), state)
+    }
+}
+
 /// Collects extrema and samples from accepted steps.
 struct Recorder<'a, F: FnMut(&Sample)> {
     model: &'a Model,
+    /// The sampled loop's current, if the loop is sampled.
+    held: Option<Held>,
+    /// Largest accepted step of the current segment, s.
+    largest_step_s: f64,
+    on_step: &'a mut dyn FnMut(&Step<4>),
     excitation: &'a Excitation,
     sample_period_s: Option<f64>,
     next_sample: u64,
@@ -280,19 +344,26 @@ struct Recorder<'a, F: FnMut(&Sample)> {
 impl<F: FnMut(&Sample)> Recorder<'_, F> {
     fn emit(&mut self, time_s: f64, x: &State) {
         let s = self.model.signals(self.excitation, time_s, x);
+        let (current_a, commanded_current_a) = match self.held {
+            Some(h) => (h.current_at(time_s), h.command_a),
+            None => (s.current_a, s.current_a),
+        };
         (self.on_sample)(&Sample {
             time_s,
             position_rad: x[0],
             velocity_rad_s: x[1],
             field1_a_m: x[2],
             field2_a_m: x[3],
-            current_a: s.current_a,
+            current_a,
+            commanded_current_a,
             torque1_n_m: s.torque.clutch1_n_m,
             torque2_n_m: s.torque.clutch2_n_m,
         });
     }
 
     fn observe(&mut self, step: &Step<4>) -> ControlFlow<()> {
+        (self.on_step)(step);
+        self.largest_step_s = self.largest_step_s.max(step.h);
         let t1 = step.t1();
         if let Some(period) = self.sample_period_s {
             loop {
@@ -363,6 +434,18 @@ pub fn simulate(
     options: &SimulationOptions,
     on_sample: impl FnMut(&Sample),
 ) -> Result<Simulation, SimulationError> {
+    simulate_observed(model, scenario, options, on_sample, |_| {})
+}
+
+/// [`simulate`], also handing every accepted integration step to `on_step`
+/// (to check, say, that no step crosses a sample instant of a sampled loop).
+pub fn simulate_observed(
+    model: &Model,
+    scenario: &Scenario,
+    options: &SimulationOptions,
+    on_sample: impl FnMut(&Sample),
+    mut on_step: impl FnMut(&Step<4>),
+) -> Result<Simulation, SimulationError> {
     options.validate()?;
     scenario.validate()?;
     let excitation = &scenario.excitation;
@@ -377,6 +460,9 @@ pub fn simulate(
     };
     let mut recorder = Recorder {
         model,
+        held: None,
+        largest_step_s: 0.0,
+        on_step: &mut on_step,
         excitation,
         sample_period_s: options.sample_rate_hz.map(|r| 1.0 / r),
         next_sample: 0,
@@ -391,14 +477,25 @@ pub fn simulate(
     };
 
     let mut stats = Stats::default();
-    let x = integrate_segments(
-        &system,
-        scenario,
-        options.method,
-        &mut tolerances,
-        &mut stats,
-        &mut recorder,
-    )?;
+    let x = match model.sampled() {
+        None => integrate_segments(
+            &system,
+            scenario,
+            options.method,
+            &mut tolerances,
+            &mut stats,
+            &mut recorder,
+        )?,
+        Some(sampled) => integrate_sampled(
+            model,
+            sampled,
+            scenario,
+            options.method,
+            &mut tolerances,
+            &mut stats,
+            &mut recorder,
+        )?,
+    };
     let final_time_s = match recorder.bound_hit {
         Some(Termination::PositionBound { time_s, .. }) => time_s,
         _ => scenario.end_s,
@@ -418,6 +515,7 @@ pub fn simulate(
         max_excursion_rad: recorder.max_excursion_rad,
         final_reference_rad: excitation.reference_rad(final_time_s),
         stats,
+        quantum_rad: model.sampled().and_then(|s| s.quantum_rad),
     })
 }
 
@@ -455,6 +553,178 @@ fn integrate_segments<S: FnMut(&Sample)>(
             }
             Method::Rk4 { step_s } => {
                 rk4::integrate(system, t, x, end, step_s, stats, |s| recorder.observe(s))?
+            }
+        };
+        x = state;
+        if stopped {
+            break;
+        }
+        t = end;
+    }
+    Ok(x)
+}
+
+/// The controller of a sampled loop (model.md §11): its memory between
+/// samples and the commands in flight.
+struct Controller<'a> {
+    model: &'a Model,
+    sampled: &'a SampledLoop,
+    excitation: &'a Excitation,
+    /// a = e^{−2π·f_c·Ts} (0 without a filter).
+    pole: f64,
+    /// θ_{k−1}, rad (None before the first sample).
+    previous_rad: Option<f64>,
+    /// v̄_{k−1}, rad/s.
+    filtered_rad_s: f64,
+    /// (index k, command i_k A) not yet applied, oldest first.
+    in_flight: VecDeque<(u64, f64)>,
+}
+
+impl Controller<'_> {
+    /// Runs the controller at sample k on the state there.
+    fn sample(&mut self, k: u64, time_s: f64, x: &State) {
+        let measured = self.sampled.measure_rad(x[POSITION]);
+        let velocity = match self.sampled.velocity {
+            VelocitySource::Model => x[VELOCITY],
+            VelocitySource::Difference => match self.previous_rad {
+                Some(previous) => (measured - previous) / self.sampled.sample_period_s,
+                // No earlier sample: the link is taken to be at rest.
+                None => 0.0,
+            },
+        };
+        self.previous_rad = Some(measured);
+        let filtered = if self.sampled.velocity_filter_hz.is_some() {
+            self.pole * self.filtered_rad_s + (1.0 - self.pole) * velocity
+        } else {
+            velocity
+        };
+        self.filtered_rad_s = filtered;
+        let command =
+            self.model
+                .controller()
+                .current_a(self.excitation, time_s, measured, filtered);
+        self.in_flight.push_back((k, command));
+    }
+}
+
+/// Event times of a sampled loop: samples at start + k·Ts, the command of
+/// sample k applied from its time plus d (a whole number of samples later,
+/// exactly, when d is a multiple of Ts, so that the two coincide).
+struct Clock {
+    start_s: f64,
+    period_s: f64,
+    delay_s: f64,
+    /// d/Ts when it is a whole number.
+    delay_samples: Option<u64>,
+}
+
+impl Clock {
+    fn new(start_s: f64, sampled: &SampledLoop) -> Clock {
+        let ratio = sampled.delay_s / sampled.sample_period_s;
+        let whole = ratio.round();
+        Clock {
+            start_s,
+            period_s: sampled.sample_period_s,
+            delay_s: sampled.delay_s,
+            delay_samples: ((ratio - whole).abs() <= 1e-9).then_some(whole as u64),
+        }
+    }
+
+    #[inline]
+    fn sample_s(&self, k: u64) -> f64 {
+        self.start_s + k as f64 * self.period_s
+    }
+
+    #[inline]
+    fn applied_s(&self, k: u64) -> f64 {
+        match self.delay_samples {
+            Some(m) => self.sample_s(k + m),
+            None => self.sample_s(k) + self.delay_s,
+        }
+    }
+}
+
+/// Integrates a sampled loop from the scenario's start to its end, one
+/// segment between consecutive events (samples, applications) at a time;
+/// returns the state where the run stopped.
+fn integrate_sampled<S: FnMut(&Sample)>(
+    model: &Model,
+    sampled: &SampledLoop,
+    scenario: &Scenario,
+    method: Method,
+    tolerances: &mut Tolerances<4>,
+    stats: &mut Stats,
+    recorder: &mut Recorder<'_, S>,
+) -> Result<State, SimulationError> {
+    let clock = Clock::new(scenario.start_s, sampled);
+    let mut controller = Controller {
+        model,
+        sampled,
+        excitation: &scenario.excitation,
+        pole: sampled.filter_pole(),
+        previous_rad: None,
+        filtered_rad_s: 0.0,
+        in_flight: VecDeque::new(),
+    };
+    let rate_per_s = sampled
+        .driver_bandwidth_hz
+        .map_or(f64::INFINITY, |f| 2.0 * std::f64::consts::PI * f);
+    // Before the first command arrives the driver is commanded nothing.
+    let mut held = Held {
+        command_a: 0.0,
+        start_a: 0.0,
+        start_s: scenario.start_s,
+        rate_per_s,
+    };
+    let (mut t, mut x) = (scenario.start_s, scenario.initial_state);
+    let mut next_sample = 0u64;
+    // The first step to try in a segment: the largest one the error control
+    // accepted in the last (segments are shorter than the natural step, so
+    // a restart's heuristic would cost an evaluation and a small step).
+    let mut step_guess_s: Option<f64> = None;
+    // Events closer than this are one.
+    let merge_s = 1e-9 * sampled.sample_period_s;
+    loop {
+        if clock.sample_s(next_sample) <= t + merge_s {
+            controller.sample(next_sample, t, &x);
+            next_sample += 1;
+        }
+        while let Some(&(k, command)) = controller.in_flight.front() {
+            if clock.applied_s(k) > t + merge_s {
+                break;
+            }
+            controller.in_flight.pop_front();
+            held = Held {
+                command_a: command,
+                start_a: held.current_at(t),
+                start_s: t,
+                rate_per_s,
+            };
+        }
+        if t >= scenario.end_s {
+            break;
+        }
+        let mut end = clock.sample_s(next_sample).min(scenario.end_s);
+        if let Some(&(k, _)) = controller.in_flight.front() {
+            end = end.min(clock.applied_s(k));
+        }
+        if scenario.end_s - end <= merge_s {
+            end = scenario.end_s;
+        }
+        recorder.held = Some(held);
+        recorder.largest_step_s = 0.0;
+        let system = HeldSystem { model, held };
+        let (state, stopped) = match method {
+            Method::DormandPrince => {
+                tolerances.initial_step_s = step_guess_s;
+                let out = dopri5::integrate(&system, t, x, end, tolerances, stats, |s| {
+                    recorder.observe(s)
+                })?;
+                step_guess_s = Some(recorder.largest_step_s.max(out.last_step_s));
+                (out.state, out.stopped_by_observer)
+            }
+            Method::Rk4 { step_s } => {
+                rk4::integrate(&system, t, x, end, step_s, stats, |s| recorder.observe(s))?
             }
         };
         x = state;

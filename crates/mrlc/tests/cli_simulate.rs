@@ -86,7 +86,7 @@ fn writes_trajectory_and_summary() {
     let mut lines = text.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "time_s,position_rad,velocity_rad_s,field1_a_m,field2_a_m,current_a,torque1_n_m,torque2_n_m"
+        "time_s,position_rad,velocity_rad_s,field1_a_m,field2_a_m,current_a,commanded_current_a,torque1_n_m,torque2_n_m"
     );
     let rows: Vec<&str> = lines.collect();
     assert_eq!(rows.len(), 501, "0 to 10 s at 50 Hz, both ends included");

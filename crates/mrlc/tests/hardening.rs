@@ -10,7 +10,7 @@ use std::time::{Duration, Instant};
 const X: &str = "kp=0.2:0.8:2";
 const Y: &str = "kd=0:0.04:2";
 const TRAJECTORY_HEADER: &str =
-    "time_s,position_rad,velocity_rad_s,field1_a_m,field2_a_m,current_a,torque1_n_m,torque2_n_m";
+    "time_s,position_rad,velocity_rad_s,field1_a_m,field2_a_m,current_a,commanded_current_a,torque1_n_m,torque2_n_m";
 
 fn mrlc() -> Command {
     Command::new(env!("CARGO_BIN_EXE_mrlc"))

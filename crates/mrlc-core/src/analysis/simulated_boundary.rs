@@ -350,7 +350,7 @@ impl Prober<'_> {
                     decided_by: d.decided_by,
                 });
                 return Ok(match class {
-                    Class::Converged => Some(true),
+                    Class::Converged | Class::QuantizationCycle => Some(true),
                     Class::LimitCycle | Class::Diverged => Some(false),
                     Class::Undetermined | Class::Neutral => None,
                 });

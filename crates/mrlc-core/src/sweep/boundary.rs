@@ -117,7 +117,7 @@ pub fn compare_with_hurwitz(
             f64::INFINITY
         };
         let converged = match result.class {
-            PointClass::Classified(Class::Converged) => true,
+            PointClass::Classified(Class::Converged | Class::QuantizationCycle) => true,
             PointClass::Classified(Class::LimitCycle | Class::Diverged) => false,
             PointClass::Classified(Class::Neutral) => {
                 out.neutral += 1;

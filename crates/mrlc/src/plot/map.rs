@@ -19,6 +19,8 @@ const CYCLE_LARGE: RGBColor = RGBColor(165, 15, 21);
 const DIVERGED: RGBColor = RGBColor(30, 30, 30);
 const UNDETERMINED: RGBColor = RGBColor(160, 160, 160);
 const NEUTRAL: RGBColor = RGBColor(199, 233, 192);
+/// A few encoder counts of chatter: near the converged blue, but violet.
+const QUANTIZATION_CYCLE: RGBColor = RGBColor(158, 154, 200);
 const FAILED: RGBColor = RGBColor(200, 60, 200);
 
 /// A boundary in (x, y) axis coordinates.
@@ -175,6 +177,7 @@ impl MapFigure {
             PointClass::Classified(Class::Diverged) => DIVERGED,
             PointClass::Classified(Class::Undetermined) => UNDETERMINED,
             PointClass::Classified(Class::Neutral) => NEUTRAL,
+            PointClass::Classified(Class::QuantizationCycle) => QUANTIZATION_CYCLE,
             PointClass::Failed => FAILED,
         }
     }
@@ -253,6 +256,10 @@ impl MapFigure {
             (PointClass::Classified(Class::Diverged), DIVERGED),
             (PointClass::Classified(Class::Undetermined), UNDETERMINED),
             (PointClass::Classified(Class::Neutral), NEUTRAL),
+            (
+                PointClass::Classified(Class::QuantizationCycle),
+                QUANTIZATION_CYCLE,
+            ),
             (PointClass::Failed, FAILED),
         ] {
             if present(class) {
