@@ -100,4 +100,22 @@ pub enum OrbitError {
     #[error(transparent)]
     /// The model's preset was refused (e.g. a continued parameter out of range).
     Preset(#[from] PresetError),
+    #[error("controller.sample_period_s = {sample_period_s} s: a clocked loop has no exact periodic orbit unless its period is a multiple of Ts; use simulate/map")]
+    /// The model's controller is sampled (model.md §11): the loop is not
+    /// autonomous, so shooting and continuation do not apply.
+    SampledLoop {
+        /// Ts, s.
+        sample_period_s: f64,
+    },
+}
+
+/// Refuses a sampled loop (model.md §11), whose cycles are not exact
+/// periodic orbits of an autonomous system.
+pub(crate) fn refuse_sampled(model: &Model) -> Result<(), OrbitError> {
+    match model.sampled() {
+        Some(s) => Err(OrbitError::SampledLoop {
+            sample_period_s: s.sample_period_s,
+        }),
+        None => Ok(()),
+    }
 }

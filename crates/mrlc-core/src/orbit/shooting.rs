@@ -336,6 +336,7 @@ pub fn warmup_guess(
     stats: &mut Stats,
 ) -> Result<State, OrbitError> {
     options.validate()?;
+    super::refuse_sampled(model)?;
     let system = Driven {
         model,
         excitation: &FREE,
@@ -421,6 +422,7 @@ pub fn refine_orbit(
     options: &ShootingOptions,
 ) -> Result<PeriodicOrbit, OrbitError> {
     options.validate()?;
+    super::refuse_sampled(model)?;
     let mut stats = Stats::default();
     let mut history = Vec::new();
     let mut e = evaluate(model, None, &scale(model, start), options, &mut stats)?;

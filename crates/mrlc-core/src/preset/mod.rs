@@ -20,8 +20,12 @@ pub use key::{Key, KeyInfo, Setting, SettingValue, Tied, ValueKind, KEYS};
 /// Text of the built-in `paper` preset.
 pub const PAPER_TOML: &str = include_str!("../../presets/paper.toml");
 
+/// Text of the built-in `paper-rig` preset: `paper` plus the rig's sampled
+/// loop (model.md §11).
+pub const PAPER_RIG_TOML: &str = include_str!("../../presets/paper-rig.toml");
+
 /// Names of the built-in presets.
-pub const BUILTIN: &[&str] = &["paper"];
+pub const BUILTIN: &[&str] = &["paper", "paper-rig"];
 
 /// A `key = value  # note` line of a preset file: the value as written and
 /// the note beside it (the source of the value, in the built-in presets).
@@ -175,6 +179,7 @@ impl Preset {
     pub fn builtin_text(name: &str) -> Result<&'static str, PresetError> {
         match name {
             "paper" => Ok(PAPER_TOML),
+            "paper-rig" => Ok(PAPER_RIG_TOML),
             other => Err(PresetError::Unknown(other.to_string())),
         }
     }
@@ -427,6 +432,48 @@ mod tests {
             .find(|v| v.key == "clutch.inner_radius_m")
             .unwrap();
         assert!(r1.note.contains("Table I"));
+    }
+
+    #[test]
+    fn every_paper_rig_value_has_its_source_beside_it() {
+        let rig = Preset::builtin("paper-rig").unwrap();
+        assert_eq!(rig.name, "paper-rig");
+        let sampled = *rig.model().unwrap().sampled().unwrap();
+        assert_eq!(sampled.sample_period_s, 0.001);
+        assert_eq!(sampled.velocity, crate::sampled::VelocitySource::Difference);
+        let values = annotated_values(PAPER_RIG_TOML);
+        let numeric = values.iter().filter(|v| v.key != "name").count();
+        assert_eq!(numeric, 19 + 6, "{values:#?}");
+        for v in values.iter().filter(|v| v.key != "name") {
+            assert!(!v.note.is_empty(), "{} has no source", v.key);
+            if v.key != "fluid.yield_stress.law" && v.key != "controller.velocity" {
+                let number: f64 = v.value.parse().unwrap_or_else(|_| panic!("{}", v.key));
+                let key: Key = v.key.parse().unwrap();
+                rig.with(&key, number).unwrap();
+            }
+        }
+        // Every value the paper does not give is marked as assumed.
+        for key in [
+            "controller.delay_s",
+            "controller.velocity",
+            "controller.velocity_filter_hz",
+            "encoder.counts_per_rev",
+            "driver.bandwidth_hz",
+        ] {
+            let v = values.iter().find(|v| v.key == key).unwrap();
+            assert!(v.note.contains("assumed"), "{key}: {}", v.note);
+        }
+        // The same actuator as `paper`, only the loop differs.
+        let paper: Vec<_> = annotated_values(PAPER_TOML)
+            .into_iter()
+            .filter(|v| v.key != "name")
+            .collect();
+        for v in &paper {
+            assert!(values.contains(v), "{} differs from paper", v.key);
+        }
+        for name in BUILTIN {
+            Preset::builtin(name).unwrap();
+        }
     }
 
     #[test]
