@@ -1,5 +1,7 @@
 //! Speed of one simulation (target: a 100 s run in ≤ 2 ms, docs/simulation.md): a 100 s run of the paper preset at
-//! kp = 0.5, kd = 0 (the Fig. 11 limit cycle) at rtol 1e-8.
+//! kp = 0.5, kd = 0 (the Fig. 11 limit cycle) at rtol 1e-8; beside it the
+//! same 100 s on the `paper-rig` preset, the sampled loop of model.md §11 at
+//! Ts = 1 ms (10⁵ samples, each a stop of the integrator).
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use mrlc_core::{classify, ClassifierOptions, Preset, Scenario, SimulationOptions};
@@ -29,5 +31,33 @@ fn paper_limit_cycle(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, paper_limit_cycle);
+fn paper_rig(c: &mut Criterion) {
+    let model = Preset::builtin("paper-rig")
+        .unwrap()
+        .with_gains(0.5, 0.0)
+        .unwrap()
+        .model()
+        .unwrap();
+    let scenario = Scenario {
+        end_s: 100.0,
+        ..Scenario::default()
+    };
+    let sim =
+        mrlc_core::simulate(&model, &scenario, &SimulationOptions::default(), |_| {}).unwrap();
+    eprintln!("work per sampled run: {:?}", sim.stats);
+    c.bench_function("simulate paper-rig 100 s Ts=1ms", |b| {
+        b.iter(|| {
+            let sim = mrlc_core::simulate(
+                black_box(&model),
+                &scenario,
+                &SimulationOptions::default(),
+                |_| {},
+            )
+            .unwrap();
+            classify(&sim, &ClassifierOptions::default())
+        })
+    });
+}
+
+criterion_group!(benches, paper_limit_cycle, paper_rig);
 criterion_main!(benches);

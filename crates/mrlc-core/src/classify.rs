@@ -136,7 +136,9 @@ pub struct Classification {
     /// The verdict rests on Aitken's extrapolation (a geometric approach
     /// assumed), not on the run alone; [`crate::decide`] confirms it.
     pub extrapolated: bool,
-    /// `amplitude_rad` in encoder counts, when the position is quantised.
+    /// `amplitude_rad` in encoder counts, when the position is quantised
+    /// (absent, and not serialised, otherwise).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub amplitude_counts: Option<f64>,
     /// Full periods observed.
     pub periods_observed: usize,

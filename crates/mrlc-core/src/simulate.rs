@@ -701,6 +701,8 @@ fn integrate_sampled<S: FnMut(&Sample)>(
                 rate_per_s,
             };
         }
+        // The current from now on (also for a sample at the very end).
+        recorder.held = Some(held);
         if t >= scenario.end_s {
             break;
         }
@@ -711,7 +713,6 @@ fn integrate_sampled<S: FnMut(&Sample)>(
         if scenario.end_s - end <= merge_s {
             end = scenario.end_s;
         }
-        recorder.held = Some(held);
         recorder.largest_step_s = 0.0;
         let system = HeldSystem { model, held };
         let (state, stopped) = match method {

@@ -3,7 +3,10 @@
 //! optional Gaussian noise and then quantised to whole encoder counts, as the
 //! paper's optical encoder at 1 kHz would record it. Deterministic for a
 //! given seed. Time stamps carry microseconds, more at rates above 100 kHz,
-//! so that no two samples share one.
+//! so that no two samples share one. A run of the rig's sampled loop
+//! (model.md §11) also logs the driver's `current_a` and the
+//! `commanded_current_a` beside the angle, as the rig's board would; the
+//! continuous loop's log keeps its two columns.
 
 use anyhow::{bail, Context, Result};
 use rand::rngs::StdRng;
@@ -22,6 +25,8 @@ pub struct RigLogOptions {
     pub noise_rad: f64,
     /// Seed of the noise generator.
     pub seed: u64,
+    /// Also log the actual and the commanded current (a sampled loop).
+    pub currents: bool,
 }
 
 /// Decimals of the log's time stamps at `rate_hz`: enough that samples
@@ -51,6 +56,7 @@ pub struct RigLog {
     quantum_rad: Option<f64>,
     noise_rad: f64,
     rng: StdRng,
+    currents: bool,
     error: Option<csv::Error>,
 }
 
@@ -68,8 +74,13 @@ impl RigLog {
         let file =
             File::create(path).with_context(|| format!("cannot write {}", path.display()))?;
         let mut writer = csv::Writer::from_writer(BufWriter::new(file));
+        let header: &[&str] = if options.currents {
+            &["time_s", "position_rad", "current_a", "commanded_current_a"]
+        } else {
+            &["time_s", "position_rad"]
+        };
         writer
-            .write_record(["time_s", "position_rad"])
+            .write_record(header)
             .with_context(|| format!("cannot write {}", path.display()))?;
         Ok(RigLog {
             path: path.to_path_buf(),
@@ -78,13 +89,16 @@ impl RigLog {
             quantum_rad: options.encoder_counts.map(|n| 2.0 * PI / n as f64),
             noise_rad: options.noise_rad,
             rng: StdRng::seed_from_u64(options.seed),
+            currents: options.currents,
             error: None,
         })
     }
 
-    /// Logs one reading of the true angle; the first write error is kept for
+    /// Logs one reading of the true angle (and, when the log has them, the
+    /// sample's currents); the first write error is kept for
     /// [`RigLog::finish`].
-    pub fn record(&mut self, time_s: f64, position_rad: f64) {
+    pub fn record(&mut self, sample: &mrlc_core::simulate::Sample) {
+        let (time_s, position_rad) = (sample.time_s, sample.position_rad);
         if self.error.is_some() {
             return;
         }
@@ -97,10 +111,15 @@ impl RigLog {
         }
         // No "-0.000" in the file.
         angle += 0.0;
-        if let Err(e) = self.writer.write_record([
+        let mut row = vec![
             format!("{time_s:.*}", self.time_decimals),
             format!("{angle:.9}"),
-        ]) {
+        ];
+        if self.currents {
+            row.push(format!("{}", sample.current_a));
+            row.push(format!("{}", sample.commanded_current_a));
+        }
+        if let Err(e) = self.writer.write_record(&row) {
             self.error = Some(e);
         }
     }
@@ -127,6 +146,7 @@ impl RigLog {
 pub fn open_for(
     args: &crate::commands::simulate::SimulateArgs,
     options: &mut mrlc_core::SimulationOptions,
+    sampled: bool,
 ) -> Result<(Option<RigLog>, u64)> {
     let Some(path) = &args.log else {
         return Ok((None, 1));
@@ -158,6 +178,7 @@ pub fn open_for(
             encoder_counts: args.encoder_counts,
             noise_rad: args.noise_rad,
             seed: args.seed,
+            currents: sampled,
         },
     )?;
     Ok((Some(log), every))

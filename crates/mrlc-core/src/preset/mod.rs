@@ -117,7 +117,7 @@ pub struct Preset {
 /// Why a preset was refused.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum PresetError {
-    #[error("unknown preset `{0}` (built in: paper)")]
+    #[error("unknown preset `{0}` (built in: paper, paper-rig)")]
     /// No built-in preset of this name.
     Unknown(String),
     #[error("invalid preset: {0}")]

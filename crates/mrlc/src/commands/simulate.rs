@@ -66,7 +66,7 @@ pub struct SimulateArgs {
     /// Print the summary as JSON on stdout.
     #[arg(long)]
     pub json: bool,
-    /// Also write a rig-like encoder log (time_s,position_rad) to FILE.
+    /// Also write a rig-like encoder log (time_s,position_rad; a sampled loop adds current_a,commanded_current_a) to FILE.
     #[arg(long, value_name = "FILE")]
     pub log: Option<PathBuf>,
     /// Rate of the log's samples, Hz (the paper's rig: 1000); a multiple of --sample-rate when --out is also given.
@@ -95,8 +95,8 @@ pub const MAX_OUTPUT_BYTES: u64 = 1_000_000_000;
 
 /// Bytes of one `trajectory.csv` row, an upper estimate: eight numbers in
 /// shortest round-trip form (rows of the paper preset's runs: 145–155 bytes
-/// on average, 164 at most).
-const TRAJECTORY_ROW_BYTES: f64 = 170.0;
+/// on average, 164 at most), plus the commanded current's column.
+const TRAJECTORY_ROW_BYTES: f64 = 190.0;
 
 /// `summary.json`.
 #[derive(Debug, Serialize)]
@@ -272,12 +272,12 @@ fn simulate_to_files(
     } else {
         options.sample_rate_hz = None;
     }
-    let (mut rig_log, every) = crate::log::open_for(args, options)?;
+    let (mut rig_log, every) = crate::log::open_for(args, options, model.sampled().is_some())?;
     let mut index = 0u64;
     let mut write_error = None;
     let sim = mrlc_core::simulate(model, scenario, options, |sample: &Sample| {
         if let Some(log) = rig_log.as_mut() {
-            log.record(sample.time_s, sample.position_rad);
+            log.record(sample);
         }
         index += 1;
         if (index - 1) % every != 0 {
@@ -349,6 +349,9 @@ fn print_summary(s: &Summary) -> Result<()> {
     )?;
     outln!("reason             {}", c.reason)?;
     outln!("amplitude          {}", opt(c.amplitude_rad, "rad"))?;
+    if let Some(counts) = c.amplitude_counts {
+        outln!("amplitude          {counts:.2} encoder counts")?;
+    }
     outln!("period             {}", opt(c.period_s, "s"))?;
     outln!("frequency          {}", opt(c.frequency_hz, "Hz"))?;
     outln!(
