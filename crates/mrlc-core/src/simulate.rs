@@ -112,6 +112,8 @@ pub struct Sample {
     pub current_a: f64,
     /// The current the driver is commanded, A: the held, delayed sample of
     /// a sampled controller; equal to `current_a` in the continuous loop.
+    /// (A trajectory written before this column existed reads as 0.)
+    #[serde(default)]
     pub commanded_current_a: f64,
     /// Clutch 1's torque on the link, N·m.
     pub torque1_n_m: f64,

@@ -234,15 +234,15 @@ fn plot_refuses_non_finite_and_absurd_values() {
         std::fs::write(dir.join("trajectory.csv"), text).unwrap();
         dir.to_str().unwrap().to_string()
     };
-    let nan = write("nan", &["0,0.5,0,0,0,0,0,0", "0.01,NaN,0,0,0,0,0,0"]);
+    let nan = write("nan", &["0,0.5,0,0,0,0,0,0,0", "0.01,NaN,0,0,0,0,0,0,0"]);
     let e = refused(&["plot", &nan]);
     assert!(e.contains("line 3: position_rad = NaN"), "{e}");
-    let inf = write("inf", &["0,0.5,0,0,0,0,0,0", "0.01,0.5,-inf,0,0,0,0,0"]);
+    let inf = write("inf", &["0,0.5,0,0,0,0,0,0,0", "0.01,0.5,-inf,0,0,0,0,0,0"]);
     let e = refused(&["plot", &inf]);
     assert!(e.contains("line 3: velocity_rad_s = -inf"), "{e}");
     let huge = write(
         "huge",
-        &["0,1.7e308,0,0,0,0,0,0", "0.01,-1.7e308,0,0,0,0,0,0"],
+        &["0,1.7e308,0,0,0,0,0,0,0", "0.01,-1.7e308,0,0,0,0,0,0,0"],
     );
     let out = run_within(&["plot", &huge], Duration::from_secs(30));
     assert_eq!(out.status.code(), Some(1));
@@ -251,7 +251,7 @@ fn plot_refuses_non_finite_and_absurd_values() {
         "{}",
         stderr(&out)
     );
-    let large = write("large", &["0,1e200,0,0,0,0,0,0", "0.01,0,0,0,0,0,0,0"]);
+    let large = write("large", &["0,1e200,0,0,0,0,0,0,0", "0.01,0,0,0,0,0,0,0,0"]);
     let out = run_within(&["plot", &large], Duration::from_secs(30));
     assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
     #[cfg(unix)]
