@@ -448,8 +448,24 @@ mod tests {
             assert!(!v.note.is_empty(), "{} has no source", v.key);
             if v.key != "fluid.yield_stress.law" && v.key != "controller.velocity" {
                 let number: f64 = v.value.parse().unwrap_or_else(|_| panic!("{}", v.key));
-                let key: Key = v.key.parse().unwrap();
-                rig.with(&key, number).unwrap();
+                // The rig's keys need not be in the `--set` vocabulary.
+                match v.key.parse::<Key>() {
+                    Ok(key) => {
+                        rig.with(&key, number).unwrap();
+                    }
+                    Err(_) => assert!(
+                        v.key.starts_with("encoder.")
+                            || v.key.starts_with("driver.")
+                            || [
+                                "controller.sample_period_s",
+                                "controller.delay_s",
+                                "controller.velocity_filter_hz"
+                            ]
+                            .contains(&v.key.as_str()),
+                        "{}",
+                        v.key
+                    ),
+                }
             }
         }
         // Every value the paper does not give is marked as assumed.
