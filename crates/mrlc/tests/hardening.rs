@@ -10,7 +10,7 @@ use std::time::{Duration, Instant};
 const X: &str = "kp=0.2:0.8:2";
 const Y: &str = "kd=0:0.04:2";
 const TRAJECTORY_HEADER: &str =
-    "time_s,position_rad,velocity_rad_s,field1_a_m,field2_a_m,current_a,torque1_n_m,torque2_n_m";
+    "time_s,position_rad,velocity_rad_s,field1_a_m,field2_a_m,current_a,commanded_current_a,torque1_n_m,torque2_n_m";
 
 fn mrlc() -> Command {
     Command::new(env!("CARGO_BIN_EXE_mrlc"))
@@ -234,15 +234,15 @@ fn plot_refuses_non_finite_and_absurd_values() {
         std::fs::write(dir.join("trajectory.csv"), text).unwrap();
         dir.to_str().unwrap().to_string()
     };
-    let nan = write("nan", &["0,0.5,0,0,0,0,0,0", "0.01,NaN,0,0,0,0,0,0"]);
+    let nan = write("nan", &["0,0.5,0,0,0,0,0,0,0", "0.01,NaN,0,0,0,0,0,0,0"]);
     let e = refused(&["plot", &nan]);
     assert!(e.contains("line 3: position_rad = NaN"), "{e}");
-    let inf = write("inf", &["0,0.5,0,0,0,0,0,0", "0.01,0.5,-inf,0,0,0,0,0"]);
+    let inf = write("inf", &["0,0.5,0,0,0,0,0,0,0", "0.01,0.5,-inf,0,0,0,0,0,0"]);
     let e = refused(&["plot", &inf]);
     assert!(e.contains("line 3: velocity_rad_s = -inf"), "{e}");
     let huge = write(
         "huge",
-        &["0,1.7e308,0,0,0,0,0,0", "0.01,-1.7e308,0,0,0,0,0,0"],
+        &["0,1.7e308,0,0,0,0,0,0,0", "0.01,-1.7e308,0,0,0,0,0,0,0"],
     );
     let out = run_within(&["plot", &huge], Duration::from_secs(30));
     assert_eq!(out.status.code(), Some(1));
@@ -251,7 +251,7 @@ fn plot_refuses_non_finite_and_absurd_values() {
         "{}",
         stderr(&out)
     );
-    let large = write("large", &["0,1e200,0,0,0,0,0,0", "0.01,0,0,0,0,0,0,0"]);
+    let large = write("large", &["0,1e200,0,0,0,0,0,0,0", "0.01,0,0,0,0,0,0,0,0"]);
     let out = run_within(&["plot", &large], Duration::from_secs(30));
     assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
     #[cfg(unix)]

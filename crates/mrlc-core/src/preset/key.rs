@@ -154,6 +154,38 @@ pub const KEYS: &[KeyInfo] = &[
         "A",
         "largest current magnitude (absent: none)",
     ),
+    info(
+        "controller.sample_period_s",
+        "s",
+        "Ts, the controller's sample period (absent: continuous)",
+    ),
+    info(
+        "controller.delay_s",
+        "s",
+        "d, computation and transport delay of a sampled controller",
+    ),
+    KeyInfo {
+        key: "controller.velocity",
+        kind: ValueKind::Text,
+        unit: "",
+        meaning: "a sampled controller's velocity: model or difference",
+    },
+    info(
+        "controller.velocity_filter_hz",
+        "Hz",
+        "f_c, low-pass on a sampled controller's velocity",
+    ),
+    KeyInfo {
+        key: "encoder.counts_per_rev",
+        kind: ValueKind::Count,
+        unit: "",
+        meaning: "encoder counts per revolution (absent: exact position)",
+    },
+    info(
+        "driver.bandwidth_hz",
+        "Hz",
+        "f_drv, first-order lag of the coil current (absent: none)",
+    ),
 ];
 
 /// A key that sets several values at once.

@@ -117,7 +117,10 @@ fn verdict(data: &RigData) -> Verdict {
         .rows
         .iter()
         .filter(|r| r.sample_period_s == RIG_PERIOD_S);
-    if rig.into_iter().all(|r| r.relative_to_continuous.abs() <= TOLERANCE) {
+    if rig
+        .into_iter()
+        .all(|r| r.relative_to_continuous.abs() <= TOLERANCE)
+    {
         Verdict::Holds
     } else {
         Verdict::HoldsWithDifferentValue
@@ -166,7 +169,9 @@ fn figure(ctx: &Context, data: &RigData) -> Result<String> {
             .collect()
     };
     let chart = Chart::new(
-        format!("Smallest derivative gain without limit cycle against the sample period (kp = {KP})"),
+        format!(
+            "Smallest derivative gain without limit cycle against the sample period (kp = {KP})"
+        ),
         "sample period Ts (ms)",
         "kd_min (A·s/rad)",
     )
