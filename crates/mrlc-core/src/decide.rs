@@ -27,7 +27,7 @@
 //! dies out. What none of this decides stays `undetermined`, with the reason.
 
 use crate::analysis::linear::rolling_start_rad;
-use crate::analysis::{Damping, LinearModel};
+use crate::analysis::{Damping, LinearModel, SampledLinearLoop};
 use crate::classify::{classify, Class, Classification, ClassifierOptions};
 use crate::model::Model;
 use crate::orbit::{find_orbit, PeriodicOrbit, ShootingOptions, Stability};
@@ -196,11 +196,15 @@ fn neutral(mut c: Classification) -> Decided {
 }
 
 /// Whether the origin is stable by the exact linear analysis (fluid
-/// damping); `None` when it does not apply (unequal circuits).
+/// damping): Routh–Hurwitz for a continuous loop, ρ(M) < 1 for a sampled
+/// one (model.md §11); `None` when it does not apply (unequal circuits).
 fn origin_stable(model: &Model) -> Option<bool> {
-    LinearModel::new(model, Damping::Fluid)
-        .ok()
-        .map(|lin| lin.hurwitz_stable(model.kp_a_per_rad(), model.kd_a_s_per_rad()))
+    let lin = LinearModel::new(model, Damping::Fluid).ok()?;
+    let (kp, kd) = (model.kp_a_per_rad(), model.kd_a_s_per_rad());
+    Some(match model.sampled() {
+        Some(sampled) => SampledLinearLoop::new(&lin, sampled).stable(kp, kd),
+        None => lin.hurwitz_stable(kp, kd),
+    })
 }
 
 /// The verdict an orbit search gives, if any.

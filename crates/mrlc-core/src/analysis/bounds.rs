@@ -6,6 +6,10 @@
 //! bound on kd at the model's kp, [`kp_max`] the bound on kp at the model's
 //! kd.
 //!
+//! With a sampled loop ([`Model::sampled`] is `Some`) the exact boundary is
+//! the discrete one of [`super::sampled`] (ρ(M) = 1, model.md §11): the
+//! stable kd range is then an interval, whose upper edge [`kd_max`] gives.
+//!
 //! ```
 //! use mrlc_core::prelude::*;
 //!
@@ -19,6 +23,7 @@
 
 use super::conditions::{eq29_kd_min, eq29_kp_max, hurwitz_kd_min, hurwitz_kp_max};
 use super::linear::{Damping, LinearModel, LinearModelError};
+use super::sampled::SampledLinearLoop;
 use super::simulated_boundary::{search, BoundaryOptions, BoundaryStatus, SimulatedBoundary};
 use crate::model::Model;
 use crate::simulate::SimulationError;
@@ -27,10 +32,12 @@ use serde::Serialize;
 /// How a bound is computed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Method {
-    /// The paper's eq. 29 as printed, with b_lin = b (its τ_l = J/b).
+    /// The paper's eq. 29 as printed, with b_lin = b (its τ_l = J/b): the
+    /// continuous loop's formula, whether or not the model's loop is sampled.
     PaperEq29,
-    /// The exact Routh–Hurwitz boundary of the linear model with this
-    /// damping (E2).
+    /// The exact boundary of the linear model with this damping (E2): the
+    /// Routh–Hurwitz closed form for a continuous loop, the discrete
+    /// boundary ρ(M) = 1 ([`super::sampled`]) for a sampled one.
     Exact(Damping),
     /// Bisection with the full nonlinear model and the classifier, with
     /// [`BoundaryOptions::default`] (its bracket from the exact boundary).
@@ -47,6 +54,16 @@ pub enum BoundError {
     /// A probe could not be simulated.
     #[error(transparent)]
     Simulation(#[from] SimulationError),
+    /// No gain of the scanned range is stable for the sampled loop.
+    #[error("no {searched} makes the sampled loop stable at {held} = {value} (ρ(M) ≥ 1 over the whole scan)")]
+    NoStableGain {
+        /// The gain searched (`kd` or `kp`).
+        searched: &'static str,
+        /// The gain held (`kp` or `kd`).
+        held: &'static str,
+        /// Its value, A/rad or A·s/rad.
+        value: f64,
+    },
     /// The simulated search ended without a boundary.
     #[error(
         "the simulated search ended without a boundary ({status:?}, {simulations} simulations)"
@@ -64,8 +81,36 @@ pub fn kd_min(model: &Model, method: Method) -> Result<f64, BoundError> {
     let kp = model.kp_a_per_rad();
     match method {
         Method::PaperEq29 => Ok(eq29_kd_min(&LinearModel::new(model, Damping::Paper)?, kp)),
-        Method::Exact(damping) => Ok(hurwitz_kd_min(&LinearModel::new(model, damping)?, kp)),
+        Method::Exact(damping) => match SampledLinearLoop::from_model(model, damping)? {
+            Some(sampled) => sampled
+                .kd_range(kp)
+                .map(|range| range.kd_min)
+                .ok_or(no_stable_kd(kp)),
+            None => Ok(hurwitz_kd_min(&LinearModel::new(model, damping)?, kp)),
+        },
         Method::Simulated => value(simulated_kd_min(model, &BoundaryOptions::default())?),
+    }
+}
+
+/// The upper edge of the stable kd range at the model's kp by the exact
+/// linear analysis with `damping`, A·s/rad: a sampled loop is unstable
+/// again above it; a continuous one has none (infinite).
+pub fn kd_max(model: &Model, damping: Damping) -> Result<f64, BoundError> {
+    let kp = model.kp_a_per_rad();
+    match SampledLinearLoop::from_model(model, damping)? {
+        Some(sampled) => sampled
+            .kd_range(kp)
+            .map(|range| range.kd_max)
+            .ok_or(no_stable_kd(kp)),
+        None => Ok(f64::INFINITY),
+    }
+}
+
+fn no_stable_kd(kp: f64) -> BoundError {
+    BoundError::NoStableGain {
+        searched: "kd",
+        held: "kp",
+        value: kp,
     }
 }
 
@@ -74,7 +119,14 @@ pub fn kp_max(model: &Model, method: Method) -> Result<f64, BoundError> {
     let kd = model.kd_a_s_per_rad();
     match method {
         Method::PaperEq29 => Ok(eq29_kp_max(&LinearModel::new(model, Damping::Paper)?, kd)),
-        Method::Exact(damping) => Ok(hurwitz_kp_max(&LinearModel::new(model, damping)?, kd)),
+        Method::Exact(damping) => match SampledLinearLoop::from_model(model, damping)? {
+            Some(sampled) => sampled.kp_max(kd).ok_or(BoundError::NoStableGain {
+                searched: "kp",
+                held: "kd",
+                value: kd,
+            }),
+            None => Ok(hurwitz_kp_max(&LinearModel::new(model, damping)?, kd)),
+        },
         Method::Simulated => value(simulated_kp_max(model, &BoundaryOptions::default())?),
     }
 }

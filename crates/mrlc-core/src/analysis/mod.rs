@@ -1,4 +1,5 @@
-//! Analysis of the loop without simulating it (model.md §5–8).
+//! Analysis of the loop without simulating it (model.md §5–8, and §11 for
+//! the sampled loop).
 
 pub mod bounds;
 pub mod conditions;
@@ -9,16 +10,18 @@ pub mod harmonic_balance;
 pub mod linear;
 pub mod paper_eqs;
 pub mod roll_off;
+pub mod sampled;
 pub mod simulated_boundary;
 
 pub use bounds::{
-    cycle_free, kd_min, kp_max, simulated_kd_min, simulated_kp_max, BoundError, CycleFree,
+    cycle_free, kd_max, kd_min, kp_max, simulated_kd_min, simulated_kp_max, BoundError, CycleFree,
     CycleFreeBasis, Method,
 };
 pub use harmonic_balance::{
     predict, Prediction, PredictionError, PredictionOptions, RollOffModel, Validity,
 };
 pub use linear::{Damping, LinearModel, LinearModelError};
+pub use sampled::{KdRange, SampledLinearLoop};
 pub use simulated_boundary::{
     BoundaryOptions, BoundaryOutcome, BoundaryStatus, Probe, SearchedGain, SimulatedBoundary,
 };
