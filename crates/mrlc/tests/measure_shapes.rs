@@ -187,10 +187,7 @@ fn repeated_time_stamps_are_refused_naming_the_line_and_the_cause() {
     let mut text = String::from("time_s,position_rad\n");
     for k in 0..2000 {
         let t = k as f64 * 1e-7;
-        text.push_str(&format!(
-            "{t:.6},{:.9}\n",
-            (2.0 * std::f64::consts::PI * t).sin()
-        ));
+        text.push_str(&format!("{t:.6},{:.9}\n", (2.0 * std::f64::consts::PI * t).sin()));
     }
     std::fs::write(dir.path().join("fast.csv"), text).unwrap();
     // Line 2 holds t = 0.000000, line 3 the same rounded stamp.
