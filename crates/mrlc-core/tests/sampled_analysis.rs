@@ -284,7 +284,7 @@ fn continuous_models_keep_the_closed_forms_bit_for_bit() {
     for damping in [Damping::Paper, Damping::Fluid] {
         let lin = LinearModel::new(&model, damping).unwrap();
         for (kp, kd) in [(0.3, 0.01), (0.5, 0.02), (1.0, 0.08)] {
-            let m = model.clone().with_gains(kp, kd).unwrap();
+            let m = model.with_gains(kp, kd).unwrap();
             assert_eq!(
                 kd_min(&m, Method::Exact(damping)).unwrap(),
                 hurwitz_kd_min(&lin, kp)

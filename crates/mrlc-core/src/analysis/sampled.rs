@@ -309,7 +309,7 @@ impl SampledLinearLoop {
             if stable(kd) {
                 last_stable = kd;
             } else {
-                kd_max = bisect(last_stable, kd, |g| stable(g));
+                kd_max = bisect(last_stable, kd, stable);
                 break;
             }
         }
@@ -334,7 +334,7 @@ impl SampledLinearLoop {
             if stable(kp) {
                 last_stable = kp;
             } else {
-                return Some(bisect(last_stable, kp, |g| stable(g)));
+                return Some(bisect(last_stable, kp, stable));
             }
         }
         Some(f64::INFINITY)
