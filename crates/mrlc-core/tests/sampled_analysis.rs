@@ -237,6 +237,41 @@ fn the_spectral_radius_is_the_growth_of_a_brute_force_simulation_across_the_boun
 }
 
 #[test]
+fn too_much_kd_destabilises_as_the_spectral_radius_says() {
+    // The upper edge against the same brute-force run: 20 % above kd_max
+    // the fast (sample-to-sample) mode grows and, by the end of 10 000
+    // samples, dominates the slow one the start excites; the peak |θ| over
+    // the last 2000 samples grows per sample by ln ρ(M) to 1 % of it. 5 % below
+    // kd_max the run does not grow.
+    for rig in [
+        Rig::plain(0.005),
+        Rig {
+            delay_samples: 1.0,
+            ..Rig::plain(0.005)
+        },
+    ] {
+        let analysis = rig.analysis();
+        let kd_max = analysis.kd_range(0.5).unwrap().kd_max;
+        let kd = 1.2 * kd_max;
+        let expected = analysis.spectral_radius(0.5, kd).ln();
+        let theta = simulate_linear_sampled_loop(&rig, 0.5, kd, 10_000);
+        // Peaks of |θ| over two 200-sample windows 2000 samples apart (the
+        // fast mode is a pair near the Nyquist angle: |θ| beats).
+        let n = theta.len();
+        let peak = |w: &[f64]| w.iter().fold(0.0_f64, |m, t| m.max(t.abs()));
+        let measured = (peak(&theta[n - 200..]) / peak(&theta[n - 2200..n - 2000])).ln() / 2000.0;
+        assert!(
+            expected > 0.0 && (measured - expected).abs() < 1e-2 * expected,
+            "d = {}·Ts: measured {measured:e}, ln ρ = {expected:e}",
+            rig.delay_samples
+        );
+        let theta = simulate_linear_sampled_loop(&rig, 0.5, 0.95 * kd_max, 3_000);
+        let late = theta[2_000..].iter().fold(0.0_f64, |m, t| m.max(t.abs()));
+        assert!(late < theta[0].abs(), "{late}");
+    }
+}
+
+#[test]
 fn a_delay_of_several_samples_narrows_the_stable_range() {
     // d = 2.5·Ts keeps three commands in flight; its kd range lies inside
     // the undelayed one (more lag: more kd needed, less kd tolerated).
