@@ -49,8 +49,9 @@
 //! let model = preset.model()?;
 //! let analysis = SampledLinearLoop::from_model(&model, Damping::Fluid)?.expect("sampled");
 //! let range = analysis.kd_range(0.5).expect("a stable kd exists");
-//! // Continuous exact kd_min at kp = 0.5 is 0.023845 (model.md §8).
-//! assert!((range.kd_min - 0.023845).abs() < 1e-4);
+//! // Continuous exact kd_min at kp = 0.5 is 0.023845 (model.md §8); the
+//! // 1 kHz hold raises it by about 1 % (docs/analysis.md).
+//! assert!(range.kd_min > 0.023845 && range.kd_min < 1.02 * 0.023845);
 //! assert!(range.kd_max > 1.0 && analysis.stable(0.5, 0.05));
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
