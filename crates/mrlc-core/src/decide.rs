@@ -48,17 +48,21 @@ pub enum DecidedBy {
     Orbit,
     /// The loop's structure: kp = 0 has no position feedback.
     Structure,
+    /// The exact linearisation of a sampled loop (which has no exact
+    /// periodic orbits to shoot for).
+    Linearisation,
     /// Nothing decided.
     Undecided,
 }
 
 impl DecidedBy {
     /// Every way, in the order summaries list them.
-    pub const ALL: [DecidedBy; 5] = [
+    pub const ALL: [DecidedBy; 6] = [
         DecidedBy::Simulation,
         DecidedBy::Extension,
         DecidedBy::Orbit,
         DecidedBy::Structure,
+        DecidedBy::Linearisation,
         DecidedBy::Undecided,
     ];
 
@@ -210,6 +214,21 @@ fn origin_stable(model: &Model) -> Option<bool> {
 /// The verdict an orbit search gives, if any.
 fn by_orbit(run: &Run, c: &Classification, options: &DecideOptions) -> Option<Decided> {
     let growth = c.growth_per_period;
+    if run.model.sampled().is_some() {
+        // A clocked loop has no exact periodic orbit to shoot for: only the
+        // exact discrete linearisation can settle a decaying run.
+        return match growth {
+            Some(g) if g < 1.0 && origin_stable(run.model) == Some(true) => {
+                let mut d = rest(
+                    c,
+                    format!("decaying ({g:.6} per period) and the sampled loop's origin is stable by its exact discrete linearisation (spectral radius < 1)"),
+                );
+                d.decided_by = DecidedBy::Linearisation;
+                Some(d)
+            }
+            _ => None,
+        };
+    }
     let period = c.period_s.unwrap_or(10.0).clamp(0.01, 1e4);
     let mut shooting = options.shooting;
     shooting.warmup_initial_state = run.simulation.final_state;

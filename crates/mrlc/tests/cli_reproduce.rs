@@ -34,7 +34,7 @@ fn report_covers_every_claim_with_figures_data_and_verdicts() {
     let stdout = reproduce(dir.path());
     let out = dir.path().join("out");
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
-    for n in 1..=8 {
+    for n in 1..=9 {
         assert!(
             report.contains(&format!("## Claim {n}:")),
             "claim {n} missing"
@@ -49,7 +49,7 @@ fn report_covers_every_claim_with_figures_data_and_verdicts() {
     assert!(stdout.contains("wrote out/report.md"));
 
     let figures = figures(&report);
-    assert_eq!(figures.len(), 12, "{figures:?}");
+    assert_eq!(figures.len(), 13, "{figures:?}");
     for figure in &figures {
         let png = out.join(figure);
         let image = image::open(&png).unwrap_or_else(|e| panic!("{figure}: {e}"));

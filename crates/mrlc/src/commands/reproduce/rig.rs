@@ -245,6 +245,6 @@ fn findings(data: &RigData, verdict: Verdict) -> String {
             100.0 * TOLERANCE
         )
     };
-    let _ = write!(out, "\n**Verdict: {}.** {explanation}", verdict.as_str());
+    let _ = write!(out, "\n{explanation}");
     out
 }
