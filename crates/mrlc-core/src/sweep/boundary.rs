@@ -4,6 +4,7 @@
 
 use super::{Grid, PointClass, PointResult};
 use crate::analysis::conditions::hurwitz_kd_min;
+use crate::analysis::sampled::SampledLinearLoop;
 use crate::analysis::LinearModel;
 use crate::classify::Class;
 use serde::Serialize;
@@ -54,6 +55,9 @@ impl Region {
 pub struct BoundaryComparison {
     /// Which linear damping the boundary uses (`fluid` or `paper`).
     pub damping: &'static str,
+    /// The boundary is the sampled loop's exact discrete one (model.md
+    /// §11), not the continuous Routh–Hurwitz one.
+    pub sampled: bool,
     /// Points with a verdict (converged, limit cycle or diverged).
     pub points_compared: usize,
     /// Undetermined or failed points, left out of the comparison.
@@ -86,6 +90,26 @@ pub fn compare_with_hurwitz(
     results: &[PointResult],
     linear: &LinearModel,
 ) -> Option<BoundaryComparison> {
+    compare_with_exact(grid, results, linear, None)
+}
+
+/// [`compare_with_hurwitz`] against the exact boundary of the loop as
+/// configured: the discrete one of `sampled` when the loop is sampled
+/// (model.md §11), the continuous Routh–Hurwitz one otherwise.
+pub fn compare_with_exact(
+    grid: &Grid,
+    results: &[PointResult],
+    linear: &LinearModel,
+    sampled: Option<&SampledLinearLoop>,
+) -> Option<BoundaryComparison> {
+    let stable_at = |kp: f64, kd: f64| match sampled {
+        Some(s) => s.stable(kp, kd),
+        None => linear.hurwitz_stable(kp, kd),
+    };
+    let kd_min_at = |kp: f64| match sampled {
+        Some(s) => s.kd_range(kp).map_or(f64::INFINITY, |r| r.kd_min),
+        None => hurwitz_kd_min(linear, kp),
+    };
     if results.len() != grid.len() {
         return None;
     }
@@ -96,6 +120,7 @@ pub fn compare_with_hurwitz(
     };
     let mut out = BoundaryComparison {
         damping: linear.damping.as_str(),
+        sampled: sampled.is_some(),
         points_compared: 0,
         points_without_verdict: 0,
         neutral: 0,
@@ -110,7 +135,7 @@ pub fn compare_with_hurwitz(
     };
     for (index, result) in results.iter().enumerate() {
         let (kp, kd) = grid.gains_at(index)?;
-        let distance = kd - hurwitz_kd_min(linear, kp);
+        let distance = kd - kd_min_at(kp);
         let steps = if kd_step > 0.0 {
             distance / kd_step
         } else {
@@ -127,7 +152,7 @@ pub fn compare_with_hurwitz(
                 out.points_without_verdict += 1;
                 if kp == 0.0 {
                     out.without_verdict_at_zero_kp += 1;
-                } else if linear.hurwitz_stable(kp, kd) {
+                } else if stable_at(kp, kd) {
                     out.without_verdict_stable_side.add(kp, steps);
                 } else {
                     out.without_verdict_unstable_side.add(kp, steps);
@@ -136,7 +161,7 @@ pub fn compare_with_hurwitz(
             }
         };
         out.points_compared += 1;
-        let stable = linear.hurwitz_stable(kp, kd);
+        let stable = stable_at(kp, kd);
         if stable == converged {
             continue;
         }

@@ -20,7 +20,9 @@ mod boundary;
 mod grid;
 mod run;
 
-pub use boundary::{compare_with_hurwitz, BoundaryComparison, Region, WrongSide};
+pub use boundary::{
+    compare_with_exact, compare_with_hurwitz, BoundaryComparison, Region, WrongSide,
+};
 pub use grid::{Axis, Grid, Shard};
 pub use run::{
     check_threads, evaluate, evaluate_line, evaluate_point, evaluate_preset, PointClass,

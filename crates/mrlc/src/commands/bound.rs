@@ -75,6 +75,9 @@ pub struct E7Row {
 #[derive(Debug, Serialize)]
 pub struct BoundReport {
     pub preset: String,
+    /// Which exact boundary `exact_*` is: `continuous_hurwitz` (§8), or
+    /// `sampled_discrete` (the sampled loop's eigenvalues, §11).
+    pub exact_boundary: &'static str,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub kp_a_per_rad: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -97,6 +100,10 @@ pub fn run(args: &BoundArgs) -> Result<()> {
     let simulate = !args.no_simulated;
     let mut report = BoundReport {
         preset: preset.name.clone(),
+        exact_boundary: match preset.sampled_loop()? {
+            Some(_) => "sampled_discrete",
+            None => "continuous_hurwitz",
+        },
         kp_a_per_rad: None,
         kd_a_s_per_rad: None,
         kd_min: None,
@@ -189,11 +196,11 @@ fn print_methods(name: &str, unit: &str, m: &Methods) {
         m.paper_eq29
     );
     println!(
-        "  exact Hurwitz, paper damping (b)     {:.6} {unit}",
+        "  exact, paper damping (b)             {:.6} {unit}",
         m.exact_paper_damping
     );
     println!(
-        "  exact Hurwitz, fluid damping (b+2℘2) {:.6} {unit}",
+        "  exact, fluid damping (b+2℘2)         {:.6} {unit}",
         m.exact_fluid_damping
     );
     match &m.simulated {
@@ -235,6 +242,9 @@ fn print_simulated(unit: &str, s: &SimulatedBoundary) {
 
 fn print_report(r: &BoundReport) {
     println!("preset {}", r.preset);
+    if r.exact_boundary == "sampled_discrete" {
+        println!("sampled loop: the exact boundaries are the discrete closed loop's (spectral radius 1, model.md §11)");
+    }
     if let (Some(kp), Some(m)) = (r.kp_a_per_rad, &r.kd_min) {
         println!("no limit cycle for kd ≥ kd_min at kp = {kp} A/rad");
         print_methods("kd_min", "A·s/rad", m);

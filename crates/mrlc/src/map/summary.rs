@@ -3,8 +3,9 @@
 //! linear damping (model.md E2).
 
 use crate::output::{out, outln};
+use mrlc_core::analysis::sampled::SampledLinearLoop;
 use mrlc_core::analysis::{Damping, LinearModel};
-use mrlc_core::sweep::{compare_with_hurwitz, BoundaryComparison, Grid, PointClass, PointResult};
+use mrlc_core::sweep::{compare_with_exact, BoundaryComparison, Grid, PointClass, PointResult};
 use serde::Serialize;
 
 #[derive(Debug, Serialize)]
@@ -43,7 +44,17 @@ pub fn summarise(grid: &Grid, results: &[PointResult]) -> MapSummary {
             Ok(model) => {
                 for damping in [Damping::Fluid, Damping::Paper] {
                     match LinearModel::new(&model, damping) {
-                        Ok(lin) => hurwitz.extend(compare_with_hurwitz(grid, results, &lin)),
+                        Ok(lin) => {
+                            let sampled = SampledLinearLoop::from_model(&model, damping)
+                                .ok()
+                                .flatten();
+                            hurwitz.extend(compare_with_exact(
+                                grid,
+                                results,
+                                &lin,
+                                sampled.as_ref(),
+                            ));
+                        }
                         Err(e) => note = Some(e.to_string()),
                     }
                 }
@@ -71,7 +82,12 @@ pub fn print(s: &MapSummary) -> anyhow::Result<()> {
     for h in &s.hurwitz {
         let wrong = h.stable_but_oscillating + h.unstable_but_converged;
         out!(
-            "Hurwitz boundary ({} damping): {wrong} of {} classified points on the wrong side ({:.2} %)",
+            "{} ({} damping): {wrong} of {} classified points on the wrong side ({:.2} %)",
+            if h.sampled {
+                "Exact boundary of the sampled loop"
+            } else {
+                "Hurwitz boundary"
+            },
             h.damping,
             h.points_compared,
             100.0 * h.wrong_side_fraction
