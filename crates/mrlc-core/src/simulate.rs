@@ -583,6 +583,33 @@ struct Controller<'a> {
 }
 
 impl Controller<'_> {
+    /// Applies at `t` (s) the commands whose application instant has come
+    /// (events closer than `merge_s` are one): the driver starts following
+    /// the newest one from the current it has at `t`.
+    fn apply_arrived(&mut self, clock: &Clock, t: f64, merge_s: f64, held: &mut Held) {
+        while let Some(&(k, command)) = self.in_flight.front() {
+            if clock.applied_s(k) > t + merge_s {
+                break;
+            }
+            self.in_flight.pop_front();
+            *held = Held {
+                command_a: command,
+                start_a: held.current_at(t),
+                start_s: t,
+                rate_per_s: held.rate_per_s,
+            };
+        }
+    }
+
+    /// The next event: the next sample or the next application, s.
+    fn next_event_s(&self, clock: &Clock, next_sample: u64) -> f64 {
+        let sample = clock.sample_s(next_sample);
+        match self.in_flight.front() {
+            Some(&(k, _)) => sample.min(clock.applied_s(k)),
+            None => sample,
+        }
+    }
+
     /// Runs the controller at sample k on the state there.
     fn sample(&mut self, k: u64, time_s: f64, x: &State) {
         let measured = self.sampled.measure_rad(x[POSITION]);
@@ -691,27 +718,15 @@ fn integrate_sampled<S: FnMut(&Sample)>(
             controller.sample(next_sample, t, &x);
             next_sample += 1;
         }
-        while let Some(&(k, command)) = controller.in_flight.front() {
-            if clock.applied_s(k) > t + merge_s {
-                break;
-            }
-            controller.in_flight.pop_front();
-            held = Held {
-                command_a: command,
-                start_a: held.current_at(t),
-                start_s: t,
-                rate_per_s,
-            };
-        }
+        controller.apply_arrived(&clock, t, merge_s, &mut held);
         // The current from now on (also for a sample at the very end).
         recorder.held = Some(held);
         if t >= scenario.end_s {
             break;
         }
-        let mut end = clock.sample_s(next_sample).min(scenario.end_s);
-        if let Some(&(k, _)) = controller.in_flight.front() {
-            end = end.min(clock.applied_s(k));
-        }
+        let mut end = controller
+            .next_event_s(&clock, next_sample)
+            .min(scenario.end_s);
         if scenario.end_s - end <= merge_s {
             end = scenario.end_s;
         }

@@ -209,6 +209,14 @@ impl Preset {
 
     /// Checks every value against its physical range.
     pub fn validate(&self) -> Result<(), PresetError> {
+        self.check_clutch_and_fluid()?;
+        self.check_circuit_link_and_controller()?;
+        self.sampled_loop()?;
+        self.check_upper_bounds()
+    }
+
+    /// The clutch geometry and the fluid.
+    fn check_clutch_and_fluid(&self) -> Result<(), PresetError> {
         let c = &self.clutch;
         crate::validate::at_least("clutch.output_disks", c.output_disks as usize, 1)?;
         positive("clutch.inner_radius_m", c.inner_radius_m, "m")?;
@@ -257,7 +265,11 @@ impl Preset {
                 positive("fluid.yield_stress.saturation_pa", saturation_pa, "Pa")?;
             }
         }
+        Ok(())
+    }
 
+    /// The magnetic circuits, the link, the motor and the controller.
+    fn check_circuit_link_and_controller(&self) -> Result<(), PresetError> {
         let m = &self.magnetic;
         positive("magnetic.lambda1_per_s", m.lambda1_per_s, "1/s")?;
         positive("magnetic.lambda2_per_s", m.lambda2_per_s, "1/s")?;
@@ -289,8 +301,7 @@ impl Preset {
         if let Some(limit) = k.current_limit_a {
             positive("controller.current_limit_a", limit, "A")?;
         }
-        self.sampled_loop()?;
-        self.check_upper_bounds()
+        Ok(())
     }
 
     /// Upper bounds far beyond any actuator, where floating point would

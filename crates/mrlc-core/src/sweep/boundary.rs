@@ -102,83 +102,33 @@ pub fn compare_with_exact(
     linear: &LinearModel,
     sampled: Option<&SampledLinearLoop>,
 ) -> Option<BoundaryComparison> {
-    let stable_at = |kp: f64, kd: f64| match sampled {
-        Some(s) => s.stable(kp, kd),
-        None => linear.hurwitz_stable(kp, kd),
-    };
-    let kd_min_at = |kp: f64| match sampled {
-        Some(s) => s.kd_range(kp).map_or(f64::INFINITY, |r| r.kd_min),
-        None => hurwitz_kd_min(linear, kp),
-    };
     if results.len() != grid.len() {
         return None;
     }
     grid.gains_at(0)?;
+    let boundary = Exact { linear, sampled };
     let kd_step = match (&grid.x.quantity, &grid.y.quantity) {
         (crate::preset::Key::Kd, _) => grid.x.step(),
         _ => grid.y.step(),
     };
-    let mut out = BoundaryComparison {
-        damping: linear.damping.as_str(),
-        sampled: sampled.is_some(),
-        points_compared: 0,
-        points_without_verdict: 0,
-        neutral: 0,
-        without_verdict_at_zero_kp: 0,
-        without_verdict_stable_side: Region::default(),
-        without_verdict_unstable_side: Region::default(),
-        stable_but_oscillating: 0,
-        unstable_but_converged: 0,
-        wrong_side_fraction: 0.0,
-        max_kd_steps_from_boundary: 0.0,
-        wrong_side: Vec::new(),
-    };
+    let mut out = BoundaryComparison::empty(linear.damping.as_str(), sampled.is_some());
     for (index, result) in results.iter().enumerate() {
         let (kp, kd) = grid.gains_at(index)?;
-        let distance = kd - kd_min_at(kp);
+        let distance = kd - boundary.kd_min(kp);
         let steps = if kd_step > 0.0 {
             distance / kd_step
         } else {
             f64::INFINITY
         };
-        let converged = match result.class {
-            PointClass::Classified(Class::Converged | Class::QuantizationCycle) => true,
-            PointClass::Classified(Class::LimitCycle | Class::Diverged) => false,
-            PointClass::Classified(Class::Neutral) => {
-                out.neutral += 1;
-                continue;
-            }
-            PointClass::Classified(Class::Undetermined) | PointClass::Failed => {
-                out.points_without_verdict += 1;
-                if kp == 0.0 {
-                    out.without_verdict_at_zero_kp += 1;
-                } else if stable_at(kp, kd) {
-                    out.without_verdict_stable_side.add(kp, steps);
-                } else {
-                    out.without_verdict_unstable_side.add(kp, steps);
-                }
-                continue;
-            }
-        };
-        out.points_compared += 1;
-        let stable = stable_at(kp, kd);
-        if stable == converged {
-            continue;
-        }
-        if stable {
-            out.stable_but_oscillating += 1;
-        } else {
-            out.unstable_but_converged += 1;
-        }
-        out.max_kd_steps_from_boundary = out.max_kd_steps_from_boundary.max(steps.abs());
-        out.wrong_side.push(WrongSide {
+        let point = ComparedPoint {
             index,
-            kp_a_per_rad: kp,
-            kd_a_s_per_rad: kd,
-            class: result.class.as_str(),
-            kd_minus_boundary_a_s_per_rad: distance,
-            kd_steps_from_boundary: steps,
-        });
+            kp,
+            kd,
+            distance,
+            steps,
+            stable: boundary.stable(kp, kd),
+        };
+        out.add(&point, result);
     }
     let wrong = out.stable_but_oscillating + out.unstable_but_converged;
     out.wrong_side_fraction = if out.points_compared > 0 {
@@ -187,6 +137,103 @@ pub fn compare_with_exact(
         0.0
     };
     Some(out)
+}
+
+/// The exact boundary of the loop as configured.
+struct Exact<'a> {
+    linear: &'a LinearModel,
+    sampled: Option<&'a SampledLinearLoop>,
+}
+
+impl Exact<'_> {
+    fn stable(&self, kp: f64, kd: f64) -> bool {
+        match self.sampled {
+            Some(s) => s.stable(kp, kd),
+            None => self.linear.hurwitz_stable(kp, kd),
+        }
+    }
+
+    fn kd_min(&self, kp: f64) -> f64 {
+        match self.sampled {
+            Some(s) => s.kd_range(kp).map_or(f64::INFINITY, |r| r.kd_min),
+            None => hurwitz_kd_min(self.linear, kp),
+        }
+    }
+}
+
+/// One grid point placed against the boundary.
+struct ComparedPoint {
+    index: usize,
+    kp: f64,
+    kd: f64,
+    /// kd − kd_min(kp), A·s/rad.
+    distance: f64,
+    /// The distance in kd grid steps.
+    steps: f64,
+    /// The origin is stable there.
+    stable: bool,
+}
+
+impl BoundaryComparison {
+    fn empty(damping: &'static str, sampled: bool) -> Self {
+        BoundaryComparison {
+            damping,
+            sampled,
+            points_compared: 0,
+            points_without_verdict: 0,
+            neutral: 0,
+            without_verdict_at_zero_kp: 0,
+            without_verdict_stable_side: Region::default(),
+            without_verdict_unstable_side: Region::default(),
+            stable_but_oscillating: 0,
+            unstable_but_converged: 0,
+            wrong_side_fraction: 0.0,
+            max_kd_steps_from_boundary: 0.0,
+            wrong_side: Vec::new(),
+        }
+    }
+
+    /// Counts one point: compared, left out (with where it lies), or on the
+    /// wrong side (recorded).
+    fn add(&mut self, p: &ComparedPoint, result: &PointResult) {
+        let converged = match result.class {
+            PointClass::Classified(Class::Converged | Class::QuantizationCycle) => true,
+            PointClass::Classified(Class::LimitCycle | Class::Diverged) => false,
+            PointClass::Classified(Class::Neutral) => {
+                self.neutral += 1;
+                return;
+            }
+            PointClass::Classified(Class::Undetermined) | PointClass::Failed => {
+                self.points_without_verdict += 1;
+                if p.kp == 0.0 {
+                    self.without_verdict_at_zero_kp += 1;
+                } else if p.stable {
+                    self.without_verdict_stable_side.add(p.kp, p.steps);
+                } else {
+                    self.without_verdict_unstable_side.add(p.kp, p.steps);
+                }
+                return;
+            }
+        };
+        self.points_compared += 1;
+        if p.stable == converged {
+            return;
+        }
+        if p.stable {
+            self.stable_but_oscillating += 1;
+        } else {
+            self.unstable_but_converged += 1;
+        }
+        self.max_kd_steps_from_boundary = self.max_kd_steps_from_boundary.max(p.steps.abs());
+        self.wrong_side.push(WrongSide {
+            index: p.index,
+            kp_a_per_rad: p.kp,
+            kd_a_s_per_rad: p.kd,
+            class: result.class.as_str(),
+            kd_minus_boundary_a_s_per_rad: p.distance,
+            kd_steps_from_boundary: p.steps,
+        });
+    }
 }
 
 #[cfg(test)]

@@ -245,68 +245,68 @@ pub fn read_log(path: &Path, format: &LogFormat) -> Result<(Vec<f64>, Vec<f64>)>
     read_samples(&mut lines, format).with_context(|| format!("{}", path.display()))
 }
 
-fn read_samples<R: BufRead>(
-    lines: &mut BoundedLines<R>,
-    format: &LogFormat,
-) -> Result<(Vec<f64>, Vec<f64>)> {
-    let mut time: Vec<f64> = Vec::new();
-    let mut position: Vec<f64> = Vec::new();
-    let mut layout: Option<(Delimiter, usize, usize, [String; 2])> = None;
-    let mut previous_line = 0;
-    while let Some((line, text)) = lines.next_line()? {
-        let trimmed = text.trim();
-        if trimmed.is_empty() || trimmed.starts_with('#') {
-            continue;
-        }
-        let (delimiter, it, ix, names) = match &layout {
-            Some(l) => l.clone(),
-            None => {
-                let delimiter = format
-                    .delimiter
-                    .unwrap_or_else(|| Delimiter::sniff(trimmed));
-                let fields = delimiter.split(trimmed);
-                let header = fields.iter().any(|f| f.parse::<f64>().is_err());
-                let time_column =
-                    Column::parse(format.time_column, "--time-column", "time_s", 1, header)?;
-                let position_column = Column::parse(
-                    format.position_column,
-                    "--position-column",
-                    "position_rad",
-                    2,
-                    header,
-                )?;
-                let find = |c: &Column| -> Result<(usize, String)> {
-                    match c {
-                        Column::Index(i) => Ok((
-                            i - 1,
-                            if header {
-                                fields.get(i - 1).map_or(format!("column {i}"), |f| f.to_string())
-                            } else {
-                                format!("column {i}")
-                            },
-                        )),
-                        Column::Name(name) => fields
-                            .iter()
-                            .position(|h| h == name)
-                            .map(|i| (i, name.clone()))
-                            .with_context(|| {
-                                format!(
-                                    "line {line}: no column `{name}` (columns: {}); choose one with --time-column / --position-column (a name or a 1-based index)",
-                                    fields.join(", ")
-                                )
-                            }),
-                    }
-                };
-                let ((it, tn), (ix, xn)) = (find(&time_column)?, find(&position_column)?);
-                let l = (delimiter, it, ix, [tn, xn]);
-                layout = Some(l.clone());
-                if header {
-                    continue;
-                }
-                l
+/// Where the two columns of a log are, from its first line.
+#[derive(Clone)]
+struct Layout {
+    delimiter: Delimiter,
+    time: usize,
+    position: usize,
+    /// The columns' names for messages.
+    names: [String; 2],
+}
+
+impl Layout {
+    /// The layout from the first data or header line (number `line`); also
+    /// whether that line is a header.
+    fn from_first_line(line: usize, trimmed: &str, format: &LogFormat) -> Result<(Layout, bool)> {
+        let delimiter = format
+            .delimiter
+            .unwrap_or_else(|| Delimiter::sniff(trimmed));
+        let fields = delimiter.split(trimmed);
+        let header = fields.iter().any(|f| f.parse::<f64>().is_err());
+        let time_column = Column::parse(format.time_column, "--time-column", "time_s", 1, header)?;
+        let position_column = Column::parse(
+            format.position_column,
+            "--position-column",
+            "position_rad",
+            2,
+            header,
+        )?;
+        let find = |c: &Column| -> Result<(usize, String)> {
+            match c {
+                Column::Index(i) => Ok((
+                    i - 1,
+                    if header {
+                        fields.get(i - 1).map_or(format!("column {i}"), |f| f.to_string())
+                    } else {
+                        format!("column {i}")
+                    },
+                )),
+                Column::Name(name) => fields
+                    .iter()
+                    .position(|h| h == name)
+                    .map(|i| (i, name.clone()))
+                    .with_context(|| {
+                        format!(
+                            "line {line}: no column `{name}` (columns: {}); choose one with --time-column / --position-column (a name or a 1-based index)",
+                            fields.join(", ")
+                        )
+                    }),
             }
         };
-        let fields = delimiter.split(trimmed);
+        let ((time, tn), (position, xn)) = (find(&time_column)?, find(&position_column)?);
+        let layout = Layout {
+            delimiter,
+            time,
+            position,
+            names: [tn, xn],
+        };
+        Ok((layout, header))
+    }
+
+    /// (t s, θ rad) of data line `line`.
+    fn sample(&self, line: usize, trimmed: &str, format: &LogFormat) -> Result<(f64, f64)> {
+        let fields = self.delimiter.split(trimmed);
         let field = |i: usize, name: &str| -> Result<f64> {
             let Some(text) = fields.get(i) else {
                 bail!(
@@ -323,8 +323,35 @@ fn read_samples<R: BufRead>(
             }
             Ok(value)
         };
-        let t = field(it, &names[0])? * format.seconds_per_unit;
-        let x = field(ix, &names[1])? * format.rad_per_unit;
+        Ok((
+            field(self.time, &self.names[0])? * format.seconds_per_unit,
+            field(self.position, &self.names[1])? * format.rad_per_unit,
+        ))
+    }
+}
+
+fn read_samples<R: BufRead>(
+    lines: &mut BoundedLines<R>,
+    format: &LogFormat,
+) -> Result<(Vec<f64>, Vec<f64>)> {
+    let mut time: Vec<f64> = Vec::new();
+    let mut position: Vec<f64> = Vec::new();
+    let mut layout: Option<Layout> = None;
+    let mut previous_line = 0;
+    while let Some((line, text)) = lines.next_line()? {
+        let trimmed = text.trim();
+        if trimmed.is_empty() || trimmed.starts_with('#') {
+            continue;
+        }
+        if layout.is_none() {
+            let (first, header) = Layout::from_first_line(line, trimmed, format)?;
+            layout = Some(first);
+            if header {
+                continue;
+            }
+        }
+        let Some(l) = &layout else { continue };
+        let (t, x) = l.sample(line, trimmed, format)?;
         if let Some(&previous) = time.last() {
             if t == previous {
                 bail!(
@@ -383,6 +410,13 @@ pub fn run(args: &MeasureArgs) -> Result<()> {
         println!("{}", serde_json::to_string_pretty(&report)?);
         return Ok(());
     }
+    print_report(&report, &time);
+    Ok(())
+}
+
+/// The measurement as a table with units.
+fn print_report(report: &Report, time: &[f64]) {
+    let m = report.measurement;
     println!(
         "log                {} ({} samples, {:.3} s to {:.3} s)",
         report.log,
@@ -434,5 +468,4 @@ pub fn run(args: &MeasureArgs) -> Result<()> {
         m.centre_rad, m.drift_rad_s
     );
     println!("crossing jitter    {:.3e} s RMS", m.crossing_jitter_s);
-    Ok(())
 }

@@ -21,7 +21,7 @@ use anyhow::{bail, Context, Result};
 use journal::{Journal, Records};
 use lock::FolderLock;
 use manifest::Manifest;
-use mrlc_core::sweep::{evaluate, Grid, PointClass, PointOptions, Shard};
+use mrlc_core::sweep::{evaluate, Grid, PointClass, PointOptions, PointResult, Shard};
 use progress::Progress;
 use std::path::Path;
 use std::sync::Mutex;
@@ -79,6 +79,31 @@ struct Shared {
     failures: usize,
 }
 
+impl Shared {
+    /// Journals one finished point, reports it if it failed, and advances
+    /// the progress line.
+    fn record(&mut self, grid: &Grid, index: usize, result: &PointResult) {
+        if self.error.is_none() {
+            if let Err(e) = self.journal.append(&journal::line(grid, index, result)) {
+                self.error = Some(e);
+            }
+        }
+        if result.class == PointClass::Failed {
+            self.failures += 1;
+            if self.failures <= FAILURES_SHOWN {
+                let (x, y) = grid.point(index);
+                eprintln!(
+                    "map: point {index} ({} = {x}, {} = {y}) failed: {}",
+                    grid.x.quantity.name(),
+                    grid.y.quantity.name(),
+                    result.reason
+                );
+            }
+        }
+        self.progress.tick();
+    }
+}
+
 /// Computes the missing points of `job` into `dir`, then, when the shard is
 /// complete, writes its table (and for a whole map its summary and figure).
 pub fn run(dir: &Path, job: &Job) -> Result<()> {
@@ -124,28 +149,10 @@ pub fn run(dir: &Path, job: &Job) -> Result<()> {
         &job.options,
         job.threads,
         |index, result| {
-            let line = journal::line(grid, index, result);
             // A poisoned lock only means another worker panicked mid-update;
             // the journal itself is still consistent line by line.
             let mut s = shared.lock().unwrap_or_else(|e| e.into_inner());
-            if s.error.is_none() {
-                if let Err(e) = s.journal.append(&line) {
-                    s.error = Some(e);
-                }
-            }
-            if result.class == PointClass::Failed {
-                s.failures += 1;
-                if s.failures <= FAILURES_SHOWN {
-                    let (x, y) = grid.point(index);
-                    eprintln!(
-                        "map: point {index} ({} = {x}, {} = {y}) failed: {}",
-                        grid.x.quantity.name(),
-                        grid.y.quantity.name(),
-                        result.reason
-                    );
-                }
-            }
-            s.progress.tick();
+            s.record(grid, index, result);
         },
     )?;
     let mut shared = shared.into_inner().unwrap_or_else(|e| e.into_inner());
