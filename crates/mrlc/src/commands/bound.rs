@@ -75,6 +75,8 @@ pub struct E7Row {
 #[derive(Debug, Serialize)]
 pub struct BoundReport {
     pub preset: String,
+    /// The --set values applied to the preset, `key=value`.
+    pub settings: Vec<String>,
     /// Which exact boundary `exact_*` is: `continuous_hurwitz` (§8), or
     /// `sampled_discrete` (the sampled loop's eigenvalues, §11).
     pub exact_boundary: &'static str,
@@ -100,6 +102,7 @@ pub fn run(args: &BoundArgs) -> Result<()> {
     let simulate = !args.no_simulated;
     let mut report = BoundReport {
         preset: preset.name.clone(),
+        settings: args.model.settings_text(),
         exact_boundary: match preset.sampled_loop()? {
             Some(_) => "sampled_discrete",
             None => "continuous_hurwitz",

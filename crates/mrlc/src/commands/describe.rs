@@ -71,6 +71,8 @@ pub struct RollOffRow {
 #[derive(Debug, Serialize)]
 pub struct DescribeReport {
     pub preset: String,
+    /// The --set values applied to the preset, `key=value`.
+    pub settings: Vec<String>,
     /// E4: ψ = −k(x − δ·sgn x) above δ, the describing function of eqs. 16–17.
     pub continuous_dead_zone: Vec<ClosedFormRow>,
     /// E4: ψ = −k·x above δ, eq. 14 as printed.
@@ -99,6 +101,7 @@ pub fn run(args: &DescribeArgs) -> Result<()> {
         .unzip();
     let report = DescribeReport {
         preset: preset.name.clone(),
+        settings: args.model.settings_text(),
         continuous_dead_zone: dz,
         switched_gain: sg,
         clutch_roll_off: amplitudes

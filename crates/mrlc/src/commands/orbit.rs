@@ -52,6 +52,8 @@ impl OrbitArgs {
 #[derive(Debug, Serialize)]
 pub struct OrbitReport {
     pub preset: String,
+    /// The --set values applied to the preset, `key=value`.
+    pub settings: Vec<String>,
     pub kp_a_per_rad: f64,
     pub kd_a_s_per_rad: f64,
     pub rtol: f64,
@@ -71,6 +73,7 @@ pub fn run(args: &OrbitArgs) -> Result<()> {
     })?;
     let report = OrbitReport {
         preset: preset.name.clone(),
+        settings: args.model.settings_text(),
         kp_a_per_rad: preset.controller.kp_a_per_rad,
         kd_a_s_per_rad: preset.controller.kd_a_s_per_rad,
         rtol: options.rtol,

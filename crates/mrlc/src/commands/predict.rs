@@ -27,6 +27,8 @@ pub struct PredictArgs {
 #[derive(Debug, Serialize)]
 pub struct PredictReport {
     pub preset: String,
+    /// The --set values applied to the preset, `key=value`.
+    pub settings: Vec<String>,
     pub kp_a_per_rad: f64,
     pub kd_a_s_per_rad: f64,
     pub damping: Damping,
@@ -51,6 +53,7 @@ pub fn run(args: &PredictArgs) -> Result<()> {
     let corrected = predict(&model, &options)?;
     let report = PredictReport {
         preset: preset.name.clone(),
+        settings: args.model.settings_text(),
         kp_a_per_rad: kp,
         kd_a_s_per_rad: kd,
         damping,

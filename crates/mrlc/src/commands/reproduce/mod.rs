@@ -204,9 +204,15 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
     let ctx = Context {
         fluid: LinearModel::new(&model, Damping::Fluid)?,
         paper: LinearModel::new(&model, Damping::Paper)?,
-        preset_flag: match &args.model.config {
-            Some(path) => format!("--config {}", path.display()),
-            None => format!("--preset {}", args.model.preset),
+        preset_flag: {
+            let source = match &args.model.config {
+                Some(path) => format!("--config {}", path.display()),
+                None => format!("--preset {}", args.model.preset),
+            };
+            args.model
+                .settings_text()
+                .iter()
+                .fold(source, |flag, s| format!("{flag} --set {s}"))
         },
         preset,
         model,
