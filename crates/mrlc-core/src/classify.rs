@@ -449,7 +449,7 @@ mod tests {
 #[cfg(test)]
 mod name_tests {
     use super::Class;
-    use crate::analysis::{Damping, RollOffModel};
+    use crate::analysis::{BoundaryStatus, Damping, RollOffModel, Validity};
 
     fn serde_name<T: serde::Serialize>(value: &T) -> String {
         serde_json::to_value(value)
@@ -478,6 +478,21 @@ mod name_tests {
         use RollOffModel::*;
         for r in [ClutchLaw, ClutchLawAlongCycle, PaperDeadZone] {
             assert_eq!(r.as_str(), serde_name(&r));
+        }
+        use BoundaryStatus as B;
+        for b in [B::Found, B::Undetermined, B::NotBracketed, B::SettledAtZero] {
+            assert_eq!(b.as_str(), serde_name(&b));
+        }
+        use Validity as V;
+        for v in [
+            V::VelocityBeyondMotorSpeed,
+            V::YieldLawSaturated,
+            V::SaturationNotModelled,
+            V::FrozenFieldFallback,
+            V::HoldApproximationPoor,
+            V::QuantizationIgnored,
+        ] {
+            assert_eq!(v.as_str(), serde_name(&v));
         }
     }
 }

@@ -30,6 +30,10 @@ pub const FIELD1: usize = 2;
 /// H2, clutch 2's field, A/m.
 pub const FIELD2: usize = 3;
 
+/// The largest kp (A/rad) and kd (A·s/rad) a model accepts: a physical
+/// bound far beyond any actuator, below where kp² overflows.
+pub const MAX_GAIN: f64 = 1e6;
+
 /// The state (θ_l rad, θ̇_l rad/s, H1 A/m, H2 A/m).
 pub type State = [f64; 4];
 
@@ -178,8 +182,8 @@ impl Model {
         let kp = non_negative("kp", kp_a_per_rad, "A/rad")?;
         let kd = non_negative("kd", kd_a_s_per_rad, "A·s/rad")?;
         // The preset's physical bounds (beyond them kp² overflows).
-        self.controller.kp_a_per_rad = at_most("kp", kp, 1e6, "A/rad")?;
-        self.controller.kd_a_s_per_rad = at_most("kd", kd, 1e6, "A·s/rad")?;
+        self.controller.kp_a_per_rad = at_most("kp", kp, MAX_GAIN, "A/rad")?;
+        self.controller.kd_a_s_per_rad = at_most("kd", kd, MAX_GAIN, "A·s/rad")?;
         Ok(self)
     }
 }

@@ -521,6 +521,33 @@ pub fn simulate_observed(
     })
 }
 
+/// Integrates one span from (t, x) to `end` with `method`, handing every
+/// step to the recorder; returns the state reached, whether the recorder
+/// stopped the run, and (Dormand–Prince) the last step size.
+fn integrate_span<Sys: OdeSystem<4>, S: FnMut(&Sample)>(
+    system: &Sys,
+    method: Method,
+    (t, x): (f64, State),
+    end: f64,
+    tolerances: &Tolerances<4>,
+    stats: &mut Stats,
+    recorder: &mut Recorder<'_, S>,
+) -> Result<(State, bool, Option<f64>), SimulationError> {
+    Ok(match method {
+        Method::DormandPrince => {
+            let out = dopri5::integrate(system, t, x, end, tolerances, stats, |s| {
+                recorder.observe(s)
+            })?;
+            (out.state, out.stopped_by_observer, Some(out.last_step_s))
+        }
+        Method::Rk4 { step_s } => {
+            let (state, stopped) =
+                rk4::integrate(system, t, x, end, step_s, stats, |s| recorder.observe(s))?;
+            (state, stopped, None)
+        }
+    })
+}
+
 /// Integrates from the scenario's start to its end, restarting the
 /// integrator at every breakpoint of the excitation (where the right-hand
 /// side jumps); returns the state where the run stopped.
@@ -545,18 +572,11 @@ fn integrate_segments<S: FnMut(&Sample)>(
         if end <= t {
             continue;
         }
-        let (state, stopped) = match method {
-            Method::DormandPrince => {
-                let out = dopri5::integrate(system, t, x, end, tolerances, stats, |s| {
-                    recorder.observe(s)
-                })?;
-                tolerances.initial_step_s = Some(out.last_step_s);
-                (out.state, out.stopped_by_observer)
-            }
-            Method::Rk4 { step_s } => {
-                rk4::integrate(system, t, x, end, step_s, stats, |s| recorder.observe(s))?
-            }
-        };
+        let (state, stopped, last_step_s) =
+            integrate_span(system, method, (t, x), end, tolerances, stats, recorder)?;
+        if last_step_s.is_some() {
+            tolerances.initial_step_s = last_step_s;
+        }
         x = state;
         if stopped {
             break;
@@ -732,19 +752,12 @@ fn integrate_sampled<S: FnMut(&Sample)>(
         }
         recorder.largest_step_s = 0.0;
         let system = HeldSystem { model, held };
-        let (state, stopped) = match method {
-            Method::DormandPrince => {
-                tolerances.initial_step_s = step_guess_s;
-                let out = dopri5::integrate(&system, t, x, end, tolerances, stats, |s| {
-                    recorder.observe(s)
-                })?;
-                step_guess_s = Some(recorder.largest_step_s.max(out.last_step_s));
-                (out.state, out.stopped_by_observer)
-            }
-            Method::Rk4 { step_s } => {
-                rk4::integrate(&system, t, x, end, step_s, stats, |s| recorder.observe(s))?
-            }
-        };
+        tolerances.initial_step_s = step_guess_s;
+        let (state, stopped, last_step_s) =
+            integrate_span(&system, method, (t, x), end, tolerances, stats, recorder)?;
+        if let Some(last) = last_step_s {
+            step_guess_s = Some(recorder.largest_step_s.max(last));
+        }
         x = state;
         if stopped {
             break;

@@ -2,7 +2,20 @@
 
 use mrlc_core::analysis::conditions::{hurwitz_kd_min, hurwitz_kp_max};
 use mrlc_core::analysis::BoundaryOutcome;
+use mrlc_core::analysis::SimulatedBoundary;
 use mrlc_core::prelude::*;
+
+/// The (oscillating, settled) ends of a found boundary's final bracket.
+fn found(b: &SimulatedBoundary) -> (f64, f64) {
+    match b.outcome {
+        BoundaryOutcome::Found {
+            oscillating_gain,
+            settled_gain,
+            ..
+        } => (oscillating_gain, settled_gain),
+        _ => panic!("{b:?}"),
+    }
+}
 
 #[test]
 fn kp_max_brackets_the_exact_fluid_boundary() {
@@ -13,14 +26,7 @@ fn kp_max_brackets_the_exact_fluid_boundary() {
     let exact = hurwitz_kp_max(&lin, 0.02);
     let options = BoundaryOptions::default();
     let b = simulated_kp_max(&model.with_gains(0.0, 0.02).unwrap(), &options).unwrap();
-    let BoundaryOutcome::Found {
-        settled_gain: settled,
-        oscillating_gain: oscillating,
-        ..
-    } = b.outcome
-    else {
-        panic!("{b:?}")
-    };
+    let (oscillating, settled) = found(&b);
     assert!(settled < oscillating && oscillating - settled <= options.tolerance);
     assert!(
         settled - options.tolerance <= exact && exact <= oscillating + options.tolerance,
@@ -67,14 +73,7 @@ fn too_short_runs_from_a_small_start_are_decided_by_orbits_not_guessed() {
     options.max_end_s = 100.0;
     let b = simulated_kd_min(&model, &options).unwrap();
     let exact = kd_min(&model, Method::Exact(Damping::Fluid)).unwrap();
-    let BoundaryOutcome::Found {
-        oscillating_gain,
-        settled_gain,
-        ..
-    } = b.outcome
-    else {
-        panic!("{b:?}")
-    };
+    let (oscillating_gain, settled_gain) = found(&b);
     assert!(
         oscillating_gain <= exact && exact <= settled_gain,
         "{b:?} vs {exact}"
@@ -129,14 +128,7 @@ fn a_saturating_law_slow_decay_is_not_read_as_a_cycle() {
     let model = preset.model().unwrap().with_gains(0.5, 0.0).unwrap();
     let exact = kd_min(&model, Method::Exact(Damping::Fluid)).unwrap();
     let b = simulated_kd_min(&model, &BoundaryOptions::default()).unwrap();
-    let BoundaryOutcome::Found {
-        oscillating_gain,
-        settled_gain,
-        ..
-    } = b.outcome
-    else {
-        panic!("{b:?}")
-    };
+    let (oscillating_gain, settled_gain) = found(&b);
     assert!(
         oscillating_gain <= exact && exact <= settled_gain,
         "{b:?} vs {exact}"

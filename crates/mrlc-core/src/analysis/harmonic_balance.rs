@@ -147,8 +147,9 @@ pub struct Prediction {
 }
 
 /// An assumption of the harmonic balance that the predicted cycle breaks.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, strum::IntoStaticStr)]
 #[serde(rename_all = "snake_case")]
+#[strum(serialize_all = "snake_case")]
 pub enum Validity {
     /// The velocity amplitude exceeds θ̇_m/G, the largest speed the pair
     /// can drive the link to: the assumed sinusoid cannot be the motion.
@@ -170,6 +171,13 @@ pub enum Validity {
     /// A sampled loop with an encoder: the quantisation of the position is
     /// not in the prediction (nor is the current limit, in any loop).
     QuantizationIgnored,
+}
+
+impl Validity {
+    /// The serialised name.
+    pub fn as_str(&self) -> &'static str {
+        self.into()
+    }
 }
 
 /// Why a prediction cannot be made.

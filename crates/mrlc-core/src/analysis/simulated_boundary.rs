@@ -162,8 +162,9 @@ pub enum BoundaryOutcome {
 }
 
 /// The serialised name of an outcome (`status` in JSON).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, strum::IntoStaticStr)]
 #[serde(rename_all = "snake_case")]
+#[strum(serialize_all = "snake_case")]
 pub enum BoundaryStatus {
     /// [`BoundaryOutcome::Found`].
     Found,
@@ -173,6 +174,13 @@ pub enum BoundaryStatus {
     NotBracketed,
     /// [`BoundaryOutcome::SettledAtZero`].
     SettledAtZero,
+}
+
+impl BoundaryStatus {
+    /// The serialised name.
+    pub fn as_str(&self) -> &'static str {
+        self.into()
+    }
 }
 
 impl BoundaryOutcome {

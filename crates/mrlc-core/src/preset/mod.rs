@@ -7,7 +7,7 @@ use crate::clutch::{Clutch, ClutchGeometry};
 use crate::controller::PdController;
 use crate::fluid::{FluidModel, YieldStressLaw};
 use crate::magnetic::MagneticCircuit;
-use crate::model::Model;
+use crate::model::{Model, MAX_GAIN};
 use crate::sampled::{Driver, Encoder, SampledLoop};
 use crate::validate::{at_most, check, non_negative, positive, OutOfRange};
 use serde::{Deserialize, Serialize};
@@ -356,11 +356,11 @@ impl Preset {
             ),
             ("link.gear_ratio", l.gear_ratio, 1e4, ""),
             ("motor.speed_rad_s", self.motor.speed_rad_s, 1e5, "rad/s"),
-            ("controller.kp_a_per_rad", k.kp_a_per_rad, 1e6, "A/rad"),
+            ("controller.kp_a_per_rad", k.kp_a_per_rad, MAX_GAIN, "A/rad"),
             (
                 "controller.kd_a_s_per_rad",
                 k.kd_a_s_per_rad,
-                1e6,
+                MAX_GAIN,
                 "A·s/rad",
             ),
         ];

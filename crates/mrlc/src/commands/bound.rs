@@ -218,10 +218,7 @@ fn print_methods(name: &str, unit: &str, m: &Methods) {
 
 /// The simulated boundary: the gain, the bracket and the probes.
 fn print_simulated(unit: &str, s: &SimulatedBoundary) {
-    let status = serde_json::to_value(s.outcome.status())
-        .ok()
-        .and_then(|v| v.as_str().map(str::to_string))
-        .unwrap_or_default();
+    let status = s.outcome.status().as_str();
     let (oscillating, settled) = s.outcome.sides();
     match (s.gain(), oscillating, settled) {
         (Some(g), Some(o), Some(st)) => println!(

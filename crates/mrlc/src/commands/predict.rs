@@ -5,7 +5,7 @@ use super::analysis_args::AnalysisArgs;
 use crate::args::{GainArgs, ModelArgs};
 use anyhow::{Context, Result};
 use clap::Args;
-use mrlc_core::analysis::harmonic_balance::{predict, Prediction, PredictionOptions};
+use mrlc_core::analysis::harmonic_balance::{predict, Prediction, PredictionOptions, Validity};
 use mrlc_core::analysis::paper_eqs::eq30_frequency_hz;
 use mrlc_core::analysis::paper_eqs::{paper_prediction, PaperPrediction, PaperRoot};
 use mrlc_core::analysis::{Damping, LinearModel};
@@ -141,16 +141,7 @@ fn print_corrected(c: &Prediction) {
     }
     println!("  {}", c.reason);
     if c.limit_cycle {
-        let flags: Vec<String> = c
-            .validity
-            .iter()
-            .map(|v| {
-                serde_json::to_value(v)
-                    .ok()
-                    .and_then(|v| v.as_str().map(str::to_string))
-                    .unwrap_or_default()
-            })
-            .collect();
+        let flags: Vec<&str> = c.validity.iter().map(Validity::as_str).collect();
         if flags.is_empty() {
             println!("  within the analysis' assumptions (confident)");
         } else {
