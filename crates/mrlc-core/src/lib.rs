@@ -29,6 +29,7 @@
 //! | simulation | [`simulate`], [`classify`], [`sweep`] (maps over two quantities) |
 //! | analysis | [`analysis`] (linear model, describing functions, harmonic balance, conditions, simulated boundary), [`orbit`] (shooting, Floquet multipliers, continuation) |
 //! | measured data | [`measure`] (cycles in encoder logs, identification of τ_T and k_T/J) |
+//! | reports | [`report`] (the serialisable record of each front-end command: CLI `--json`, Python, web API) |
 
 pub mod actuator;
 pub mod analysis;
@@ -44,6 +45,7 @@ pub mod ode;
 pub mod orbit;
 pub mod preset;
 pub mod quadrature;
+pub mod report;
 pub mod roots;
 pub mod sampled;
 pub mod simulate;

@@ -3,6 +3,7 @@
 use anyhow::{bail, Context, Result};
 use clap::{Args, Parser, Subcommand};
 use mrlc_core::preset::Setting;
+use mrlc_core::report::Provenance;
 use mrlc_core::{Preset, PresetError};
 use std::path::PathBuf;
 
@@ -99,6 +100,11 @@ impl ModelArgs {
     /// the preset.
     pub fn settings_text(&self) -> Vec<String> {
         self.settings.iter().map(ToString::to_string).collect()
+    }
+
+    /// The provenance of `preset` (loaded from these flags) for a report.
+    pub fn provenance(&self, preset: &Preset) -> Provenance {
+        Provenance::new(preset, self.settings_text())
     }
 }
 

@@ -5,18 +5,8 @@
 use crate::args::ModelArgs;
 use anyhow::Result;
 use clap::Args;
-use mrlc_core::analysis::{
-    cycle_free, kd_min, kp_max, simulated_kd_min, simulated_kp_max, BoundaryOptions, CycleFree,
-    Damping, Method, SimulatedBoundary,
-};
-use mrlc_core::Model;
-use serde::Serialize;
-
-/// The paper's reported kd_min at kp = 0.5 (Sec. IV-A, Fig. 12).
-const PAPER_KD_MIN: f64 = 0.025;
-const PAPER_KD_MIN_KP: f64 = 0.5;
-/// Relative difference within which a method "gives" the paper's 0.025.
-const E7_TOLERANCE: f64 = 0.05;
+use mrlc_core::analysis::{BoundaryOptions, SimulatedBoundary};
+use mrlc_core::report::{bound_report, BoundReport, BoundRequest, Methods};
 
 #[derive(Debug, Args)]
 pub struct BoundArgs {
@@ -53,80 +43,13 @@ pub struct BoundArgs {
     pub json: bool,
 }
 
-#[derive(Debug, Serialize)]
-pub struct Methods {
-    /// Eq. 29 as printed, with b_lin = b (the paper's τ_l = J/b).
-    pub paper_eq29: f64,
-    pub exact_paper_damping: f64,
-    pub exact_fluid_damping: f64,
-    pub simulated: Option<SimulatedBoundary>,
-    /// The stricter of the exact (fluid damping) and the simulated boundary.
-    pub cycle_free: CycleFree,
-}
-
-#[derive(Debug, Serialize)]
-pub struct E7Row {
-    pub method: &'static str,
-    pub kd_min_a_s_per_rad: Option<f64>,
-    pub relative_to_0_025: Option<f64>,
-    pub gives_0_025: Option<bool>,
-}
-
-#[derive(Debug, Serialize)]
-pub struct BoundReport {
-    pub preset: String,
-    /// The --set values applied to the preset, `key=value`.
-    pub settings: Vec<String>,
-    /// Which exact boundary `exact_*` is: `continuous_hurwitz` (§8), or
-    /// `sampled_discrete` (the sampled loop's eigenvalues, §11).
-    pub exact_boundary: &'static str,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub kp_a_per_rad: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub kd_a_s_per_rad: Option<f64>,
-    /// kd_min, A·s/rad (with --kp or by default).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub kd_min: Option<Methods>,
-    /// kp_max, A/rad (with --kd).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub kp_max: Option<Methods>,
-    /// E7, at kp = 0.5 only: which method gives the paper's kd_min = 0.025
-    /// (within 5 %).
-    #[serde(skip_serializing_if = "Vec::is_empty")]
-    pub e7: Vec<E7Row>,
-}
-
 pub fn run(args: &BoundArgs) -> Result<()> {
     let preset = args.model.load()?;
-    let options = boundary_options(args);
-    let simulate = !args.no_simulated;
-    let mut report = BoundReport {
-        preset: preset.name.clone(),
-        settings: args.model.settings_text(),
-        exact_boundary: match preset.sampled_loop()? {
-            Some(_) => "sampled_discrete",
-            None => "continuous_hurwitz",
-        },
-        kp_a_per_rad: None,
-        kd_a_s_per_rad: None,
-        kd_min: None,
-        kp_max: None,
-        e7: Vec::new(),
-    };
-    if let Some(kd) = args.kd {
-        let model = preset.model()?.with_gains(0.0, kd)?;
-        report.kd_a_s_per_rad = Some(kd);
-        report.kp_max = Some(kp_max_methods(&model, simulate.then_some(&options))?);
-    } else {
-        let kp = args.kp.unwrap_or(preset.controller.kp_a_per_rad);
-        let model = preset.model()?.with_gains(kp, 0.0)?;
-        report.kp_a_per_rad = Some(kp);
-        let methods = kd_min_methods(&model, simulate.then_some(&options))?;
-        if kp == PAPER_KD_MIN_KP {
-            report.e7 = e7_rows(&methods);
-        }
-        report.kd_min = Some(methods);
-    }
+    let mut request = BoundRequest::default();
+    request.kp_a_per_rad = args.kp;
+    request.kd_a_s_per_rad = args.kd;
+    request.simulated = (!args.no_simulated).then(|| boundary_options(args));
+    let report = bound_report(args.model.provenance(&preset), &preset, &request)?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
@@ -142,54 +65,6 @@ fn boundary_options(args: &BoundArgs) -> BoundaryOptions {
     options.scenario.end_s = args.t_end;
     options.max_end_s = args.max_t_end;
     options
-}
-
-/// kp_max at the model's kd by every method; simulated only with `simulate`.
-fn kp_max_methods(model: &Model, simulate: Option<&BoundaryOptions>) -> Result<Methods> {
-    let exact = kp_max(model, Method::Exact(Damping::Fluid))?;
-    let simulated = simulate
-        .map(|options| simulated_kp_max(model, options))
-        .transpose()?;
-    Ok(Methods {
-        paper_eq29: kp_max(model, Method::PaperEq29)?,
-        exact_paper_damping: kp_max(model, Method::Exact(Damping::Paper))?,
-        exact_fluid_damping: exact,
-        cycle_free: cycle_free(exact, simulated.as_ref(), false),
-        simulated,
-    })
-}
-
-/// kd_min at the model's kp by every method; simulated only with `simulate`.
-fn kd_min_methods(model: &Model, simulate: Option<&BoundaryOptions>) -> Result<Methods> {
-    let exact = kd_min(model, Method::Exact(Damping::Fluid))?;
-    let simulated = simulate
-        .map(|options| simulated_kd_min(model, options))
-        .transpose()?;
-    Ok(Methods {
-        paper_eq29: kd_min(model, Method::PaperEq29)?,
-        exact_paper_damping: kd_min(model, Method::Exact(Damping::Paper))?,
-        exact_fluid_damping: exact,
-        cycle_free: cycle_free(exact, simulated.as_ref(), true),
-        simulated,
-    })
-}
-
-fn e7_rows(m: &Methods) -> Vec<E7Row> {
-    let row = |method, v: Option<f64>| {
-        let rel = v.map(|v| v / PAPER_KD_MIN - 1.0);
-        E7Row {
-            method,
-            kd_min_a_s_per_rad: v,
-            relative_to_0_025: rel,
-            gives_0_025: rel.map(|r| r.abs() <= E7_TOLERANCE),
-        }
-    };
-    vec![
-        row("paper_eq29", Some(m.paper_eq29)),
-        row("exact_paper_damping", Some(m.exact_paper_damping)),
-        row("exact_fluid_damping", Some(m.exact_fluid_damping)),
-        row("simulated", m.simulated.as_ref().and_then(|s| s.gain())),
-    ]
 }
 
 fn print_methods(name: &str, unit: &str, m: &Methods) {
@@ -241,7 +116,7 @@ fn print_simulated(unit: &str, s: &SimulatedBoundary) {
 }
 
 fn print_report(r: &BoundReport) {
-    println!("preset {}", r.preset);
+    println!("preset {}", r.provenance.preset);
     if r.exact_boundary == "sampled_discrete" {
         println!("sampled loop: the exact boundaries are the discrete closed loop's (spectral radius 1, model.md §11)");
     }

@@ -4,8 +4,8 @@
 use crate::args::{parse_state, GainArgs, ModelArgs};
 use anyhow::{Context, Result};
 use clap::Args;
-use mrlc_core::orbit::{find_orbit, PeriodicOrbit, ShootingOptions, Stability};
-use serde::Serialize;
+use mrlc_core::orbit::{ShootingOptions, Stability};
+use mrlc_core::report::{orbit_report, OrbitReport};
 
 #[derive(Debug, Args)]
 pub struct OrbitArgs {
@@ -49,36 +49,17 @@ impl OrbitArgs {
 }
 
 /// The JSON report.
-#[derive(Debug, Serialize)]
-pub struct OrbitReport {
-    pub preset: String,
-    /// The --set values applied to the preset, `key=value`.
-    pub settings: Vec<String>,
-    pub kp_a_per_rad: f64,
-    pub kd_a_s_per_rad: f64,
-    pub rtol: f64,
-    #[serde(flatten)]
-    pub orbit: PeriodicOrbit,
-}
-
 pub fn run(args: &OrbitArgs) -> Result<()> {
     let preset = args.gains.apply(&args.model.load()?)?;
     let model = preset.model()?;
     let options = args.shooting_options()?;
-    let orbit = find_orbit(&model, &options).with_context(|| {
-        format!(
-            "no periodic orbit found for kp = {} A/rad, kd = {} A·s/rad",
-            preset.controller.kp_a_per_rad, preset.controller.kd_a_s_per_rad
-        )
-    })?;
-    let report = OrbitReport {
-        preset: preset.name.clone(),
-        settings: args.model.settings_text(),
-        kp_a_per_rad: preset.controller.kp_a_per_rad,
-        kd_a_s_per_rad: preset.controller.kd_a_s_per_rad,
-        rtol: options.rtol,
-        orbit,
-    };
+    let report =
+        orbit_report(args.model.provenance(&preset), &model, &options).with_context(|| {
+            format!(
+                "no periodic orbit found for kp = {} A/rad, kd = {} A·s/rad",
+                preset.controller.kp_a_per_rad, preset.controller.kd_a_s_per_rad
+            )
+        })?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
@@ -91,7 +72,7 @@ fn print_report(r: &OrbitReport) {
     let o = &r.orbit;
     println!(
         "preset {}  kp = {} A/rad  kd = {} A·s/rad  (shooting, rtol {:.0e})",
-        r.preset, r.kp_a_per_rad, r.kd_a_s_per_rad, r.rtol
+        r.provenance.preset, r.kp_a_per_rad, r.kd_a_s_per_rad, r.rtol
     );
     println!("period             {:.9} s", o.period_s);
     println!("frequency          {:.9} Hz", o.frequency_hz);

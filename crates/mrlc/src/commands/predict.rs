@@ -3,13 +3,12 @@
 
 use super::analysis_args::AnalysisArgs;
 use crate::args::{GainArgs, ModelArgs};
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::Args;
-use mrlc_core::analysis::harmonic_balance::{predict, Prediction, PredictionOptions, Validity};
-use mrlc_core::analysis::paper_eqs::eq30_frequency_hz;
-use mrlc_core::analysis::paper_eqs::{paper_prediction, PaperPrediction, PaperRoot};
-use mrlc_core::analysis::{Damping, LinearModel};
-use serde::Serialize;
+use mrlc_core::analysis::harmonic_balance::{Prediction, PredictionOptions, Validity};
+use mrlc_core::analysis::paper_eqs::{PaperPrediction, PaperRoot};
+use mrlc_core::analysis::LinearModel;
+use mrlc_core::report::{prediction_report, PredictionReport};
 
 #[derive(Debug, Args)]
 pub struct PredictArgs {
@@ -24,46 +23,13 @@ pub struct PredictArgs {
     pub json: bool,
 }
 
-#[derive(Debug, Serialize)]
-pub struct PredictReport {
-    pub preset: String,
-    /// The --set values applied to the preset, `key=value`.
-    pub settings: Vec<String>,
-    pub kp_a_per_rad: f64,
-    pub kd_a_s_per_rad: f64,
-    pub damping: Damping,
-    pub damping_meaning: &'static str,
-    pub linear: LinearModel,
-    pub hurwitz_stable: bool,
-    pub corrected: Prediction,
-    pub paper: PaperPrediction,
-    /// Eq. 30, ω ≈ √(kp·k_T·k_l/τ_l) (an approximation), Hz.
-    pub eq30_frequency_hz: f64,
-}
-
 pub fn run(args: &PredictArgs) -> Result<()> {
     let preset = args.gains.apply(&args.model.load()?)?;
     let model = preset.model()?;
-    let damping: Damping = args.analysis.damping.into();
-    let (kp, kd) = (model.kp_a_per_rad(), model.kd_a_s_per_rad());
-    let lin = LinearModel::new(&model, damping).context("the linear analysis does not apply")?;
     let mut options = PredictionOptions::default();
-    options.damping = damping;
+    options.damping = args.analysis.damping.into();
     options.roll_off = args.analysis.roll_off.into();
-    let corrected = predict(&model, &options)?;
-    let report = PredictReport {
-        preset: preset.name.clone(),
-        settings: args.model.settings_text(),
-        kp_a_per_rad: kp,
-        kd_a_s_per_rad: kd,
-        damping,
-        damping_meaning: damping.describe(),
-        hurwitz_stable: corrected.hurwitz_stable,
-        eq30_frequency_hz: eq30_frequency_hz(&lin, kp),
-        paper: paper_prediction(&lin, kp, kd),
-        linear: lin,
-        corrected,
-    };
+    let report = prediction_report(args.model.provenance(&preset), &model, &options)?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
@@ -76,10 +42,10 @@ fn opt(v: Option<f64>, digits: usize, unit: &str) -> String {
     v.map_or("-".into(), |v| format!("{v:.digits$} {unit}"))
 }
 
-fn print_report(r: &PredictReport) {
+fn print_report(r: &PredictionReport) {
     println!(
         "preset {}  kp = {} A/rad  kd = {} A·s/rad",
-        r.preset, r.kp_a_per_rad, r.kd_a_s_per_rad
+        r.provenance.preset, r.kp_a_per_rad, r.kd_a_s_per_rad
     );
     println!("damping {}: {}", r.damping.as_str(), r.damping_meaning);
     println!();

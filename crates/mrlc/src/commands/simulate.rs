@@ -5,12 +5,12 @@ use crate::output::outln;
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use mrlc_core::controller::{CurrentPulse, ReferenceStep};
-use mrlc_core::decide::{decide, DecideOptions, Decided, Run};
-use mrlc_core::ode::{IntegrationError, Stats};
+use mrlc_core::decide::Run;
+use mrlc_core::ode::IntegrationError;
 use mrlc_core::preset::Key;
-use mrlc_core::simulate::{Sample, SimulationError, Termination};
-use mrlc_core::{ClassifierOptions, Model, Scenario, Simulation, SimulationOptions};
-use serde::Serialize;
+use mrlc_core::report::{simulation_summary, SimulationSummary};
+use mrlc_core::simulate::{Sample, SimulationError};
+use mrlc_core::{Model, Scenario, Simulation, SimulationOptions};
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::PathBuf;
@@ -98,37 +98,6 @@ pub const MAX_OUTPUT_BYTES: u64 = 1_000_000_000;
 /// on average, 164 at most), plus the commanded current's column.
 const TRAJECTORY_ROW_BYTES: f64 = 190.0;
 
-/// `summary.json`.
-#[derive(Debug, Serialize)]
-pub struct Summary {
-    pub preset: String,
-    /// The --set values applied to the preset, `key=value`.
-    pub settings: Vec<String>,
-    pub kp_a_per_rad: f64,
-    pub kd_a_s_per_rad: f64,
-    /// The verdict and how it was decided (the classifier, confirmed by an
-    /// exact orbit or a longer run where the run alone does not decide).
-    #[serde(flatten)]
-    pub decided: Decided,
-    pub termination: Termination,
-    pub final_time_s: f64,
-    pub final_position_rad: f64,
-    pub final_velocity_rad_s: f64,
-    pub stats: Stats,
-    pub rtol: f64,
-    pub atol: f64,
-    pub end_s: f64,
-    pub initial_state: InitialState,
-}
-
-#[derive(Debug, Serialize)]
-pub struct InitialState {
-    pub position_rad: f64,
-    pub velocity_rad_s: f64,
-    pub field1_a_m: f64,
-    pub field2_a_m: f64,
-}
-
 impl SimulateArgs {
     pub fn scenario(&self) -> Result<Scenario> {
         let x0 = parse_state("--x0", &self.x0)?;
@@ -182,36 +151,13 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     let mut options = args.options()?;
     check_output_size(args)?;
     let sim = simulate_to_files(args, &model, &scenario, &mut options)?;
-    let summary = Summary {
-        preset: preset.name.clone(),
-        settings: args.model.settings_text(),
-        kp_a_per_rad: model.kp_a_per_rad(),
-        kd_a_s_per_rad: model.kd_a_s_per_rad(),
-        decided: decide(
-            &Run {
-                model: &model,
-                scenario: &scenario,
-                options: &options,
-                simulation: &sim,
-            },
-            &ClassifierOptions::default(),
-            &DecideOptions::default(),
-        ),
-        termination: sim.termination,
-        final_time_s: sim.final_time_s,
-        final_position_rad: sim.final_state[0],
-        final_velocity_rad_s: sim.final_state[1],
-        stats: sim.stats,
-        rtol: options.rtol,
-        atol: options.atol,
-        end_s: scenario.end_s,
-        initial_state: InitialState {
-            position_rad: scenario.initial_state[0],
-            velocity_rad_s: scenario.initial_state[1],
-            field1_a_m: scenario.initial_state[2],
-            field2_a_m: scenario.initial_state[3],
-        },
+    let run = Run {
+        model: &model,
+        scenario: &scenario,
+        options: &options,
+        simulation: &sim,
     };
+    let summary = simulation_summary(args.model.provenance(&preset), &run);
     report(args, &summary)
 }
 
@@ -311,7 +257,7 @@ fn simulate_to_files(
 }
 
 /// Writes `summary.json` (with --out) and prints the summary.
-fn report(args: &SimulateArgs, summary: &Summary) -> Result<()> {
+fn report(args: &SimulateArgs, summary: &SimulationSummary) -> Result<()> {
     let json = serde_json::to_string_pretty(summary)?;
     if let Some(dir) = &args.out {
         let path = dir.join("summary.json");
@@ -332,12 +278,12 @@ fn report(args: &SimulateArgs, summary: &Summary) -> Result<()> {
     Ok(())
 }
 
-fn print_summary(s: &Summary) -> Result<()> {
+fn print_summary(s: &SimulationSummary) -> Result<()> {
     let c = &s.decided.classification;
     let opt = |v: Option<f64>, unit: &str| v.map_or("-".to_string(), |v| format!("{v:.6} {unit}"));
     outln!(
         "preset {}  kp = {} A/rad  kd = {} A·s/rad  t_end = {} s",
-        s.preset,
+        s.provenance.preset,
         s.kp_a_per_rad,
         s.kd_a_s_per_rad,
         s.end_s

@@ -1,0 +1,59 @@
+//! The prediction report: the linear model, Hurwitz stability and both
+//! limit-cycle predictions (corrected, and the paper's eqs. 24–27 as
+//! printed).
+
+use super::{Provenance, ReportError};
+use crate::analysis::harmonic_balance::{predict, Prediction, PredictionOptions};
+use crate::analysis::paper_eqs::{eq30_frequency_hz, paper_prediction, PaperPrediction};
+use crate::analysis::{Damping, LinearModel};
+use crate::Model;
+use serde::{Deserialize, Serialize};
+
+/// `predict --json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PredictionReport {
+    /// The preset and its settings.
+    #[serde(flatten)]
+    pub provenance: Provenance,
+    /// kp, A/rad.
+    pub kp_a_per_rad: f64,
+    /// kd, A·s/rad.
+    pub kd_a_s_per_rad: f64,
+    /// The damping of the linear model.
+    pub damping: Damping,
+    /// What that damping is, in words.
+    pub damping_meaning: String,
+    /// The linear model (eqs. 18–19).
+    pub linear: LinearModel,
+    /// Whether the linear loop is Hurwitz stable.
+    pub hurwitz_stable: bool,
+    /// The corrected harmonic balance (model.md §7).
+    pub corrected: Prediction,
+    /// The paper's eqs. 24–27 as printed.
+    pub paper: PaperPrediction,
+    /// Eq. 30's frequency approximation, Hz.
+    pub eq30_frequency_hz: f64,
+}
+
+/// Predicts the cycle of `model` (at its gains) with `options`.
+pub fn prediction_report(
+    provenance: Provenance,
+    model: &Model,
+    options: &PredictionOptions,
+) -> Result<PredictionReport, ReportError> {
+    let (kp, kd) = (model.kp_a_per_rad(), model.kd_a_s_per_rad());
+    let linear = LinearModel::new(model, options.damping)?;
+    let corrected = predict(model, options)?;
+    Ok(PredictionReport {
+        provenance,
+        kp_a_per_rad: kp,
+        kd_a_s_per_rad: kd,
+        damping: options.damping,
+        damping_meaning: options.damping.describe().to_string(),
+        hurwitz_stable: corrected.hurwitz_stable,
+        eq30_frequency_hz: eq30_frequency_hz(&linear, kp),
+        paper: paper_prediction(&linear, kp, kd),
+        linear,
+        corrected,
+    })
+}
