@@ -75,9 +75,11 @@ mod tests {
     #[test]
     fn the_bound_report_carries_the_librarys_exact_kd_min() {
         let preset = Preset::paper();
-        let mut request = BoundRequest::default();
-        request.kp_a_per_rad = Some(0.3);
-        request.simulated = None;
+        let request = BoundRequest {
+            kp_a_per_rad: Some(0.3),
+            simulated: None,
+            ..BoundRequest::default()
+        };
         let report = bound_report(Provenance::new(&preset, vec![]), &preset, &request).unwrap();
         let model = preset.model().unwrap().with_gains(0.3, 0.0).unwrap();
         let exact = kd_min(&model, Method::Exact(Damping::Fluid)).unwrap();
