@@ -12,13 +12,14 @@
 //! instant and never steps across one. Without a sample period the
 //! continuous loop of §4 runs unchanged.
 
+mod sampled_loop;
+
 use crate::controller::Excitation;
 use crate::model::{Driven, Model, State, POSITION, VELOCITY};
 use crate::ode::{dopri5, rk4, IntegrationError, OdeSystem, Stats, Step, Tolerances};
-use crate::sampled::{SampledLoop, VelocitySource};
 use crate::validate::{check, OutOfRange};
+use sampled_loop::{integrate_sampled, Held};
 use serde::{Deserialize, Serialize};
-use std::collections::VecDeque;
 use std::ops::ControlFlow;
 
 /// What to simulate besides the model: where it starts, how long, and what
@@ -285,45 +286,6 @@ impl Scenario {
     }
 }
 
-/// The driver's current between two events of a sampled loop: the held
-/// command and the first-order approach to it from `start_a` at `start_s`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Held {
-    command_a: f64,
-    start_a: f64,
-    start_s: f64,
-    /// 2π·f_drv, 1/s; infinite without a driver lag.
-    rate_per_s: f64,
-}
-
-impl Held {
-    #[inline]
-    fn current_at(&self, time_s: f64) -> f64 {
-        if self.rate_per_s.is_infinite() {
-            self.command_a
-        } else {
-            self.command_a
-                + (self.start_a - self.command_a)
-                    * (-(time_s - self.start_s) * self.rate_per_s).exp()
-        }
-    }
-}
-
-/// The plant driven by the held current: the right-hand side between two
-/// events of a sampled loop.
-struct HeldSystem<'a> {
-    model: &'a Model,
-    held: Held,
-}
-
-impl OdeSystem<4> for HeldSystem<'_> {
-    #[inline]
-    fn derivative(&self, time_s: f64, state: &State) -> State {
-        self.model
-            .derivative_at_current(self.held.current_at(time_s), state)
-    }
-}
-
 /// Collects extrema and samples from accepted steps.
 struct Recorder<'a, F: FnMut(&Sample)> {
     model: &'a Model,
@@ -576,187 +538,6 @@ fn integrate_segments<S: FnMut(&Sample)>(
             integrate_span(system, method, (t, x), end, tolerances, stats, recorder)?;
         if last_step_s.is_some() {
             tolerances.initial_step_s = last_step_s;
-        }
-        x = state;
-        if stopped {
-            break;
-        }
-        t = end;
-    }
-    Ok(x)
-}
-
-/// The controller of a sampled loop (model.md §11): its memory between
-/// samples and the commands in flight.
-struct Controller<'a> {
-    model: &'a Model,
-    sampled: &'a SampledLoop,
-    excitation: &'a Excitation,
-    /// a = e^{−2π·f_c·Ts} (0 without a filter).
-    pole: f64,
-    /// θ_{k−1}, rad (None before the first sample).
-    previous_rad: Option<f64>,
-    /// v̄_{k−1}, rad/s.
-    filtered_rad_s: f64,
-    /// (index k, command i_k A) not yet applied, oldest first.
-    in_flight: VecDeque<(u64, f64)>,
-}
-
-impl Controller<'_> {
-    /// Applies at `t` (s) the commands whose application instant has come
-    /// (events closer than `merge_s` are one): the driver starts following
-    /// the newest one from the current it has at `t`.
-    fn apply_arrived(&mut self, clock: &Clock, t: f64, merge_s: f64, held: &mut Held) {
-        while let Some(&(k, command)) = self.in_flight.front() {
-            if clock.applied_s(k) > t + merge_s {
-                break;
-            }
-            self.in_flight.pop_front();
-            *held = Held {
-                command_a: command,
-                start_a: held.current_at(t),
-                start_s: t,
-                rate_per_s: held.rate_per_s,
-            };
-        }
-    }
-
-    /// The next event: the next sample or the next application, s.
-    fn next_event_s(&self, clock: &Clock, next_sample: u64) -> f64 {
-        let sample = clock.sample_s(next_sample);
-        match self.in_flight.front() {
-            Some(&(k, _)) => sample.min(clock.applied_s(k)),
-            None => sample,
-        }
-    }
-
-    /// Runs the controller at sample k on the state there.
-    fn sample(&mut self, k: u64, time_s: f64, x: &State) {
-        let measured = self.sampled.measure_rad(x[POSITION]);
-        let velocity = match self.sampled.velocity {
-            VelocitySource::Model => x[VELOCITY],
-            VelocitySource::Difference => match self.previous_rad {
-                Some(previous) => (measured - previous) / self.sampled.sample_period_s,
-                // No earlier sample: the link is taken to be at rest.
-                None => 0.0,
-            },
-        };
-        self.previous_rad = Some(measured);
-        let filtered = if self.sampled.velocity_filter_hz.is_some() {
-            self.pole * self.filtered_rad_s + (1.0 - self.pole) * velocity
-        } else {
-            velocity
-        };
-        self.filtered_rad_s = filtered;
-        let command =
-            self.model
-                .controller()
-                .current_a(self.excitation, time_s, measured, filtered);
-        self.in_flight.push_back((k, command));
-    }
-}
-
-/// Event times of a sampled loop: samples at start + k·Ts, the command of
-/// sample k applied from its time plus d (a whole number of samples later,
-/// exactly, when d is a multiple of Ts, so that the two coincide).
-struct Clock {
-    start_s: f64,
-    period_s: f64,
-    delay_s: f64,
-    /// d/Ts when it is a whole number.
-    delay_samples: Option<u64>,
-}
-
-impl Clock {
-    fn new(start_s: f64, sampled: &SampledLoop) -> Clock {
-        let ratio = sampled.delay_s / sampled.sample_period_s;
-        let whole = ratio.round();
-        Clock {
-            start_s,
-            period_s: sampled.sample_period_s,
-            delay_s: sampled.delay_s,
-            delay_samples: ((ratio - whole).abs() <= 1e-9).then_some(whole as u64),
-        }
-    }
-
-    #[inline]
-    fn sample_s(&self, k: u64) -> f64 {
-        self.start_s + k as f64 * self.period_s
-    }
-
-    #[inline]
-    fn applied_s(&self, k: u64) -> f64 {
-        match self.delay_samples {
-            Some(m) => self.sample_s(k + m),
-            None => self.sample_s(k) + self.delay_s,
-        }
-    }
-}
-
-/// Integrates a sampled loop from the scenario's start to its end, one
-/// segment between consecutive events (samples, applications) at a time;
-/// returns the state where the run stopped.
-fn integrate_sampled<S: FnMut(&Sample)>(
-    model: &Model,
-    sampled: &SampledLoop,
-    scenario: &Scenario,
-    method: Method,
-    tolerances: &mut Tolerances<4>,
-    stats: &mut Stats,
-    recorder: &mut Recorder<'_, S>,
-) -> Result<State, SimulationError> {
-    let clock = Clock::new(scenario.start_s, sampled);
-    let mut controller = Controller {
-        model,
-        sampled,
-        excitation: &scenario.excitation,
-        pole: sampled.filter_pole(),
-        previous_rad: None,
-        filtered_rad_s: 0.0,
-        in_flight: VecDeque::new(),
-    };
-    let rate_per_s = sampled
-        .driver_bandwidth_hz
-        .map_or(f64::INFINITY, |f| 2.0 * std::f64::consts::PI * f);
-    // Before the first command arrives the driver is commanded nothing.
-    let mut held = Held {
-        command_a: 0.0,
-        start_a: 0.0,
-        start_s: scenario.start_s,
-        rate_per_s,
-    };
-    let (mut t, mut x) = (scenario.start_s, scenario.initial_state);
-    let mut next_sample = 0u64;
-    // The first step to try in a segment: the largest one the error control
-    // accepted in the last (segments are shorter than the natural step, so
-    // a restart's heuristic would cost an evaluation and a small step).
-    let mut step_guess_s: Option<f64> = None;
-    // Events closer than this are one.
-    let merge_s = 1e-9 * sampled.sample_period_s;
-    loop {
-        if clock.sample_s(next_sample) <= t + merge_s {
-            controller.sample(next_sample, t, &x);
-            next_sample += 1;
-        }
-        controller.apply_arrived(&clock, t, merge_s, &mut held);
-        // The current from now on (also for a sample at the very end).
-        recorder.held = Some(held);
-        if t >= scenario.end_s {
-            break;
-        }
-        let mut end = controller
-            .next_event_s(&clock, next_sample)
-            .min(scenario.end_s);
-        if scenario.end_s - end <= merge_s {
-            end = scenario.end_s;
-        }
-        recorder.largest_step_s = 0.0;
-        let system = HeldSystem { model, held };
-        tolerances.initial_step_s = step_guess_s;
-        let (state, stopped, last_step_s) =
-            integrate_span(&system, method, (t, x), end, tolerances, stats, recorder)?;
-        if let Some(last) = last_step_s {
-            step_guess_s = Some(recorder.largest_step_s.max(last));
         }
         x = state;
         if stopped {
