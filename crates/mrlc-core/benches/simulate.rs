@@ -1,4 +1,5 @@
-//! Speed of one simulation (target: a 100 s run in ≤ 2 ms, docs/simulation.md): a 100 s run of the paper preset at
+//! Speed of one simulation (targets: a 100 s run in ≤ 2 ms, the sampled
+//! loop within 10× of it; docs/simulation.md): a 100 s run of the paper preset at
 //! kp = 0.5, kd = 0 (the Fig. 11 limit cycle) at rtol 1e-8; beside it the
 //! same 100 s on the `paper-rig` preset, the sampled loop of model.md §11 at
 //! Ts = 1 ms (10⁵ samples, each a stop of the integrator).

@@ -5,7 +5,7 @@
 //! Runge–Kutta formulae", J. Comp. Appl. Math. 6 (1980); dense output and
 //! step control: Hairer, Nørsett & Wanner, *Solving ODEs I*, 2nd ed., II.4–II.6.
 
-use super::{Flow, IntegrationError, OdeSystem, Stats, Step, Tolerances};
+use super::{scaled_rms, Flow, IntegrationError, OdeSystem, Stats, Step, Tolerances};
 
 const C2: f64 = 1.0 / 5.0;
 const C3: f64 = 3.0 / 10.0;
@@ -78,22 +78,6 @@ fn axpy<const N: usize>(x: &[f64; N], h: f64, terms: &[(f64, &[f64; N])]) -> [f6
         *o += h * sum;
     }
     out
-}
-
-#[inline]
-fn scaled_rms<const N: usize>(
-    v: &[f64; N],
-    x0: &[f64; N],
-    x1: &[f64; N],
-    tol: &Tolerances<N>,
-) -> f64 {
-    let mut sum = 0.0;
-    for k in 0..N {
-        let scale = tol.atol[k] + tol.rtol * x0[k].abs().max(x1[k].abs());
-        let r = v[k] / scale;
-        sum += r * r;
-    }
-    (sum / N as f64).sqrt()
 }
 
 /// Hairer's starting-step heuristic (one extra evaluation).
@@ -332,7 +316,12 @@ fn start<const N: usize, S: OdeSystem<N>>(
 
 /// Refuses to go on past the step limit or with a step below the floor at
 /// t; returns that floor, s.
-fn check_progress(t: f64, h: f64, accepted: u64, max_steps: u64) -> Result<f64, IntegrationError> {
+pub(crate) fn check_progress(
+    t: f64,
+    h: f64,
+    accepted: u64,
+    max_steps: u64,
+) -> Result<f64, IntegrationError> {
     if accepted >= max_steps {
         return Err(IntegrationError::TooManySteps {
             time_s: t,

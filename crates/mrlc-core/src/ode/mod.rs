@@ -3,12 +3,14 @@
 //!
 //! [`dopri5`] is the adaptive Dormand–Prince 5(4) pair with Hairer's
 //! fourth-order dense output; [`rk4`] is the classic fixed-step method, the
-//! slow and obviously correct reference. Both hand every accepted step to a
+//! slow and obviously correct reference; [`bs32`] is one Bogacki–Shampine
+//! 3(2) step, for the sampled loop's short segments between events. Both hand every accepted step to a
 //! caller's observer as a [`Step`], which interpolates inside the step, so
 //! sampling at any rate and locating section crossings cost no extra
 //! right-hand-side evaluations. Why this is written here rather than taken
 //! from a crate: `docs/decisions/0001-integrator.md`.
 
+pub mod bs32;
 pub mod dopri5;
 pub mod rk4;
 
@@ -184,6 +186,24 @@ pub(crate) fn hermite_coefficients<const N: usize>(
         c[2][k] = diff - h * f1[k] - r3;
     }
     c
+}
+
+/// The RMS over components of `v` scaled by atol + rtol·max(|x0|, |x1|):
+/// an error estimate's size against the tolerances (≤ 1 accepts a step).
+#[inline]
+pub(crate) fn scaled_rms<const N: usize>(
+    v: &[f64; N],
+    x0: &[f64; N],
+    x1: &[f64; N],
+    tol: &Tolerances<N>,
+) -> f64 {
+    let mut sum = 0.0;
+    for k in 0..N {
+        let scale = tol.atol[k] + tol.rtol * x0[k].abs().max(x1[k].abs());
+        let r = v[k] / scale;
+        sum += r * r;
+    }
+    (sum / N as f64).sqrt()
 }
 
 /// Tolerances and limits of the adaptive integrator.

@@ -12,6 +12,7 @@
 //! instant and never steps across one. Without a sample period the
 //! continuous loop of §4 runs unchanged.
 
+mod exact_fields;
 mod sampled_loop;
 
 use crate::controller::Excitation;
@@ -79,6 +80,28 @@ pub struct SimulationOptions {
     pub position_bound_rad: f64,
     /// Accepted-step limit. Default 10 000 000.
     pub max_steps: u64,
+    /// How a sampled loop's fields are carried between events (ignored
+    /// by the continuous loop). Default: in closed form.
+    pub sampled_fields: FieldPropagation,
+}
+
+/// How a sampled loop's fields are carried between its events.
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, strum::IntoStaticStr,
+)]
+#[serde(rename_all = "snake_case")]
+#[strum(serialize_all = "snake_case")]
+pub enum FieldPropagation {
+    /// In closed form (the current is known between events, so each field
+    /// is a linear equation with a known input); only the link's (θ, θ̇) is
+    /// integrated, by Bogacki–Shampine 3(2), one step per segment where the
+    /// tolerances allow. Used with [`Method::DormandPrince`]; the default.
+    #[default]
+    ClosedForm,
+    /// With the link, as one four-state system, by the method (the
+    /// reference the closed form is checked against; always so with
+    /// [`Method::Rk4`]).
+    Integrated,
 }
 
 impl Default for SimulationOptions {
@@ -90,6 +113,7 @@ impl Default for SimulationOptions {
             sample_rate_hz: None,
             position_bound_rad: 100.0,
             max_steps: 10_000_000,
+            sampled_fields: FieldPropagation::ClosedForm,
         }
     }
 }
@@ -454,7 +478,7 @@ pub fn simulate_observed(
             model,
             sampled,
             scenario,
-            options.method,
+            (options.method, options.sampled_fields),
             &mut tolerances,
             &mut stats,
             &mut recorder,

@@ -2,7 +2,8 @@
 //! clock, its memory and the commands in flight, the driver's lagged
 //! current, and the segment-by-segment integration between events.
 
-use super::{integrate_span, Recorder};
+use super::exact_fields::LinkIntegrator;
+use super::{integrate_span, FieldPropagation, Recorder};
 use crate::controller::Excitation;
 use crate::model::{Model, State, POSITION, VELOCITY};
 use crate::ode::{OdeSystem, Stats, Tolerances};
@@ -15,10 +16,10 @@ use std::collections::VecDeque;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(super) struct Held {
     pub(super) command_a: f64,
-    start_a: f64,
+    pub(super) start_a: f64,
     start_s: f64,
     /// 2π·f_drv, 1/s; infinite without a driver lag.
-    rate_per_s: f64,
+    pub(super) rate_per_s: f64,
 }
 
 impl Held {
@@ -26,6 +27,8 @@ impl Held {
     pub(super) fn current_at(&self, time_s: f64) -> f64 {
         if self.rate_per_s.is_infinite() {
             self.command_a
+        } else if time_s == self.start_s {
+            self.start_a
         } else {
             self.command_a
                 + (self.start_a - self.command_a)
@@ -61,23 +64,24 @@ struct Controller<'a> {
     previous_rad: Option<f64>,
     /// v̄_{k−1}, rad/s.
     filtered_rad_s: f64,
-    /// (index k, command i_k A) not yet applied, oldest first.
-    in_flight: VecDeque<(u64, f64)>,
+    /// (application instant s, command i_k A) not yet applied, oldest
+    /// first.
+    in_flight: VecDeque<(f64, f64)>,
 }
 
 impl Controller<'_> {
     /// Applies at `t` (s) the commands whose application instant has come
     /// (events closer than `merge_s` are one): the driver starts following
-    /// the newest one from the current it has at `t`.
-    fn apply_arrived(&mut self, clock: &Clock, t: f64, merge_s: f64, held: &mut Held) {
-        while let Some(&(k, command)) = self.in_flight.front() {
-            if clock.applied_s(k) > t + merge_s {
+    /// the newest one from the current it has at `t`, `current_a`.
+    fn apply_arrived(&mut self, (t, current_a): (f64, f64), merge_s: f64, held: &mut Held) {
+        while let Some(&(applied_s, command)) = self.in_flight.front() {
+            if applied_s > t + merge_s {
                 break;
             }
             self.in_flight.pop_front();
             *held = Held {
                 command_a: command,
-                start_a: held.current_at(t),
+                start_a: current_a,
                 start_s: t,
                 rate_per_s: held.rate_per_s,
             };
@@ -88,13 +92,13 @@ impl Controller<'_> {
     fn next_event_s(&self, clock: &Clock, next_sample: u64) -> f64 {
         let sample = clock.sample_s(next_sample);
         match self.in_flight.front() {
-            Some(&(k, _)) => sample.min(clock.applied_s(k)),
+            Some(&(applied_s, _)) => sample.min(applied_s),
             None => sample,
         }
     }
 
     /// Runs the controller at sample k on the state there.
-    fn sample(&mut self, k: u64, time_s: f64, x: &State) {
+    fn sample(&mut self, clock: &Clock, k: u64, time_s: f64, x: &State) {
         let measured = self.sampled.measure_rad(x[POSITION]);
         let velocity = match self.sampled.velocity {
             VelocitySource::Model => x[VELOCITY],
@@ -115,7 +119,7 @@ impl Controller<'_> {
             self.model
                 .controller()
                 .current_a(self.excitation, time_s, measured, filtered);
-        self.in_flight.push_back((k, command));
+        self.in_flight.push_back((clock.applied_s(k), command));
     }
 }
 
@@ -144,7 +148,8 @@ impl Clock {
 
     #[inline]
     fn sample_s(&self, k: u64) -> f64 {
-        self.start_s + k as f64 * self.period_s
+        // Through i64: an unsigned conversion costs several instructions.
+        self.start_s + k as i64 as f64 * self.period_s
     }
 
     #[inline]
@@ -156,6 +161,21 @@ impl Clock {
     }
 }
 
+/// How the segments between events are integrated.
+enum Segments {
+    /// Fields in closed form, the link by Bogacki–Shampine.
+    ClosedForm(Box<LinkIntegrator>),
+    /// All four states by `method`.
+    Integrated {
+        method: Method,
+        /// The first step to try in a segment: the largest one the error
+        /// control accepted in the last (segments are shorter than the
+        /// natural step, so a restart's heuristic would cost an evaluation
+        /// and a small step).
+        step_guess_s: Option<f64>,
+    },
+}
+
 /// Integrates a sampled loop from the scenario's start to its end, one
 /// segment between consecutive events (samples, applications) at a time;
 /// returns the state where the run stopped.
@@ -163,7 +183,7 @@ pub(super) fn integrate_sampled<S: FnMut(&Sample)>(
     model: &Model,
     sampled: &SampledLoop,
     scenario: &Scenario,
-    method: Method,
+    (method, fields): (Method, FieldPropagation),
     tolerances: &mut Tolerances<4>,
     stats: &mut Stats,
     recorder: &mut Recorder<'_, S>,
@@ -189,19 +209,26 @@ pub(super) fn integrate_sampled<S: FnMut(&Sample)>(
         rate_per_s,
     };
     let (mut t, mut x) = (scenario.start_s, scenario.initial_state);
+    // The driver's current at t, A.
+    let mut current_a = 0.0;
     let mut next_sample = 0u64;
-    // The first step to try in a segment: the largest one the error control
-    // accepted in the last (segments are shorter than the natural step, so
-    // a restart's heuristic would cost an evaluation and a small step).
-    let mut step_guess_s: Option<f64> = None;
+    let mut segments = match (method, fields) {
+        (Method::DormandPrince, FieldPropagation::ClosedForm) => {
+            Segments::ClosedForm(Box::new(LinkIntegrator::new(tolerances, rate_per_s)))
+        }
+        _ => Segments::Integrated {
+            method,
+            step_guess_s: None,
+        },
+    };
     // Events closer than this are one.
     let merge_s = 1e-9 * sampled.sample_period_s;
     loop {
         if clock.sample_s(next_sample) <= t + merge_s {
-            controller.sample(next_sample, t, &x);
+            controller.sample(&clock, next_sample, t, &x);
             next_sample += 1;
         }
-        controller.apply_arrived(&clock, t, merge_s, &mut held);
+        controller.apply_arrived((t, current_a), merge_s, &mut held);
         // The current from now on (also for a sample at the very end).
         recorder.held = Some(held);
         if t >= scenario.end_s {
@@ -213,14 +240,29 @@ pub(super) fn integrate_sampled<S: FnMut(&Sample)>(
         if scenario.end_s - end <= merge_s {
             end = scenario.end_s;
         }
-        recorder.largest_step_s = 0.0;
-        let system = HeldSystem { model, held };
-        tolerances.initial_step_s = step_guess_s;
-        let (state, stopped, last_step_s) =
-            integrate_span(&system, method, (t, x), end, tolerances, stats, recorder)?;
-        if let Some(last) = last_step_s {
-            step_guess_s = Some(recorder.largest_step_s.max(last));
-        }
+        let (state, stopped) = match &mut segments {
+            Segments::ClosedForm(link) => {
+                let (state, stopped, current_end_a) =
+                    link.segment(model, &held, (t, x, current_a), end, stats, recorder)?;
+                current_a = current_end_a;
+                (state, stopped)
+            }
+            Segments::Integrated {
+                method,
+                step_guess_s,
+            } => {
+                recorder.largest_step_s = 0.0;
+                let system = HeldSystem { model, held };
+                tolerances.initial_step_s = *step_guess_s;
+                let (state, stopped, last_step_s) =
+                    integrate_span(&system, *method, (t, x), end, tolerances, stats, recorder)?;
+                if let Some(last) = last_step_s {
+                    *step_guess_s = Some(recorder.largest_step_s.max(last));
+                }
+                current_a = held.current_at(end);
+                (state, stopped)
+            }
+        };
         x = state;
         if stopped {
             break;

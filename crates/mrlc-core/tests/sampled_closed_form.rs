@@ -1,0 +1,146 @@
+//! The sampled loop's closed-form fields (the default) against the
+//! four-state integration by Dormand–Prince (`FieldPropagation::Integrated`),
+//! an independent path through the same loop. Converged (rtol 1e-12) the
+//! two agree to 1e-8 on every element of §11 (driver lag or none, a delay
+//! that is and is not a multiple of Ts, differenced and filtered velocity,
+//! the tanh law, a current that changes sign inside a segment); at the
+//! default tolerance the closed form's error is bounded against that
+//! converged reference.
+
+use mrlc_core::fluid::YieldStressLaw;
+use mrlc_core::sampled::Driver;
+use mrlc_core::simulate::{FieldPropagation, Sample};
+use mrlc_core::{Preset, Scenario, SimulationOptions};
+
+fn rig(kp: f64, kd: f64) -> Preset {
+    let mut p = Preset::builtin("paper-rig")
+        .unwrap()
+        .with_gains(kp, kd)
+        .unwrap();
+    // No encoder: a quantised measurement flips a count on a difference of
+    // 1e-12 rad, after which two correct runs part ways.
+    p.encoder = None;
+    p
+}
+
+fn run(preset: &Preset, (fields, rtol): (FieldPropagation, f64), end_s: f64) -> Vec<Sample> {
+    let mut options = SimulationOptions::default();
+    options.rtol = rtol;
+    options.atol = 1e-2 * rtol;
+    options.sampled_fields = fields;
+    // On the 1 kHz sample instants: both paths stop there, so neither
+    // interpolates.
+    options.sample_rate_hz = Some(1000.0);
+    let scenario = Scenario {
+        end_s,
+        ..Scenario::default()
+    };
+    let mut samples = Vec::new();
+    mrlc_core::simulate(&preset.model().unwrap(), &scenario, &options, |s| {
+        samples.push(*s)
+    })
+    .unwrap();
+    samples
+}
+
+/// Largest differences over the run: position (rad), velocity (rad/s),
+/// field relative to the largest field, current (A).
+fn differences(a: &[Sample], b: &[Sample]) -> [f64; 4] {
+    assert_eq!(a.len(), b.len());
+    let field_scale = a
+        .iter()
+        .map(|s| s.field1_a_m.abs().max(s.field2_a_m.abs()))
+        .fold(0.0, f64::max);
+    let mut d = [0.0f64; 4];
+    for (x, y) in a.iter().zip(b) {
+        assert_eq!(x.time_s, y.time_s);
+        d[0] = d[0].max((x.position_rad - y.position_rad).abs());
+        d[1] = d[1].max((x.velocity_rad_s - y.velocity_rad_s).abs());
+        d[2] = d[2]
+            .max((x.field1_a_m - y.field1_a_m).abs() / field_scale)
+            .max((x.field2_a_m - y.field2_a_m).abs() / field_scale);
+        d[3] = d[3].max((x.current_a - y.current_a).abs());
+    }
+    d
+}
+
+fn check(name: &str, preset: &Preset, end_s: f64) {
+    let closed = run(preset, (FieldPropagation::ClosedForm, 1e-12), end_s);
+    let integrated = run(preset, (FieldPropagation::Integrated, 1e-12), end_s);
+    let [position, velocity, field, current] = differences(&closed, &integrated);
+    // Each converged run is within a few 1e-9 of the limit over 20 s (the
+    // paper-rig at rtol 1e-12 and 1e-13: 4e-9 rad apart); a wrong field,
+    // current or event would show at 1e-4 or more.
+    assert!(
+        position < 1e-8 && velocity < 1e-8 && field < 1e-8 && current < 1e-8,
+        "{name}: Δθ {position:.2e} rad, Δθ̇ {velocity:.2e} rad/s, ΔH {field:.2e} rel, Δi {current:.2e} A"
+    );
+    // The run is not trivial: the current changes sign (so segments are
+    // split at its zero) and the link moves.
+    let signs = closed
+        .windows(2)
+        .filter(|w| w[0].current_a * w[1].current_a < 0.0)
+        .count();
+    assert!(signs > 2, "{name}: the current changed sign {signs} times");
+}
+
+#[test]
+fn the_paper_rig_without_its_encoder() {
+    check("paper-rig", &rig(0.5, 0.0), 20.0);
+}
+
+#[test]
+fn a_delay_that_is_not_a_multiple_of_the_period() {
+    let mut p = rig(0.5, 0.01);
+    p.controller.delay_s = Some(0.00037);
+    check("delay 0.37 ms", &p, 20.0);
+}
+
+#[test]
+fn no_driver_lag_and_the_model_velocity() {
+    let mut p = rig(0.5, 0.0);
+    p.driver = None;
+    p.controller.velocity = mrlc_core::sampled::VelocitySource::Model;
+    p.controller.velocity_filter_hz = None;
+    check("no driver", &p, 20.0);
+}
+
+#[test]
+fn a_driver_as_slow_as_the_magnetic_circuit() {
+    let mut p = rig(0.5, 0.0);
+    // 2π·f_drv = λ: the lag factor's removable singularity.
+    p.driver = Some(Driver {
+        bandwidth_hz: p.magnetic.lambda1_per_s / (2.0 * std::f64::consts::PI),
+    });
+    check("f_drv = λ/2π", &p, 20.0);
+}
+
+#[test]
+fn the_tanh_law_at_a_slow_rate() {
+    let mut p = rig(0.5, 0.0);
+    p.fluid.yield_stress = YieldStressLaw::Tanh {
+        slope_pa_per_a_m: 0.3,
+        saturation_pa: 600.0,
+    };
+    p.controller.sample_period_s = Some(0.005);
+    p.controller.delay_s = Some(0.005);
+    p.controller.velocity_filter_hz = Some(50.0);
+    check("tanh, 200 Hz", &p, 20.0);
+}
+
+/// At the default tolerance (rtol 1e-8) the closed form's 20 s run of the
+/// paper-rig is within 1e-5 rad of the converged one, an eightieth of the
+/// rig's encoder count (measured: 1.2e-6 rad; the four-state integration's
+/// is 1.3e-7 — its steps are shorter than the segments, the closed form's
+/// are the segments, with a third-order error per step).
+#[test]
+fn the_default_tolerance_keeps_the_closed_form_within_a_fraction_of_a_count() {
+    let p = rig(0.5, 0.0);
+    let fast = run(&p, (FieldPropagation::ClosedForm, 1e-8), 20.0);
+    let converged = run(&p, (FieldPropagation::Integrated, 1e-12), 20.0);
+    let [position, velocity, ..] = differences(&fast, &converged);
+    assert!(
+        position < 1e-5 && velocity < 1e-5,
+        "Δθ {position:.2e} rad, Δθ̇ {velocity:.2e} rad/s"
+    );
+}
