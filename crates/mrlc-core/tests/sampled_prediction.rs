@@ -2,10 +2,10 @@
 //! the controller's fundamental C(jω) with the hold, the delay, the
 //! differencing, the filter and the driver lag in the along-cycle balance.
 //!
-//! There is no sampled simulator to hold the prediction against yet, so the
-//! checks are (a) the limit Ts → 0, (b) the characteristic equation at the
-//! predicted cycle with C(jω) and N(A, ω) recomputed here from their
-//! definitions, and (c) the direction a pure phase lag must move the cycle.
+//! The checks are (a) the limit Ts → 0, (b) the characteristic equation at
+//! the predicted cycle with C(jω) and N(A, ω) recomputed here from their
+//! definitions, (c) the direction a pure phase lag must move the cycle, and
+//! (d) long simulations of the sampled loop itself.
 
 use mrlc_core::analysis::cycle_balance::ControllerGain;
 use mrlc_core::analysis::cycle_roll_off::{CycleField, CycleRollOff};
@@ -273,6 +273,45 @@ fn print_sampled_predictions() {
                     p.validity
                 );
             }
+        }
+    }
+}
+
+/// (d) Against 400 s simulations of the sampled loop (kp = 0.5, kd = 0,
+/// d = Ts, model velocity): the prediction moves the cycle the way sampling
+/// does (larger and slower) and by 45–70 % of the simulated shift from the
+/// continuous cycle, and its error stays within what it is in the
+/// continuous loop plus that shortfall. Measured (docs/validation.md): at
+/// Ts = d = 20 ms the simulated cycle grows by 0.080 rad and slows by
+/// 2.2 mHz, the predicted one by 0.043 rad and 1.3 mHz.
+#[test]
+fn the_prediction_follows_the_simulated_sampled_cycle() {
+    let simulated = |preset: &Preset| {
+        let scenario = Scenario {
+            end_s: 400.0,
+            ..Scenario::default()
+        };
+        let model = preset.model().unwrap();
+        let sim = simulate(&model, &scenario, &SimulationOptions::default(), |_| {}).unwrap();
+        let c = classify(&sim, &ClassifierOptions::default());
+        assert_eq!(c.class, Class::LimitCycle);
+        (c.amplitude_rad.unwrap(), c.frequency_hz.unwrap())
+    };
+    let continuous = Preset::paper().with_gains(0.5, 0.0).unwrap();
+    let (a_sim0, f_sim0) = simulated(&continuous);
+    let (f_pred0, a_pred0) = cycle(&predicted(&continuous));
+    for ts in [0.005, 0.01, 0.02] {
+        let p = sampled(0.5, 0.0, ts, ts);
+        let (a_sim, f_sim) = simulated(&p);
+        let (f_pred, a_pred) = cycle(&predicted(&p));
+        let amplitude_share = (a_pred - a_pred0) / (a_sim - a_sim0);
+        let frequency_share = (f_pred - f_pred0) / (f_sim - f_sim0);
+        assert!(a_sim > a_sim0 && f_sim < f_sim0, "Ts = {ts}: sampling grows and slows the cycle");
+        for (what, share) in [("amplitude", amplitude_share), ("frequency", frequency_share)] {
+            assert!(
+                (0.45..=0.7).contains(&share),
+                "Ts = {ts}: the prediction has {share:.2} of the simulated {what} shift"
+            );
         }
     }
 }
