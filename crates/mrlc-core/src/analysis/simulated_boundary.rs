@@ -289,13 +289,15 @@ impl BoundaryOptions {
             )?;
         }
         positive("tolerance", self.tolerance, "")?;
+        // The run first: a NaN end_s is named as itself, not as a
+        // max_end_s it cannot be compared with.
+        self.scenario.validate()?;
         check(
             "max_end_s",
             self.max_end_s,
             self.max_end_s >= self.scenario.end_s,
             ">= the scenario's end_s",
         )?;
-        self.scenario.validate()?;
         self.simulation.validate()
     }
 

@@ -176,6 +176,40 @@ enum Segments {
     },
 }
 
+impl Segments {
+    /// Integrates one segment from (t, x), where the driver's current is
+    /// `current_a`, to `end` with the current `held`; returns the state
+    /// there, whether the recorder stopped the run, and the current there.
+    fn integrate<S: FnMut(&Sample)>(
+        &mut self,
+        model: &Model,
+        held: &Held,
+        (t, x, current_a): (f64, State, f64),
+        end: f64,
+        (tolerances, stats, recorder): (&mut Tolerances<4>, &mut Stats, &mut Recorder<'_, S>),
+    ) -> Result<(State, bool, f64), SimulationError> {
+        match self {
+            Segments::ClosedForm(link) => {
+                link.segment(model, held, (t, x, current_a), end, stats, recorder)
+            }
+            Segments::Integrated {
+                method,
+                step_guess_s,
+            } => {
+                recorder.largest_step_s = 0.0;
+                let system = HeldSystem { model, held: *held };
+                tolerances.initial_step_s = *step_guess_s;
+                let (state, stopped, last_step_s) =
+                    integrate_span(&system, *method, (t, x), end, tolerances, stats, recorder)?;
+                if let Some(last) = last_step_s {
+                    *step_guess_s = Some(recorder.largest_step_s.max(last));
+                }
+                Ok((state, stopped, held.current_at(end)))
+            }
+        }
+    }
+}
+
 /// Integrates a sampled loop from the scenario's start to its end, one
 /// segment between consecutive events (samples, applications) at a time;
 /// returns the state where the run stopped.
@@ -240,29 +274,14 @@ pub(super) fn integrate_sampled<S: FnMut(&Sample)>(
         if scenario.end_s - end <= merge_s {
             end = scenario.end_s;
         }
-        let (state, stopped) = match &mut segments {
-            Segments::ClosedForm(link) => {
-                let (state, stopped, current_end_a) =
-                    link.segment(model, &held, (t, x, current_a), end, stats, recorder)?;
-                current_a = current_end_a;
-                (state, stopped)
-            }
-            Segments::Integrated {
-                method,
-                step_guess_s,
-            } => {
-                recorder.largest_step_s = 0.0;
-                let system = HeldSystem { model, held };
-                tolerances.initial_step_s = *step_guess_s;
-                let (state, stopped, last_step_s) =
-                    integrate_span(&system, *method, (t, x), end, tolerances, stats, recorder)?;
-                if let Some(last) = last_step_s {
-                    *step_guess_s = Some(recorder.largest_step_s.max(last));
-                }
-                current_a = held.current_at(end);
-                (state, stopped)
-            }
-        };
+        let (state, stopped, current_end_a) = segments.integrate(
+            model,
+            &held,
+            (t, x, current_a),
+            end,
+            (tolerances, stats, recorder),
+        )?;
+        current_a = current_end_a;
         x = state;
         if stopped {
             break;

@@ -53,12 +53,13 @@ pub enum PointClass {
 
 impl PointClass {
     /// Every class, in the order maps and summaries list them.
-    pub const ALL: [PointClass; 6] = [
+    pub const ALL: [PointClass; 7] = [
         PointClass::Classified(Class::Converged),
         PointClass::Classified(Class::LimitCycle),
         PointClass::Classified(Class::Diverged),
         PointClass::Classified(Class::Undetermined),
         PointClass::Classified(Class::Neutral),
+        PointClass::Classified(Class::QuantizationCycle),
         PointClass::Failed,
     ];
 
@@ -314,5 +315,25 @@ mod tests {
             assert_eq!(PointClass::parse(c.as_str()), Some(c));
         }
         assert_eq!(PointClass::parse("stable"), None);
+    }
+
+    /// Regression (found by the Python front end): `quantization_cycle`
+    /// was missing from `ALL`, so a map's summary never counted it and a
+    /// journal with such a row could not be resumed. Every class the
+    /// classifier can give must be in `ALL`.
+    #[test]
+    fn every_class_of_the_classifier_is_a_point_class() {
+        use Class::*;
+        for class in [Converged, LimitCycle, Diverged, Undetermined, Neutral, QuantizationCycle] {
+            // A new Class variant makes this match fail to compile.
+            match class {
+                Converged | LimitCycle | Diverged | Undetermined | Neutral | QuantizationCycle => {}
+            }
+            assert_eq!(
+                PointClass::parse(class.as_str()),
+                Some(PointClass::Classified(class)),
+                "{class:?}"
+            );
+        }
     }
 }
