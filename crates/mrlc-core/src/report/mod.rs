@@ -4,6 +4,8 @@
 //! so that the three front ends never drift apart in their keys.
 
 pub mod bound;
+pub mod map;
+pub mod measure;
 pub mod orbit;
 pub mod prediction;
 pub mod simulation;

@@ -1,0 +1,179 @@
+//! The library's errors as Python exceptions.
+//!
+//! | library error | Python exception |
+//! |---|---|
+//! | an [`OutOfRange`] anywhere inside it | `mrlc.OutOfRangeError` (a `ValueError`) with `.field`, `.value`, `.allowed` |
+//! | anything else the input is to blame for (unknown key, bad TOML, bad axis, a log without a cycle) | `ValueError` |
+//! | a computation that failed or found no answer (integration, Newton, no orbit, no boundary) | `mrlc.NumericalError` (a `RuntimeError`) |
+//!
+//! The message is always the library's own (`field = value is out of
+//! range: allowed …`), the one the CLI prints.
+
+use mrlc_core::analysis::{BoundError, PredictionError};
+use mrlc_core::measure::MeasureError;
+use mrlc_core::orbit::OrbitError;
+use mrlc_core::preset::PresetError;
+use mrlc_core::report::ReportError;
+use mrlc_core::simulate::SimulationError;
+use mrlc_core::sweep::SweepError;
+use mrlc_core::validate::OutOfRange;
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+
+pyo3::create_exception!(
+    mrlc,
+    OutOfRangeError,
+    PyValueError,
+    "A value outside its allowed range. Attributes: `field` (the key or option, \
+     as the library names it), `value` (float), `allowed` (the range in words, with its unit)."
+);
+pyo3::create_exception!(
+    mrlc,
+    NumericalError,
+    PyRuntimeError,
+    "A computation that failed or found no answer: the integration gave up, \
+     Newton did not converge, no periodic orbit or no boundary was found."
+);
+
+/// How a library error reaches Python.
+pub enum Kind<'a> {
+    /// A value out of range.
+    OutOfRange(&'a OutOfRange),
+    /// Any other refusal of the input.
+    Value,
+    /// A computation that failed.
+    Numerical,
+}
+
+/// A library error that knows its [`Kind`].
+pub trait Classify: std::fmt::Display {
+    /// What kind of failure this is.
+    fn kind(&self) -> Kind<'_>;
+}
+
+/// The Python exception of `error`.
+pub fn to_py<E: Classify>(error: E) -> PyErr {
+    let message = error.to_string();
+    match error.kind() {
+        Kind::OutOfRange(o) => out_of_range(o, message),
+        Kind::Value => PyValueError::new_err(message),
+        Kind::Numerical => NumericalError::new_err(message),
+    }
+}
+
+/// `mrlc.OutOfRangeError(message)` carrying the field, value and range.
+fn out_of_range(o: &OutOfRange, message: String) -> PyErr {
+    Python::attach(|py| {
+        let error = OutOfRangeError::new_err(message);
+        let value = error.value(py);
+        let set = || -> PyResult<()> {
+            value.setattr("field", &o.field)?;
+            value.setattr("value", o.value)?;
+            value.setattr("allowed", &o.allowed)
+        };
+        match set() {
+            Ok(()) => error,
+            Err(e) => e,
+        }
+    })
+}
+
+/// `?` on a library result inside a binding: `.map_err(to_py)` spelt once.
+pub trait OrRaise<T> {
+    /// The value, or the Python exception of the error.
+    fn or_raise(self) -> PyResult<T>;
+}
+
+impl<T, E: Classify> OrRaise<T> for Result<T, E> {
+    fn or_raise(self) -> PyResult<T> {
+        self.map_err(to_py)
+    }
+}
+
+impl Classify for OutOfRange {
+    fn kind(&self) -> Kind<'_> {
+        Kind::OutOfRange(self)
+    }
+}
+
+impl Classify for PresetError {
+    fn kind(&self) -> Kind<'_> {
+        match self {
+            PresetError::OutOfRange(o) => Kind::OutOfRange(o),
+            _ => Kind::Value,
+        }
+    }
+}
+
+impl Classify for SimulationError {
+    fn kind(&self) -> Kind<'_> {
+        match self {
+            SimulationError::OutOfRange(o) => Kind::OutOfRange(o),
+            SimulationError::Integration(_) => Kind::Numerical,
+        }
+    }
+}
+
+impl Classify for OrbitError {
+    fn kind(&self) -> Kind<'_> {
+        match self {
+            OrbitError::OutOfRange(o) => Kind::OutOfRange(o),
+            OrbitError::Preset(e) => e.kind(),
+            OrbitError::SampledLoop { .. } => Kind::Value,
+            _ => Kind::Numerical,
+        }
+    }
+}
+
+impl Classify for BoundError {
+    fn kind(&self) -> Kind<'_> {
+        match self {
+            BoundError::Linear(_) => Kind::Value,
+            BoundError::Simulation(e) => e.kind(),
+            _ => Kind::Numerical,
+        }
+    }
+}
+
+impl Classify for PredictionError {
+    fn kind(&self) -> Kind<'_> {
+        Kind::Value
+    }
+}
+
+impl Classify for ReportError {
+    fn kind(&self) -> Kind<'_> {
+        match self {
+            ReportError::Preset(e) => e.kind(),
+            ReportError::OutOfRange(o) => Kind::OutOfRange(o),
+            ReportError::Bound(e) => e.kind(),
+            ReportError::Linear(_) | ReportError::Prediction(_) => Kind::Value,
+            ReportError::Orbit(e) => e.kind(),
+            ReportError::Simulation(e) => e.kind(),
+            _ => Kind::Numerical,
+        }
+    }
+}
+
+impl Classify for MeasureError {
+    fn kind(&self) -> Kind<'_> {
+        match self {
+            MeasureError::OutOfRange(o) => Kind::OutOfRange(o),
+            _ => Kind::Value,
+        }
+    }
+}
+
+impl Classify for SweepError {
+    fn kind(&self) -> Kind<'_> {
+        match self {
+            SweepError::OutOfRange(o) => Kind::OutOfRange(o),
+            SweepError::Axis { error, .. } | SweepError::Point { error, .. } => match error {
+                PresetError::OutOfRange(o) => Kind::OutOfRange(o),
+                _ => Kind::Value,
+            },
+            SweepError::ThreadPool { .. } => Kind::Numerical,
+            _ => Kind::Value,
+        }
+    }
+}

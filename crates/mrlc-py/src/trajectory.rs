@@ -1,0 +1,160 @@
+//! Samples of a run as NumPy arrays: the columns of the CLI's
+//! `trajectory.csv`, one array each.
+
+use crate::record::Record;
+use mrlc_core::simulate::Sample;
+use numpy::{PyArray1, PyArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+/// The names of the columns, in `trajectory.csv`'s order (the fields of
+/// `mrlc_core::simulate::Sample`; a test holds them against the CLI's header).
+pub const COLUMNS: [&str; 9] = [
+    "time_s",
+    "position_rad",
+    "velocity_rad_s",
+    "field1_a_m",
+    "field2_a_m",
+    "current_a",
+    "commanded_current_a",
+    "torque1_n_m",
+    "torque2_n_m",
+];
+
+/// A read-only 1-D array.
+pub fn frozen_array<'py, T: numpy::Element>(
+    py: Python<'py>,
+    values: impl IntoIterator<Item = T>,
+) -> Py<PyAny> {
+    let array = PyArray1::from_iter(py, values);
+    array.readwrite().make_nonwriteable();
+    array.into_any().unbind()
+}
+
+/// Samples gathered column by column while a run goes on (no Python
+/// needed, so the run can go on with the interpreter released).
+#[derive(Default)]
+pub struct Columns([Vec<f64>; 9]);
+
+impl Columns {
+    /// Room for `n` samples.
+    pub fn with_capacity(n: usize) -> Columns {
+        Columns(std::array::from_fn(|_| Vec::with_capacity(n)))
+    }
+
+    /// Appends one sample.
+    pub fn push(&mut self, s: &Sample) {
+        let values = [
+            s.time_s,
+            s.position_rad,
+            s.velocity_rad_s,
+            s.field1_a_m,
+            s.field2_a_m,
+            s.current_a,
+            s.commanded_current_a,
+            s.torque1_n_m,
+            s.torque2_n_m,
+        ];
+        for (column, v) in self.0.iter_mut().zip(values) {
+            column.push(v);
+        }
+    }
+
+    /// The columns as NumPy arrays (moved, not copied), read-only.
+    pub fn into_arrays(self, py: Python<'_>) -> [Py<PyArray1<f64>>; 9] {
+        self.0.map(|column| {
+            let array = PyArray1::from_vec(py, column);
+            array.readwrite().make_nonwriteable();
+            array.unbind()
+        })
+    }
+}
+
+/// A record with the samples of a trajectory as NumPy arrays (1-D, one
+/// value per sample, SI units as named). `Simulation` and `Orbit` extend it.
+#[pyclass(extends = Record, subclass, module = "mrlc", frozen)]
+pub struct Trajectory {
+    arrays: [Py<PyArray1<f64>>; 9],
+}
+
+impl Trajectory {
+    /// The trajectory of `columns`.
+    pub fn new(py: Python<'_>, columns: Columns) -> Trajectory {
+        Trajectory {
+            arrays: columns.into_arrays(py),
+        }
+    }
+
+    fn array<'py>(&self, py: Python<'py>, index: usize) -> Bound<'py, PyArray1<f64>> {
+        self.arrays[index].bind(py).clone()
+    }
+}
+
+#[pymethods]
+impl Trajectory {
+    /// t, s.
+    #[getter]
+    fn time_s<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.array(py, 0)
+    }
+
+    /// θ_l, the link angle, rad.
+    #[getter]
+    fn position_rad<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.array(py, 1)
+    }
+
+    /// θ̇_l, rad/s.
+    #[getter]
+    fn velocity_rad_s<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.array(py, 2)
+    }
+
+    /// H1, clutch 1's field, A/m.
+    #[getter]
+    fn field1_a_m<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.array(py, 3)
+    }
+
+    /// H2, clutch 2's field, A/m.
+    #[getter]
+    fn field2_a_m<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.array(py, 4)
+    }
+
+    /// The coil current the clutches see, A (a sampled loop: the driver's).
+    #[getter]
+    fn current_a<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.array(py, 5)
+    }
+
+    /// The current the driver is commanded, A (a sampled loop: the held,
+    /// delayed controller output; otherwise equal to `current_a`).
+    #[getter]
+    fn commanded_current_a<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.array(py, 6)
+    }
+
+    /// Clutch 1's torque on the link, N·m.
+    #[getter]
+    fn torque1_n_m<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.array(py, 7)
+    }
+
+    /// Clutch 2's torque on the link, N·m.
+    #[getter]
+    fn torque2_n_m<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.array(py, 8)
+    }
+
+    /// Every column by its `trajectory.csv` name, in that order (e.g. for
+    /// `pandas.DataFrame(r.trajectory)`).
+    #[getter]
+    fn trajectory<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let columns = PyDict::new(py);
+        for (index, name) in COLUMNS.iter().enumerate() {
+            columns.set_item(name, self.array(py, index))?;
+        }
+        Ok(columns)
+    }
+}
