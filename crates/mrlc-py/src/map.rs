@@ -10,7 +10,6 @@ use mrlc_core::analysis::{kd_min, Damping, Method};
 use mrlc_core::classify::Class;
 use mrlc_core::decide::DecidedBy;
 use mrlc_core::report::map::map_summary;
-use mrlc_core::sweep::SweepError;
 use mrlc_core::sweep::{
     check_threads, evaluate, Axis, Grid, PointClass, PointOptions, PointResult,
 };
