@@ -69,6 +69,10 @@ impl Preset {
     }
 }
 
+/// What `Preset.__reduce__` returns: the restoring function and its
+/// arguments (the TOML text and the settings).
+type Reduced<'py> = (Bound<'py, PyAny>, (String, Vec<String>));
+
 /// One setting from a Python key and value (a number, or a word for the
 /// yield-stress law).
 fn setting(key: &str, value: &Bound<'_, PyAny>) -> PyResult<Setting> {
@@ -191,6 +195,22 @@ impl Preset {
     /// built-in file's comments).
     fn to_toml(&self) -> String {
         self.preset.to_toml_string()
+    }
+
+    /// Pickling: the values as TOML and the settings' record.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Reduced<'py>> {
+        let restore = slf.get_type().getattr("_restore")?;
+        let this = slf.borrow();
+        Ok((restore, (this.to_toml(), this.settings.clone())))
+    }
+
+    /// The inverse of `__reduce__`.
+    #[staticmethod]
+    fn _restore(toml: &str, settings: Vec<String>) -> PyResult<Preset> {
+        Ok(Preset {
+            preset: mrlc_core::Preset::from_toml_str(toml).or_raise()?,
+            settings,
+        })
     }
 
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {

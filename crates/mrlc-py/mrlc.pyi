@@ -1,0 +1,377 @@
+"""mrlc: antagonistic magneto-rheological clutch actuators in a PD position loop.
+
+The library mrlc-core with NumPy arrays: simulate the loop, find its limit
+cycles exactly, predict them, bound the gains that keep it free of them,
+map stability over two keys, measure cycles in logs.
+
+Conventions (docs/python.md):
+
+* SI units throughout; every name carries its unit (``time_s``,
+  ``position_rad``, ``velocity_rad_s``, ``field1_a_m``, ``torque1_n_m``).
+  kp is in A/rad, kd in A·s/rad.
+* Every dict (and every ``Record``'s mapping) has exactly the keys of the
+  corresponding CLI ``--json`` output; ``Record.to_json()`` is that output.
+* Arrays are read-only NumPy arrays (float64 unless stated).
+* Errors: ``OutOfRangeError`` (a ``ValueError``, with ``field``, ``value``,
+  ``allowed``) for a value out of range; ``ValueError`` for other bad input;
+  ``NumericalError`` (a ``RuntimeError``) when a computation fails or finds
+  no answer.
+"""
+
+import os
+from typing import Any, Iterator, Literal, Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+FloatArray = npt.NDArray[np.float64]
+State = Tuple[float, float, float, float]
+"""(θ rad, θ̇ rad/s, H1 A/m, H2 A/m)."""
+AxisSpec = Union[Tuple[str, float, float, int], str]
+"""(key, start, stop, count) or "key=start:stop:count"; count values, both ends included."""
+
+class OutOfRangeError(ValueError):
+    """A value outside its allowed range (the library's ``OutOfRange``)."""
+
+    field: str
+    """The key or option, as the library names it (e.g. ``controller.kd_a_s_per_rad``, ``rtol``)."""
+    value: float
+    """The value given."""
+    allowed: str
+    """The allowed range in words, with its unit (e.g. ``>= 0 A·s/rad and finite``)."""
+
+class NumericalError(RuntimeError):
+    """A computation that failed or found no answer: the integration gave up,
+    Newton did not converge, no periodic orbit or no boundary was found."""
+
+def keys() -> list[dict[str, str]]:
+    """Every key of the one vocabulary (``key``, ``unit``, ``meaning``): ``kp``,
+    ``kd``, the tied keys (``magnetic.time_constant_s`` with k_T held,
+    ``magnetic.lambda_per_s``, ``magnetic.c_per_m_s``) and every value of the
+    preset TOML. The rows of ``mrlc preset keys``."""
+
+class Preset:
+    """A full parameter set (the model's values and the gains).
+
+    ``set`` changes it in place, ``with_values`` returns a changed copy; every
+    change is validated at once (nothing changes on error) and recorded in
+    ``settings``, which every report names next to the preset, as the CLI
+    records ``--set``.
+    """
+
+    @staticmethod
+    def paper() -> Preset:
+        """The built-in ``paper`` preset (docs/model.md gives every value's source)."""
+    @staticmethod
+    def builtin(name: Literal["paper", "paper-rig"]) -> Preset:
+        """A built-in preset: ``paper``, or ``paper-rig`` (the paper's 1 kHz rig: a sampled loop, model.md §11)."""
+    @staticmethod
+    def load(source: Union[str, os.PathLike[str]]) -> Preset:
+        """A preset from a TOML file (a path) or TOML text (a str with a newline or ``=``), validated."""
+    @property
+    def name(self) -> str:
+        """The preset's name."""
+    @property
+    def settings(self) -> list[str]:
+        """The settings applied since it was loaded, ``key=value``, in order."""
+    @property
+    def kp(self) -> float:
+        """kp, A/rad."""
+    @property
+    def kd(self) -> float:
+        """kd, A·s/rad."""
+    def get(self, key: str) -> float:
+        """The value of ``key`` (any key of ``mrlc.keys()``), in its unit."""
+    def set(self, key: str, value: Union[float, str]) -> Preset:
+        """Sets ``key`` to ``value`` in place (a number in the key's unit, or a
+        word for ``fluid.yield_stress.law``) and returns this preset."""
+    def with_values(
+        self, values: Union[Mapping[str, Union[float, str]], Sequence[Tuple[str, Union[float, str]]]]
+    ) -> Preset:
+        """A copy with every value applied in order, validated once (dependent
+        values may come together)."""
+    def copy(self) -> Preset:
+        """A copy."""
+    def to_toml(self) -> str:
+        """The preset as TOML, loadable with ``Preset.load``."""
+    def __eq__(self, other: object) -> bool: ...
+
+class Record:
+    """A library record with mapping access (``r["period_s"]``, ``r.keys()``,
+    ``dict(r)``): exactly the keys of the CLI's ``--json``."""
+
+    def to_dict(self) -> dict[str, Any]:
+        """A fresh dict of the record."""
+    def to_json(self) -> str:
+        """The record as the CLI's ``--json`` prints it (pretty JSON, no trailing newline)."""
+    def keys(self) -> list[str]: ...
+    def values(self) -> list[Any]: ...
+    def items(self) -> list[Tuple[str, Any]]: ...
+    def get(self, key: str, default: Any = None) -> Any: ...
+    def __getitem__(self, key: str) -> Any: ...
+    def __contains__(self, key: object) -> bool: ...
+    def __len__(self) -> int: ...
+    def __iter__(self) -> Iterator[str]: ...
+
+class Trajectory(Record):
+    """A record with the samples of a trajectory: 1-D arrays of equal length,
+    the columns of the CLI's ``trajectory.csv``."""
+
+    @property
+    def time_s(self) -> FloatArray:
+        """t, s."""
+    @property
+    def position_rad(self) -> FloatArray:
+        """θ_l, the link angle, rad."""
+    @property
+    def velocity_rad_s(self) -> FloatArray:
+        """θ̇_l, rad/s."""
+    @property
+    def field1_a_m(self) -> FloatArray:
+        """H1, clutch 1's field, A/m."""
+    @property
+    def field2_a_m(self) -> FloatArray:
+        """H2, clutch 2's field, A/m."""
+    @property
+    def current_a(self) -> FloatArray:
+        """The coil current the clutches see, A (a sampled loop: the driver's)."""
+    @property
+    def commanded_current_a(self) -> FloatArray:
+        """The current the driver is commanded, A (a sampled loop: the held,
+        delayed controller output; otherwise equal to ``current_a``)."""
+    @property
+    def torque1_n_m(self) -> FloatArray:
+        """Clutch 1's torque on the link, N·m."""
+    @property
+    def torque2_n_m(self) -> FloatArray:
+        """Clutch 2's torque on the link, N·m."""
+    @property
+    def trajectory(self) -> dict[str, FloatArray]:
+        """Every column by its ``trajectory.csv`` name, in that order."""
+
+class Simulation(Trajectory):
+    """One run: the summary (``summary.json``) and its samples."""
+
+    @property
+    def summary(self) -> dict[str, Any]:
+        """Exactly the keys of ``summary.json`` / ``mrlc simulate --json``:
+        ``preset``, ``settings``, ``kp_a_per_rad``, ``kd_a_s_per_rad``, ``class``
+        (converged, limit_cycle, diverged, neutral, undetermined,
+        quantization_cycle), ``decided_by``, ``amplitude_rad``, ``period_s``,
+        ``frequency_hz``, ``growth_per_period``, ``termination``, ``stats``, ..."""
+
+class Orbit(Trajectory):
+    """The exact periodic orbit (``mrlc orbit --json``: ``period_s``,
+    ``frequency_hz``, ``amplitude_rad``, ``multipliers``, ``stability``, ...)
+    and one period of it, from its point on Σ (θ̇ = 0 falling, θ > 0) at
+    t = 0 to t = period_s."""
+
+class Branch(Record):
+    """The orbit followed in one parameter: the library's ``Branch`` record
+    (``parameter``, ``from``, ``to``, ``points``, ``end``, ``folds``,
+    ``rejected_steps``, ``stats``) and per-point columns of ``branch.csv``."""
+
+    @property
+    def parameter_value(self) -> FloatArray:
+        """The parameter at each point, in its unit."""
+    @property
+    def period_s(self) -> FloatArray:
+        """T, s."""
+    @property
+    def frequency_hz(self) -> FloatArray:
+        """1/T, Hz."""
+    @property
+    def amplitude_rad(self) -> FloatArray:
+        """Half the peak-to-peak of θ, rad."""
+    @property
+    def position_max_rad(self) -> FloatArray:
+        """Largest θ along the orbit, rad."""
+    @property
+    def position_min_rad(self) -> FloatArray:
+        """Smallest θ along the orbit, rad."""
+    @property
+    def max_nontrivial_multiplier_modulus(self) -> FloatArray:
+        """Largest |μ| of the non-trivial Floquet multipliers."""
+    @property
+    def stable(self) -> npt.NDArray[np.bool_]:
+        """Whether each orbit is stable."""
+    @property
+    def columns(self) -> dict[str, npt.NDArray[Any]]:
+        """Every column by its ``branch.csv`` name."""
+
+class Map(Record):
+    """A stability map: the record of the map folder's ``summary.json`` and the
+    points as 2-D arrays of shape (len(y_values), len(x_values)), row j at
+    y_values[j], column i at x_values[i]."""
+
+    class_names: list[str]
+    """``class_names[code]`` is the class of ``class_code`` == code."""
+    decided_by_names: list[str]
+    """``decided_by_names[code]`` for ``decided_by_code``."""
+    @property
+    def summary(self) -> dict[str, Any]:
+        """Exactly the keys of the map ``summary.json``: ``x``, ``y``, ``points``,
+        ``classes``, ``hurwitz`` (the comparison with the exact boundary for
+        fluid and paper damping), ``hurwitz_note``."""
+    @property
+    def x_name(self) -> str:
+        """The first axis' key."""
+    @property
+    def y_name(self) -> str:
+        """The second axis' key."""
+    @property
+    def x_values(self) -> FloatArray:
+        """The first axis' values, in its unit."""
+    @property
+    def y_values(self) -> FloatArray:
+        """The second axis' values, in its unit."""
+    @property
+    def class_code(self) -> npt.NDArray[np.uint8]:
+        """Each point's class, an index into ``class_names``."""
+    @property
+    def amplitude_rad(self) -> FloatArray:
+        """Amplitude of the last full period, rad (0 converged, NaN none)."""
+    @property
+    def frequency_hz(self) -> FloatArray:
+        """Frequency of the last periods, Hz (NaN none)."""
+    @property
+    def growth_per_period(self) -> FloatArray:
+        """A(last period)/A(period before) (NaN none)."""
+    @property
+    def decided_by_code(self) -> npt.NDArray[np.uint8]:
+        """How each class was decided, an index into ``decided_by_names``."""
+    @property
+    def boundary(self) -> Optional[dict[str, Any]]:
+        """For a (kp, kd) map: ``kp_a_per_rad`` (the map's kp values),
+        ``kd_min_a_s_per_rad`` (the exact boundary, fluid damping; the sampled
+        loop's discrete one for a sampled loop; NaN where no kd is stable),
+        ``exact_boundary``, ``damping``. None for other axes."""
+    @property
+    def failures(self) -> list[dict[str, Any]]:
+        """Points that could not be simulated: ``index``, ``x``, ``y``, ``reason``."""
+
+def simulate(
+    preset: Preset,
+    *,
+    kp: Optional[float] = None,
+    kd: Optional[float] = None,
+    t_end: float = 300.0,
+    x0: State = (0.5, 0.0, 0.0, 0.0),
+    sample_rate: Optional[float] = 100.0,
+    rtol: float = 1e-8,
+    atol: float = 1e-10,
+    step: Optional[Tuple[float, float]] = None,
+    pulse: Optional[Tuple[float, float, float]] = None,
+    max_steps: int = 10_000_000,
+    max_samples: int = 10_000_000,
+) -> Simulation:
+    """Simulates the closed loop (``mrlc simulate``) and decides its class.
+
+    kp A/rad, kd A·s/rad (default: the preset's); from ``x0`` = (θ rad, θ̇
+    rad/s, H1 A/m, H2 A/m) to ``t_end`` s, sampled at ``sample_rate`` Hz
+    (None: no samples, the summary only). ``step`` = (time s, θ_ref rad);
+    ``pulse`` = (start s, end s, current A), the paper's (2, 4, 0.1).
+    ``rtol``, ``atol`` (θ rad, θ̇ rad/s), ``max_steps``: the integrator's.
+    Refuses more than ``max_samples`` samples up front.
+    """
+
+def predict(
+    preset: Preset,
+    *,
+    kp: Optional[float] = None,
+    kd: Optional[float] = None,
+    damping: Literal["fluid", "paper"] = "fluid",
+    roll_off: Literal["clutch_law_along_cycle", "clutch_law", "paper_dead_zone"] = "clutch_law_along_cycle",
+) -> dict[str, Any]:
+    """The limit cycle predicted without simulating (``mrlc predict --json``):
+    ``linear`` model, ``hurwitz_stable``, ``corrected`` harmonic balance
+    (``frequency_hz``, ``amplitude_rad``, ``stable``), the ``paper``'s eqs.
+    24–27 as printed, ``eq30_frequency_hz``."""
+
+def bound(
+    preset: Preset,
+    *,
+    kp: Optional[float] = None,
+    kd: Optional[float] = None,
+    simulated: bool = True,
+    tolerance: float = 1e-4,
+    t_end: float = 200.0,
+    max_t_end: float = 1600.0,
+) -> dict[str, Any]:
+    """The gain bound for no limit cycle by every method (``mrlc bound --json``):
+    ``kd_min`` at kp (A/rad; default the preset's) or ``kp_max`` at kd
+    (A·s/rad) when only kd is given, each with ``paper_eq29``,
+    ``exact_paper_damping``, ``exact_fluid_damping``, ``simulated``
+    (bisection to ``tolerance``, probe runs of ``t_end`` up to ``max_t_end``
+    s; None when ``simulated=False``) and ``cycle_free``. With both kp and kd,
+    the library's answer at that operating point."""
+
+def orbit(
+    preset: Preset,
+    *,
+    kp: Optional[float] = None,
+    kd: Optional[float] = None,
+    rtol: float = 1e-11,
+    warmup_x0: State = (3.0, 0.0, 0.0, 0.0),
+    warmup_time: float = 60.0,
+    samples: int = 1000,
+) -> Orbit:
+    """The exact periodic orbit by shooting (``mrlc orbit --json``) and one
+    period as ``samples`` + 1 points. ``rtol`` is the shooting's (atol =
+    rtol/10). Raises NumericalError when there is none (the loop settles),
+    ValueError for a sampled loop."""
+
+def continuation(
+    preset: Preset,
+    parameter: str,
+    start: float,
+    stop: float,
+    *,
+    kp: Optional[float] = None,
+    kd: Optional[float] = None,
+    max_step: float = 0.1,
+) -> Branch:
+    """The orbit followed in ``parameter`` (any key of ``mrlc.keys()``) from
+    ``start`` to ``stop`` (its unit) by pseudo-arclength continuation
+    (``mrlc continue``); ``max_step`` is the largest arclength step (the range is 1)."""
+
+def map(
+    preset: Preset,
+    x: AxisSpec,
+    y: AxisSpec,
+    *,
+    kp: Optional[float] = None,
+    kd: Optional[float] = None,
+    t_end: float = 100.0,
+    x0: State = (0.5, 0.0, 0.0, 0.0),
+    rtol: float = 1e-8,
+    atol: float = 1e-10,
+    max_steps: int = 10_000_000,
+    threads: Optional[int] = None,
+    max_points: int = 1_000_000,
+) -> Map:
+    """A stability map over two keys (``mrlc map``): every point simulated for
+    ``t_end`` s from ``x0`` and classified, on ``threads`` worker threads
+    (default one per core) with the interpreter released; Ctrl-C stops it.
+    The gains not swept are kp, kd (default: the preset's). Refuses more than
+    ``max_points`` points up front."""
+
+def measure(
+    time_s: npt.ArrayLike,
+    position_rad: npt.ArrayLike,
+    *,
+    skip_before: Optional[float] = None,
+    min_cycles: int = 3,
+    steady_tolerance: float = 0.02,
+    steady_floor: float = 0.001,
+    hysteresis: float = 0.25,
+    log: str = "<arrays>",
+) -> dict[str, Any]:
+    """The cycle in samples of time (s, increasing) and position (rad)
+    (``mrlc measure --json``, its ``log`` key being ``log``): ``class``,
+    ``frequency_hz`` ± ``frequency_std_hz``, ``amplitude_rad`` ±
+    ``amplitude_std_rad``, ``growth_per_period``, ``cycles``, ...
+    ``skip_before`` (s) ignores earlier samples (default: the transient is
+    found)."""
