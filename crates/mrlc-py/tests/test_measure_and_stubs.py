@@ -1,0 +1,44 @@
+"""mrlc.measure against the exact orbit, and the stubs against the module."""
+
+import ast
+import pathlib
+
+import numpy as np
+import pytest
+
+import mrlc
+
+
+def test_measure_finds_the_exact_orbits_cycle(paper):
+    # 200 s at 1 kHz of the kp = 0.5 cycle, started near it: the measured
+    # frequency and amplitude against shooting (docs/measurement.md: the
+    # estimators' error on a clean log is far below 1e-4).
+    o = mrlc.orbit(paper, kp=0.5, kd=0.0)
+    r = mrlc.simulate(paper, kp=0.5, t_end=200.0, x0=(2.4, 0.0, 0.0, 0.0), sample_rate=1000.0)
+    m = mrlc.measure(r.time_s, r.position_rad)
+    assert m["class"] == "limit_cycle"
+    assert m["samples"] == 200_001 and m["log"] == "<arrays>"
+    assert m["frequency_hz"] == pytest.approx(o["frequency_hz"], rel=1e-4)
+    assert m["amplitude_rad"] == pytest.approx(o["amplitude_rad"], rel=1e-4)
+
+
+def test_measure_accepts_lists_and_integer_arrays():
+    t = np.arange(0, 2000)  # integer samples, s
+    x = np.rint(1000 * np.sin(2 * np.pi * t / 50.0)).astype(np.int64)
+    m = mrlc.measure(list(t), x)
+    assert m["period_s"] == pytest.approx(50.0, rel=1e-3)
+
+
+def test_every_public_name_has_a_stub_and_every_stub_a_name():
+    stub = pathlib.Path(__file__).resolve().parents[1] / "mrlc.pyi"
+    tree = ast.parse(stub.read_text())
+    stubbed = {
+        node.name for node in tree.body if isinstance(node, (ast.FunctionDef, ast.ClassDef))
+    }
+    public = {name for name in dir(mrlc) if not name.startswith("_")} - {"mrlc"}
+    assert stubbed == public
+    for node in tree.body:
+        if isinstance(node, ast.FunctionDef):
+            runtime = getattr(mrlc, node.name).__text_signature__
+            for arg in node.args.args + node.args.kwonlyargs:
+                assert arg.arg in runtime, (node.name, arg.arg)
