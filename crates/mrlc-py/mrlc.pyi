@@ -306,7 +306,8 @@ def bound(
     ``exact_paper_damping``, ``exact_fluid_damping``, ``simulated``
     (bisection to ``tolerance``, probe runs of ``t_end`` up to ``max_t_end``
     s; None when ``simulated=False``) and ``cycle_free``. With both kp and kd,
-    the library's answer at that operating point."""
+    the library's report of that operating point (its margins) where the
+    library has one; otherwise ValueError (the kd is never dropped)."""
 
 def orbit(
     preset: Preset,

@@ -60,7 +60,8 @@ pub fn predict<'py>(
 /// the exact boundary with either damping, and bisection with the full
 /// model when `simulated`): kd_min at `kp` A/rad (default: the preset's),
 /// or kp_max at `kd` A·s/rad when only `kd` is given. With both, the
-/// library's answer at that operating point. `tolerance` is the
+/// library's report of that operating point (its margins), where the
+/// library has it; otherwise a `ValueError`. `tolerance` is the
 /// bisection's (A·s/rad or A/rad); `t_end`, `max_t_end` (s) its probe
 /// runs. Returns the dict of `mrlc bound --json`; the interpreter is
 /// released while it runs.
@@ -94,5 +95,13 @@ pub fn bound<'py>(
     let report = py
         .detach(|| bound_report(provenance, base, &request))
         .or_raise()?;
+    if kd.is_some() && report.kd_a_s_per_rad.is_none() {
+        // A library without the operating-point report answers kd_min at
+        // kp alone; refuse rather than drop the kd given (as the CLI does).
+        return Err(PyValueError::new_err(
+            "bound: kp and kd together (an operating point's margins) are not in this \
+             version of the library; give kp (for kd_min) or kd (for kp_max)",
+        ));
+    }
     to_dict(py, &report)
 }

@@ -2,7 +2,7 @@
 //! the interpreter released, as 2-D arrays (rows: y, columns: x), with the
 //! `summary.json` record of a map folder and the exact boundary.
 
-use crate::errors::{to_py, OrRaise};
+use crate::errors::{NumericalError, OrRaise};
 use crate::preset::Preset;
 use crate::record::Record;
 use crate::trajectory::frozen_array;
@@ -11,7 +11,7 @@ use mrlc_core::classify::Class;
 use mrlc_core::decide::DecidedBy;
 use mrlc_core::report::map::map_summary;
 use mrlc_core::sweep::{
-    check_threads, evaluate, Axis, Grid, PointClass, PointOptions, PointResult,
+    check_threads, evaluate_point, Axis, Grid, PointClass, PointOptions, PointResult,
 };
 use mrlc_core::validate::check;
 use mrlc_core::{Scenario, SimulationOptions};
@@ -19,6 +19,7 @@ use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
+use rayon::prelude::*;
 
 /// Most points a map computes unless `max_points` says more (the
 /// library's own limit is far above what a session computes).
@@ -115,31 +116,41 @@ fn axis(spec: &Bound<'_, PyAny>) -> PyResult<Axis> {
     Axis::parse(&text).or_raise()
 }
 
-/// Evaluates every point of `grid` in chunks, checking between them for
-/// Ctrl-C (KeyboardInterrupt) with the interpreter attached.
+/// Evaluates every point of `grid` on one pool of `threads` workers
+/// (`None`: one per core), in chunks, checking between them for Ctrl-C
+/// (KeyboardInterrupt) with the interpreter attached. Each point's result
+/// depends only on the point (`mrlc_core::sweep`), so the chunking and the
+/// thread count change nothing.
 fn evaluate_all(
     py: Python<'_>,
     grid: &Grid,
     options: &PointOptions,
     threads: Option<usize>,
 ) -> PyResult<Vec<PointResult>> {
-    let cores = threads.unwrap_or_else(rayon_threads);
-    let chunk = (128 * cores).max(256);
-    let mut results = Vec::with_capacity(grid.len());
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()
+        .map_err(|e| NumericalError::new_err(format!("cannot start the worker threads: {e}")))?;
+    // A few hundred points a chunk: a fraction of a second of work on a
+    // core, so Ctrl-C is prompt and the chunks' tails cost little.
+    let chunk = (128 * pool.current_num_threads()).max(256);
     let indices: Vec<usize> = (0..grid.len()).collect();
+    let mut results = Vec::with_capacity(grid.len());
     for part in indices.chunks(chunk) {
-        let done = py
-            .detach(|| evaluate(grid, part, options, threads, |_, _| {}).map_err(Box::new))
-            .map_err(|e| to_py(*e))?;
+        let done: Vec<PointResult> = py.detach(|| {
+            pool.install(|| {
+                part.par_iter()
+                    // One point per task: neighbouring points cost very
+                    // different amounts (cycles against rest).
+                    .with_max_len(1)
+                    .map(|&index| evaluate_point(grid, index, options))
+                    .collect()
+            })
+        });
         results.extend(done);
         py.check_signals()?;
     }
     Ok(results)
-}
-
-/// The worker threads of a pool of default size: one per core.
-fn rayon_threads() -> usize {
-    std::thread::available_parallelism().map_or(1, |n| n.get())
 }
 
 /// The point results as a 2-D (y, x) array of `f`.
