@@ -53,7 +53,15 @@ pub trait Classify: std::fmt::Display {
 
 /// The Python exception of `error`.
 pub fn to_py<E: Classify>(error: E) -> PyErr {
-    let message = error.to_string();
+    raise(&error, error.to_string())
+}
+
+/// The Python exception of `error`, its message after `context: `.
+pub fn to_py_in<E: Classify>(error: E, context: &str) -> PyErr {
+    raise(&error, format!("{context}: {error}"))
+}
+
+fn raise<E: Classify>(error: &E, message: String) -> PyErr {
     match error.kind() {
         Kind::OutOfRange(o) => out_of_range(o, message),
         Kind::Value => PyValueError::new_err(message),
@@ -82,11 +90,18 @@ fn out_of_range(o: &OutOfRange, message: String) -> PyErr {
 pub trait OrRaise<T> {
     /// The value, or the Python exception of the error.
     fn or_raise(self) -> PyResult<T>;
+
+    /// The same, the message after `context()` (what was being done).
+    fn or_raise_in(self, context: impl FnOnce() -> String) -> PyResult<T>;
 }
 
 impl<T, E: Classify> OrRaise<T> for Result<T, E> {
     fn or_raise(self) -> PyResult<T> {
         self.map_err(to_py)
+    }
+
+    fn or_raise_in(self, context: impl FnOnce() -> String) -> PyResult<T> {
+        self.map_err(|e| to_py_in(e, &context()))
     }
 }
 

@@ -93,7 +93,13 @@ pub fn orbit(
             let columns = waveform(&model, &report, &options, samples)?;
             Ok::<_, ReportError>((report, columns))
         })
-        .or_raise()?;
+        .or_raise_in(|| {
+            let c = &gains.controller;
+            format!(
+                "no periodic orbit found for kp = {} A/rad, kd = {} A·s/rad",
+                c.kp_a_per_rad, c.kd_a_s_per_rad
+            )
+        })?;
     let init = PyClassInitializer::from(Record::new(py, &report)?)
         .add_subclass(Trajectory::new(py, columns))
         .add_subclass(Orbit {});
@@ -233,7 +239,12 @@ pub fn continuation(
     options.validate().or_raise()?;
     let branch = py
         .detach(|| continue_orbit(&base, &key, start, stop, &options))
-        .or_raise()?;
+        .or_raise_in(|| {
+            format!(
+                "no periodic orbit to start from at {} = {start}",
+                key.path()
+            )
+        })?;
     let arrays = branch_columns(py, &branch);
     let init =
         PyClassInitializer::from(Record::new(py, &branch)?).add_subclass(BranchResult { arrays });
