@@ -94,3 +94,19 @@ def test_the_map_runs_on_worker_threads_with_the_interpreter_released(paper):
     # threads that are neither the ones before nor itself: the workers.
     assert len(ticks) > 3
     assert len(seen - before - {ticks[0]}) >= 2
+
+
+@pytest.mark.skipif(not hasattr(os, "kill") or os.name != "posix", reason="POSIX signals needed")
+def test_ctrl_c_stops_a_long_map(paper):
+    import signal
+    import time
+
+    # 40 000 points take minutes; SIGINT after 0.5 s must stop it within a
+    # chunk of points (a fraction of a second of work).
+    timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
+    start = time.perf_counter()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        mrlc.map(paper, x=("kp", 0, 1.2, 200), y=("kd", 0, 0.05, 200), t_end=100.0)
+    timer.join()
+    assert time.perf_counter() - start < 10.0
