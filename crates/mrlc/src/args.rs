@@ -42,6 +42,8 @@ pub enum Command {
     Measure(crate::commands::measure::MeasureArgs),
     /// Fit τ_T and k_T/J to measured (kp, kd, frequency) points (model.md §7).
     Identify(crate::commands::identify::IdentifyArgs),
+    /// Serve the interactive explorer page and its JSON API on http://127.0.0.1:8050/.
+    Serve(crate::commands::serve::ServeArgs),
     /// Show the built-in presets.
     #[command(subcommand)]
     Preset(crate::commands::preset::PresetCommand),

@@ -4,9 +4,11 @@
 //! so that the three front ends never drift apart in their keys.
 
 pub mod bound;
+pub mod map;
 pub mod orbit;
 pub mod prediction;
 pub mod simulation;
+pub mod trajectory;
 
 pub use bound::{bound_report, BoundReport, BoundRequest, E7Row, Methods};
 pub use orbit::{orbit_report, OrbitReport};

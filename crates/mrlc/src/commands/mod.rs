@@ -12,6 +12,7 @@ pub mod plot;
 pub mod predict;
 pub mod preset;
 pub mod reproduce;
+pub mod serve;
 pub mod simulate;
 
 use crate::args::{Cli, Command};
@@ -31,5 +32,6 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Bound(args) => bound::run(&args),
         Command::Describe(args) => describe::run(&args),
         Command::Map(args) => map::run(&args),
+        Command::Serve(args) => serve::run(&args),
     }
 }

@@ -1,0 +1,625 @@
+// The mrlc explorer page: controls -> the JSON API -> uPlot figures.
+// Every number shown comes from the API's report records (the keys of the
+// CLI's --json); nothing is computed here but what is drawn.
+"use strict";
+
+// The controls: a key of the one vocabulary (`mrlc preset keys`), or a gain.
+// Gains are linear sliders; the physical values are logarithmic, a decade
+// either side of the preset's value.
+const CONTROLS = [
+  { key: "kp", label: "kp, proportional gain", unit: "A/rad", lin: [0, 2], step: 0.005 },
+  { key: "kd", label: "kd, derivative gain", unit: "A·s/rad", lin: [0, 0.08], step: 0.0002 },
+  { key: "magnetic.time_constant_s", label: "τ_T, magnetic time constant (k_T held)", unit: "s", span: 10 },
+  { key: "fluid.viscosity_pa_s", label: "η, fluid viscosity", unit: "Pa·s", span: 10 },
+  { key: "link.link_inertia_kg_m2", label: "link inertia", unit: "kg·m²", span: 10 },
+  { key: "link.gear_ratio", label: "G, gear ratio", unit: "", span: 10 },
+  { key: "motor.speed_rad_s", label: "θ̇_m, motor speed", unit: "rad/s", span: 10 },
+  { key: "controller.sample_period_s", label: "Ts, controller sample period", unit: "s", log: [1e-4, 0.05], sampled: true, fallback: 0.001 },
+  { key: "controller.delay_s", label: "d, controller delay", unit: "s", lin: [0, 0.02], step: 0.0001, sampled: true, fallback: 0 },
+];
+const T_END_S = 100;
+const SAMPLE_RATE_HZ = 100;
+const CLASS_COLOURS = {
+  converged: "#cfe9d3", limit_cycle: "#f6c08f", diverged: "#e98f8a",
+  undetermined: "#d0d0d0", neutral: "#c8dcf0", failed: "#555555",
+};
+const SLIDER_STEPS = 1000;
+
+const S = {
+  presetId: null, // null: the server's start preset
+  base: {},       // the preset's values by key
+  baseSampled: false,
+  values: {},
+  sampled: false,
+  inflight: null,
+  mapAbort: null,
+  mapTimer: null,
+  mapSettingsKey: "",
+  map: null,      // {gen, header, x, y, cells, done, end}
+  mapGen: 0,      // maps asked for so far
+  bound: null,
+  timings: [],    // slider move -> figures redrawn, ms
+  renders: 0,
+};
+window.mrlc = S;
+
+const $ = (id) => document.getElementById(id);
+
+function fmt(v, unit, digits = 4) {
+  if (v === null || v === undefined || Number.isNaN(v)) return "—";
+  if (!Number.isFinite(v)) return (v > 0 ? "∞" : "−∞") + (unit ? " " + unit : "");
+  const text = Math.abs(v) >= 1e-3 && Math.abs(v) < 1e5 || v === 0
+    ? String(Number(v.toPrecision(digits))) : v.toExponential(digits - 1);
+  return unit ? `${text} ${unit}` : text;
+}
+
+function setStatus(text, error = false) {
+  const el = $("status");
+  el.textContent = text;
+  el.className = error ? "error" : "";
+}
+
+// ---- controls ---------------------------------------------------------
+
+function range(c) {
+  const v = S.base[c.key] ?? c.fallback;
+  if (c.lin) return { lin: true, min: c.lin[0], max: Math.max(c.lin[1], 2 * (v || 0)) };
+  if (c.log) return { lin: false, min: Math.min(c.log[0], v || c.log[0]), max: Math.max(c.log[1], v || 0) };
+  return { lin: false, min: v / c.span, max: v * c.span };
+}
+
+function toSlider(c, v) {
+  const r = range(c);
+  const f = r.lin ? (v - r.min) / (r.max - r.min) : Math.log(v / r.min) / Math.log(r.max / r.min);
+  return Math.round(Math.min(1, Math.max(0, f)) * SLIDER_STEPS);
+}
+
+function fromSlider(c, pos) {
+  const r = range(c), f = pos / SLIDER_STEPS;
+  const v = r.lin ? r.min + f * (r.max - r.min) : r.min * Math.pow(r.max / r.min, f);
+  return Number(v.toPrecision(4));
+}
+
+function buildControls() {
+  const box = $("controls");
+  box.innerHTML = "<h2>Loop</h2>";
+  for (const c of CONTROLS) {
+    if (c.key === "controller.sample_period_s") box.appendChild(sampledToggle());
+    const div = document.createElement("div");
+    div.className = "control";
+    div.id = "control-" + c.key;
+    div.innerHTML = `<label for="slider-${c.key}"><span>${c.label}</span>` +
+      `<span class="value" id="value-${c.key}"></span></label>` +
+      `<input type="range" id="slider-${c.key}" name="${c.key}" min="0" max="${SLIDER_STEPS}" step="1">` +
+      `<input type="number" id="number-${c.key}" aria-label="${c.label} in ${c.unit || "1"}" step="any"> ${c.unit}`;
+    box.appendChild(div);
+    const slider = div.querySelector("input[type=range]");
+    const number = div.querySelector("input[type=number]");
+    slider.addEventListener("input", () => setValue(c, fromSlider(c, +slider.value)));
+    number.addEventListener("change", () => {
+      const v = Number(number.value);
+      if (Number.isFinite(v)) setValue(c, v);
+    });
+  }
+  const note = document.createElement("p");
+  note.className = "note";
+  note.id = "controls-note";
+  box.appendChild(note);
+}
+
+function sampledToggle() {
+  const div = document.createElement("div");
+  div.className = "control";
+  div.innerHTML = `<h2>Sampled controller</h2><label><span><input type="checkbox" id="sampled"> ` +
+    `sample the PD law (zero-order hold, delay)</span></label>`;
+  div.querySelector("input").addEventListener("change", (e) => {
+    S.sampled = e.target.checked;
+    syncControls();
+    update(true);
+  });
+  return div;
+}
+
+function setValue(c, v) {
+  S.values[c.key] = v;
+  showValue(c);
+  update(!isGain(c.key));
+}
+
+function isGain(key) { return key === "kp" || key === "kd"; }
+
+function showValue(c) {
+  const v = S.values[c.key];
+  $("value-" + c.key).textContent = fmt(v, c.unit);
+  $("slider-" + c.key).value = v === undefined ? 0 : toSlider(c, v);
+  const number = $("number-" + c.key);
+  if (document.activeElement !== number) number.value = v === undefined ? "" : Number(v.toPrecision(6));
+}
+
+function syncControls() {
+  const notes = [];
+  $("sampled").checked = S.sampled;
+  $("sampled").disabled = S.baseSampled;
+  if (S.baseSampled) notes.push("This preset's controller is sampled; load a continuous preset to study the continuous loop.");
+  for (const c of CONTROLS) {
+    const missing = !c.sampled && !(c.key in S.base);
+    const off = Boolean(missing || (c.sampled && !S.sampled));
+    const div = $("control-" + c.key);
+    div.classList.toggle("disabled", off);
+    div.querySelectorAll("input").forEach((i) => { i.disabled = off; });
+    if (missing) notes.push(`${c.key} is not one value in this preset (e.g. unequal circuits): held.`);
+    showValue(c);
+  }
+  $("controls-note").textContent = notes.join(" ");
+}
+
+function applyPreset(answer) {
+  S.presetId = answer.id;
+  S.base = Object.fromEntries(answer.values.map((v) => [v.key, v.value]));
+  S.baseSampled = answer.sampled;
+  S.sampled = answer.sampled;
+  S.values = {};
+  for (const c of CONTROLS) {
+    const v = S.base[c.key] ?? c.fallback;
+    if (v !== undefined) S.values[c.key] = v;
+  }
+  $("preset-name").textContent = `preset ${answer.name}` +
+    (answer.settings.length ? ` with ${answer.settings.join(", ")}` : "");
+  syncControls();
+}
+
+// ---- queries ----------------------------------------------------------
+
+// The model part of every query: the preset, the gains (unless the map
+// sweeps them) and one set=KEY=VALUE per value that differs from the preset.
+function modelQuery({ gains = true } = {}) {
+  const q = new URLSearchParams();
+  if (S.presetId) q.set("preset", S.presetId);
+  if (gains) {
+    q.set("kp", S.values.kp);
+    q.set("kd", S.values.kd);
+  }
+  for (const c of CONTROLS) {
+    if (isGain(c.key) || !(c.key in S.values)) continue;
+    if (c.sampled && !S.sampled) continue;
+    const v = S.values[c.key];
+    if (c.key in S.base && S.base[c.key] === v) continue;
+    if (!c.sampled && !(c.key in S.base)) continue;
+    q.append("set", `${c.key}=${v}`);
+  }
+  return q;
+}
+
+async function getJSON(url, signal) {
+  const res = await fetch(url, { signal });
+  const body = await res.json().catch(() => ({ message: `HTTP ${res.status}` }));
+  if (!res.ok) {
+    const e = new Error(body.message || `HTTP ${res.status}`);
+    e.status = res.status;
+    e.body = body;
+    throw e;
+  }
+  return body;
+}
+
+// ---- the run, prediction and bounds -------------------------------------
+
+let scheduled = null;
+
+// Coalesces the input events of one frame into one update; a newer update
+// aborts the requests of an older one.
+function update(settingsChanged) {
+  if (settingsChanged) scheduleMap();
+  if (!scheduled) {
+    scheduled = { t0: performance.now() };
+    requestAnimationFrame(() => {
+      const t0 = scheduled.t0;
+      scheduled = null;
+      refresh(t0);
+    });
+  }
+}
+
+async function refresh(t0) {
+  if (S.inflight) S.inflight.abort();
+  const ctl = new AbortController();
+  S.inflight = ctl;
+  const q = modelQuery();
+  const run = new URLSearchParams(q);
+  run.set("t_end", T_END_S);
+  run.set("sample_rate", SAMPLE_RATE_HZ);
+  const atKp = modelQuery({ gains: false }), atKd = modelQuery({ gains: false });
+  atKp.set("kp", S.values.kp);
+  atKd.set("kd", S.values.kd);
+  atKp.set("simulated", "false");
+  atKd.set("simulated", "false");
+  $("download-csv").href = "/api/trajectory?format=csv&" + run;
+  $("download-toml").href = "/api/preset?format=toml&" + q;
+  try {
+    const [traj, pred, kdMin, kpMax] = await Promise.all([
+      getJSON("/api/trajectory?" + run, ctl.signal),
+      getJSON("/api/predict?" + q, ctl.signal),
+      getJSON("/api/bound?" + atKp, ctl.signal).catch((e) => ({ error: e })),
+      getJSON("/api/bound?" + atKd, ctl.signal).catch((e) => ({ error: e })),
+    ]);
+    if (ctl.signal.aborted) return;
+    drawRun(traj);
+    showPrediction(pred);
+    showBounds(kdMin, kpMax);
+    drawMap();
+    setStatus("");
+    requestAnimationFrame(() => {
+      S.timings.push(performance.now() - t0);
+      S.renders += 1;
+      document.body.dataset.renders = S.renders;
+      document.body.dataset.lastRenderMs = S.timings[S.timings.length - 1].toFixed(1);
+    });
+    refreshNyquist(q, ctl.signal);
+  } catch (e) {
+    if (e.name === "AbortError") return;
+    setStatus(e.message, true);
+  }
+}
+
+function showRun(summary) {
+  const cls = $("class");
+  cls.textContent = summary.class;
+  cls.className = summary.class;
+  cls.dataset.class = summary.class;
+  $("decided-by").textContent = summary.decided_by;
+  $("amplitude").textContent = fmt(summary.amplitude_rad, "rad");
+  $("amplitude").dataset.value = summary.amplitude_rad ?? "";
+  $("frequency").textContent = fmt(summary.frequency_hz, "Hz");
+  $("period").textContent = fmt(summary.period_s, "s");
+  $("growth").textContent = fmt(summary.growth_per_period, "");
+  $("t-end-label").textContent = `${summary.end_s} s from θ = ${summary.initial_state.position_rad} rad`;
+}
+
+function showPrediction(p) {
+  const c = p.corrected;
+  $("hurwitz").textContent = p.hurwitz_stable ? "Hurwitz stable" : "unstable";
+  $("pred-cycle").textContent = c.limit_cycle ? "yes" : "no";
+  $("pred-frequency").textContent = fmt(c.frequency_hz, "Hz");
+  $("pred-amplitude").textContent = fmt(c.amplitude_rad, "rad");
+  $("pred-stable").textContent = c.stable === null ? "—" : c.stable ? "yes" : "no";
+  $("pred-validity").textContent = !c.limit_cycle ? "—" :
+    c.validity.length ? "outside: " + c.validity.join(", ") : "within the assumptions";
+}
+
+function showBounds(atKp, atKd) {
+  const kdMin = atKp.kd_min, kpMax = atKd.kp_max;
+  S.bound = { kdMin: kdMin?.exact_fluid_damping };
+  $("boundary-kind").textContent = (atKp.exact_boundary || atKd.exact_boundary || "—").replace("_", " ");
+  $("kd-min").textContent = kdMin ? fmt(kdMin.exact_fluid_damping, "A·s/rad") : (atKp.error?.message ?? "—");
+  $("kp-max").textContent = kpMax ? fmt(kpMax.exact_fluid_damping, "A/rad") : (atKd.error?.message ?? "—");
+  $("kd-min-eq29").textContent = kdMin ? fmt(kdMin.paper_eq29, "A·s/rad") : "—";
+  const side = kdMin ? (S.values.kd >= kdMin.exact_fluid_damping ? "cycle-free side (kd ≥ kd_min)" : "limit-cycle side (kd < kd_min)") : "—";
+  $("side").textContent = side;
+  showMargins(atKp);
+}
+
+// Margins at the operating point: shown when the bound report carries them
+// (keys ending in _margin…); the library of this build does not yet.
+function showMargins(report) {
+  const rows = Object.entries(report.margins ?? report).filter(([k, v]) =>
+    /margin|damping_ratio/.test(k) && typeof v === "number");
+  const body = $("margins");
+  body.innerHTML = "";
+  if (!rows.length) {
+    body.innerHTML = `<tr><th>margins</th><td class="note">not in this build's bound report</td></tr>`;
+    return;
+  }
+  for (const [k, v] of rows) {
+    const unit = k.endsWith("_deg") ? "°" : k.endsWith("_db") ? "dB" : k.endsWith("_s") ? "s" : "";
+    body.insertAdjacentHTML("beforeend", `<tr><th>${k.replace(/_(deg|db|s)$/, "").replace(/_/g, " ")}</th><td>${fmt(v, unit)}</td></tr>`);
+  }
+}
+
+// ---- figures ----------------------------------------------------------
+
+const plots = {};
+
+function plotWidth(el) { return Math.max(260, el.clientWidth || 400); }
+
+function timePlot(id, series, scales, axes) {
+  const el = $(id);
+  return new uPlot({
+    width: plotWidth(el), height: 230,
+    scales: Object.assign({ x: { time: false } }, scales),
+    series: [{ label: "t (s)" }, ...series],
+    axes: [{ label: "t (s)" }, ...axes],
+    legend: { live: false },
+    cursor: { drag: { x: true, y: false } },
+  }, [[0, 1], ...series.map(() => [null, null])], el);
+}
+
+// An (x, y) figure: uPlot's axes, grid and scales, the curves drawn by the
+// draw hook through all points in order (a phase portrait's x is not monotonic).
+function xyPlot(id, xLabel, yLabel, hooks = {}) {
+  const el = $(id);
+  const p = { curves: [], xr: [0, 1], yr: [0, 1] };
+  p.u = new uPlot({
+    width: plotWidth(el), height: id === "fig-map" ? 340 : 230,
+    scales: { x: { time: false, range: () => p.xr }, y: { range: () => p.yr } },
+    series: [{}, { show: false }],
+    axes: [{ label: xLabel }, { label: yLabel }],
+    legend: { show: false },
+    cursor: { drag: { x: false, y: false }, points: { show: false } },
+    hooks: {
+      drawClear: [(u) => hooks.background && hooks.background(u)],
+      draw: [(u) => { drawCurves(u, p.curves); if (hooks.foreground) hooks.foreground(u); }],
+    },
+  }, [[0, 1], [null, null]], el);
+  return p;
+}
+
+function clip(u, ctx) {
+  ctx.save();
+  ctx.beginPath();
+  ctx.rect(u.bbox.left, u.bbox.top, u.bbox.width, u.bbox.height);
+  ctx.clip();
+}
+
+function drawCurves(u, curves) {
+  const ctx = u.ctx;
+  clip(u, ctx);
+  for (const c of curves) {
+    ctx.beginPath();
+    ctx.strokeStyle = c.colour;
+    ctx.lineWidth = (c.width || 1.25) * uPlot.pxRatio;
+    ctx.setLineDash((c.dash || []).map((d) => d * uPlot.pxRatio));
+    let pen = false;
+    for (let i = 0; i < c.x.length; i++) {
+      if (c.y[i] === null || c.x[i] === null) { pen = false; continue; }
+      const x = u.valToPos(c.x[i], "x", true), y = u.valToPos(c.y[i], "y", true);
+      if (pen) ctx.lineTo(x, y); else ctx.moveTo(x, y);
+      pen = true;
+    }
+    ctx.stroke();
+  }
+  ctx.setLineDash([]);
+  ctx.restore();
+}
+
+function extent(arrays, pad = 0.05) {
+  let lo = Infinity, hi = -Infinity;
+  for (const a of arrays) for (const v of a) if (v !== null && Number.isFinite(v)) { lo = Math.min(lo, v); hi = Math.max(hi, v); }
+  if (!Number.isFinite(lo)) return [-1, 1];
+  if (hi - lo < 1e-12) { lo -= 1; hi += 1; }
+  const d = (hi - lo) * pad;
+  return [lo - d, hi + d];
+}
+
+function buildPlots() {
+  plots.time = timePlot("fig-time", [{ label: "θ (rad)", stroke: "#1f5fa8", width: 1.25 }], {}, [{ label: "θ (rad)" }]);
+  plots.current = timePlot("fig-current", [
+    { label: "current i (A)", stroke: "#1f5fa8", scale: "A" },
+    { label: "clutch 1 torque (N·m)", stroke: "#c2410c", scale: "Nm" },
+    { label: "clutch 2 torque (N·m)", stroke: "#15803d", scale: "Nm" },
+  ], { A: {}, Nm: {} }, [{ label: "i (A)", scale: "A" }, { label: "torque (N·m)", scale: "Nm", side: 1, grid: { show: false } }]);
+  plots.phase = xyPlot("fig-phase", "θ (rad)", "θ̇ (rad/s)");
+  plots.map = xyPlot("fig-map", "kp (A/rad)", "kd (A·s/rad)", { background: drawCells, foreground: drawOperatingPoint });
+  plots.map.u.over.addEventListener("click", onMapClick);
+  plots.map.u.over.style.cursor = "crosshair";
+  window.addEventListener("resize", () => {
+    for (const p of Object.values(plots)) {
+      const u = p.u || p;
+      u.setSize({ width: plotWidth(u.root.parentElement), height: u.height });
+    }
+  });
+}
+
+function drawRun(answer) {
+  showRun(answer.summary);
+  const c = answer.trajectory;
+  plots.time.setData([c.time_s, c.position_rad]);
+  plots.current.setData([c.time_s, c.current_a, c.torque1_n_m, c.torque2_n_m]);
+  const p = plots.phase;
+  p.curves = [{ x: c.position_rad, y: c.velocity_rad_s, colour: "#1f5fa8", width: 1 }];
+  p.xr = extent([c.position_rad]);
+  p.yr = extent([c.velocity_rad_s]);
+  p.u.setData([p.xr, [null, null]]);
+  document.body.dataset.samples = c.time_s.length;
+}
+
+// ---- Nyquist ----------------------------------------------------------
+
+async function refreshNyquist(q, signal) {
+  const el = $("fig-nyquist");
+  try {
+    await getJSON("/api/nyquist?" + q, signal);
+  } catch (e) {
+    if (e.name === "AbortError") return;
+    if (!el.querySelector(".message")) {
+      el.innerHTML = `<div class="message"></div>`;
+    }
+    el.querySelector(".message").textContent = e.status === 501
+      ? "Not in this build: the library's Nyquist / −1/N(A) computation is not yet available (the API answers 501)."
+      : e.message;
+  }
+}
+
+// ---- the map ------------------------------------------------------------
+
+function nice(v) {
+  const e = Math.pow(10, Math.floor(Math.log10(v)));
+  for (const m of [1, 1.2, 1.5, 2, 2.5, 3, 4, 5, 6, 8, 10]) if (m * e >= v) return m * e;
+  return 10 * e;
+}
+
+function mapAxes() {
+  const kdMin = S.bound?.kdMin ?? 0.025;
+  return {
+    kp: nice(Math.max(1.2, 1.5 * S.values.kp)),
+    kd: nice(Math.max(0.05, 1.5 * S.values.kd, 2 * kdMin)),
+  };
+}
+
+function scheduleMap() {
+  clearTimeout(S.mapTimer);
+  S.mapTimer = setTimeout(refreshMap, 350);
+}
+
+function parseAxis(spec) {
+  const [, range] = spec.split("=");
+  const [start, stop, count] = range.split(":").map(Number);
+  return { start, stop, count, step: count > 1 ? (stop - start) / (count - 1) : 1 };
+}
+
+async function refreshMap() {
+  if (S.mapAbort) S.mapAbort.abort();
+  const ctl = new AbortController();
+  S.mapAbort = ctl;
+  S.mapGen += 1;
+  const ax = mapAxes();
+  const q = modelQuery({ gains: false });
+  q.set("x", `kp=0:${ax.kp}:25`);
+  q.set("y", `kd=0:${ax.kd}:21`);
+  S.mapSettingsKey = q.toString();
+  const legend = $("map-legend");
+  try {
+    const res = await fetch("/api/map?" + q, { signal: ctl.signal });
+    if (!res.ok) throw new Error((await res.json()).message);
+    const reader = res.body.getReader();
+    const decoder = new TextDecoder();
+    let buffer = "";
+    for (;;) {
+      const { value, done } = await reader.read();
+      if (done) break;
+      buffer += decoder.decode(value, { stream: true });
+      let i;
+      while ((i = buffer.indexOf("\n")) >= 0) {
+        mapRecord(JSON.parse(buffer.slice(0, i)));
+        buffer = buffer.slice(i + 1);
+      }
+      drawMap();
+    }
+  } catch (e) {
+    if (e.name !== "AbortError") legend.textContent = "map: " + e.message;
+  }
+}
+
+function mapRecord(r) {
+  if ("x_axis" in r) {
+    const x = parseAxis(r.x_axis), y = parseAxis(r.y_axis);
+    S.map = { gen: S.mapGen, header: r, x, y, cells: new Array(r.points).fill(null), done: 0, end: null };
+    const p = plots.map;
+    p.xr = [x.start - x.step / 2, x.stop + x.step / 2];
+    p.yr = [y.start - y.step / 2, y.stop + y.step / 2];
+    const kp = r.boundary.map((b) => b.kp_a_per_rad);
+    p.curves = [
+      { x: kp, y: r.boundary.map((b) => b.kd_min_a_s_per_rad), colour: "#111", width: 2 },
+      { x: kp, y: r.boundary.map((b) => b.kd_max_a_s_per_rad), colour: "#111", width: 2, dash: [6, 4] },
+    ];
+    p.u.setData([p.xr, [null, null]]);
+  } else if ("index" in r && S.map) {
+    S.map.cells[r.index] = r.class;
+    S.map.done += 1;
+  } else if ("complete" in r && S.map) {
+    S.map.end = r;
+  }
+  mapLegend();
+}
+
+function mapLegend() {
+  const m = S.map;
+  if (!m) return;
+  const seen = [...new Set(m.cells.filter(Boolean))];
+  const items = seen.map((c) => `<span><span class="swatch" style="background:${CLASS_COLOURS[c]}"></span>${c.replace("_", " ")}</span>`);
+  items.push(`<span>━ exact boundary kd_min (${m.header.exact_boundary.replace("_", " ")}, fluid damping)</span>`);
+  if (m.header.boundary.some((b) => b.kd_max_a_s_per_rad !== null)) items.push("<span>╌ upper edge kd_max</span>");
+  items.push("<span>● operating point</span>");
+  const progress = m.end ? (m.end.complete ? `${m.done} points in ${m.end.elapsed_s.toFixed(1)} s` : m.end.reason)
+    : `${m.done} / ${m.header.points} points`;
+  items.push(`<span>cells: ${T_END_S}-s runs from θ = 0.5 rad; ${progress}</span>`);
+  $("map-legend").innerHTML = items.join("");
+  $("fig-map").dataset.points = m.done;
+}
+
+let mapDrawQueued = false;
+function drawMap() {
+  if (mapDrawQueued || !plots.map) return;
+  mapDrawQueued = true;
+  requestAnimationFrame(() => { mapDrawQueued = false; plots.map.u.redraw(false, false); });
+}
+
+function drawCells(u) {
+  const m = S.map;
+  if (!m) return;
+  const ctx = u.ctx;
+  clip(u, ctx);
+  for (let i = 0; i < m.cells.length; i++) {
+    const c = m.cells[i];
+    if (!c) continue;
+    const xi = i % m.x.count, yi = Math.floor(i / m.x.count);
+    const x = m.x.start + xi * m.x.step, y = m.y.start + yi * m.y.step;
+    const x0 = u.valToPos(x - m.x.step / 2, "x", true), x1 = u.valToPos(x + m.x.step / 2, "x", true);
+    const y0 = u.valToPos(y - m.y.step / 2, "y", true), y1 = u.valToPos(y + m.y.step / 2, "y", true);
+    ctx.fillStyle = CLASS_COLOURS[c] || "#fff";
+    ctx.fillRect(Math.min(x0, x1), Math.min(y0, y1), Math.abs(x1 - x0) + 0.5, Math.abs(y1 - y0) + 0.5);
+  }
+  ctx.restore();
+}
+
+function drawOperatingPoint(u) {
+  const ctx = u.ctx;
+  const x = u.valToPos(S.values.kp, "x", true), y = u.valToPos(S.values.kd, "y", true);
+  ctx.save();
+  ctx.beginPath();
+  ctx.arc(x, y, 6 * uPlot.pxRatio, 0, 2 * Math.PI);
+  ctx.fillStyle = "#1f5fa8";
+  ctx.strokeStyle = "#fff";
+  ctx.lineWidth = 2 * uPlot.pxRatio;
+  ctx.fill();
+  ctx.stroke();
+  ctx.restore();
+  // Leaving the map's range re-draws the map around the new point.
+  const ax = mapAxes();
+  if (S.map && (S.values.kp > S.map.x.stop || S.values.kd > S.map.y.stop) &&
+      (ax.kp > S.map.x.stop || ax.kd > S.map.y.stop)) scheduleMap();
+}
+
+function onMapClick(e) {
+  const u = plots.map.u;
+  const kp = Math.max(0, Number(u.posToVal(e.offsetX, "x").toPrecision(3)));
+  const kd = Math.max(0, Number(u.posToVal(e.offsetY, "y").toPrecision(3)));
+  S.values.kp = kp;
+  S.values.kd = kd;
+  for (const c of CONTROLS.filter((c) => isGain(c.key))) showValue(c);
+  update(false);
+}
+
+// ---- presets ------------------------------------------------------------
+
+async function loadPresetFile(file) {
+  try {
+    const text = await file.text();
+    const res = await fetch("/api/preset", { method: "POST", body: text, headers: { "content-type": "application/toml" } });
+    const body = await res.json();
+    if (!res.ok) throw new Error(body.message);
+    applyPreset(body);
+    setStatus(`loaded ${file.name}`);
+    update(true);
+  } catch (e) {
+    setStatus(`${file.name}: ${e.message}`, true);
+  }
+}
+
+async function start() {
+  buildControls();
+  buildPlots();
+  $("load-toml").addEventListener("change", (e) => e.target.files[0] && loadPresetFile(e.target.files[0]));
+  $("reset").addEventListener("click", async () => {
+    const q = S.presetId ? "?preset=" + encodeURIComponent(S.presetId) : "";
+    applyPreset(await getJSON("/api/preset" + q));
+    update(true);
+  });
+  try {
+    applyPreset(await getJSON("/api/preset"));
+    update(true);
+  } catch (e) {
+    setStatus(e.message, true);
+  }
+}
+
+start();

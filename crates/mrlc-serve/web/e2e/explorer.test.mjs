@@ -1,0 +1,174 @@
+// End-to-end test of the explorer page in a real browser: Debian's chromium
+// driven by playwright-core (which never downloads a browser). The server
+// must be running at MRLC_URL (scripts/browser-e2e.sh starts it).
+//
+//   MRLC_URL          the server, default http://127.0.0.1:8050
+//   CHROMIUM          the browser, default /usr/bin/chromium
+//   MRLC_SCREENSHOTS  folder for the page's screenshots (optional)
+//   MRLC_TIMINGS      file for the measured redraw times, JSON (optional)
+import { test } from "node:test";
+import assert from "node:assert/strict";
+import { mkdirSync, writeFileSync } from "node:fs";
+import { join } from "node:path";
+import { chromium } from "playwright-core";
+
+const BASE = (process.env.MRLC_URL || "http://127.0.0.1:8050").replace(/\/$/, "");
+const CHROMIUM = process.env.CHROMIUM || "/usr/bin/chromium";
+const SHOTS = process.env.MRLC_SCREENSHOTS;
+
+// Headless, no sandbox (root in CI), and quiet on the network: no updates,
+// sync, metrics, safe-browsing or other background requests.
+const ARGS = [
+  "--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
+  "--no-first-run", "--no-default-browser-check", "--disable-background-networking",
+  "--disable-component-update", "--disable-sync", "--disable-default-apps",
+  "--disable-extensions", "--disable-domain-reliability", "--metrics-recording-only",
+  "--disable-client-side-phishing-detection", "--disable-features=Translate,OptimizationHints,MediaRouter",
+  "--mute-audio",
+];
+
+const median = (a) => { const s = [...a].sort((x, y) => x - y); return s[Math.floor(s.length / 2)]; };
+
+async function renders(page) {
+  return page.evaluate(() => Number(document.body.dataset.renders || 0));
+}
+
+// Drags the kd slider's thumb to the position of `kd`; waits for the
+// redraw the move causes and returns the page's slider-to-redraw time, ms.
+async function dragKdTo(page, kd) {
+  const before = await renders(page);
+  const box = await page.locator("#slider-kd").boundingBox();
+  // The page's kd slider: linear from 0 to max(0.08, 2 × the preset's kd).
+  const [lo, hi] = await page.evaluate(() => [0, Math.max(0.08, 2 * (window.mrlc.base.kd || 0))]);
+  const thumb = 8; // half the thumb: the track's usable ends
+  const x = box.x + thumb + ((kd - lo) / (hi - lo)) * (box.width - 2 * thumb);
+  await page.mouse.move(x, box.y + box.height / 2, { steps: 2 });
+  await page.waitForFunction((n) => Number(document.body.dataset.renders) > n, before, { timeout: 15000 });
+  return page.evaluate(() => Number(document.body.dataset.lastRenderMs));
+}
+
+// Counts the non-background pixels of every canvas in a figure.
+async function inkedPixels(page, id) {
+  return page.evaluate((id) => {
+    let inked = 0;
+    for (const canvas of document.querySelectorAll(`#${id} canvas`)) {
+      const ctx = canvas.getContext("2d");
+      const d = ctx.getImageData(0, 0, canvas.width, canvas.height).data;
+      for (let i = 3; i < d.length; i += 4) if (d[i] > 0) inked++;
+    }
+    return inked;
+  }, id);
+}
+
+// Waits for a complete map asked for after `after` maps (the page
+// recomputes it a moment after a non-gain control changes).
+async function waitForMap(page, after = 0) {
+  await page.waitForFunction((after) => {
+    const m = window.mrlc.map;
+    return m && m.gen > after && m.gen === window.mrlc.mapGen && m.end && m.end.complete;
+  }, after, { timeout: 120000 });
+}
+
+test("the explorer loads, crosses the kd boundary and redraws", { timeout: 300000 }, async () => {
+  const browser = await chromium.launch({ executablePath: CHROMIUM, headless: true, args: ARGS });
+  try {
+    const page = await browser.newPage({ viewport: { width: 1680, height: 1250 } });
+    const foreign = [];
+    const errors = [];
+    // The page must work offline: any request off the server is refused.
+    await page.route("**/*", (route) => {
+      const url = route.request().url();
+      if (url.startsWith(BASE + "/")) return route.continue();
+      foreign.push(url);
+      return route.abort();
+    });
+    page.on("pageerror", (e) => errors.push(e.message));
+    page.on("console", (m) => { if (m.type() === "error") errors.push(m.text()); });
+
+    await page.goto(BASE + "/");
+    await page.waitForFunction(() => Number(document.body.dataset.renders) >= 1, null, { timeout: 30000 });
+    await waitForMap(page);
+
+    // The paper preset at kp = 0.5, kd = 0: a limit cycle (Fig. 11).
+    const first = await page.evaluate(() => ({
+      cls: document.getElementById("class").dataset.class,
+      amplitude: Number(document.getElementById("amplitude").dataset.value),
+      kdMin: window.mrlc.bound.kdMin,
+      samples: Number(document.body.dataset.samples),
+    }));
+    assert.equal(first.cls, "limit_cycle");
+    assert.ok(first.amplitude > 1, `the cycle's amplitude ${first.amplitude} rad`);
+    // A 100 s run at 100 Hz: 10 001 samples drawn.
+    assert.equal(first.samples, 10001);
+    for (const id of ["fig-time", "fig-phase", "fig-current", "fig-map"]) {
+      assert.ok(await inkedPixels(page, id) > 2000, `${id} is drawn`);
+    }
+    assert.equal(await page.locator("#fig-map").getAttribute("data-points"), "525");
+    if (SHOTS) {
+      mkdirSync(SHOTS, { recursive: true });
+      await page.screenshot({ path: join(SHOTS, "serve-limit-cycle.png"), fullPage: true });
+    }
+
+    // Drag kd from 0 across kd_min (0.0238 A·s/rad at kp = 0.5) to 0.04,
+    // timing each move's redraw.
+    await page.locator("#slider-kd").hover();
+    const box = await page.locator("#slider-kd").boundingBox();
+    await page.mouse.move(box.x + 8, box.y + box.height / 2);
+    await page.mouse.down();
+    const times = [];
+    for (let i = 1; i <= 16; i++) times.push(await dragKdTo(page, (0.04 * i) / 16));
+    await page.mouse.up();
+    const after = await page.evaluate(() => ({
+      cls: document.getElementById("class").dataset.class,
+      amplitudeText: document.getElementById("amplitude").textContent,
+      amplitude: document.getElementById("amplitude").dataset.value,
+      kd: window.mrlc.values.kd,
+      side: document.getElementById("side").textContent,
+    }));
+    assert.ok(after.kd > first.kdMin, `kd = ${after.kd} is past kd_min = ${first.kdMin}`);
+    assert.equal(after.cls, "converged");
+    assert.notEqual(Number(after.amplitude || 0), first.amplitude);
+    assert.match(after.side, /cycle-free/);
+    for (const id of ["fig-time", "fig-phase", "fig-current", "fig-map"]) {
+      assert.ok(await inkedPixels(page, id) > 2000, `${id} is drawn after the move`);
+    }
+    const report = {
+      moves: times.length,
+      median_ms: median(times),
+      max_ms: Math.max(...times),
+      all_ms: times.map((t) => Number(t.toFixed(1))),
+    };
+    console.log(`slider move -> redraw (100 s run, 10 001 samples): median ${report.median_ms.toFixed(1)} ms, max ${report.max_ms.toFixed(1)} ms over ${report.moves} moves`);
+    if (process.env.MRLC_TIMINGS) writeFileSync(process.env.MRLC_TIMINGS, JSON.stringify(report, null, 2) + "\n");
+    if (SHOTS) await page.screenshot({ path: join(SHOTS, "serve-converged.png"), fullPage: true });
+
+    // Clicking the map sets the gains: back into the cycle region.
+    const map = await page.locator("#fig-map .u-over").boundingBox();
+    const before = await renders(page);
+    await page.mouse.click(map.x + map.width * 0.75, map.y + map.height * 0.9);
+    await page.waitForFunction((n) => Number(document.body.dataset.renders) > n, before);
+    const clicked = await page.evaluate(() => ({ kp: window.mrlc.values.kp, kd: window.mrlc.values.kd,
+      cls: document.getElementById("class").dataset.class }));
+    assert.ok(clicked.kp > 0.7 && clicked.kd < 0.01, `clicked at kp ${clicked.kp}, kd ${clicked.kd}`);
+    assert.equal(clicked.cls, "limit_cycle");
+
+    // The sampled loop: 5 ms sampling with a 5 ms delay.
+    const maps = await page.evaluate(() => window.mrlc.mapGen);
+    await page.locator("#sampled").check();
+    await page.locator("#number-controller\\.sample_period_s").fill("0.005");
+    await page.locator("#number-controller\\.sample_period_s").dispatchEvent("change");
+    await page.locator("#number-controller\\.delay_s").fill("0.005");
+    const n = await renders(page);
+    await page.locator("#number-controller\\.delay_s").dispatchEvent("change");
+    await page.waitForFunction((n) => Number(document.body.dataset.renders) > n, n);
+    await waitForMap(page, maps);
+    assert.match(await page.locator("#boundary-kind").textContent(), /sampled/);
+    assert.equal(await page.evaluate(() => window.mrlc.map.header.exact_boundary), "sampled_discrete");
+    if (SHOTS) await page.screenshot({ path: join(SHOTS, "serve-sampled.png"), fullPage: true });
+
+    assert.deepEqual(foreign, [], "no request leaves the server");
+    assert.deepEqual(errors.filter((e) => !/501/.test(e)), [], "no page errors");
+  } finally {
+    await browser.close();
+  }
+});
