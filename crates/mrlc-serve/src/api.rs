@@ -319,7 +319,18 @@ pub async fn orbit(
     let report = state
         .compute(move || {
             let model = resolved.preset.model()?;
-            Ok(orbit_report(resolved.provenance, &model, &options)?)
+            orbit_report(resolved.provenance, &model, &options).map_err(|e| {
+                let mut error = ApiError::from(e);
+                if error.status == StatusCode::UNPROCESSABLE_ENTITY {
+                    error.message = format!(
+                        "no periodic orbit found for kp = {} A/rad, kd = {} A·s/rad: {}",
+                        model.kp_a_per_rad(),
+                        model.kd_a_s_per_rad(),
+                        error.message
+                    );
+                }
+                error
+            })
         })
         .await?;
     Ok(Json(report).into_response())

@@ -103,7 +103,11 @@ pub fn map_header(
         (Some(_), Some(axis)) => {
             // An axis of the same span, for its evenly spaced, rounded values.
             let line = crate::sweep::Axis {
-                count: boundary_points.max(2),
+                count: if axis.count == 1 {
+                    1
+                } else {
+                    boundary_points.max(2)
+                },
                 ..axis.clone()
             };
             exact_boundary(&grid.base, &line.values())?
