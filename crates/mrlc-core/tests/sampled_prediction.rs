@@ -306,8 +306,14 @@ fn the_prediction_follows_the_simulated_sampled_cycle() {
         let (f_pred, a_pred) = cycle(&predicted(&p));
         let amplitude_share = (a_pred - a_pred0) / (a_sim - a_sim0);
         let frequency_share = (f_pred - f_pred0) / (f_sim - f_sim0);
-        assert!(a_sim > a_sim0 && f_sim < f_sim0, "Ts = {ts}: sampling grows and slows the cycle");
-        for (what, share) in [("amplitude", amplitude_share), ("frequency", frequency_share)] {
+        assert!(
+            a_sim > a_sim0 && f_sim < f_sim0,
+            "Ts = {ts}: sampling grows and slows the cycle"
+        );
+        for (what, share) in [
+            ("amplitude", amplitude_share),
+            ("frequency", frequency_share),
+        ] {
             assert!(
                 (0.45..=0.7).contains(&share),
                 "Ts = {ts}: the prediction has {share:.2} of the simulated {what} shift"

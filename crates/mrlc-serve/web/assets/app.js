@@ -299,20 +299,26 @@ function showBounds(atKp, atKd) {
 }
 
 // Margins at the operating point: shown when the bound report carries them
-// (keys ending in _margin…); the library of this build does not yet.
+// (`operating_point.margins`, the library's margins record); this build's
+// bound report does not yet.
+const MARGINS = [
+  ["gain_margin_factor", "gain margin (factor on kp and kd)", ""],
+  ["gain_margin_db", "gain margin", "dB"],
+  ["phase_margin_deg", "phase margin", "°"],
+  ["delay_margin_s", "delay margin", "s"],
+  ["gain_crossover_hz", "gain crossover", "Hz"],
+  ["bandwidth_hz", "closed-loop bandwidth", "Hz"],
+];
+
 function showMargins(report) {
-  const rows = Object.entries(report.margins ?? report).filter(([k, v]) =>
-    /margin|damping_ratio/.test(k) && typeof v === "number");
+  const m = report.operating_point?.margins;
   const body = $("margins");
-  body.innerHTML = "";
-  if (!rows.length) {
+  if (!m) {
     body.innerHTML = `<tr><th>margins</th><td class="note">not in this build's bound report</td></tr>`;
     return;
   }
-  for (const [k, v] of rows) {
-    const unit = k.endsWith("_deg") ? "°" : k.endsWith("_db") ? "dB" : k.endsWith("_s") ? "s" : "";
-    body.insertAdjacentHTML("beforeend", `<tr><th>${k.replace(/_(deg|db|s)$/, "").replace(/_/g, " ")}</th><td>${fmt(v, unit)}</td></tr>`);
-  }
+  body.innerHTML = MARGINS.map(([key, label, unit]) =>
+    `<tr><th>${label}</th><td id="margin-${key}">${m[key] === null ? "∞ / none" : fmt(m[key], unit)}</td></tr>`).join("");
 }
 
 // ---- figures ----------------------------------------------------------
