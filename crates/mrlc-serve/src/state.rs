@@ -6,7 +6,7 @@ use crate::query::Params;
 use axum::http::StatusCode;
 use mrlc_core::preset::Setting;
 use mrlc_core::report::Provenance;
-use mrlc_core::Preset;
+use mrlc_core::{Preset, PresetError};
 use std::collections::VecDeque;
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
@@ -148,7 +148,16 @@ impl AppState {
         let base = self.base(params.text("preset"))?;
         let mut settings = base.settings.clone();
         settings.extend(params.settings()?);
-        let preset = base.preset.with_settings(&settings)?;
+        let preset = base.preset.with_settings(&settings).map_err(|e| match e {
+            // A value the preset's types refuse (a word no law has).
+            PresetError::Parse(message) => {
+                let text: Vec<String> = settings.iter().map(ToString::to_string).collect();
+                let mut error = ApiError::bad("set", text.join(" "), "values the preset accepts");
+                error.message = message.trim().to_string();
+                error
+            }
+            other => other.into(),
+        })?;
         let provenance =
             Provenance::new(&preset, settings.iter().map(ToString::to_string).collect());
         Ok(Resolved { preset, provenance })

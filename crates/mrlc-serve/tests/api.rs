@@ -354,6 +354,9 @@ async fn bad_queries_get_400_with_field_value_and_range() {
     );
     let b = refused(&app, "/api/predict?set=fluid.viscosity_pa_s=-2").await;
     assert_eq!(b["field"], "fluid.viscosity_pa_s");
+    let b = refused(&app, "/api/predict?set=fluid.yield_stress.law=cubic").await;
+    assert_eq!(b["field"], "set");
+    assert!(b["message"].as_str().unwrap().contains("cubic"));
     let b = refused(&app, "/api/predict?preset=nope").await;
     assert_eq!(
         (b["field"].clone(), b["value"].clone()),

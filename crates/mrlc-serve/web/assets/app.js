@@ -430,12 +430,22 @@ function drawRun(answer) {
 
 // ---- Nyquist ----------------------------------------------------------
 
+// The library's NyquistDiagram: the loop L(jω) (`loop_points`), the
+// −1/N(A) locus (`locus`) and their intersections (predicted cycles), in
+// rad/(N·m·s). Until the library has it the API answers 501 and the panel
+// says so.
 async function refreshNyquist(q, signal) {
   const el = $("fig-nyquist");
   try {
-    await getJSON("/api/nyquist?" + q, signal);
+    const d = await getJSON("/api/nyquist?" + q, signal);
+    if (!plots.nyquist) {
+      el.innerHTML = "";
+      plots.nyquist = xyPlot("fig-nyquist", "Re (rad/(N·m·s))", "Im (rad/(N·m·s))", { foreground: drawIntersections });
+    }
+    drawNyquist(d);
   } catch (e) {
     if (e.name === "AbortError") return;
+    if (plots.nyquist) { plots.nyquist.u.destroy(); delete plots.nyquist; }
     if (!el.querySelector(".message")) {
       el.innerHTML = `<div class="message"></div>`;
     }
@@ -443,6 +453,44 @@ async function refreshNyquist(q, signal) {
       ? "Not in this build: the library's Nyquist / −1/N(A) computation is not yet available (the API answers 501)."
       : e.message;
   }
+}
+
+function drawNyquist(d) {
+  const p = plots.nyquist;
+  const loop = { x: d.loop_points.map((v) => v.real_rad_per_n_m_s), y: d.loop_points.map((v) => v.imag_rad_per_n_m_s) };
+  const locus = { x: d.locus.map((v) => v.real_rad_per_n_m_s), y: d.locus.map((v) => v.imag_rad_per_n_m_s) };
+  p.curves = [
+    { ...loop, colour: "#1f5fa8", width: 1.5 },
+    { ...locus, colour: "#c2410c", width: 2 },
+  ];
+  p.intersections = d.intersections;
+  // Frame the locus and the loop near it, not the loop's far low-frequency arm.
+  const xr = extent([locus.x, d.intersections.map((i) => i.real_rad_per_n_m_s), [0]], 0.3);
+  const span = xr[1] - xr[0];
+  p.xr = [xr[0] - span, xr[1] + span / 2];
+  p.yr = [-1.5 * span, 1.5 * span];
+  p.u.setData([p.xr, [null, null]]);
+}
+
+function drawIntersections(u) {
+  const p = plots.nyquist;
+  if (!p || !p.intersections) return;
+  const ctx = u.ctx;
+  clip(u, ctx);
+  ctx.font = `${11 * uPlot.pxRatio}px system-ui, sans-serif`;
+  for (const i of p.intersections) {
+    const x = u.valToPos(i.real_rad_per_n_m_s, "x", true), y = u.valToPos(0, "y", true);
+    ctx.beginPath();
+    ctx.arc(x, y, 5 * uPlot.pxRatio, 0, 2 * Math.PI);
+    ctx.fillStyle = i.stable ? "#111" : "#fff";
+    ctx.strokeStyle = "#111";
+    ctx.fill();
+    ctx.stroke();
+    ctx.fillStyle = "#111";
+    ctx.fillText(`A = ${fmt(i.position_amplitude_rad, "rad", 3)}, f = ${fmt(i.frequency_hz, "Hz", 3)}${i.stable ? "" : " (unstable)"}`,
+      x + 8 * uPlot.pxRatio, y - 8 * uPlot.pxRatio);
+  }
+  ctx.restore();
 }
 
 // ---- the map ------------------------------------------------------------
