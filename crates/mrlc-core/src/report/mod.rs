@@ -5,10 +5,12 @@
 
 pub mod bound;
 pub mod map;
+pub mod map_stream;
 pub mod measure;
 pub mod orbit;
 pub mod prediction;
 pub mod simulation;
+pub mod trajectory;
 
 pub use bound::{bound_report, BoundReport, BoundRequest, E7Row, Methods};
 pub use orbit::{orbit_report, OrbitReport};
