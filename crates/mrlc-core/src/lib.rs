@@ -28,7 +28,7 @@
 //! | numerics | [`ode`] (Dormand–Prince 5(4), RK4), [`roots`], [`quadrature`] |
 //! | simulation | [`simulate`], [`classify`], [`sweep`] (maps over two quantities) |
 //! | analysis | [`analysis`] (linear model, describing functions, harmonic balance, conditions, simulated boundary), [`orbit`] (shooting, Floquet multipliers, continuation) |
-//! | measured data | [`measure`] (cycles in encoder logs, identification of τ_T and k_T/J) |
+//! | measured data | [`measure`] (cycles in encoder logs, identification of τ_T and k_T/J), [`fit`] (the full model's exact orbits fitted to measured cycles, experiment planning, log-to-orbit comparison) |
 
 pub mod actuator;
 pub mod analysis;
@@ -36,6 +36,7 @@ pub mod classify;
 pub mod clutch;
 pub mod controller;
 pub mod decide;
+pub mod fit;
 pub mod fluid;
 pub mod magnetic;
 pub mod measure;
@@ -57,6 +58,7 @@ pub mod prelude {
         LinearModel, Method, Prediction, PredictionOptions, RollOffModel,
     };
     pub use crate::classify::{classify, Class, Classification, ClassifierOptions};
+    pub use crate::fit::{fit, Fit, FitOptions, FitPoint};
     pub use crate::measure::{measure_cycle, CycleMeasurement, CycleOptions};
     pub use crate::model::{Model, State};
     pub use crate::orbit::{

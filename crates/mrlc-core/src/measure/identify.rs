@@ -716,7 +716,7 @@ fn fit_eq30(points: &[MeasuredPoint], sigma: &[f64]) -> Eq30Fit {
 
 /// The 97.5 % quantile of Student's t with `dof` degrees of freedom (table
 /// to 30, then the first Cornish–Fisher term about the normal quantile).
-fn student_t_975(dof: usize) -> f64 {
+pub(crate) fn student_t_975(dof: usize) -> f64 {
     const TABLE: [f64; 30] = [
         12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160,
         2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056,
