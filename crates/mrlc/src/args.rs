@@ -41,6 +41,10 @@ pub enum Command {
     Measure(crate::commands::measure::MeasureArgs),
     /// Fit τ_T and k_T/J to measured (kp, kd, frequency) points (model.md §7).
     Identify(crate::commands::identify::IdentifyArgs),
+    /// Fit preset values so that the model's exact orbits match measured cycles (full model; --plan: which gains to measure next).
+    Fit(crate::commands::fit::FitArgs),
+    /// A measured cycle against the model's exact orbit, phase-aligned: RMS, frequency and amplitude differences, figure.
+    Compare(crate::commands::compare::CompareArgs),
     /// Show the built-in presets.
     #[command(subcommand)]
     Preset(crate::commands::preset::PresetCommand),

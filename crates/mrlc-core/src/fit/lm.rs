@@ -30,7 +30,8 @@ pub(crate) trait Problem {
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Settings {
     pub max_iterations: usize,
-    /// Stop when the largest step component is below this.
+    /// Stop when the largest component of a proposed or an accepted step is
+    /// below this.
     pub step_tolerance: f64,
     /// Stop when an accepted step lowers the cost by less than this fraction.
     pub cost_tolerance: f64,
@@ -86,7 +87,9 @@ pub(crate) fn minimise<P: Problem>(
 ) -> Result<Solution<P::Eval>, P::Error> {
     let (mut u, mut eval, mut jacobian) = (u0, eval0, jacobian0);
     let mut cost = P::residuals(&eval).norm_squared();
-    let mut mu = 1e-3 * max_diagonal(&jacobian);
+    // Marquardt's scaling makes μ dimensionless: μ = 1e-3 starts close to
+    // Gauss–Newton.
+    let mut mu = 1e-3;
     let mut nu = 2.0;
     for iteration in 0..settings.max_iterations {
         if cost <= 1e-24 * P::residuals(&eval).len() as f64 {
@@ -107,7 +110,7 @@ pub(crate) fn minimise<P: Problem>(
         let Some((trial_cost, trial)) = trial else {
             mu *= nu;
             nu *= 2.0;
-            if mu > 1e20 * max_diagonal(&jacobian).max(1e-300) {
+            if mu > 1e20 {
                 return Ok(done(u, eval, jacobian, iteration, Termination::NoDecrease));
             }
             continue;
@@ -118,7 +121,11 @@ pub(crate) fn minimise<P: Problem>(
         nu = 2.0;
         let decrease = (cost - trial_cost) / cost;
         (u, eval, cost) = (trial_u, trial, trial_cost);
+        let small = step.amax() < settings.step_tolerance;
         jacobian = problem.jacobian(&u, &eval)?;
+        if small {
+            return Ok(done(u, eval, jacobian, iteration + 1, Termination::SmallStep));
+        }
         if decrease < settings.cost_tolerance {
             return Ok(done(u, eval, jacobian, iteration + 1, Termination::SmallDecrease));
         }
@@ -141,10 +148,6 @@ fn done<E>(
         iterations,
         termination,
     }
-}
-
-fn max_diagonal(j: &DMatrix<f64>) -> f64 {
-    (j.transpose() * j).diagonal().max()
 }
 
 /// Solves (JᵀJ + μ·D)δ = −Jᵀr, D = diag(JᵀJ) (floored so that a column of

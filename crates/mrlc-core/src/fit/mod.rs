@@ -134,7 +134,10 @@ pub struct FitOptions {
     pub use_amplitudes: bool,
     /// Levenberg–Marquardt iterations at most. Default 60.
     pub max_iterations: usize,
-    /// Stop when no log-parameter moves by more than this. Default 1e-10.
+    /// Stop when a step moves no log-parameter by more than this. Default
+    /// 1e-8 (Gauss–Newton's last steps shrink quadratically on an exact fit,
+    /// so the frequencies are then right to ~1e-10; finite-difference noise
+    /// makes smaller steps wander).
     pub step_tolerance: f64,
     /// Stop when an accepted step lowers the cost by less than this
     /// fraction. Default 1e-10.
@@ -163,7 +166,7 @@ impl Default for FitOptions {
             assumed_amplitude_rel_std: 0.01,
             use_amplitudes: true,
             max_iterations: 60,
-            step_tolerance: 1e-10,
+            step_tolerance: 1e-8,
             cost_tolerance: 1e-10,
             max_log_step: 1.0,
             difference_step: 1e-4,

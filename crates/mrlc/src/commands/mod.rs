@@ -2,8 +2,10 @@
 
 pub mod analysis_args;
 pub mod bound;
+pub mod compare;
 pub mod continuation;
 pub mod describe;
+pub mod fit;
 pub mod identify;
 pub mod map;
 pub mod measure;
@@ -31,5 +33,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Bound(args) => bound::run(&args),
         Command::Describe(args) => describe::run(&args),
         Command::Map(args) => map::run(&args),
+        Command::Fit(args) => fit::run(&args),
+        Command::Compare(args) => compare::run(&args),
     }
 }

@@ -7,6 +7,7 @@
 
 pub mod bifurcation;
 pub mod chart;
+pub mod fit;
 pub mod map;
 pub mod trajectory;
 
