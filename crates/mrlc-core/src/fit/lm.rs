@@ -98,7 +98,9 @@ pub(crate) fn minimise<P: Problem>(
         let Some(step) = damped_step(&jacobian, P::residuals(&eval), mu, settings.max_step) else {
             return Ok(done(u, eval, jacobian, iteration, Termination::NoDecrease));
         };
-        if step.amax() < settings.step_tolerance {
+        // A small step of a strongly damped iteration (after rejections) is
+        // not a minimum; one of a nearly Gauss–Newton iteration is.
+        if step.amax() < settings.step_tolerance && mu <= 1.0 {
             return Ok(done(u, eval, jacobian, iteration, Termination::SmallStep));
         }
         let trial_u = &u + &step;

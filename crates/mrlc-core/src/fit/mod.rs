@@ -487,7 +487,7 @@ fn report(
         .collect();
     let points = point_results(problem, &s.eval);
     let correlations = uncertainty::correlations(&cov.matrix);
-    let warnings = warnings(problem, &parameters, &correlations, &points, s.termination);
+    let warnings = warnings(problem, &parameters, &correlations, &points, s.termination, cost);
     Ok(Fit {
         parameters: Parameters(parameters),
         converged: s.termination.converged(),
@@ -552,11 +552,21 @@ fn warnings(
     correlations: &[Vec<f64>],
     points: &[PointResult],
     termination: Termination,
+    cost: f64,
 ) -> Vec<String> {
     let mut out = Vec::new();
     if !termination.converged() {
         out.push(format!(
             "Levenberg–Marquardt did not converge ({termination:?}): the values are the last accepted iterate"
+        ));
+    }
+    let dof = problem.data.len().saturating_sub(parameters.len());
+    if dof > 0 && cost / dof as f64 > 4.0 {
+        out.push(format!(
+            "the fitted model misses the data by more than their σ (χ²/dof = {:.3}): a model error, \
+             underestimated uncertainties, or a secondary minimum (start elsewhere, e.g. from `mrlc identify`'s \
+             estimate); the intervals are scaled up by √(χ²/dof) when every σ was given",
+            cost / dof as f64
         ));
     }
     for p in parameters {

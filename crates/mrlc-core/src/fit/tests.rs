@@ -172,3 +172,51 @@ fn the_planned_std_is_the_std_of_the_fit_with_that_cycle_added() {
         }
     }
 }
+
+/// Issue 14, item 5: where the quasi-linear relations hold, `identify` and
+/// the full-model fit agree. docs/measurement.md §4: on the shaft-only rig
+/// (no link, J = 3.7e-3 kg·m²) at kp = 1.02·kp_max(kd) for kd over a
+/// decade, `identify` is 0.09 % off τ_T. Here the data are exact orbit
+/// frequencies (σ 1e-6 relative); the fit, started from `identify`'s
+/// estimate, recovers the truth, and `identify` lands within 1 % of it.
+#[test]
+fn identify_and_the_full_fit_agree_just_past_the_hurwitz_boundary() {
+    use crate::analysis::{Damping, LinearModel};
+    use crate::measure::{identify, IdentifyOptions, MeasuredPoint};
+    let rig = Preset::paper()
+        .with(&"link.link_inertia_kg_m2".parse().unwrap(), 0.0)
+        .unwrap();
+    let lin = LinearModel::new(&rig.model().unwrap(), Damping::Fluid).unwrap();
+    let (j, b, tau, kt) = (lin.inertia_kg_m2, lin.b_lin_n_m_s, lin.tau_t_s, lin.k_t_n_m_per_a);
+    // model.md §8: the exact Hurwitz boundary solved for kp.
+    let kp_max = |kd: f64| (j + b * tau) * (b + kt * kd) / (j * tau * kt);
+    let gains: Vec<(f64, f64)> = [0.02, 0.05, 0.1, 0.2].iter().map(|&kd| (1.02 * kp_max(kd), kd)).collect();
+    let points = exact_points(&rig, &gains, false);
+    let measured: Vec<MeasuredPoint> = points
+        .iter()
+        .map(|p| MeasuredPoint {
+            kp_a_per_rad: p.kp_a_per_rad,
+            kd_a_s_per_rad: p.kd_a_s_per_rad,
+            frequency_hz: p.frequency_hz,
+            frequency_std_hz: None,
+        })
+        .collect();
+    let quasi = identify(&measured, &IdentifyOptions::default()).unwrap();
+    let names = keys(&["magnetic.time_constant_s", "magnetic.c_per_m_s"]);
+    // The quick quasi-linear estimate starts the full fit.
+    let start = rig.with(&names[0], quasi.tau_t_s.value).unwrap();
+    let full = fit(&start, &names, &points, &FitOptions::default()).unwrap();
+    let tau_full = full.parameters.0[0].value;
+    assert!((tau_full / tau - 1.0).abs() < 1e-6, "full fit τ_T {tau_full} vs {tau}");
+    let tau_quasi = quasi.tau_t_s.value;
+    assert!((tau_quasi / tau_full - 1.0).abs() < 0.01, "identify {tau_quasi} vs fit {tau_full}");
+    // Started far off (τ_T = 0.2 s) the fit can end in a secondary minimum
+    // of the narrow λ–c valley (seen when written: τ_T = 0.1364 s, χ² = 230
+    // for 2 degrees of freedom at σ = 1e-6 relative); it must then say so.
+    let far = rig.with(&names[0], 0.2).unwrap();
+    let from_far = fit(&far, &names, &points, &FitOptions::default()).unwrap();
+    let recovered = (from_far.parameters.0[0].value / tau - 1.0).abs() < 1e-6;
+    let warned = from_far.warnings.iter().any(|w| w.contains("χ²/dof"));
+    assert!(recovered || warned, "{:?}", from_far.warnings);
+}
+

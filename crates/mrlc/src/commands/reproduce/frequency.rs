@@ -162,6 +162,11 @@ fn render(ctx: &Context, data: &FrequencyData, decision: &Decision) -> Result<Cl
     let figure = figure(ctx, data)?;
     let mut findings = findings(data, decision);
     findings.push_str(&identification(ctx, data.at(1.0), data.at(2.0))?);
+    findings.push_str(&super::frequency_fit::full_model(
+        ctx,
+        data.at(1.0),
+        data.at(2.0),
+    )?);
     let measured_ratio = MEASURED[1].1 / MEASURED[0].1;
     Ok(ClaimReport {
         number: 7,
@@ -173,6 +178,7 @@ fn render(ctx: &Context, data: &FrequencyData, decision: &Decision) -> Result<Cl
         commands: vec![
             format!("mrlc simulate {} --kp 1 --kd 0 --x0 2.5,0,0,0", ctx.preset_flag),
             "mrlc identify --paper".into(),
+            "mrlc fit --paper --free magnetic.lambda_per_s,magnetic.c_per_m_s".into(),
         ],
         findings,
         figures: vec![figure],

@@ -7,6 +7,7 @@ mod bandwidth;
 mod conditions;
 mod fig6;
 mod frequency;
+mod frequency_fit;
 mod prediction;
 mod report;
 mod responses;
