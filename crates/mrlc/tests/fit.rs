@@ -60,9 +60,24 @@ fn write_logs(dir: &Path) -> Vec<String> {
             let (kp_s, kd_s, seed) = (kp.to_string(), kd.to_string(), i.to_string());
             let log = format!("log{i}.csv");
             let args = [
-                "simulate", "--set", TRUTH, "--kp", &kp_s, "--kd", &kd_s, "--t-end", "100",
-                "--log", &log, "--encoder-counts", "4096", "--noise-rad", "5e-4", "--seed",
-                &seed, "--json",
+                "simulate",
+                "--set",
+                TRUTH,
+                "--kp",
+                &kp_s,
+                "--kd",
+                &kd_s,
+                "--t-end",
+                "100",
+                "--log",
+                &log,
+                "--encoder-counts",
+                "4096",
+                "--noise-rad",
+                "5e-4",
+                "--seed",
+                &seed,
+                "--json",
             ];
             json(&mrlc(dir, &args));
             format!("{kp},{kd},{log}")
@@ -92,9 +107,18 @@ fn six_synthetic_logs_recover_lambda_and_c_within_one_percent_and_cover_the_trut
     ] {
         let p = &report["parameters"][key];
         let value = p["value"].as_f64().unwrap();
-        let (lo, hi) = (p["ci95"][0].as_f64().unwrap(), p["ci95"][1].as_f64().unwrap());
-        assert!((value / truth - 1.0).abs() < 0.01, "{key}: {value} vs {truth}");
-        assert!(lo <= truth && truth <= hi, "{key}: [{lo}, {hi}] misses {truth}");
+        let (lo, hi) = (
+            p["ci95"][0].as_f64().unwrap(),
+            p["ci95"][1].as_f64().unwrap(),
+        );
+        assert!(
+            (value / truth - 1.0).abs() < 0.01,
+            "{key}: {value} vs {truth}"
+        );
+        assert!(
+            lo <= truth && truth <= hi,
+            "{key}: [{lo}, {hi}] misses {truth}"
+        );
         assert!(p["std"].as_f64().unwrap() > 0.0);
     }
     assert_eq!(report["points"].as_array().unwrap().len(), 6);
@@ -102,13 +126,24 @@ fn six_synthetic_logs_recover_lambda_and_c_within_one_percent_and_cover_the_trut
     let toml = std::fs::read_to_string(dir.path().join("calibrated/calibrated.toml")).unwrap();
     assert!(toml.contains("fitted by mrlc fit"), "{toml}");
     let calibrated = Preset::from_toml_str(&toml).unwrap();
-    let lambda = report["parameters"]["magnetic.lambda_per_s"]["value"].as_f64().unwrap();
+    let lambda = report["parameters"]["magnetic.lambda_per_s"]["value"]
+        .as_f64()
+        .unwrap();
     assert!((calibrated.magnetic.lambda1_per_s / lambda - 1.0).abs() < 1e-12);
     // The calibrated preset's own orbit at the third log's gains against
     // the measured frequency (independent shooting, its σ is ~1e-6 relative).
     let orbit = json(&mrlc(
         dir.path(),
-        &["orbit", "--config", "calibrated/calibrated.toml", "--kp", "3", "--kd", "0.04", "--json"],
+        &[
+            "orbit",
+            "--config",
+            "calibrated/calibrated.toml",
+            "--kp",
+            "3",
+            "--kd",
+            "0.04",
+            "--json",
+        ],
     ));
     let measured = report["points"][2]["frequency_hz"].as_f64().unwrap();
     let f = orbit["frequency_hz"].as_f64().unwrap();
@@ -122,11 +157,17 @@ fn six_synthetic_logs_recover_lambda_and_c_within_one_percent_and_cover_the_trut
     // counts, whose rounding adds q/√12 = 0.44 mrad: 0.67 mrad together).
     let cmp = json(&mrlc(
         dir.path(),
-        &["compare", "log2.csv", "--kp", "3", "--kd", "0.04", "--set", TRUTH, "--json", "--out", "cmp"],
+        &[
+            "compare", "log2.csv", "--kp", "3", "--kd", "0.04", "--set", TRUTH, "--json", "--out",
+            "cmp",
+        ],
     ));
     let rms = cmp["position_rms_rad"].as_f64().unwrap();
     assert!(rms > 5e-4 && rms < 9e-4, "position RMS {rms}");
-    assert!(cmp["frequency_difference_rel"].as_f64().unwrap().abs() < 1e-5, "{cmp}");
+    assert!(
+        cmp["frequency_difference_rel"].as_f64().unwrap().abs() < 1e-5,
+        "{cmp}"
+    );
     assert!(dir.path().join("cmp/compare.png").exists());
 }
 
@@ -135,7 +176,13 @@ fn six_synthetic_logs_recover_lambda_and_c_within_one_percent_and_cover_the_trut
 #[test]
 fn fig13_fit_of_lambda_and_c_has_the_json_shape_and_hits_both_frequencies() {
     let dir = tempfile::tempdir().unwrap();
-    let args = ["fit", "--paper", "--free", "magnetic.lambda_per_s,magnetic.c_per_m_s", "--json"];
+    let args = [
+        "fit",
+        "--paper",
+        "--free",
+        "magnetic.lambda_per_s,magnetic.c_per_m_s",
+        "--json",
+    ];
     let report = json(&mrlc(dir.path(), &args));
     assert_eq!(report["converged"], true);
     assert!(report["cost"].as_f64().unwrap() < 1e-8);
@@ -145,7 +192,10 @@ fn fig13_fit_of_lambda_and_c_has_the_json_shape_and_hits_both_frequencies() {
     }
     assert_eq!(lambda["ci95"].as_array().unwrap().len(), 2);
     for p in report["points"].as_array().unwrap() {
-        let (f, fit) = (p["frequency_hz"].as_f64().unwrap(), p["fitted_frequency_hz"].as_f64().unwrap());
+        let (f, fit) = (
+            p["frequency_hz"].as_f64().unwrap(),
+            p["fitted_frequency_hz"].as_f64().unwrap(),
+        );
         assert!((fit / f - 1.0).abs() < 1e-6, "{fit} vs {f}");
     }
 }
@@ -154,8 +204,17 @@ fn fig13_fit_of_lambda_and_c_has_the_json_shape_and_hits_both_frequencies() {
 fn the_plan_runs_without_data_and_names_candidates_without_a_cycle() {
     let dir = tempfile::tempdir().unwrap();
     let args = [
-        "fit", "--plan", "--free", "magnetic.time_constant_s", "--set", TRUTH, "--plan-kp", "0.5,2",
-        "--plan-kd", "0,0.02", "--json",
+        "fit",
+        "--plan",
+        "--free",
+        "magnetic.time_constant_s",
+        "--set",
+        TRUTH,
+        "--plan-kp",
+        "0.5,2",
+        "--plan-kd",
+        "0,0.02",
+        "--json",
     ];
     let report = json(&mrlc(dir.path(), &args));
     let plan = report["plan"].as_array().unwrap();
@@ -176,30 +235,89 @@ fn bad_input_is_refused_by_name_and_nothing_is_written() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     let lambda_c = "magnetic.lambda_per_s,magnetic.c_per_m_s";
-    refused(&mrlc(d, &["fit", "--paper", "--free", "magnetic.bogus"]), "magnetic.bogus");
-    refused(&mrlc(d, &["fit", "--paper", "--free", "kp"]), "set by each measured point");
+    refused(
+        &mrlc(d, &["fit", "--paper", "--free", "magnetic.bogus"]),
+        "magnetic.bogus",
+    );
+    refused(
+        &mrlc(d, &["fit", "--paper", "--free", "kp"]),
+        "set by each measured point",
+    );
     let three = "magnetic.lambda_per_s,magnetic.c_per_m_s,motor.speed_rad_s";
     refused(
         &mrlc(d, &["fit", "--paper", "--free", three, "--out", "no"]),
         "3 free keys from 2 measured values",
     );
-    refused(&mrlc(d, &["fit", "--log", "x,0,log.csv", "--free", lambda_c]), "`x` is not a number");
-    refused(&mrlc(d, &["fit", "--log", "1,0", "--free", lambda_c]), "KP,KD,FILE");
-    refused(&mrlc(d, &["fit", "--log", "1,0,missing.csv", "--free", lambda_c]), "missing.csv");
-    // kp = 0.1 settles on the paper preset (Fig. 10): its log has no cycle.
-    json(&mrlc(d, &["simulate", "--kp", "0.1", "--kd", "0", "--t-end", "60", "--log", "rest.csv", "--json"]));
     refused(
-        &mrlc(d, &["fit", "--log", "0.1,0,rest.csv", "--free", lambda_c, "--out", "no"]),
+        &mrlc(d, &["fit", "--log", "x,0,log.csv", "--free", lambda_c]),
+        "`x` is not a number",
+    );
+    refused(
+        &mrlc(d, &["fit", "--log", "1,0", "--free", lambda_c]),
+        "KP,KD,FILE",
+    );
+    refused(
+        &mrlc(d, &["fit", "--log", "1,0,missing.csv", "--free", lambda_c]),
+        "missing.csv",
+    );
+    // kp = 0.1 settles on the paper preset (Fig. 10): its log has no cycle.
+    json(&mrlc(
+        d,
+        &[
+            "simulate", "--kp", "0.1", "--kd", "0", "--t-end", "60", "--log", "rest.csv", "--json",
+        ],
+    ));
+    refused(
+        &mrlc(
+            d,
+            &[
+                "fit",
+                "--log",
+                "0.1,0,rest.csv",
+                "--free",
+                lambda_c,
+                "--out",
+                "no",
+            ],
+        ),
         "rest.csv",
     );
-    std::fs::write(d.join("points.csv"), "kp_a_per_rad,kd_a_s_per_rad,frequency_hz\n1,0,1.9\n0.1,0,0.5\n").unwrap();
+    std::fs::write(
+        d.join("points.csv"),
+        "kp_a_per_rad,kd_a_s_per_rad,frequency_hz\n1,0,1.9\n0.1,0,0.5\n",
+    )
+    .unwrap();
     refused(
-        &mrlc(d, &["fit", "--points", "points.csv", "--free", "magnetic.lambda_per_s", "--out", "no"]),
+        &mrlc(
+            d,
+            &[
+                "fit",
+                "--points",
+                "points.csv",
+                "--free",
+                "magnetic.lambda_per_s",
+                "--out",
+                "no",
+            ],
+        ),
         "point 2 (points.csv row 2; kp = 0.1, kd = 0): the model has no limit cycle",
     );
-    std::fs::write(d.join("bad.csv"), "kp_a_per_rad,kd_a_s_per_rad,frequency_hz\n1,0,abc\n").unwrap();
-    refused(&mrlc(d, &["fit", "--points", "bad.csv", "--free", lambda_c]), "bad.csv");
+    std::fs::write(
+        d.join("bad.csv"),
+        "kp_a_per_rad,kd_a_s_per_rad,frequency_hz\n1,0,abc\n",
+    )
+    .unwrap();
+    refused(
+        &mrlc(d, &["fit", "--points", "bad.csv", "--free", lambda_c]),
+        "bad.csv",
+    );
     refused(&mrlc(d, &["fit", "--free", lambda_c]), "no measured points");
-    refused(&mrlc(d, &["compare", "rest.csv", "--kp", "0.1", "--kd", "0"]), "rest.csv");
-    assert!(!d.join("no").exists(), "a refused fit wrote its --out folder");
+    refused(
+        &mrlc(d, &["compare", "rest.csv", "--kp", "0.1", "--kd", "0"]),
+        "rest.csv",
+    );
+    assert!(
+        !d.join("no").exists(),
+        "a refused fit wrote its --out folder"
+    );
 }

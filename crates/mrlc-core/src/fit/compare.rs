@@ -123,10 +123,12 @@ fn trace(model: &Model, orbit: &PeriodicOrbit, n: usize) -> Result<OrbitTrace, F
         end_s: orbit.period_s,
         ..Scenario::default()
     };
-    let mut options = SimulationOptions::default();
-    options.rtol = 1e-10;
-    options.atol = 1e-12;
-    options.sample_rate_hz = Some(n as f64 / orbit.period_s);
+    let options = SimulationOptions {
+        rtol: 1e-10,
+        atol: 1e-12,
+        sample_rate_hz: Some(n as f64 / orbit.period_s),
+        ..SimulationOptions::default()
+    };
     let (mut position, mut velocity) = (Vec::new(), Vec::new());
     simulate(model, &scenario, &options, |s| {
         if position.len() < n {
@@ -175,13 +177,18 @@ pub fn compare_cycle(
     at_least("samples_per_period", options.samples_per_period, 16)?;
     at_least("alignment_grid", options.alignment_grid, 8)?;
     let w = options.velocity_window_fraction;
-    check("velocity_window_fraction", w, w > 0.0 && w < 0.5, "in (0, 0.5)")?;
+    check(
+        "velocity_window_fraction",
+        w,
+        w > 0.0 && w < 0.5,
+        "in (0, 0.5)",
+    )?;
     let cycle = measurement
         .cycles
         .iter()
         .rev()
         .find(|c| c.steady)
-          .ok_or_else(|| FitError::Compare {
+        .ok_or_else(|| FitError::Compare {
             reason: "the log has no steady cycle to compare".into(),
         })?;
     let model_trace = trace(model, orbit, options.samples_per_period)?;
@@ -193,7 +200,12 @@ pub fn compare_cycle(
         .filter(|&i| time[i] >= t0 && time[i] < t0 + period)
         .map(|i| {
             let v = local_slope(time, position, i, half);
-            ((time[i] - t0) / period, time[i], position[i] - centre(time[i]), v)
+            (
+                (time[i] - t0) / period,
+                time[i],
+                position[i] - centre(time[i]),
+                v,
+            )
         })
         .collect();
     if measured.len() < 8 {
@@ -208,7 +220,15 @@ pub fn compare_cycle(
             .sum()
     };
     let shift = align(&cost, options.alignment_grid);
-    Ok(assemble(measurement, orbit, &model_trace, &measured, shift, cycle, half))
+    Ok(assemble(
+        measurement,
+        orbit,
+        &model_trace,
+        &measured,
+        shift,
+        cycle,
+        half,
+    ))
 }
 
 /// The shift s ∈ [0, 1) that minimises `cost`.
@@ -255,7 +275,9 @@ fn assemble(
         })
         .collect();
     let n = samples.len() as f64;
-    let rms = |f: &dyn Fn(&ComparedSample) -> f64| (samples.iter().map(|s| f(s).powi(2)).sum::<f64>() / n).sqrt();
+    let rms = |f: &dyn Fn(&ComparedSample) -> f64| {
+        (samples.iter().map(|s| f(s).powi(2)).sum::<f64>() / n).sqrt()
+    };
     let df = orbit.frequency_hz - m.frequency_hz;
     let da = orbit.amplitude_rad - m.amplitude_rad;
     CycleComparison {

@@ -18,8 +18,11 @@ pub(crate) trait Problem {
     /// The error of a failed evaluation.
     type Error;
     /// Evaluates at `u`, reusing `from` (the last accepted evaluation).
-    fn evaluate(&self, u: &DVector<f64>, from: Option<&Self::Eval>)
-        -> Result<Self::Eval, Self::Error>;
+    fn evaluate(
+        &self,
+        u: &DVector<f64>,
+        from: Option<&Self::Eval>,
+    ) -> Result<Self::Eval, Self::Error>;
     /// The weighted residuals of an evaluation.
     fn residuals(eval: &Self::Eval) -> &DVector<f64>;
     /// ∂r/∂u at `u`, whose evaluation is `at`.
@@ -93,7 +96,13 @@ pub(crate) fn minimise<P: Problem>(
     let mut nu = 2.0;
     for iteration in 0..settings.max_iterations {
         if cost <= 1e-24 * P::residuals(&eval).len() as f64 {
-            return Ok(done(u, eval, jacobian, iteration, Termination::ZeroResidual));
+            return Ok(done(
+                u,
+                eval,
+                jacobian,
+                iteration,
+                Termination::ZeroResidual,
+            ));
         }
         let Some(step) = damped_step(&jacobian, P::residuals(&eval), mu, settings.max_step) else {
             return Ok(done(u, eval, jacobian, iteration, Termination::NoDecrease));
@@ -126,10 +135,22 @@ pub(crate) fn minimise<P: Problem>(
         let small = step.amax() < settings.step_tolerance;
         jacobian = problem.jacobian(&u, &eval)?;
         if small {
-            return Ok(done(u, eval, jacobian, iteration + 1, Termination::SmallStep));
+            return Ok(done(
+                u,
+                eval,
+                jacobian,
+                iteration + 1,
+                Termination::SmallStep,
+            ));
         }
         if decrease < settings.cost_tolerance {
-            return Ok(done(u, eval, jacobian, iteration + 1, Termination::SmallDecrease));
+            return Ok(done(
+                u,
+                eval,
+                jacobian,
+                iteration + 1,
+                Termination::SmallDecrease,
+            ));
         }
     }
     let n = settings.max_iterations;
@@ -154,12 +175,7 @@ fn done<E>(
 
 /// Solves (JᵀJ + μ·D)δ = −Jᵀr, D = diag(JᵀJ) (floored so that a column of
 /// zeros still gets damped), and caps the largest component at `max_step`.
-fn damped_step(
-    j: &DMatrix<f64>,
-    r: &DVector<f64>,
-    mu: f64,
-    max_step: f64,
-) -> Option<DVector<f64>> {
+fn damped_step(j: &DMatrix<f64>, r: &DVector<f64>, mu: f64, max_step: f64) -> Option<DVector<f64>> {
     let jtj = j.transpose() * j;
     let floor = 1e-12 * jtj.diagonal().max().max(f64::MIN_POSITIVE);
     let mut a = jtj.clone();
@@ -197,13 +213,20 @@ mod tests {
         type Eval = DVector<f64>;
         type Error = ();
         fn evaluate(&self, u: &DVector<f64>, _: Option<&DVector<f64>>) -> Result<DVector<f64>, ()> {
-            Ok(DVector::from_vec(vec![10.0 * (u[1] - u[0] * u[0]), 1.0 - u[0]]))
+            Ok(DVector::from_vec(vec![
+                10.0 * (u[1] - u[0] * u[0]),
+                1.0 - u[0],
+            ]))
         }
         fn residuals(eval: &DVector<f64>) -> &DVector<f64> {
             eval
         }
         fn jacobian(&self, u: &DVector<f64>, _: &DVector<f64>) -> Result<DMatrix<f64>, ()> {
-            Ok(DMatrix::from_row_slice(2, 2, &[-20.0 * u[0], 10.0, -1.0, 0.0]))
+            Ok(DMatrix::from_row_slice(
+                2,
+                2,
+                &[-20.0 * u[0], 10.0, -1.0, 0.0],
+            ))
         }
     }
 
@@ -227,7 +250,11 @@ mod tests {
     fn rosenbrock_converges_to_its_minimum() {
         let s = start(&Rosenbrock, vec![-1.2, 1.0], &settings());
         assert!(s.termination.converged(), "{:?}", s.termination);
-        assert!((s.u[0] - 1.0).abs() < 1e-10 && (s.u[1] - 1.0).abs() < 1e-10, "{}", s.u);
+        assert!(
+            (s.u[0] - 1.0).abs() < 1e-10 && (s.u[1] - 1.0).abs() < 1e-10,
+            "{}",
+            s.u
+        );
     }
 
     /// A line fitted to three points that do not lie on one: the minimum has
@@ -239,13 +266,20 @@ mod tests {
         type Error = ();
         fn evaluate(&self, u: &DVector<f64>, _: Option<&DVector<f64>>) -> Result<DVector<f64>, ()> {
             let data = [(0.0, 1.0), (1.0, 2.5), (2.0, 3.0)];
-            Ok(DVector::from_iterator(3, data.iter().map(|(x, y)| u[0] + u[1] * x - y)))
+            Ok(DVector::from_iterator(
+                3,
+                data.iter().map(|(x, y)| u[0] + u[1] * x - y),
+            ))
         }
         fn residuals(eval: &DVector<f64>) -> &DVector<f64> {
             eval
         }
         fn jacobian(&self, _: &DVector<f64>, _: &DVector<f64>) -> Result<DMatrix<f64>, ()> {
-            Ok(DMatrix::from_row_slice(3, 2, &[1.0, 0.0, 1.0, 1.0, 1.0, 2.0]))
+            Ok(DMatrix::from_row_slice(
+                3,
+                2,
+                &[1.0, 0.0, 1.0, 1.0, 1.0, 2.0],
+            ))
         }
     }
 

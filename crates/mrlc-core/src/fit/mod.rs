@@ -183,8 +183,16 @@ impl FitOptions {
         let open = |field: &str, v: f64, hi: f64| {
             check(field, v, v > 0.0 && v < hi, format!("in (0, {hi})"))
         };
-        open("assumed_frequency_rel_std", self.assumed_frequency_rel_std, 1.0)?;
-        open("assumed_amplitude_rel_std", self.assumed_amplitude_rel_std, 1.0)?;
+        open(
+            "assumed_frequency_rel_std",
+            self.assumed_frequency_rel_std,
+            1.0,
+        )?;
+        open(
+            "assumed_amplitude_rel_std",
+            self.assumed_amplitude_rel_std,
+            1.0,
+        )?;
         open("step_tolerance", self.step_tolerance, 1.0)?;
         check(
             "cost_tolerance",
@@ -487,7 +495,14 @@ fn report(
         .collect();
     let points = point_results(problem, &s.eval);
     let correlations = uncertainty::correlations(&cov.matrix);
-    let warnings = warnings(problem, &parameters, &correlations, &points, s.termination, cost);
+    let warnings = warnings(
+        problem,
+        &parameters,
+        &correlations,
+        &points,
+        s.termination,
+        cost,
+    );
     Ok(Fit {
         parameters: Parameters(parameters),
         converged: s.termination.converged(),

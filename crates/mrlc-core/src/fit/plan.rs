@@ -105,7 +105,12 @@ pub fn plan(
 ) -> Result<Vec<PlannedExperiment>, FitError> {
     options.fit.validate()?;
     let rel = options.frequency_rel_std;
-    check("frequency_rel_std", rel, rel > 0.0 && rel < 1.0, "in (0, 1)")?;
+    check(
+        "frequency_rel_std",
+        rel,
+        rel > 0.0 && rel < 1.0,
+        "in (0, 1)",
+    )?;
     if let Some(a) = options.amplitude_rel_std {
         check("amplitude_rel_std", a, a > 0.0 && a < 1.0, "in (0, 1)")?;
     }
@@ -187,7 +192,8 @@ fn one(
                 std: after[k].map(|s| s * value),
                 rel_std: after[k],
                 current_rel_std: current[k],
-                alone_rel_std: (information[(k, k)] > 0.0).then(|| information[(k, k)].sqrt().recip()),
+                alone_rel_std: (information[(k, k)] > 0.0)
+                    .then(|| information[(k, k)].sqrt().recip()),
             }
         })
         .collect();
@@ -213,7 +219,8 @@ fn ln_stds(information: &DMatrix<f64>, rank_tolerance: f64) -> Vec<Option<f64>> 
     let eigen = information.clone().symmetric_eigen();
     let largest = eigen.eigenvalues.max();
     let smallest = eigen.eigenvalues.min();
-    if !(largest > 0.0 && smallest > rank_tolerance * rank_tolerance * largest) {
+    let regular = largest > 0.0 && smallest > rank_tolerance * rank_tolerance * largest;
+    if !regular {
         return vec![None; n];
     }
     match information.clone().cholesky() {

@@ -158,15 +158,25 @@ pub(crate) struct OrbitFit<'a> {
 
 impl OrbitFit<'_> {
     /// Every point's orbit at u (in parallel; the result is in point order).
-    pub fn orbits(&self, u: &DVector<f64>, from: Option<&Eval>) -> Result<Vec<PointOrbit>, FitError> {
+    pub fn orbits(
+        &self,
+        u: &DVector<f64>,
+        from: Option<&Eval>,
+    ) -> Result<Vec<PointOrbit>, FitError> {
         let preset = self.free.preset(u)?;
         self.points
             .par_iter()
             .enumerate()
             .map(|(i, p)| {
                 let warm = from.map(|e| &e.orbits[i].warm);
-                orbit_at(&preset, p.kp_a_per_rad, p.kd_a_s_per_rad, warm, self.options)
-                    .map_err(|e| FitError::no_cycle(i, p, e))
+                orbit_at(
+                    &preset,
+                    p.kp_a_per_rad,
+                    p.kd_a_s_per_rad,
+                    warm,
+                    self.options,
+                )
+                .map_err(|e| FitError::no_cycle(i, p, e))
             })
             .collect()
     }

@@ -44,7 +44,13 @@ fn exact_points(preset: &Preset, gains: &[(f64, f64)], with_amplitude: bool) -> 
 #[test]
 fn fig13_fit_of_lambda_and_c_reproduces_both_frequencies_to_1e_6() {
     let names = ["magnetic.lambda_per_s", "magnetic.c_per_m_s"];
-    let fit = fit(&Preset::paper(), &keys(&names), &fig13(), &FitOptions::default()).unwrap();
+    let fit = fit(
+        &Preset::paper(),
+        &keys(&names),
+        &fig13(),
+        &FitOptions::default(),
+    )
+    .unwrap();
     assert!(fit.converged, "{:?}", fit.termination);
     for p in &fit.points {
         let rel = p.fitted_frequency_hz / p.frequency_hz - 1.0;
@@ -68,12 +74,28 @@ fn exact_orbit_data_recover_lambda_and_c_of_a_faster_circuit() {
     let gains = [(1.5, 0.0), (2.0, 0.02), (3.0, 0.04), (4.0, 0.1)];
     let points = exact_points(&truth, &gains, false);
     let names = ["magnetic.lambda_per_s", "magnetic.c_per_m_s"];
-    let fit = fit(&Preset::paper(), &keys(&names), &points, &FitOptions::default()).unwrap();
+    let fit = fit(
+        &Preset::paper(),
+        &keys(&names),
+        &points,
+        &FitOptions::default(),
+    )
+    .unwrap();
     assert!(fit.converged, "{:?}", fit.termination);
     let expected = [truth.magnetic.lambda1_per_s, truth.magnetic.c1_per_m_s];
     for (p, t) in fit.parameters.0.iter().zip(expected) {
-        assert!((p.value / t - 1.0).abs() < 1e-6, "{}: {} vs {t}", p.key, p.value);
-        assert!(p.ci95[0] <= t && t <= p.ci95[1], "{}: {:?} vs {t}", p.key, p.ci95);
+        assert!(
+            (p.value / t - 1.0).abs() < 1e-6,
+            "{}: {} vs {t}",
+            p.key,
+            p.value
+        );
+        assert!(
+            p.ci95[0] <= t && t <= p.ci95[1],
+            "{}: {:?} vs {t}",
+            p.key,
+            p.ci95
+        );
     }
 }
 
@@ -85,9 +107,19 @@ fn three_keys_from_two_frequencies_are_refused() {
         "magnetic.c_per_m_s",
         "motor.speed_rad_s",
     ];
-    let err = fit(&Preset::paper(), &keys(&names), &fig13(), &FitOptions::default()).unwrap_err();
+    let err = fit(
+        &Preset::paper(),
+        &keys(&names),
+        &fig13(),
+        &FitOptions::default(),
+    )
+    .unwrap_err();
     assert!(matches!(err, FitError::NotIdentifiable { .. }), "{err}");
-    assert!(err.to_string().contains("3 free keys from 2 measured values"), "{err}");
+    assert!(
+        err.to_string()
+            .contains("3 free keys from 2 measured values"),
+        "{err}"
+    );
 }
 
 /// λ, c and τ_T are dependent: set in that order, τ_T fixes λ = 1/τ_T and
@@ -103,12 +135,21 @@ fn dependent_keys_are_refused_by_their_singular_values() {
     ];
     let gains = [(1.5, 0.0), (3.0, 0.04), (2.0, 0.0)];
     let points = exact_points(&truth(), &gains, false);
-    let err = fit(&Preset::paper(), &keys(&names), &points, &FitOptions::default()).unwrap_err();
+    let err = fit(
+        &Preset::paper(),
+        &keys(&names),
+        &points,
+        &FitOptions::default(),
+    )
+    .unwrap_err();
     let text = err.to_string();
     assert!(matches!(err, FitError::NotIdentifiable { .. }), "{text}");
     let combination = "magnetic.lambda_per_s (+0.71) magnetic.c_per_m_s (+0.71)";
     let opposite = "magnetic.lambda_per_s (-0.71) magnetic.c_per_m_s (-0.71)";
-    assert!(text.contains(combination) || text.contains(opposite), "{text}");
+    assert!(
+        text.contains(combination) || text.contains(opposite),
+        "{text}"
+    );
 }
 
 #[test]
@@ -121,12 +162,20 @@ fn gains_counts_duplicates_and_zero_values_cannot_be_free() {
         vec!["magnetic.lambda_per_s", "magnetic.lambda_per_s"],
     ] {
         let err = fit(&paper, &keys(&names), &fig13(), &o).unwrap_err();
-        assert!(matches!(err, FitError::BadFreeKey { .. }), "{names:?}: {err}");
+        assert!(
+            matches!(err, FitError::BadFreeKey { .. }),
+            "{names:?}: {err}"
+        );
     }
     let no_friction = paper
         .with(&"link.viscous_friction_n_m_s".parse().unwrap(), 0.0)
         .unwrap();
-    let err = fit(&no_friction, &keys(&["link.viscous_friction_n_m_s"]), &fig13(), &o);
+    let err = fit(
+        &no_friction,
+        &keys(&["link.viscous_friction_n_m_s"]),
+        &fig13(),
+        &o,
+    );
     assert!(matches!(err, Err(FitError::BadFreeKey { .. })), "{err:?}");
 }
 
@@ -158,16 +207,26 @@ fn the_planned_std_is_the_std_of_the_fit_with_that_cycle_added() {
         kp_a_per_rad: kp,
         kd_a_s_per_rad: kd,
     });
-    let mut o = PlanOptions::default();
-    o.frequency_rel_std = 1e-6; // as exact_points states
+    let o = PlanOptions {
+        frequency_rel_std: 1e-6, // as exact_points states
+        ..PlanOptions::default()
+    };
     let planned = plan(&truth, &names, Some(&fitted.information), &candidates, &o).unwrap();
     for (c, p) in candidates.iter().zip(&planned) {
         let mut more = points.clone();
-        more.extend(exact_points(&truth, &[(c.kp_a_per_rad, c.kd_a_s_per_rad)], false));
+        more.extend(exact_points(
+            &truth,
+            &[(c.kp_a_per_rad, c.kd_a_s_per_rad)],
+            false,
+        ));
         let actual = fit(&truth, &names, &more, &FitOptions::default()).unwrap();
         for (k, key) in p.keys.iter().enumerate() {
             let (predicted, got) = (key.rel_std.unwrap(), actual.parameters.0[k].ln_std);
-            assert!((predicted / got - 1.0).abs() < 1e-3, "{c:?} {}: {predicted} vs {got}", key.key);
+            assert!(
+                (predicted / got - 1.0).abs() < 1e-3,
+                "{c:?} {}: {predicted} vs {got}",
+                key.key
+            );
             assert!(predicted <= key.current_rel_std.unwrap());
         }
     }
@@ -187,10 +246,18 @@ fn identify_and_the_full_fit_agree_just_past_the_hurwitz_boundary() {
         .with(&"link.link_inertia_kg_m2".parse().unwrap(), 0.0)
         .unwrap();
     let lin = LinearModel::new(&rig.model().unwrap(), Damping::Fluid).unwrap();
-    let (j, b, tau, kt) = (lin.inertia_kg_m2, lin.b_lin_n_m_s, lin.tau_t_s, lin.k_t_n_m_per_a);
+    let (j, b, tau, kt) = (
+        lin.inertia_kg_m2,
+        lin.b_lin_n_m_s,
+        lin.tau_t_s,
+        lin.k_t_n_m_per_a,
+    );
     // model.md §8: the exact Hurwitz boundary solved for kp.
     let kp_max = |kd: f64| (j + b * tau) * (b + kt * kd) / (j * tau * kt);
-    let gains: Vec<(f64, f64)> = [0.02, 0.05, 0.1, 0.2].iter().map(|&kd| (1.02 * kp_max(kd), kd)).collect();
+    let gains: Vec<(f64, f64)> = [0.02, 0.05, 0.1, 0.2]
+        .iter()
+        .map(|&kd| (1.02 * kp_max(kd), kd))
+        .collect();
     let points = exact_points(&rig, &gains, false);
     let measured: Vec<MeasuredPoint> = points
         .iter()
@@ -207,9 +274,15 @@ fn identify_and_the_full_fit_agree_just_past_the_hurwitz_boundary() {
     let start = rig.with(&names[0], quasi.tau_t_s.value).unwrap();
     let full = fit(&start, &names, &points, &FitOptions::default()).unwrap();
     let tau_full = full.parameters.0[0].value;
-    assert!((tau_full / tau - 1.0).abs() < 1e-6, "full fit τ_T {tau_full} vs {tau}");
+    assert!(
+        (tau_full / tau - 1.0).abs() < 1e-6,
+        "full fit τ_T {tau_full} vs {tau}"
+    );
     let tau_quasi = quasi.tau_t_s.value;
-    assert!((tau_quasi / tau_full - 1.0).abs() < 0.01, "identify {tau_quasi} vs fit {tau_full}");
+    assert!(
+        (tau_quasi / tau_full - 1.0).abs() < 0.01,
+        "identify {tau_quasi} vs fit {tau_full}"
+    );
     // Started far off (τ_T = 0.2 s) the fit can end in a secondary minimum
     // of the narrow λ–c valley (seen when written: τ_T = 0.1364 s, χ² = 230
     // for 2 degrees of freedom at σ = 1e-6 relative); it must then say so.
@@ -219,4 +292,3 @@ fn identify_and_the_full_fit_agree_just_past_the_hurwitz_boundary() {
     let warned = from_far.warnings.iter().any(|w| w.contains("χ²/dof"));
     assert!(recovered || warned, "{:?}", from_far.warnings);
 }
-

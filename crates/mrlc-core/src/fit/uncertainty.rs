@@ -15,7 +15,9 @@ pub(crate) fn singular_values(j: &DMatrix<f64>) -> (Vec<f64>, DVector<f64>) {
     order.sort_by(|&a, &b| svd.singular_values[b].total_cmp(&svd.singular_values[a]));
     let values = order.iter().map(|&k| svd.singular_values[k]).collect();
     let v_t = svd.v_t.expect("asked for V");
-    let weakest = v_t.row(*order.last().expect("at least one key")).transpose();
+    let weakest = v_t
+        .row(*order.last().expect("at least one key"))
+        .transpose();
     (values, weakest)
 }
 
@@ -41,7 +43,8 @@ pub(crate) fn check_identifiable(
     let (values, weakest) = singular_values(j);
     let largest = values[0];
     let smallest = *values.last().expect("at least one key");
-    if !(smallest > options.rank_tolerance * largest) {
+    let full_rank = smallest > options.rank_tolerance * largest; // false for NaN
+    if !full_rank {
         let involved: Vec<String> = keys
             .iter()
             .zip(weakest.iter())

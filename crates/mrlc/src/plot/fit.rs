@@ -35,20 +35,38 @@ pub fn fit_figure(points: &[PointResult], curves: &[FittedCurve]) -> Stacked {
         frequency = frequency.with(Series::new(&label, f, SeriesStyle::Line, color));
         amplitude = amplitude.with(Series::new(&label, a, SeriesStyle::Line, color));
     }
-    let measured_f = points.iter().map(|p| (p.kp_a_per_rad, p.frequency_hz)).collect();
+    let measured_f = points
+        .iter()
+        .map(|p| (p.kp_a_per_rad, p.frequency_hz))
+        .collect();
     let fitted_f = points
         .iter()
         .map(|p| (p.kp_a_per_rad, p.fitted_frequency_hz))
         .collect();
     frequency = frequency
-        .with(Series::new("measured", measured_f, SeriesStyle::Crosses(9), 1))
-        .with(Series::new("fitted orbit at the measured gains", fitted_f, SeriesStyle::Rings(6), 0));
+        .with(Series::new(
+            "measured",
+            measured_f,
+            SeriesStyle::Crosses(9),
+            1,
+        ))
+        .with(Series::new(
+            "fitted orbit at the measured gains",
+            fitted_f,
+            SeriesStyle::Rings(6),
+            0,
+        ));
     let measured_a: Vec<(f64, f64)> = points
         .iter()
         .filter_map(|p| Some((p.kp_a_per_rad, p.amplitude_rad?)))
         .collect();
     if !measured_a.is_empty() {
-        amplitude = amplitude.with(Series::new("measured", measured_a, SeriesStyle::Crosses(9), 1));
+        amplitude = amplitude.with(Series::new(
+            "measured",
+            measured_a,
+            SeriesStyle::Crosses(9),
+            1,
+        ));
     }
     let fitted_a = points
         .iter()
@@ -80,8 +98,18 @@ pub fn compare_figure(c: &CycleComparison, title: &str) -> Stacked {
         "phase of the measured cycle",
         "position θ (rad)",
     )
-    .with(Series::new("measured (centre line removed)", series(&|s| s.measured_position_rad), SeriesStyle::ThinLine, 0))
-    .with(Series::new("exact orbit, phase-aligned", series(&|s| s.model_position_rad), SeriesStyle::DashedLine, 1));
+    .with(Series::new(
+        "measured (centre line removed)",
+        series(&|s| s.measured_position_rad),
+        SeriesStyle::ThinLine,
+        0,
+    ))
+    .with(Series::new(
+        "exact orbit, phase-aligned",
+        series(&|s| s.model_position_rad),
+        SeriesStyle::DashedLine,
+        1,
+    ));
     let velocity = Chart::new(
         format!(
             "velocity (RMS difference {:.3e} rad/s; measured: line fit over ±{:.1} ms)",
@@ -91,8 +119,18 @@ pub fn compare_figure(c: &CycleComparison, title: &str) -> Stacked {
         "phase of the measured cycle",
         "velocity dθ/dt (rad/s)",
     )
-    .with(Series::new("measured", series(&|s| s.measured_velocity_rad_s), SeriesStyle::ThinLine, 0))
-    .with(Series::new("exact orbit", series(&|s| s.model_velocity_rad_s), SeriesStyle::DashedLine, 1));
+    .with(Series::new(
+        "measured",
+        series(&|s| s.measured_velocity_rad_s),
+        SeriesStyle::ThinLine,
+        0,
+    ))
+    .with(Series::new(
+        "exact orbit",
+        series(&|s| s.model_velocity_rad_s),
+        SeriesStyle::DashedLine,
+        1,
+    ));
     Stacked {
         charts: vec![position, velocity],
         side_by_side: false,

@@ -50,7 +50,11 @@ pub fn read_points(path: &Path) -> Result<Vec<FitPoint>> {
             )
         })?;
         if row.amplitude_std_rad.is_some() && row.amplitude_rad.is_none() {
-            bail!("{} row {}: amplitude_std_rad without amplitude_rad", path.display(), k + 1);
+            bail!(
+                "{} row {}: amplitude_std_rad without amplitude_rad",
+                path.display(),
+                k + 1
+            );
         }
         points.push(FitPoint {
             label: format!("{} row {}", path.display(), k + 1),
@@ -63,7 +67,10 @@ pub fn read_points(path: &Path) -> Result<Vec<FitPoint>> {
         });
     }
     if points.is_empty() {
-        bail!("{}: no points (a header row and at least one row)", path.display());
+        bail!(
+            "{}: no points (a header row and at least one row)",
+            path.display()
+        );
     }
     Ok(points)
 }
@@ -79,7 +86,11 @@ pub fn parse_log_spec(text: &str) -> Result<(f64, f64, PathBuf)> {
             .parse::<f64>()
             .with_context(|| format!("--log {text}: {name} `{}` is not a number", v.trim()))
     };
-    Ok((number("KP", kp)?, number("KD", kd)?, PathBuf::from(file.trim())))
+    Ok((
+        number("KP", kp)?,
+        number("KD", kd)?,
+        PathBuf::from(file.trim()),
+    ))
 }
 
 /// A log's samples (time s, position rad) in the default layout of

@@ -10,7 +10,9 @@ pub use data::measure_log;
 use crate::args::{parse_numbers, ModelArgs};
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use mrlc_core::fit::{fit, plan, Candidate, Fit, FitOptions, FitPoint, PlanOptions, PlannedExperiment};
+use mrlc_core::fit::{
+    fit, plan, Candidate, Fit, FitOptions, FitPoint, PlanOptions, PlannedExperiment,
+};
 use mrlc_core::preset::Key;
 use mrlc_core::Preset;
 use std::path::PathBuf;
@@ -67,7 +69,11 @@ pub struct FitArgs {
 /// The free keys of `--free`.
 fn free_keys(text: &str) -> Result<Vec<Key>> {
     text.split(',')
-        .map(|k| k.trim().parse::<Key>().with_context(|| format!("--free {text}")))
+        .map(|k| {
+            k.trim()
+                .parse::<Key>()
+                .with_context(|| format!("--free {text}"))
+        })
         .collect()
 }
 
@@ -125,7 +131,9 @@ fn compute(args: &FitArgs) -> Result<Outcome> {
     let keys = free_keys(&args.free)?;
     let points = collect_points(args)?;
     if points.is_empty() && !args.plan {
-        bail!("no measured points: give --paper, --points FILE or --log KP,KD,FILE (or --plan alone)");
+        bail!(
+            "no measured points: give --paper, --points FILE or --log KP,KD,FILE (or --plan alone)"
+        );
     }
     let options = options(args);
     let start = Instant::now();

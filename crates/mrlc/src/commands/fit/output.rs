@@ -78,11 +78,24 @@ fn print_fit(fit: &Fit) -> Result<()> {
         fit.covariance_scale,
         fit.interval_quantile
     )?;
-    outln!("{:<28} {:>14} {:>12} {:>29} {:>12}  unit", "key", "value", "std", "95 % interval", "initial")?;
+    outln!(
+        "{:<28} {:>14} {:>12} {:>29} {:>12}  unit",
+        "key",
+        "value",
+        "std",
+        "95 % interval",
+        "initial"
+    )?;
     for p in &fit.parameters.0 {
         outln!(
             "{:<28} {:>14.6e} {:>12.4e} {:>14.6e}..{:<14.6e} {:>12.4e}  {}",
-            p.key, p.value, p.std, p.ci95[0], p.ci95[1], p.initial, p.unit
+            p.key,
+            p.value,
+            p.std,
+            p.ci95[0],
+            p.ci95[1],
+            p.initial,
+            p.unit
         )?;
     }
     for (a, row) in fit.correlations.iter().enumerate() {
@@ -91,8 +104,15 @@ fn print_fit(fit: &Fit) -> Result<()> {
             outln!("correlation        {ka} · {kb}: {r:+.4}")?;
         }
     }
-    let sv: Vec<String> = fit.singular_values.iter().map(|s| format!("{s:.4e}")).collect();
-    outln!("singular values    {} (weighted Jacobian in ln-values)", sv.join(", "))?;
+    let sv: Vec<String> = fit
+        .singular_values
+        .iter()
+        .map(|s| format!("{s:.4e}"))
+        .collect();
+    outln!(
+        "singular values    {} (weighted Jacobian in ln-values)",
+        sv.join(", ")
+    )?;
     outln!("    kp         kd   f meas Hz     ± Hz    f fit Hz  resid/σ   A meas rad  A fit rad  stable  point")?;
     for p in &fit.points {
         outln!(
@@ -199,7 +219,10 @@ fn calibrated_toml(args: &FitArgs, o: &Outcome, fit: &Fit) -> Result<String> {
     let notes = annotated_values(&o.base_text);
     let leaf = |p: &Preset, key: &str| -> Option<String> {
         let text = p.to_toml_string();
-        annotated_values(&text).into_iter().find(|a| a.key == key).map(|a| a.value)
+        annotated_values(&text)
+            .into_iter()
+            .find(|a| a.key == key)
+            .map(|a| a.value)
     };
     let mut out = header(args, o, fit);
     let mut section = String::new();
@@ -208,7 +231,10 @@ fn calibrated_toml(args: &FitArgs, o: &Outcome, fit: &Fit) -> Result<String> {
         if let Some(name) = trimmed.strip_prefix('[').and_then(|l| l.strip_suffix(']')) {
             section = name.to_string();
         }
-        let Some((name, _)) = trimmed.split_once('=').filter(|_| !trimmed.starts_with('[')) else {
+        let Some((name, _)) = trimmed
+            .split_once('=')
+            .filter(|_| !trimmed.starts_with('['))
+        else {
             out.push_str(line);
             out.push('\n');
             continue;
@@ -216,11 +242,17 @@ fn calibrated_toml(args: &FitArgs, o: &Outcome, fit: &Fit) -> Result<String> {
         let key = format!("{section}.{}", name.trim());
         let (now, before) = (leaf(&fit.preset, &key), leaf(&o.base, &key));
         let note = if now != before {
-            format!("fitted by mrlc fit (was {})", before.unwrap_or_else(|| "absent".into()))
+            format!(
+                "fitted by mrlc fit (was {})",
+                before.unwrap_or_else(|| "absent".into())
+            )
         } else if before != leaf(&original, &key) {
             "--set".to_string()
         } else {
-            notes.iter().find(|a| a.key == key).map_or(String::new(), |a| a.note.clone())
+            notes
+                .iter()
+                .find(|a| a.key == key)
+                .map_or(String::new(), |a| a.note.clone())
         };
         match note.is_empty() {
             true => out.push_str(&format!("{line}\n")),
@@ -260,7 +292,8 @@ fn header(args: &FitArgs, o: &Outcome, fit: &Fit) -> String {
             p.kd_a_s_per_rad,
             p.frequency_hz,
             p.frequency_std_hz,
-            p.amplitude_rad.map_or(String::new(), |a| format!(", amplitude {a:.6} rad"))
+            p.amplitude_rad
+                .map_or(String::new(), |a| format!(", amplitude {a:.6} rad"))
         );
     }
     let _ = o;
@@ -273,7 +306,11 @@ fn header(args: &FitArgs, o: &Outcome, fit: &Fit) -> String {
 pub fn write_out(dir: &Path, args: &FitArgs, o: &Outcome) -> Result<()> {
     let json = serde_json::to_string_pretty(&report(args, o))?;
     let fitted = match &o.fit {
-        Some(fit) => Some((calibrated_toml(args, o, fit)?, fit_figure(&fit.points, &curves(fit)), fit)),
+        Some(fit) => Some((
+            calibrated_toml(args, o, fit)?,
+            fit_figure(&fit.points, &curves(fit)),
+            fit,
+        )),
         None => None,
     };
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;

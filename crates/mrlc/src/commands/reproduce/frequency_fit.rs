@@ -16,7 +16,9 @@ use std::fmt::Write as _;
 const FREE: [&str; 2] = ["magnetic.lambda_per_s", "magnetic.c_per_m_s"];
 
 fn keys() -> Vec<Key> {
-    FREE.iter().map(|k| k.parse().expect("a key of the vocabulary")).collect()
+    FREE.iter()
+        .map(|k| k.parse().expect("a key of the vocabulary"))
+        .collect()
 }
 
 /// k_T (N·m/A) of a preset's linearisation.
@@ -69,8 +71,12 @@ fn fig13_paragraph(ctx: &Context, fitted: &Fit) -> Result<String> {
     let _ = writeln!(
         md,
         "| τ_T = 1/λ | {:.4} s (95 %: {:.4}–{:.4}) | {:.5} s (95 %: {:.5}–{:.5}) |",
-        id.tau_t_s.value, id.tau_t_s.low, id.tau_t_s.high,
-        tau(lambda.value), tau(lambda.ci95[1]), tau(lambda.ci95[0]),
+        id.tau_t_s.value,
+        id.tau_t_s.low,
+        id.tau_t_s.high,
+        tau(lambda.value),
+        tau(lambda.ci95[1]),
+        tau(lambda.ci95[0]),
     );
     let _ = writeln!(
         md,
@@ -103,7 +109,10 @@ fn self_check(ctx: &Context, fitted: &Fit, f1: Option<f64>, f2: Option<f64>) -> 
     let (Some(f1), Some(f2)) = (f1, f2) else {
         return Ok(String::new());
     };
-    let points = [FitPoint::frequency(1.0, 0.0, f1), FitPoint::frequency(2.0, 0.0, f2)];
+    let points = [
+        FitPoint::frequency(1.0, 0.0, f1),
+        FitPoint::frequency(2.0, 0.0, f2),
+    ];
     let truth = &ctx.preset.magnetic;
     let own = fit(&fitted.preset, &keys(), &points, &FitOptions::default());
     let mut md = String::from("\n**Which to believe.** ");
@@ -123,7 +132,10 @@ fn self_check(ctx: &Context, fitted: &Fit, f1: Option<f64>, f2: Option<f64>) -> 
             );
         }
         Err(e) => {
-            let _ = write!(md, "The full-model fit on this model's own simulated cycles failed ({e}). ");
+            let _ = write!(
+                md,
+                "The full-model fit on this model's own simulated cycles failed ({e}). "
+            );
         }
     }
     Ok(md)
