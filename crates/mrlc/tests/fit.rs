@@ -231,7 +231,7 @@ fn the_plan_runs_without_data_and_names_candidates_without_a_cycle() {
 }
 
 #[test]
-fn bad_input_is_refused_by_name_and_nothing_is_written() {
+fn bad_keys_and_flags_are_refused_by_name_and_nothing_is_written() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     let lambda_c = "magnetic.lambda_per_s,magnetic.c_per_m_s";
@@ -260,6 +260,18 @@ fn bad_input_is_refused_by_name_and_nothing_is_written() {
         &mrlc(d, &["fit", "--log", "1,0,missing.csv", "--free", lambda_c]),
         "missing.csv",
     );
+    refused(&mrlc(d, &["fit", "--free", lambda_c]), "no measured points");
+    assert!(
+        !d.join("no").exists(),
+        "a refused fit wrote its --out folder"
+    );
+}
+
+#[test]
+fn logs_and_points_without_a_cycle_are_refused_and_nothing_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let lambda_c = "magnetic.lambda_per_s,magnetic.c_per_m_s";
     // kp = 0.1 settles on the paper preset (Fig. 10): its log has no cycle.
     json(&mrlc(
         d,
@@ -311,7 +323,6 @@ fn bad_input_is_refused_by_name_and_nothing_is_written() {
         &mrlc(d, &["fit", "--points", "bad.csv", "--free", lambda_c]),
         "bad.csv",
     );
-    refused(&mrlc(d, &["fit", "--free", lambda_c]), "no measured points");
     refused(
         &mrlc(d, &["compare", "rest.csv", "--kp", "0.1", "--kd", "0"]),
         "rest.csv",

@@ -20,7 +20,7 @@
 //! is v·σ_u (first order) and its 95 % interval exp(u ± q·σ_u), so intervals
 //! stay positive.
 //!
-//! ```no_run
+//! ```
 //! use mrlc_core::fit::{fit, FitOptions, FitPoint};
 //! use mrlc_core::preset::{Key, Preset};
 //!

@@ -29,11 +29,17 @@ pub fn fit_figure(points: &[PointResult], curves: &[FittedCurve]) -> Stacked {
     );
     for (k, c) in curves.iter().enumerate() {
         let label = format!("fitted model, kd = {}", c.kd_a_s_per_rad);
+        // Colours 2–5 (0 and 1 mark the points); dashed after the fourth.
         let color = 2 + k % 4;
+        let style = if k < 4 {
+            SeriesStyle::Line
+        } else {
+            SeriesStyle::DashedLine
+        };
         let f = c.points.iter().map(|p| (p.0, p.1)).collect();
         let a = c.points.iter().map(|p| (p.0, p.2)).collect();
-        frequency = frequency.with(Series::new(&label, f, SeriesStyle::Line, color));
-        amplitude = amplitude.with(Series::new(&label, a, SeriesStyle::Line, color));
+        frequency = frequency.with(Series::new(&label, f, style, color));
+        amplitude = amplitude.with(Series::new(&label, a, style, color));
     }
     let measured_f = points
         .iter()

@@ -224,7 +224,7 @@ fn calibrated_toml(args: &FitArgs, o: &Outcome, fit: &Fit) -> Result<String> {
             .find(|a| a.key == key)
             .map(|a| a.value)
     };
-    let mut out = header(args, o, fit);
+    let mut out = header(args, fit);
     let mut section = String::new();
     for line in fit.preset.to_toml_string().lines() {
         let trimmed = line.trim();
@@ -263,7 +263,7 @@ fn calibrated_toml(args: &FitArgs, o: &Outcome, fit: &Fit) -> Result<String> {
     Ok(out)
 }
 
-fn header(args: &FitArgs, o: &Outcome, fit: &Fit) -> String {
+fn header(args: &FitArgs, fit: &Fit) -> String {
     let mut h = format!(
         "# Calibrated by `mrlc fit` from preset {}{}: exact periodic orbits fitted to {} measured cycles\n",
         preset_name(args),
@@ -296,7 +296,6 @@ fn header(args: &FitArgs, o: &Outcome, fit: &Fit) -> String {
                 .map_or(String::new(), |a| format!(", amplitude {a:.6} rad"))
         );
     }
-    let _ = o;
     h.push('\n');
     h
 }
