@@ -28,7 +28,8 @@
 //! | numerics | [`ode`] (Dormand–Prince 5(4), RK4), [`roots`], [`quadrature`] |
 //! | simulation | [`simulate`], [`classify`], [`sweep`] (maps over two quantities) |
 //! | analysis | [`analysis`] (linear model, describing functions, harmonic balance, conditions, simulated boundary), [`orbit`] (shooting, Floquet multipliers, continuation) |
-//! | measured data | [`measure`] (cycles in encoder logs, identification of τ_T and k_T/J), [`fit`] (the full model's exact orbits fitted to measured cycles, experiment planning, log-to-orbit comparison) |
+//! | identification | [`fit`] (the full model's exact orbits fitted to measured cycles, experiment planning, a log against the orbit) |
+//! | measured data | [`measure`] (cycles in encoder logs, identification of τ_T and k_T/J) |
 
 pub mod actuator;
 pub mod analysis;
