@@ -44,6 +44,10 @@ pub enum Command {
     Identify(crate::commands::identify::IdentifyArgs),
     /// Serve the interactive explorer page and its JSON API on http://127.0.0.1:8050/.
     Serve(crate::commands::serve::ServeArgs),
+    /// Fit preset values so that the model's exact orbits match measured cycles (full model; --plan: which gains to measure next).
+    Fit(crate::commands::fit::FitArgs),
+    /// A measured cycle against the model's exact orbit, phase-aligned: RMS, frequency and amplitude differences, figure.
+    Compare(crate::commands::compare::CompareArgs),
     /// Show the built-in presets.
     #[command(subcommand)]
     Preset(crate::commands::preset::PresetCommand),
