@@ -8,10 +8,14 @@ pub mod cycle_roll_off;
 pub mod describing;
 pub mod harmonic_balance;
 pub mod linear;
+pub mod margins;
+pub mod nyquist;
 pub mod paper_eqs;
+pub mod robust;
 pub mod roll_off;
 pub mod sampled;
 pub mod simulated_boundary;
+pub mod solve;
 
 pub use bounds::{
     cycle_free, kd_max, kd_min, kp_max, simulated_kd_min, simulated_kp_max, BoundError, CycleFree,
@@ -21,7 +25,13 @@ pub use harmonic_balance::{
     predict, Prediction, PredictionError, PredictionOptions, RollOffModel, Validity,
 };
 pub use linear::{Damping, LinearModel, LinearModelError};
+pub use margins::{margins, DominantPole, LoopTransfer, Margins, MarginsError};
+pub use nyquist::{nyquist, NyquistDiagram, NyquistError, NyquistOptions};
+pub use robust::{
+    robust_bounds, RobustBounds, RobustError, RobustOptions, UncertainRange, WorstCase,
+};
 pub use sampled::{KdRange, SampledLinearLoop};
 pub use simulated_boundary::{
     BoundaryOptions, BoundaryOutcome, BoundaryStatus, Probe, SearchedGain, SimulatedBoundary,
 };
+pub use solve::{confirm, solve, Side, SolveError, SolveOptions, Solved};

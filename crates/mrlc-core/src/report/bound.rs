@@ -1,12 +1,23 @@
 //! The bound report: the gain bound for no limit cycle by every method
 //! (eq. 29 as printed, the exact boundary with each damping, and bisection
 //! with the full model), side by side (model.md §8, §11, E7).
+//!
+//! With both gains given it is the report of an operating point: kd_min at
+//! its kp and kp_max at its kd, the margins of the linearised loop
+//! ([`crate::analysis::margins`]) and which side of every boundary the point
+//! is on. A request may also solve for the boundary value of any key
+//! ([`crate::analysis::solve`]) and bound everything over a box of uncertain
+//! values ([`crate::analysis::robust`]).
 
 use super::{Provenance, ReportError};
+use crate::analysis::robust::{robust_bounds, RobustBounds, RobustOptions, UncertainRange};
+use crate::analysis::solve::{confirm, solve, SolveOptions, Solved};
 use crate::analysis::{
-    cycle_free, kd_min, kp_max, simulated_kd_min, simulated_kp_max, BoundaryOptions, CycleFree,
-    Damping, Method, SimulatedBoundary,
+    cycle_free, kd_max, kd_min, kp_max, margins, simulated_kd_min, simulated_kp_max,
+    BoundaryOptions, CycleFree, Damping, Margins, Method, SimulatedBoundary,
 };
+use crate::preset::Key;
+use crate::sweep::PointOptions;
 use crate::{Model, Preset};
 use serde::Serialize;
 
@@ -28,6 +39,19 @@ pub struct BoundRequest {
     pub kd_a_s_per_rad: Option<f64>,
     /// Find the boundary by simulation too, with these options.
     pub simulated: Option<BoundaryOptions>,
+    /// The linear damping of the margins, the solved value and the robust
+    /// bounds (the gain bounds are reported with both). Default: fluid.
+    pub damping: Damping,
+    /// Solve for the boundary value of this key at the gains.
+    pub solve: Option<Key>,
+    /// Confirm the solved value by simulating either side with these
+    /// options (`None`: exact only). Default: [`PointOptions::default`].
+    pub confirm: Option<PointOptions>,
+    /// The relative distance of the confirming runs from the solved value.
+    /// Default 0.1.
+    pub confirm_distance: f64,
+    /// Bound everything over this box of uncertain values (empty: none).
+    pub ranges: Vec<UncertainRange>,
 }
 
 impl Default for BoundRequest {
@@ -37,8 +61,53 @@ impl Default for BoundRequest {
             kp_a_per_rad: None,
             kd_a_s_per_rad: None,
             simulated: Some(BoundaryOptions::default()),
+            damping: Damping::Fluid,
+            solve: None,
+            confirm: Some(PointOptions::default()),
+            confirm_distance: 0.1,
+            ranges: Vec::new(),
         }
     }
+}
+
+/// Which side of one boundary the operating point is on.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BoundarySide {
+    /// `kd_min`, `kp_max` or `kd_max` (a sampled loop's upper kd edge).
+    pub boundary: &'static str,
+    /// The method's key in [`Methods`] (`exact_fluid_damping`, ...).
+    pub method: &'static str,
+    /// The boundary, A·s/rad (kd_min and kd_max rows).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub kd_a_s_per_rad: Option<f64>,
+    /// The boundary, A/rad (kp_max rows).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub kp_a_per_rad: Option<f64>,
+    /// `cycle_free` or `cycle`: the side the operating point is on.
+    pub side: &'static str,
+    /// How far inside the cycle-free side (> 0) or outside (< 0), relative
+    /// to the boundary: kd/kd_min − 1, 1 − kp/kp_max, 1 − kd/kd_max.
+    pub relative_margin: f64,
+}
+
+/// The report of an operating point (both gains given).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct OperatingPoint {
+    /// kp_max at this kd, exact (the damping of `margins`), A/rad.
+    pub kp_max_a_per_rad: f64,
+    /// kd_min at this kp, exact, A·s/rad.
+    pub kd_min_a_s_per_rad: f64,
+    /// The sampled loop's upper kd edge at this kp, A·s/rad (absent:
+    /// continuous, none).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub kd_max_a_s_per_rad: Option<f64>,
+    /// The point is on the cycle-free side of every exact boundary (and of
+    /// the simulated ones, when simulated).
+    pub cycle_free: bool,
+    /// The margins of the linearised loop.
+    pub margins: Margins,
+    /// Which side of every boundary the point is on.
+    pub sides: Vec<BoundarySide>,
 }
 
 /// One bound by every method.
@@ -94,6 +163,15 @@ pub struct BoundReport {
     /// (within 5 %).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub e7: Vec<E7Row>,
+    /// The operating point's margins and sides (both gains given).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub operating_point: Option<OperatingPoint>,
+    /// The solved key's boundary value.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub solved: Option<Solved>,
+    /// The worst cases over the box of uncertain values.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub robust: Option<RobustBounds>,
 }
 
 /// Bounds the gains of `preset` as `request` asks.
@@ -114,8 +192,22 @@ pub fn bound_report(
         kd_min: None,
         kp_max: None,
         e7: Vec::new(),
+        operating_point: None,
+        solved: None,
+        robust: None,
     };
     match (request.kp_a_per_rad, request.kd_a_s_per_rad) {
+        (Some(kp), Some(kd)) => {
+            let model = preset.model()?.with_gains(kp, kd)?;
+            report.kp_a_per_rad = Some(kp);
+            report.kd_a_s_per_rad = Some(kd);
+            let at_kp = kd_min_methods(&model, simulated)?;
+            let at_kd = kp_max_methods(&model, simulated)?;
+            report.operating_point =
+                Some(operating_point(&model, request.damping, &at_kp, &at_kd)?);
+            report.kd_min = Some(at_kp);
+            report.kp_max = Some(at_kd);
+        }
         (None, Some(kd)) => {
             let model = preset.model()?.with_gains(0.0, kd)?;
             report.kd_a_s_per_rad = Some(kd);
@@ -132,7 +224,131 @@ pub fn bound_report(
             report.kd_min = Some(methods);
         }
     }
+    let at_gains = preset.with_gains(
+        request
+            .kp_a_per_rad
+            .unwrap_or(preset.controller.kp_a_per_rad),
+        request
+            .kd_a_s_per_rad
+            .unwrap_or(preset.controller.kd_a_s_per_rad),
+    )?;
+    if let Some(key) = &request.solve {
+        report.solved = Some(solve_report(&at_gains, key, request)?);
+    }
+    if !request.ranges.is_empty() {
+        let mut options = RobustOptions::default();
+        options.damping = request.damping;
+        report.robust = Some(robust_bounds(
+            &at_gains,
+            &request.ranges,
+            request.solve.as_ref(),
+            &options,
+        )?);
+    }
     Ok(report)
+}
+
+/// The solved boundary of `key`, confirmed by simulation if asked.
+fn solve_report(preset: &Preset, key: &Key, request: &BoundRequest) -> Result<Solved, ReportError> {
+    let mut options = SolveOptions::default();
+    options.damping = request.damping;
+    let mut solved = solve(preset, key, &options)?;
+    if let Some(point) = &request.confirm {
+        solved.confirmation = Some(confirm(
+            preset,
+            key,
+            &solved,
+            request.confirm_distance,
+            point,
+        ));
+    }
+    Ok(solved)
+}
+
+/// The margins of `model` and its side of every boundary in `at_kp`
+/// (kd_min) and `at_kd` (kp_max).
+fn operating_point(
+    model: &Model,
+    damping: Damping,
+    at_kp: &Methods,
+    at_kd: &Methods,
+) -> Result<OperatingPoint, ReportError> {
+    let (kp, kd) = (model.kp_a_per_rad(), model.kd_a_s_per_rad());
+    let margins = margins(model, damping)?;
+    let exact = Method::Exact(damping);
+    let kd_min_exact = kd_min(model, exact)?;
+    let kp_max_exact = kp_max(model, exact)?;
+    let kd_max_exact = Some(kd_max(model, damping)?).filter(|v| v.is_finite());
+    let mut sides = Vec::new();
+    for (method, kd_bound, kp_bound) in method_rows(at_kp, at_kd) {
+        if let Some(v) = kd_bound {
+            sides.push(side("kd_min", method, Some(v), None, kd / v - 1.0));
+        }
+        if let Some(v) = kp_bound {
+            sides.push(side("kp_max", method, None, Some(v), 1.0 - kp / v));
+        }
+    }
+    if let Some(v) = kd_max_exact {
+        sides.push(side("kd_max", "exact", Some(v), None, 1.0 - kd / v));
+    }
+    let cycle_free = margins.stable
+        && sides
+            .iter()
+            .filter(|s| s.method != "paper_eq29" && s.method != "exact_paper_damping")
+            .all(|s| s.side == "cycle_free");
+    Ok(OperatingPoint {
+        kp_max_a_per_rad: kp_max_exact,
+        kd_min_a_s_per_rad: kd_min_exact,
+        kd_max_a_s_per_rad: kd_max_exact,
+        cycle_free,
+        margins,
+        sides,
+    })
+}
+
+/// (method, kd_min, kp_max) of each method of the two bounds.
+fn method_rows(at_kp: &Methods, at_kd: &Methods) -> Vec<(&'static str, Option<f64>, Option<f64>)> {
+    let simulated = |m: &Methods| m.simulated.as_ref().and_then(|s| s.gain());
+    vec![
+        ("paper_eq29", Some(at_kp.paper_eq29), Some(at_kd.paper_eq29)),
+        (
+            "exact_paper_damping",
+            Some(at_kp.exact_paper_damping),
+            Some(at_kd.exact_paper_damping),
+        ),
+        (
+            "exact_fluid_damping",
+            Some(at_kp.exact_fluid_damping),
+            Some(at_kd.exact_fluid_damping),
+        ),
+        ("simulated", simulated(at_kp), simulated(at_kd)),
+        (
+            "cycle_free",
+            Some(at_kp.cycle_free.value),
+            Some(at_kd.cycle_free.value),
+        ),
+    ]
+}
+
+fn side(
+    boundary: &'static str,
+    method: &'static str,
+    kd: Option<f64>,
+    kp: Option<f64>,
+    relative_margin: f64,
+) -> BoundarySide {
+    BoundarySide {
+        boundary,
+        method,
+        kd_a_s_per_rad: kd,
+        kp_a_per_rad: kp,
+        side: if relative_margin > 0.0 {
+            "cycle_free"
+        } else {
+            "cycle"
+        },
+        relative_margin,
+    }
 }
 
 /// kp_max at the model's kd by every method; simulated only with options.

@@ -8,12 +8,16 @@ pub mod orbit;
 pub mod prediction;
 pub mod simulation;
 
-pub use bound::{bound_report, BoundReport, BoundRequest, E7Row, Methods};
+pub use bound::{
+    bound_report, BoundReport, BoundRequest, BoundarySide, E7Row, Methods, OperatingPoint,
+};
 pub use orbit::{orbit_report, OrbitReport};
 pub use prediction::{prediction_report, PredictionReport};
 pub use simulation::{simulation_summary, InitialState, SimulationSummary};
 
-use crate::analysis::{BoundError, LinearModelError, PredictionError};
+use crate::analysis::{
+    BoundError, LinearModelError, MarginsError, PredictionError, RobustError, SolveError,
+};
 use crate::orbit::OrbitError;
 use crate::preset::{Preset, PresetError};
 use crate::simulate::SimulationError;
@@ -65,6 +69,15 @@ pub enum ReportError {
     /// A simulation failed.
     #[error(transparent)]
     Simulation(#[from] SimulationError),
+    /// The margins at the operating point cannot be computed.
+    #[error(transparent)]
+    Margins(#[from] MarginsError),
+    /// The key cannot be solved for.
+    #[error(transparent)]
+    Solve(#[from] SolveError),
+    /// The robust bound was refused.
+    #[error(transparent)]
+    Robust(#[from] RobustError),
 }
 
 #[cfg(test)]

@@ -1,29 +1,32 @@
 //! `mrlc bound`: the gain bound for no limit cycle by every method
 //! (eq. 29 as printed, the exact Routh–Hurwitz boundary with each damping,
-//! and bisection with the full model), side by side (model.md §8, E7).
+//! and bisection with the full model), side by side (model.md §8, E7); with
+//! both gains the margins of that operating point; `--solve KEY` the
+//! boundary value of any key; `--range KEY=LO:HI` the worst case over a box
+//! (docs/analysis.md).
 
+use super::analysis_args::DampingArg;
 use crate::args::ModelArgs;
 use anyhow::Result;
 use clap::Args;
+use mrlc_core::analysis::robust::UncertainRange;
 use mrlc_core::analysis::{BoundaryOptions, SimulatedBoundary};
+use mrlc_core::preset::Key;
 use mrlc_core::report::{bound_report, BoundReport, BoundRequest, Methods};
 
 #[derive(Debug, Args)]
 pub struct BoundArgs {
     #[command(flatten)]
     pub model: ModelArgs,
-    /// kp, A/rad: report kd_min at this kp (default: the preset's kp).
-    #[arg(
-        long,
-        value_name = "A_PER_RAD",
-        allow_negative_numbers = true,
-        conflicts_with = "kd"
-    )]
+    /// kp, A/rad: report kd_min at this kp (default: the preset's kp); with
+    /// --kd too, the margins of the operating point (kp, kd).
+    #[arg(long, value_name = "A_PER_RAD", allow_negative_numbers = true)]
     pub kp: Option<f64>,
-    /// kd, A·s/rad: report kp_max at this kd instead.
+    /// kd, A·s/rad: report kp_max at this kd instead; with --kp, the margins.
     #[arg(long, value_name = "A_S_PER_RAD", allow_negative_numbers = true)]
     pub kd: Option<f64>,
-    /// Find the boundary by simulation too (the default).
+    /// Find the boundary by simulation too (the default for one gain; with
+    /// both gains only when asked, as it takes seconds).
     #[arg(long, overrides_with = "no_simulated")]
     pub simulated: bool,
     /// Skip the simulated boundary.
@@ -38,9 +41,32 @@ pub struct BoundArgs {
     /// Longest probe run, s.
     #[arg(long, default_value_t = 1600.0, value_name = "S")]
     pub max_t_end: f64,
+    /// Linear damping of the margins, the solved value and the robust bounds.
+    #[arg(long, value_enum, default_value = "fluid")]
+    pub damping: DampingArg,
+    /// Solve for the boundary value of this key at the gains (any numeric
+    /// key of `mrlc preset keys`, e.g. magnetic.time_constant_s), with the
+    /// side that is free of cycles, confirmed by simulating either side.
+    #[arg(long, value_name = "KEY", value_parser = parse_key)]
+    pub solve: Option<Key>,
+    /// Skip the simulations that confirm a solved value.
+    #[arg(long)]
+    pub no_confirm: bool,
+    /// An uncertain value KEY=LO:HI (repeatable, up to 4): report the worst
+    /// case of kd_min, kp_max, the margins (and the solved value) over the box.
+    #[arg(long = "range", value_name = "KEY=LO:HI", value_parser = parse_range)]
+    pub ranges: Vec<UncertainRange>,
     /// Print the report as JSON.
     #[arg(long)]
     pub json: bool,
+}
+
+fn parse_key(text: &str) -> Result<Key, mrlc_core::PresetError> {
+    text.parse()
+}
+
+fn parse_range(text: &str) -> Result<UncertainRange, mrlc_core::analysis::RobustError> {
+    text.parse()
 }
 
 pub fn run(args: &BoundArgs) -> Result<()> {
@@ -48,7 +74,19 @@ pub fn run(args: &BoundArgs) -> Result<()> {
     let mut request = BoundRequest::default();
     request.kp_a_per_rad = args.kp;
     request.kd_a_s_per_rad = args.kd;
-    request.simulated = (!args.no_simulated).then(|| boundary_options(args));
+    let both = args.kp.is_some() && args.kd.is_some();
+    let simulate = if both {
+        args.simulated
+    } else {
+        !args.no_simulated
+    };
+    request.simulated = simulate.then(|| boundary_options(args));
+    request.damping = args.damping.into();
+    request.solve = args.solve.clone();
+    if args.no_confirm {
+        request.confirm = None;
+    }
+    request.ranges = args.ranges.clone();
     let report = bound_report(args.model.provenance(&preset), &preset, &request)?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
@@ -127,6 +165,15 @@ fn print_report(r: &BoundReport) {
     if let (Some(kd), Some(m)) = (r.kd_a_s_per_rad, &r.kp_max) {
         println!("no limit cycle for kp ≤ kp_max at kd = {kd} A·s/rad");
         print_methods("kp_max", "A/rad", m);
+    }
+    if let Some(op) = &r.operating_point {
+        super::bound_print::operating_point(op);
+    }
+    if let Some(s) = &r.solved {
+        super::bound_print::solved(s);
+    }
+    if let Some(b) = &r.robust {
+        super::bound_print::robust(b);
     }
     if !r.e7.is_empty() {
         println!();

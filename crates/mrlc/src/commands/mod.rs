@@ -2,6 +2,7 @@
 
 pub mod analysis_args;
 pub mod bound;
+pub mod bound_print;
 pub mod continuation;
 pub mod describe;
 pub mod identify;

@@ -1,0 +1,240 @@
+//! The tables `mrlc bound` prints for an operating point, a solved value and
+//! a robust bound (the JSON is the library's record as it is).
+
+use mrlc_core::analysis::robust::{FoundBy, RobustBounds};
+use mrlc_core::analysis::solve::{Side, Solved};
+use mrlc_core::report::OperatingPoint;
+
+/// A number with `digits` significant digits, never "-0".
+pub fn sig(value: f64, digits: usize) -> String {
+    if !value.is_finite() {
+        return format!("{value}");
+    }
+    if value == 0.0 {
+        return "0".into();
+    }
+    let magnitude = value.abs().log10().floor() as i32;
+    let text = if !(-4..6).contains(&magnitude) {
+        format!("{:.*e}", digits.saturating_sub(1), value)
+    } else {
+        let decimals = (digits as i32 - 1 - magnitude).max(0) as usize;
+        format!("{value:.decimals$}")
+    };
+    // A value that rounds to zero prints as 0, not -0.000.
+    if text.starts_with('-') && text[1..].chars().all(|c| c == '0' || c == '.') {
+        text[1..].to_string()
+    } else {
+        text
+    }
+}
+
+fn or_none(value: Option<f64>, digits: usize, unit: &str, none: &str) -> String {
+    match value {
+        Some(v) => format!("{} {unit}", sig(v, digits)),
+        None => none.to_string(),
+    }
+}
+
+pub fn operating_point(op: &OperatingPoint) {
+    let m = &op.margins;
+    println!();
+    println!(
+        "operating point kp = {} A/rad, kd = {} A·s/rad ({} loop, damping {}: {})",
+        sig(m.kp_a_per_rad, 6),
+        sig(m.kd_a_s_per_rad, 6),
+        m.loop_kind,
+        m.damping.as_str(),
+        m.damping_meaning
+    );
+    println!(
+        "  linearised loop                      {}",
+        if m.stable { "stable" } else { "UNSTABLE" }
+    );
+    println!(
+        "  kd_min at this kp (exact)            {} A·s/rad",
+        sig(op.kd_min_a_s_per_rad, 6)
+    );
+    if let Some(v) = op.kd_max_a_s_per_rad {
+        println!(
+            "  kd_max at this kp (exact, sampled)   {} A·s/rad",
+            sig(v, 6)
+        );
+    }
+    println!(
+        "  kp_max at this kd (exact)            {} A/rad",
+        sig(op.kp_max_a_per_rad, 6)
+    );
+    let gm = match (m.gain_margin_factor, m.gain_margin_db) {
+        (Some(k), Some(db)) => format!("{} × the loop gain ({} dB)", sig(k, 5), sig(db, 4)),
+        _ => "infinite (no loop-gain factor reaches the boundary)".into(),
+    };
+    println!("  gain margin                          {gm}");
+    println!(
+        "  phase margin                         {}",
+        match (m.phase_margin_deg, m.gain_crossover_hz) {
+            (Some(pm), Some(f)) => format!("{} deg at {} Hz", sig(pm, 4), sig(f, 4)),
+            _ => "none (|L| never reaches 1)".into(),
+        }
+    );
+    println!(
+        "  delay margin                         {}",
+        or_none(m.delay_margin_s, 4, "s", "none (unstable, or no crossover)")
+    );
+    println!(
+        "  closed-loop bandwidth (−3 dB)        {}",
+        or_none(m.bandwidth_hz, 4, "Hz", "none found")
+    );
+    let p = &m.dominant_pole;
+    println!(
+        "  dominant poles                       {} ± {}j 1/s: damping ratio ζ = {}, natural frequency {} rad/s",
+        sig(p.real_per_s, 4),
+        sig(p.imag_rad_s, 4),
+        sig(p.damping_ratio, 4),
+        sig(p.natural_frequency_rad_s, 4)
+    );
+    println!("  sides of every boundary:");
+    for s in &op.sides {
+        let (value, unit) = match (s.kd_a_s_per_rad, s.kp_a_per_rad) {
+            (Some(v), _) => (v, "A·s/rad"),
+            (_, Some(v)) => (v, "A/rad"),
+            _ => continue,
+        };
+        println!(
+            "    {:<7} {:<20} {:>12} {unit:<8} {:<10} ({:+.1} %)",
+            s.boundary,
+            s.method,
+            sig(value, 6),
+            s.side,
+            100.0 * s.relative_margin
+        );
+    }
+    println!(
+        "  verdict: {}",
+        if op.cycle_free {
+            "cycle-free side of every exact boundary (the paper's eq. 29 and the paper-damping rows are shown for comparison only)"
+        } else {
+            "on the cycle side of at least one boundary: expect a limit cycle"
+        }
+    );
+}
+
+pub fn solved(s: &Solved) {
+    println!();
+    let side = match s.safe_side {
+        Side::Below => "≤",
+        Side::Above => "≥",
+    };
+    println!(
+        "solved for {}: cycle-free for {side} {} {} (exact boundary, damping {}); now {} {}, {}",
+        s.key,
+        sig(s.boundary_value, 6),
+        s.unit,
+        s.damping.as_str(),
+        sig(s.current_value, 6),
+        s.unit,
+        if s.current_is_safe {
+            "on the safe side"
+        } else {
+            "on the cycle side"
+        }
+    );
+    if s.crossings.len() > 1 {
+        let all: Vec<String> = s
+            .crossings
+            .iter()
+            .map(|c| format!("{} (safe {:?})", sig(c.value, 6), c.safe_side).to_lowercase())
+            .collect();
+        println!(
+            "  every boundary in {}..{}: {}",
+            sig(s.scan_low, 3),
+            sig(s.scan_high, 3),
+            all.join(", ")
+        );
+    }
+    match &s.confirmation {
+        None => println!("  not confirmed by simulation (--no-confirm)"),
+        Some(c) => {
+            println!(
+                "  simulated at {} (safe side): {}; at {} (other side): {}",
+                sig(c.safe_probe.value, 6),
+                c.safe_probe.class,
+                sig(c.cycle_probe.value, 6),
+                c.cycle_probe.class
+            );
+            println!(
+                "  {}: {}",
+                if c.confirmed {
+                    "confirmed"
+                } else {
+                    "NOT confirmed"
+                },
+                c.note
+            );
+        }
+    }
+}
+
+pub fn robust(b: &RobustBounds) {
+    println!();
+    let boxed: Vec<String> = b
+        .ranges
+        .iter()
+        .map(|r| {
+            format!(
+                "{} in [{}, {}] {}",
+                r.key,
+                sig(r.low, 6),
+                sig(r.high, 6),
+                r.unit
+            )
+        })
+        .collect();
+    println!(
+        "robust over {} ({} grid values per key, damping {})",
+        boxed.join(", "),
+        b.grid_points_per_key,
+        b.damping.as_str()
+    );
+    for w in &b.worst {
+        let at: Vec<String> =
+            w.at.iter()
+                .map(|kv| format!("{} = {}", kv.key, sig(kv.value, 6)))
+                .collect();
+        let how = match (w.corners_exact, w.found_by) {
+            (true, _) => "monotone on every grid line: the corners are exact",
+            (false, FoundBy::Corner) => "not monotone; worst at a corner after the interior search",
+            (false, FoundBy::Interior) => {
+                "not monotone; worst inside the box (grid + compass search)"
+            }
+        };
+        println!(
+            "  {:<28} worst {} (nominal {}) at {}  [{how}]",
+            w.quantity,
+            sig(w.worst, 5),
+            sig(w.nominal, 5),
+            at.join(", ")
+        );
+    }
+    println!(
+        "  {}",
+        if b.stable_over_box {
+            "the operating point is stable (linearised) at every point evaluated"
+        } else {
+            "the operating point is UNSTABLE at some points of the box (a delay margin of 0 means unstable there)"
+        }
+    );
+}
+
+#[cfg(test)]
+mod tests {
+    use super::sig;
+
+    #[test]
+    fn numbers_print_without_a_negative_zero() {
+        assert_eq!(sig(-0.0000001, 3), "-1.00e-7");
+        assert_eq!(sig(-0.0, 3), "0");
+        assert_eq!(sig(0.023845, 4), "0.02385");
+        assert_eq!(sig(-0.00004, 2), "-4.0e-5");
+        assert_eq!(sig(123.456, 4), "123.5");
+    }
+}
