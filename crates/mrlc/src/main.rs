@@ -5,6 +5,7 @@ mod args;
 mod commands;
 mod log;
 mod map;
+mod number;
 mod output;
 mod plot;
 mod table;

@@ -233,7 +233,10 @@ pub fn nyquist(model: &Model, options: &NyquistOptions) -> Result<NyquistDiagram
         kind,
     };
     let frequencies = frequencies_rad_s(&system, options.loop_points.clamp(16, 100_000));
-    let loop_points: Vec<LoopPoint> = frequencies
+    // A lightly damped loop sweeps its whole circle in a narrow band of ω:
+    // refine where neighbouring points are far apart on the plane.
+    let drawn = refine(&frequencies, |w| system.h(w), 8 * frequencies.len());
+    let loop_points: Vec<LoopPoint> = drawn
         .iter()
         .map(|&w| {
             let h = system.h(w);
@@ -250,7 +253,11 @@ pub fn nyquist(model: &Model, options: &NyquistOptions) -> Result<NyquistDiagram
         .map(|i| speed * (0.02 + 3.98 * i as f64 / (options.locus_points.max(16) - 1) as f64))
         .collect();
     let locus = crossovers.first().map_or_else(Vec::new, |&w| {
-        amplitudes
+        let on_plane = |a: f64| {
+            let n = system.describing(a, w);
+            Complex::new(if n > 0.0 { -1.0 / n } else { f64::NAN }, 0.0)
+        };
+        refine(&amplitudes, on_plane, 8 * amplitudes.len())
             .iter()
             .map(|&a| (a, system.describing(a, w)))
             .filter(|&(_, n)| n > 0.0)
@@ -276,6 +283,46 @@ pub fn nyquist(model: &Model, options: &NyquistOptions) -> Result<NyquistDiagram
         locus_frequency_hz: crossovers.first().map(|w| w / (2.0 * PI)),
         intersections,
     })
+}
+
+/// `xs` with midpoints inserted (in order) wherever the images of two
+/// neighbours under `f` are more than 1 % of the finite image's extent
+/// apart, until none is or `max_points` are reached. Non-finite images
+/// next to finite ones are refined too (the locus runs off to −∞).
+fn refine(xs: &[f64], f: impl Fn(f64) -> Complex<f64>, max_points: usize) -> Vec<f64> {
+    let mut points: Vec<(f64, Complex<f64>)> = xs.iter().map(|&x| (x, f(x))).collect();
+    let finite = |z: &Complex<f64>| z.re.is_finite() && z.im.is_finite();
+    let extent = points
+        .iter()
+        .filter(|p| finite(&p.1))
+        .map(|p| p.1.norm())
+        .fold(0.0, f64::max)
+        .max(f64::MIN_POSITIVE);
+    for _ in 0..12 {
+        let mut out = Vec::with_capacity(2 * points.len());
+        let mut added = false;
+        for pair in points.windows(2) {
+            out.push(pair[0]);
+            let (a, b) = (pair[0], pair[1]);
+            let far = match (finite(&a.1), finite(&b.1)) {
+                (true, true) => (a.1 - b.1).norm() > 0.01 * extent,
+                (false, false) => false,
+                _ => true,
+            };
+            if far && out.len() + points.len() < max_points && (b.0 - a.0).abs() > 1e-12 * b.0.abs()
+            {
+                let mid = 0.5 * (a.0 + b.0);
+                out.push((mid, f(mid)));
+                added = true;
+            }
+        }
+        out.extend(points.last().copied());
+        points = out;
+        if !added {
+            break;
+        }
+    }
+    points.into_iter().map(|p| p.0).collect()
 }
 
 /// Log-spaced ω over four decades either side of the loop's natural

@@ -5,28 +5,7 @@ use mrlc_core::analysis::robust::{FoundBy, RobustBounds};
 use mrlc_core::analysis::solve::{Side, Solved};
 use mrlc_core::report::OperatingPoint;
 
-/// A number with `digits` significant digits, never "-0".
-pub fn sig(value: f64, digits: usize) -> String {
-    if !value.is_finite() {
-        return format!("{value}");
-    }
-    if value == 0.0 {
-        return "0".into();
-    }
-    let magnitude = value.abs().log10().floor() as i32;
-    let text = if !(-4..6).contains(&magnitude) {
-        format!("{:.*e}", digits.saturating_sub(1), value)
-    } else {
-        let decimals = (digits as i32 - 1 - magnitude).max(0) as usize;
-        format!("{value:.decimals$}")
-    };
-    // A value that rounds to zero prints as 0, not -0.000.
-    if text.starts_with('-') && text[1..].chars().all(|c| c == '0' || c == '.') {
-        text[1..].to_string()
-    } else {
-        text
-    }
-}
+pub use crate::number::sig;
 
 fn or_none(value: Option<f64>, digits: usize, unit: &str, none: &str) -> String {
     match value {
@@ -223,18 +202,4 @@ pub fn robust(b: &RobustBounds) {
             "the operating point is UNSTABLE at some points of the box (a delay margin of 0 means unstable there)"
         }
     );
-}
-
-#[cfg(test)]
-mod tests {
-    use super::sig;
-
-    #[test]
-    fn numbers_print_without_a_negative_zero() {
-        assert_eq!(sig(-0.0000001, 3), "-1.00e-7");
-        assert_eq!(sig(-0.0, 3), "0");
-        assert_eq!(sig(0.023845, 4), "0.02385");
-        assert_eq!(sig(-0.00004, 2), "-4.0e-5");
-        assert_eq!(sig(123.456, 4), "123.5");
-    }
 }

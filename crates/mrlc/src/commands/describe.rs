@@ -1,7 +1,9 @@
 //! `mrlc describe`: describing functions N(A) of the roll-off at given
-//! amplitudes — the two closed forms of E4 (amplitude in units of δ, N per
-//! unit slope) against their numerical projections, and the clutch-law
-//! roll-off (amplitude in rad/s, N in N·m·s).
+//! amplitudes, all in units of the roll-off threshold δ — the two closed
+//! forms of E4 (N per unit slope) against their numerical projections, and
+//! the clutch-law roll-off (N in N·m·s, A also in rad/s). `--out DIR` writes
+//! the N(A) curves and the Nyquist/−1/N(A) diagram of the loop as CSV and
+//! figures.
 
 use crate::args::{parse_numbers, GainArgs, ModelArgs};
 use crate::output::outln;
@@ -12,9 +14,11 @@ use mrlc_core::analysis::describing::{
 };
 use mrlc_core::analysis::harmonic_balance::{predict, PredictionOptions};
 use mrlc_core::analysis::roll_off::{RollOff, RollOffShape};
+use mrlc_core::analysis::{nyquist, NyquistDiagram, NyquistOptions};
 use mrlc_core::validate::check;
 use mrlc_core::Model;
 use serde::Serialize;
+use std::path::{Path, PathBuf};
 
 #[derive(Debug, Args)]
 pub struct DescribeArgs {
@@ -22,7 +26,8 @@ pub struct DescribeArgs {
     pub model: ModelArgs,
     #[command(flatten)]
     pub gains: GainArgs,
-    /// Amplitudes, each in (0, 1e6]: A/δ for the closed forms, rad/s for the clutch roll-off.
+    /// Amplitudes in units of the roll-off threshold δ (A/δ, each in (0, 1e6]),
+    /// for every describing function; the clutch law's are also printed in rad/s.
     #[arg(
         long,
         default_value = "1.2,2,5",
@@ -38,6 +43,14 @@ pub struct DescribeArgs {
     /// Gauss–Legendre nodes per smooth piece (the value uses twice as many).
     #[arg(long, default_value_t = 12)]
     pub nodes: usize,
+    /// Write N(A) curves (describing_functions.csv and figure) and the
+    /// loop's Nyquist diagram with the −1/N(A) locus (nyquist.csv,
+    /// locus.csv, nyquist.json and figure) to DIR.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Resolution of the figures' PNG, dots per inch (96 = the default size).
+    #[arg(long, default_value_t = 96, value_parser = clap::value_parser!(u32).range(48..=600))]
+    pub dpi: u32,
     /// Print the report as JSON.
     #[arg(long)]
     pub json: bool,
@@ -63,6 +76,8 @@ pub struct ClosedFormRow {
 
 #[derive(Debug, Serialize)]
 pub struct RollOffRow {
+    /// A/δ.
+    pub amplitude_over_threshold: f64,
     pub amplitude_rad_s: f64,
     pub describing_n_m_s: f64,
     pub error_estimate_n_m_s: f64,
@@ -106,9 +121,11 @@ pub fn run(args: &DescribeArgs) -> Result<()> {
         switched_gain: sg,
         clutch_roll_off: amplitudes
             .iter()
-            .map(|&amp| {
+            .map(|&x| {
+                let amp = x * unit_rad_s(&roll_off);
                 let n = describing_function(&roll_off, amp, &options);
                 RollOffRow {
+                    amplitude_over_threshold: x,
                     amplitude_rad_s: amp,
                     describing_n_m_s: n.gain,
                     error_estimate_n_m_s: n.error_estimate,
@@ -123,7 +140,134 @@ pub fn run(args: &DescribeArgs) -> Result<()> {
     } else {
         print_report(&report)?;
     }
+    if let Some(dir) = &args.out {
+        let mut written = write_curves(dir, &roll_off, &options, args.dpi)?;
+        written.extend(write_nyquist(dir, &model, args.dpi)?);
+        if !args.json {
+            for path in written {
+                outln!("wrote {}", path.display())?;
+            }
+        }
+    }
     Ok(())
+}
+
+/// The amplitude unit of the clutch law, rad/s: its threshold δ, or θ̇_m/G
+/// when the roll-off starts at zero speed (δ = 0).
+fn unit_rad_s(roll_off: &RollOff) -> f64 {
+    let delta = roll_off.shape().threshold_rad_s;
+    if delta > 0.0 {
+        delta
+    } else {
+        roll_off.motor_speed_rad_s / roll_off.gear_ratio
+    }
+}
+
+/// One row of describing_functions.csv.
+#[derive(Debug, Serialize)]
+struct CurveRow {
+    amplitude_over_threshold: f64,
+    amplitude_rad_s: f64,
+    continuous_dead_zone_per_slope: f64,
+    switched_gain_per_slope: f64,
+    clutch_roll_off_n_m_s: f64,
+}
+
+/// N(A) from A = δ to 10δ: CSV and a two-panel figure sharing its x range.
+fn write_curves(
+    dir: &Path,
+    roll_off: &RollOff,
+    options: &DescribingOptions,
+    dpi: u32,
+) -> Result<Vec<PathBuf>> {
+    use crate::plot::nyquist::{describing_chart, Curve};
+    std::fs::create_dir_all(dir)?;
+    let rows: Vec<CurveRow> = (0..=300)
+        .map(|i| {
+            let x = 1.0 + 9.0 * i as f64 / 300.0;
+            let (dz, sg) = closed_forms(x, options);
+            let amp = x * unit_rad_s(roll_off);
+            CurveRow {
+                amplitude_over_threshold: x,
+                amplitude_rad_s: amp,
+                continuous_dead_zone_per_slope: dz.closed_form,
+                switched_gain_per_slope: sg.closed_form,
+                clutch_roll_off_n_m_s: describing_function(roll_off, amp, options).gain,
+            }
+        })
+        .collect();
+    let csv = dir.join("describing_functions.csv");
+    crate::table::write_csv(&csv, &rows, &[])?;
+    let curve = |label: &str, f: fn(&CurveRow) -> f64| Curve {
+        label: label.into(),
+        points: rows
+            .iter()
+            .map(|r| (r.amplitude_over_threshold, f(r)))
+            .collect(),
+    };
+    let mut top = describing_chart(
+        vec![
+            curve("continuous dead zone (eqs. 16–17)", |r| {
+                r.continuous_dead_zone_per_slope
+            }),
+            curve("switched gain (eq. 14 as printed)", |r| {
+                r.switched_gain_per_slope
+            }),
+        ],
+        "N(A) per unit slope",
+        "closed forms of E4",
+    )
+    .legend_at(plotters::prelude::SeriesLabelPosition::UpperRight);
+    let mut bottom = describing_chart(
+        vec![curve("clutch law", |r| r.clutch_roll_off_n_m_s)],
+        "N(A) (N·m·s)",
+        &format!(
+            "clutch-law roll-off, τ_y = {} Pa",
+            crate::number::sig(roll_off.yield_stress_pa, 4)
+        ),
+    );
+    top.x_range = Some((1.0, 10.0));
+    bottom.x_range = top.x_range;
+    let figure = crate::plot::Stacked {
+        charts: vec![top, bottom],
+        side_by_side: false,
+    };
+    let mut written = vec![csv];
+    written.extend(crate::plot::save_dpi(
+        &figure,
+        dir,
+        "describing_functions",
+        (900, 800),
+        dpi,
+    )?);
+    Ok(written)
+}
+
+/// The Nyquist diagram at the model's gains: CSV of both curves, the JSON
+/// record and the figure.
+fn write_nyquist(dir: &Path, model: &Model, dpi: u32) -> Result<Vec<PathBuf>> {
+    let d: NyquistDiagram = nyquist(model, &NyquistOptions::default())?;
+    let loop_csv = dir.join("nyquist.csv");
+    crate::table::write_csv(&loop_csv, &d.loop_points, &[])?;
+    let locus_csv = dir.join("locus.csv");
+    crate::table::write_csv(&locus_csv, &d.locus, &[])?;
+    let json = dir.join("nyquist.json");
+    std::fs::write(&json, serde_json::to_string_pretty(&d)?)?;
+    let title = format!(
+        "Nyquist and −1/N(A), kp = {} A/rad, kd = {} A·s/rad",
+        crate::number::sig(d.kp_a_per_rad, 4),
+        crate::number::sig(d.kd_a_s_per_rad, 4)
+    );
+    let chart = crate::plot::nyquist::nyquist_chart(&d, &title);
+    let mut written = vec![loop_csv, locus_csv, json];
+    written.extend(crate::plot::save_dpi(
+        &chart,
+        dir,
+        "nyquist",
+        (900, 760),
+        dpi,
+    )?);
+    Ok(written)
 }
 
 /// The amplitudes and the quadrature options, checked.
@@ -221,10 +365,11 @@ fn print_report(r: &DescribeReport) -> Result<()> {
         s.yield_slip_rad_s,
         s.threshold_rad_s
     )?;
-    outln!("  A (rad/s)  N(A) (N·m·s)     error (N·m·s)")?;
+    outln!("  A/δ        A (rad/s)    N(A) (N·m·s)     error (N·m·s)")?;
     for row in &r.clutch_roll_off {
         outln!(
-            "  {:<10} {:<+16.8e} {:.1e}",
+            "  {:<10} {:<12.6} {:<+16.8e} {:.1e}",
+            row.amplitude_over_threshold,
             row.amplitude_rad_s,
             row.describing_n_m_s,
             row.error_estimate_n_m_s

@@ -1,7 +1,7 @@
 //! A line-and-marker chart with axis labels, legend and optional log axes —
 //! the one chart type most figures need.
 
-use super::{drawing_error, Figure, FONT_FAMILY, PALETTE};
+use super::{drawing_error, px, Figure, FONT_FAMILY, PALETTE};
 use anyhow::{ensure, Result};
 use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
@@ -143,7 +143,7 @@ impl Figure for Chart {
                 .configure_series_labels()
                 .background_style(WHITE.mix(0.85))
                 .border_style(RGBColor(180, 180, 180))
-                .label_font((FONT_FAMILY, 15))
+                .label_font((FONT_FAMILY, px(15)))
                 .position(self.legend_position.clone())
                 .draw()
                 .map_err(drawing_error)?;
@@ -170,18 +170,20 @@ impl Chart {
             );
         }
         let mut chart = ChartBuilder::on(area)
-            .caption(&self.title, (FONT_FAMILY, 24))
-            .margin(12)
-            .x_label_area_size(48)
-            .y_label_area_size(78)
+            .caption(&self.title, (FONT_FAMILY, px(24)))
+            .margin(px(12))
+            .x_label_area_size(px(48))
+            .y_label_area_size(px(78))
             .build_cartesian_2d(x0..x1, y0..y1)
             .map_err(drawing_error)?;
         chart
             .configure_mesh()
             .x_desc(&self.x_label)
             .y_desc(&self.y_label)
-            .axis_desc_style((FONT_FAMILY, 18))
-            .label_style((FONT_FAMILY, 15))
+            .axis_desc_style((FONT_FAMILY, px(18)))
+            .label_style((FONT_FAMILY, px(15)))
+            .x_label_formatter(&|v| tick(*v))
+            .y_label_formatter(&|v| tick(*v))
             .light_line_style(TRANSPARENT)
             .bold_line_style(RGBColor(225, 225, 225))
             .draw()
@@ -203,22 +205,27 @@ impl Chart {
             .filter(|(x, y)| x.is_finite() && y.is_finite());
         let drawn = match s.style {
             SeriesStyle::Line => chart
-                .draw_series(LineSeries::new(points, color.stroke_width(2)))
+                .draw_series(LineSeries::new(points, color.stroke_width(px(2))))
                 .map_err(drawing_error)?,
             SeriesStyle::ThinLine => chart
-                .draw_series(LineSeries::new(points, color.stroke_width(1)))
+                .draw_series(LineSeries::new(points, color.stroke_width(px(1))))
                 .map_err(drawing_error)?,
             SeriesStyle::DashedLine => chart
-                .draw_series(DashedLineSeries::new(points, 8, 5, color.stroke_width(2)))
+                .draw_series(DashedLineSeries::new(
+                    points,
+                    px(8),
+                    px(5),
+                    color.stroke_width(px(2)),
+                ))
                 .map_err(drawing_error)?,
             SeriesStyle::Points(r) => chart
-                .draw_series(points.map(|p| Circle::new(p, r, color.filled())))
+                .draw_series(points.map(|p| Circle::new(p, px(r), color.filled())))
                 .map_err(drawing_error)?,
             SeriesStyle::Rings(r) => chart
-                .draw_series(points.map(|p| Circle::new(p, r, color.stroke_width(2))))
+                .draw_series(points.map(|p| Circle::new(p, px(r), color.stroke_width(px(2)))))
                 .map_err(drawing_error)?,
             SeriesStyle::Crosses(r) => chart
-                .draw_series(points.map(|p| Cross::new(p, r, color.stroke_width(2))))
+                .draw_series(points.map(|p| Cross::new(p, px(r), color.stroke_width(px(2)))))
                 .map_err(drawing_error)?,
         };
         if self.legend && !s.label.is_empty() {
@@ -228,6 +235,25 @@ impl Chart {
                 .legend(move |at| legend_mark::<DB>(style, color, at));
         }
         Ok(())
+    }
+}
+
+/// A tick label: the shortest of a few significant digits that tells
+/// neighbouring ticks apart, never "-0" (a tick at −1e-17 is 0).
+pub fn tick(v: f64) -> String {
+    if v.abs() < 1e-12 {
+        return "0".into();
+    }
+    let text = if v.abs() >= 1e5 || v.abs() < 1e-3 {
+        format!("{v:.2e}")
+    } else {
+        let s = format!("{v:.6}");
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    };
+    if text == "-0" {
+        "0".into()
+    } else {
+        text
     }
 }
 

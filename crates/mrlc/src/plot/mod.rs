@@ -8,6 +8,7 @@
 pub mod bifurcation;
 pub mod chart;
 pub mod map;
+pub mod nyquist;
 pub mod trajectory;
 
 use anyhow::{anyhow, Result};
@@ -58,14 +59,55 @@ pub fn save(
     stem: &str,
     size: (u32, u32),
 ) -> Result<Vec<PathBuf>> {
+    save_dpi(figure, dir, stem, size, BASE_DPI)
+}
+
+/// The resolution at which a figure's size is given, dots per inch.
+pub const BASE_DPI: u32 = 96;
+
+thread_local! {
+    /// The scale of the figure being drawn: fonts, margins and line widths
+    /// of a PNG drawn at `dpi` are `dpi / 96` times those at 96 dpi.
+    static SCALE: std::cell::Cell<f64> = const { std::cell::Cell::new(1.0) };
+}
+
+/// A size in pixels at 96 dpi, scaled to the figure being drawn.
+pub fn px(size: u32) -> u32 {
+    SCALE.with(|s| (size as f64 * s.get()).round().max(1.0) as u32)
+}
+
+/// The SVG's fonts: the shipped DejaVu Sans where installed, else the
+/// common sans-serif fonts every system has, so its text renders (with
+/// close metrics) without DejaVu.
+const SVG_FONT_STACK: &str = "font-family=\"DejaVu Sans, Verdana, Arial, Helvetica, sans-serif\"";
+
+/// [`save`] with the PNG at `dpi` (its pixel size and everything drawn in
+/// it scaled by dpi/96; the SVG is resolution-free and drawn at 96).
+pub fn save_dpi(
+    figure: &impl Figure,
+    dir: &Path,
+    stem: &str,
+    size: (u32, u32),
+    dpi: u32,
+) -> Result<Vec<PathBuf>> {
     register_font();
     std::fs::create_dir_all(dir).map_err(|e| anyhow!("cannot create {}: {e}", dir.display()))?;
     let png = dir.join(format!("{stem}.png"));
     let svg = dir.join(format!("{stem}.svg"));
+    let scale = f64::from(dpi.clamp(24, 1200)) / f64::from(BASE_DPI);
     {
-        let area = BitMapBackend::new(&png, size).into_drawing_area();
-        area.fill(&WHITE).map_err(drawing_error)?;
-        figure.draw(&area)?;
+        let scaled = (
+            (f64::from(size.0) * scale).round() as u32,
+            (f64::from(size.1) * scale).round() as u32,
+        );
+        SCALE.with(|s| s.set(scale));
+        let area = BitMapBackend::new(&png, scaled).into_drawing_area();
+        let drawn = area
+            .fill(&WHITE)
+            .map_err(drawing_error)
+            .and_then(|()| figure.draw(&area));
+        SCALE.with(|s| s.set(1.0));
+        drawn?;
         area.present()
             .map_err(|e| anyhow!("cannot write {}: {e:?}", png.display()))?;
     }
@@ -76,6 +118,10 @@ pub fn save(
         area.present()
             .map_err(|e| anyhow!("cannot write {}: {e:?}", svg.display()))?;
     }
+    let text = std::fs::read_to_string(&svg)
+        .map_err(|e| anyhow!("cannot read back {}: {e}", svg.display()))?;
+    let text = text.replace(&format!("font-family=\"{FONT_FAMILY}\""), SVG_FONT_STACK);
+    std::fs::write(&svg, text).map_err(|e| anyhow!("cannot write {}: {e}", svg.display()))?;
     Ok(vec![png, svg])
 }
 
