@@ -28,7 +28,8 @@ pub use linear::{Damping, LinearModel, LinearModelError};
 pub use margins::{margins, DominantPole, LoopTransfer, Margins, MarginsError};
 pub use nyquist::{nyquist, NyquistDiagram, NyquistError, NyquistOptions};
 pub use robust::{
-    robust_bounds, RobustBounds, RobustError, RobustOptions, UncertainRange, WorstCase,
+    robust_bounds, robust_kd_range, RobustBounds, RobustError, RobustOptions, UncertainRange,
+    WorstCase,
 };
 pub use sampled::{KdRange, SampledLinearLoop};
 pub use simulated_boundary::{

@@ -400,6 +400,49 @@ pub fn robust_bounds(
     })
 }
 
+/// The exact kd interval that is free of cycles at each of `kps` (A/rad) for
+/// every point of the box's grid ([`RobustOptions::grid_points`] per key):
+/// the largest kd_min and the smallest kd_max (∞ for a continuous loop)
+/// over the grid, A·s/rad, for shading a map. `None` at a kp where some
+/// point of the box has no stable kd.
+pub fn robust_kd_range(
+    preset: &Preset,
+    ranges: &[UncertainRange],
+    kps: &[f64],
+    options: &RobustOptions,
+) -> Result<Vec<Option<(f64, f64)>>, RobustError> {
+    check_ranges(ranges, None)?;
+    let evaluator = Evaluator {
+        base: preset,
+        ranges,
+        solve: None,
+        damping: options.damping,
+    };
+    let n = options
+        .grid_points
+        .unwrap_or(if ranges.len() <= 2 { 5 } else { 3 });
+    let grid = Grid::new(ranges, n.max(2));
+    let models = grid
+        .points()
+        .iter()
+        .map(|p| Ok(evaluator.preset_at(p)?.model()?))
+        .collect::<Result<Vec<_>, RobustError>>()?;
+    let exact = Method::Exact(options.damping);
+    Ok(kps
+        .iter()
+        .map(|&kp| {
+            models
+                .iter()
+                .try_fold((0.0f64, f64::INFINITY), |(lo, hi), m| {
+                    let m = m.with_gains(kp, 0.0).ok()?;
+                    let low = kd_min(&m, exact).ok()?;
+                    let high = super::bounds::kd_max(&m, options.damping).ok()?;
+                    Some((lo.max(low), hi.min(high)))
+                })
+        })
+        .collect())
+}
+
 /// The grid over the box: `n` values per key, x (the first key) fastest.
 struct Grid {
     axes: Vec<Vec<f64>>,

@@ -114,6 +114,7 @@ pub fn run(args: &IdentifyArgs) -> Result<()> {
     }
     let id = identify(&points, &options).context("the identification failed")?;
     if args.json {
+        warn_poor_fit(&id);
         println!("{}", serde_json::to_string_pretty(&id)?);
     } else {
         print_identification(&id);
@@ -126,6 +127,26 @@ fn estimate(e: &Estimate) -> String {
         "{:.5} ± {:.5} {}  (95 %: {:.5} .. {:.5})",
         e.value, e.std, e.unit, e.low, e.high
     )
+}
+
+/// χ²/dof above which the fit is called poor: for a few degrees of freedom a
+/// value of 3 has a chance of well under 5 % when the model and the stated
+/// uncertainties are right.
+const POOR_FIT_CHI_SQUARE_PER_DOF: f64 = 3.0;
+
+/// Warns on stderr when χ²/dof ≫ 1: the relation does not fit the points
+/// within their uncertainties (the uncertainties are scaled up to cover it).
+fn warn_poor_fit(id: &Identification) {
+    if id.degrees_of_freedom == 0 || id.uncertainty_source == UncertaintySource::Residuals {
+        return;
+    }
+    let per_dof = id.chi_square / id.degrees_of_freedom as f64;
+    if per_dof > POOR_FIT_CHI_SQUARE_PER_DOF {
+        eprintln!(
+            "warning: χ²/dof = {per_dof:.2} ≫ 1 ({} degrees of freedom): the corrected relation does not fit these frequencies within their uncertainties; check the points (kp, kd, units) or the uncertainties before trusting τ_T",
+            id.degrees_of_freedom
+        );
+    }
 }
 
 fn print_identification(id: &Identification) {
@@ -154,6 +175,7 @@ fn print_identification(id: &Identification) {
         "correlation        {:.4}; χ² = {:.4} with {} degrees of freedom",
         id.correlation, id.chi_square, id.degrees_of_freedom
     );
+    warn_poor_fit(id);
     println!("    kp         kd    f meas Hz   f fit Hz   resid Hz     B/J 1/s  f eq.30 Hz");
     for p in &id.points {
         println!(

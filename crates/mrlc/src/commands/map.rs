@@ -4,8 +4,11 @@
 
 use crate::args::{parse_state, GainArgs, ModelArgs};
 use crate::map::{self, Job};
+use crate::output::outln;
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
+use mrlc_core::analysis::robust::{check_ranges, robust_kd_range, RobustOptions, UncertainRange};
+use mrlc_core::preset::Key;
 use mrlc_core::sweep::{check_threads, Axis, Grid, PointOptions, Shard};
 use mrlc_core::{Scenario, SimulationOptions};
 use std::path::PathBuf;
@@ -99,6 +102,81 @@ pub struct MapRunArgs {
     /// Do not draw map.png / map.svg.
     #[arg(long)]
     pub no_plot: bool,
+    /// An uncertain value KEY=LO:HI (repeatable, up to 4): on a (kp, kd) map,
+    /// also draw map_robust.png with the gains that are free of cycles (exact,
+    /// linearised) over the whole box shaded, and write robust_region.csv.
+    #[arg(long = "range", value_name = "KEY=LO:HI", value_parser = parse_range)]
+    pub ranges: Vec<UncertainRange>,
+}
+
+fn parse_range(text: &str) -> Result<UncertainRange, mrlc_core::analysis::RobustError> {
+    text.parse()
+}
+
+/// One row of robust_region.csv.
+#[derive(Debug, serde::Serialize)]
+struct RobustRow {
+    kp_a_per_rad: f64,
+    kd_min_a_s_per_rad: Option<f64>,
+    kd_max_a_s_per_rad: Option<f64>,
+}
+
+/// The robust region of a finished (kp, kd) map: its CSV and the map
+/// figure with the region shaded.
+fn draw_robust(dir: &std::path::Path, job: &Job, ranges: &[UncertainRange]) -> Result<()> {
+    let grid = &job.grid;
+    let kps: Vec<f64> = (0..=200)
+        .map(|i| {
+            let (a, b) = (grid.x.value(0), grid.x.value(grid.x.count - 1));
+            a + (b - a) * i as f64 / 200.0
+        })
+        .filter(|&kp| kp > 0.0)
+        .collect();
+    let region = robust_kd_range(&grid.base, ranges, &kps, &RobustOptions::default())?;
+    let rows: Vec<RobustRow> = kps
+        .iter()
+        .zip(&region)
+        .map(|(&kp, r)| RobustRow {
+            kp_a_per_rad: kp,
+            kd_min_a_s_per_rad: r.map(|r| r.0),
+            kd_max_a_s_per_rad: r.map(|r| r.1).filter(|v| v.is_finite()),
+        })
+        .collect();
+    let csv = dir.join("robust_region.csv");
+    crate::table::write_csv(&csv, &rows, &[])?;
+    outln!("wrote {}", csv.display())?;
+    let contents = map::journal::read(
+        dir,
+        grid,
+        job.shard,
+        job.options.simulation.position_bound_rad,
+    )?;
+    let results: Vec<_> = contents.records.values().cloned().collect();
+    if results.len() != grid.len() {
+        return Ok(());
+    }
+    let what: Vec<String> = ranges
+        .iter()
+        .map(|r| {
+            format!(
+                "{} in [{}, {}]",
+                r.key,
+                crate::number::sig(r.low, 4),
+                crate::number::sig(r.high, 4)
+            )
+        })
+        .collect();
+    let columns = kps
+        .iter()
+        .zip(&region)
+        .filter_map(|(&kp, r)| r.map(|(lo, hi)| (kp, lo, hi)))
+        .collect();
+    let figure = crate::plot::map::MapFigure::new(grid, &results)
+        .with_robust_region(columns, &what.join(", "));
+    for path in crate::plot::save(&figure, dir, "map_robust", (1100, 760))? {
+        outln!("wrote {}", path.display())?;
+    }
+    Ok(())
 }
 
 impl MapRunArgs {
@@ -161,7 +239,23 @@ pub fn run(args: &MapArgs) -> Result<()> {
         None => {
             let job = args.run.job()?;
             let out = args.run.out.as_ref().context("--out is required")?;
-            map::run(out, &job)
+            check_ranges(&args.run.ranges, None)?;
+            let gains = matches!(
+                (&job.grid.x.quantity, &job.grid.y.quantity),
+                (Key::Kp, Key::Kd)
+            );
+            if !args.run.ranges.is_empty() && !gains {
+                anyhow::bail!(
+                    "--range shades the gains free of cycles on a map with --x kp=… --y kd=…; this map's axes are {} and {}",
+                    job.grid.x.quantity,
+                    job.grid.y.quantity
+                );
+            }
+            map::run(out, &job)?;
+            if !args.run.ranges.is_empty() && job.shard.count == 1 {
+                draw_robust(out, &job, &args.run.ranges)?;
+            }
+            Ok(())
         }
     }
 }

@@ -18,6 +18,10 @@ pub struct PredictArgs {
     pub gains: GainArgs,
     #[command(flatten)]
     pub analysis: AnalysisArgs,
+    /// Leave out the paper's eqs. 24–27 as printed and eq. 30 (a designer's
+    /// view: the corrected prediction only).
+    #[arg(long)]
+    pub no_paper: bool,
     /// Print the report as JSON.
     #[arg(long)]
     pub json: bool,
@@ -31,9 +35,14 @@ pub fn run(args: &PredictArgs) -> Result<()> {
     options.roll_off = args.analysis.roll_off.into();
     let report = prediction_report(args.model.provenance(&preset), &model, &options)?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        let mut value = serde_json::to_value(&report)?;
+        if let (true, Some(map)) = (args.no_paper, value.as_object_mut()) {
+            map.remove("paper");
+            map.remove("eq30_frequency_hz");
+        }
+        println!("{}", serde_json::to_string_pretty(&value)?);
     } else {
-        print_report(&report);
+        print_report(&report, !args.no_paper);
     }
     Ok(())
 }
@@ -42,7 +51,7 @@ fn opt(v: Option<f64>, digits: usize, unit: &str) -> String {
     v.map_or("-".into(), |v| format!("{v:.digits$} {unit}"))
 }
 
-fn print_report(r: &PredictionReport) {
+fn print_report(r: &PredictionReport, paper: bool) {
     println!(
         "preset {}  kp = {} A/rad  kd = {} A·s/rad",
         r.provenance.preset, r.kp_a_per_rad, r.kd_a_s_per_rad
@@ -52,10 +61,12 @@ fn print_report(r: &PredictionReport) {
     print_linear(&r.linear, r.hurwitz_stable);
     println!();
     print_corrected(&r.corrected);
-    println!();
-    print_paper(&r.paper);
-    println!();
-    println!("eq. 30 approximation: f ≈ {:.5} Hz", r.eq30_frequency_hz);
+    if paper {
+        println!();
+        print_paper(&r.paper);
+        println!();
+        println!("eq. 30 approximation: f ≈ {:.5} Hz", r.eq30_frequency_hz);
+    }
 }
 
 fn print_linear(l: &LinearModel, hurwitz_stable: bool) {

@@ -15,7 +15,7 @@ use std::fs::File;
 use std::io::BufWriter;
 use std::path::PathBuf;
 
-#[derive(Debug, Args)]
+#[derive(Debug, Clone, Args)]
 pub struct SimulateArgs {
     #[command(flatten)]
     pub model: ModelArgs,
@@ -37,13 +37,14 @@ pub struct SimulateArgs {
         allow_hyphen_values = true
     )]
     pub x0: String,
-    /// Rate of the samples in trajectory.csv, Hz.
-    #[arg(
-        long,
-        default_value_t = 100.0,
-        value_name = "HZ",
-        allow_negative_numbers = true
-    )]
+    /// Rate of the samples in trajectory.csv, Hz (default: at least 100 Hz
+    /// and at least 50 samples per period of the loop's oscillation, from
+    /// its linear natural frequency; with --log, a whole fraction of
+    /// --log-rate).
+    #[arg(long = "sample-rate", value_name = "HZ", allow_negative_numbers = true)]
+    pub sample_rate_given: Option<f64>,
+    /// The sample rate used, Hz (resolved from --sample-rate or the default).
+    #[arg(skip)]
     pub sample_rate: f64,
     /// Relative tolerance of the integrator.
     #[arg(long, default_value_t = 1e-8, allow_negative_numbers = true)]
@@ -139,6 +140,34 @@ impl SimulateArgs {
     }
 }
 
+/// Samples per period of the loop's oscillation the default rate gives at least.
+const SAMPLES_PER_PERIOD: f64 = 50.0;
+/// The default rate's floor, Hz (the paper's figures read well at 100 Hz).
+const DEFAULT_SAMPLE_RATE_HZ: f64 = 100.0;
+
+/// The default sample rate: at least 100 Hz and 50 samples per period of
+/// ω0 = √(k_T·kp/(J + b_lin·τ_T)) (the cycle's frequency is near it, §7),
+/// rounded up to a whole Hz; with a log beside the trajectory, the largest
+/// whole fraction of the log's rate that is at least that.
+fn default_sample_rate_hz(args: &SimulateArgs, model: &Model) -> f64 {
+    use mrlc_core::analysis::{Damping, LinearModel};
+    let natural_hz = LinearModel::new(model, Damping::Fluid)
+        .map(|l| {
+            (l.k_t_n_m_per_a * model.kp_a_per_rad() / (l.inertia_kg_m2 + l.b_lin_n_m_s * l.tau_t_s))
+                .sqrt()
+                / (2.0 * std::f64::consts::PI)
+        })
+        .unwrap_or(0.0);
+    let wanted = (SAMPLES_PER_PERIOD * natural_hz)
+        .ceil()
+        .max(DEFAULT_SAMPLE_RATE_HZ);
+    if args.log.is_some() && args.log_rate > 0.0 && args.log_rate.is_finite() {
+        let every = (args.log_rate / wanted).floor().max(1.0);
+        return args.log_rate / every;
+    }
+    wanted
+}
+
 pub fn run(args: &SimulateArgs) -> Result<()> {
     let mut preset = args.gains.apply(&args.model.load()?)?;
     if let Some(limit) = args.current_limit {
@@ -146,6 +175,12 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         preset = preset.with(&key, limit)?;
     }
     let model = preset.model()?;
+    let mut resolved = args.clone();
+    resolved.sample_rate = match args.sample_rate_given {
+        Some(rate) => rate,
+        None => default_sample_rate_hz(args, &model),
+    };
+    let args = &resolved;
     let scenario = args.scenario()?;
     scenario.validate()?;
     let mut options = args.options()?;

@@ -45,14 +45,13 @@ pub struct MapFigure {
     /// Range of the limit cycles' amplitudes, rad (the shading spans it).
     pub amplitude_range_rad: (f64, f64),
     pub lines: Vec<BoundaryLine>,
+    /// The region free of cycles over a whole box of uncertain values, as
+    /// (x, lower y, upper y) columns (empty: none drawn), shaded over the cells.
+    pub robust_region: Vec<(f64, f64, f64)>,
 }
 
 fn label(q: &Key) -> String {
-    match q {
-        Key::Kp => "kp (A/rad)".into(),
-        Key::Kd => "kd (A·s/rad)".into(),
-        key => key.name().to_string(),
-    }
+    super::axis_label(q)
 }
 
 /// Edges halfway between values, the outer ones half a step beyond.
@@ -155,7 +154,31 @@ impl MapFigure {
             cells,
             amplitude_range_rad,
             lines: boundaries(grid),
+            robust_region: Vec::new(),
         }
+    }
+
+    /// The same figure with the region that is free of cycles over a box
+    /// shaded: `columns` are (kp, kd_min, kd_max) on a (kp, kd) map.
+    pub fn with_robust_region(mut self, columns: Vec<(f64, f64, f64)>, what: &str) -> Self {
+        let (y0, y1) = (self.y_edges[0], self.y_edges[self.y_edges.len() - 1]);
+        let clipped: Vec<(f64, f64, f64)> = columns
+            .into_iter()
+            .map(|(x, lo, hi)| (x, lo.clamp(y0, y1), hi.clamp(y0, y1)))
+            .collect();
+        self.title = format!("{}; shaded: cycle-free over {what}", self.title);
+        self.lines.push(BoundaryLine {
+            label: "cycle-free over the whole box".into(),
+            points: clipped
+                .iter()
+                .filter(|c| c.1 < y1)
+                .map(|&(x, lo, _)| (x, lo))
+                .collect(),
+            dashed: false,
+            color: RGBColor(0, 140, 70),
+        });
+        self.robust_region = clipped;
+        self
     }
 
     fn color(&self, class: PointClass, amplitude: Option<f64>) -> RGBColor {
@@ -330,6 +353,20 @@ impl Figure for MapFigure {
                 )
             }))
             .map_err(drawing_error)?;
+        if self.robust_region.len() >= 2 {
+            let mut outline: Vec<(f64, f64)> = self
+                .robust_region
+                .iter()
+                .map(|&(x, lo, _)| (x, lo))
+                .collect();
+            outline.extend(self.robust_region.iter().rev().map(|&(x, _, hi)| (x, hi)));
+            chart
+                .draw_series(std::iter::once(Polygon::new(
+                    outline,
+                    RGBColor(0, 140, 70).mix(0.28).filled(),
+                )))
+                .map_err(drawing_error)?;
+        }
         for line in &self.lines {
             let style = line.color.stroke_width(3);
             let points = line.points.iter().copied();

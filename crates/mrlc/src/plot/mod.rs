@@ -125,6 +125,32 @@ pub fn save_dpi(
     Ok(vec![png, svg])
 }
 
+/// An axis label in words with its unit for a key of the vocabulary
+/// ("post-yield viscosity η (Pa·s)", not `fluid.viscosity_pa_s`).
+pub fn axis_label(key: &mrlc_core::preset::Key) -> String {
+    use mrlc_core::preset::{Key, Tied};
+    let (words, unit) = match key {
+        Key::Kp => ("proportional gain kp".to_string(), "A/rad"),
+        Key::Kd => ("derivative gain kd".to_string(), "A·s/rad"),
+        Key::Tied(Tied::TimeConstantS) => ("magnetic time constant τ_T, k_T held".to_string(), "s"),
+        Key::Tied(Tied::LambdaPerS) => ("field decay rate λ of both clutches".to_string(), "1/s"),
+        Key::Tied(Tied::CPerMS) => ("coil gain c of both clutches".to_string(), "1/(m·s)"),
+        Key::Value(info) => {
+            // "η, post-yield viscosity" reads "post-yield viscosity η".
+            let words = match info.meaning.split_once(", ") {
+                Some((symbol, rest)) if symbol.chars().count() <= 6 => format!("{rest} {symbol}"),
+                _ => info.meaning.to_string(),
+            };
+            (words, info.unit)
+        }
+    };
+    if unit.is_empty() {
+        words
+    } else {
+        format!("{words} ({unit})")
+    }
+}
+
 /// A qualitative palette that stays distinguishable in greyscale print.
 pub const PALETTE: [RGBColor; 6] = [
     RGBColor(31, 119, 180),
