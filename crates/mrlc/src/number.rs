@@ -1,5 +1,16 @@
 //! Numbers as tables and figures print them.
 
+/// A number for a title: up to `digits` significant digits, trailing zeros
+/// dropped ("0.5", not "0.5000"), never "-0".
+pub fn short(value: f64, digits: usize) -> String {
+    let s = sig(value, digits);
+    if s.contains('.') && !s.contains('e') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
 /// A number with `digits` significant digits, never "-0".
 pub fn sig(value: f64, digits: usize) -> String {
     if !value.is_finite() {

@@ -156,7 +156,21 @@ pub fn run(args: &ContinueArgs) -> Result<()> {
     for path in written {
         println!("wrote {}", path.display());
     }
-    Ok(())
+    branch_outcome(&branch.end)
+}
+
+/// The exit status of a continuation: the files are written either way, but
+/// a branch that stopped short of `--to` because Newton failed or the point
+/// limit was reached is a failure (non-zero exit), so scripts notice.
+fn branch_outcome(end: &mrlc_core::orbit::BranchEnd) -> Result<()> {
+    use mrlc_core::orbit::BranchEnd::*;
+    match end {
+        NewtonFailed { .. } | PointLimit => bail!(
+            "the branch did not reach --to: {} (the files above hold the part that was followed)",
+            describe_end(end)
+        ),
+        ReachedEnd | ShrankIntoEquilibrium { .. } | TurnedBack { .. } => Ok(()),
+    }
 }
 
 /// Simulate + classify at evenly spaced parameter values, in grid order.

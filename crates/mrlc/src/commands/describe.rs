@@ -255,8 +255,8 @@ fn write_nyquist(dir: &Path, model: &Model, dpi: u32) -> Result<Vec<PathBuf>> {
     std::fs::write(&json, serde_json::to_string_pretty(&d)?)?;
     let title = format!(
         "Nyquist and −1/N(A), kp = {} A/rad, kd = {} A·s/rad",
-        crate::number::sig(d.kp_a_per_rad, 4),
-        crate::number::sig(d.kd_a_s_per_rad, 4)
+        crate::number::short(d.kp_a_per_rad, 4),
+        crate::number::short(d.kd_a_s_per_rad, 4)
     );
     let chart = crate::plot::nyquist::nyquist_chart(&d, &title);
     let mut written = vec![loop_csv, locus_csv, json];

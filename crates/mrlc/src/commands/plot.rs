@@ -1,7 +1,8 @@
 //! `mrlc plot DIR`: the figures of a `mrlc simulate --out DIR` folder.
 
 use crate::output::outln;
-use crate::plot::{self, trajectory};
+use crate::plot::trajectory::{self, Signal};
+use crate::plot::{self};
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use mrlc_core::simulate::Sample;
@@ -11,6 +12,25 @@ use std::path::{Path, PathBuf};
 pub struct PlotArgs {
     /// A folder written by `mrlc simulate --out`.
     pub dir: PathBuf,
+    /// Draw from this time, s (default: the first sample).
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    pub t_start: Option<f64>,
+    /// Draw up to this time, s (default: the last sample).
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    pub t_end: Option<f64>,
+    /// The time-response panels, in order (comma-separated): position
+    /// (with the reference when the run had a step), velocity, current,
+    /// fields, torques.
+    #[arg(
+        long,
+        value_enum,
+        value_delimiter = ',',
+        default_value = "position,velocity"
+    )]
+    pub signals: Vec<Signal>,
+    /// Resolution of the PNGs, dots per inch (96: the default size).
+    #[arg(long, default_value_t = 96, value_parser = clap::value_parser!(u32).range(48..=600))]
+    pub dpi: u32,
 }
 
 /// Reads a `trajectory.csv`, naming the line of any malformed row or
@@ -60,20 +80,63 @@ pub fn read_trajectory(path: &Path) -> Result<Vec<Sample>> {
     Ok(samples)
 }
 
+/// The samples within [--t-start, --t-end], refused when the window is
+/// empty or reversed (naming the run's time range).
+fn window(samples: Vec<Sample>, args: &PlotArgs) -> Result<Vec<Sample>> {
+    let (first, last) = (samples[0].time_s, samples[samples.len() - 1].time_s);
+    let lo = args.t_start.unwrap_or(first);
+    let hi = args.t_end.unwrap_or(last);
+    if !(lo.is_finite() && hi.is_finite()) || lo >= hi {
+        bail!("--t-start {lo} s and --t-end {hi} s: allowed t-start < t-end, finite (the run covers {first} to {last} s)");
+    }
+    let kept: Vec<Sample> = samples
+        .into_iter()
+        .filter(|s| s.time_s >= lo && s.time_s <= hi)
+        .collect();
+    if kept.len() < 2 {
+        bail!("no samples between {lo} s and {hi} s (the run covers {first} to {last} s)");
+    }
+    Ok(kept)
+}
+
+/// θ_ref(t) from the folder's scenario.json (the reference step), if any.
+fn reference(dir: &Path) -> Option<(f64, f64)> {
+    let text = std::fs::read_to_string(dir.join("scenario.json")).ok()?;
+    let v: serde_json::Value = serde_json::from_str(&text).ok()?;
+    let step = v.get("reference_step")?;
+    Some((
+        step.get("time_s")?.as_f64()?,
+        step.get("position_rad")?.as_f64()?,
+    ))
+}
+
 pub fn run(args: &PlotArgs) -> Result<()> {
-    let samples = read_trajectory(&args.dir.join("trajectory.csv"))?;
+    let samples = window(read_trajectory(&args.dir.join("trajectory.csv"))?, args)?;
     let title = summary_title(&args.dir).unwrap_or_else(|| "simulation".into());
-    let mut written = plot::save(
-        &trajectory::time_response(&samples, &title),
+    let step = reference(&args.dir);
+    let theta_ref = move |t: f64| match step {
+        Some((at, value)) if t >= at => value,
+        _ => 0.0,
+    };
+    let panels = args.signals.len().max(1) as u32;
+    let mut written = plot::save_dpi(
+        &trajectory::signals_response(
+            &samples,
+            &title,
+            &args.signals,
+            step.is_some().then_some(&theta_ref as &dyn Fn(f64) -> f64),
+        ),
         &args.dir,
         "time_response",
-        (1000, 760),
+        (1000, 140 + 310 * panels),
+        args.dpi,
     )?;
-    written.extend(plot::save(
+    written.extend(plot::save_dpi(
         &trajectory::phase_portrait(&samples, &title),
         &args.dir,
         "phase_portrait",
         (800, 700),
+        args.dpi,
     )?);
     for path in written {
         outln!("wrote {}", path.display())?;
@@ -86,8 +149,8 @@ fn summary_title(dir: &Path) -> Option<String> {
     let text = std::fs::read_to_string(dir.join("summary.json")).ok()?;
     let v: serde_json::Value = serde_json::from_str(&text).ok()?;
     Some(format!(
-        "kp = {}, kd = {}",
-        v.get("kp_a_per_rad")?,
-        v.get("kd_a_s_per_rad")?
+        "kp = {} A/rad, kd = {} A·s/rad",
+        crate::number::short(v.get("kp_a_per_rad")?.as_f64()?, 4),
+        crate::number::short(v.get("kd_a_s_per_rad")?.as_f64()?, 4)
     ))
 }

@@ -291,6 +291,21 @@ fn simulate_to_files(
     Ok(sim)
 }
 
+/// Writes `scenario.json`: the run's excitation (reference step, current
+/// pulse) and sample rate, which `mrlc plot` draws the reference from.
+fn write_scenario(args: &SimulateArgs, dir: &std::path::Path) -> Result<()> {
+    let scenario = args.scenario()?;
+    let e = &scenario.excitation;
+    let value = serde_json::json!({
+        "sample_rate_hz": args.sample_rate,
+        "reference_step": e.reference_step.map(|s| serde_json::json!({"time_s": s.time_s, "position_rad": s.position_rad})),
+        "current_pulse": e.current_pulse.map(|p| serde_json::json!({"start_s": p.start_s, "end_s": p.end_s, "current_a": p.current_a})),
+    });
+    let path = dir.join("scenario.json");
+    std::fs::write(&path, serde_json::to_string_pretty(&value)? + "\n")
+        .with_context(|| format!("cannot write {}", path.display()))
+}
+
 /// Writes `summary.json` (with --out) and prints the summary.
 fn report(args: &SimulateArgs, summary: &SimulationSummary) -> Result<()> {
     let json = serde_json::to_string_pretty(summary)?;
@@ -298,6 +313,7 @@ fn report(args: &SimulateArgs, summary: &SimulationSummary) -> Result<()> {
         let path = dir.join("summary.json");
         std::fs::write(&path, format!("{json}\n"))
             .with_context(|| format!("cannot write {}", path.display()))?;
+        write_scenario(args, dir)?;
     }
     if args.json {
         outln!("{json}")?;

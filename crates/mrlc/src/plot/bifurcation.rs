@@ -183,8 +183,10 @@ pub fn diagram(
             .map(|p| (p.label.as_str(), p.frequency.clone()))
             .collect(),
     );
+    let mut charts = vec![amplitude, frequency];
+    super::chart::share_x_range(&mut charts);
     Stacked {
-        charts: vec![amplitude, frequency],
+        charts,
         side_by_side: false,
     }
 }

@@ -228,7 +228,18 @@ impl Chart {
                 .draw_series(points.map(|p| Cross::new(p, px(r), color.stroke_width(px(2)))))
                 .map_err(drawing_error)?,
         };
-        if self.legend && !s.label.is_empty() {
+        // The legend lists only what is drawn: a line needs two finite
+        // points, a marker one.
+        let finite = s
+            .points
+            .iter()
+            .filter(|(x, y)| x.is_finite() && y.is_finite())
+            .count();
+        let needed = match s.style {
+            SeriesStyle::Line | SeriesStyle::ThinLine | SeriesStyle::DashedLine => 2,
+            _ => 1,
+        };
+        if self.legend && !s.label.is_empty() && finite >= needed {
             let style = s.style;
             drawn
                 .label(s.label.clone())
@@ -270,6 +281,22 @@ fn legend_mark<DB: DrawingBackend>(
         SeriesStyle::Rings(_) => Circle::new((x + 11, y), 5, color.stroke_width(2)).into_dyn(),
         SeriesStyle::Crosses(_) => Cross::new((x + 11, y), 5, color.stroke_width(2)).into_dyn(),
         SeriesStyle::Points(_) => Circle::new((x + 11, y), 5, color.filled()).into_dyn(),
+    }
+}
+
+/// Gives every chart the x range that fits all of them (unless one is fixed),
+/// so stacked panels over the same quantity line up.
+pub fn share_x_range(charts: &mut [Chart]) {
+    let fixed = charts.iter().find_map(|c| c.x_range);
+    let range = fixed.unwrap_or_else(|| {
+        let all = Chart {
+            series: charts.iter().flat_map(|c| c.series.clone()).collect(),
+            ..Chart::new("", "", "")
+        };
+        all.fitted(|p| p.0, None)
+    });
+    for c in charts.iter_mut() {
+        c.x_range = Some(range);
     }
 }
 

@@ -1,31 +1,131 @@
 //! Figures of one run: time response and phase portrait (the paper's
-//! Figs. 10–12).
+//! Figs. 10–12), with a choice of signals.
 
 use super::{Chart, Series, SeriesStyle, Stacked};
 use mrlc_core::simulate::Sample;
 
+/// A signal of a run that a panel can show.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Signal {
+    /// θ, rad (with the reference θ_ref overlaid when known).
+    Position,
+    /// dθ/dt, rad/s.
+    Velocity,
+    /// The coil current i (and the commanded one of a sampled loop), A.
+    Current,
+    /// The two clutches' fields H1, H2, A/m.
+    Fields,
+    /// The two clutches' torques on the link and their sum, N·m.
+    Torques,
+}
+
 /// θ and θ̇ against time, stacked.
 pub fn time_response(samples: &[Sample], title: &str) -> Stacked {
-    let position = samples.iter().map(|s| (s.time_s, s.position_rad)).collect();
-    let velocity = samples
+    signals_response(samples, title, &[Signal::Position, Signal::Velocity], None)
+}
+
+/// One panel per signal against time, every panel over the same time range;
+/// `reference` (θ_ref at a time) is drawn on the position panel if given.
+pub fn signals_response(
+    samples: &[Sample],
+    title: &str,
+    signals: &[Signal],
+    reference: Option<&dyn Fn(f64) -> f64>,
+) -> Stacked {
+    let series = |f: &dyn Fn(&Sample) -> f64| -> Vec<(f64, f64)> {
+        samples.iter().map(|s| (s.time_s, f(s))).collect()
+    };
+    let mut charts: Vec<Chart> = signals
         .iter()
-        .map(|s| (s.time_s, s.velocity_rad_s))
+        .map(|signal| {
+            let (name, y_label) = match signal {
+                Signal::Position => ("angular position", "position θ (rad)"),
+                Signal::Velocity => ("angular velocity", "velocity dθ/dt (rad/s)"),
+                Signal::Current => ("coil current", "current i (A)"),
+                Signal::Fields => ("magnetic fields", "field H (A/m)"),
+                Signal::Torques => ("clutch torques on the link", "torque (N·m)"),
+            };
+            let chart = Chart::new(format!("{title}: {name}"), "time t (s)", y_label);
+            match signal {
+                Signal::Position => {
+                    let chart = chart.with(Series::new(
+                        "",
+                        series(&|s| s.position_rad),
+                        SeriesStyle::ThinLine,
+                        0,
+                    ));
+                    match reference {
+                        Some(r) => chart.with(Series::new(
+                            "reference θ_ref",
+                            series(&|s| r(s.time_s)),
+                            SeriesStyle::DashedLine,
+                            1,
+                        )),
+                        None => chart,
+                    }
+                }
+                Signal::Velocity => chart.with(Series::new(
+                    "",
+                    series(&|s| s.velocity_rad_s),
+                    SeriesStyle::ThinLine,
+                    1,
+                )),
+                Signal::Current => {
+                    let chart = chart.with(Series::new(
+                        "current i",
+                        series(&|s| s.current_a),
+                        SeriesStyle::ThinLine,
+                        0,
+                    ));
+                    if samples.iter().any(|s| s.commanded_current_a != s.current_a) {
+                        chart.with(Series::new(
+                            "commanded",
+                            series(&|s| s.commanded_current_a),
+                            SeriesStyle::DashedLine,
+                            3,
+                        ))
+                    } else {
+                        chart
+                    }
+                }
+                Signal::Fields => chart
+                    .with(Series::new(
+                        "H1 (clutch 1)",
+                        series(&|s| s.field1_a_m),
+                        SeriesStyle::ThinLine,
+                        0,
+                    ))
+                    .with(Series::new(
+                        "H2 (clutch 2)",
+                        series(&|s| s.field2_a_m),
+                        SeriesStyle::ThinLine,
+                        1,
+                    )),
+                Signal::Torques => chart
+                    .with(Series::new(
+                        "T1 (clutch 1)",
+                        series(&|s| s.torque1_n_m),
+                        SeriesStyle::ThinLine,
+                        0,
+                    ))
+                    .with(Series::new(
+                        "T2 (clutch 2)",
+                        series(&|s| s.torque2_n_m),
+                        SeriesStyle::ThinLine,
+                        1,
+                    ))
+                    .with(Series::new(
+                        "T1 + T2",
+                        series(&|s| s.torque1_n_m + s.torque2_n_m),
+                        SeriesStyle::ThinLine,
+                        5,
+                    )),
+            }
+        })
         .collect();
+    super::chart::share_x_range(&mut charts);
     Stacked {
-        charts: vec![
-            Chart::new(
-                format!("{title}: angular position"),
-                "time t (s)",
-                "position θ (rad)",
-            )
-            .with(Series::new("", position, SeriesStyle::ThinLine, 0)),
-            Chart::new(
-                format!("{title}: angular velocity"),
-                "time t (s)",
-                "velocity dθ/dt (rad/s)",
-            )
-            .with(Series::new("", velocity, SeriesStyle::ThinLine, 1)),
-        ],
+        charts,
         side_by_side: false,
     }
 }
