@@ -8,6 +8,7 @@ mod map;
 mod number;
 mod output;
 mod plot;
+mod progress;
 mod table;
 
 use clap::{CommandFactory, FromArgMatches};

@@ -87,7 +87,9 @@ pub fn run(args: &BoundArgs) -> Result<()> {
         request.confirm = None;
     }
     request.ranges = args.ranges.clone();
+    let progress = crate::progress::LongRun::start("bounding");
     let report = bound_report(args.model.provenance(&preset), &preset, &request)?;
+    drop(progress);
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {

@@ -104,6 +104,7 @@ pub fn run(args: &ContinueArgs) -> Result<()> {
         .validate()
         .context("invalid continuation settings")?;
     let x0 = parse_state("--sim-x0", &args.sim_x0)?;
+    let progress = crate::progress::LongRun::start("following the branch");
     let branch =
         continue_orbit(&base, &parameter, args.from, args.to, &options).with_context(|| {
             format!(
@@ -113,6 +114,7 @@ pub fn run(args: &ContinueArgs) -> Result<()> {
             )
         })?;
     let simulations = brute_force(&base, &parameter, args, x0)?;
+    drop(progress);
 
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create the output folder {}", args.out.display()))?;

@@ -2,10 +2,15 @@
 //! multipliers and stability.
 
 use crate::args::{parse_state, GainArgs, ModelArgs};
+use crate::plot::{Chart, Series, SeriesStyle, Stacked};
 use anyhow::{Context, Result};
 use clap::Args;
-use mrlc_core::orbit::{ShootingOptions, Stability};
+use mrlc_core::orbit::{PeriodicOrbit, ShootingOptions, Stability};
 use mrlc_core::report::{orbit_report, OrbitReport};
+use mrlc_core::simulate::Sample;
+use mrlc_core::{Model, Scenario, SimulationOptions};
+use serde::Serialize;
+use std::path::{Path, PathBuf};
 
 #[derive(Debug, Args)]
 pub struct OrbitArgs {
@@ -27,9 +32,154 @@ pub struct OrbitArgs {
     /// Length of the warm-up simulation, s.
     #[arg(long, default_value_t = 60.0, value_name = "S")]
     pub warmup_time: f64,
+    /// Write the one-period waveform (orbit_waveform.csv, with the fields
+    /// also as the clutch torque they hold, N·m) and its figure to DIR.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
     /// Print the result as JSON on stdout.
     #[arg(long)]
     pub json: bool,
+}
+
+/// Samples per period of the written waveform.
+const WAVEFORM_SAMPLES: f64 = 400.0;
+
+/// One row of orbit_waveform.csv.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct WaveRow {
+    /// t from the section crossing, s.
+    pub time_s: f64,
+    pub position_rad: f64,
+    pub velocity_rad_s: f64,
+    pub current_a: f64,
+    pub field1_a_m: f64,
+    pub field2_a_m: f64,
+    /// G·℘1·τ_y(H1): the post-yield torque clutch 1's field holds, N·m.
+    pub field1_torque_n_m: f64,
+    /// The same for clutch 2 (acting in the opposite direction), N·m.
+    pub field2_torque_n_m: f64,
+    pub torque1_n_m: f64,
+    pub torque2_n_m: f64,
+}
+
+/// One period of `orbit` from its fixed point, sampled 400 times.
+pub fn waveform(model: &Model, orbit: &PeriodicOrbit) -> Result<Vec<WaveRow>> {
+    let p = &orbit.fixed_point;
+    let scenario = Scenario {
+        initial_state: [p.position_rad, 0.0, p.field1_a_m, p.field2_a_m],
+        end_s: orbit.period_s,
+        ..Scenario::default()
+    };
+    let mut options = SimulationOptions::default();
+    options.rtol = 1e-10;
+    options.atol = 1e-12;
+    options.sample_rate_hz = Some(WAVEFORM_SAMPLES / orbit.period_s);
+    let a = model.actuator();
+    let per_pa = a.gear_ratio() * a.clutch().p1_m3();
+    let law = a.clutch().fluid().yield_stress;
+    let mut rows = Vec::new();
+    mrlc_core::simulate(model, &scenario, &options, |s: &Sample| {
+        rows.push(WaveRow {
+            time_s: s.time_s,
+            position_rad: s.position_rad,
+            velocity_rad_s: s.velocity_rad_s,
+            current_a: s.current_a,
+            field1_a_m: s.field1_a_m,
+            field2_a_m: s.field2_a_m,
+            field1_torque_n_m: per_pa * law.yield_stress_pa(s.field1_a_m),
+            field2_torque_n_m: per_pa * law.yield_stress_pa(s.field2_a_m),
+            torque1_n_m: s.torque1_n_m,
+            torque2_n_m: s.torque2_n_m,
+        })
+    })
+    .context("cannot integrate one period of the orbit")?;
+    Ok(rows)
+}
+
+/// The waveform's figure: position and velocity, current, and the fields as
+/// torque beside the clutch torques, over the same time axis.
+pub fn waveform_figure(rows: &[WaveRow], title: &str) -> Stacked {
+    let s = |f: fn(&WaveRow) -> f64| rows.iter().map(|r| (r.time_s, f(r))).collect::<Vec<_>>();
+    let mut charts = vec![
+        Chart::new(
+            format!("{title}: position and velocity"),
+            "time in the period t (s)",
+            "θ (rad), dθ/dt (rad/s)",
+        )
+        .with(Series::new(
+            "position θ (rad)",
+            s(|r| r.position_rad),
+            SeriesStyle::Line,
+            0,
+        ))
+        .with(Series::new(
+            "velocity dθ/dt (rad/s)",
+            s(|r| r.velocity_rad_s),
+            SeriesStyle::DashedLine,
+            1,
+        )),
+        Chart::new(
+            format!("{title}: coil current"),
+            "time in the period t (s)",
+            "current i (A)",
+        )
+        .with(Series::new("", s(|r| r.current_a), SeriesStyle::Line, 0)),
+        Chart::new(
+            format!("{title}: torques"),
+            "time in the period t (s)",
+            "torque (N·m)",
+        )
+        .with(Series::new(
+            "field 1 as torque G·℘1·τ_y(H1)",
+            s(|r| r.field1_torque_n_m),
+            SeriesStyle::DashedLine,
+            0,
+        ))
+        .with(Series::new(
+            "field 2 as torque",
+            s(|r| -r.field2_torque_n_m),
+            SeriesStyle::DashedLine,
+            1,
+        ))
+        .with(Series::new(
+            "clutch 1 torque T1",
+            s(|r| r.torque1_n_m),
+            SeriesStyle::Line,
+            0,
+        ))
+        .with(Series::new(
+            "clutch 2 torque T2",
+            s(|r| r.torque2_n_m),
+            SeriesStyle::Line,
+            1,
+        )),
+    ];
+    crate::plot::chart::share_x_range(&mut charts);
+    Stacked {
+        charts,
+        side_by_side: false,
+    }
+}
+
+/// Writes orbit_waveform.csv and the figure into `dir`.
+pub fn write_waveform(
+    dir: &Path,
+    model: &Model,
+    orbit: &PeriodicOrbit,
+    title: &str,
+) -> Result<Vec<PathBuf>> {
+    let rows = waveform(model, orbit)?;
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let csv = dir.join("orbit_waveform.csv");
+    crate::table::write_csv(&csv, &rows, &[])?;
+    let mut written = vec![csv];
+    written.extend(crate::plot::save(
+        &waveform_figure(&rows, title),
+        dir,
+        "orbit_waveform",
+        (1000, 1000),
+    )?);
+    Ok(written)
 }
 
 impl OrbitArgs {
@@ -64,6 +214,24 @@ pub fn run(args: &OrbitArgs) -> Result<()> {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
         print_report(&report);
+    }
+    if let Some(dir) = &args.out {
+        let title = format!(
+            "orbit at kp = {} A/rad, kd = {} A·s/rad",
+            crate::number::short(report.kp_a_per_rad, 4),
+            crate::number::short(report.kd_a_s_per_rad, 4)
+        );
+        let written = write_waveform(dir, &model, &report.orbit, &title)?;
+        std::fs::write(
+            dir.join("orbit.json"),
+            serde_json::to_string_pretty(&report)? + "\n",
+        )?;
+        if !args.json {
+            for path in written {
+                println!("wrote {}", path.display());
+            }
+            println!("wrote {}", dir.join("orbit.json").display());
+        }
     }
     Ok(())
 }

@@ -256,7 +256,10 @@ fn simulate_to_files(
     let (mut rig_log, every) = crate::log::open_for(args, options, model.sampled().is_some())?;
     let mut index = 0u64;
     let mut write_error = None;
+    let progress = crate::progress::LongRun::start("simulating");
+    let span = (scenario.end_s - scenario.start_s).max(f64::MIN_POSITIVE);
     let sim = mrlc_core::simulate(model, scenario, options, |sample: &Sample| {
+        progress.set_fraction((sample.time_s - scenario.start_s) / span);
         if let Some(log) = rig_log.as_mut() {
             log.record(sample);
         }
@@ -279,6 +282,7 @@ fn simulate_to_files(
         };
         anyhow::Error::new(e).context(format!("the simulation failed{hint}"))
     })?;
+    drop(progress);
     if let Some(log) = rig_log {
         log.finish()?;
     }

@@ -275,9 +275,17 @@ fn legend_mark<DB: DrawingBackend>(
     (x, y): (i32, i32),
 ) -> DynElement<'static, DB, (i32, i32)> {
     match style {
-        SeriesStyle::Line | SeriesStyle::ThinLine | SeriesStyle::DashedLine => {
+        SeriesStyle::Line | SeriesStyle::ThinLine => {
             PathElement::new(vec![(x, y), (x + 22, y)], color.stroke_width(2)).into_dyn()
         }
+        // Two dashes, so a dashed series reads as dashed in the legend too.
+        SeriesStyle::DashedLine => plotters::element::DashedPathElement::new(
+            vec![(x, y), (x + 22, y)],
+            7,
+            5,
+            color.stroke_width(2),
+        )
+        .into_dyn(),
         SeriesStyle::Rings(_) => Circle::new((x + 11, y), 5, color.stroke_width(2)).into_dyn(),
         SeriesStyle::Crosses(_) => Cross::new((x + 11, y), 5, color.stroke_width(2)).into_dyn(),
         SeriesStyle::Points(_) => Circle::new((x + 11, y), 5, color.filled()).into_dyn(),
