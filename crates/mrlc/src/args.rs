@@ -22,6 +22,8 @@ pub struct Cli {
 pub enum Command {
     /// Reproduce the paper claim by claim on a preset: writes DIR/report.md, figures and data.
     Reproduce(crate::commands::reproduce::ReproduceArgs),
+    /// A design report for any actuator at its gains: margins, maps, τ_T, robust region, the cycle outside, Nyquist.
+    Design(crate::commands::design::DesignArgs),
     /// Simulate the closed loop and classify the run (converged, limit_cycle, diverged, undetermined).
     Simulate(crate::commands::simulate::SimulateArgs),
     /// Draw the figures (PNG and SVG) of a `mrlc simulate --out DIR` folder.

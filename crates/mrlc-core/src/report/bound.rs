@@ -86,8 +86,9 @@ pub struct BoundarySide {
     /// `cycle_free` or `cycle`: the side the operating point is on.
     pub side: &'static str,
     /// How far inside the cycle-free side (> 0) or outside (< 0), relative
-    /// to the boundary: kd/kd_min − 1, 1 − kp/kp_max, 1 − kd/kd_max.
-    pub relative_margin: f64,
+    /// to the boundary: kd/kd_min − 1, 1 − kp/kp_max, 1 − kd/kd_max (absent
+    /// when the boundary is 0: every kd ≥ 0 is on its cycle-free side).
+    pub relative_margin: Option<f64>,
 }
 
 /// The report of an operating point (both gains given).
@@ -282,14 +283,15 @@ fn operating_point(
     let mut sides = Vec::new();
     for (method, kd_bound, kp_bound) in method_rows(at_kp, at_kd) {
         if let Some(v) = kd_bound {
-            sides.push(side("kd_min", method, Some(v), None, kd / v - 1.0));
+            let margin = (v > 0.0).then(|| kd / v - 1.0);
+            sides.push(side("kd_min", method, Some(v), None, margin));
         }
         if let Some(v) = kp_bound {
-            sides.push(side("kp_max", method, None, Some(v), 1.0 - kp / v));
+            sides.push(side("kp_max", method, None, Some(v), Some(1.0 - kp / v)));
         }
     }
     if let Some(v) = kd_max_exact {
-        sides.push(side("kd_max", "exact", Some(v), None, 1.0 - kd / v));
+        sides.push(side("kd_max", "exact", Some(v), None, Some(1.0 - kd / v)));
     }
     let cycle_free = margins.stable
         && sides
@@ -335,7 +337,7 @@ fn side(
     method: &'static str,
     kd: Option<f64>,
     kp: Option<f64>,
-    relative_margin: f64,
+    relative_margin: Option<f64>,
 ) -> BoundarySide {
     BoundarySide {
         boundary,

@@ -79,12 +79,13 @@ pub fn operating_point(op: &OperatingPoint) {
             _ => continue,
         };
         println!(
-            "    {:<7} {:<20} {:>12} {unit:<8} {:<10} ({:+.1} %)",
+            "    {:<7} {:<20} {:>12} {unit:<8} {:<10} ({})",
             s.boundary,
             s.method,
             sig(value, 6),
             s.side,
-            100.0 * s.relative_margin
+            s.relative_margin
+                .map_or("no bound".into(), |m| format!("{:+.1} %", 100.0 * m))
         );
     }
     println!(

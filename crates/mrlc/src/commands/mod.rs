@@ -5,6 +5,7 @@ pub mod bound;
 pub mod bound_print;
 pub mod continuation;
 pub mod describe;
+pub mod design;
 pub mod identify;
 pub mod map;
 pub mod measure;
@@ -32,5 +33,6 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Bound(args) => bound::run(&args),
         Command::Describe(args) => describe::run(&args),
         Command::Map(args) => map::run(&args),
+        Command::Design(args) => design::run(&args),
     }
 }

@@ -166,7 +166,7 @@ impl MapFigure {
             .into_iter()
             .map(|(x, lo, hi)| (x, lo.clamp(y0, y1), hi.clamp(y0, y1)))
             .collect();
-        self.title = format!("{}; shaded: cycle-free over {what}", self.title);
+        self.title = format!("{} (shaded: cycle-free over {what})", self.title);
         self.lines.push(BoundaryLine {
             label: "cycle-free over the whole box".into(),
             points: clipped
@@ -289,7 +289,7 @@ impl MapFigure {
                 entry(area, &boxed(color), class.as_str().replace('_', " "))?;
             }
         }
-        for line in &self.lines {
+        for line in self.lines.iter().filter(|l| !l.label.is_empty()) {
             let (color, dashed) = (line.color, line.dashed);
             let swatch = move |y: i32| -> Result<()> {
                 let segments: Vec<(i32, i32)> = if dashed {
