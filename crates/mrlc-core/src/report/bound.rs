@@ -344,7 +344,7 @@ fn side(
         method,
         kd_a_s_per_rad: kd,
         kp_a_per_rad: kp,
-        side: if relative_margin > 0.0 {
+        side: if relative_margin.is_none_or(|m| m > 0.0) {
             "cycle_free"
         } else {
             "cycle"
