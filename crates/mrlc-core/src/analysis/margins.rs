@@ -391,11 +391,16 @@ fn gain_margin_factor(transfer: &LoopTransfer, stable: bool) -> Option<f64> {
     None
 }
 
-/// The edge between `a` (f < 0) and `b` (f > 0) by bisection, to 1e-12 relative.
+/// Relative width at which the margins' bisections stop.
+const BISECTION_TOLERANCE: f64 = 1e-10;
+
+/// The edge between `a` (f < 0) and `b` (f > 0) by bisection, to
+/// [`BISECTION_TOLERANCE`] relative (absolute near 0).
 fn bisect_sign(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64) -> f64 {
+    let scale = a.abs().max(b.abs());
     for _ in 0..100 {
         let mid = 0.5 * (a + b);
-        if (b - a).abs() <= 1e-12 * (1.0 + mid.abs()) {
+        if (b - a).abs() <= BISECTION_TOLERANCE * scale.max(f64::MIN_POSITIVE) {
             break;
         }
         if f(mid) < 0.0 {

@@ -276,9 +276,11 @@ fn operating_point(
 ) -> Result<OperatingPoint, ReportError> {
     let (kp, kd) = (model.kp_a_per_rad(), model.kd_a_s_per_rad());
     let margins = margins(model, damping)?;
-    let exact = Method::Exact(damping);
-    let kd_min_exact = kd_min(model, exact)?;
-    let kp_max_exact = kp_max(model, exact)?;
+    // The exact bounds with this damping are already in the methods.
+    let (kd_min_exact, kp_max_exact) = match damping {
+        Damping::Fluid => (at_kp.exact_fluid_damping, at_kd.exact_fluid_damping),
+        Damping::Paper => (at_kp.exact_paper_damping, at_kd.exact_paper_damping),
+    };
     let kd_max_exact = Some(kd_max(model, damping)?).filter(|v| v.is_finite());
     let mut sides = Vec::new();
     for (method, kd_bound, kp_bound) in method_rows(at_kp, at_kd) {
