@@ -400,8 +400,10 @@ mod tests {
         for (kp, kd) in [(0.5, 0.0), (1.0, 0.01)] {
             let m = model(kp, kd);
             let d = nyquist(&m, &NyquistOptions::default()).unwrap();
-            let mut o = PredictionOptions::default();
-            o.roll_off = RollOffModel::ClutchLaw;
+            let o = PredictionOptions {
+                roll_off: RollOffModel::ClutchLaw,
+                ..PredictionOptions::default()
+            };
             let p = predict(&m, &o).unwrap();
             let i = d
                 .intersections

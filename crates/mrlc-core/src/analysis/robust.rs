@@ -323,8 +323,10 @@ pub fn robust_bounds(
     options: &RobustOptions,
 ) -> Result<RobustBounds, RobustError> {
     check_ranges(ranges, solve_for)?;
-    let mut solve_options = SolveOptions::default();
-    solve_options.damping = options.damping;
+    let mut solve_options = SolveOptions {
+        damping: options.damping,
+        ..SolveOptions::default()
+    };
     let mut nominal_side = None;
     if let Some(key) = solve_for {
         let s = solve(preset, key, &solve_options)?;
@@ -356,16 +358,7 @@ pub fn robust_bounds(
             .map(|r| r.key.get(preset))
             .collect::<Result<Vec<_>, _>>()?,
     )?;
-    let mut quantities: Vec<(String, bool)> = QUANTITIES
-        .iter()
-        .map(|&(q, l)| (q.to_string(), l))
-        .collect();
-    if let Some(key) = solve_for {
-        // The worst boundary is the one that leaves the least room on its safe side.
-        let largest = nominal_side == Some(Side::Above);
-        quantities.push((format!("boundary {} ({})", key.name(), key.unit()), largest));
-    }
-    let worst = quantities
+    let worst = quantities(solve_for, nominal_side)
         .iter()
         .enumerate()
         .map(|(i, (name, largest))| {
@@ -441,6 +434,23 @@ pub fn robust_kd_range(
                 })
         })
         .collect())
+}
+
+/// (name, worst is the largest) of every quantity bounded, the solved
+/// key's boundary last: its worst is the one that leaves the least room on
+/// its safe side.
+fn quantities(solve_for: Option<&Key>, side: Option<Side>) -> Vec<(String, bool)> {
+    let mut out: Vec<(String, bool)> = QUANTITIES
+        .iter()
+        .map(|&(q, l)| (q.to_string(), l))
+        .collect();
+    if let Some(key) = solve_for {
+        out.push((
+            format!("boundary {} ({})", key.name(), key.unit()),
+            side == Some(Side::Above),
+        ));
+    }
+    out
 }
 
 /// The grid over the box: `n` values per key, x (the first key) fastest.

@@ -237,8 +237,10 @@ pub fn bound_report(
         report.solved = Some(solve_report(&at_gains, key, request)?);
     }
     if !request.ranges.is_empty() {
-        let mut options = RobustOptions::default();
-        options.damping = request.damping;
+        let options = RobustOptions {
+            damping: request.damping,
+            ..RobustOptions::default()
+        };
         report.robust = Some(robust_bounds(
             &at_gains,
             &request.ranges,
@@ -251,8 +253,10 @@ pub fn bound_report(
 
 /// The solved boundary of `key`, confirmed by simulation if asked.
 fn solve_report(preset: &Preset, key: &Key, request: &BoundRequest) -> Result<Solved, ReportError> {
-    let mut options = SolveOptions::default();
-    options.damping = request.damping;
+    let options = SolveOptions {
+        damping: request.damping,
+        ..SolveOptions::default()
+    };
     let mut solved = solve(preset, key, &options)?;
     if let Some(point) = &request.confirm {
         solved.confirmation = Some(confirm(

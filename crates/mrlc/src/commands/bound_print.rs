@@ -71,6 +71,10 @@ pub fn operating_point(op: &OperatingPoint) {
         sig(p.damping_ratio, 4),
         sig(p.natural_frequency_rad_s, 4)
     );
+    print_sides(op);
+}
+
+fn print_sides(op: &OperatingPoint) {
     println!("  sides of every boundary:");
     for s in &op.sides {
         let (value, unit) = match (s.kd_a_s_per_rad, s.kp_a_per_rad) {

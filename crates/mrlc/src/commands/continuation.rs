@@ -132,9 +132,7 @@ pub fn run(args: &ContinueArgs) -> Result<()> {
         stats: branch.stats,
         simulations: &simulations,
     };
-    let json_path = args.out.join("branch.json");
-    std::fs::write(&json_path, serde_json::to_string_pretty(&summary)? + "\n")
-        .with_context(|| format!("cannot write {}", json_path.display()))?;
+    write_json(&args.out.join("branch.json"), &summary)?;
     let figure = bifurcation::diagram(
         &format!("{} ({})", parameter.path(), base.name),
         parameter.column(),
@@ -159,6 +157,11 @@ pub fn run(args: &ContinueArgs) -> Result<()> {
         println!("wrote {}", path.display());
     }
     branch_outcome(&branch.end)
+}
+
+fn write_json(path: &std::path::Path, value: &impl serde::Serialize) -> Result<()> {
+    std::fs::write(path, serde_json::to_string_pretty(value)? + "\n")
+        .with_context(|| format!("cannot write {}", path.display()))
 }
 
 /// The exit status of a continuation: the files are written either way, but

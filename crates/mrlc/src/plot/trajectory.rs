@@ -32,101 +32,72 @@ pub fn signals_response(
     signals: &[Signal],
     reference: Option<&dyn Fn(f64) -> f64>,
 ) -> Stacked {
-    let series = |f: &dyn Fn(&Sample) -> f64| -> Vec<(f64, f64)> {
-        samples.iter().map(|s| (s.time_s, f(s))).collect()
-    };
     let mut charts: Vec<Chart> = signals
         .iter()
-        .map(|signal| {
-            let (name, y_label) = match signal {
-                Signal::Position => ("angular position", "position θ (rad)"),
-                Signal::Velocity => ("angular velocity", "velocity dθ/dt (rad/s)"),
-                Signal::Current => ("coil current", "current i (A)"),
-                Signal::Fields => ("magnetic fields", "field H (A/m)"),
-                Signal::Torques => ("clutch torques on the link", "torque (N·m)"),
-            };
-            let chart = Chart::new(format!("{title}: {name}"), "time t (s)", y_label);
-            match signal {
-                Signal::Position => {
-                    let chart = chart.with(Series::new(
-                        "",
-                        series(&|s| s.position_rad),
-                        SeriesStyle::ThinLine,
-                        0,
-                    ));
-                    match reference {
-                        Some(r) => chart.with(Series::new(
-                            "reference θ_ref",
-                            series(&|s| r(s.time_s)),
-                            SeriesStyle::DashedLine,
-                            1,
-                        )),
-                        None => chart,
-                    }
-                }
-                Signal::Velocity => chart.with(Series::new(
-                    "",
-                    series(&|s| s.velocity_rad_s),
-                    SeriesStyle::ThinLine,
-                    1,
-                )),
-                Signal::Current => {
-                    let chart = chart.with(Series::new(
-                        "current i",
-                        series(&|s| s.current_a),
-                        SeriesStyle::ThinLine,
-                        0,
-                    ));
-                    if samples.iter().any(|s| s.commanded_current_a != s.current_a) {
-                        chart.with(Series::new(
-                            "commanded",
-                            series(&|s| s.commanded_current_a),
-                            SeriesStyle::DashedLine,
-                            3,
-                        ))
-                    } else {
-                        chart
-                    }
-                }
-                Signal::Fields => chart
-                    .with(Series::new(
-                        "H1 (clutch 1)",
-                        series(&|s| s.field1_a_m),
-                        SeriesStyle::ThinLine,
-                        0,
-                    ))
-                    .with(Series::new(
-                        "H2 (clutch 2)",
-                        series(&|s| s.field2_a_m),
-                        SeriesStyle::ThinLine,
-                        1,
-                    )),
-                Signal::Torques => chart
-                    .with(Series::new(
-                        "T1 (clutch 1)",
-                        series(&|s| s.torque1_n_m),
-                        SeriesStyle::ThinLine,
-                        0,
-                    ))
-                    .with(Series::new(
-                        "T2 (clutch 2)",
-                        series(&|s| s.torque2_n_m),
-                        SeriesStyle::ThinLine,
-                        1,
-                    ))
-                    .with(Series::new(
-                        "T1 + T2",
-                        series(&|s| s.torque1_n_m + s.torque2_n_m),
-                        SeriesStyle::ThinLine,
-                        5,
-                    )),
-            }
-        })
+        .map(|&signal| panel(samples, title, signal, reference))
         .collect();
     super::chart::share_x_range(&mut charts);
     Stacked {
         charts,
         side_by_side: false,
+    }
+}
+
+/// One signal's panel.
+fn panel(
+    samples: &[Sample],
+    title: &str,
+    signal: Signal,
+    reference: Option<&dyn Fn(f64) -> f64>,
+) -> Chart {
+    let series = |f: &dyn Fn(&Sample) -> f64| -> Vec<(f64, f64)> {
+        samples.iter().map(|s| (s.time_s, f(s))).collect()
+    };
+    let line = |label: &str, f: &dyn Fn(&Sample) -> f64, color: usize| {
+        Series::new(label, series(f), SeriesStyle::ThinLine, color)
+    };
+    let (name, y_label) = match signal {
+        Signal::Position => ("angular position", "position θ (rad)"),
+        Signal::Velocity => ("angular velocity", "velocity dθ/dt (rad/s)"),
+        Signal::Current => ("coil current", "current i (A)"),
+        Signal::Fields => ("magnetic fields", "field H (A/m)"),
+        Signal::Torques => ("clutch torques on the link", "torque (N·m)"),
+    };
+    let chart = Chart::new(format!("{title}: {name}"), "time t (s)", y_label);
+    match signal {
+        Signal::Position => {
+            let chart = chart.with(line("", &|s| s.position_rad, 0));
+            match reference {
+                Some(r) => chart.with(Series::new(
+                    "reference θ_ref",
+                    series(&|s| r(s.time_s)),
+                    SeriesStyle::DashedLine,
+                    1,
+                )),
+                None => chart,
+            }
+        }
+        Signal::Velocity => chart.with(line("", &|s| s.velocity_rad_s, 1)),
+        Signal::Current => {
+            let chart = chart.with(line("current i", &|s| s.current_a, 0));
+            if samples.iter().any(|s| s.commanded_current_a != s.current_a) {
+                chart.with(Series::new(
+                    "commanded",
+                    series(&|s| s.commanded_current_a),
+                    SeriesStyle::DashedLine,
+                    3,
+                ))
+            } else {
+                chart
+            }
+        }
+        Signal::Fields => chart
+            .with(line("H1 (clutch 1)", &|s| s.field1_a_m, 0))
+            .with(line("H2 (clutch 2)", &|s| s.field2_a_m, 1)),
+        Signal::Torques => chart
+            .with(line("T1 (clutch 1)", &|s| s.torque1_n_m, 0))
+            .with(line("T2 (clutch 2)", &|s| s.torque2_n_m, 1))
+            .with(line("T1 + T2", &|s| s.torque1_n_m + s.torque2_n_m, 5)),
     }
 }
 
