@@ -128,7 +128,7 @@ fn describe_holds_numerical_against_closed_forms() {
         "--preset",
         "paper",
         "--amplitudes",
-        "1.2,2,5",
+        "0.5,2,5",
         "--json",
     ]);
     for form in ["continuous_dead_zone", "switched_gain"] {
@@ -142,8 +142,11 @@ fn describe_holds_numerical_against_closed_forms() {
         }
     }
     let roll = v["clutch_roll_off"].as_array().unwrap();
-    assert_eq!(f(&roll[0]["describing_n_m_s"]), 0.0, "1.2 rad/s is below δ");
-    assert!(f(&roll[2]["describing_n_m_s"]) < 0.0, "5 rad/s rolls off");
+    // Issue 15: every amplitude is in units of the threshold δ.
+    assert_eq!(f(&roll[0]["describing_n_m_s"]), 0.0, "0.5 δ is below δ");
+    assert!(f(&roll[2]["describing_n_m_s"]) < 0.0, "5 δ rolls off");
+    let delta = f(&v["clutch_roll_off_shape"]["threshold_rad_s"]);
+    assert!((f(&roll[1]["amplitude_rad_s"]) - 2.0 * delta).abs() < 1e-12 * delta);
 }
 
 #[test]
