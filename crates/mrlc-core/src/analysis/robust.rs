@@ -314,6 +314,16 @@ pub fn check_ranges(ranges: &[UncertainRange], solve: Option<&Key>) -> Result<()
     Ok(())
 }
 
+/// Refuses, up front and by the value given, a range end the preset does
+/// not accept (a negative inertia, an absurd size).
+fn check_ends(preset: &Preset, ranges: &[UncertainRange]) -> Result<(), RobustError> {
+    for r in ranges {
+        preset.with(&r.key, r.low)?;
+        preset.with(&r.key, r.high)?;
+    }
+    Ok(())
+}
+
 /// The worst case of every quantity (and of the value of `solve_for`, if
 /// given) over the box `ranges` about `preset` at its gains.
 pub fn robust_bounds(
@@ -323,6 +333,7 @@ pub fn robust_bounds(
     options: &RobustOptions,
 ) -> Result<RobustBounds, RobustError> {
     check_ranges(ranges, solve_for)?;
+    check_ends(preset, ranges)?;
     let mut solve_options = SolveOptions {
         damping: options.damping,
         ..SolveOptions::default()
@@ -405,6 +416,7 @@ pub fn robust_kd_range(
     options: &RobustOptions,
 ) -> Result<Vec<Option<(f64, f64)>>, RobustError> {
     check_ranges(ranges, None)?;
+    check_ends(preset, ranges)?;
     let evaluator = Evaluator {
         base: preset,
         ranges,
@@ -562,7 +574,10 @@ impl Search<'_> {
             .iter()
             .map(|(p, v)| (p.clone(), self.badness(v.values[self.index])))
             .fold((Vec::new(), f64::NEG_INFINITY), |acc, x| {
-                if x.1 > acc.1 || acc.0.is_empty() {
+                // Among equally bad points a corner is reported.
+                let tie_at_corner =
+                    x.1 == acc.1 && self.grid.is_corner(&x.0) && !self.grid.is_corner(&acc.0);
+                if x.1 > acc.1 || acc.0.is_empty() || tie_at_corner {
                     x
                 } else {
                     acc

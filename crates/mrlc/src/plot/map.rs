@@ -289,7 +289,12 @@ impl MapFigure {
                 entry(area, &boxed(color), class.as_str().replace('_', " "))?;
             }
         }
-        for line in self.lines.iter().filter(|l| !l.label.is_empty()) {
+        // Only what is drawn: a boundary outside the map has no points.
+        for line in self
+            .lines
+            .iter()
+            .filter(|l| !l.label.is_empty() && l.points.len() >= 2)
+        {
             let (color, dashed) = (line.color, line.dashed);
             let swatch = move |y: i32| -> Result<()> {
                 let segments: Vec<(i32, i32)> = if dashed {
