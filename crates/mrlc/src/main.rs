@@ -5,8 +5,10 @@ mod args;
 mod commands;
 mod log;
 mod map;
+mod number;
 mod output;
 mod plot;
+mod progress;
 mod table;
 
 use clap::{CommandFactory, FromArgMatches};

@@ -104,6 +104,7 @@ pub fn run(args: &ContinueArgs) -> Result<()> {
         .validate()
         .context("invalid continuation settings")?;
     let x0 = parse_state("--sim-x0", &args.sim_x0)?;
+    let progress = crate::progress::LongRun::start("following the branch");
     let branch =
         continue_orbit(&base, &parameter, args.from, args.to, &options).with_context(|| {
             format!(
@@ -113,6 +114,7 @@ pub fn run(args: &ContinueArgs) -> Result<()> {
             )
         })?;
     let simulations = brute_force(&base, &parameter, args, x0)?;
+    drop(progress);
 
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create the output folder {}", args.out.display()))?;
@@ -130,9 +132,7 @@ pub fn run(args: &ContinueArgs) -> Result<()> {
         stats: branch.stats,
         simulations: &simulations,
     };
-    let json_path = args.out.join("branch.json");
-    std::fs::write(&json_path, serde_json::to_string_pretty(&summary)? + "\n")
-        .with_context(|| format!("cannot write {}", json_path.display()))?;
+    write_json(&args.out.join("branch.json"), &summary)?;
     let figure = bifurcation::diagram(
         &format!("{} ({})", parameter.path(), base.name),
         parameter.column(),
@@ -156,7 +156,26 @@ pub fn run(args: &ContinueArgs) -> Result<()> {
     for path in written {
         println!("wrote {}", path.display());
     }
-    Ok(())
+    branch_outcome(&branch.end)
+}
+
+fn write_json(path: &std::path::Path, value: &impl serde::Serialize) -> Result<()> {
+    std::fs::write(path, serde_json::to_string_pretty(value)? + "\n")
+        .with_context(|| format!("cannot write {}", path.display()))
+}
+
+/// The exit status of a continuation: the files are written either way, but
+/// a branch that stopped short of `--to` because Newton failed or the point
+/// limit was reached is a failure (non-zero exit), so scripts notice.
+fn branch_outcome(end: &mrlc_core::orbit::BranchEnd) -> Result<()> {
+    use mrlc_core::orbit::BranchEnd::*;
+    match end {
+        NewtonFailed { .. } | PointLimit => bail!(
+            "the branch did not reach --to: {} (the files above hold the part that was followed)",
+            describe_end(end)
+        ),
+        ReachedEnd | ShrankIntoEquilibrium { .. } | TurnedBack { .. } => Ok(()),
+    }
 }
 
 /// Simulate + classify at evenly spaced parameter values, in grid order.

@@ -2,9 +2,11 @@
 
 pub mod analysis_args;
 pub mod bound;
+pub mod bound_print;
 pub mod compare;
 pub mod continuation;
 pub mod describe;
+pub mod design;
 pub mod fit;
 pub mod identify;
 pub mod map;
@@ -37,5 +39,6 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Serve(args) => serve::run(&args),
         Command::Fit(args) => fit::run(&args),
         Command::Compare(args) => compare::run(&args),
+        Command::Design(args) => design::run(&args),
     }
 }

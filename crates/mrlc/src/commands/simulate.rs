@@ -15,7 +15,7 @@ use std::fs::File;
 use std::io::BufWriter;
 use std::path::PathBuf;
 
-#[derive(Debug, Args)]
+#[derive(Debug, Clone, Args)]
 pub struct SimulateArgs {
     #[command(flatten)]
     pub model: ModelArgs,
@@ -37,13 +37,14 @@ pub struct SimulateArgs {
         allow_hyphen_values = true
     )]
     pub x0: String,
-    /// Rate of the samples in trajectory.csv, Hz.
-    #[arg(
-        long,
-        default_value_t = 100.0,
-        value_name = "HZ",
-        allow_negative_numbers = true
-    )]
+    /// Rate of the samples in trajectory.csv, Hz (default: at least 100 Hz
+    /// and at least 50 samples per period of the loop's oscillation, from
+    /// its linear natural frequency; with --log, a whole fraction of
+    /// --log-rate).
+    #[arg(long = "sample-rate", value_name = "HZ", allow_negative_numbers = true)]
+    pub sample_rate_given: Option<f64>,
+    /// The sample rate used, Hz (resolved from --sample-rate or the default).
+    #[arg(skip)]
     pub sample_rate: f64,
     /// Relative tolerance of the integrator.
     #[arg(long, default_value_t = 1e-8, allow_negative_numbers = true)]
@@ -139,6 +140,34 @@ impl SimulateArgs {
     }
 }
 
+/// Samples per period of the loop's oscillation the default rate gives at least.
+const SAMPLES_PER_PERIOD: f64 = 50.0;
+/// The default rate's floor, Hz (the paper's figures read well at 100 Hz).
+const DEFAULT_SAMPLE_RATE_HZ: f64 = 100.0;
+
+/// The default sample rate: at least 100 Hz and 50 samples per period of
+/// ω0 = √(k_T·kp/(J + b_lin·τ_T)) (the cycle's frequency is near it, §7),
+/// rounded up to a whole Hz; with a log beside the trajectory, the largest
+/// whole fraction of the log's rate that is at least that.
+fn default_sample_rate_hz(args: &SimulateArgs, model: &Model) -> f64 {
+    use mrlc_core::analysis::{Damping, LinearModel};
+    let natural_hz = LinearModel::new(model, Damping::Fluid)
+        .map(|l| {
+            (l.k_t_n_m_per_a * model.kp_a_per_rad() / (l.inertia_kg_m2 + l.b_lin_n_m_s * l.tau_t_s))
+                .sqrt()
+                / (2.0 * std::f64::consts::PI)
+        })
+        .unwrap_or(0.0);
+    let wanted = (SAMPLES_PER_PERIOD * natural_hz)
+        .ceil()
+        .max(DEFAULT_SAMPLE_RATE_HZ);
+    if args.log.is_some() && args.log_rate > 0.0 && args.log_rate.is_finite() {
+        let every = (args.log_rate / wanted).floor().max(1.0);
+        return args.log_rate / every;
+    }
+    wanted
+}
+
 pub fn run(args: &SimulateArgs) -> Result<()> {
     let mut preset = args.gains.apply(&args.model.load()?)?;
     if let Some(limit) = args.current_limit {
@@ -146,6 +175,12 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         preset = preset.with(&key, limit)?;
     }
     let model = preset.model()?;
+    let mut resolved = args.clone();
+    resolved.sample_rate = match args.sample_rate_given {
+        Some(rate) => rate,
+        None => default_sample_rate_hz(args, &model),
+    };
+    let args = &resolved;
     let scenario = args.scenario()?;
     scenario.validate()?;
     let mut options = args.options()?;
@@ -221,7 +256,10 @@ fn simulate_to_files(
     let (mut rig_log, every) = crate::log::open_for(args, options, model.sampled().is_some())?;
     let mut index = 0u64;
     let mut write_error = None;
+    let progress = crate::progress::LongRun::start("simulating");
+    let span = (scenario.end_s - scenario.start_s).max(f64::MIN_POSITIVE);
     let sim = mrlc_core::simulate(model, scenario, options, |sample: &Sample| {
+        progress.set_fraction((sample.time_s - scenario.start_s) / span);
         if let Some(log) = rig_log.as_mut() {
             log.record(sample);
         }
@@ -244,6 +282,7 @@ fn simulate_to_files(
         };
         anyhow::Error::new(e).context(format!("the simulation failed{hint}"))
     })?;
+    drop(progress);
     if let Some(log) = rig_log {
         log.finish()?;
     }
@@ -256,6 +295,21 @@ fn simulate_to_files(
     Ok(sim)
 }
 
+/// Writes `scenario.json`: the run's excitation (reference step, current
+/// pulse) and sample rate, which `mrlc plot` draws the reference from.
+fn write_scenario(args: &SimulateArgs, dir: &std::path::Path) -> Result<()> {
+    let scenario = args.scenario()?;
+    let e = &scenario.excitation;
+    let value = serde_json::json!({
+        "sample_rate_hz": args.sample_rate,
+        "reference_step": e.reference_step.map(|s| serde_json::json!({"time_s": s.time_s, "position_rad": s.position_rad})),
+        "current_pulse": e.current_pulse.map(|p| serde_json::json!({"start_s": p.start_s, "end_s": p.end_s, "current_a": p.current_a})),
+    });
+    let path = dir.join("scenario.json");
+    std::fs::write(&path, serde_json::to_string_pretty(&value)? + "\n")
+        .with_context(|| format!("cannot write {}", path.display()))
+}
+
 /// Writes `summary.json` (with --out) and prints the summary.
 fn report(args: &SimulateArgs, summary: &SimulationSummary) -> Result<()> {
     let json = serde_json::to_string_pretty(summary)?;
@@ -263,6 +317,7 @@ fn report(args: &SimulateArgs, summary: &SimulationSummary) -> Result<()> {
         let path = dir.join("summary.json");
         std::fs::write(&path, format!("{json}\n"))
             .with_context(|| format!("cannot write {}", path.display()))?;
+        write_scenario(args, dir)?;
     }
     if args.json {
         outln!("{json}")?;
