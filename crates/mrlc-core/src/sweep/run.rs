@@ -324,7 +324,14 @@ mod tests {
     #[test]
     fn every_class_of_the_classifier_is_a_point_class() {
         use Class::*;
-        for class in [Converged, LimitCycle, Diverged, Undetermined, Neutral, QuantizationCycle] {
+        for class in [
+            Converged,
+            LimitCycle,
+            Diverged,
+            Undetermined,
+            Neutral,
+            QuantizationCycle,
+        ] {
             // A new Class variant makes this match fail to compile.
             match class {
                 Converged | LimitCycle | Diverged | Undetermined | Neutral | QuantizationCycle => {}

@@ -5,8 +5,8 @@
 
 use anyhow::{bail, Context, Result};
 use clap::{Args, ValueEnum};
-use mrlc_core::measure::{measure_cycle, CycleClass, CycleMeasurement, CycleOptions};
-use serde::Serialize;
+use mrlc_core::measure::{CycleClass, CycleOptions};
+use mrlc_core::report::measure::{measurement_report, MeasurementReport};
 use std::f64::consts::PI;
 use std::fs::File;
 use std::io::{BufRead, BufReader, Read};
@@ -79,14 +79,6 @@ pub enum PositionUnit {
     Rad,
     Deg,
     Counts,
-}
-
-#[derive(Debug, Serialize)]
-struct Report<'a> {
-    log: String,
-    samples: usize,
-    #[serde(flatten)]
-    measurement: &'a CycleMeasurement,
 }
 
 /// Default of `--max-bytes`: 1 GiB.
@@ -399,13 +391,8 @@ pub fn run(args: &MeasureArgs) -> Result<()> {
         o.skip_before_s = args.skip_before.map(|t| t * seconds);
         o
     };
-    let m = measure_cycle(&time, &position, &options)
+    let report = measurement_report(args.log.display().to_string(), &time, &position, &options)
         .with_context(|| format!("cannot measure a limit cycle in {}", args.log.display()))?;
-    let report = Report {
-        log: args.log.display().to_string(),
-        samples: time.len(),
-        measurement: &m,
-    };
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
         return Ok(());
@@ -415,8 +402,8 @@ pub fn run(args: &MeasureArgs) -> Result<()> {
 }
 
 /// The measurement as a table with units.
-fn print_report(report: &Report, time: &[f64]) {
-    let m = report.measurement;
+fn print_report(report: &MeasurementReport, time: &[f64]) {
+    let m = &report.measurement;
     println!(
         "log                {} ({} samples, {:.3} s to {:.3} s)",
         report.log,

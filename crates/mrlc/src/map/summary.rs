@@ -1,76 +1,10 @@
-//! `summary.json` of a whole map: class counts and, when the axes are the
-//! gains, the agreement with the exact Hurwitz boundary for both choices of
-//! linear damping (model.md E2).
+//! `summary.json` of a whole map (the library's record,
+//! `mrlc_core::report::map`) and its printout: class counts and, when the
+//! axes are the gains, the agreement with the exact boundary for both
+//! choices of linear damping (model.md E2).
 
 use crate::output::{out, outln};
-use mrlc_core::analysis::sampled::SampledLinearLoop;
-use mrlc_core::analysis::{Damping, LinearModel};
-use mrlc_core::sweep::{compare_with_exact, BoundaryComparison, Grid, PointClass, PointResult};
-use serde::Serialize;
-
-#[derive(Debug, Serialize)]
-pub struct ClassCount {
-    pub class: &'static str,
-    pub points: usize,
-}
-
-#[derive(Debug, Serialize)]
-pub struct MapSummary {
-    pub x: String,
-    pub y: String,
-    pub points: usize,
-    pub classes: Vec<ClassCount>,
-    /// One comparison per damping; empty unless the axes are kp and kd.
-    pub hurwitz: Vec<BoundaryComparison>,
-    /// Why there is no comparison, when there is none.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub hurwitz_note: Option<String>,
-}
-
-pub fn summarise(grid: &Grid, results: &[PointResult]) -> MapSummary {
-    let classes = PointClass::ALL
-        .iter()
-        .map(|c| ClassCount {
-            class: c.as_str(),
-            points: results.iter().filter(|r| r.class == *c).count(),
-        })
-        .collect();
-    let mut hurwitz = Vec::new();
-    let mut note = None;
-    if grid.gains_at(0).is_none() {
-        note = Some("the axes are not the gains kp and kd".to_string());
-    } else {
-        match grid.base.model() {
-            Ok(model) => {
-                for damping in [Damping::Fluid, Damping::Paper] {
-                    match LinearModel::new(&model, damping) {
-                        Ok(lin) => {
-                            let sampled = SampledLinearLoop::from_model(&model, damping)
-                                .ok()
-                                .flatten();
-                            hurwitz.extend(compare_with_exact(
-                                grid,
-                                results,
-                                &lin,
-                                sampled.as_ref(),
-                            ));
-                        }
-                        Err(e) => note = Some(e.to_string()),
-                    }
-                }
-            }
-            Err(e) => note = Some(e.to_string()),
-        }
-    }
-    MapSummary {
-        x: grid.x.spec(),
-        y: grid.y.spec(),
-        points: results.len(),
-        classes,
-        hurwitz,
-        hurwitz_note: note,
-    }
-}
+pub use mrlc_core::report::map::{map_summary as summarise, MapSummary};
 
 pub fn print(s: &MapSummary) -> anyhow::Result<()> {
     outln!("map {} × {}: {} points", s.x, s.y, s.points)?;
