@@ -10,7 +10,10 @@ use axum::http::{header, StatusCode};
 use axum::response::{IntoResponse, Response};
 use axum::Json;
 use mrlc_core::analysis::harmonic_balance::RollOffModel;
-use mrlc_core::analysis::{BoundaryOptions, Damping, PredictionOptions};
+use mrlc_core::analysis::{
+    nyquist as nyquist_diagram, BoundaryOptions, Damping, NyquistDiagram, NyquistOptions,
+    PredictionOptions,
+};
 use mrlc_core::controller::{CurrentPulse, ReferenceStep};
 use mrlc_core::decide::Run;
 use mrlc_core::orbit::ShootingOptions;
@@ -336,15 +339,28 @@ pub async fn orbit(
     Ok(Json(report).into_response())
 }
 
-/// `GET /api/nyquist`: the loop's Nyquist plot with the −1/N(A) locus.
-/// Not yet: the library's computation (issue 15) has not landed; the
-/// answer says so with 501 and the page shows the panel empty.
-pub async fn nyquist(RawQuery(raw): RawQuery) -> Result<Response, ApiError> {
-    params(&raw, &["damping"])?;
-    Err(ApiError::other(
-        StatusCode::NOT_IMPLEMENTED,
-        "the Nyquist plot and the −1/N(A) locus need mrlc-core's analysis::nyquist, which this build does not have yet",
-    ))
+/// `GET /api/nyquist` (`describe --out`'s `nyquist.json`): the loop seen
+/// by the roll-off, the −1/N(A) locus and their intersections, the
+/// library's [`NyquistDiagram`] at the query's gains; `damping` = fluid |
+/// paper, `roll_off` = clutch-law | paper-dead-zone (the CLI's defaults:
+/// fluid, clutch-law).
+pub async fn nyquist(
+    State(state): State<AppState>,
+    RawQuery(raw): RawQuery,
+) -> Result<Json<NyquistDiagram>, ApiError> {
+    let p = params(&raw, &["damping", "roll_off"])?;
+    let resolved = with_gains(&state, &p)?;
+    let mut options = NyquistOptions::default();
+    options.damping = damping(&p)?;
+    options.roll_off =
+        match p.choice("roll_off", &["clutch-law", "paper-dead-zone"], "clutch-law")? {
+            "paper-dead-zone" => RollOffModel::PaperDeadZone,
+            _ => RollOffModel::ClutchLaw,
+        };
+    let diagram = state
+        .compute(move || Ok(nyquist_diagram(&resolved.preset.model()?, &options)?))
+        .await?;
+    Ok(Json(diagram))
 }
 
 /// One value of a preset, for the page's controls.

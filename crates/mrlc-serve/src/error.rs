@@ -5,7 +5,7 @@
 use axum::http::StatusCode;
 use axum::response::{IntoResponse, Response};
 use axum::Json;
-use mrlc_core::analysis::BoundError;
+use mrlc_core::analysis::{BoundError, MarginsError, NyquistError};
 use mrlc_core::orbit::OrbitError;
 use mrlc_core::report::ReportError;
 use mrlc_core::simulate::SimulationError;
@@ -134,6 +134,12 @@ impl From<ReportError> for ApiError {
             ReportError::Simulation(s) => s.into(),
             ReportError::Bound(BoundError::Simulation(s)) => s.into(),
             ReportError::Orbit(OrbitError::OutOfRange(o)) => ApiError::out_of_range(&o),
+            ReportError::Margins(e @ MarginsError::NoProportionalGain) => ApiError {
+                field: Some("kp".into()),
+                value: number(0.0),
+                allowed: Some("> 0 A/rad (margins need position feedback)".into()),
+                ..ApiError::unprocessable(e.to_string())
+            },
             other => ApiError::unprocessable(other.to_string()),
         }
     }
@@ -159,5 +165,11 @@ impl From<SweepError> for ApiError {
         };
         error.message = message;
         error
+    }
+}
+
+impl From<NyquistError> for ApiError {
+    fn from(e: NyquistError) -> ApiError {
+        ApiError::unprocessable(format!("the linear analysis does not apply: {e}"))
     }
 }

@@ -6,7 +6,10 @@ use axum::body::Body;
 use axum::http::{Request, StatusCode};
 use axum::Router;
 use http_body_util::BodyExt;
-use mrlc_core::analysis::{kd_min, Damping, Method, PredictionOptions};
+use mrlc_core::analysis::harmonic_balance::RollOffModel;
+use mrlc_core::analysis::{
+    kd_min, margins, nyquist, Damping, Method, NyquistOptions, PredictionOptions,
+};
 use mrlc_core::decide::Run;
 use mrlc_core::orbit::ShootingOptions;
 use mrlc_core::report::{
@@ -175,6 +178,109 @@ async fn bound_answers_the_librarys_report() {
     request.simulated = None;
     let expected = bound_report(provenance(&[]), &preset, &request).unwrap();
     assert_eq!(body, serde_json::to_value(&expected).unwrap());
+}
+
+#[tokio::test]
+async fn bound_at_both_gains_carries_the_librarys_margins() {
+    let app = app();
+    let preset = Preset::paper();
+    let body = ok(&app, "/api/bound?kp=0.5&kd=0.03&simulated=false").await;
+    let mut request = BoundRequest::default();
+    request.kp_a_per_rad = Some(0.5);
+    request.kd_a_s_per_rad = Some(0.03);
+    request.simulated = None;
+    let expected = bound_report(provenance(&[]), &preset, &request).unwrap();
+    assert_eq!(body, serde_json::to_value(&expected).unwrap());
+    // The margins straight from the analysis, not through the report; with
+    // the bisection (the default) they are the same.
+    let model = paper_at(0.5, 0.03).model().unwrap();
+    let library = serde_json::to_value(margins(&model, Damping::Fluid).unwrap()).unwrap();
+    assert_eq!(body["operating_point"]["margins"], library);
+    let simulated = ok(&app, "/api/bound?kp=0.5&kd=0.03").await;
+    assert_eq!(simulated["operating_point"]["margins"], library);
+    assert!(simulated["kd_min"]["simulated"].is_object());
+    // kd = 0.03 is above kd_min = 0.0238 at kp = 0.5: stable, positive margins.
+    let m = &library;
+    assert_eq!(m["stable"], true);
+    for key in ["phase_margin_deg", "gain_margin_db", "delay_margin_s"] {
+        assert!(m[key].as_f64().unwrap() > 0.0, "{key}: {m}");
+    }
+    // kp = 0: no position feedback, no margins; a 422 naming kp.
+    let (status, body) = get(&app, "/api/bound?kp=0&kd=0.03&simulated=false").await;
+    assert_eq!(status, StatusCode::UNPROCESSABLE_ENTITY, "{body}");
+    assert_eq!(
+        (&body["field"], &body["value"]),
+        (&json!("kp"), &json!(0.0))
+    );
+    assert!(body["allowed"].as_str().unwrap().contains("> 0 A/rad"));
+}
+
+#[tokio::test]
+async fn nyquist_answers_the_librarys_diagram() {
+    let app = app();
+    let body = ok(&app, "/api/nyquist?kp=0.5&kd=0").await;
+    let model = paper_at(0.5, 0.0).model().unwrap();
+    let expected = nyquist(&model, &NyquistOptions::default()).unwrap();
+    assert_eq!(body, serde_json::to_value(&expected).unwrap());
+    // One stable cycle, at the simulated 0.197 Hz within 5 % (the library's
+    // doc example; docs/validation.md).
+    let cycles = body["intersections"].as_array().unwrap();
+    assert_eq!(cycles.len(), 1, "{cycles:?}");
+    assert_eq!(cycles[0]["stable"], true);
+    let f = cycles[0]["frequency_hz"].as_f64().unwrap();
+    assert!((f / 0.197 - 1.0).abs() < 0.05, "{f} Hz");
+    // The options and settings are the library's too.
+    let uri = "/api/nyquist?kp=0.7&kd=0.005&damping=paper&roll_off=paper-dead-zone\
+               &set=controller.sample_period_s=0.005";
+    let body = ok(&app, uri).await;
+    let model = paper_at(0.7, 0.005)
+        .with_settings(&["controller.sample_period_s=0.005".parse().unwrap()])
+        .unwrap()
+        .model()
+        .unwrap();
+    let mut options = NyquistOptions::default();
+    options.damping = Damping::Paper;
+    options.roll_off = RollOffModel::PaperDeadZone;
+    let expected = nyquist(&model, &options).unwrap();
+    assert_eq!(body, serde_json::to_value(&expected).unwrap());
+    assert_eq!(body["roll_off_model"], "paper_dead_zone");
+    // Unequal circuits: the linear analysis does not apply, a 422 that says so.
+    let (status, body) = get(&app, "/api/nyquist?set=magnetic.lambda1_per_s=50").await;
+    assert_eq!(status, StatusCode::UNPROCESSABLE_ENTITY, "{body}");
+    assert!(body["message"]
+        .as_str()
+        .unwrap()
+        .contains("identical magnetic circuits"));
+}
+
+#[tokio::test]
+async fn bad_nyquist_queries_get_400_with_field_value_and_range() {
+    let app = app();
+    let b = refused(&app, "/api/nyquist?roll_off=clutch-law-along-cycle").await;
+    assert_eq!(
+        (&b["field"], &b["value"]),
+        (&json!("roll_off"), &json!("clutch-law-along-cycle"))
+    );
+    let allowed = b["allowed"].as_str().unwrap();
+    assert!(allowed.contains("clutch-law") && allowed.contains("paper-dead-zone"));
+    let b = refused(&app, "/api/nyquist?damping=wet").await;
+    assert_eq!(
+        (&b["field"], &b["value"]),
+        (&json!("damping"), &json!("wet"))
+    );
+    let b = refused(&app, "/api/nyquist?kd=-1").await;
+    assert_eq!(b["field"], "controller.kd_a_s_per_rad");
+    assert_eq!(b["value"], json!(-1.0));
+    let b = refused(&app, "/api/nyquist?kp=inf").await;
+    assert_eq!(b["field"], "controller.kp_a_per_rad");
+    assert!(b["allowed"].as_str().unwrap().contains("finite"));
+    let b = refused(&app, "/api/nyquist?loop_points=100000000").await;
+    assert_eq!(
+        (&b["field"], &b["value"]),
+        (&json!("query"), &json!("loop_points"))
+    );
+    let b = refused(&app, "/api/nyquist?set=fluid.viscosity_pa_s=-1").await;
+    assert_eq!(b["field"], "fluid.viscosity_pa_s");
 }
 
 #[tokio::test]
@@ -397,9 +503,6 @@ async fn bad_queries_get_400_with_field_value_and_range() {
 #[tokio::test]
 async fn other_statuses_are_json_too() {
     let app = app();
-    let (status, body) = get(&app, "/api/nyquist?kp=0.5").await;
-    assert_eq!(status, StatusCode::NOT_IMPLEMENTED);
-    assert!(body["message"].as_str().unwrap().contains("Nyquist"));
     let (status, body) = get(&app, "/api/nothing").await;
     assert_eq!(status, StatusCode::NOT_FOUND);
     assert!(body["message"].is_string());
