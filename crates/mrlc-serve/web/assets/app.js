@@ -228,24 +228,20 @@ async function refresh(t0) {
   const run = new URLSearchParams(q);
   run.set("t_end", T_END_S);
   run.set("sample_rate", SAMPLE_RATE_HZ);
-  const atKp = modelQuery({ gains: false }), atKd = modelQuery({ gains: false });
-  atKp.set("kp", S.values.kp);
-  atKd.set("kd", S.values.kd);
-  atKp.set("simulated", "false");
-  atKd.set("simulated", "false");
   $("download-csv").href = "/api/trajectory?format=csv&" + run;
   $("download-toml").href = "/api/preset?format=toml&" + q;
   try {
-    const [traj, pred, kdMin, kpMax] = await Promise.all([
+    const [traj, pred, bound, nyq] = await Promise.all([
       getJSON("/api/trajectory?" + run, ctl.signal),
       getJSON("/api/predict?" + q, ctl.signal),
-      getJSON("/api/bound?" + atKp, ctl.signal).catch((e) => ({ error: e })),
-      getJSON("/api/bound?" + atKd, ctl.signal).catch((e) => ({ error: e })),
+      bounds(q, ctl.signal),
+      getJSON("/api/nyquist?" + q, ctl.signal).catch((e) => ({ error: e })),
     ]);
     if (ctl.signal.aborted) return;
     drawRun(traj);
     showPrediction(pred);
-    showBounds(kdMin, kpMax);
+    showBounds(bound);
+    showNyquist(nyq);
     drawMap();
     setStatus("");
     requestAnimationFrame(() => {
@@ -254,7 +250,6 @@ async function refresh(t0) {
       document.body.dataset.renders = S.renders;
       document.body.dataset.lastRenderMs = S.timings[S.timings.length - 1].toFixed(1);
     });
-    refreshNyquist(q, ctl.signal);
   } catch (e) {
     if (e.name === "AbortError") return;
     setStatus(e.message, true);
@@ -286,39 +281,77 @@ function showPrediction(p) {
     c.validity.length ? "outside: " + c.validity.join(", ") : "within the assumptions";
 }
 
-function showBounds(atKp, atKd) {
-  const kdMin = atKp.kd_min, kpMax = atKd.kp_max;
-  S.bound = { kdMin: kdMin?.exact_fluid_damping };
-  $("boundary-kind").textContent = (atKp.exact_boundary || atKd.exact_boundary || "—").replace("_", " ");
-  $("kd-min").textContent = kdMin ? fmt(kdMin.exact_fluid_damping, "A·s/rad") : (atKp.error?.message ?? "—");
-  $("kp-max").textContent = kpMax ? fmt(kpMax.exact_fluid_damping, "A/rad") : (atKd.error?.message ?? "—");
-  $("kd-min-eq29").textContent = kdMin ? fmt(kdMin.paper_eq29, "A·s/rad") : "—";
-  const side = kdMin ? (S.values.kd >= kdMin.exact_fluid_damping ? "cycle-free side (kd ≥ kd_min)" : "limit-cycle side (kd < kd_min)") : "—";
-  $("side").textContent = side;
-  showMargins(atKp);
+// The bound report at the operating point (both gains: kd_min at kp,
+// kp_max at kd, `operating_point` with the margins and sides), exact only.
+// Where it has no answer (kp = 0: no margins) the two one-gain reports
+// stand in, and `error` says why the margins are missing.
+async function bounds(q, signal) {
+  const at = (drop) => {
+    const b = new URLSearchParams(q);
+    if (drop) b.delete(drop);
+    b.set("simulated", "false");
+    return getJSON("/api/bound?" + b, signal);
+  };
+  try {
+    const report = await at(null);
+    return { kdMin: report, kpMax: report, report };
+  } catch (e) {
+    if (e.name === "AbortError") throw e;
+    const [kdMin, kpMax] = await Promise.all([
+      at("kd").catch((e) => ({ error: e })),
+      at("kp").catch((e) => ({ error: e })),
+    ]);
+    return { kdMin, kpMax, error: e };
+  }
 }
 
-// Margins at the operating point: shown when the bound report carries them
-// (`operating_point.margins`, the library's margins record); this build's
-// bound report does not yet.
+const pct = (m) => (m >= 0 ? "+" : "−") + Number(Math.abs(100 * m).toPrecision(2)) + " %";
+
+function showBounds(b) {
+  const kdMin = b.kdMin.kd_min, kpMax = b.kpMax.kp_max;
+  const op = b.report?.operating_point;
+  S.bound = { kdMin: kdMin?.exact_fluid_damping };
+  $("boundary-kind").textContent = (b.kdMin.exact_boundary || b.kpMax.exact_boundary || "—").replace("_", " ");
+  $("kd-min").textContent = kdMin ? fmt(kdMin.exact_fluid_damping, "A·s/rad") : (b.kdMin.error?.message ?? "—");
+  $("kp-max").textContent = kpMax ? fmt(kpMax.exact_fluid_damping, "A/rad") : (b.kpMax.error?.message ?? "—");
+  $("kd-min-eq29").textContent = kdMin ? fmt(kdMin.paper_eq29, "A·s/rad") : "—";
+  let side = "—";
+  if (op) {
+    // The exact (fluid damping) boundaries, with how far inside each the point is.
+    const rows = op.sides.filter((s) => s.method === "exact_fluid_damping" || s.method === "exact");
+    side = (op.cycle_free ? "cycle-free side" : "limit-cycle side") + ": " + rows.map((s) =>
+      `${s.boundary} ${s.relative_margin === null ? "(0)" : pct(s.relative_margin)}`).join(", ");
+  } else if (kdMin) {
+    side = S.values.kd >= kdMin.exact_fluid_damping ? "cycle-free side (kd ≥ kd_min)" : "limit-cycle side (kd < kd_min)";
+  }
+  $("side").textContent = side;
+  showMargins(op?.margins, b.error);
+}
+
+// The margins of the linearised loop at the operating point: the library's
+// record (`operating_point.margins`), null where there is no such margin.
 const MARGINS = [
-  ["gain_margin_factor", "gain margin (factor on kp and kd)", ""],
-  ["gain_margin_db", "gain margin", "dB"],
-  ["phase_margin_deg", "phase margin", "°"],
-  ["delay_margin_s", "delay margin", "s"],
-  ["gain_crossover_hz", "gain crossover", "Hz"],
-  ["bandwidth_hz", "closed-loop bandwidth", "Hz"],
+  ["stable", "linearised loop", (m) => `${m.stable ? "stable" : "unstable"} (${m.loop_kind})`],
+  ["gain_margin", "gain margin (kp and kd together)", (m) => m.gain_margin_factor === null ? "∞ (no factor reaches the boundary)"
+    : `× ${fmt(m.gain_margin_factor, "")} (${fmt(m.gain_margin_db, "dB", 3)})`],
+  ["phase_margin_deg", "phase margin", (m) => fmt(m.phase_margin_deg, "°", 3)],
+  ["delay_margin_s", "delay margin", (m) => m.delay_margin_s === null ? (m.stable ? "— (no gain crossover)" : "— (unstable)")
+    : fmt(m.delay_margin_s, "s", 3)],
+  ["damping_ratio", "damping ratio ζ (dominant pole)", (m) => fmt(m.dominant_pole.damping_ratio, "", 3)],
+  ["crossovers", "gain / phase crossover", (m) => `${fmt(m.gain_crossover_hz, "Hz", 3)} / ${fmt(m.phase_crossover_hz, "Hz", 3)}`],
+  ["bandwidth_hz", "closed-loop bandwidth", (m) => fmt(m.bandwidth_hz, "Hz", 3)],
 ];
 
-function showMargins(report) {
-  const m = report.operating_point?.margins;
+function showMargins(m, error) {
   const body = $("margins");
   if (!m) {
-    body.innerHTML = `<tr><th>margins</th><td class="note">not in this build's bound report</td></tr>`;
+    body.innerHTML = `<tr><th>margins</th><td class="note" id="margins-none"></td></tr>`;
+    $("margins-none").textContent = error ? error.message : "—";
     return;
   }
-  body.innerHTML = MARGINS.map(([key, label, unit]) =>
-    `<tr><th>${label}</th><td id="margin-${key}">${m[key] === null ? "∞ / none" : fmt(m[key], unit)}</td></tr>`).join("");
+  body.innerHTML = MARGINS.map(([key, label, text]) =>
+    `<tr><th>${label}</th><td id="margin-${key}">${text(m)}</td></tr>`).join("");
+  body.dataset.phaseMarginDeg = m.phase_margin_deg ?? "";
 }
 
 // ---- figures ----------------------------------------------------------
@@ -430,29 +463,25 @@ function drawRun(answer) {
 
 // ---- Nyquist ----------------------------------------------------------
 
-// The library's NyquistDiagram: the loop L(jω) (`loop_points`), the
-// −1/N(A) locus (`locus`) and their intersections (predicted cycles), in
-// rad/(N·m·s). Until the library has it the API answers 501 and the panel
-// says so.
-async function refreshNyquist(q, signal) {
-  const el = $("fig-nyquist");
-  try {
-    const d = await getJSON("/api/nyquist?" + q, signal);
-    if (!plots.nyquist) {
-      el.innerHTML = "";
-      plots.nyquist = xyPlot("fig-nyquist", "Re (rad/(N·m·s))", "Im (rad/(N·m·s))", { foreground: drawIntersections });
-    }
-    drawNyquist(d);
-  } catch (e) {
-    if (e.name === "AbortError") return;
+// The library's NyquistDiagram (`describe --out`'s nyquist.json): the loop
+// seen by the roll-off H(jω) (`loop_points`), the −1/N(A) locus (`locus`,
+// on the negative real axis) and their intersections, the predicted
+// cycles, in rad/(N·m·s).
+function showNyquist(d) {
+  const el = $("fig-nyquist"), legend = $("nyquist-legend");
+  if (d.error) {
     if (plots.nyquist) { plots.nyquist.u.destroy(); delete plots.nyquist; }
-    if (!el.querySelector(".message")) {
-      el.innerHTML = `<div class="message"></div>`;
-    }
-    el.querySelector(".message").textContent = e.status === 501
-      ? "Not in this build: the library's Nyquist / −1/N(A) computation is not yet available (the API answers 501)."
-      : e.message;
+    el.innerHTML = `<div class="message"></div>`;
+    el.querySelector(".message").textContent = d.error.message;
+    legend.textContent = "";
+    return;
   }
+  if (!plots.nyquist) {
+    el.innerHTML = "";
+    plots.nyquist = xyPlot("fig-nyquist", "Re H (rad/(N·m·s))", "Im H (rad/(N·m·s))", { foreground: drawIntersections });
+  }
+  drawNyquist(d);
+  nyquistLegend(d);
 }
 
 function drawNyquist(d) {
@@ -461,15 +490,35 @@ function drawNyquist(d) {
   const locus = { x: d.locus.map((v) => v.real_rad_per_n_m_s), y: d.locus.map((v) => v.imag_rad_per_n_m_s) };
   p.curves = [
     { ...loop, colour: "#1f5fa8", width: 1.5 },
-    { ...locus, colour: "#c2410c", width: 2 },
+    { ...locus, colour: "#c2410c", width: 3 },
   ];
   p.intersections = d.intersections;
-  // Frame the locus and the loop near it, not the loop's far low-frequency arm.
-  const xr = extent([locus.x, d.intersections.map((i) => i.real_rad_per_n_m_s), [0]], 0.3);
-  const span = xr[1] - xr[0];
-  p.xr = [xr[0] - span, xr[1] + span / 2];
-  p.yr = [-1.5 * span, 1.5 * span];
+  // Frame the loop and where the locus starts; the locus runs on to −∞.
+  const start = locus.x.length ? [Math.max(...locus.x)] : [];
+  p.xr = extent([loop.x, start, d.intersections.map((i) => i.real_rad_per_n_m_s), [0]], 0.08);
+  p.yr = extent([loop.y, [0]], 0.08);
   p.u.setData([p.xr, [null, null]]);
+}
+
+function nyquistLegend(d) {
+  const items = [`<span style="color:#1f5fa8">━ H(jω), the loop seen by the roll-off (ω > 0)</span>`];
+  if (d.locus.length) {
+    const first = d.locus[0], last = d.locus[d.locus.length - 1];
+    const leftwards = last.real_rad_per_n_m_s < first.real_rad_per_n_m_s;
+    items.push(`<span style="color:#c2410c">━ −1/N(A), ${d.roll_off_model.replace(/_/g, " ")}, field of a cycle at ` +
+      `${fmt(d.locus_frequency_hz, "Hz", 3)}; A grows ${leftwards ? "leftwards" : "rightwards"}</span>`);
+  } else {
+    items.push("<span>no −1/N(A) locus: H(jω) does not cross the negative real axis</span>");
+  }
+  if (!d.intersections.length) items.push(`<span id="nyquist-none">no intersection: no limit cycle predicted</span>`);
+  d.intersections.forEach((i, k) => items.push(`<span class="intersection" id="nyquist-cycle-${k}">${i.stable ? "●" : "○"} ` +
+    `${intersectionText(i)} (velocity ${fmt(i.velocity_amplitude_rad_s, "rad/s", 3)})</span>`));
+  $("nyquist-legend").innerHTML = items.join("");
+  $("fig-nyquist").dataset.intersections = d.intersections.length;
+}
+
+function intersectionText(i) {
+  return `A = ${fmt(i.position_amplitude_rad, "rad", 3)}, f = ${fmt(i.frequency_hz, "Hz", 3)}, ${i.stable ? "stable" : "unstable"}`;
 }
 
 function drawIntersections(u) {
@@ -478,18 +527,27 @@ function drawIntersections(u) {
   const ctx = u.ctx;
   clip(u, ctx);
   ctx.font = `${11 * uPlot.pxRatio}px system-ui, sans-serif`;
-  for (const i of p.intersections) {
+  ctx.textAlign = "left"; // uPlot leaves its axes' alignment set
+  ctx.textBaseline = "alphabetic";
+  p.intersections.forEach((i, k) => {
     const x = u.valToPos(i.real_rad_per_n_m_s, "x", true), y = u.valToPos(0, "y", true);
     ctx.beginPath();
     ctx.arc(x, y, 5 * uPlot.pxRatio, 0, 2 * Math.PI);
     ctx.fillStyle = i.stable ? "#111" : "#fff";
     ctx.strokeStyle = "#111";
+    ctx.lineWidth = 1.5 * uPlot.pxRatio;
     ctx.fill();
     ctx.stroke();
+    const text = intersectionText(i);
+    // Keep the label inside the plot: right of the point unless that overflows.
+    const w = ctx.measureText(text).width, gap = 8 * uPlot.pxRatio, h = 14 * uPlot.pxRatio;
+    const tx = x + gap + w > u.bbox.left + u.bbox.width ? x - gap - w : x + gap;
+    const ty = y - gap - k * h;
+    ctx.fillStyle = "rgba(255, 255, 255, 0.85)";
+    ctx.fillRect(tx - 2, ty - 0.8 * h, w + 4, h);
     ctx.fillStyle = "#111";
-    ctx.fillText(`A = ${fmt(i.position_amplitude_rad, "rad", 3)}, f = ${fmt(i.frequency_hz, "Hz", 3)}${i.stable ? "" : " (unstable)"}`,
-      x + 8 * uPlot.pxRatio, y - 8 * uPlot.pxRatio);
-  }
+    ctx.fillText(text, tx, ty);
+  });
   ctx.restore();
 }
 

@@ -60,6 +60,22 @@ async function inkedPixels(page, id) {
   }, id);
 }
 
+// The margins row of `key` as shown, and the number at its start.
+async function margin(page, key) {
+  const text = await page.locator(`#margin-${key}`).textContent();
+  return { text, value: Number(text.replace("× ", "").replace("−", "-").split(" ")[0]) };
+}
+
+// The Nyquist figure: drawn, with `n` labelled intersections.
+async function checkNyquist(page, n) {
+  assert.ok(await inkedPixels(page, "fig-nyquist") > 2000, "fig-nyquist is drawn");
+  assert.equal(await page.locator("#fig-nyquist").getAttribute("data-intersections"), String(n));
+  const labels = await page.locator("#nyquist-legend .intersection").allTextContents();
+  assert.equal(labels.length, n);
+  for (const l of labels) assert.match(l, /A = [0-9.]+ rad, f = [0-9.]+ Hz, (stable|unstable)/);
+  return labels;
+}
+
 // Waits for a complete map asked for after `after` maps (the page
 // recomputes it a moment after a non-gain control changes).
 async function waitForMap(page, after = 0) {
@@ -69,105 +85,167 @@ async function waitForMap(page, after = 0) {
   }, after, { timeout: 120000 });
 }
 
+// A page of the server that refuses any request off it (the page must
+// work offline) and records page errors.
+async function openPage(browser) {
+  const page = await browser.newPage({ viewport: { width: 1680, height: 1250 } });
+  const seen = { foreign: [], errors: [] };
+  await page.route("**/*", (route) => {
+    const url = route.request().url();
+    if (url.startsWith(BASE + "/")) return route.continue();
+    seen.foreign.push(url);
+    return route.abort();
+  });
+  page.on("pageerror", (e) => seen.errors.push(e.message));
+  page.on("console", (m) => { if (m.type() === "error") seen.errors.push(m.text()); });
+  await page.goto(BASE + "/");
+  await page.waitForFunction(() => Number(document.body.dataset.renders) >= 1, null, { timeout: 30000 });
+  await waitForMap(page);
+  return { page, seen };
+}
+
+async function shot(page, name) {
+  if (!SHOTS) return;
+  mkdirSync(SHOTS, { recursive: true });
+  await page.screenshot({ path: join(SHOTS, name), fullPage: true });
+}
+
+// The paper preset at kp = 0.5, kd = 0: a limit cycle (Fig. 11).
+async function checkLimitCycle(page) {
+  const first = await page.evaluate(() => ({
+    cls: document.getElementById("class").dataset.class,
+    amplitude: Number(document.getElementById("amplitude").dataset.value),
+    kdMin: window.mrlc.bound.kdMin,
+    samples: Number(document.body.dataset.samples),
+  }));
+  assert.equal(first.cls, "limit_cycle");
+  assert.ok(first.amplitude > 1, `the cycle's amplitude ${first.amplitude} rad`);
+  // A 100 s run at 100 Hz: 10 001 samples drawn.
+  assert.equal(first.samples, 10001);
+  for (const id of ["fig-time", "fig-phase", "fig-current", "fig-map"]) {
+    assert.ok(await inkedPixels(page, id) > 2000, `${id} is drawn`);
+  }
+  assert.equal(await page.locator("#fig-map").getAttribute("data-points"), "525");
+  // The Nyquist plot: one stable intersection, the cycle of harmonic
+  // balance with the frozen field (0.197 Hz simulated, docs/validation.md).
+  const [cycle] = await checkNyquist(page, 1);
+  assert.match(cycle, /stable/);
+  const f = Number(cycle.match(/f = ([0-9.]+) Hz/)[1]);
+  assert.ok(Math.abs(f / 0.197 - 1) < 0.05, `the intersection's ${f} Hz`);
+  // The margins at kd = 0: the linearised loop is unstable, the phase margin negative.
+  assert.match((await margin(page, "stable")).text, /^unstable/);
+  const pm0 = await margin(page, "phase_margin_deg");
+  assert.ok(pm0.value < 0 && / °$/.test(pm0.text), `phase margin at kd = 0: ${pm0.text}`);
+  await shot(page, "serve-limit-cycle.png");
+  return first;
+}
+
+// Drags kd from 0 across kd_min (0.0238 A·s/rad at kp = 0.5) to 0.04,
+// timing each move's redraw, and checks the converged side.
+async function dragAcrossKdMin(page, first) {
+  await page.locator("#slider-kd").hover();
+  const box = await page.locator("#slider-kd").boundingBox();
+  await page.mouse.move(box.x + 8, box.y + box.height / 2);
+  await page.mouse.down();
+  const times = [];
+  for (let i = 1; i <= 16; i++) times.push(await dragKdTo(page, (0.04 * i) / 16));
+  await page.mouse.up();
+  const after = await page.evaluate(() => ({
+    cls: document.getElementById("class").dataset.class,
+    amplitude: document.getElementById("amplitude").dataset.value,
+    kd: window.mrlc.values.kd,
+    side: document.getElementById("side").textContent,
+  }));
+  assert.ok(after.kd > first.kdMin, `kd = ${after.kd} is past kd_min = ${first.kdMin}`);
+  assert.equal(after.cls, "converged");
+  assert.notEqual(Number(after.amplitude || 0), first.amplitude);
+  assert.match(after.side, /cycle-free/);
+  for (const id of ["fig-time", "fig-phase", "fig-current", "fig-map"]) {
+    assert.ok(await inkedPixels(page, id) > 2000, `${id} is drawn after the move`);
+  }
+  await checkStableMargins(page);
+  await shot(page, "serve-converged.png");
+  return times;
+}
+
+// Past kd_min: no intersection, and margins with numbers and units.
+async function checkStableMargins(page) {
+  await checkNyquist(page, 0);
+  assert.match((await margin(page, "stable")).text, /^stable/);
+  const pm = await margin(page, "phase_margin_deg"), gm = await margin(page, "gain_margin");
+  const dm = await margin(page, "delay_margin_s"), zeta = await margin(page, "damping_ratio");
+  assert.ok(pm.value > 0 && / °$/.test(pm.text), `phase margin ${pm.text}`);
+  assert.ok(gm.value > 1 && /dB\)$/.test(gm.text), `gain margin ${gm.text}`);
+  assert.ok(dm.value > 0 && / s$/.test(dm.text), `delay margin ${dm.text}`);
+  assert.ok(zeta.value > 0 && zeta.value < 1, `damping ratio ${zeta.text}`);
+}
+
+function reportTimes(times) {
+  const report = {
+    moves: times.length,
+    median_ms: median(times),
+    max_ms: Math.max(...times),
+    all_ms: times.map((t) => Number(t.toFixed(1))),
+  };
+  console.log(`slider move -> redraw (100 s run, 10 001 samples): median ${report.median_ms.toFixed(1)} ms, max ${report.max_ms.toFixed(1)} ms over ${report.moves} moves`);
+  if (process.env.MRLC_TIMINGS) writeFileSync(process.env.MRLC_TIMINGS, JSON.stringify(report, null, 2) + "\n");
+}
+
+// Clicking the map sets the gains: back into the cycle region.
+async function clickIntoCycle(page) {
+  const map = await page.locator("#fig-map .u-over").boundingBox();
+  const before = await renders(page);
+  await page.mouse.click(map.x + map.width * 0.75, map.y + map.height * 0.9);
+  await page.waitForFunction((n) => Number(document.body.dataset.renders) > n, before);
+  const clicked = await page.evaluate(() => ({ kp: window.mrlc.values.kp, kd: window.mrlc.values.kd,
+    cls: document.getElementById("class").dataset.class }));
+  assert.ok(clicked.kp > 0.7 && clicked.kd < 0.01, `clicked at kp ${clicked.kp}, kd ${clicked.kd}`);
+  assert.equal(clicked.cls, "limit_cycle");
+}
+
+// Sets a control through its number box and waits for the redraw.
+async function setNumber(page, key, value) {
+  const box = page.locator(`#number-${key.replace(".", "\\.")}`);
+  await box.fill(String(value));
+  const n = await renders(page);
+  await box.dispatchEvent("change");
+  await page.waitForFunction((n) => Number(document.body.dataset.renders) > n, n);
+}
+
+// The sampled loop: 5 ms sampling with a 5 ms delay.
+async function sampledLoop(page) {
+  const maps = await page.evaluate(() => window.mrlc.mapGen);
+  await page.locator("#sampled").check();
+  await setNumber(page, "controller.sample_period_s", 0.005);
+  await setNumber(page, "controller.delay_s", 0.005);
+  await waitForMap(page, maps);
+  assert.match(await page.locator("#boundary-kind").textContent(), /sampled/);
+  assert.equal(await page.evaluate(() => window.mrlc.map.header.exact_boundary), "sampled_discrete");
+  assert.ok(await inkedPixels(page, "fig-nyquist") > 2000, "fig-nyquist is drawn for the sampled loop");
+  assert.match((await margin(page, "stable")).text, /\(sampled\)$/);
+  await shot(page, "serve-sampled.png");
+}
+
+// kp = 0: no position feedback, no margins (the bound answers 422); the
+// page shows why and still the one-gain bounds.
+async function noMarginsAtKpZero(page) {
+  await setNumber(page, "kp", 0);
+  assert.match(await page.locator("#margins-none").textContent(), /kp = 0 A\/rad/);
+  assert.match(await page.locator("#kp-max").textContent(), /^[0-9.]+ A\/rad$/);
+}
+
 test("the explorer loads, crosses the kd boundary and redraws", { timeout: 300000 }, async () => {
   const browser = await chromium.launch({ executablePath: CHROMIUM, headless: true, args: ARGS });
   try {
-    const page = await browser.newPage({ viewport: { width: 1680, height: 1250 } });
-    const foreign = [];
-    const errors = [];
-    // The page must work offline: any request off the server is refused.
-    await page.route("**/*", (route) => {
-      const url = route.request().url();
-      if (url.startsWith(BASE + "/")) return route.continue();
-      foreign.push(url);
-      return route.abort();
-    });
-    page.on("pageerror", (e) => errors.push(e.message));
-    page.on("console", (m) => { if (m.type() === "error") errors.push(m.text()); });
-
-    await page.goto(BASE + "/");
-    await page.waitForFunction(() => Number(document.body.dataset.renders) >= 1, null, { timeout: 30000 });
-    await waitForMap(page);
-
-    // The paper preset at kp = 0.5, kd = 0: a limit cycle (Fig. 11).
-    const first = await page.evaluate(() => ({
-      cls: document.getElementById("class").dataset.class,
-      amplitude: Number(document.getElementById("amplitude").dataset.value),
-      kdMin: window.mrlc.bound.kdMin,
-      samples: Number(document.body.dataset.samples),
-    }));
-    assert.equal(first.cls, "limit_cycle");
-    assert.ok(first.amplitude > 1, `the cycle's amplitude ${first.amplitude} rad`);
-    // A 100 s run at 100 Hz: 10 001 samples drawn.
-    assert.equal(first.samples, 10001);
-    for (const id of ["fig-time", "fig-phase", "fig-current", "fig-map"]) {
-      assert.ok(await inkedPixels(page, id) > 2000, `${id} is drawn`);
-    }
-    assert.equal(await page.locator("#fig-map").getAttribute("data-points"), "525");
-    if (SHOTS) {
-      mkdirSync(SHOTS, { recursive: true });
-      await page.screenshot({ path: join(SHOTS, "serve-limit-cycle.png"), fullPage: true });
-    }
-
-    // Drag kd from 0 across kd_min (0.0238 A·s/rad at kp = 0.5) to 0.04,
-    // timing each move's redraw.
-    await page.locator("#slider-kd").hover();
-    const box = await page.locator("#slider-kd").boundingBox();
-    await page.mouse.move(box.x + 8, box.y + box.height / 2);
-    await page.mouse.down();
-    const times = [];
-    for (let i = 1; i <= 16; i++) times.push(await dragKdTo(page, (0.04 * i) / 16));
-    await page.mouse.up();
-    const after = await page.evaluate(() => ({
-      cls: document.getElementById("class").dataset.class,
-      amplitudeText: document.getElementById("amplitude").textContent,
-      amplitude: document.getElementById("amplitude").dataset.value,
-      kd: window.mrlc.values.kd,
-      side: document.getElementById("side").textContent,
-    }));
-    assert.ok(after.kd > first.kdMin, `kd = ${after.kd} is past kd_min = ${first.kdMin}`);
-    assert.equal(after.cls, "converged");
-    assert.notEqual(Number(after.amplitude || 0), first.amplitude);
-    assert.match(after.side, /cycle-free/);
-    for (const id of ["fig-time", "fig-phase", "fig-current", "fig-map"]) {
-      assert.ok(await inkedPixels(page, id) > 2000, `${id} is drawn after the move`);
-    }
-    const report = {
-      moves: times.length,
-      median_ms: median(times),
-      max_ms: Math.max(...times),
-      all_ms: times.map((t) => Number(t.toFixed(1))),
-    };
-    console.log(`slider move -> redraw (100 s run, 10 001 samples): median ${report.median_ms.toFixed(1)} ms, max ${report.max_ms.toFixed(1)} ms over ${report.moves} moves`);
-    if (process.env.MRLC_TIMINGS) writeFileSync(process.env.MRLC_TIMINGS, JSON.stringify(report, null, 2) + "\n");
-    if (SHOTS) await page.screenshot({ path: join(SHOTS, "serve-converged.png"), fullPage: true });
-
-    // Clicking the map sets the gains: back into the cycle region.
-    const map = await page.locator("#fig-map .u-over").boundingBox();
-    const before = await renders(page);
-    await page.mouse.click(map.x + map.width * 0.75, map.y + map.height * 0.9);
-    await page.waitForFunction((n) => Number(document.body.dataset.renders) > n, before);
-    const clicked = await page.evaluate(() => ({ kp: window.mrlc.values.kp, kd: window.mrlc.values.kd,
-      cls: document.getElementById("class").dataset.class }));
-    assert.ok(clicked.kp > 0.7 && clicked.kd < 0.01, `clicked at kp ${clicked.kp}, kd ${clicked.kd}`);
-    assert.equal(clicked.cls, "limit_cycle");
-
-    // The sampled loop: 5 ms sampling with a 5 ms delay.
-    const maps = await page.evaluate(() => window.mrlc.mapGen);
-    await page.locator("#sampled").check();
-    await page.locator("#number-controller\\.sample_period_s").fill("0.005");
-    await page.locator("#number-controller\\.sample_period_s").dispatchEvent("change");
-    await page.locator("#number-controller\\.delay_s").fill("0.005");
-    const n = await renders(page);
-    await page.locator("#number-controller\\.delay_s").dispatchEvent("change");
-    await page.waitForFunction((n) => Number(document.body.dataset.renders) > n, n);
-    await waitForMap(page, maps);
-    assert.match(await page.locator("#boundary-kind").textContent(), /sampled/);
-    assert.equal(await page.evaluate(() => window.mrlc.map.header.exact_boundary), "sampled_discrete");
-    if (SHOTS) await page.screenshot({ path: join(SHOTS, "serve-sampled.png"), fullPage: true });
-
-    assert.deepEqual(foreign, [], "no request leaves the server");
-    assert.deepEqual(errors.filter((e) => !/501/.test(e)), [], "no page errors");
+    const { page, seen } = await openPage(browser);
+    const first = await checkLimitCycle(page);
+    reportTimes(await dragAcrossKdMin(page, first));
+    await clickIntoCycle(page);
+    await sampledLoop(page);
+    assert.deepEqual(seen.foreign, [], "no request leaves the server");
+    assert.deepEqual(seen.errors, [], "no page errors");
+    await noMarginsAtKpZero(page);
+    assert.deepEqual(seen.errors.filter((e) => !/status of 422/.test(e)), [], "no page errors but the 422 at kp = 0");
   } finally {
     await browser.close();
   }
