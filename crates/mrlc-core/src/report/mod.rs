@@ -4,6 +4,7 @@
 //! so that the three front ends never drift apart in their keys.
 
 pub mod bound;
+pub mod fit;
 pub mod map;
 pub mod map_stream;
 pub mod measure;

@@ -10,13 +10,12 @@ pub use data::measure_log;
 use crate::args::{parse_numbers, ModelArgs};
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use mrlc_core::fit::{
-    fit, plan, Candidate, Fit, FitOptions, FitPoint, PlanOptions, PlannedExperiment,
-};
+use mrlc_core::fit::{FitOptions, FitPoint, PlanOptions};
 use mrlc_core::preset::Key;
+use mrlc_core::report::fit::{fit_report, FitReport, FitRequest, PlanRequest};
+use mrlc_core::report::Provenance;
 use mrlc_core::Preset;
 use std::path::PathBuf;
-use std::time::Instant;
 
 #[derive(Debug, Args)]
 pub struct FitArgs {
@@ -100,30 +99,12 @@ fn options(args: &FitArgs) -> FitOptions {
     o
 }
 
-/// The plan's candidates: every --plan-kp × --plan-kd pair.
-fn candidates(args: &FitArgs) -> Result<Vec<Candidate>> {
-    let kps = parse_numbers("--plan-kp", &args.plan_kp)?;
-    let kds = parse_numbers("--plan-kd", &args.plan_kd)?;
-    Ok(kps
-        .iter()
-        .flat_map(|&kp| {
-            kds.iter().map(move |&kd| Candidate {
-                kp_a_per_rad: kp,
-                kd_a_s_per_rad: kd,
-            })
-        })
-        .collect())
-}
-
 /// What a run computed, before anything is printed or written.
 pub struct Outcome {
     pub base: Preset,
     pub base_text: String,
-    pub keys: Vec<Key>,
-    pub fit: Option<Fit>,
-    pub plan: Option<Vec<PlannedExperiment>>,
-    pub fit_seconds: f64,
-    pub plan_seconds: f64,
+    /// The record of `--json` and `fit.json`, built by the library.
+    pub report: FitReport,
 }
 
 fn compute(args: &FitArgs) -> Result<Outcome> {
@@ -135,34 +116,25 @@ fn compute(args: &FitArgs) -> Result<Outcome> {
             "no measured points: give --paper, --points FILE or --log KP,KD,FILE (or --plan alone)"
         );
     }
-    let options = options(args);
-    let start = Instant::now();
-    let fitted = if points.is_empty() {
-        None
-    } else {
-        Some(fit(&base, &keys, &points, &options).context("the fit failed")?)
+    let mut request = FitRequest::new(keys, points);
+    request.options = options(args);
+    if args.plan {
+        let kps = parse_numbers("--plan-kp", &args.plan_kp)?;
+        let kds = parse_numbers("--plan-kd", &args.plan_kd)?;
+        let mut plan = PlanRequest::grid(&kps, &kds);
+        plan.options.frequency_rel_std = args.plan_frequency_rel_std;
+        plan.options.amplitude_rel_std = args.plan_amplitude_rel_std;
+        request.plan = Some(plan);
+    }
+    let provenance = Provenance {
+        preset: output::preset_name(args),
+        settings: args.model.settings_text(),
     };
-    let fit_seconds = start.elapsed().as_secs_f64();
-    let start = Instant::now();
-    let planned = if args.plan {
-        let mut o = PlanOptions::default();
-        o.frequency_rel_std = args.plan_frequency_rel_std;
-        o.amplitude_rel_std = args.plan_amplitude_rel_std;
-        o.fit = options;
-        let at = fitted.as_ref().map_or(&base, |f| &f.preset);
-        let information = fitted.as_ref().map(|f| &f.information);
-        Some(plan(at, &keys, information, &candidates(args)?, &o).context("the plan failed")?)
-    } else {
-        None
-    };
+    let report = fit_report(provenance, &base, &request)?;
     Ok(Outcome {
         base,
         base_text,
-        keys,
-        fit: fitted,
-        plan: planned,
-        fit_seconds,
-        plan_seconds: start.elapsed().as_secs_f64(),
+        report,
     })
 }
 
@@ -172,7 +144,7 @@ pub fn run(args: &FitArgs) -> Result<()> {
         output::write_out(dir, args, &outcome)?;
     }
     if args.json {
-        output::print_json(args, &outcome)
+        output::print_json(&outcome)
     } else {
         output::print_text(&outcome)
     }

@@ -14,50 +14,27 @@ use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// The JSON of a run.
-#[derive(Serialize)]
-struct Report<'a> {
-    preset: String,
-    settings: Vec<String>,
-    free_keys: Vec<&'static str>,
-    #[serde(flatten)]
-    fit: Option<&'a Fit>,
-    plan: Option<&'a [PlannedExperiment]>,
-    fit_time_s: f64,
-    plan_time_s: f64,
-}
-
-fn report<'a>(args: &FitArgs, o: &'a Outcome) -> Report<'a> {
-    Report {
-        preset: preset_name(args),
-        settings: args.model.settings_text(),
-        free_keys: o.keys.iter().map(|k| k.name()).collect(),
-        fit: o.fit.as_ref(),
-        plan: o.plan.as_deref(),
-        fit_time_s: o.fit_seconds,
-        plan_time_s: o.plan_seconds,
-    }
-}
-
-fn preset_name(args: &FitArgs) -> String {
+/// The preset's name in the report: the config file, else the built-in's.
+pub fn preset_name(args: &FitArgs) -> String {
     match &args.model.config {
         Some(path) => path.display().to_string(),
         None => args.model.preset.clone(),
     }
 }
 
-pub fn print_json(args: &FitArgs, o: &Outcome) -> Result<()> {
-    outln!("{}", serde_json::to_string_pretty(&report(args, o))?)
+pub fn print_json(o: &Outcome) -> Result<()> {
+    outln!("{}", serde_json::to_string_pretty(&o.report)?)
 }
 
 pub fn print_text(o: &Outcome) -> Result<()> {
-    if let Some(fit) = &o.fit {
+    let r = &o.report;
+    if let Some(fit) = &r.fit {
         print_fit(fit)?;
-        outln!("fit time           {:.3} s", o.fit_seconds)?;
+        outln!("fit time           {:.3} s", r.fit_time_s)?;
     }
-    if let Some(plan) = &o.plan {
-        print_plan(plan, o.fit.is_some())?;
-        outln!("plan time          {:.3} s", o.plan_seconds)?;
+    if let Some(plan) = &r.plan {
+        print_plan(plan, r.fit.is_some())?;
+        outln!("plan time          {:.3} s", r.plan_time_s)?;
     }
     Ok(())
 }
@@ -303,8 +280,8 @@ fn header(args: &FitArgs, fit: &Fit) -> String {
 /// Everything `--out` writes, computed first so that nothing is written
 /// half-way, then written.
 pub fn write_out(dir: &Path, args: &FitArgs, o: &Outcome) -> Result<()> {
-    let json = serde_json::to_string_pretty(&report(args, o))?;
-    let fitted = match &o.fit {
+    let json = serde_json::to_string_pretty(&o.report)?;
+    let fitted = match &o.report.fit {
         Some(fit) => Some((
             calibrated_toml(args, o, fit)?,
             fit_figure(&fit.points, &curves(fit)),
@@ -323,7 +300,7 @@ pub fn write_out(dir: &Path, args: &FitArgs, o: &Outcome) -> Result<()> {
         crate::table::write_csv(&dir.join("points.csv"), &fit.points, &[])?;
         crate::plot::save(&figure, dir, "fit", (1000, 1000))?;
     }
-    if let Some(plan) = &o.plan {
+    if let Some(plan) = &o.report.plan {
         crate::table::write_csv(&dir.join("plan.csv"), &plan_rows(plan), &[])?;
     }
     Ok(())
