@@ -2,7 +2,8 @@
 
 The library mrlc-core with NumPy arrays: simulate the loop, find its limit
 cycles exactly, predict them, bound the gains that keep it free of them,
-map stability over two keys, measure cycles in logs.
+map stability over two keys, measure cycles in logs, fit the model to
+measured cycles.
 
 Conventions (docs/python.md):
 
@@ -201,6 +202,39 @@ class Branch(Record):
     def columns(self) -> dict[str, npt.NDArray[Any]]:
         """Every column by its ``branch.csv`` name."""
 
+class Fit(Record):
+    """The record of ``mrlc fit --json``: ``free_keys``, ``parameters`` (per
+    key: ``unit``, ``value``, ``std``, ``ci95``, ``ln_std``, ``initial``, in
+    the key's unit), ``converged``, ``termination``, ``cost`` (χ²),
+    ``degrees_of_freedom``, ``correlations``, ``singular_values``,
+    ``points``, ``iterations``, ``warnings``, ``plan``, ``fit_time_s``,
+    ``plan_time_s`` (without points only the plan and the times)."""
+
+    @property
+    def preset(self) -> Optional[Preset]:
+        """The start preset with the fitted values (recorded in its
+        ``settings``); None for a plan without points."""
+    @property
+    def point_columns(self) -> dict[str, Union[npt.NDArray[Any], list[str]]]:
+        """Each point's fit as arrays, the columns of ``points.csv``:
+        ``label`` (list), ``kp_a_per_rad``, ``kd_a_s_per_rad``,
+        ``frequency_hz``, ``fitted_frequency_hz``, ``frequency_residual_std``,
+        ``amplitude_rad`` (NaN: none), ``fitted_amplitude_rad``, ``stable``
+        (bool), ..."""
+
+class Nyquist(Record):
+    """The record of ``nyquist.json`` and its curves as arrays."""
+
+    @property
+    def loop_columns(self) -> dict[str, FloatArray]:
+        """The loop's curve (``nyquist.csv``): ``frequency_rad_s`` (rad/s),
+        ``real_rad_per_n_m_s``, ``imag_rad_per_n_m_s`` (rad/(N·m·s))."""
+    @property
+    def locus_columns(self) -> dict[str, FloatArray]:
+        """The −1/N(A) locus (``locus.csv``): ``velocity_amplitude_rad_s``
+        (rad/s), ``describing_damping_n_m_s`` (N·m·s),
+        ``real_rad_per_n_m_s``, ``imag_rad_per_n_m_s``."""
+
 class Map(Record):
     """A stability map: the record of the map folder's ``summary.json`` and the
     points as 2-D arrays of shape (len(y_values), len(x_values)), row j at
@@ -290,24 +324,45 @@ def predict(
     (``frequency_hz``, ``amplitude_rad``, ``stable``), the ``paper``'s eqs.
     24–27 as printed, ``eq30_frequency_hz``."""
 
+RangeSpec = Union[Mapping[str, Tuple[float, float]], Sequence[Union[str, Tuple[str, float, float]]]]
+"""Uncertain values: ``{key: (lo, hi)}``, or ``["KEY=LO:HI", ...]`` / ``[(key, lo, hi), ...]``; each in its key's unit."""
+
 def bound(
     preset: Preset,
     *,
     kp: Optional[float] = None,
     kd: Optional[float] = None,
-    simulated: bool = True,
+    simulated: Optional[bool] = None,
     tolerance: float = 1e-4,
     t_end: float = 200.0,
     max_t_end: float = 1600.0,
+    damping: Literal["fluid", "paper"] = "fluid",
+    solve: Optional[str] = None,
+    confirm: bool = True,
+    ranges: Optional[RangeSpec] = None,
 ) -> dict[str, Any]:
-    """The gain bound for no limit cycle by every method (``mrlc bound --json``):
-    ``kd_min`` at kp (A/rad; default the preset's) or ``kp_max`` at kd
-    (A·s/rad) when only kd is given, each with ``paper_eq29``,
-    ``exact_paper_damping``, ``exact_fluid_damping``, ``simulated``
-    (bisection to ``tolerance``, probe runs of ``t_end`` up to ``max_t_end``
-    s; None when ``simulated=False``) and ``cycle_free``. With both kp and kd,
-    the library's report of that operating point (its margins) where the
-    library has one; otherwise ValueError (the kd is never dropped)."""
+    """The gain bound for no limit cycle by every method (``mrlc bound --json``
+    with the same flags): ``kd_min`` at kp (A/rad; default the preset's) or
+    ``kp_max`` at kd (A·s/rad) when only kd is given, each with
+    ``paper_eq29``, ``exact_paper_damping``, ``exact_fluid_damping``,
+    ``simulated`` (bisection to ``tolerance``, probe runs of ``t_end`` up to
+    ``max_t_end`` s; None when not simulated) and ``cycle_free``.
+
+    With both kp and kd, the report of that operating point: ``kd_min`` at
+    its kp, ``kp_max`` at its kd, and ``operating_point`` with
+    ``kp_max_a_per_rad``, ``kd_min_a_s_per_rad``, ``cycle_free``,
+    ``margins`` of the linearised loop (``gain_margin_factor``,
+    ``gain_margin_db``, ``phase_margin_deg``, crossovers and
+    ``bandwidth_hz`` in Hz, ``delay_margin_s``, ``dominant_pole``) and
+    ``sides`` (which side of every boundary, with its relative margin).
+
+    ``simulated``: default True for one gain, False for both (as the CLI).
+    ``damping``: the linear damping of the margins, ``solved`` and
+    ``robust`` (the bounds are given with both). ``solve``: a key of
+    :func:`keys` whose boundary value at the gains is reported as
+    ``solved`` (confirmed by simulating either side unless
+    ``confirm=False``). ``ranges``: at most 4 uncertain values; ``robust``
+    is the worst case of everything over their box."""
 
 def orbit(
     preset: Preset,
@@ -376,3 +431,56 @@ def measure(
     ``amplitude_std_rad``, ``growth_per_period``, ``cycles``, ...
     ``skip_before`` (s) ignores earlier samples (default: the transient is
     found)."""
+
+def nyquist(
+    preset: Preset,
+    *,
+    kp: Optional[float] = None,
+    kd: Optional[float] = None,
+    damping: Literal["fluid", "paper"] = "fluid",
+    roll_off: Literal["clutch_law", "paper_dead_zone", "clutch_law_along_cycle"] = "clutch_law",
+    loop_points: int = 600,
+    locus_points: int = 200,
+) -> Nyquist:
+    """The Nyquist diagram of the linearised loop with the −1/N(A) locus of
+    the clutch roll-off (``nyquist.json`` of ``mrlc describe --out``) at kp
+    A/rad, kd A·s/rad (default: the preset's): ``loop_points``,
+    ``locus``, ``locus_frequency_hz``, ``intersections`` (the predicted
+    cycles: ``position_amplitude_rad``, ``frequency_hz``, ``stable``, ...).
+    The along-cycle roll-off has no single locus and is drawn as the
+    clutch law."""
+
+PointsSpec = Union[npt.ArrayLike, Mapping[str, npt.ArrayLike]]
+"""Rows (kp A/rad, kd A·s/rad, frequency_hz[, frequency_std_hz][, amplitude_rad][, amplitude_std_rad]), NaN: not given; or those columns by name."""
+LogSpec = Union[Tuple[float, float, npt.ArrayLike, npt.ArrayLike], Tuple[float, float, npt.ArrayLike, npt.ArrayLike, str]]
+"""(kp A/rad, kd A·s/rad, time_s, position_rad[, label]): an encoder log measured at those gains."""
+
+def fit(
+    preset: Preset,
+    *,
+    free: Union[str, Sequence[str]],
+    paper: bool = False,
+    points: Optional[PointsSpec] = None,
+    logs: Optional[Sequence[LogSpec]] = None,
+    frequency_rel_std: float = 0.01,
+    amplitude_rel_std: float = 0.01,
+    frequency_only: bool = False,
+    plan: bool = False,
+    plan_kp: Sequence[float] = (0.5, 1.0, 2.0, 4.0),
+    plan_kd: Sequence[float] = (0.0, 0.01, 0.02, 0.05),
+    plan_frequency_rel_std: float = 1e-3,
+    plan_amplitude_rel_std: Optional[float] = None,
+) -> Fit:
+    """Fits the keys ``free`` of ``preset`` (the start values) so that the
+    model's exact periodic orbits match measured cycles (``mrlc fit --json``
+    with the same inputs; ``docs/fit.md``). Points, in this order: Fig. 13
+    (``paper=True``: kp = 1 A/rad 1.9048 Hz, kp = 2 A/rad 2.4876 Hz, kd = 0),
+    ``points``, and ``logs`` (each log's cycle measured as ``mrlc measure``
+    does; it must be a settled limit cycle). A value without σ gets
+    ``frequency_rel_std`` (``amplitude_rel_std``) of itself.
+
+    ``plan=True``: each key's predicted σ after one more cycle at every
+    ``plan_kp`` × ``plan_kd`` pair, at the fitted values (the preset's
+    without points). Raises ``ValueError`` (``OutOfRangeError`` naming the
+    field) for bad input, ``NumericalError`` when the model has no cycle at
+    a point."""

@@ -4,15 +4,20 @@
 //! |---|---|
 //! | an [`OutOfRange`] anywhere inside it | `mrlc.OutOfRangeError` (a `ValueError`) with `.field`, `.value`, `.allowed` |
 //! | anything else the input is to blame for (unknown key, bad TOML, bad axis, a log without a cycle) | `ValueError` |
-//! | a computation that failed or found no answer (integration, Newton, no orbit, no boundary) | `mrlc.NumericalError` (a `RuntimeError`) |
+//! | anything else the input is to blame for in a fit (no points, a gain or word as a free key, keys the data cannot tell apart) | `ValueError` |
+//! | a computation that failed or found no answer (integration, Newton, no orbit, no boundary, no cycle at a point to fit) | `mrlc.NumericalError` (a `RuntimeError`) |
 //!
 //! The message is always the library's own (`field = value is out of
 //! range: allowed …`), the one the CLI prints.
 
-use mrlc_core::analysis::{BoundError, PredictionError};
+use mrlc_core::analysis::robust::RobustError;
+use mrlc_core::analysis::solve::SolveError;
+use mrlc_core::analysis::{BoundError, MarginsError, NyquistError, PredictionError};
+use mrlc_core::fit::FitError;
 use mrlc_core::measure::MeasureError;
 use mrlc_core::orbit::OrbitError;
 use mrlc_core::preset::PresetError;
+use mrlc_core::report::fit::FitReportError;
 use mrlc_core::report::ReportError;
 use mrlc_core::simulate::SimulationError;
 use mrlc_core::sweep::SweepError;
@@ -165,6 +170,9 @@ impl Classify for ReportError {
             ReportError::Linear(_) | ReportError::Prediction(_) => Kind::Value,
             ReportError::Orbit(e) => e.kind(),
             ReportError::Simulation(e) => e.kind(),
+            ReportError::Margins(e) => e.kind(),
+            ReportError::Solve(e) => e.kind(),
+            ReportError::Robust(e) => e.kind(),
             _ => Kind::Numerical,
         }
     }
@@ -191,4 +199,57 @@ impl Classify for SweepError {
             _ => Kind::Value,
         }
     }
+}
+
+impl Classify for MarginsError {
+    fn kind(&self) -> Kind<'_> {
+        // The linearisation does not apply, or kp = 0: the input's fault.
+        Kind::Value
+    }
+}
+
+impl Classify for SolveError {
+    fn kind(&self) -> Kind<'_> {
+        match self {
+            SolveError::Preset(e) => e.kind(),
+            SolveError::NoBoundary { .. } => Kind::Numerical,
+            _ => Kind::Value,
+        }
+    }
+}
+
+impl Classify for RobustError {
+    fn kind(&self) -> Kind<'_> {
+        match self {
+            RobustError::OutOfRange(o) => Kind::OutOfRange(o),
+            RobustError::Preset(e) => e.kind(),
+            RobustError::Bound(e) => e.kind(),
+            RobustError::Solve(e) => e.kind(),
+            _ => Kind::Value,
+        }
+    }
+}
+
+impl Classify for NyquistError {
+    fn kind(&self) -> Kind<'_> {
+        Kind::Value
+    }
+}
+
+impl Classify for FitError {
+    fn kind(&self) -> Kind<'_> {
+        match self {
+            FitError::OutOfRange(o) => Kind::OutOfRange(o),
+            FitError::Preset(e) => e.kind(),
+            FitError::Orbit(e) => e.kind(),
+            FitError::NoCycle { .. } | FitError::Compare { .. } => Kind::Numerical,
+            _ => Kind::Value,
+        }
+    }
+}
+
+/// The fit's or the plan's error, after `the fit failed: ` or `the plan
+/// failed: ` (the CLI's words).
+pub fn fit_report_error(error: FitReportError) -> PyErr {
+    to_py_in(error.inner().clone(), &error.to_string())
 }

@@ -9,6 +9,7 @@
 
 mod analysis;
 mod errors;
+mod fit;
 mod map;
 mod measure;
 mod orbit;
@@ -36,13 +37,17 @@ fn mrlc(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<orbit::Orbit>()?;
     m.add_class::<orbit::BranchResult>()?;
     m.add_class::<map::Map>()?;
+    m.add_class::<fit::FitResult>()?;
+    m.add_class::<analysis::Nyquist>()?;
     m.add_function(wrap_pyfunction!(preset::keys, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::predict, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::bound, m)?)?;
+    m.add_function(wrap_pyfunction!(analysis::nyquist, m)?)?;
     m.add_function(wrap_pyfunction!(orbit::orbit, m)?)?;
     m.add_function(wrap_pyfunction!(orbit::continuation, m)?)?;
     m.add_function(wrap_pyfunction!(map::map, m)?)?;
     m.add_function(wrap_pyfunction!(measure::measure, m)?)?;
+    m.add_function(wrap_pyfunction!(fit::fit, m)?)?;
     Ok(())
 }

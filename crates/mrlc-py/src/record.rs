@@ -6,8 +6,9 @@
 //! the corresponding `--json` output (a non-finite number is `None` in both),
 //! and `Record.to_json()` is that output byte for byte.
 
+use crate::trajectory::frozen_array;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList};
 use serde::Serialize;
 
 /// `record` serialised as the CLI's `--json` prints it.
@@ -24,6 +25,50 @@ pub fn loads<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> {
 /// `record` as a Python dict with the keys of its JSON form.
 pub fn to_dict<'py, T: Serialize>(py: Python<'py>, record: &T) -> PyResult<Bound<'py, PyDict>> {
     Ok(loads(py, &json_text(record)?)?.cast_into::<PyDict>()?)
+}
+
+/// Rows of one record type as columns, by their serialised names in order
+/// (the columns of the CSV the CLI writes of them): numbers (`None` as
+/// NaN) as read-only float arrays, bools as bool arrays, anything else
+/// (labels) as a list.
+pub fn columns_of<'py, T: Serialize>(py: Python<'py>, rows: &[T]) -> PyResult<Bound<'py, PyDict>> {
+    // Through `json.loads`, which keeps the fields' order.
+    let rows = loads(py, &json_text(&rows)?)?.cast_into::<PyList>()?;
+    let dict = PyDict::new(py);
+    let Ok(first) = rows.get_item(0).and_then(|r| Ok(r.cast_into::<PyDict>()?)) else {
+        return Ok(dict);
+    };
+    for name in first.keys() {
+        let values: Vec<Bound<'py, PyAny>> = rows
+            .iter()
+            .map(|r| r.get_item(&name))
+            .collect::<PyResult<_>>()?;
+        if values.iter().all(|v| v.is_instance_of::<PyBool>()) {
+            let bools: Vec<bool> = values
+                .iter()
+                .map(|v| v.is_truthy())
+                .collect::<PyResult<_>>()?;
+            dict.set_item(&name, frozen_array(py, bools))?;
+        } else if values
+            .iter()
+            .all(|v| v.is_none() || v.is_instance_of::<PyFloat>() || v.is_instance_of::<PyInt>())
+        {
+            let numbers: Vec<f64> = values
+                .iter()
+                .map(|v| {
+                    if v.is_none() {
+                        Ok(f64::NAN)
+                    } else {
+                        v.extract()
+                    }
+                })
+                .collect::<PyResult<_>>()?;
+            dict.set_item(&name, frozen_array(py, numbers))?;
+        } else {
+            dict.set_item(&name, PyList::new(py, values)?)?;
+        }
+    }
+    Ok(dict)
 }
 
 /// A library record (the JSON of a CLI command) with mapping access:

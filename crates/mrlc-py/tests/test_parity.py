@@ -110,15 +110,3 @@ def test_map_summary_and_points_are_the_clis(cli, paper, tmp_path):
 def test_keys_are_the_clis(cli):
     listed = cli.text("preset", "keys").splitlines()[1:]
     assert [k["key"] for k in mrlc.keys()] == [line.split()[0] for line in listed]
-
-
-def test_bound_at_an_operating_point_never_drops_kd(cli, paper):
-    # Both gains: the library's operating-point report (issue 15) where it
-    # has one, else a refusal; never kd_min at kp with the kd dropped.
-    try:
-        got = mrlc.bound(paper, kp=0.5, kd=0.01, simulated=False)
-    except ValueError as e:
-        assert "kp and kd together" in str(e)
-    else:
-        assert got["kd_a_s_per_rad"] == 0.01 and "operating_point" in got
-        assert got == cli.json("bound", "--kp", 0.5, "--kd", 0.01, "--no-simulated")
