@@ -3,6 +3,7 @@ figures, mrlc.bound's operating-point report and options against `bound
 --json`, mrlc.nyquist against `describe --out`'s nyquist.json."""
 
 import json
+import time
 
 import numpy as np
 import pytest
@@ -231,3 +232,14 @@ def test_nyquists_intersection_is_the_predicted_cycle(paper):
     assert stable[0]["position_amplitude_rad"] == pytest.approx(hb["amplitude_rad"], rel=1e-6)
     with pytest.raises(mrlc.OutOfRangeError):
         mrlc.nyquist(paper, loop_points=1)
+
+
+def test_absurd_fits_are_refused_up_front(paper):
+    start = time.perf_counter()
+    with pytest.raises(mrlc.OutOfRangeError) as caught:
+        mrlc.fit(paper, free="magnetic.lambda_per_s", points=np.tile([1.0, 0.0, 1.9], (100_000, 1)))
+    assert caught.value.field == "points" and "at most 1000" in caught.value.allowed
+    with pytest.raises(mrlc.OutOfRangeError) as caught:
+        mrlc.fit(paper, free="magnetic.lambda_per_s", plan=True, plan_kp=np.linspace(0.5, 4, 2000))
+    assert caught.value.field == "plan candidates"
+    assert time.perf_counter() - start < 1.0

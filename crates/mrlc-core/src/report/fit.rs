@@ -8,8 +8,26 @@ use crate::fit::{
     fit, plan, Candidate, Fit, FitError, FitOptions, FitPoint, PlanOptions, PlannedExperiment,
 };
 use crate::preset::{Key, Preset};
+use crate::validate::check;
 use serde::Serialize;
 use std::time::Instant;
+
+/// Most measured points of one fit (each costs an orbit per evaluation).
+pub const MAX_POINTS: usize = 1000;
+/// Most candidates of one plan (each costs 1 + 2·keys orbits).
+pub const MAX_CANDIDATES: usize = 1000;
+
+/// Refuses a request too large to run in reasonable time, before any work.
+fn check_size(request: &FitRequest) -> Result<(), FitError> {
+    let at_most = |field: &str, n: usize, max: usize| {
+        check(field, n as f64, n <= max, format!("at most {max}"))
+    };
+    at_most("points", request.points.len(), MAX_POINTS)?;
+    if let Some(p) = &request.plan {
+        at_most("plan candidates", p.candidates.len(), MAX_CANDIDATES)?;
+    }
+    Ok(())
+}
 
 /// What to fit, and whether to plan.
 #[derive(Debug, Clone, PartialEq)]
@@ -109,7 +127,9 @@ impl FitReportError {
 
 /// Fits `request.keys` of `base` to `request.points` and, when asked, plans
 /// the next cycle at the fitted values (at `base`'s without points).
-/// Without points and without a plan: [`FitError::NoPoints`].
+/// Without points and without a plan: [`FitError::NoPoints`]; more than
+/// [`MAX_POINTS`] points or [`MAX_CANDIDATES`] candidates are refused up
+/// front.
 pub fn fit_report(
     provenance: Provenance,
     base: &Preset,
@@ -118,6 +138,7 @@ pub fn fit_report(
     if request.points.is_empty() && request.plan.is_none() {
         return Err(FitReportError::Fit(FitError::NoPoints));
     }
+    check_size(request).map_err(FitReportError::Fit)?;
     let start = Instant::now();
     let fitted = match request.points.is_empty() {
         true => None,
@@ -197,5 +218,26 @@ mod tests {
         let report = fit_report(Provenance::default(), &preset, &request).unwrap();
         let json = serde_json::to_value(&report).unwrap();
         assert!(json.get("parameters").is_none() && json.get("plan").is_some());
+    }
+
+    #[test]
+    fn too_many_points_or_candidates_are_refused_up_front() {
+        let preset = Preset::paper();
+        let point = FitPoint::frequency(1.0, 0.0, 1.9);
+        let keys = keys(&["magnetic.lambda_per_s"]);
+        let mut request = FitRequest::new(keys, vec![point; MAX_POINTS + 1]);
+        let start = Instant::now();
+        let e = fit_report(Provenance::default(), &preset, &request).unwrap_err();
+        assert!(matches!(e.inner(), FitError::OutOfRange(o) if o.field == "points"));
+        request.points.truncate(1);
+        request.plan = Some(PlanRequest::grid(&vec![1.0; MAX_CANDIDATES + 1], &[0.0]));
+        let e = fit_report(Provenance::default(), &preset, &request).unwrap_err();
+        assert!(
+            matches!(e, FitReportError::Fit(FitError::OutOfRange(ref o)) if o.field == "plan candidates")
+        );
+        assert!(
+            start.elapsed().as_secs_f64() < 1.0,
+            "refused before any orbit"
+        );
     }
 }
