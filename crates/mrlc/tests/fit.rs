@@ -5,9 +5,11 @@
 //! 4096-count encoder quantisation and 0.5 mrad noise.
 
 use mrlc_core::Preset;
-use serde_json::Value;
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
+
+mod common;
+use common::{json, mrlc};
 
 const TRUTH: &str = "magnetic.time_constant_s=0.04";
 /// Gains with a cycle for λ = 25 1/s (kp_max(kd = 0) = 1.008 A/rad there),
@@ -20,23 +22,6 @@ const GAINS: [(f64, f64); 6] = [
     (4.0, 0.1),
     (2.0, 0.0),
 ];
-
-fn mrlc(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_mrlc"))
-        .current_dir(dir)
-        .args(args)
-        .output()
-        .expect("the mrlc binary runs")
-}
-
-fn json(out: &Output) -> Value {
-    assert!(
-        out.status.success(),
-        "mrlc failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("JSON on stdout")
-}
 
 fn refused(out: &Output, needle: &str) {
     let stderr = String::from_utf8_lossy(&out.stderr);

@@ -5,24 +5,9 @@ use mrlc_core::analysis::{Damping, LinearModel};
 use mrlc_core::Preset;
 use serde_json::Value;
 use std::path::Path;
-use std::process::{Command, Output};
 
-fn mrlc(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_mrlc"))
-        .current_dir(dir)
-        .args(args)
-        .output()
-        .expect("the mrlc binary runs")
-}
-
-fn json(out: &Output) -> Value {
-    assert!(
-        out.status.success(),
-        "mrlc failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("JSON on stdout")
-}
+mod common;
+use common::{json, mrlc};
 
 /// The paper preset with the link removed (shaft inertia only, J = 3.7e-3
 /// kg·m²): its cycles are in the 1–2.5 Hz range of the paper's Fig. 13 rig.

@@ -6,24 +6,9 @@ use mrlc_core::measure::waveforms::{cycle_shapes, Sampling, Shape, Waveform};
 use serde_json::Value;
 use std::fmt::Write as _;
 use std::path::Path;
-use std::process::{Command, Output};
 
-fn mrlc(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_mrlc"))
-        .current_dir(dir)
-        .args(args)
-        .output()
-        .expect("the mrlc binary runs")
-}
-
-fn json(out: &Output) -> Value {
-    assert!(
-        out.status.success(),
-        "mrlc failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("JSON on stdout")
-}
+mod common;
+use common::{json, mrlc};
 
 fn fails_with(dir: &Path, args: &[&str], needle: &str) {
     let out = mrlc(dir, args);
