@@ -24,7 +24,7 @@ pub enum Command {
     Reproduce(crate::commands::reproduce::ReproduceArgs),
     /// A design report for any actuator at its gains: margins, maps, τ_T, robust region, the cycle outside, Nyquist.
     Design(crate::commands::design::DesignArgs),
-    /// Simulate the closed loop and classify the run (converged, limit_cycle, diverged, undetermined).
+    /// Simulate the closed loop and classify the run (converged, limit_cycle, quantization_cycle, diverged, neutral, undetermined).
     Simulate(crate::commands::simulate::SimulateArgs),
     /// Draw the figures (PNG and SVG) of a `mrlc simulate --out DIR` folder.
     Plot(crate::commands::plot::PlotArgs),
@@ -44,12 +44,12 @@ pub enum Command {
     Measure(crate::commands::measure::MeasureArgs),
     /// Fit τ_T and k_T/J to measured (kp, kd, frequency) points (model.md §7).
     Identify(crate::commands::identify::IdentifyArgs),
-    /// Serve the interactive explorer page and its JSON API on http://127.0.0.1:8050/.
-    Serve(crate::commands::serve::ServeArgs),
     /// Fit preset values so that the model's exact orbits match measured cycles (full model; --plan: which gains to measure next).
     Fit(crate::commands::fit::FitArgs),
     /// A measured cycle against the model's exact orbit, phase-aligned: RMS, frequency and amplitude differences, figure.
     Compare(crate::commands::compare::CompareArgs),
+    /// Serve the interactive explorer page and its JSON API on http://127.0.0.1:8050/.
+    Serve(crate::commands::serve::ServeArgs),
     /// Show the built-in presets.
     #[command(subcommand)]
     Preset(crate::commands::preset::PresetCommand),
