@@ -23,14 +23,23 @@ fn rig(kp: f64, kd: f64) -> Preset {
     p
 }
 
-fn run(preset: &Preset, (fields, rtol): (FieldPropagation, f64), end_s: f64) -> Vec<Sample> {
+fn run(preset: &Preset, method: (FieldPropagation, f64), end_s: f64) -> Vec<Sample> {
+    run_at(preset, method, end_s, 1000.0)
+}
+
+fn run_at(
+    preset: &Preset,
+    (fields, rtol): (FieldPropagation, f64),
+    end_s: f64,
+    rate_hz: f64,
+) -> Vec<Sample> {
     let mut options = SimulationOptions::default();
     options.rtol = rtol;
     options.atol = 1e-2 * rtol;
     options.sampled_fields = fields;
-    // On the 1 kHz sample instants: both paths stop there, so neither
+    // At 1 kHz on the sample instants: both paths stop there, so neither
     // interpolates.
-    options.sample_rate_hz = Some(1000.0);
+    options.sample_rate_hz = Some(rate_hz);
     let scenario = Scenario {
         end_s,
         ..Scenario::default()
@@ -103,6 +112,19 @@ fn no_driver_lag_and_the_model_velocity() {
     p.controller.velocity = mrlc_core::sampled::VelocitySource::Model;
     p.controller.velocity_filter_hz = None;
     check("no driver", &p, 20.0);
+    // Between the sample instants the trajectory is the steps' dense
+    // output: the fields' slopes at a step's start must be those of the
+    // command just applied (regression: the previous command's were used
+    // without a driver lag: 2e-7 of the largest field off between samples).
+    let between = |fields| run_at(&p, (fields, 1e-12), 5.0, 1234.5);
+    let [.., field, _] = differences(
+        &between(FieldPropagation::ClosedForm),
+        &between(FieldPropagation::Integrated),
+    );
+    assert!(
+        field < 1e-8,
+        "no driver, between samples: ΔH {field:.2e} rel"
+    );
 }
 
 #[test]

@@ -231,6 +231,13 @@ impl LinkIntegrator {
         stats: &mut Stats,
         recorder: &mut Recorder<'_, S>,
     ) -> Result<(State, bool, f64), SimulationError> {
+        // Without a driver lag the current is the command from the instant
+        // it is applied (the one carried in was the previous command's).
+        let current_a = if held.rate_per_s.is_finite() {
+            current_a
+        } else {
+            held.command_a
+        };
         match current_zero_s(held, t, end) {
             Some(zero) => {
                 let out = self.span(model, held, (t, x, current_a), zero, stats, recorder)?;
