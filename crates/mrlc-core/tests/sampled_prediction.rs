@@ -90,6 +90,11 @@ fn a_vanishing_sample_period_gives_the_continuous_prediction() {
 /// at (A, ω), B = b_lin − N(A, ω) with N from the field of the current
 /// phasor of the test's own C(jω).
 fn characteristic(preset: &Preset, a: f64, w: f64) -> Complex<f64> {
+    characteristic_with_damping(preset, a, w).0
+}
+
+/// The characteristic function at (A, ω) and the damping B in it.
+fn characteristic_with_damping(preset: &Preset, a: f64, w: f64) -> (Complex<f64>, Complex<f64>) {
     let model = preset.model().unwrap();
     let c = controller_gain(preset, w);
     let lin = LinearModel::new(&model, Damping::Fluid).unwrap();
@@ -102,7 +107,7 @@ fn characteristic(preset: &Preset, a: f64, w: f64) -> Complex<f64> {
     let b = Complex::new(lin.b_lin_n_m_s - re.gain, -im.gain);
     let s = Complex::new(0.0, w);
     let (j, tt, kt) = (lin.inertia_kg_m2, lin.tau_t_s, lin.k_t_n_m_per_a);
-    (s * j + b) * s * (s * tt + 1.0) + kt * c
+    ((s * j + b) * s * (s * tt + 1.0) + kt * c, b)
 }
 
 /// Bisection of f on [lo, hi] (which must bracket a sign change) to 60 halvings.
@@ -159,20 +164,12 @@ fn relative_residual(preset: &Preset) -> f64 {
         p.velocity_amplitude_rad_s.unwrap(),
         p.frequency_rad_s.unwrap(),
     );
-    let c = controller_gain(preset, w);
-    let lin = LinearModel::new(&model, Damping::Fluid).unwrap();
-    let (re, im) = CycleRollOff {
-        model: &model,
-        field: CycleField::from_current_phasor(&model, c.norm(), c.arg(), a / w, w),
-        velocity_amplitude_rad_s: a,
-    }
-    .describing(&DescribingRules::new(&DescribingOptions::default()));
-    let b = Complex::new(lin.b_lin_n_m_s - re.gain, -im.gain);
+    let (residual, b) = characteristic_with_damping(preset, a, w);
     assert!((b.re - p.critical_damping_n_m_s.unwrap()).abs() < 1e-12);
     assert!((b.im - p.quadrature_damping_n_m_s).abs() < 1e-12);
-    let s = Complex::new(0.0, w);
-    let (j, tt, kt) = (lin.inertia_kg_m2, lin.tau_t_s, lin.k_t_n_m_per_a);
-    let residual = (s * j + b) * s * (s * tt + 1.0) + kt * c;
+    let kt = LinearModel::new(&model, Damping::Fluid)
+        .unwrap()
+        .k_t_n_m_per_a;
     residual.norm() / (kt * preset.controller.kp_a_per_rad)
 }
 

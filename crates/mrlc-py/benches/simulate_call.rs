@@ -6,6 +6,7 @@
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use mrlc_core::decide::Run;
+use mrlc_core::report::trajectory::TrajectoryColumns;
 use mrlc_core::report::{simulation_summary, Provenance};
 use mrlc_core::simulate::Sample;
 use mrlc_core::{Preset, Scenario, SimulationOptions};
@@ -23,24 +24,9 @@ fn rust_call(preset: &Preset) -> (usize, f64) {
     let mut options = SimulationOptions::default();
     options.sample_rate_hz = Some(100.0);
     options.validate().unwrap();
-    let mut columns: [Vec<f64>; 9] = std::array::from_fn(|_| Vec::with_capacity(10_001));
-    let simulation = mrlc_core::simulate(&model, &scenario, &options, |s: &Sample| {
-        let values = [
-            s.time_s,
-            s.position_rad,
-            s.velocity_rad_s,
-            s.field1_a_m,
-            s.field2_a_m,
-            s.current_a,
-            s.commanded_current_a,
-            s.torque1_n_m,
-            s.torque2_n_m,
-        ];
-        for (column, v) in columns.iter_mut().zip(values) {
-            column.push(v);
-        }
-    })
-    .unwrap();
+    let mut columns = TrajectoryColumns::with_capacity(10_001);
+    let simulation =
+        mrlc_core::simulate(&model, &scenario, &options, |s: &Sample| columns.push(s)).unwrap();
     let run = Run {
         model: &model,
         scenario: &scenario,
@@ -48,7 +34,7 @@ fn rust_call(preset: &Preset) -> (usize, f64) {
         simulation: &simulation,
     };
     let summary = simulation_summary(Provenance::new(&preset, vec![]), &run);
-    (columns[0].len(), summary.final_time_s)
+    (columns.time_s.len(), summary.final_time_s)
 }
 
 fn simulate_call(c: &mut Criterion) {

@@ -6,7 +6,7 @@ use crate::errors::{fit_report_error, OrRaise};
 use crate::preset::Preset;
 use crate::record::{columns_of, Record};
 use mrlc_core::fit::{FitOptions, FitPoint, PlanOptions};
-use mrlc_core::measure::{measure_cycle, CycleClass, CycleOptions, FIG13_POINTS};
+use mrlc_core::measure::{measure_cycle, CycleClass, CycleOptions};
 use mrlc_core::preset::{Key, Setting, SettingValue};
 use mrlc_core::report::fit::{fit_report, FitRequest, PlanRequest};
 use numpy::{AllowTypeChange, PyArrayLike1, PyArrayLike2};
@@ -52,18 +52,6 @@ impl FitResult {
     fn point_columns<'py>(&self, py: Python<'py>) -> Bound<'py, PyDict> {
         self.point_columns.bind(py).clone()
     }
-}
-
-/// The paper's Fig. 13 points (kd = 0), labelled as the CLI labels them.
-fn paper_points() -> Vec<FitPoint> {
-    FIG13_POINTS
-        .iter()
-        .map(|p| {
-            let mut point = FitPoint::frequency(p.kp_a_per_rad, p.kd_a_s_per_rad, p.frequency_hz);
-            point.label = format!("Fig. 13, kp = {}", p.kp_a_per_rad);
-            point
-        })
-        .collect()
 }
 
 /// One point of a table row `[kp, kd, f, f_std?, a?, a_std?]` (NaN: not given).
@@ -190,15 +178,7 @@ fn log_point(py: Python<'_>, index: usize, log: &Bound<'_, PyAny>) -> PyResult<F
             m.growth_per_period_std
         )));
     }
-    Ok(FitPoint {
-        label,
-        kp_a_per_rad: kp,
-        kd_a_s_per_rad: kd,
-        frequency_hz: m.frequency_hz,
-        frequency_std_hz: Some(m.frequency_std_hz).filter(|s| *s > 0.0),
-        amplitude_rad: Some(m.amplitude_rad),
-        amplitude_std_rad: Some(m.amplitude_std_rad).filter(|s| *s > 0.0),
-    })
+    Ok(FitPoint::measured(label, (kp, kd), &m))
 }
 
 /// Every point, in the CLI's order: Fig. 13, the table, the logs.
@@ -208,7 +188,7 @@ fn collect_points(
     points: Option<&Bound<'_, PyAny>>,
     logs: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Vec<FitPoint>> {
-    let mut all = if paper { paper_points() } else { Vec::new() };
+    let mut all = if paper { FitPoint::paper() } else { Vec::new() };
     if let Some(points) = points {
         for (k, row) in table_rows(points)?.iter().enumerate() {
             all.push(table_point(format!("points row {}", k + 1), row)?);

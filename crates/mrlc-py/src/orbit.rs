@@ -5,9 +5,10 @@
 use crate::errors::OrRaise;
 use crate::preset::Preset;
 use crate::record::Record;
-use crate::trajectory::{frozen_array, Columns, Trajectory};
+use crate::trajectory::{frozen_array, Trajectory};
 use mrlc_core::orbit::{continue_orbit, Branch, BranchPoint, ContinuationOptions, ShootingOptions};
 use mrlc_core::preset::Key;
+use mrlc_core::report::trajectory::TrajectoryColumns;
 use mrlc_core::report::{orbit_report, OrbitReport, ReportError};
 use mrlc_core::simulate::Sample;
 use mrlc_core::validate::check;
@@ -32,7 +33,7 @@ fn waveform(
     report: &OrbitReport,
     options: &ShootingOptions,
     samples: usize,
-) -> Result<Columns, ReportError> {
+) -> Result<TrajectoryColumns, ReportError> {
     let orbit = &report.orbit;
     let p = &orbit.fixed_point;
     let scenario = Scenario {
@@ -45,7 +46,7 @@ fn waveform(
     simulation.atol = options.atol;
     // A hair above samples/T, so that the last sample is at T (to 1e-12).
     simulation.sample_rate_hz = Some(samples as f64 / orbit.period_s * (1.0 + 1e-12));
-    let mut columns = Columns::with_capacity(samples + 1);
+    let mut columns = TrajectoryColumns::with_capacity(samples + 1);
     mrlc_core::simulate(model, &scenario, &simulation, |s: &Sample| columns.push(s))?;
     Ok(columns)
 }

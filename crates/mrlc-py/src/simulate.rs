@@ -4,10 +4,11 @@
 use crate::errors::OrRaise;
 use crate::preset::Preset;
 use crate::record::Record;
-use crate::trajectory::{Columns, Trajectory};
+use crate::trajectory::Trajectory;
 use mrlc_core::controller::{CurrentPulse, ReferenceStep};
 use mrlc_core::decide::Run;
 use mrlc_core::report::simulation_summary;
+use mrlc_core::report::trajectory::TrajectoryColumns;
 use mrlc_core::simulate::Sample;
 use mrlc_core::validate::check;
 use mrlc_core::{Scenario, SimulationOptions, State};
@@ -132,7 +133,7 @@ pub fn simulate(
     let (summary, columns) = py
         .detach(|| {
             let n = sample_rate.map_or(0, |r| (t_end * r) as usize + 1);
-            let mut columns = Columns::with_capacity(n);
+            let mut columns = TrajectoryColumns::with_capacity(n);
             let simulation =
                 mrlc_core::simulate(&model, &scenario, &options, |s: &Sample| columns.push(s))?;
             let run = Run {

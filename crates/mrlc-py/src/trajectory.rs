@@ -2,24 +2,14 @@
 //! `trajectory.csv`, one array each.
 
 use crate::record::Record;
-use mrlc_core::simulate::Sample;
+use mrlc_core::report::trajectory::TrajectoryColumns;
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 /// The names of the columns, in `trajectory.csv`'s order (the fields of
 /// `mrlc_core::simulate::Sample`; a test holds them against the CLI's header).
-pub const COLUMNS: [&str; 9] = [
-    "time_s",
-    "position_rad",
-    "velocity_rad_s",
-    "field1_a_m",
-    "field2_a_m",
-    "current_a",
-    "commanded_current_a",
-    "torque1_n_m",
-    "torque2_n_m",
-];
+pub const COLUMNS: [&str; 9] = TrajectoryColumns::NAMES;
 
 /// A read-only 1-D array.
 pub fn frozen_array<'py, T: numpy::Element>(
@@ -31,45 +21,6 @@ pub fn frozen_array<'py, T: numpy::Element>(
     array.into_any().unbind()
 }
 
-/// Samples gathered column by column while a run goes on (no Python
-/// needed, so the run can go on with the interpreter released).
-#[derive(Default)]
-pub struct Columns([Vec<f64>; 9]);
-
-impl Columns {
-    /// Room for `n` samples.
-    pub fn with_capacity(n: usize) -> Columns {
-        Columns(std::array::from_fn(|_| Vec::with_capacity(n)))
-    }
-
-    /// Appends one sample.
-    pub fn push(&mut self, s: &Sample) {
-        let values = [
-            s.time_s,
-            s.position_rad,
-            s.velocity_rad_s,
-            s.field1_a_m,
-            s.field2_a_m,
-            s.current_a,
-            s.commanded_current_a,
-            s.torque1_n_m,
-            s.torque2_n_m,
-        ];
-        for (column, v) in self.0.iter_mut().zip(values) {
-            column.push(v);
-        }
-    }
-
-    /// The columns as NumPy arrays (moved, not copied), read-only.
-    pub fn into_arrays(self, py: Python<'_>) -> [Py<PyArray1<f64>>; 9] {
-        self.0.map(|column| {
-            let array = PyArray1::from_vec(py, column);
-            array.readwrite().make_nonwriteable();
-            array.unbind()
-        })
-    }
-}
-
 /// A record with the samples of a trajectory as NumPy arrays (1-D, one
 /// value per sample, SI units as named). `Simulation` and `Orbit` extend it.
 #[pyclass(extends = Record, subclass, module = "mrlc", frozen)]
@@ -78,10 +29,15 @@ pub struct Trajectory {
 }
 
 impl Trajectory {
-    /// The trajectory of `columns`.
-    pub fn new(py: Python<'_>, columns: Columns) -> Trajectory {
+    /// The trajectory of `columns`, moved (not copied) into read-only
+    /// NumPy arrays.
+    pub fn new(py: Python<'_>, columns: TrajectoryColumns) -> Trajectory {
         Trajectory {
-            arrays: columns.into_arrays(py),
+            arrays: columns.into_columns().map(|column| {
+                let array = PyArray1::from_vec(py, column);
+                array.readwrite().make_nonwriteable();
+                array.unbind()
+            }),
         }
     }
 

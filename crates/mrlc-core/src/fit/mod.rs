@@ -92,6 +92,38 @@ impl FitPoint {
         }
     }
 
+    /// Fig. 13's two points (kd = 0), without uncertainty (the paper
+    /// states none).
+    pub fn paper() -> Vec<FitPoint> {
+        crate::measure::FIG13_POINTS
+            .iter()
+            .map(|p| {
+                let mut point =
+                    FitPoint::frequency(p.kp_a_per_rad, p.kd_a_s_per_rad, p.frequency_hz);
+                point.label = format!("Fig. 13, kp = {}", p.kp_a_per_rad);
+                point
+            })
+            .collect()
+    }
+
+    /// The point a measured cycle gives at (kp, kd): its frequency and
+    /// amplitude, with their standard deviations where they are positive.
+    pub fn measured(
+        label: String,
+        (kp_a_per_rad, kd_a_s_per_rad): (f64, f64),
+        m: &crate::measure::CycleMeasurement,
+    ) -> FitPoint {
+        FitPoint {
+            label,
+            kp_a_per_rad,
+            kd_a_s_per_rad,
+            frequency_hz: m.frequency_hz,
+            frequency_std_hz: Some(m.frequency_std_hz).filter(|s| *s > 0.0),
+            amplitude_rad: Some(m.amplitude_rad),
+            amplitude_std_rad: Some(m.amplitude_std_rad).filter(|s| *s > 0.0),
+        }
+    }
+
     fn validate(&self) -> Result<(), OutOfRange> {
         positive("frequency_hz", self.frequency_hz, "Hz")?;
         check(

@@ -31,21 +31,72 @@ pub struct TrajectoryColumns {
 }
 
 impl TrajectoryColumns {
+    /// The columns' names, in `trajectory.csv`'s order (the [`Sample`]
+    /// fields).
+    pub const NAMES: [&'static str; 9] = [
+        "time_s",
+        "position_rad",
+        "velocity_rad_s",
+        "field1_a_m",
+        "field2_a_m",
+        "current_a",
+        "commanded_current_a",
+        "torque1_n_m",
+        "torque2_n_m",
+    ];
+
     /// The columns of `samples`, in their order.
     pub fn new(samples: &[Sample]) -> TrajectoryColumns {
-        let mut c = TrajectoryColumns::default();
+        let mut c = TrajectoryColumns::with_capacity(samples.len());
         for s in samples {
-            c.time_s.push(s.time_s);
-            c.position_rad.push(s.position_rad);
-            c.velocity_rad_s.push(s.velocity_rad_s);
-            c.field1_a_m.push(s.field1_a_m);
-            c.field2_a_m.push(s.field2_a_m);
-            c.current_a.push(s.current_a);
-            c.commanded_current_a.push(s.commanded_current_a);
-            c.torque1_n_m.push(s.torque1_n_m);
-            c.torque2_n_m.push(s.torque2_n_m);
+            c.push(s);
         }
         c
+    }
+
+    /// Empty columns with room for `n` samples.
+    pub fn with_capacity(n: usize) -> TrajectoryColumns {
+        let column = || Vec::with_capacity(n);
+        TrajectoryColumns {
+            time_s: column(),
+            position_rad: column(),
+            velocity_rad_s: column(),
+            field1_a_m: column(),
+            field2_a_m: column(),
+            current_a: column(),
+            commanded_current_a: column(),
+            torque1_n_m: column(),
+            torque2_n_m: column(),
+        }
+    }
+
+    /// Appends one sample.
+    #[inline]
+    pub fn push(&mut self, s: &Sample) {
+        self.time_s.push(s.time_s);
+        self.position_rad.push(s.position_rad);
+        self.velocity_rad_s.push(s.velocity_rad_s);
+        self.field1_a_m.push(s.field1_a_m);
+        self.field2_a_m.push(s.field2_a_m);
+        self.current_a.push(s.current_a);
+        self.commanded_current_a.push(s.commanded_current_a);
+        self.torque1_n_m.push(s.torque1_n_m);
+        self.torque2_n_m.push(s.torque2_n_m);
+    }
+
+    /// The columns, moved out, in the order of [`TrajectoryColumns::NAMES`].
+    pub fn into_columns(self) -> [Vec<f64>; 9] {
+        [
+            self.time_s,
+            self.position_rad,
+            self.velocity_rad_s,
+            self.field1_a_m,
+            self.field2_a_m,
+            self.current_a,
+            self.commanded_current_a,
+            self.torque1_n_m,
+            self.torque2_n_m,
+        ]
     }
 }
 
@@ -65,6 +116,22 @@ mod tests {
             torque1_n_m: k + 0.7,
             torque2_n_m: k + 0.8,
         }
+    }
+
+    #[test]
+    fn the_names_are_the_serialised_columns_in_order() {
+        let columns = serde_json::to_value(TrajectoryColumns::default()).unwrap();
+        let keys: Vec<&str> = columns
+            .as_object()
+            .unwrap()
+            .keys()
+            .map(|k| k.as_str())
+            .collect();
+        let mut names = TrajectoryColumns::NAMES.to_vec();
+        let mut sorted = keys.clone();
+        sorted.sort_unstable();
+        names.sort_unstable();
+        assert_eq!(sorted, names);
     }
 
     #[test]

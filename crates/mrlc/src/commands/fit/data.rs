@@ -4,21 +4,9 @@
 use crate::commands::measure::{read_log, LogFormat, DEFAULT_MAX_BYTES};
 use anyhow::{bail, Context, Result};
 use mrlc_core::fit::FitPoint;
-use mrlc_core::measure::{measure_cycle, CycleClass, CycleMeasurement, CycleOptions, FIG13_POINTS};
+use mrlc_core::measure::{measure_cycle, CycleClass, CycleMeasurement, CycleOptions};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
-
-/// Fig. 13's two points (kd = 0), without uncertainty (the paper states none).
-pub fn paper_points() -> Vec<FitPoint> {
-    FIG13_POINTS
-        .iter()
-        .map(|p| {
-            let mut point = FitPoint::frequency(p.kp_a_per_rad, p.kd_a_s_per_rad, p.frequency_hz);
-            point.label = format!("Fig. 13, kp = {}", p.kp_a_per_rad);
-            point
-        })
-        .collect()
-}
 
 #[derive(Debug, Deserialize)]
 struct PointRow {
@@ -125,13 +113,5 @@ pub fn measure_log(path: &Path) -> Result<(Vec<f64>, Vec<f64>, CycleMeasurement)
 pub fn log_point(text: &str) -> Result<FitPoint> {
     let (kp, kd, path) = parse_log_spec(text)?;
     let (_, _, m) = measure_log(&path)?;
-    Ok(FitPoint {
-        label: path.display().to_string(),
-        kp_a_per_rad: kp,
-        kd_a_s_per_rad: kd,
-        frequency_hz: m.frequency_hz,
-        frequency_std_hz: Some(m.frequency_std_hz).filter(|s| *s > 0.0),
-        amplitude_rad: Some(m.amplitude_rad),
-        amplitude_std_rad: Some(m.amplitude_std_rad).filter(|s| *s > 0.0),
-    })
+    Ok(FitPoint::measured(path.display().to_string(), (kp, kd), &m))
 }

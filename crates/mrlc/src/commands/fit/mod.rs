@@ -80,7 +80,7 @@ fn free_keys(text: &str) -> Result<Vec<Key>> {
 fn collect_points(args: &FitArgs) -> Result<Vec<FitPoint>> {
     let mut points = Vec::new();
     if args.paper {
-        points.extend(data::paper_points());
+        points.extend(FitPoint::paper());
     }
     if let Some(path) = &args.points {
         points.extend(data::read_points(path)?);
