@@ -149,6 +149,15 @@ impl Clutch {
         self.pre_yield_slope_n_m_s
     }
 
+    /// Whether the whole disk is post-yield at this yield stress (Pa) and
+    /// slip (rad/s): |θ̇_r|·R1 ≥ l_f·γ̇_y. There the torque is affine in
+    /// τ_y and the slip, ℘1·τ_y·sgn(θ̇_r) + ℘2·θ̇_r (eq. 5).
+    #[inline]
+    pub fn is_post_yield(&self, yield_stress_pa: f64, slip_rad_s: f64) -> bool {
+        slip_rad_s.abs() * self.geometry.inner_radius_m
+            >= yield_stress_pa * self.fast.gap_over_viscosity_jump
+    }
+
     /// θ̇_y = l_f·γ̇_y / R1, rad/s: the slip above which the whole disk is
     /// post-yield (paper, after eq. 6).
     pub fn yield_slip_rad_s(&self, yield_stress_pa: f64) -> f64 {
@@ -198,8 +207,7 @@ pub fn clutch_torque_n_m(clutch: &Clutch, yield_stress_pa: f64, slip_rad_s: f64)
     // l_f·γ̇_y (eq. 2); zero for τ_y = 0 and in the Bingham limit.
     let gap_rate = yield_stress_pa * fast.gap_over_viscosity_jump;
     let a = slip_rad_s.abs();
-    // Whole disk post-yield: |θ̇_r|·R1 ≥ l_f·γ̇_y.
-    if a * g.inner_radius_m >= gap_rate {
+    if clutch.is_post_yield(yield_stress_pa, slip_rad_s) {
         return clutch.p1_m3 * yield_stress_pa * sign(slip_rad_s) + clutch.p2_n_m_s * slip_rad_s;
     }
     // Whole gap pre-yield: |θ̇_r|·R2 ≤ l_f·γ̇_y.

@@ -166,20 +166,6 @@ impl Model {
         [x[VELOCITY], acceleration, dh1, dh2]
     }
 
-    /// θ̈, rad/s², at fields H1, H2 (A/m) and link velocity θ̇ (rad/s): the
-    /// mechanical half of [`Model::derivative_at_current`], which does not
-    /// depend on the current.
-    #[inline]
-    pub fn link_acceleration_rad_s2(
-        &self,
-        field1_a_m: f64,
-        field2_a_m: f64,
-        velocity_rad_s: f64,
-    ) -> f64 {
-        let torque = self.actuator.torque(field1_a_m, field2_a_m, velocity_rad_s);
-        (torque.total_n_m() - self.viscous_friction_n_m_s * velocity_rad_s) / self.inertia_kg_m2
-    }
-
     /// Field per ampere of steady current, (A/m)/A: c/λ of clutch 1. Scales
     /// the fields' absolute tolerance to equivalent amperes.
     pub fn field_per_ampere(&self) -> f64 {

@@ -3,11 +3,13 @@
 //! an independent path through the same loop. Converged (rtol 1e-12) the
 //! two agree to 1e-8 on every element of §11 (driver lag or none, a delay
 //! that is and is not a multiple of Ts, differenced and filtered velocity,
-//! the tanh law, a current that changes sign inside a segment); at the
-//! default tolerance the closed form's error is bounded against that
-//! converged reference.
+//! the tanh law, a current that changes sign inside a segment), both where
+//! the closed form's segments are exact (post-yield, linear law) and where
+//! they are integrated; at the default tolerance the closed form's error is
+//! bounded against that converged reference.
 
 use mrlc_core::fluid::YieldStressLaw;
+use mrlc_core::ode::Stats;
 use mrlc_core::sampled::Driver;
 use mrlc_core::simulate::{FieldPropagation, Sample};
 use mrlc_core::{Preset, Scenario, SimulationOptions};
@@ -24,7 +26,7 @@ fn rig(kp: f64, kd: f64) -> Preset {
 }
 
 fn run(preset: &Preset, method: (FieldPropagation, f64), end_s: f64) -> Vec<Sample> {
-    run_at(preset, method, end_s, 1000.0)
+    run_at(preset, method, end_s, 1000.0).0
 }
 
 fn run_at(
@@ -32,7 +34,7 @@ fn run_at(
     (fields, rtol): (FieldPropagation, f64),
     end_s: f64,
     rate_hz: f64,
-) -> Vec<Sample> {
+) -> (Vec<Sample>, Stats) {
     let mut options = SimulationOptions::default();
     options.rtol = rtol;
     options.atol = 1e-2 * rtol;
@@ -45,11 +47,11 @@ fn run_at(
         ..Scenario::default()
     };
     let mut samples = Vec::new();
-    mrlc_core::simulate(&preset.model().unwrap(), &scenario, &options, |s| {
+    let sim = mrlc_core::simulate(&preset.model().unwrap(), &scenario, &options, |s| {
         samples.push(*s)
     })
     .unwrap();
-    samples
+    (samples, sim.stats)
 }
 
 /// Largest differences over the run: position (rad), velocity (rad/s),
@@ -73,8 +75,11 @@ fn differences(a: &[Sample], b: &[Sample]) -> [f64; 4] {
     d
 }
 
-fn check(name: &str, preset: &Preset, end_s: f64) {
-    let closed = run(preset, (FieldPropagation::ClosedForm, 1e-12), end_s);
+/// Checks the converged closed form against the converged four-state
+/// integration; returns the closed form's work (how many of its segments
+/// were exact).
+fn check(name: &str, preset: &Preset, end_s: f64) -> Stats {
+    let (closed, stats) = run_at(preset, (FieldPropagation::ClosedForm, 1e-12), end_s, 1000.0);
     let integrated = run(preset, (FieldPropagation::Integrated, 1e-12), end_s);
     let [position, velocity, field, current] = differences(&closed, &integrated);
     // Each converged run is within a few 1e-9 of the limit over 20 s (the
@@ -91,11 +96,33 @@ fn check(name: &str, preset: &Preset, end_s: f64) {
         .filter(|w| w[0].current_a * w[1].current_a < 0.0)
         .count();
     assert!(signs > 2, "{name}: the current changed sign {signs} times");
+    stats
+}
+
+/// The share of a 1 kHz run's segments that were exact.
+fn exact_share(stats: &Stats, end_s: f64) -> f64 {
+    stats.exact_steps as f64 / (1000.0 * end_s)
 }
 
 #[test]
 fn the_paper_rig_without_its_encoder() {
-    check("paper-rig", &rig(0.5, 0.0), 20.0);
+    let stats = check("paper-rig", &rig(0.5, 0.0), 20.0);
+    // Its first 20 s are post-yield throughout: nearly every segment exact.
+    assert!(exact_share(&stats, 20.0) > 0.99, "{stats:?}");
+}
+
+/// Over 100 s the cycle grows until the driving clutch is partly pre-yield
+/// near the cycle's fastest point: the closed form's segments are then
+/// exact and integrated in turn, and it still agrees with the four-state
+/// integration.
+#[test]
+fn the_grown_cycle_leaves_the_post_yield_regime_and_returns() {
+    let stats = check("paper-rig, 100 s", &rig(0.5, 0.0), 100.0);
+    let share = exact_share(&stats, 100.0);
+    assert!(
+        (0.5..0.95).contains(&share),
+        "exact share {share}: {stats:?}"
+    );
 }
 
 #[test]
@@ -116,7 +143,7 @@ fn no_driver_lag_and_the_model_velocity() {
     // output: the fields' slopes at a step's start must be those of the
     // command just applied (regression: the previous command's were used
     // without a driver lag: 2e-7 of the largest field off between samples).
-    let between = |fields| run_at(&p, (fields, 1e-12), 5.0, 1234.5);
+    let between = |fields| run_at(&p, (fields, 1e-12), 5.0, 1234.5).0;
     let [.., field, _] = differences(
         &between(FieldPropagation::ClosedForm),
         &between(FieldPropagation::Integrated),
@@ -147,14 +174,16 @@ fn the_tanh_law_at_a_slow_rate() {
     p.controller.sample_period_s = Some(0.005);
     p.controller.delay_s = Some(0.005);
     p.controller.velocity_filter_hz = Some(50.0);
-    check("tanh, 200 Hz", &p, 20.0);
+    let stats = check("tanh, 200 Hz", &p, 20.0);
+    // The tanh law is nowhere affine in H: no exact segment.
+    assert_eq!(stats.exact_steps, 0);
 }
 
 /// At the default tolerance (rtol 1e-8) the closed form's 20 s run of the
-/// paper-rig is within 1e-5 rad of the converged one, an eightieth of the
-/// rig's encoder count (measured: 1.2e-6 rad; the four-state integration's
-/// is 1.3e-7 — its steps are shorter than the segments, the closed form's
-/// are the segments, with a third-order error per step).
+/// paper-rig is within 1e-8 rad of the converged one (measured: 5.7e-10
+/// rad, about the converged reference's own error; the four-state
+/// integration's is 1.3e-7): its segments there are exact, and the few it
+/// integrates are single third-order steps of 1 ms.
 #[test]
 fn the_default_tolerance_keeps_the_closed_form_within_a_fraction_of_a_count() {
     let p = rig(0.5, 0.0);
@@ -162,7 +191,7 @@ fn the_default_tolerance_keeps_the_closed_form_within_a_fraction_of_a_count() {
     let converged = run(&p, (FieldPropagation::Integrated, 1e-12), 20.0);
     let [position, velocity, ..] = differences(&fast, &converged);
     assert!(
-        position < 1e-5 && velocity < 1e-5,
+        position < 1e-8 && velocity < 1e-8,
         "Δθ {position:.2e} rad, Δθ̇ {velocity:.2e} rad/s"
     );
 }

@@ -50,6 +50,8 @@ fn fig11_kp_0_5_kd_0_is_a_limit_cycle() {
     for key in ["steps", "rejected_steps", "rhs_evaluations"] {
         assert!(s["stats"][key].as_u64().unwrap() > 0, "{key}");
     }
+    // The continuous loop has no exact segments.
+    assert_eq!(s["stats"]["exact_steps"], 0);
 }
 
 #[test]

@@ -31,6 +31,11 @@ pub struct Stats {
     pub rejected_steps: u64,
     /// Evaluations of the right-hand side f.
     pub rhs_evaluations: u64,
+    /// Of the accepted steps, those taken by exact propagation, with no
+    /// right-hand side to evaluate and no error to control (the sampled
+    /// loop's post-yield segments; 0 elsewhere).
+    #[serde(default)]
+    pub exact_steps: u64,
 }
 
 impl std::ops::AddAssign for Stats {
@@ -38,6 +43,7 @@ impl std::ops::AddAssign for Stats {
         self.steps += other.steps;
         self.rejected_steps += other.rejected_steps;
         self.rhs_evaluations += other.rhs_evaluations;
+        self.exact_steps += other.exact_steps;
     }
 }
 
@@ -197,13 +203,24 @@ pub(crate) fn scaled_rms<const N: usize>(
     x1: &[f64; N],
     tol: &Tolerances<N>,
 ) -> f64 {
+    scaled_mean_square(v, x0, x1, tol).sqrt()
+}
+
+/// The square of [`scaled_rms`] (≤ 1 accepts a step; no square root).
+#[inline]
+pub(crate) fn scaled_mean_square<const N: usize>(
+    v: &[f64; N],
+    x0: &[f64; N],
+    x1: &[f64; N],
+    tol: &Tolerances<N>,
+) -> f64 {
     let mut sum = 0.0;
     for k in 0..N {
         let scale = tol.atol[k] + tol.rtol * x0[k].abs().max(x1[k].abs());
         let r = v[k] / scale;
         sum += r * r;
     }
-    (sum / N as f64).sqrt()
+    sum / N as f64
 }
 
 /// Tolerances and limits of the adaptive integrator.

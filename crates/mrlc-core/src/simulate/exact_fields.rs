@@ -18,12 +18,14 @@
 //! on the current, so it is continuous across every event and each step's
 //! last stage is the next one's first. Why: docs/decisions/0004.
 
+use super::post_yield::PostYield;
 use super::sampled_loop::Held;
 use super::{Recorder, Sample, SimulationError};
+use crate::actuator::Actuator;
 use crate::model::{Model, State, FIELD1, FIELD2, POSITION, VELOCITY};
 use crate::ode::bs32::{self, NODES};
 use crate::ode::dopri5::check_progress;
-use crate::ode::{scaled_rms, IntegrationError, Stats, Step, Tolerances};
+use crate::ode::{scaled_mean_square, IntegrationError, Stats, Step, Tolerances};
 
 /// One field's propagation factors at an offset τ into a span.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -108,12 +110,11 @@ impl FieldSpan {
         (start_a, start_a_m): (f64, [f64; 2]),
     ) -> FieldSpan {
         let m = model.magnetic();
-        let positive = if start_a * held.command_a >= 0.0 {
-            start_a + held.command_a >= 0.0
+        let coil = if coil_positive(held, (t, h), start_a) {
+            [1.0, 0.0]
         } else {
-            held.current_at(t + 0.5 * h) >= 0.0
+            [0.0, -1.0]
         };
-        let coil = if positive { [1.0, 0.0] } else { [0.0, -1.0] };
         let gain = [m.c1_per_m_s * coil[0], m.c2_per_m_s * coil[1]];
         let lagging = start_a - held.command_a;
         FieldSpan {
@@ -149,32 +150,70 @@ impl FieldSpan {
     }
 }
 
-/// (θ̇, θ̈) at fields H and link state (θ, θ̇).
+/// Whether the current drives clutch 1 over the step from t over h, where
+/// it starts at `start_a` (its sign taken at the middle when it differs
+/// from the command's).
 #[inline]
-fn link_rates(model: &Model, fields: [f64; 2], link: &[f64; 2]) -> [f64; 2] {
-    [
-        link[1],
-        model.link_acceleration_rad_s2(fields[0], fields[1], link[1]),
-    ]
+fn coil_positive(held: &Held, (t, h): (f64, f64), start_a: f64) -> bool {
+    if start_a * held.command_a >= 0.0 {
+        start_a + held.command_a >= 0.0
+    } else {
+        held.current_at(t + 0.5 * h) >= 0.0
+    }
 }
 
-/// A step size's error-control factor from its error norm (third order).
+/// The link's mechanics: θ̈ from the fields and θ̇ (the mechanical half of
+/// [`Model::derivative_at_current`], which does not depend on the current).
+#[derive(Debug, Clone, Copy)]
+struct Link {
+    actuator: Actuator,
+    friction_n_m_s: f64,
+    /// 1/J, 1/(kg·m²): a multiplication where a division would lie on the
+    /// chain of dependent operations that sets a segment's latency.
+    inverse_inertia_per_kg_m2: f64,
+}
+
+impl Link {
+    fn new(model: &Model) -> Link {
+        Link {
+            actuator: *model.actuator(),
+            friction_n_m_s: model.viscous_friction_n_m_s(),
+            inverse_inertia_per_kg_m2: 1.0 / model.inertia_kg_m2(),
+        }
+    }
+
+    /// (θ̇, θ̈) at fields H and link state (θ, θ̇).
+    #[inline]
+    fn rates(&self, fields: [f64; 2], link: &[f64; 2]) -> [f64; 2] {
+        let torque = self.actuator.torque(fields[0], fields[1], link[1]);
+        [
+            link[1],
+            (torque.total_n_m() - self.friction_n_m_s * link[1]) * self.inverse_inertia_per_kg_m2,
+        ]
+    }
+}
+
+/// A step size's error-control factor from the square of its error norm
+/// (third order).
 ///
-/// A step that passed grows by 0.9·err^(−1/4) (two hardware square roots;
-/// the third-order exponent −1/3 would need a software cube root on every
-/// segment, and the milder growth costs nothing when, as usual, one step
-/// spans a segment); a failed one shrinks by 0.9·err^(−1/3).
+/// A step that passed grows by 0.9·err^(−1/4) (three hardware square roots
+/// of err²; the third-order exponent −1/3 would need a software cube root
+/// on every segment, and the milder growth costs nothing when, as usual,
+/// one step spans a segment); a failed one shrinks by 0.9·err^(−1/3).
 #[inline]
-fn step_factor(err: f64) -> f64 {
-    if err <= 1.0 {
-        (0.9 / err.sqrt().sqrt()).min(5.0)
+fn step_factor(err_squared: f64) -> f64 {
+    if err_squared <= 1.0 {
+        (0.9 / err_squared.sqrt().sqrt().sqrt()).min(5.0)
     } else {
-        (0.9 / err.cbrt()).max(0.2)
+        (0.9 / err_squared.sqrt().cbrt()).max(0.2)
     }
 }
 
 /// The link's integrator across a sampled loop's segments.
 pub(super) struct LinkIntegrator {
+    link: Link,
+    /// The exact propagation of post-yield segments (linear yield law).
+    post_yield: Option<PostYield>,
     tolerances: Tolerances<2>,
     rate_per_s: f64,
     /// The step the error control would take next, s.
@@ -200,10 +239,17 @@ struct Trial {
 }
 
 impl LinkIntegrator {
-    /// An integrator with the position/velocity tolerances of `tolerances`
-    /// for a driver of lag rate `rate_per_s` (infinite: no driver lag).
-    pub(super) fn new(tolerances: &Tolerances<4>, rate_per_s: f64) -> LinkIntegrator {
+    /// An integrator of `model`'s link with the position/velocity
+    /// tolerances of `tolerances` for a driver of lag rate `rate_per_s`
+    /// (infinite: no driver lag).
+    pub(super) fn new(
+        model: &Model,
+        tolerances: &Tolerances<4>,
+        rate_per_s: f64,
+    ) -> LinkIntegrator {
         LinkIntegrator {
+            link: Link::new(model),
+            post_yield: PostYield::new(model, rate_per_s),
             tolerances: Tolerances {
                 rtol: tolerances.rtol,
                 atol: [tolerances.atol[POSITION], tolerances.atol[VELOCITY]],
@@ -247,8 +293,38 @@ impl LinkIntegrator {
                 // The zero, exactly, for the sign of what follows.
                 self.span(model, held, (zero, out.0, 0.0), end, stats, recorder)
             }
-            None => self.span(model, held, (t, x, current_a), end, stats, recorder),
+            // A piece split at a zero is new in length each time: a
+            // matrix exponential for it would cost more than its steps.
+            None => match self.exact_segment(held, (t, x, current_a), end, stats, recorder) {
+                Some(out) => Ok(out),
+                None => self.span(model, held, (t, x, current_a), end, stats, recorder),
+            },
         }
+    }
+
+    /// The segment in one exact step, if the loop is post-yield at both
+    /// its ends (`None`: integrate it).
+    #[inline]
+    fn exact_segment<S: FnMut(&Sample)>(
+        &mut self,
+        held: &Held,
+        (t, x, current_a): (f64, State, f64),
+        end: f64,
+        stats: &mut Stats,
+        recorder: &mut Recorder<'_, S>,
+    ) -> Option<(State, bool, f64)> {
+        let h = end - t;
+        let coil = coil_positive(held, (t, h), current_a);
+        let step = self
+            .post_yield
+            .as_mut()?
+            .step(&x, (current_a, held.command_a, coil), h)?;
+        stats.steps += 1;
+        stats.exact_steps += 1;
+        self.slope = Some([step.f1[POSITION], step.f1[VELOCITY]]);
+        let dense = Step::hermite(t, h, x, step.x1, &step.f0, &step.f1);
+        let stopped = recorder.observe(&dense).is_break();
+        Some((step.x1, stopped, step.current_end_a))
     }
 
     /// Integrates over a span in which the current keeps its sign, in
@@ -264,8 +340,14 @@ impl LinkIntegrator {
     ) -> Result<(State, bool, f64), SimulationError> {
         while t < end {
             let remaining = end - t;
-            let pieces = (remaining / self.preferred_step_s - 1e-9).ceil().max(1.0);
-            let h = remaining / pieces;
+            // A branch, not arithmetic, for the usual single piece: the
+            // next step need not wait for this one's error norm.
+            let (pieces, h) = if remaining <= self.preferred_step_s * (1.0 + 1e-9) {
+                (1.0, remaining)
+            } else {
+                let pieces = (remaining / self.preferred_step_s - 1e-9).ceil().max(1.0);
+                (pieces, remaining / pieces)
+            };
             check_progress(t, h, stats.steps, self.tolerances.max_steps)?;
             let Some(trial) = self.trial(model, held, (t, &x, current_a), h, stats)? else {
                 continue;
@@ -307,33 +389,33 @@ impl LinkIntegrator {
             Some(f) => f,
             None => {
                 stats.rhs_evaluations += 1;
-                link_rates(model, fields0, &link0)
+                self.link.rates(fields0, &link0)
             }
         };
         self.slope = Some(f0);
         let s = bs32::step(
-            |i, y| link_rates(model, stage_fields[i - 1], y),
+            |i, y| self.link.rates(stage_fields[i - 1], y),
             &link0,
             &f0,
             h,
         );
         stats.rhs_evaluations += 3;
-        let err = scaled_rms(&s.error, &link0, &s.x1, &self.tolerances);
+        let err_squared = scaled_mean_square(&s.error, &link0, &s.x1, &self.tolerances);
         let fields1 = stage_fields[2];
         let x1 = [s.x1[0], s.x1[1], fields1[0], fields1[1]];
-        if err.is_nan() || err > 1.0 {
+        if err_squared.is_nan() || err_squared > 1.0 {
             stats.rejected_steps += 1;
             if !x1.iter().all(|v| v.is_finite()) && h <= 32.0 * f64::EPSILON * t.abs().max(1.0) {
                 return Err(IntegrationError::NonFinite { time_s: t }.into());
             }
-            self.preferred_step_s = h * if err.is_finite() {
-                step_factor(err)
+            self.preferred_step_s = h * if err_squared.is_finite() {
+                step_factor(err_squared)
             } else {
                 0.2
             };
             return Ok(None);
         }
-        self.preferred_step_s = h * step_factor(err);
+        self.preferred_step_s = h * step_factor(err_squared);
         if !x1.iter().all(|v| v.is_finite()) {
             return Err(IntegrationError::NonFinite { time_s: t }.into());
         }

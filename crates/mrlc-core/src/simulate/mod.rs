@@ -13,6 +13,7 @@
 //! continuous loop of §4 runs unchanged.
 
 mod exact_fields;
+mod post_yield;
 mod sampled_loop;
 
 use crate::controller::Excitation;

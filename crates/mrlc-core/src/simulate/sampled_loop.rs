@@ -248,7 +248,7 @@ pub(super) fn integrate_sampled<S: FnMut(&Sample)>(
     let mut next_sample = 0u64;
     let mut segments = match (method, fields) {
         (Method::DormandPrince, FieldPropagation::ClosedForm) => {
-            Segments::ClosedForm(Box::new(LinkIntegrator::new(tolerances, rate_per_s)))
+            Segments::ClosedForm(Box::new(LinkIntegrator::new(model, tolerances, rate_per_s)))
         }
         _ => Segments::Integrated {
             method,

@@ -361,10 +361,15 @@ fn print_summary(s: &SimulationSummary) -> Result<()> {
             .map_or("-".into(), |g| format!("{g:.6}"))
     )?;
     outln!(
-        "integrator         {} steps, {} rejected, {} right-hand-side evaluations",
+        "integrator         {} steps, {} rejected, {} right-hand-side evaluations{}",
         s.stats.steps,
         s.stats.rejected_steps,
-        s.stats.rhs_evaluations
+        s.stats.rhs_evaluations,
+        if s.stats.exact_steps > 0 {
+            format!(" ({} of the steps exact)", s.stats.exact_steps)
+        } else {
+            String::new()
+        }
     )?;
     Ok(())
 }
