@@ -81,15 +81,28 @@ pub(super) struct ExactStep {
     pub(super) current_end_a: f64,
 }
 
-/// The post-yield linear loop of one model: its coefficients and the
-/// propagators computed so far.
+/// The post-yield linear loop of one model: the test of its regime, its
+/// coefficients and the propagators computed so far.
 #[derive(Debug, Clone)]
 pub(super) struct PostYield {
+    test: RegimeTest,
+    loop_: LinearLoop,
+    propagators: Propagators,
+}
+
+/// Where the loop is post-yield: the clutches' slips and yield stresses.
+#[derive(Debug, Clone, Copy)]
+struct RegimeTest {
     clutch: Clutch,
     motor_speed_rad_s: f64,
     gear_ratio: f64,
     /// ν, Pa per A/m.
     slope_pa_per_a_m: f64,
+}
+
+/// The coefficients of ż = A·z.
+#[derive(Debug, Clone, Copy)]
+struct LinearLoop {
     /// s = c1/λ1, A/m per A: the fields' scale in z, so that e^{A·h} is
     /// computed on a well-balanced matrix.
     field_scale_a_m: f64,
@@ -100,13 +113,15 @@ pub(super) struct PostYield {
     /// (2G²℘2 + b)/J, 1/s.
     damping_per_s: f64,
     lambda_per_s: [f64; 2],
-    /// cj/s, 1/(s·A)·A: the scaled fields' input gain.
+    /// cj/s, 1/s: the scaled fields' gain per ampere.
     input_per_s: [f64; 2],
     /// r = 2π·f_drv, 0 without a driver lag.
     lag_rate_per_s: f64,
-    /// Most recently used first.
-    cache: Vec<Propagator>,
 }
+
+/// The propagators computed so far, most recently used first.
+#[derive(Debug, Clone, Default)]
+struct Propagators(Vec<Propagator>);
 
 /// Propagators kept: two step lengths (a delay that is not a multiple of
 /// the period alternates two) in each coil direction and yield sign.
@@ -131,25 +146,30 @@ impl PostYield {
         let g = actuator.gear_ratio();
         let j = model.inertia_kg_m2();
         Some(PostYield {
-            clutch,
-            motor_speed_rad_s: actuator.motor_speed_rad_s(),
-            gear_ratio: g,
-            slope_pa_per_a_m,
-            field_scale_a_m,
-            per_field_scale_m_a: 1.0 / field_scale_a_m,
-            yield_gain_rad_s2: g * clutch.p1_m3() * slope_pa_per_a_m * field_scale_a_m / j,
-            damping_per_s: (2.0 * g * g * clutch.p2_n_m_s() + model.viscous_friction_n_m_s()) / j,
-            lambda_per_s: [m.lambda1_per_s, m.lambda2_per_s],
-            input_per_s: [
-                m.c1_per_m_s / field_scale_a_m,
-                m.c2_per_m_s / field_scale_a_m,
-            ],
-            lag_rate_per_s: if rate_per_s.is_finite() {
-                rate_per_s
-            } else {
-                0.0
+            test: RegimeTest {
+                clutch,
+                motor_speed_rad_s: actuator.motor_speed_rad_s(),
+                gear_ratio: g,
+                slope_pa_per_a_m,
             },
-            cache: Vec::with_capacity(CACHED),
+            loop_: LinearLoop {
+                field_scale_a_m,
+                per_field_scale_m_a: 1.0 / field_scale_a_m,
+                yield_gain_rad_s2: g * clutch.p1_m3() * slope_pa_per_a_m * field_scale_a_m / j,
+                damping_per_s: (2.0 * g * g * clutch.p2_n_m_s() + model.viscous_friction_n_m_s())
+                    / j,
+                lambda_per_s: [m.lambda1_per_s, m.lambda2_per_s],
+                input_per_s: [
+                    m.c1_per_m_s / field_scale_a_m,
+                    m.c2_per_m_s / field_scale_a_m,
+                ],
+                lag_rate_per_s: if rate_per_s.is_finite() {
+                    rate_per_s
+                } else {
+                    0.0
+                },
+            },
+            propagators: Propagators(Vec::with_capacity(CACHED)),
         })
     }
 
@@ -163,12 +183,12 @@ impl PostYield {
         (current_a, command_a, coil_positive): (f64, f64, bool),
         h: f64,
     ) -> Option<ExactStep> {
-        let yield_signs = self.yield_signs(x)?;
+        let yield_signs = self.test.yield_signs(x)?;
         let regime = Regime {
             coil_positive,
             yield_signs,
         };
-        let (s, per_s) = (self.field_scale_a_m, self.per_field_scale_m_a);
+        let (s, per_s) = (self.loop_.field_scale_a_m, self.loop_.per_field_scale_m_a);
         let z0 = [
             x[0],
             x[1],
@@ -178,17 +198,22 @@ impl PostYield {
             command_a,
         ];
         let unscaled = |r: [f64; DIM]| [r[POSITION], r[VELOCITY], r[FIELD1] * s, r[FIELD2] * s];
-        let p = self.propagator(h, regime);
+        let p = self.propagators.get(h, regime, &self.loop_);
         let z1 = product(&p.exponential, &z0);
-        let step = ExactStep {
-            x1: unscaled(z1),
-            f0: unscaled(product(&p.generator, &z0)),
-            f1: unscaled(product(&p.generator, &z1)),
+        let x1 = unscaled(z1);
+        if self.test.yield_signs(&x1)? != yield_signs {
+            return None;
+        }
+        Some(ExactStep {
+            x1,
+            f0: unscaled(p.rates(&z0)),
+            f1: unscaled(p.rates(&z1)),
             current_end_a: z1[LAG] + z1[COMMAND],
-        };
-        (self.yield_signs(&step.x1)? == yield_signs).then_some(step)
+        })
     }
+}
 
+impl RegimeTest {
     /// σ1, σ2 where both clutches are post-yield with a nonzero slip;
     /// `None` elsewhere.
     #[inline]
@@ -206,7 +231,9 @@ impl PostYield {
         }
         Some(signs)
     }
+}
 
+impl LinearLoop {
     /// A of ż = A·z in `regime`.
     fn generator(&self, regime: Regime) -> [[f64; DIM]; DIM] {
         let mut a = [[0.0; DIM]; DIM];
@@ -228,30 +255,52 @@ impl PostYield {
         a[LAG][LAG] = -self.lag_rate_per_s;
         a
     }
+}
 
+impl Propagator {
+    /// (θ̇, θ̈, Ḣ1/s, Ḣ2/s) at z: A·z over the entries
+    /// [`LinearLoop::generator`] can make nonzero.
+    #[inline]
+    fn rates(&self, z: &[f64; DIM]) -> [f64; DIM] {
+        // By columns: a[column][row].
+        let a = &self.generator;
+        let field =
+            |row: usize| a[row][row] * z[row] + a[LAG][row] * z[LAG] + a[COMMAND][row] * z[COMMAND];
+        [
+            z[VELOCITY],
+            a[VELOCITY][VELOCITY] * z[VELOCITY]
+                + a[FIELD1][VELOCITY] * z[FIELD1]
+                + a[FIELD2][VELOCITY] * z[FIELD2],
+            field(FIELD1),
+            field(FIELD2),
+            a[LAG][LAG] * z[LAG],
+            0.0,
+        ]
+    }
+}
+
+impl Propagators {
     /// A and e^{A·h} of `regime`, from the cache when a step of this length
     /// has been seen.
     #[inline]
-    fn propagator(&mut self, h: f64, regime: Regime) -> &Propagator {
-        if self.cache.first().is_some_and(|p| p.fits(h, regime)) {
-            return &self.cache[0];
+    fn get(&mut self, h: f64, regime: Regime, loop_: &LinearLoop) -> &Propagator {
+        if !self.0.first().is_some_and(|p| p.fits(h, regime)) {
+            self.refresh(h, regime, loop_);
         }
-        self.refresh(h, regime);
-        &self.cache[0]
+        &self.0[0]
     }
 
-    /// Moves the propagator of (h, `regime`) to the front of the cache,
-    /// computing it if it is not there.
+    /// Moves the propagator of (h, `regime`) to the front, computing it if
+    /// it is not there.
     #[cold]
-    fn refresh(&mut self, h: f64, regime: Regime) {
-        match self.cache.iter().position(|p| p.fits(h, regime)) {
-            Some(0) => {}
-            Some(i) => self.cache[..=i].rotate_right(1),
+    fn refresh(&mut self, h: f64, regime: Regime, loop_: &LinearLoop) {
+        match self.0.iter().position(|p| p.fits(h, regime)) {
+            Some(i) => self.0[..=i].rotate_right(1),
             None => {
-                let a = self.generator(regime);
+                let a = loop_.generator(regime);
                 let e = SMatrix::<f64, DIM, DIM>::from_fn(|i, j| a[i][j] * h).exp();
-                self.cache.truncate(CACHED - 1);
-                self.cache.insert(
+                self.0.truncate(CACHED - 1);
+                self.0.insert(
                     0,
                     Propagator {
                         step_s: h,
@@ -381,6 +430,31 @@ mod tests {
         a.iter()
             .zip(b)
             .all(|(x, y)| (x - y).abs() <= relative * y.abs().max(1.0))
+    }
+
+    /// The sparse rates are the dense A·z in every regime.
+    #[test]
+    fn the_rates_are_the_generator_times_the_state() {
+        let model = rig_model(Some(500.0), 7.69, 1.0);
+        let mut exact = PostYield::new(&model, 2.0 * std::f64::consts::PI * 500.0).unwrap();
+        let z = [0.3, -0.7, 0.55, 0.21, -0.13, 0.42];
+        for coil_positive in [true, false] {
+            for yield_signs in [[true, false], [false, true], [true, true], [false, false]] {
+                let regime = Regime {
+                    coil_positive,
+                    yield_signs,
+                };
+                let p = *exact.propagators.get(1e-3, regime, &exact.loop_);
+                let dense = product(&p.generator, &z);
+                let sparse = p.rates(&z);
+                for (d, s) in dense.iter().zip(sparse) {
+                    assert!(
+                        (d - s).abs() <= 1e-12 * d.abs().max(1.0),
+                        "{regime:?}: {dense:?} vs {sparse:?}"
+                    );
+                }
+            }
+        }
     }
 
     #[test]
