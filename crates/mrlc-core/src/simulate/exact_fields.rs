@@ -17,6 +17,11 @@
 //! form. The link's right-hand side depends on the fields and θ̇ only, not
 //! on the current, so it is continuous across every event and each step's
 //! last stage is the next one's first. Why: docs/decisions/0004.
+//!
+//! A segment over which the whole loop is linear (both clutches post-yield,
+//! the linear yield law) is not integrated at all but propagated exactly
+//! (`post_yield.rs`, decision 0006); the Bogacki–Shampine step takes the
+//! rest.
 
 use super::post_yield::PostYield;
 use super::sampled_loop::Held;
