@@ -444,6 +444,12 @@ fn a_folder_in_use_is_refused_naming_the_holder() {
     assert!(e.contains(&format!("{} is in use", dir.display())), "{e}");
     assert!(e.contains("pid 4242"), "{e}");
     assert!(!dir.join("manifest.json").exists());
+    // Unlock before closing: a child that another test thread forks in the
+    // meantime holds a copy of the descriptor until its exec, and the lock
+    // (on the shared open file) would outlive the close (seen once under a
+    // load of 8).
+    // SAFETY: as above.
+    assert_eq!(unsafe { libc::flock(lock.as_raw_fd(), libc::LOCK_UN) }, 0);
     drop(lock);
     ok(&map_args(dir.to_str().unwrap(), &["--max-points", "1"]));
 }
