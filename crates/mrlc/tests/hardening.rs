@@ -164,6 +164,9 @@ fn the_step_limit_error_names_the_flag_that_raises_it() {
     let e = refused(&["simulate", "--t-end", "10", "--max-steps", "5"]);
     assert!(e.contains("after 5 steps"), "{e}");
     assert!(e.contains("--max-steps"), "{e}");
+    // Said once (regression: the cause was both in the message and its
+    // source, so the chained message repeated it).
+    assert_eq!(e.matches("after 5 steps").count(), 1, "{e}");
 }
 
 #[test]

@@ -96,7 +96,7 @@ pub enum OrbitError {
     Eigenvalues,
     #[error("the integration failed: {0}")]
     /// An integration failed.
-    Integration(#[from] IntegrationError),
+    Integration(IntegrationError),
     #[error(transparent)]
     /// The model's preset was refused (e.g. a continued parameter out of range).
     Preset(#[from] PresetError),
@@ -107,6 +107,15 @@ pub enum OrbitError {
         /// Ts, s.
         sample_period_s: f64,
     },
+}
+
+// Not `#[from]`, which would also make the inner error the source: the
+// message already carries it, and a chained display (`{:#}`) would print
+// it twice.
+impl From<IntegrationError> for OrbitError {
+    fn from(e: IntegrationError) -> Self {
+        OrbitError::Integration(e)
+    }
 }
 
 /// Refuses a sampled loop (model.md §11), whose cycles are not exact

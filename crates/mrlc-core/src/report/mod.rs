@@ -64,7 +64,7 @@ pub enum ReportError {
     Bound(#[from] BoundError),
     /// The linear analysis does not apply.
     #[error("the linear analysis does not apply: {0}")]
-    Linear(#[from] LinearModelError),
+    Linear(LinearModelError),
     /// The harmonic-balance prediction failed.
     #[error(transparent)]
     Prediction(#[from] PredictionError),
@@ -83,6 +83,15 @@ pub enum ReportError {
     /// The robust bound was refused.
     #[error(transparent)]
     Robust(#[from] RobustError),
+}
+
+// Not `#[from]`, which would also make the inner error the source: the
+// message already carries it, and a chained display (`{:#}`) would print
+// it twice.
+impl From<LinearModelError> for ReportError {
+    fn from(e: LinearModelError) -> Self {
+        ReportError::Linear(e)
+    }
 }
 
 #[cfg(test)]

@@ -221,7 +221,16 @@ pub enum SimulationError {
     OutOfRange(#[from] OutOfRange),
     #[error("the integration failed: {0}")]
     /// The integration failed.
-    Integration(#[from] IntegrationError),
+    Integration(IntegrationError),
+}
+
+// Not `#[from]`, which would also make the inner error the source: the
+// message already carries it, and a chained display (`{:#}`) would print
+// it twice.
+impl From<IntegrationError> for SimulationError {
+    fn from(e: IntegrationError) -> Self {
+        SimulationError::Integration(e)
+    }
 }
 
 impl SimulationOptions {
