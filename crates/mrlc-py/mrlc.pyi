@@ -85,11 +85,16 @@ class Preset:
         """kd, A·s/rad."""
     def get(self, key: str) -> float:
         """The value of ``key`` (any key of ``mrlc.keys()``), in its unit."""
-    def set(self, key: str, value: Union[float, str]) -> Preset:
-        """Sets ``key`` to ``value`` in place (a number in the key's unit, or a
-        word for ``fluid.yield_stress.law``) and returns this preset."""
+    def set(self, key: str, value: Union[float, str, None]) -> Preset:
+        """Sets ``key`` to ``value`` in place (a number in the key's unit, a
+        word for ``fluid.yield_stress.law``, or ``None`` (or ``"none"``) to
+        leave an optional value out, e.g. ``driver.bandwidth_hz``) and returns
+        this preset."""
     def with_values(
-        self, values: Union[Mapping[str, Union[float, str]], Sequence[Tuple[str, Union[float, str]]]]
+        self,
+        values: Union[
+            Mapping[str, Union[float, str, None]], Sequence[Tuple[str, Union[float, str, None]]]
+        ],
     ) -> Preset:
         """A copy with every value applied in order, validated once (dependent
         values may come together)."""

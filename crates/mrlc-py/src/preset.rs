@@ -73,10 +73,16 @@ impl Preset {
 /// arguments (the TOML text and the settings).
 type Reduced<'py> = (Bound<'py, PyAny>, (String, Vec<String>));
 
-/// One setting from a Python key and value (a number, or a word for the
-/// yield-stress law).
+/// One setting from a Python key and value (a number, a word for the
+/// yield-stress law, or `None` to leave an optional value out).
 fn setting(key: &str, value: &Bound<'_, PyAny>) -> PyResult<Setting> {
     let parsed: Key = key.parse().or_raise()?;
+    if value.is_none() {
+        return Ok(Setting {
+            key: parsed,
+            value: SettingValue::Absent,
+        });
+    }
     if value.is_instance_of::<PyBool>() {
         return Err(PyTypeError::new_err(format!(
             "{key}: a bool is not a preset value (give a number)"

@@ -30,6 +30,28 @@ def test_with_values_is_a_validated_copy(paper):
     assert mrlc.simulate(tanh, t_end=1.0).summary["settings"] == tanh.settings
 
 
+def test_none_leaves_an_optional_value_out(paper):
+    rig = mrlc.Preset.builtin("paper-rig")
+    rig_keys = [
+        "controller.sample_period_s",
+        "controller.delay_s",
+        "controller.velocity",
+        "controller.velocity_filter_hz",
+        "encoder.counts_per_rev",
+    ]
+    continuous = rig.with_values({k: None for k in rig_keys}).set("driver.bandwidth_hz", "none")
+    assert continuous.settings[-1] == "driver.bandwidth_hz=none"
+    # The paper-rig without its rig is the paper's continuous loop.
+    a = mrlc.simulate(continuous, t_end=20.0).summary
+    b = mrlc.simulate(paper, t_end=20.0).summary
+    for key in ["final_position_rad", "final_velocity_rad_s", "stats"]:
+        assert a[key] == b[key], key
+    with pytest.raises(mrlc.OutOfRangeError, match="controller.delay_s"):
+        rig.set("controller.sample_period_s", None)
+    with pytest.raises(ValueError, match="cannot be left out"):
+        paper.set("magnetic.lambda1_per_s", None)
+
+
 def test_counts_are_whole(paper):
     assert paper.with_values({"clutch.output_disks": 3}).get("clutch.output_disks") == 3
     with pytest.raises(mrlc.OutOfRangeError, match="whole"):

@@ -112,6 +112,47 @@ async fn simulate_answers_the_librarys_summary() {
     assert_eq!(body, expected);
 }
 
+/// `set=KEY=none` leaves a sampled preset's rig out (the page's "sampled"
+/// box, unchecked on the paper-rig): the paper's continuous loop.
+#[tokio::test]
+async fn none_leaves_the_rig_of_a_sampled_preset_out() {
+    let app = app();
+    let rig = "controller.sample_period_s controller.delay_s controller.velocity \
+               controller.velocity_filter_hz encoder.counts_per_rev driver.bandwidth_hz";
+    let sets: String = rig
+        .split_whitespace()
+        .map(|k| format!("&set={k}=none"))
+        .collect();
+    let body = ok(
+        &app,
+        &format!("/api/simulate?preset=paper-rig&kp=0.5&kd=0&t_end=20{sets}"),
+    )
+    .await;
+    let continuous = ok(&app, "/api/simulate?kp=0.5&kd=0&t_end=20").await;
+    for key in [
+        "class",
+        "final_position_rad",
+        "final_velocity_rad_s",
+        "stats",
+    ] {
+        assert_eq!(body[key], continuous[key], "{key}");
+    }
+    assert_eq!(body["settings"].as_array().unwrap().len(), 6);
+    // Without the rest of the rig the sample period cannot go alone.
+    let b = refused(
+        &app,
+        "/api/simulate?preset=paper-rig&set=controller.sample_period_s=none",
+    )
+    .await;
+    assert!(
+        b["message"]
+            .as_str()
+            .unwrap()
+            .contains("controller.delay_s"),
+        "{b}"
+    );
+}
+
 #[tokio::test]
 async fn trajectory_answers_every_sample_by_column_and_as_csv() {
     let app = app();

@@ -66,7 +66,9 @@ pub struct ModelArgs {
     pub config: Option<PathBuf>,
     /// Set one preset value after --preset/--config (repeatable; applied in
     /// order, validated like a config value): any key of `mrlc preset keys`,
-    /// e.g. kp=0.8, magnetic.time_constant_s=0.05, clutch.output_disks=3.
+    /// e.g. kp=0.8, magnetic.time_constant_s=0.05, clutch.output_disks=3;
+    /// KEY=none leaves an optional value out (e.g. the paper-rig's
+    /// driver.bandwidth_hz=none).
     #[arg(long = "set", value_name = "KEY=VALUE", value_parser = parse_setting)]
     pub settings: Vec<Setting>,
 }

@@ -53,6 +53,8 @@ pub struct KeyInfo {
     pub unit: &'static str,
     /// What the value means.
     pub meaning: &'static str,
+    /// Whether a preset may leave it out (`KEY=none` removes it).
+    pub optional: bool,
 }
 
 const fn info(key: &'static str, unit: &'static str, meaning: &'static str) -> KeyInfo {
@@ -61,6 +63,15 @@ const fn info(key: &'static str, unit: &'static str, meaning: &'static str) -> K
         kind: ValueKind::Real,
         unit,
         meaning,
+        optional: false,
+    }
+}
+
+/// The same key, one a preset may leave out.
+const fn optional(info: KeyInfo) -> KeyInfo {
+    KeyInfo {
+        optional: true,
+        ..info
     }
 }
 
@@ -72,6 +83,7 @@ pub const KEYS: &[KeyInfo] = &[
         kind: ValueKind::Count,
         unit: "",
         meaning: "N, output disks per clutch",
+        optional: false,
     },
     info(
         "clutch.inner_radius_m",
@@ -95,17 +107,18 @@ pub const KEYS: &[KeyInfo] = &[
         kind: ValueKind::Text,
         unit: "",
         meaning: "yield-stress law: linear or tanh",
+        optional: false,
     },
     info(
         "fluid.yield_stress.slope_pa_per_a_m",
         "Pa/(A/m)",
         "ν, yield stress per field at H = 0",
     ),
-    info(
+    optional(info(
         "fluid.yield_stress.saturation_pa",
         "Pa",
-        "τ_sat, the tanh law's saturation",
-    ),
+        "τ_sat, the tanh law's saturation (tanh only)",
+    )),
     info(
         "magnetic.lambda1_per_s",
         "1/s",
@@ -149,43 +162,45 @@ pub const KEYS: &[KeyInfo] = &[
         "A·s/rad",
         "kd, derivative gain",
     ),
-    info(
+    optional(info(
         "controller.current_limit_a",
         "A",
         "largest current magnitude (absent: none)",
-    ),
-    info(
+    )),
+    optional(info(
         "controller.sample_period_s",
         "s",
         "Ts, the controller's sample period (absent: continuous)",
-    ),
-    info(
+    )),
+    optional(info(
         "controller.delay_s",
         "s",
-        "d, computation and transport delay of a sampled controller",
-    ),
+        "d, computation and transport delay of a sampled controller (absent: 0)",
+    )),
     KeyInfo {
         key: "controller.velocity",
         kind: ValueKind::Text,
         unit: "",
-        meaning: "a sampled controller's velocity: model or difference",
+        meaning: "a sampled controller's velocity: model or difference (absent: model)",
+        optional: true,
     },
-    info(
+    optional(info(
         "controller.velocity_filter_hz",
         "Hz",
-        "f_c, low-pass on a sampled controller's velocity",
-    ),
+        "f_c, low-pass on a sampled controller's velocity (absent: none)",
+    )),
     KeyInfo {
         key: "encoder.counts_per_rev",
         kind: ValueKind::Count,
         unit: "",
         meaning: "encoder counts per revolution (absent: exact position)",
+        optional: true,
     },
-    info(
+    optional(info(
         "driver.bandwidth_hz",
         "Hz",
         "f_drv, first-order lag of the coil current (absent: none)",
-    ),
+    )),
 ];
 
 /// A key that sets several values at once.
@@ -399,6 +414,9 @@ pub enum SettingValue {
     Number(f64),
     /// A word (the law's name).
     Text(String),
+    /// `none`: leave an optional value out (the sampled loop's elements,
+    /// the current limit, the tanh law's saturation).
+    Absent,
 }
 
 impl FromStr for Setting {
@@ -414,6 +432,12 @@ impl FromStr for Setting {
             .ok_or_else(|| bad("expected KEY=VALUE"))?;
         let key: Key = key.parse()?;
         let value = value.trim();
+        if value == "none" {
+            return Ok(Setting {
+                key,
+                value: SettingValue::Absent,
+            });
+        }
         let value = match key {
             Key::Value(KeyInfo {
                 kind: ValueKind::Text,
@@ -436,6 +460,7 @@ impl fmt::Display for Setting {
                 write!(f, "{}={}", self.key, crate::validate::number(*v))
             }
             SettingValue::Text(t) => write!(f, "{}={t}", self.key),
+            SettingValue::Absent => write!(f, "{}=none", self.key),
         }
     }
 }
@@ -473,11 +498,22 @@ impl Preset {
                         Some(tree) => tree,
                         None => pending.insert(preset.tree()?),
                     };
-                    super::tree::set_leaf(tree, info.key, leaf_value(info, &setting.value)?);
+                    match setting.value {
+                        SettingValue::Absent => {
+                            removable(info, setting)?;
+                            super::tree::remove_leaf(tree, info.key);
+                        }
+                        _ => {
+                            super::tree::set_leaf(tree, info.key, leaf_value(info, &setting.value)?)
+                        }
+                    }
                 }
                 key => {
                     if let Some(tree) = pending.take() {
                         preset = Preset::from_tree_unvalidated(tree)?;
+                    }
+                    if setting.value == SettingValue::Absent {
+                        return Err(cannot_leave_out(key.name(), setting));
                     }
                     let value = number(key, &setting.value)?;
                     match key {
@@ -500,9 +536,31 @@ impl Preset {
 fn number(key: &Key, value: &SettingValue) -> Result<f64, PresetError> {
     match value {
         SettingValue::Number(x) => Ok(*x),
-        SettingValue::Text(_) => Err(PresetError::NotNumeric {
+        SettingValue::Text(_) | SettingValue::Absent => Err(PresetError::NotNumeric {
             key: key.name().to_string(),
         }),
+    }
+}
+
+/// Refuses `KEY=none` for a value every preset needs.
+fn removable(info: &KeyInfo, setting: &Setting) -> Result<(), PresetError> {
+    if info.optional {
+        return Ok(());
+    }
+    Err(cannot_leave_out(info.key, setting))
+}
+
+fn cannot_leave_out(key: &str, setting: &Setting) -> PresetError {
+    PresetError::BadSetting {
+        text: setting.to_string(),
+        reason: format!(
+            "{key} cannot be left out (`none` removes only the optional values: {})",
+            KEYS.iter()
+                .filter(|k| k.optional)
+                .map(|k| k.key)
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
     }
 }
 

@@ -746,4 +746,68 @@ mod tests {
         let alone: Setting = "fluid.yield_stress.law=tanh".parse().unwrap();
         assert!(Preset::paper().with_settings(&[alone]).is_err());
     }
+
+    fn parsed(settings: &[&str]) -> Vec<Setting> {
+        settings.iter().map(|s| s.parse().unwrap()).collect()
+    }
+
+    /// `KEY=none` leaves optional values out: the paper-rig without its
+    /// rig is the paper's continuous loop, model for model.
+    #[test]
+    fn none_leaves_optional_values_out() {
+        let rig = Preset::builtin("paper-rig").unwrap();
+        let elements = parsed(&[
+            "controller.sample_period_s=none",
+            "controller.delay_s=none",
+            "controller.velocity=none",
+            "controller.velocity_filter_hz=none",
+            "encoder.counts_per_rev=none",
+            "driver.bandwidth_hz=none",
+        ]);
+        let continuous = rig.with_settings(&elements).unwrap();
+        assert_eq!(continuous.encoder, None);
+        assert_eq!(continuous.driver, None);
+        assert_eq!(
+            continuous.model().unwrap(),
+            Preset::paper().model().unwrap()
+        );
+        assert_eq!(elements[5].to_string(), "driver.bandwidth_hz=none");
+        // Leaving out what is absent changes nothing.
+        let again = continuous.with_settings(&elements).unwrap();
+        assert_eq!(again.model(), continuous.model());
+        // A sampled element without the sample period is refused, named.
+        let e = rig.with_settings(&elements[..1]).unwrap_err().to_string();
+        assert!(e.contains("controller.delay_s"), "{e}");
+        // The tanh law's saturation, for a return to the linear law.
+        let back = parsed(&[
+            "fluid.yield_stress.law=tanh",
+            "fluid.yield_stress.saturation_pa=3000",
+            "fluid.yield_stress.law=linear",
+            "fluid.yield_stress.saturation_pa=none",
+        ]);
+        assert_eq!(
+            Preset::paper().with_settings(&back).unwrap().model(),
+            Preset::paper().model()
+        );
+    }
+
+    #[test]
+    fn none_is_refused_for_values_every_preset_needs() {
+        for text in [
+            "magnetic.lambda1_per_s=none",
+            "kp=none",
+            "magnetic.lambda_per_s=none",
+        ] {
+            let e = Preset::paper()
+                .with_settings(&parsed(&[text]))
+                .unwrap_err()
+                .to_string();
+            let key = text.trim_end_matches("=none");
+            assert!(e.contains(&format!("{key} cannot be left out")), "{e}");
+            assert!(
+                e.contains("driver.bandwidth_hz"),
+                "lists the optional keys: {e}"
+            );
+        }
+    }
 }

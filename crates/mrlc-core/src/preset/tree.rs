@@ -13,6 +13,25 @@ pub(super) fn leaf<'a>(tree: &'a toml::Table, path: &str) -> Option<&'a toml::Va
     table.get(name)
 }
 
+/// Removes the value at a dotted `path` of `tree`, if present, and the
+/// sections it leaves empty (an optional section such as `[driver]` is then
+/// absent, not empty).
+pub(super) fn remove_leaf(tree: &mut toml::Table, path: &str) {
+    match path.split_once('.') {
+        None => {
+            tree.remove(path);
+        }
+        Some((section, rest)) => {
+            if let Some(toml::Value::Table(table)) = tree.get_mut(section) {
+                remove_leaf(table, rest);
+                if table.is_empty() {
+                    tree.remove(section);
+                }
+            }
+        }
+    }
+}
+
 /// Sets the value at a dotted `path` of `tree`, creating the sections on
 /// the way (a key whose section is absent: an optional value).
 pub(super) fn set_leaf(tree: &mut toml::Table, path: &str, value: toml::Value) {

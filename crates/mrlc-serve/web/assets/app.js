@@ -17,6 +17,11 @@ const CONTROLS = [
   { key: "controller.sample_period_s", label: "Ts, controller sample period", unit: "s", log: [1e-4, 0.05], sampled: true, fallback: 0.001 },
   { key: "controller.delay_s", label: "d, controller delay", unit: "s", lin: [0, 0.02], step: 0.0001, sampled: true, fallback: 0 },
 ];
+// What a sampled preset leaves out to become the continuous loop (KEY=none).
+const RIG_KEYS = [
+  "controller.sample_period_s", "controller.delay_s", "controller.velocity",
+  "controller.velocity_filter_hz", "encoder.counts_per_rev", "driver.bandwidth_hz",
+];
 const T_END_S = 100;
 const SAMPLE_RATE_HZ = 100;
 const CLASS_COLOURS = {
@@ -139,8 +144,7 @@ function showValue(c) {
 function syncControls() {
   const notes = [];
   $("sampled").checked = S.sampled;
-  $("sampled").disabled = S.baseSampled;
-  if (S.baseSampled) notes.push("This preset's controller is sampled; load a continuous preset to study the continuous loop.");
+  if (S.baseSampled && !S.sampled) notes.push("The preset's rig (sample period, delay, velocity estimate, encoder, driver) is left out: the continuous loop.");
   for (const c of CONTROLS) {
     const missing = !c.sampled && !(c.key in S.base);
     const off = Boolean(missing || (c.sampled && !S.sampled));
@@ -187,6 +191,7 @@ function modelQuery({ gains = true } = {}) {
     if (!c.sampled && !(c.key in S.base)) continue;
     q.append("set", `${c.key}=${v}`);
   }
+  if (S.baseSampled && !S.sampled) for (const key of RIG_KEYS) q.append("set", `${key}=none`);
   return q;
 }
 

@@ -226,6 +226,23 @@ async function sampledLoop(page) {
   await shot(page, "serve-sampled.png");
 }
 
+// A sampled preset loaded from its TOML, then its rig left out with the
+// "sampled" box: the continuous loop's boundary and map.
+async function rigToContinuous(page) {
+  const toml = await page.evaluate(async (base) => (await fetch(base + "/api/preset?preset=paper-rig&format=toml")).text(), BASE);
+  let maps = await page.evaluate(() => window.mrlc.mapGen);
+  await page.locator("#load-toml").setInputFiles({ name: "paper-rig.toml", mimeType: "text/plain", buffer: Buffer.from(toml) });
+  await page.waitForFunction(() => window.mrlc.baseSampled === true);
+  await waitForMap(page, maps);
+  assert.match(await page.locator("#boundary-kind").textContent(), /sampled/);
+  assert.ok(await page.locator("#sampled").isChecked() && await page.locator("#sampled").isEnabled());
+  maps = await page.evaluate(() => window.mrlc.mapGen);
+  await page.locator("#sampled").uncheck();
+  await waitForMap(page, maps);
+  assert.doesNotMatch(await page.locator("#boundary-kind").textContent(), /sampled/);
+  assert.match(await page.locator("#controls-note").textContent(), /rig .* is left out/);
+}
+
 // kp = 0: no position feedback, no margins (the bound answers 422); the
 // page shows why and still the one-gain bounds.
 async function noMarginsAtKpZero(page) {
@@ -242,6 +259,7 @@ test("the explorer loads, crosses the kd boundary and redraws", { timeout: 30000
     reportTimes(await dragAcrossKdMin(page, first));
     await clickIntoCycle(page);
     await sampledLoop(page);
+    await rigToContinuous(page);
     assert.deepEqual(seen.foreign, [], "no request leaves the server");
     assert.deepEqual(seen.errors, [], "no page errors");
     await noMarginsAtKpZero(page);

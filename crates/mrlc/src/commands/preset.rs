@@ -132,6 +132,12 @@ fn print_keys() {
             }
             Key::Value(info) => info.meaning.to_string(),
         };
+        let optional = matches!(&key, Key::Value(info) if info.optional);
+        let meaning = if optional {
+            format!("{meaning}; KEY=none leaves it out")
+        } else {
+            meaning
+        };
         println!("{:<38} {:<10} {meaning}", key.name(), key.unit());
     }
 }
