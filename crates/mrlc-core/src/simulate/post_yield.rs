@@ -18,7 +18,8 @@
 //! a driver lag, when i − i_cmd is 0), whose solution over a step h is
 //! z(h) = e^{A·h}·z(0): exact, with no error to control. e^{A·h} is
 //! computed once per step length and regime (nalgebra's scaled Padé
-//! approximant) and is then 30 multiply-adds a segment.
+//! approximant); a segment is then one 6×6 product (36 multiply-adds) and
+//! the slopes at its ends (20 more) for the dense output.
 //!
 //! The regime is checked at both ends of the segment; a segment that leaves
 //! it at either end is handed to the Bogacki–Shampine path, which
