@@ -3,7 +3,7 @@
 //! reports' provenance, as the CLI records its `--set` flags.
 
 use crate::errors::OrRaise;
-use mrlc_core::preset::{Key, KeyInfo, Setting, SettingValue, ValueKind};
+use mrlc_core::preset::{Key, Setting, SettingValue};
 use mrlc_core::report::Provenance;
 use pyo3::exceptions::{PyFileNotFoundError, PyTypeError};
 use pyo3::prelude::*;
@@ -249,21 +249,8 @@ pub fn keys(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
             let row = PyDict::new(py);
             row.set_item("key", key.name())?;
             row.set_item("unit", key.unit())?;
-            row.set_item("meaning", meaning(key))?;
+            row.set_item("meaning", key.description())?;
             Ok(row)
         })
         .collect()
-}
-
-fn meaning(key: &Key) -> String {
-    match key {
-        Key::Kp | Key::Kd => format!("alias of {}", key.path()),
-        Key::Tied(_) => "tied: sets both clutches' values at once (docs/model.md)".into(),
-        Key::Value(KeyInfo {
-            kind: ValueKind::Text,
-            meaning,
-            ..
-        }) => format!("{meaning} (a word)"),
-        Key::Value(info) => info.meaning.to_string(),
-    }
 }

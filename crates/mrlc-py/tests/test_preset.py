@@ -77,6 +77,10 @@ def test_builtins_and_keys():
     assert names[:2] == ["kp", "kd"]
     assert "magnetic.time_constant_s" in names and "magnetic.c_per_m_s" in names
     assert all(set(k) == {"key", "unit", "meaning"} for k in mrlc.keys())
+    # The CLI's listing, row for row: which values KEY=none leaves out.
+    meaning = {k["key"]: k["meaning"] for k in mrlc.keys()}
+    assert meaning["driver.bandwidth_hz"].endswith("KEY=none leaves it out")
+    assert "none" not in meaning["magnetic.lambda1_per_s"]
 
 
 def test_pickle_keeps_values_and_settings(paper):

@@ -152,6 +152,54 @@ fn bad_input_is_refused_with_field_value_and_range() {
     assert!(e.contains("missing.toml"), "{e}");
 }
 
+/// `KEY=none` on the command line: the paper-rig without its rig is the
+/// paper's continuous loop; `preset keys` marks what can be left out.
+#[test]
+fn none_leaves_the_rig_out_and_preset_keys_says_which_keys_may() {
+    let dir = tempfile::tempdir().unwrap();
+    let json = |extra: &[&str]| {
+        let mut args = vec!["simulate", "--t-end", "20", "--json"];
+        args.extend(extra);
+        let out = mrlc(&args, dir.path());
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()
+    };
+    let rig = [
+        "--preset",
+        "paper-rig",
+        "--set",
+        "controller.sample_period_s=none",
+        "--set",
+        "controller.delay_s=none",
+        "--set",
+        "controller.velocity=none",
+        "--set",
+        "controller.velocity_filter_hz=none",
+        "--set",
+        "encoder.counts_per_rev=none",
+        "--set",
+        "driver.bandwidth_hz=none",
+    ];
+    let (stripped, paper) = (json(&rig), json(&[]));
+    for key in ["final_position_rad", "final_velocity_rad_s", "stats"] {
+        assert_eq!(stripped[key], paper[key], "{key}");
+    }
+    let out = mrlc(&["preset", "keys"], dir.path());
+    let text = String::from_utf8(out.stdout).unwrap();
+    let line = |key: &str| {
+        text.lines()
+            .find(|l| l.starts_with(key))
+            .unwrap()
+            .to_string()
+    };
+    assert!(line("driver.bandwidth_hz").ends_with("KEY=none leaves it out"));
+    assert!(!line("magnetic.lambda1_per_s").contains("none"));
+}
+
 #[test]
 fn preset_show_prints_a_loadable_preset_with_sources() {
     let dir = tempfile::tempdir().unwrap();

@@ -240,6 +240,15 @@ impl Tied {
     }
 
     /// Its value in `preset`: defined only where the two clutches agree.
+    /// What it sets, in words.
+    pub fn meaning(&self) -> &'static str {
+        match self {
+            Tied::LambdaPerS => "λ1 = λ2 = value",
+            Tied::CPerMS => "c1 = c2 = value",
+            Tied::TimeConstantS => "τ_T: λ1 = λ2 = 1/value, c scaled so k_T is unchanged",
+        }
+    }
+
     fn get(&self, preset: &Preset) -> Result<f64, PresetError> {
         let m = &preset.magnetic;
         let (a, b) = match self {
@@ -318,6 +327,29 @@ impl Key {
             Key::Kp => "kp_a_per_rad",
             Key::Kd => "kd_a_s_per_rad",
             other => other.name(),
+        }
+    }
+
+    /// What the key means, as `mrlc preset keys` and `mrlc.keys()` list
+    /// it: the value's meaning, whether it is a word, and whether
+    /// `KEY=none` may leave it out.
+    pub fn description(&self) -> String {
+        match self {
+            Key::Kp | Key::Kd => format!("alias of {}", self.path()),
+            Key::Tied(t) => format!("tied: {}", t.meaning()),
+            Key::Value(info) => {
+                let word = if info.kind == ValueKind::Text {
+                    " (a word)"
+                } else {
+                    ""
+                };
+                let optional = if info.optional {
+                    "; KEY=none leaves it out"
+                } else {
+                    ""
+                };
+                format!("{}{word}{optional}", info.meaning)
+            }
         }
     }
 

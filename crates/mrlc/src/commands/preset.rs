@@ -2,7 +2,7 @@
 
 use anyhow::Result;
 use clap::Subcommand;
-use mrlc_core::preset::{annotated_values, Key, Preset, ValueKind, BUILTIN};
+use mrlc_core::preset::{annotated_values, Key, Preset, BUILTIN};
 
 #[derive(Debug, Subcommand)]
 pub enum PresetCommand {
@@ -123,30 +123,11 @@ fn alternatives(text: &str) -> String {
 fn print_keys() {
     println!("{:<38} {:<10} meaning", "key", "unit");
     for key in Key::all() {
-        let meaning = match &key {
-            Key::Kp => "alias of controller.kp_a_per_rad".to_string(),
-            Key::Kd => "alias of controller.kd_a_s_per_rad".to_string(),
-            Key::Tied(t) => format!("tied: {}", tied_meaning(*t)),
-            Key::Value(info) if info.kind == ValueKind::Text => {
-                format!("{} (a word)", info.meaning)
-            }
-            Key::Value(info) => info.meaning.to_string(),
-        };
-        let optional = matches!(&key, Key::Value(info) if info.optional);
-        let meaning = if optional {
-            format!("{meaning}; KEY=none leaves it out")
-        } else {
-            meaning
-        };
-        println!("{:<38} {:<10} {meaning}", key.name(), key.unit());
-    }
-}
-
-fn tied_meaning(t: mrlc_core::preset::Tied) -> &'static str {
-    use mrlc_core::preset::Tied;
-    match t {
-        Tied::LambdaPerS => "λ1 = λ2 = value",
-        Tied::CPerMS => "c1 = c2 = value",
-        Tied::TimeConstantS => "τ_T: λ1 = λ2 = 1/value, c scaled so k_T is unchanged",
+        println!(
+            "{:<38} {:<10} {}",
+            key.name(),
+            key.unit(),
+            key.description()
+        );
     }
 }
