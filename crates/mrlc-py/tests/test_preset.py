@@ -39,7 +39,8 @@ def test_none_leaves_an_optional_value_out(paper):
         "controller.velocity_filter_hz",
         "encoder.counts_per_rev",
     ]
-    continuous = rig.with_values({k: None for k in rig_keys}).set("driver.bandwidth_hz", "none")
+    # None and "none" alike; the elements go together (validated once).
+    continuous = rig.with_values({**{k: None for k in rig_keys}, "driver.bandwidth_hz": "none"})
     assert continuous.settings[-1] == "driver.bandwidth_hz=none"
     # The paper-rig without its rig is the paper's continuous loop.
     a = mrlc.simulate(continuous, t_end=20.0).summary
