@@ -124,8 +124,9 @@ struct LinearLoop {
 #[derive(Debug, Clone, Default)]
 struct Propagators(Vec<Propagator>);
 
-/// Propagators kept: two step lengths (a delay that is not a multiple of
-/// the period alternates two) in each coil direction and yield sign.
+/// Propagators kept: enough for two step lengths (a delay that is not a
+/// multiple of the period alternates two) in both coil directions, with two
+/// patterns of yield signs; the least recently used goes first.
 const CACHED: usize = 8;
 
 impl PostYield {
