@@ -26,7 +26,7 @@ pub struct MapSummary {
     pub y: String,
     /// Points in the map.
     pub points: usize,
-    /// Points per class, in [`PointClass::ALL`]'s order.
+    /// Points per class, in [`PointClass::all`]'s order.
     pub classes: Vec<ClassCount>,
     /// One comparison with the exact boundary per damping (fluid, then
     /// paper); empty unless the axes are kp and kd.
@@ -38,11 +38,10 @@ pub struct MapSummary {
 
 /// Summarises the `results` of every point of `grid`, in grid order.
 pub fn map_summary(grid: &Grid, results: &[PointResult]) -> MapSummary {
-    let classes = PointClass::ALL
-        .iter()
+    let classes = PointClass::all()
         .map(|c| ClassCount {
             class: c.as_str(),
-            points: results.iter().filter(|r| r.class == *c).count(),
+            points: results.iter().filter(|r| r.class == c).count(),
         })
         .collect();
     let mut hurwitz = Vec::new();

@@ -52,16 +52,15 @@ pub enum PointClass {
 }
 
 impl PointClass {
-    /// Every class, in the order maps and summaries list them.
-    pub const ALL: [PointClass; 7] = [
-        PointClass::Classified(Class::Converged),
-        PointClass::Classified(Class::LimitCycle),
-        PointClass::Classified(Class::Diverged),
-        PointClass::Classified(Class::Undetermined),
-        PointClass::Classified(Class::Neutral),
-        PointClass::Classified(Class::QuantizationCycle),
-        PointClass::Failed,
-    ];
+    /// Every class, in the order maps and summaries list them: the
+    /// classifier's, in [`Class`]'s order, then `failed`.
+    pub fn all() -> impl Iterator<Item = PointClass> {
+        use strum::VariantArray;
+        Class::VARIANTS
+            .iter()
+            .map(|&class| PointClass::Classified(class))
+            .chain([PointClass::Failed])
+    }
 
     /// The serialised name (a [`Class`]'s, or `failed`).
     pub fn as_str(&self) -> &'static str {
@@ -73,7 +72,7 @@ impl PointClass {
 
     /// The inverse of [`PointClass::as_str`].
     pub fn parse(text: &str) -> Option<PointClass> {
-        PointClass::ALL.into_iter().find(|c| c.as_str() == text)
+        PointClass::all().find(|c| c.as_str() == text)
     }
 }
 
@@ -311,31 +310,22 @@ mod tests {
 
     #[test]
     fn classes_round_trip_through_their_names() {
-        for c in PointClass::ALL {
+        for c in PointClass::all() {
             assert_eq!(PointClass::parse(c.as_str()), Some(c));
         }
         assert_eq!(PointClass::parse("stable"), None);
     }
 
     /// Regression (found by the Python front end): `quantization_cycle`
-    /// was missing from `ALL`, so a map's summary never counted it and a
-    /// journal with such a row could not be resumed. Every class the
-    /// classifier can give must be in `ALL`.
+    /// was missing from a hand-written list of the classes, so a map's
+    /// summary never counted it and a journal with such a row could not be
+    /// resumed. The list is now derived from [`Class`]; every class the
+    /// classifier can give must parse back.
     #[test]
     fn every_class_of_the_classifier_is_a_point_class() {
-        use Class::*;
-        for class in [
-            Converged,
-            LimitCycle,
-            Diverged,
-            Undetermined,
-            Neutral,
-            QuantizationCycle,
-        ] {
-            // A new Class variant makes this match fail to compile.
-            match class {
-                Converged | LimitCycle | Diverged | Undetermined | Neutral | QuantizationCycle => {}
-            }
+        use strum::VariantArray;
+        assert!(Class::VARIANTS.contains(&Class::QuantizationCycle));
+        for &class in Class::VARIANTS {
             assert_eq!(
                 PointClass::parse(class.as_str()),
                 Some(PointClass::Classified(class)),
