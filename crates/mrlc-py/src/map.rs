@@ -6,10 +6,11 @@ use crate::errors::{NumericalError, OrRaise};
 use crate::preset::Preset;
 use crate::record::Record;
 use crate::trajectory::frozen_array;
-use mrlc_core::analysis::{kd_min, Damping, Method};
+use mrlc_core::analysis::Damping;
 use mrlc_core::classify::Class;
 use mrlc_core::decide::DecidedBy;
 use mrlc_core::report::map::map_summary;
+use mrlc_core::report::map_stream::{boundary_kind, exact_boundary};
 use mrlc_core::sweep::{
     check_threads, evaluate_point, Axis, Grid, PointClass, PointOptions, PointResult,
 };
@@ -176,27 +177,15 @@ fn boundary(py: Python<'_>, grid: &Grid) -> PyResult<Py<PyAny>> {
         _ => return Ok(py.None()),
     };
     let kp = kp_axis.values();
-    let kd_min: Vec<f64> = kp
+    let kd_min: Vec<f64> = exact_boundary(&grid.base, &kp)
+        .or_raise()?
         .iter()
-        .map(|&kp| {
-            grid.base
-                .with_gains(kp, 0.0)
-                .ok()
-                .and_then(|p| p.model().ok())
-                .and_then(|m| kd_min(&m, Method::Exact(Damping::Fluid)).ok())
-                .unwrap_or(f64::NAN)
-        })
+        .map(|b| b.kd_min_a_s_per_rad.unwrap_or(f64::NAN))
         .collect();
-    let sampled = grid.base.sampled_loop().ok().flatten().is_some();
     let dict = PyDict::new(py);
     dict.set_item("kp_a_per_rad", frozen_array(py, kp))?;
     dict.set_item("kd_min_a_s_per_rad", frozen_array(py, kd_min))?;
-    let exact = if sampled {
-        "sampled_discrete"
-    } else {
-        "continuous_hurwitz"
-    };
-    dict.set_item("exact_boundary", exact)?;
+    dict.set_item("exact_boundary", boundary_kind(&grid.base).or_raise()?)?;
     dict.set_item("damping", Damping::Fluid.as_str())?;
     Ok(dict.into_any().unbind())
 }

@@ -37,7 +37,7 @@ fn params(raw: &Option<String>, extra: &[&str]) -> Result<Params, ApiError> {
 }
 
 /// The request's preset with its gains (`kp`, `kd`; default the preset's).
-fn with_gains(state: &AppState, p: &Params) -> Result<Resolved, ApiError> {
+pub(crate) fn with_gains(state: &AppState, p: &Params) -> Result<Resolved, ApiError> {
     let mut r = state.resolve(p)?;
     let kp = p.number("kp")?.unwrap_or(r.preset.controller.kp_a_per_rad);
     let kd = p

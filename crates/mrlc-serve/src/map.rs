@@ -105,14 +105,7 @@ fn map_request(state: &AppState, raw: Option<&str>) -> Result<MapRequest, ApiErr
     options.simulation.max_steps = limits.max_steps;
     options.simulation.validate()?;
     options.scenario.validate()?;
-    let mut resolved = state.resolve(&p)?;
-    let kp = p
-        .number("kp")?
-        .unwrap_or(resolved.preset.controller.kp_a_per_rad);
-    let kd = p
-        .number("kd")?
-        .unwrap_or(resolved.preset.controller.kd_a_s_per_rad);
-    resolved.preset = resolved.preset.with_gains(kp, kd)?;
+    let resolved = crate::api::with_gains(state, &p)?;
     let grid = Grid::new(resolved.preset, x, y)?;
     let header = map_header(resolved.provenance, &grid, boundary_points as usize)?;
     Ok(MapRequest {

@@ -61,14 +61,12 @@ impl Default for Limits {
     }
 }
 
-/// A preset as the server keeps it: the values, the TOML it came from and
-/// the settings applied on top of it.
+/// A preset as the server keeps it: the values and the settings applied on
+/// top of it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BasePreset {
     /// The preset, before `settings`.
     pub preset: Preset,
-    /// Its TOML text (with the sources of the values as comments).
-    pub text: String,
     /// Settings applied to it before a request's own, in order.
     pub settings: Vec<Setting>,
 }
@@ -76,10 +74,8 @@ pub struct BasePreset {
 impl BasePreset {
     /// A built-in preset with no settings.
     pub fn builtin(name: &str) -> Result<BasePreset, ApiError> {
-        let text = Preset::builtin_text(name)?;
         Ok(BasePreset {
-            preset: Preset::from_toml_str(text)?,
-            text: text.to_string(),
+            preset: Preset::builtin(name)?,
             settings: Vec::new(),
         })
     }
@@ -178,7 +174,6 @@ impl AppState {
         }
         let base = BasePreset {
             preset: Preset::from_toml_str(text)?,
-            text: text.to_string(),
             settings: Vec::new(),
         };
         let id = format!("upload-{:016x}", fnv1a(text.as_bytes()));

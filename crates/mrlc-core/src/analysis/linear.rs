@@ -131,6 +131,12 @@ impl LinearModel {
         })
     }
 
+    /// ω0 = √(k_T·kp/(J + b_lin·τ_T)), rad/s: the loop's natural frequency
+    /// at kp, near which its cycles oscillate (§7).
+    pub fn natural_frequency_rad_s(&self, kp: f64) -> f64 {
+        (self.k_t_n_m_per_a * kp / (self.inertia_kg_m2 + self.b_lin_n_m_s * self.tau_t_s)).sqrt()
+    }
+
     /// Coefficients (s³, s², s¹, s⁰) of the loop's characteristic polynomial
     /// with link damping `damping_n_m_s` (model.md §7):
     /// p(s) = J·τ_T·s³ + (J + B·τ_T)·s² + (B + k_T·kd)·s + k_T·kp.
@@ -167,7 +173,7 @@ pub fn rolling_start_rad(model: &Model) -> f64 {
     let a = model.actuator();
     let kp = model.kp_a_per_rad();
     let omega = match LinearModel::new(model, Damping::Fluid) {
-        Ok(l) => (l.k_t_n_m_per_a * kp / (l.inertia_kg_m2 + l.b_lin_n_m_s * l.tau_t_s)).sqrt(),
+        Ok(l) => l.natural_frequency_rad_s(kp),
         Err(_) => {
             let m = model.magnetic();
             let g = a.gear_ratio();

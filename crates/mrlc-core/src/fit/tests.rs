@@ -1,5 +1,4 @@
 use super::*;
-use crate::measure::FIG13_POINTS;
 use crate::orbit::find_orbit;
 
 fn keys(names: &[&str]) -> Vec<Key> {
@@ -7,10 +6,7 @@ fn keys(names: &[&str]) -> Vec<Key> {
 }
 
 fn fig13() -> Vec<FitPoint> {
-    FIG13_POINTS
-        .iter()
-        .map(|p| FitPoint::frequency(p.kp_a_per_rad, p.kd_a_s_per_rad, p.frequency_hz))
-        .collect()
+    FitPoint::paper()
 }
 
 /// The actuator of the validation: the paper preset with λ = 25 1/s and c

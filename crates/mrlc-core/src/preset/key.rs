@@ -239,7 +239,6 @@ impl Tied {
         }
     }
 
-    /// Its value in `preset`: defined only where the two clutches agree.
     /// What it sets, in words.
     pub fn meaning(&self) -> &'static str {
         match self {
@@ -249,6 +248,7 @@ impl Tied {
         }
     }
 
+    /// Its value in `preset`: defined only where the two clutches agree.
     fn get(&self, preset: &Preset) -> Result<f64, PresetError> {
         let m = &preset.magnetic;
         let (a, b) = match self {

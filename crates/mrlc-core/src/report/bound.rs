@@ -184,10 +184,7 @@ pub fn bound_report(
     let simulated = request.simulated.as_ref();
     let mut report = BoundReport {
         provenance,
-        exact_boundary: match preset.sampled_loop()? {
-            Some(_) => "sampled_discrete",
-            None => "continuous_hurwitz",
-        },
+        exact_boundary: super::map_stream::boundary_kind(preset)?,
         kp_a_per_rad: None,
         kd_a_s_per_rad: None,
         kd_min: None,

@@ -173,13 +173,9 @@ pub fn fit_report(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::measure::FIG13_POINTS;
 
     fn fig13() -> Vec<FitPoint> {
-        FIG13_POINTS
-            .iter()
-            .map(|p| FitPoint::frequency(p.kp_a_per_rad, p.kd_a_s_per_rad, p.frequency_hz))
-            .collect()
+        FitPoint::paper()
     }
 
     fn keys(names: &[&str]) -> Vec<Key> {

@@ -121,11 +121,17 @@ pub fn map_header(
         y_axis: grid.y.spec(),
         y_column: grid.y.quantity.column(),
         points: grid.len(),
-        exact_boundary: match grid.base.sampled_loop()? {
-            Some(_) => "sampled_discrete",
-            None => "continuous_hurwitz",
-        },
+        exact_boundary: boundary_kind(&grid.base)?,
         boundary,
+    })
+}
+
+/// Which exact boundary [`exact_boundary`] draws for `preset`:
+/// `continuous_hurwitz`, or `sampled_discrete` for a sampled loop.
+pub fn boundary_kind(preset: &Preset) -> Result<&'static str, ReportError> {
+    Ok(match preset.sampled_loop()? {
+        Some(_) => "sampled_discrete",
+        None => "continuous_hurwitz",
     })
 }
 

@@ -609,6 +609,7 @@ async function refreshMap() {
         mapRecord(JSON.parse(buffer.slice(0, i)));
         buffer = buffer.slice(i + 1);
       }
+      mapLegend();
       drawMap();
     }
   } catch (e) {
@@ -635,7 +636,6 @@ function mapRecord(r) {
   } else if ("complete" in r && S.map) {
     S.map.end = r;
   }
-  mapLegend();
 }
 
 function mapLegend() {

@@ -28,7 +28,6 @@ pub fn run(args: &ServeArgs) -> Result<()> {
     let (_, text) = args.model.load_with_text()?;
     let start = BasePreset {
         preset: Preset::from_toml_str(&text)?,
-        text,
         settings: args.model.settings.clone(),
     };
     let state = AppState::new(start, Limits::default());

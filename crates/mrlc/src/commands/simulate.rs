@@ -152,11 +152,7 @@ const DEFAULT_SAMPLE_RATE_HZ: f64 = 100.0;
 fn default_sample_rate_hz(args: &SimulateArgs, model: &Model) -> f64 {
     use mrlc_core::analysis::{Damping, LinearModel};
     let natural_hz = LinearModel::new(model, Damping::Fluid)
-        .map(|l| {
-            (l.k_t_n_m_per_a * model.kp_a_per_rad() / (l.inertia_kg_m2 + l.b_lin_n_m_s * l.tau_t_s))
-                .sqrt()
-                / (2.0 * std::f64::consts::PI)
-        })
+        .map(|l| l.natural_frequency_rad_s(model.kp_a_per_rad()) / (2.0 * std::f64::consts::PI))
         .unwrap_or(0.0);
     let wanted = (SAMPLES_PER_PERIOD * natural_hz)
         .ceil()

@@ -7,7 +7,7 @@ use super::Context;
 use anyhow::Result;
 use mrlc_core::analysis::{Damping, LinearModel};
 use mrlc_core::fit::{fit, Fit, FitOptions, FitPoint};
-use mrlc_core::measure::{paper_fig13, IdentifyOptions, FIG13_POINTS, TABLE1_LAMBDA_PER_S};
+use mrlc_core::measure::{paper_fig13, IdentifyOptions, TABLE1_LAMBDA_PER_S};
 use mrlc_core::orbit::{find_orbit, ShootingOptions};
 use mrlc_core::preset::Key;
 use mrlc_core::Preset;
@@ -29,10 +29,7 @@ fn k_t(preset: &Preset) -> Result<f64> {
 /// The full-model fit to Fig. 13 and the self-check on this model's own
 /// simulated kd = 0 cycles (`f1`, `f2` at kp = 1, 2), as report markdown.
 pub fn full_model(ctx: &Context, f1: Option<f64>, f2: Option<f64>) -> Result<String> {
-    let points: Vec<FitPoint> = FIG13_POINTS
-        .iter()
-        .map(|p| FitPoint::frequency(p.kp_a_per_rad, p.kd_a_s_per_rad, p.frequency_hz))
-        .collect();
+    let points = FitPoint::paper();
     let fitted = match fit(&ctx.preset, &keys(), &points, &FitOptions::default()) {
         Ok(f) => f,
         Err(e) => {
