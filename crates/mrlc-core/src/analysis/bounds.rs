@@ -81,15 +81,31 @@ pub fn kd_min(model: &Model, method: Method) -> Result<f64, BoundError> {
     let kp = model.kp_a_per_rad();
     match method {
         Method::PaperEq29 => Ok(eq29_kd_min(&LinearModel::new(model, Damping::Paper)?, kp)),
-        Method::Exact(damping) => match SampledLinearLoop::from_model(model, damping)? {
-            Some(sampled) => sampled
-                .kd_range(kp)
-                .map(|range| range.kd_min)
-                .ok_or(no_stable_kd(kp)),
-            None => Ok(hurwitz_kd_min(&LinearModel::new(model, damping)?, kp)),
-        },
+        Method::Exact(damping) => Ok(kd_range(model, damping)?.0),
         Method::Simulated => value(simulated_kd_min(model, &BoundaryOptions::default())?),
     }
+}
+
+/// The stable kd range (kd_min, kd_max) at the model's kp by the exact
+/// linear analysis with `damping`, A·s/rad, both edges from one analysis
+/// (a sampled loop's pair costs one scan; kd_max is ∞ for a continuous
+/// loop).
+pub fn kd_range(model: &Model, damping: Damping) -> Result<(f64, f64), BoundError> {
+    let kp = model.kp_a_per_rad();
+    match SampledLinearLoop::from_model(model, damping)? {
+        Some(sampled) => sampled_kd_range(&sampled, kp),
+        None => Ok((
+            hurwitz_kd_min(&LinearModel::new(model, damping)?, kp),
+            f64::INFINITY,
+        )),
+    }
+}
+
+fn sampled_kd_range(sampled: &SampledLinearLoop, kp: f64) -> Result<(f64, f64), BoundError> {
+    sampled
+        .kd_range(kp)
+        .map(|range| (range.kd_min, range.kd_max))
+        .ok_or(no_stable_kd(kp))
 }
 
 /// The upper edge of the stable kd range at the model's kp by the exact
@@ -98,10 +114,7 @@ pub fn kd_min(model: &Model, method: Method) -> Result<f64, BoundError> {
 pub fn kd_max(model: &Model, damping: Damping) -> Result<f64, BoundError> {
     let kp = model.kp_a_per_rad();
     match SampledLinearLoop::from_model(model, damping)? {
-        Some(sampled) => sampled
-            .kd_range(kp)
-            .map(|range| range.kd_max)
-            .ok_or(no_stable_kd(kp)),
+        Some(sampled) => Ok(sampled_kd_range(&sampled, kp)?.1),
         None => Ok(f64::INFINITY),
     }
 }

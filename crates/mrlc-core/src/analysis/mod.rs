@@ -18,8 +18,8 @@ pub mod simulated_boundary;
 pub mod solve;
 
 pub use bounds::{
-    cycle_free, kd_max, kd_min, kp_max, simulated_kd_min, simulated_kp_max, BoundError, CycleFree,
-    CycleFreeBasis, Method,
+    cycle_free, kd_max, kd_min, kd_range, kp_max, simulated_kd_min, simulated_kp_max, BoundError,
+    CycleFree, CycleFreeBasis, Method,
 };
 pub use harmonic_balance::{
     predict, Prediction, PredictionError, PredictionOptions, RollOffModel, Validity,

@@ -24,7 +24,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-use super::bounds::{kd_min, kp_max, BoundError, Method};
+use super::bounds::{kd_min, kd_range, kp_max, BoundError, Method};
 use super::linear::Damping;
 use super::margins::{margins, MarginsError};
 use super::solve::{solve, Side, SolveError, SolveOptions};
@@ -432,7 +432,6 @@ pub fn robust_kd_range(
         .iter()
         .map(|p| Ok(evaluator.preset_at(p)?.model()?))
         .collect::<Result<Vec<_>, RobustError>>()?;
-    let exact = Method::Exact(options.damping);
     Ok(kps
         .iter()
         .map(|&kp| {
@@ -440,8 +439,7 @@ pub fn robust_kd_range(
                 .iter()
                 .try_fold((0.0f64, f64::INFINITY), |(lo, hi), m| {
                     let m = m.with_gains(kp, 0.0).ok()?;
-                    let low = kd_min(&m, exact).ok()?;
-                    let high = super::bounds::kd_max(&m, options.damping).ok()?;
+                    let (low, high) = kd_range(&m, options.damping).ok()?;
                     Some((lo.max(low), hi.min(high)))
                 })
         })

@@ -3,7 +3,7 @@
 //! boundary, then one row per point with the columns of `map.csv`.
 
 use super::{Provenance, ReportError};
-use crate::analysis::{kd_max, kd_min, Damping, Method};
+use crate::analysis::{kd_range, Damping};
 use crate::preset::Preset;
 use crate::sweep::{Grid, PointResult};
 use serde::ser::{SerializeMap, Serializer};
@@ -152,14 +152,11 @@ pub fn exact_boundary(preset: &Preset, kps: &[f64]) -> Result<Vec<BoundaryPoint>
                 });
             }
             let model = base.with_gains(kp, 0.0)?;
-            let min = kd_min(&model, Method::Exact(Damping::Fluid)).ok();
-            let max = min
-                .and_then(|_| kd_max(&model, Damping::Fluid).ok())
-                .filter(|v| v.is_finite());
+            let range = kd_range(&model, Damping::Fluid).ok();
             Ok(BoundaryPoint {
                 kp_a_per_rad: kp,
-                kd_min_a_s_per_rad: min,
-                kd_max_a_s_per_rad: max,
+                kd_min_a_s_per_rad: range.map(|r| r.0),
+                kd_max_a_s_per_rad: range.map(|r| r.1).filter(|v| v.is_finite()),
             })
         })
         .collect()
