@@ -235,16 +235,13 @@ pub fn nyquist(model: &Model, options: &NyquistOptions) -> Result<NyquistDiagram
     let frequencies = frequencies_rad_s(&system, options.loop_points.clamp(16, 100_000));
     // A lightly damped loop sweeps its whole circle in a narrow band of ω:
     // refine where neighbouring points are far apart on the plane.
-    let drawn = refine(&frequencies, |w| system.h(w), 8 * frequencies.len());
+    let drawn = refine(&frequencies, |w| system.h(w), |h| *h, 8 * frequencies.len());
     let loop_points: Vec<LoopPoint> = drawn
         .iter()
-        .map(|&w| {
-            let h = system.h(w);
-            LoopPoint {
-                frequency_rad_s: w,
-                real_rad_per_n_m_s: h.re,
-                imag_rad_per_n_m_s: h.im,
-            }
+        .map(|&(w, h)| LoopPoint {
+            frequency_rad_s: w,
+            real_rad_per_n_m_s: h.re,
+            imag_rad_per_n_m_s: h.im,
         })
         .collect();
     let crossovers = phase_crossovers(&system, &frequencies);
@@ -253,13 +250,10 @@ pub fn nyquist(model: &Model, options: &NyquistOptions) -> Result<NyquistDiagram
         .map(|i| speed * (0.02 + 3.98 * i as f64 / (options.locus_points.max(16) - 1) as f64))
         .collect();
     let locus = crossovers.first().map_or_else(Vec::new, |&w| {
-        let on_plane = |a: f64| {
-            let n = system.describing(a, w);
-            Complex::new(if n > 0.0 { -1.0 / n } else { f64::NAN }, 0.0)
-        };
-        refine(&amplitudes, on_plane, 8 * amplitudes.len())
-            .iter()
-            .map(|&a| (a, system.describing(a, w)))
+        let on_plane = |&n: &f64| Complex::new(if n > 0.0 { -1.0 / n } else { f64::NAN }, 0.0);
+        let describing = |a: f64| system.describing(a, w);
+        refine(&amplitudes, describing, on_plane, 8 * amplitudes.len())
+            .into_iter()
             .filter(|&(_, n)| n > 0.0)
             .map(|(a, n)| LocusPoint {
                 velocity_amplitude_rad_s: a,
@@ -286,16 +280,27 @@ pub fn nyquist(model: &Model, options: &NyquistOptions) -> Result<NyquistDiagram
 }
 
 /// `xs` with midpoints inserted (in order) wherever the images of two
-/// neighbours under `f` are more than 1 % of the finite image's extent
-/// apart, until none is or `max_points` are reached. Non-finite images
-/// next to finite ones are refined too (the locus runs off to −∞).
-fn refine(xs: &[f64], f: impl Fn(f64) -> Complex<f64>, max_points: usize) -> Vec<f64> {
-    let mut points: Vec<(f64, Complex<f64>)> = xs.iter().map(|&x| (x, f(x))).collect();
+/// neighbours on the plane (`plane` of their values under `f`) are more
+/// than 1 % of the finite images' extent apart, until none is or
+/// `max_points` are reached; each x with its value, so that nothing drawn
+/// is evaluated twice. Non-finite images next to finite ones are refined
+/// too (the locus runs off to −∞).
+fn refine<T: Copy>(
+    xs: &[f64],
+    f: impl Fn(f64) -> T,
+    plane: impl Fn(&T) -> Complex<f64>,
+    max_points: usize,
+) -> Vec<(f64, T)> {
+    let image = |x: f64| {
+        let value = f(x);
+        (x, value, plane(&value))
+    };
+    let mut points: Vec<(f64, T, Complex<f64>)> = xs.iter().map(|&x| image(x)).collect();
     let finite = |z: &Complex<f64>| z.re.is_finite() && z.im.is_finite();
     let extent = points
         .iter()
-        .filter(|p| finite(&p.1))
-        .map(|p| p.1.norm())
+        .filter(|p| finite(&p.2))
+        .map(|p| p.2.norm())
         .fold(0.0, f64::max)
         .max(f64::MIN_POSITIVE);
     for _ in 0..12 {
@@ -304,15 +309,14 @@ fn refine(xs: &[f64], f: impl Fn(f64) -> Complex<f64>, max_points: usize) -> Vec
         for pair in points.windows(2) {
             out.push(pair[0]);
             let (a, b) = (pair[0], pair[1]);
-            let far = match (finite(&a.1), finite(&b.1)) {
-                (true, true) => (a.1 - b.1).norm() > 0.01 * extent,
+            let far = match (finite(&a.2), finite(&b.2)) {
+                (true, true) => (a.2 - b.2).norm() > 0.01 * extent,
                 (false, false) => false,
                 _ => true,
             };
             if far && out.len() + points.len() < max_points && (b.0 - a.0).abs() > 1e-12 * b.0.abs()
             {
-                let mid = 0.5 * (a.0 + b.0);
-                out.push((mid, f(mid)));
+                out.push(image(0.5 * (a.0 + b.0)));
                 added = true;
             }
         }
@@ -322,7 +326,7 @@ fn refine(xs: &[f64], f: impl Fn(f64) -> Complex<f64>, max_points: usize) -> Vec
             break;
         }
     }
-    points.into_iter().map(|p| p.0).collect()
+    points.into_iter().map(|(x, value, _)| (x, value)).collect()
 }
 
 /// Log-spaced ω over four decades either side of the loop's natural
