@@ -5,7 +5,7 @@ use mrlc_core::analysis::robust::{FoundBy, RobustBounds};
 use mrlc_core::analysis::solve::{Side, Solved};
 use mrlc_core::report::OperatingPoint;
 
-pub use crate::number::sig;
+use crate::number::sig;
 
 fn or_none(value: Option<f64>, digits: usize, unit: &str, none: &str) -> String {
     match value {

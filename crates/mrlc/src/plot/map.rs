@@ -50,10 +50,6 @@ pub struct MapFigure {
     pub robust_region: Vec<(f64, f64, f64)>,
 }
 
-fn label(q: &Key) -> String {
-    super::axis_label(q)
-}
-
 /// Edges halfway between values, the outer ones half a step beyond.
 fn edges(axis: &Axis) -> Vec<f64> {
     let v = axis.values();
@@ -147,8 +143,8 @@ impl MapFigure {
             .fold((f64::INFINITY, 0.0), |(lo, hi), a| (a.min(lo), a.max(hi)));
         MapFigure {
             title: format!("{}: stability map", grid.base.name),
-            x_label: label(&grid.x.quantity),
-            y_label: label(&grid.y.quantity),
+            x_label: super::axis_label(&grid.x.quantity),
+            y_label: super::axis_label(&grid.y.quantity),
             x_edges: edges(&grid.x),
             y_edges: edges(&grid.y),
             cells,

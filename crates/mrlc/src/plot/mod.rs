@@ -130,19 +130,24 @@ pub fn save_dpi(
 /// ("post-yield viscosity η (Pa·s)", not `fluid.viscosity_pa_s`).
 pub fn axis_label(key: &mrlc_core::preset::Key) -> String {
     use mrlc_core::preset::{Key, Tied};
-    let (words, unit) = match key {
-        Key::Kp => ("proportional gain kp".to_string(), "A/rad"),
-        Key::Kd => ("derivative gain kd".to_string(), "A·s/rad"),
-        Key::Tied(Tied::TimeConstantS) => ("magnetic time constant τ_T, k_T held".to_string(), "s"),
-        Key::Tied(Tied::LambdaPerS) => ("field decay rate λ of both clutches".to_string(), "1/s"),
-        Key::Tied(Tied::CPerMS) => ("coil gain c of both clutches".to_string(), "1/(m·s)"),
+    let unit = key.unit();
+    let words = match key {
+        Key::Kp => "proportional gain kp".to_string(),
+        Key::Kd => "derivative gain kd".to_string(),
+        Key::Tied(Tied::TimeConstantS) => "magnetic time constant τ_T, k_T held".to_string(),
+        Key::Tied(Tied::LambdaPerS) => "field decay rate λ of both clutches".to_string(),
+        Key::Tied(Tied::CPerMS) => "coil gain c of both clutches".to_string(),
         Key::Value(info) => {
-            // "η, post-yield viscosity" reads "post-yield viscosity η".
-            let words = match info.meaning.split_once(", ") {
-                Some((symbol, rest)) if symbol.chars().count() <= 6 => format!("{rest} {symbol}"),
-                _ => info.meaning.to_string(),
+            // Without a closing note such as "(absent: continuous)".
+            let meaning = match info.meaning.rsplit_once(" (") {
+                Some((words, _)) if info.meaning.ends_with(')') => words,
+                _ => info.meaning,
             };
-            (words, info.unit)
+            // "η, post-yield viscosity" reads "post-yield viscosity η".
+            match meaning.split_once(", ") {
+                Some((symbol, rest)) if symbol.chars().count() <= 6 => format!("{rest} {symbol}"),
+                _ => meaning.to_string(),
+            }
         }
     };
     if unit.is_empty() {
@@ -161,3 +166,27 @@ pub const PALETTE: [RGBColor; 6] = [
     RGBColor(148, 103, 189),
     RGBColor(90, 90, 90),
 ];
+
+#[cfg(test)]
+mod tests {
+    use super::axis_label;
+
+    #[test]
+    fn axis_labels_read_as_words_with_the_unit() {
+        let label = |key: &str| axis_label(&key.parse().unwrap());
+        assert_eq!(label("kp"), "proportional gain kp (A/rad)");
+        assert_eq!(
+            label("fluid.viscosity_pa_s"),
+            "post-yield viscosity η (Pa·s)"
+        );
+        // The vocabulary's closing note is not part of the axis.
+        assert_eq!(
+            label("controller.sample_period_s"),
+            "the controller's sample period Ts (s)"
+        );
+        assert_eq!(
+            label("magnetic.time_constant_s"),
+            "magnetic time constant τ_T, k_T held (s)"
+        );
+    }
+}
