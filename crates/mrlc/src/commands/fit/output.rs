@@ -11,6 +11,7 @@ use mrlc_core::preset::annotated_values;
 use mrlc_core::Preset;
 use rayon::prelude::*;
 use serde::Serialize;
+use std::collections::HashMap;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -194,13 +195,15 @@ fn curves(fit: &Fit) -> Vec<FittedCurve> {
 fn calibrated_toml(args: &FitArgs, o: &Outcome, fit: &Fit) -> Result<String> {
     let original = Preset::from_toml_str(&o.base_text)?;
     let notes = annotated_values(&o.base_text);
-    let leaf = |p: &Preset, key: &str| -> Option<String> {
-        let text = p.to_toml_string();
-        annotated_values(&text)
+    // Each preset's values by key, written out once (not once a line).
+    let values = |p: &Preset| -> HashMap<String, String> {
+        annotated_values(&p.to_toml_string())
             .into_iter()
-            .find(|a| a.key == key)
-            .map(|a| a.value)
+            .map(|a| (a.key, a.value))
+            .collect()
     };
+    let (fitted, base, first) = (values(&fit.preset), values(&o.base), values(&original));
+    let leaf = |values: &HashMap<String, String>, key: &str| values.get(key).cloned();
     let mut out = header(args, fit);
     let mut section = String::new();
     for line in fit.preset.to_toml_string().lines() {
@@ -217,13 +220,13 @@ fn calibrated_toml(args: &FitArgs, o: &Outcome, fit: &Fit) -> Result<String> {
             continue;
         };
         let key = format!("{section}.{}", name.trim());
-        let (now, before) = (leaf(&fit.preset, &key), leaf(&o.base, &key));
+        let (now, before) = (leaf(&fitted, &key), leaf(&base, &key));
         let note = if now != before {
             format!(
                 "fitted by mrlc fit (was {})",
                 before.unwrap_or_else(|| "absent".into())
             )
-        } else if before != leaf(&original, &key) {
+        } else if before != leaf(&first, &key) {
             "--set".to_string()
         } else {
             notes
