@@ -92,7 +92,9 @@ pub struct CycleComparison {
     pub cycle_period_s: f64,
     /// Half-width of the velocity line fit, s.
     pub velocity_window_s: f64,
-    /// The aligned samples of the cycle.
+    /// The aligned samples of the cycle (not serialised: the CLI writes
+    /// them as a CSV, its JSON their count).
+    #[serde(skip_serializing)]
     pub samples: Vec<ComparedSample>,
 }
 

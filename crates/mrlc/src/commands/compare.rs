@@ -35,52 +35,23 @@ pub struct CompareArgs {
     pub model: ModelArgs,
 }
 
-/// The JSON: the comparison without its samples.
+/// The JSON: the comparison (its samples go to the CSV) and their count.
 #[derive(Serialize)]
-struct Summary {
+struct Summary<'a> {
     log: String,
     kp_a_per_rad: f64,
     kd_a_s_per_rad: f64,
-    measured_frequency_hz: f64,
-    measured_frequency_std_hz: f64,
-    model_frequency_hz: f64,
-    frequency_difference_hz: f64,
-    frequency_difference_rel: f64,
-    measured_amplitude_rad: f64,
-    measured_amplitude_std_rad: f64,
-    model_amplitude_rad: f64,
-    amplitude_difference_rad: f64,
-    amplitude_difference_rel: f64,
-    position_rms_rad: f64,
-    velocity_rms_rad_s: f64,
-    phase_shift: f64,
-    cycle_start_s: f64,
-    cycle_period_s: f64,
-    velocity_window_s: f64,
+    #[serde(flatten)]
+    comparison: &'a CycleComparison,
     samples: usize,
 }
 
-fn summary(args: &CompareArgs, c: &CycleComparison) -> Summary {
+fn summary<'a>(args: &CompareArgs, c: &'a CycleComparison) -> Summary<'a> {
     Summary {
         log: args.log.display().to_string(),
         kp_a_per_rad: args.kp,
         kd_a_s_per_rad: args.kd,
-        measured_frequency_hz: c.measured_frequency_hz,
-        measured_frequency_std_hz: c.measured_frequency_std_hz,
-        model_frequency_hz: c.model_frequency_hz,
-        frequency_difference_hz: c.frequency_difference_hz,
-        frequency_difference_rel: c.frequency_difference_rel,
-        measured_amplitude_rad: c.measured_amplitude_rad,
-        measured_amplitude_std_rad: c.measured_amplitude_std_rad,
-        model_amplitude_rad: c.model_amplitude_rad,
-        amplitude_difference_rad: c.amplitude_difference_rad,
-        amplitude_difference_rel: c.amplitude_difference_rel,
-        position_rms_rad: c.position_rms_rad,
-        velocity_rms_rad_s: c.velocity_rms_rad_s,
-        phase_shift: c.phase_shift,
-        cycle_start_s: c.cycle_start_s,
-        cycle_period_s: c.cycle_period_s,
-        velocity_window_s: c.velocity_window_s,
+        comparison: c,
         samples: c.samples.len(),
     }
 }
