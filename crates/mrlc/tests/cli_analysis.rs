@@ -1,31 +1,8 @@
 //! `mrlc predict`, `mrlc bound` and `mrlc describe` run as a user would
 //! (docs/analysis.md).
 
-use serde_json::Value;
-use std::process::{Command, Output};
-
-fn mrlc(args: &[&str]) -> Output {
-    let dir = tempfile::tempdir().unwrap();
-    Command::new(env!("CARGO_BIN_EXE_mrlc"))
-        .args(args)
-        .current_dir(dir.path())
-        .output()
-        .unwrap()
-}
-
-fn json(args: &[&str]) -> Value {
-    let out = mrlc(args);
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
-}
-
-fn f(v: &Value) -> f64 {
-    v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
-}
+mod common;
+use common::{f, json_tmp as json, mrlc_tmp as mrlc};
 
 #[test]
 fn predict_json_has_the_keys_of_the_issue_and_names_the_damping() {

@@ -2,42 +2,9 @@
 //! margins, `--solve`, `--range`, the Nyquist/−1/N(A) picture, `design`, and
 //! the figure and command polish — run as a user would.
 
+mod common;
+use common::{f, json_tmp as json, mrlc as mrlc_in, mrlc_tmp as mrlc, refused_tmp as refused};
 use serde_json::Value;
-use std::path::Path;
-use std::process::{Command, Output};
-
-fn mrlc_in(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_mrlc"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .unwrap()
-}
-
-fn mrlc(args: &[&str]) -> Output {
-    let dir = tempfile::tempdir().unwrap();
-    mrlc_in(dir.path(), args)
-}
-
-fn json(args: &[&str]) -> Value {
-    let out = mrlc(args);
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
-}
-
-fn refused(args: &[&str]) -> String {
-    let out = mrlc(args);
-    assert!(!out.status.success(), "{args:?} should fail");
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
-
-fn f(v: &Value) -> f64 {
-    v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
-}
 
 #[test]
 fn bound_with_both_gains_reports_margins_with_units_and_keeps_the_old_keys() {
