@@ -1,10 +1,12 @@
 //! `mrlc plot DIR`: the figures of a `mrlc simulate --out DIR` folder.
 
+use super::simulate::ScenarioFile;
 use crate::output::outln;
 use crate::plot::trajectory::{self, Signal};
 use crate::plot::{self};
 use anyhow::{bail, Context, Result};
 use clap::Args;
+use mrlc_core::controller::Excitation;
 use mrlc_core::simulate::Sample;
 use std::path::{Path, PathBuf};
 
@@ -99,25 +101,19 @@ fn window(samples: Vec<Sample>, args: &PlotArgs) -> Result<Vec<Sample>> {
     Ok(kept)
 }
 
-/// θ_ref(t) from the folder's scenario.json (the reference step), if any.
-fn reference(dir: &Path) -> Option<(f64, f64)> {
+/// The excitation of the folder's scenario.json, if it has a reference
+/// step to draw.
+fn reference(dir: &Path) -> Option<Excitation> {
     let text = std::fs::read_to_string(dir.join("scenario.json")).ok()?;
-    let v: serde_json::Value = serde_json::from_str(&text).ok()?;
-    let step = v.get("reference_step")?;
-    Some((
-        step.get("time_s")?.as_f64()?,
-        step.get("position_rad")?.as_f64()?,
-    ))
+    let file: ScenarioFile = serde_json::from_str(&text).ok()?;
+    file.reference_step.is_some().then(|| file.excitation())
 }
 
 pub fn run(args: &PlotArgs) -> Result<()> {
     let samples = window(read_trajectory(&args.dir.join("trajectory.csv"))?, args)?;
     let title = summary_title(&args.dir).unwrap_or_else(|| "simulation".into());
     let step = reference(&args.dir);
-    let theta_ref = move |t: f64| match step {
-        Some((at, value)) if t >= at => value,
-        _ => 0.0,
-    };
+    let theta_ref = move |t: f64| step.map_or(0.0, |e| e.reference_rad(t));
     let panels = args.signals.len().max(1) as u32;
     let mut written = plot::save_dpi(
         &trajectory::signals_response(

@@ -4,7 +4,7 @@ use crate::args::{parse_list, parse_state, GainArgs, ModelArgs};
 use crate::output::outln;
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use mrlc_core::controller::{CurrentPulse, ReferenceStep};
+use mrlc_core::controller::{CurrentPulse, Excitation, ReferenceStep};
 use mrlc_core::decide::Run;
 use mrlc_core::ode::IntegrationError;
 use mrlc_core::preset::Key;
@@ -291,18 +291,38 @@ fn simulate_to_files(
     Ok(sim)
 }
 
-/// Writes `scenario.json`: the run's excitation (reference step, current
-/// pulse) and sample rate, which `mrlc plot` draws the reference from.
+/// `scenario.json`: the run's excitation (reference step, current pulse)
+/// and sample rate, which `mrlc plot` draws the reference from.
+#[derive(Debug, serde::Serialize, serde::Deserialize)]
+pub struct ScenarioFile {
+    /// The current pulse, if any.
+    pub current_pulse: Option<CurrentPulse>,
+    /// The reference step, if any.
+    pub reference_step: Option<ReferenceStep>,
+    /// The trajectory's sample rate, Hz.
+    pub sample_rate_hz: f64,
+}
+
+impl ScenarioFile {
+    /// The excitation it records.
+    pub fn excitation(&self) -> Excitation {
+        Excitation {
+            reference_step: self.reference_step,
+            current_pulse: self.current_pulse,
+        }
+    }
+}
+
+/// Writes `scenario.json`.
 fn write_scenario(args: &SimulateArgs, dir: &std::path::Path) -> Result<()> {
-    let scenario = args.scenario()?;
-    let e = &scenario.excitation;
-    let value = serde_json::json!({
-        "sample_rate_hz": args.sample_rate,
-        "reference_step": e.reference_step.map(|s| serde_json::json!({"time_s": s.time_s, "position_rad": s.position_rad})),
-        "current_pulse": e.current_pulse.map(|p| serde_json::json!({"start_s": p.start_s, "end_s": p.end_s, "current_a": p.current_a})),
-    });
+    let e = args.scenario()?.excitation;
+    let file = ScenarioFile {
+        current_pulse: e.current_pulse,
+        reference_step: e.reference_step,
+        sample_rate_hz: args.sample_rate,
+    };
     let path = dir.join("scenario.json");
-    std::fs::write(&path, serde_json::to_string_pretty(&value)? + "\n")
+    std::fs::write(&path, serde_json::to_string_pretty(&file)? + "\n")
         .with_context(|| format!("cannot write {}", path.display()))
 }
 
