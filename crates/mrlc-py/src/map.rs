@@ -2,7 +2,7 @@
 //! the interpreter released, as 2-D arrays (rows: y, columns: x), with the
 //! `summary.json` record of a map folder and the exact boundary.
 
-use crate::errors::{NumericalError, OrRaise};
+use crate::errors::OrRaise;
 use crate::preset::Preset;
 use crate::record::Record;
 use crate::trajectory::frozen_array;
@@ -12,7 +12,7 @@ use mrlc_core::decide::DecidedBy;
 use mrlc_core::report::map::map_summary;
 use mrlc_core::report::map_stream::{boundary_kind, exact_boundary};
 use mrlc_core::sweep::{
-    check_threads, evaluate_point, Axis, Grid, PointClass, PointOptions, PointResult,
+    check_threads, evaluate_on, worker_pool, Axis, Grid, PointClass, PointOptions, PointResult,
 };
 use mrlc_core::validate::check;
 use mrlc_core::{Scenario, SimulationOptions};
@@ -20,7 +20,6 @@ use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
-use rayon::prelude::*;
 
 /// Most points a map computes unless `max_points` says more (the
 /// library's own limit is far above what a session computes).
@@ -128,26 +127,14 @@ fn evaluate_all(
     options: &PointOptions,
     threads: Option<usize>,
 ) -> PyResult<Vec<PointResult>> {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads.unwrap_or(0))
-        .build()
-        .map_err(|e| NumericalError::new_err(format!("cannot start the worker threads: {e}")))?;
+    let pool = worker_pool(threads).or_raise()?;
     // A few hundred points a chunk: a fraction of a second of work on a
     // core, so Ctrl-C is prompt and the chunks' tails cost little.
     let chunk = (128 * pool.current_num_threads()).max(256);
     let indices: Vec<usize> = (0..grid.len()).collect();
     let mut results = Vec::with_capacity(grid.len());
     for part in indices.chunks(chunk) {
-        let done: Vec<PointResult> = py.detach(|| {
-            pool.install(|| {
-                part.par_iter()
-                    // One point per task: neighbouring points cost very
-                    // different amounts (cycles against rest).
-                    .with_max_len(1)
-                    .map(|&index| evaluate_point(grid, index, options))
-                    .collect()
-            })
-        });
+        let done = py.detach(|| evaluate_on(&pool, grid, part, options, |_, _| {}));
         results.extend(done);
         py.check_signals()?;
     }

@@ -12,7 +12,7 @@ use axum::extract::{RawQuery, State};
 use axum::http::header;
 use axum::response::{IntoResponse, Response};
 use mrlc_core::report::map_stream::{map_header, map_row, MapHeader};
-use mrlc_core::sweep::{evaluate, Axis, Grid, PointOptions};
+use mrlc_core::sweep::{evaluate_on, worker_pool, Axis, Grid, PointOptions};
 use mrlc_core::validate::{at_most, positive, within};
 use serde::Serialize;
 use std::convert::Infallible;
@@ -134,6 +134,14 @@ fn compute(request: MapRequest, limit: std::time::Duration, tx: mpsc::Sender<Byt
         reason: None,
     };
     let sent = std::sync::atomic::AtomicUsize::new(0);
+    let pool = match worker_pool(None) {
+        Ok(pool) => pool,
+        Err(e) => {
+            end.reason = Some(e.to_string());
+            let _ = tx.blocking_send(line(&end));
+            return;
+        }
+    };
     for j in 0..grid.y.count {
         if tx.is_closed() {
             return;
@@ -146,7 +154,7 @@ fn compute(request: MapRequest, limit: std::time::Duration, tx: mpsc::Sender<Byt
             break;
         }
         let row: Vec<usize> = (j * grid.x.count..(j + 1) * grid.x.count).collect();
-        let done = evaluate(grid, &row, &request.options, None, |index, result| {
+        evaluate_on(&pool, grid, &row, &request.options, |index, result| {
             if tx
                 .blocking_send(line(&map_row(grid, index, result.clone())))
                 .is_ok()
@@ -154,10 +162,6 @@ fn compute(request: MapRequest, limit: std::time::Duration, tx: mpsc::Sender<Byt
                 sent.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
             }
         });
-        if let Err(e) = done {
-            end.reason = Some(e.to_string());
-            break;
-        }
     }
     end.computed = sent.into_inner();
     end.complete = end.reason.is_none() && end.computed == end.points;

@@ -25,8 +25,8 @@ pub use boundary::{
 };
 pub use grid::{Axis, Grid, Shard};
 pub use run::{
-    check_threads, evaluate, evaluate_line, evaluate_point, evaluate_preset, PointClass,
-    PointOptions, PointResult, MAX_THREADS,
+    check_threads, evaluate, evaluate_line, evaluate_on, evaluate_point, evaluate_preset,
+    worker_pool, PointClass, PointOptions, PointResult, MAX_THREADS,
 };
 
 use crate::preset::PresetError;

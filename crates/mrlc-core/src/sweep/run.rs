@@ -240,20 +240,42 @@ pub fn evaluate(
     threads: Option<usize>,
     on_done: impl Fn(usize, &PointResult) + Sync,
 ) -> Result<Vec<PointResult>, SweepError> {
+    Ok(evaluate_on(
+        &worker_pool(threads)?,
+        grid,
+        indices,
+        options,
+        on_done,
+    ))
+}
+
+/// A pool of `threads` worker threads for [`evaluate_on`] (`None`: one per
+/// core; at most [`MAX_THREADS`]): a local pool, so the caller's thread
+/// count holds whatever the global pool is. One pool serves every chunk of
+/// a map computed in parts.
+pub fn worker_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, SweepError> {
     if let Some(threads) = threads {
         check_threads(threads)?;
     }
     let threads = threads.unwrap_or(0);
-    // A local pool, so the caller's thread count holds whatever the global
-    // pool is.
-    let pool = rayon::ThreadPoolBuilder::new()
+    rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
         .map_err(|e| SweepError::ThreadPool {
             threads,
             reason: e.to_string(),
-        })?;
-    Ok(pool.install(|| {
+        })
+}
+
+/// [`evaluate`] on a pool the caller keeps.
+pub fn evaluate_on(
+    pool: &rayon::ThreadPool,
+    grid: &Grid,
+    indices: &[usize],
+    options: &PointOptions,
+    on_done: impl Fn(usize, &PointResult) + Sync,
+) -> Vec<PointResult> {
+    pool.install(|| {
         indices
             .par_iter()
             // One point per task: a point costs milliseconds, and neighbouring
@@ -265,7 +287,7 @@ pub fn evaluate(
                 result
             })
             .collect()
-    }))
+    })
 }
 
 #[cfg(test)]
