@@ -248,8 +248,13 @@ pub fn bound_report(
     Ok(report)
 }
 
-/// The solved boundary of `key`, confirmed by simulation if asked.
-fn solve_report(preset: &Preset, key: &Key, request: &BoundRequest) -> Result<Solved, ReportError> {
+/// The solved boundary of `key` with the request's damping, confirmed by
+/// simulation if the request asks (`confirm`).
+pub fn solve_report(
+    preset: &Preset,
+    key: &Key,
+    request: &BoundRequest,
+) -> Result<Solved, ReportError> {
     let options = SolveOptions {
         damping: request.damping,
         ..SolveOptions::default()

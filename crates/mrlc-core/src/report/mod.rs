@@ -14,7 +14,8 @@ pub mod simulation;
 pub mod trajectory;
 
 pub use bound::{
-    bound_report, BoundReport, BoundRequest, BoundarySide, E7Row, Methods, OperatingPoint,
+    bound_report, solve_report, BoundReport, BoundRequest, BoundarySide, E7Row, Methods,
+    OperatingPoint,
 };
 pub use orbit::{orbit_report, OrbitReport};
 pub use prediction::{prediction_report, PredictionReport};

@@ -16,11 +16,9 @@ use anyhow::{Context, Result};
 use clap::Args;
 use mrlc_core::analysis::harmonic_balance::{predict, Prediction, PredictionOptions};
 use mrlc_core::analysis::robust::UncertainRange;
-use mrlc_core::analysis::solve::{confirm, solve, SolveOptions};
 use mrlc_core::orbit::{find_orbit, PeriodicOrbit, ShootingOptions};
 use mrlc_core::preset::Key;
-use mrlc_core::report::{bound_report, BoundReport, BoundRequest, Provenance};
-use mrlc_core::sweep::PointOptions;
+use mrlc_core::report::{bound_report, solve_report, BoundReport, BoundRequest, Provenance};
 use mrlc_core::{Model, Preset};
 use std::path::PathBuf;
 
@@ -108,17 +106,9 @@ fn compute(preset: &Preset, args: &DesignArgs) -> Result<Design> {
         .context("the operating point cannot be analysed")?;
     let key: Key = "magnetic.time_constant_s".parse()?;
     let mut solve_note = None;
-    match solve(preset, &key, &SolveOptions::default()) {
-        Ok(mut s) => {
-            s.confirmation = Some(confirm(
-                preset,
-                &key,
-                &s,
-                request.confirm_distance,
-                &PointOptions::default(),
-            ));
-            bound.solved = Some(s);
-        }
+    // The request's default confirms the solved value by simulation.
+    match solve_report(preset, &key, &request) {
+        Ok(s) => bound.solved = Some(s),
         Err(e) => solve_note = Some(e.to_string()),
     }
     let outside = outside(preset, &bound)?;
