@@ -3,7 +3,7 @@
 //! ≤ 10 ms and ≤ 1 s.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use mrlc_core::analysis::robust::{robust_bounds, RobustOptions, UncertainRange};
+use mrlc_core::boundary::robust::{robust_bounds, RobustOptions, UncertainRange};
 use mrlc_core::preset::Preset;
 use mrlc_core::report::{bound_report, BoundRequest, Provenance};
 use std::hint::black_box;

@@ -3,7 +3,7 @@
 //! from a warm-up guess, and the continuation of kp from 0.35 to 2 (kd 0).
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use mrlc_core::ode::Stats;
+use mrlc_core::numerics::ode::Stats;
 use mrlc_core::orbit::shooting::warmup_guess;
 use mrlc_core::orbit::{
     continue_orbit, find_orbit, refine_orbit, ContinuationOptions, ShootingOptions,

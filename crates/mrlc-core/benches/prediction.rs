@@ -2,9 +2,10 @@
 //! same gains (the brute-force path it replaces).
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use mrlc_core::analysis::harmonic_balance::{predict, PredictionOptions, RollOffModel};
-use mrlc_core::analysis::paper_eqs::paper_prediction;
-use mrlc_core::analysis::{Damping, LinearModel};
+use mrlc_core::linear::{Damping, LinearModel};
+use mrlc_core::prediction::harmonic_balance::predict;
+use mrlc_core::prediction::options::{PredictionOptions, RollOffModel};
+use mrlc_core::prediction::paper_eqs::paper_prediction;
 use mrlc_core::{Preset, Scenario, SimulationOptions};
 use std::hint::black_box;
 

@@ -460,7 +460,9 @@ mod tests {
 #[cfg(test)]
 mod name_tests {
     use super::Class;
-    use crate::analysis::{BoundaryStatus, Damping, RollOffModel, Validity};
+    use crate::boundary::BoundaryStatus;
+    use crate::linear::Damping;
+    use crate::prediction::{RollOffModel, Validity};
 
     fn serde_name<T: serde::Serialize>(value: &T) -> String {
         serde_json::to_value(value)

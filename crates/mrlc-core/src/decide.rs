@@ -15,7 +15,7 @@
 //!
 //! For these [`decide`] shoots for a periodic orbit ([`crate::orbit`]): from
 //! the run's end state, and, if the motion grows, from a large deflection
-//! ([`crate::analysis::linear::rolling_start_rad`], from where the cycles
+//! ([`crate::decide::rolling_start_rad`], from where the cycles
 //! of this loop are reached in a few periods). A
 //! converged orbit whose non-trivial Floquet multipliers lie inside the unit
 //! circle is a `limit_cycle` with its exact amplitude and period. No orbit,
@@ -26,9 +26,8 @@
 //! without position feedback the link comes to rest wherever its motion
 //! dies out. What none of this decides stays `undetermined`, with the reason.
 
-use crate::analysis::linear::rolling_start_rad;
-use crate::analysis::{Damping, LinearModel, SampledLinearLoop};
 use crate::classify::{classify, Class, Classification, ClassifierOptions};
+use crate::linear::{Damping, LinearModel, SampledLinearLoop};
 use crate::model::Model;
 use crate::orbit::{find_orbit, PeriodicOrbit, ShootingOptions, Stability};
 use crate::simulate::{simulate, Scenario, Simulation, SimulationOptions, Termination};
@@ -330,4 +329,31 @@ fn extended(
         }
     }
     (scenario, record)
+}
+/// A deflection from which the driving clutch rolls off on the first swing,
+/// rad: θ0 = 1.5·(θ̇_m/G)/ω0 with ω0 = √(k_T·kp/(J + b_lin·τ_T)) (fluid
+/// damping; with unequal circuits k_T and τ_T averaged over the two). From
+/// there the cycles of this loop are reached from outside in a few periods,
+/// where from inside the growth can be slow near the stability boundary.
+pub fn rolling_start_rad(model: &Model) -> f64 {
+    let a = model.actuator();
+    let kp = model.kp_a_per_rad();
+    let omega = match LinearModel::new(model, Damping::Fluid) {
+        Ok(l) => l.natural_frequency_rad_s(kp),
+        Err(_) => {
+            let m = model.magnetic();
+            let g = a.gear_ratio();
+            let nu = a.clutch().fluid().yield_stress.slope_at_zero_pa_per_a_m();
+            let gain = 0.5 * (m.c1_per_m_s / m.lambda1_per_s + m.c2_per_m_s / m.lambda2_per_s);
+            let k_t = g * a.clutch().p1_m3() * nu * gain;
+            let tau = 0.5 * (1.0 / m.lambda1_per_s + 1.0 / m.lambda2_per_s);
+            let b = model.viscous_friction_n_m_s() + 2.0 * g * g * a.clutch().p2_n_m_s();
+            (k_t * kp / (model.inertia_kg_m2() + b * tau)).sqrt()
+        }
+    };
+    if omega > 0.0 && omega.is_finite() {
+        1.5 * a.link_speed_limit_rad_s() / omega
+    } else {
+        Scenario::default().initial_state[0]
+    }
 }

@@ -21,52 +21,54 @@
 //!
 //! ## Layout
 //!
-//! | layer | modules |
+//! Layers, bottom first; a file imports only from the floors below its own
+//! or from its own module (`tests/layers.rs` keeps it so;
+//! docs/architecture.md says where new code goes):
+//!
+//! | floor | modules |
 //! |---|---|
-//! | physics | [`fluid`] (eqs. 1–2), [`clutch`] (eqs. 3–6), [`actuator`] (eq. 7), [`magnetic`] and [`controller`] (eqs. 8–9), [`model`] (the closed loop) |
-//! | parameters | [`preset`] |
-//! | numerics | [`ode`] (Dormand–Prince 5(4), RK4), [`roots`], [`quadrature`] |
-//! | simulation | [`simulate`], [`classify`], [`sweep`] (maps over two quantities) |
-//! | analysis | [`analysis`] (linear model, describing functions, harmonic balance, conditions, simulated boundary), [`orbit`] (shooting, Floquet multipliers, continuation) |
-//! | identification | [`fit`] (the full model's exact orbits fitted to measured cycles, experiment planning, a log against the orbit) |
-//! | measured data | [`measure`] (cycles in encoder logs, identification of τ_T and k_T/J) |
-//! | reports | [`report`] (the serialisable record of each front-end command: CLI `--json`, Python, web API) |
+//! | 0 numerics | [`numerics`] (integrators, root finding, quadrature), [`validate`] (the refusal vocabulary) |
+//! | 1 physics, data | [`physics`] (fluid eqs. 1–2, clutch eqs. 3–6, actuator eq. 7, magnetic circuits eq. 8), [`measure`] (cycles in encoder logs) |
+//! | 2 the loop | [`model`] (plant, controller and clock: the closed loop of eqs. 8–9 and model.md §11) |
+//! | 3 parameters | [`preset`] (presets as TOML, the one key vocabulary) |
+//! | 4 linear, simulation | [`linear`] (linearisation, exact boundaries, margins), [`simulate`] (integration) |
+//! | 5 prediction, classification, orbits | [`prediction`] (describing functions, harmonic balance, Nyquist), [`classify`], [`orbit`] |
+//! | 6 decisions | [`decide`] (a run's class decided by orbits or the linearisation) |
+//! | 7 sweeps | [`sweep`] (maps over two quantities) |
+//! | 8 boundaries, identification | [`boundary`] (bounds by every method, simulated boundaries, solve, robust), [`fit`] |
+//! | 9 reports | [`report`] (the record of each front-end command: CLI `--json`, Python, web API) |
 
-pub mod actuator;
-pub mod analysis;
+pub mod boundary;
 pub mod classify;
-pub mod clutch;
-pub mod controller;
 pub mod decide;
 pub mod fit;
-pub mod fluid;
-pub mod magnetic;
+pub mod linear;
 pub mod measure;
 pub mod model;
-pub mod ode;
+pub mod numerics;
 pub mod orbit;
+pub mod physics;
+pub mod prediction;
 pub mod preset;
-pub mod quadrature;
 pub mod report;
-pub mod roots;
-pub mod sampled;
 pub mod simulate;
 pub mod sweep;
 pub mod validate;
 
 /// The entry points a user needs, in one import: `use mrlc_core::prelude::*;`.
 pub mod prelude {
-    pub use crate::analysis::{
-        kd_min, kp_max, predict, simulated_kd_min, simulated_kp_max, BoundaryOptions, Damping,
-        LinearModel, Method, Prediction, PredictionOptions, RollOffModel,
+    pub use crate::boundary::{
+        kd_min, kp_max, simulated_kd_min, simulated_kp_max, BoundaryOptions, Method,
     };
     pub use crate::classify::{classify, Class, Classification, ClassifierOptions};
     pub use crate::fit::{fit, Fit, FitOptions, FitPoint};
+    pub use crate::linear::{Damping, LinearModel};
     pub use crate::measure::{measure_cycle, CycleMeasurement, CycleOptions};
     pub use crate::model::{Model, State};
     pub use crate::orbit::{
         continue_orbit, find_orbit, Branch, ContinuationOptions, PeriodicOrbit, ShootingOptions,
     };
+    pub use crate::prediction::{predict, Prediction, PredictionOptions, RollOffModel};
     pub use crate::preset::{Preset, PresetError};
     pub use crate::simulate::{simulate, Scenario, Simulation, SimulationError, SimulationOptions};
     pub use crate::validate::OutOfRange;

@@ -2,7 +2,7 @@
 //! accuracy, and the adaptive integrator against the fixed-step RK4
 //! reference on the paper's limit cycle.
 
-use mrlc_core::ode::{dopri5, rk4, OdeSystem, Stats, Step, Tolerances};
+use mrlc_core::numerics::ode::{dopri5, rk4, OdeSystem, Stats, Step, Tolerances};
 use mrlc_core::simulate::Method;
 use mrlc_core::{classify, ClassifierOptions, Preset, Scenario, SimulationOptions};
 use std::ops::ControlFlow;
@@ -158,8 +158,8 @@ fn step_collapse_is_reported_with_its_time() {
     .unwrap_err();
     let text = err.to_string();
     let time = match err {
-        mrlc_core::ode::IntegrationError::StepSizeTooSmall { time_s, .. }
-        | mrlc_core::ode::IntegrationError::NonFinite { time_s } => time_s,
+        mrlc_core::numerics::ode::IntegrationError::StepSizeTooSmall { time_s, .. }
+        | mrlc_core::numerics::ode::IntegrationError::NonFinite { time_s } => time_s,
         other => panic!("unexpected {other:?}"),
     };
     assert!((time - 1.0).abs() < 1e-3, "{text}");

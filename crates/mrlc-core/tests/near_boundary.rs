@@ -4,7 +4,7 @@
 //! b_lin = b + 2℘2 (both clutches post-yield), so its exact Hurwitz boundary
 //! is the model's own small-amplitude boundary.
 
-use mrlc_core::analysis::{conditions, Damping, LinearModel};
+use mrlc_core::linear::{conditions, Damping, LinearModel};
 use mrlc_core::{classify, Class, ClassifierOptions, Preset, Scenario, SimulationOptions};
 
 fn class_at(kp: f64, kd: f64) -> (Class, String) {

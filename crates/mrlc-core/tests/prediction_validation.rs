@@ -12,8 +12,9 @@
 //! θ over the last period. Targets (docs/validation.md): frequency within 5 %,
 //! amplitude within 15 %, and the same verdict (cycle or not).
 
-use mrlc_core::analysis::harmonic_balance::{predict, Prediction, PredictionOptions, RollOffModel};
-use mrlc_core::analysis::{Damping, LinearModel};
+use mrlc_core::linear::{Damping, LinearModel};
+use mrlc_core::prediction::harmonic_balance::{predict, Prediction};
+use mrlc_core::prediction::options::{PredictionOptions, RollOffModel};
 use mrlc_core::{
     classify, Class, Classification, ClassifierOptions, Preset, Scenario, SimulationOptions,
 };
@@ -76,7 +77,7 @@ fn points() -> Vec<Point> {
                 })
                 .collect();
             let lin = LinearModel::new(&model, Damping::Paper).unwrap();
-            let eq30 = mrlc_core::analysis::paper_eqs::eq30_frequency_hz(&lin, kp);
+            let eq30 = mrlc_core::prediction::paper_eqs::eq30_frequency_hz(&lin, kp);
             out.push(Point {
                 kp,
                 kd,

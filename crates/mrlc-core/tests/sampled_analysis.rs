@@ -2,10 +2,11 @@
 //! the continuous boundary it tends to (Ts → 0) and against a brute-force
 //! simulation of the same linear sampled loop (RK4 at Ts/200).
 
-use mrlc_core::analysis::conditions::{hurwitz_kd_min, hurwitz_kp_max};
-use mrlc_core::analysis::sampled::{continuous_plant, SampledLinearLoop};
-use mrlc_core::analysis::{kd_max, kd_min, kp_max, Damping, LinearModel, Method};
-use mrlc_core::sampled::{Driver, VelocitySource};
+use mrlc_core::boundary::{kd_max, kd_min, kp_max, Method};
+use mrlc_core::linear::conditions::{hurwitz_kd_min, hurwitz_kp_max};
+use mrlc_core::linear::sampled::{continuous_plant, SampledLinearLoop};
+use mrlc_core::linear::{Damping, LinearModel};
+use mrlc_core::model::sampled::{Driver, VelocitySource};
 use mrlc_core::{Model, Preset};
 
 /// The continuous exact kd_min at kp = 0.5, fluid damping (model.md §8;

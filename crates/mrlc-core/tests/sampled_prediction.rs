@@ -7,12 +7,12 @@
 //! definitions, (c) the direction a pure phase lag must move the cycle, and
 //! (d) long simulations of the sampled loop itself.
 
-use mrlc_core::analysis::cycle_balance::ControllerGain;
-use mrlc_core::analysis::cycle_roll_off::{CycleField, CycleRollOff};
-use mrlc_core::analysis::describing::{DescribingOptions, DescribingRules};
-use mrlc_core::analysis::Validity;
+use mrlc_core::model::sampled::{Driver, Encoder, VelocitySource};
+use mrlc_core::prediction::cycle_balance::ControllerGain;
+use mrlc_core::prediction::cycle_roll_off::{CycleField, CycleRollOff};
+use mrlc_core::prediction::describing::{DescribingOptions, DescribingRules};
+use mrlc_core::prediction::Validity;
 use mrlc_core::prelude::*;
-use mrlc_core::sampled::{Driver, Encoder, VelocitySource};
 use nalgebra::Complex;
 use std::f64::consts::PI;
 

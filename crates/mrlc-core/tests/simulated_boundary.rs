@@ -1,8 +1,8 @@
 //! The boundary by simulation: bisection with the full model.
 
-use mrlc_core::analysis::conditions::{hurwitz_kd_min, hurwitz_kp_max};
-use mrlc_core::analysis::BoundaryOutcome;
-use mrlc_core::analysis::SimulatedBoundary;
+use mrlc_core::boundary::BoundaryOutcome;
+use mrlc_core::boundary::SimulatedBoundary;
+use mrlc_core::linear::conditions::{hurwitz_kd_min, hurwitz_kp_max};
 use mrlc_core::prelude::*;
 
 /// The (oscillating, settled) ends of a found boundary's final bracket.

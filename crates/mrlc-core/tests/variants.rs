@@ -15,8 +15,8 @@
 //! `cargo test --release -p mrlc-core --test variants -- --nocapture`
 //! prints the prediction table of docs/validation.md.
 
-use mrlc_core::analysis::Validity;
 use mrlc_core::decide::{decide, DecideOptions, Run};
+use mrlc_core::prediction::Validity;
 use mrlc_core::prelude::*;
 use mrlc_core::preset::Setting;
 use nalgebra::Matrix3;
@@ -108,12 +108,7 @@ fn origin_growth_rate(model: &Model) -> f64 {
 /// their cycles' sizes by an order of magnitude).
 fn outside(model: &Model) -> ShootingOptions {
     let mut o = ShootingOptions::default();
-    o.warmup_initial_state = [
-        mrlc_core::analysis::linear::rolling_start_rad(model),
-        0.0,
-        0.0,
-        0.0,
-    ];
+    o.warmup_initial_state = [mrlc_core::decide::rolling_start_rad(model), 0.0, 0.0, 0.0];
     o.warmup_duration_s = 120.0;
     o
 }

@@ -5,9 +5,11 @@
 use crate::errors::OrRaise;
 use crate::preset::Preset;
 use crate::record::{columns_of, to_dict, Record};
-use mrlc_core::analysis::harmonic_balance::RollOffModel;
-use mrlc_core::analysis::robust::UncertainRange;
-use mrlc_core::analysis::{self, BoundaryOptions, Damping, NyquistOptions, PredictionOptions};
+use mrlc_core::boundary::robust::UncertainRange;
+use mrlc_core::boundary::BoundaryOptions;
+use mrlc_core::linear::Damping;
+use mrlc_core::prediction::options::RollOffModel;
+use mrlc_core::prediction::{NyquistOptions, PredictionOptions};
 use mrlc_core::preset::Key;
 use mrlc_core::report::{bound_report, prediction_report, BoundRequest};
 use mrlc_core::validate::check;
@@ -206,7 +208,7 @@ pub fn nyquist(
     options.loop_points = loop_points;
     options.locus_points = locus_points;
     let diagram = py
-        .detach(|| analysis::nyquist(&model, &options))
+        .detach(|| mrlc_core::prediction::nyquist(&model, &options))
         .or_raise()?;
     let nyquist = Nyquist {
         loop_columns: columns_of(py, &diagram.loop_points)?.unbind(),

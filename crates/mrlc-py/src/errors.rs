@@ -10,12 +10,14 @@
 //! The message is always the library's own (`field = value is out of
 //! range: allowed …`), the one the CLI prints.
 
-use mrlc_core::analysis::robust::RobustError;
-use mrlc_core::analysis::solve::SolveError;
-use mrlc_core::analysis::{BoundError, MarginsError, NyquistError, PredictionError};
+use mrlc_core::boundary::robust::RobustError;
+use mrlc_core::boundary::solve::SolveError;
+use mrlc_core::boundary::BoundError;
 use mrlc_core::fit::FitError;
+use mrlc_core::linear::MarginsError;
 use mrlc_core::measure::MeasureError;
 use mrlc_core::orbit::OrbitError;
+use mrlc_core::prediction::{NyquistError, PredictionError};
 use mrlc_core::preset::PresetError;
 use mrlc_core::report::fit::FitReportError;
 use mrlc_core::report::ReportError;

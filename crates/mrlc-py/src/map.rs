@@ -6,9 +6,9 @@ use crate::errors::OrRaise;
 use crate::preset::Preset;
 use crate::record::Record;
 use crate::trajectory::frozen_array;
-use mrlc_core::analysis::Damping;
 use mrlc_core::classify::Class;
 use mrlc_core::decide::DecidedBy;
+use mrlc_core::linear::Damping;
 use mrlc_core::report::map::map_summary;
 use mrlc_core::report::map_stream::{boundary_kind, exact_boundary};
 use mrlc_core::sweep::{

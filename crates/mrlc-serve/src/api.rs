@@ -9,14 +9,15 @@ use axum::extract::{RawQuery, State};
 use axum::http::{header, StatusCode};
 use axum::response::{IntoResponse, Response};
 use axum::Json;
-use mrlc_core::analysis::harmonic_balance::RollOffModel;
-use mrlc_core::analysis::{
-    nyquist as nyquist_diagram, BoundaryOptions, Damping, NyquistDiagram, NyquistOptions,
-    PredictionOptions,
-};
-use mrlc_core::controller::{CurrentPulse, ReferenceStep};
+use mrlc_core::boundary::BoundaryOptions;
 use mrlc_core::decide::Run;
+use mrlc_core::linear::Damping;
+use mrlc_core::model::controller::{CurrentPulse, ReferenceStep};
 use mrlc_core::orbit::ShootingOptions;
+use mrlc_core::prediction::options::RollOffModel;
+use mrlc_core::prediction::{
+    nyquist as nyquist_diagram, NyquistDiagram, NyquistOptions, PredictionOptions,
+};
 use mrlc_core::preset::{Key, ValueKind};
 use mrlc_core::report::trajectory::TrajectoryColumns;
 use mrlc_core::report::{

@@ -5,8 +5,10 @@
 use axum::http::StatusCode;
 use axum::response::{IntoResponse, Response};
 use axum::Json;
-use mrlc_core::analysis::{BoundError, MarginsError, NyquistError};
+use mrlc_core::boundary::BoundError;
+use mrlc_core::linear::MarginsError;
 use mrlc_core::orbit::OrbitError;
+use mrlc_core::prediction::NyquistError;
 use mrlc_core::report::ReportError;
 use mrlc_core::simulate::SimulationError;
 use mrlc_core::sweep::SweepError;

@@ -12,7 +12,7 @@
 //! | `GET /api/bound` | [`mrlc_core::report::BoundReport`] | `bound --json` |
 //! | `GET /api/orbit` | [`mrlc_core::report::OrbitReport`] | `orbit --json` |
 //! | `GET /api/map` | NDJSON: [`mrlc_core::report::map_stream::MapHeader`], rows, [`map::MapEnd`] | `map`'s `map.csv` columns |
-//! | `GET /api/nyquist` | [`mrlc_core::analysis::NyquistDiagram`] | `describe --out`'s `nyquist.json` |
+//! | `GET /api/nyquist` | [`mrlc_core::prediction::NyquistDiagram`] | `describe --out`'s `nyquist.json` |
 //! | `GET /api/preset`, `POST /api/preset` | the preset's values and TOML; an uploaded TOML's id | `preset show` |
 //!
 //! Queries take the gains (`kp`, `kd`), `preset=NAME` (or an uploaded id)

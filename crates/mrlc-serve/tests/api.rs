@@ -6,12 +6,12 @@ use axum::body::Body;
 use axum::http::{Request, StatusCode};
 use axum::Router;
 use http_body_util::BodyExt;
-use mrlc_core::analysis::harmonic_balance::RollOffModel;
-use mrlc_core::analysis::{
-    kd_min, margins, nyquist, Damping, Method, NyquistOptions, PredictionOptions,
-};
+use mrlc_core::boundary::{kd_min, Method};
 use mrlc_core::decide::Run;
+use mrlc_core::linear::{margins, Damping};
 use mrlc_core::orbit::ShootingOptions;
+use mrlc_core::prediction::options::RollOffModel;
+use mrlc_core::prediction::{nyquist, NyquistOptions, PredictionOptions};
 use mrlc_core::report::{
     bound_report, orbit_report, prediction_report, simulation_summary, BoundRequest, Provenance,
 };

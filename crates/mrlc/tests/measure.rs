@@ -1,7 +1,7 @@
 //! `mrlc simulate --log`, `mrlc measure` and `mrlc identify` on simulated
 //! rig logs whose truth is known (docs/measurement.md).
 
-use mrlc_core::analysis::{Damping, LinearModel};
+use mrlc_core::linear::{Damping, LinearModel};
 use mrlc_core::Preset;
 use serde_json::Value;
 use std::path::Path;

@@ -236,7 +236,7 @@ fn the_planned_std_is_the_std_of_the_fit_with_that_cycle_added() {
 /// estimate, recovers the truth, and `identify` lands within 1 % of it.
 #[test]
 fn identify_and_the_full_fit_agree_just_past_the_hurwitz_boundary() {
-    use crate::analysis::{Damping, LinearModel};
+    use crate::linear::{Damping, LinearModel};
     use crate::measure::{identify, IdentifyOptions, MeasuredPoint};
     let rig = Preset::paper()
         .with(&"link.link_inertia_kg_m2".parse().unwrap(), 0.0)

@@ -732,7 +732,7 @@ pub(crate) fn student_t_975(dof: usize) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analysis::{Damping, LinearModel};
+    use crate::linear::{Damping, LinearModel};
     use crate::preset::Preset;
 
     fn point(kp: f64, kd: f64, f: f64) -> MeasuredPoint {

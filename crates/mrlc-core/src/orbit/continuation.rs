@@ -31,7 +31,7 @@ use super::shooting::{
 use super::variational::ParameterProbe;
 use super::{check, OrbitError};
 use crate::model::{Model, POSITION};
-use crate::ode::Stats;
+use crate::numerics::ode::Stats;
 use crate::preset::{Key, Preset, PresetError};
 use nalgebra::{Matrix4, Vector4};
 use serde::{Deserialize, Serialize};

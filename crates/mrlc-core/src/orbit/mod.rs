@@ -32,7 +32,7 @@ pub use floquet::{Floquet, Multiplier, Stability};
 pub use shooting::{find_orbit, refine_orbit, NewtonStep, PeriodicOrbit, ShootingOptions};
 
 use crate::model::Model;
-use crate::ode::IntegrationError;
+use crate::numerics::ode::IntegrationError;
 use crate::preset::PresetError;
 use crate::validate::OutOfRange;
 

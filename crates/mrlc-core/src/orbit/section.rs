@@ -12,7 +12,7 @@
 
 use super::OrbitError;
 use crate::model::{State, FIELD1, FIELD2, POSITION, VELOCITY};
-use crate::ode::{dopri5, OdeSystem, Stats, Step, Tolerances};
+use crate::numerics::ode::{dopri5, OdeSystem, Stats, Step, Tolerances};
 use std::ops::ControlFlow;
 
 /// State components that are free on Σ.

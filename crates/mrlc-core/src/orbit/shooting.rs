@@ -24,7 +24,7 @@ use super::section::{
 use super::variational::{column, Augmented, ParameterProbe, Variational, FREE, PARAMETER_COLUMN};
 use super::{check, state_scale, OrbitError};
 use crate::model::{Driven, Model, State, POSITION, VELOCITY};
-use crate::ode::{dopri5, Stats, Tolerances};
+use crate::numerics::ode::{dopri5, Stats, Tolerances};
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 use std::ops::ControlFlow;

@@ -4,9 +4,9 @@
 //! return-map multipliers against the monodromy's).
 
 use super::*;
-use crate::analysis::conditions::hurwitz_kp_max;
-use crate::analysis::{Damping, LinearModel};
 use crate::classify::{classify, Class, ClassifierOptions};
+use crate::linear::conditions::hurwitz_kp_max;
+use crate::linear::{Damping, LinearModel};
 use crate::preset::{Key, Preset};
 use crate::simulate::{simulate, Scenario, SimulationOptions};
 

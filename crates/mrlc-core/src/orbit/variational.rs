@@ -1,5 +1,5 @@
 //! The free loop together with its variational equations, as one ODE of
-//! 24 components integrated by [`crate::ode::dopri5`]:
+//! 24 components integrated by [`crate::numerics::ode::dopri5`]:
 //!
 //! ```text
 //! ẋ = f(x)                      x: 4 components
@@ -21,9 +21,9 @@
 //! vector field is continuous, so the saltation matrix at every switching
 //! surface is the identity and no jump of Φ is needed.
 
-use crate::controller::Excitation;
+use crate::model::controller::Excitation;
 use crate::model::{Model, State};
-use crate::ode::{OdeSystem, Tolerances};
+use crate::numerics::ode::{OdeSystem, Tolerances};
 
 /// Components of the augmented state.
 pub const AUGMENTED: usize = 24;
@@ -148,7 +148,7 @@ impl OdeSystem<AUGMENTED> for Variational<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::ode::{dopri5, Stats};
+    use crate::numerics::ode::{dopri5, Stats};
     use crate::preset::Preset;
     use std::ops::ControlFlow;
 

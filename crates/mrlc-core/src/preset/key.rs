@@ -26,7 +26,7 @@
 //! # Ok::<(), mrlc_core::PresetError>(())
 //! ```
 
-use super::{Preset, PresetError};
+use super::parameters::{Preset, PresetError};
 use crate::validate::{check, positive};
 use std::fmt;
 use std::str::FromStr;

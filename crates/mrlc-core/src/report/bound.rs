@@ -4,18 +4,20 @@
 //!
 //! With both gains given it is the report of an operating point: kd_min at
 //! its kp and kp_max at its kd, the margins of the linearised loop
-//! ([`crate::analysis::margins`]) and which side of every boundary the point
+//! ([`crate::linear::margins`]) and which side of every boundary the point
 //! is on. A request may also solve for the boundary value of any key
-//! ([`crate::analysis::solve`]) and bound everything over a box of uncertain
-//! values ([`crate::analysis::robust`]).
+//! ([`crate::boundary::solve`]) and bound everything over a box of uncertain
+//! values ([`crate::boundary::robust`]).
 
-use super::{Provenance, ReportError};
-use crate::analysis::robust::{robust_bounds, RobustBounds, RobustOptions, UncertainRange};
-use crate::analysis::solve::{confirm, solve, SolveOptions, Solved};
-use crate::analysis::{
-    cycle_free, kd_max, kd_min, kp_max, margins, simulated_kd_min, simulated_kp_max,
-    BoundaryOptions, CycleFree, Damping, Margins, Method, SimulatedBoundary,
+use super::error::ReportError;
+use super::provenance::Provenance;
+use crate::boundary::robust::{robust_bounds, RobustBounds, RobustOptions, UncertainRange};
+use crate::boundary::solve::{confirm, solve, SolveOptions, Solved};
+use crate::boundary::{
+    cycle_free, kd_max, kd_min, kp_max, simulated_kd_min, simulated_kp_max, BoundaryOptions,
+    CycleFree, Method, SimulatedBoundary,
 };
+use crate::linear::{margins, Damping, Margins};
 use crate::preset::Key;
 use crate::sweep::PointOptions;
 use crate::{Model, Preset};

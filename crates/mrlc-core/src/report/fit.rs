@@ -3,7 +3,7 @@
 //! their uncertainties and, when asked, the plan of the next experiment
 //! ([`crate::fit::plan`]), each timed.
 
-use super::Provenance;
+use super::provenance::Provenance;
 use crate::fit::{
     fit, plan, Candidate, Fit, FitError, FitOptions, FitPoint, PlanOptions, PlannedExperiment,
 };

@@ -3,8 +3,8 @@
 //! E2, §8; §11 for a sampled loop). The record of a map folder's
 //! `summary.json`, for any front end that holds the results in memory.
 
-use crate::analysis::sampled::SampledLinearLoop;
-use crate::analysis::{Damping, LinearModel};
+use crate::linear::sampled::SampledLinearLoop;
+use crate::linear::{Damping, LinearModel};
 use crate::sweep::{compare_with_exact, BoundaryComparison, Grid, PointClass, PointResult};
 use serde::Serialize;
 

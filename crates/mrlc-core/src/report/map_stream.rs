@@ -2,8 +2,10 @@
 //! `/api/map`): a header naming the grid, the preset and the exact
 //! boundary, then one row per point with the columns of `map.csv`.
 
-use super::{Provenance, ReportError};
-use crate::analysis::{kd_range, Damping};
+use super::error::ReportError;
+use super::provenance::Provenance;
+use crate::boundary::kd_range;
+use crate::linear::Damping;
 use crate::preset::Preset;
 use crate::sweep::{Grid, PointResult};
 use serde::ser::{SerializeMap, Serializer};

@@ -1,7 +1,8 @@
 //! The orbit report: the exact periodic orbit by shooting, its Floquet
 //! multipliers and stability.
 
-use super::{Provenance, ReportError};
+use super::error::ReportError;
+use super::provenance::Provenance;
 use crate::orbit::{find_orbit, PeriodicOrbit, ShootingOptions};
 use crate::Model;
 use serde::{Deserialize, Serialize};

@@ -2,10 +2,12 @@
 //! limit-cycle predictions (corrected, and the paper's eqs. 24–27 as
 //! printed).
 
-use super::{Provenance, ReportError};
-use crate::analysis::harmonic_balance::{predict, Prediction, PredictionOptions};
-use crate::analysis::paper_eqs::{eq30_frequency_hz, paper_prediction, PaperPrediction};
-use crate::analysis::{Damping, LinearModel};
+use super::error::ReportError;
+use super::provenance::Provenance;
+use crate::linear::{Damping, LinearModel};
+use crate::prediction::harmonic_balance::{predict, Prediction};
+use crate::prediction::options::PredictionOptions;
+use crate::prediction::paper_eqs::{eq30_frequency_hz, paper_prediction, PaperPrediction};
 use crate::Model;
 use serde::{Deserialize, Serialize};
 

@@ -1,9 +1,9 @@
 //! `summary.json` of a simulation: the decided verdict, where the run ended
 //! and the work it took.
 
-use super::Provenance;
+use super::provenance::Provenance;
 use crate::decide::{decide, DecideOptions, Decided, Run};
-use crate::ode::Stats;
+use crate::numerics::ode::Stats;
 use crate::simulate::Termination;
 use crate::ClassifierOptions;
 use serde::{Deserialize, Serialize};

@@ -23,14 +23,15 @@
 //! (`post_yield.rs`, decision 0006); the Bogacki–Shampine step takes the
 //! rest.
 
+use super::held::Held;
 use super::post_yield::PostYield;
-use super::sampled_loop::Held;
-use super::{Recorder, Sample, SimulationError};
-use crate::actuator::Actuator;
+use super::record::{Sample, SimulationError};
+use super::recorder::Recorder;
 use crate::model::{Model, State, FIELD1, FIELD2, POSITION, VELOCITY};
-use crate::ode::bs32::{self, NODES};
-use crate::ode::dopri5::check_progress;
-use crate::ode::{scaled_mean_square, IntegrationError, Stats, Step, Tolerances};
+use crate::numerics::ode::bs32::{self, NODES};
+use crate::numerics::ode::dopri5::check_progress;
+use crate::numerics::ode::{scaled_mean_square, IntegrationError, Stats, Step, Tolerances};
+use crate::physics::actuator::Actuator;
 
 /// One field's propagation factors at an offset τ into a span.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]

@@ -29,9 +29,9 @@
 //! difference between the two torques over that excursion. Why:
 //! docs/decisions/0006.
 
-use crate::clutch::Clutch;
-use crate::fluid::YieldStressLaw;
 use crate::model::Model;
+use crate::physics::clutch::Clutch;
+use crate::physics::fluid::YieldStressLaw;
 use nalgebra::SMatrix;
 
 /// Components of z.
@@ -370,7 +370,7 @@ mod tests {
 
     fn rig_model(driver_hz: Option<f64>, lambda_per_s: f64, gear_ratio: f64) -> Model {
         let mut p = Preset::builtin("paper-rig").unwrap();
-        p.driver = driver_hz.map(|bandwidth_hz| crate::sampled::Driver { bandwidth_hz });
+        p.driver = driver_hz.map(|bandwidth_hz| crate::model::sampled::Driver { bandwidth_hz });
         p.magnetic.lambda1_per_s = lambda_per_s;
         p.magnetic.lambda2_per_s = lambda_per_s;
         p.link.gear_ratio = gear_ratio;

@@ -2,40 +2,17 @@
 //! clock, its memory and the commands in flight, the driver's lagged
 //! current, and the segment-by-segment integration between events.
 
+use super::continuous::integrate_span;
 use super::exact_fields::LinkIntegrator;
-use super::{integrate_span, FieldPropagation, Recorder};
-use crate::controller::Excitation;
+use super::held::Held;
+use super::problem::{FieldPropagation, Method, Scenario};
+use super::record::{Sample, SimulationError};
+use super::recorder::Recorder;
+use crate::model::controller::Excitation;
+use crate::model::sampled::{SampledLoop, VelocitySource};
 use crate::model::{Model, State, POSITION, VELOCITY};
-use crate::ode::{OdeSystem, Stats, Tolerances};
-use crate::sampled::{SampledLoop, VelocitySource};
-use crate::simulate::{Method, Sample, Scenario, SimulationError};
+use crate::numerics::ode::{OdeSystem, Stats, Tolerances};
 use std::collections::VecDeque;
-
-/// The driver's current between two events of a sampled loop: the held
-/// command and the first-order approach to it from `start_a` at `start_s`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(super) struct Held {
-    pub(super) command_a: f64,
-    pub(super) start_a: f64,
-    start_s: f64,
-    /// 2π·f_drv, 1/s; infinite without a driver lag.
-    pub(super) rate_per_s: f64,
-}
-
-impl Held {
-    #[inline]
-    pub(super) fn current_at(&self, time_s: f64) -> f64 {
-        if self.rate_per_s.is_infinite() {
-            self.command_a
-        } else if time_s == self.start_s {
-            self.start_a
-        } else {
-            self.command_a
-                + (self.start_a - self.command_a)
-                    * (-(time_s - self.start_s) * self.rate_per_s).exp()
-        }
-    }
-}
 
 /// The plant driven by the held current: the right-hand side between two
 /// events of a sampled loop.

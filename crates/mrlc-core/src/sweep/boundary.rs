@@ -2,11 +2,12 @@
 //! linear model (model.md §8): which classified points lie on the wrong
 //! side of it, and how far from it they are.
 
-use super::{Grid, PointClass, PointResult};
-use crate::analysis::conditions::hurwitz_kd_min;
-use crate::analysis::sampled::SampledLinearLoop;
-use crate::analysis::LinearModel;
+use super::grid::Grid;
+use super::run::{PointClass, PointResult};
 use crate::classify::Class;
+use crate::linear::conditions::hurwitz_kd_min;
+use crate::linear::sampled::SampledLinearLoop;
+use crate::linear::LinearModel;
 use serde::Serialize;
 
 /// One point whose class contradicts the linear prediction.
@@ -239,7 +240,7 @@ impl BoundaryComparison {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analysis::Damping;
+    use crate::linear::Damping;
     use crate::preset::Preset;
     use crate::sweep::Axis;
 

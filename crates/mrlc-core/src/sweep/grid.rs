@@ -1,6 +1,6 @@
 //! Axes, the grid they span, and shards of it.
 
-use super::SweepError;
+use super::error::SweepError;
 use crate::preset::{Key, Preset, Setting, SettingValue};
 
 /// The largest grid accepted: far beyond any map worth plotting, small

@@ -1,7 +1,8 @@
 //! Evaluating grid points: one full simulation and classification each,
 //! in parallel on a local thread pool, results in the order asked for.
 
-use super::{Grid, SweepError};
+use super::error::SweepError;
+use super::grid::Grid;
 use crate::classify::{Class, ClassifierOptions};
 use crate::decide::{decide, DecideOptions, DecidedBy, Run};
 use crate::preset::{Key, Preset};

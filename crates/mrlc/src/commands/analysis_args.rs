@@ -1,8 +1,8 @@
 //! Options shared by `mrlc predict`, `mrlc bound` and `mrlc describe`.
 
 use clap::{Args, ValueEnum};
-use mrlc_core::analysis::harmonic_balance::RollOffModel;
-use mrlc_core::analysis::Damping;
+use mrlc_core::linear::Damping;
+use mrlc_core::prediction::options::RollOffModel;
 
 /// The linear damping of the analysis (model.md E2).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]

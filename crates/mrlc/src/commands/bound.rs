@@ -9,8 +9,8 @@ use super::analysis_args::DampingArg;
 use crate::args::ModelArgs;
 use anyhow::Result;
 use clap::Args;
-use mrlc_core::analysis::robust::UncertainRange;
-use mrlc_core::analysis::{BoundaryOptions, SimulatedBoundary};
+use mrlc_core::boundary::robust::UncertainRange;
+use mrlc_core::boundary::{BoundaryOptions, SimulatedBoundary};
 use mrlc_core::preset::Key;
 use mrlc_core::report::{bound_report, BoundReport, BoundRequest, Methods};
 
@@ -65,7 +65,7 @@ fn parse_key(text: &str) -> Result<Key, mrlc_core::PresetError> {
     text.parse()
 }
 
-fn parse_range(text: &str) -> Result<UncertainRange, mrlc_core::analysis::RobustError> {
+fn parse_range(text: &str) -> Result<UncertainRange, mrlc_core::boundary::RobustError> {
     text.parse()
 }
 

@@ -1,8 +1,8 @@
 //! The tables `mrlc bound` prints for an operating point, a solved value and
 //! a robust bound (the JSON is the library's record as it is).
 
-use mrlc_core::analysis::robust::{FoundBy, RobustBounds};
-use mrlc_core::analysis::solve::{Side, Solved};
+use mrlc_core::boundary::robust::{FoundBy, RobustBounds};
+use mrlc_core::boundary::solve::{Side, Solved};
 use mrlc_core::report::OperatingPoint;
 
 use crate::number::sig;

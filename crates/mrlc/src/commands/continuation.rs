@@ -7,8 +7,8 @@ use crate::plot::{self, bifurcation};
 use crate::table::write_csv;
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use mrlc_core::analysis::{predict, PredictionOptions};
 use mrlc_core::orbit::{continue_orbit, Branch, BranchPoint, ContinuationOptions, Stability};
+use mrlc_core::prediction::{predict, PredictionOptions};
 use mrlc_core::preset::Key;
 use mrlc_core::sweep::{evaluate_line, PointClass, PointOptions};
 use mrlc_core::{Class, Preset, Scenario};
@@ -74,7 +74,7 @@ struct BranchSummary<'a> {
     end: &'a mrlc_core::orbit::BranchEnd,
     folds: &'a [mrlc_core::orbit::Fold],
     rejected_steps: usize,
-    stats: mrlc_core::ode::Stats,
+    stats: mrlc_core::numerics::ode::Stats,
     simulations: &'a [SimulationPoint],
 }
 

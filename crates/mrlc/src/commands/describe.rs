@@ -9,12 +9,13 @@ use crate::args::{parse_numbers, GainArgs, ModelArgs};
 use crate::output::outln;
 use anyhow::{bail, Result};
 use clap::Args;
-use mrlc_core::analysis::describing::{
+use mrlc_core::prediction::describing::{
     describing_function, ContinuousDeadZone, DescribingOptions, SwitchedGain,
 };
-use mrlc_core::analysis::harmonic_balance::{predict, PredictionOptions};
-use mrlc_core::analysis::roll_off::{RollOff, RollOffShape};
-use mrlc_core::analysis::{nyquist, NyquistDiagram, NyquistOptions};
+use mrlc_core::prediction::harmonic_balance::predict;
+use mrlc_core::prediction::options::PredictionOptions;
+use mrlc_core::prediction::roll_off::{RollOff, RollOffShape};
+use mrlc_core::prediction::{nyquist, NyquistDiagram, NyquistOptions};
 use mrlc_core::validate::check;
 use mrlc_core::Model;
 use serde::Serialize;

@@ -7,7 +7,7 @@ use crate::map::{self, Job};
 use crate::output::outln;
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
-use mrlc_core::analysis::robust::{check_ranges, robust_kd_range, RobustOptions, UncertainRange};
+use mrlc_core::boundary::robust::{check_ranges, robust_kd_range, RobustOptions, UncertainRange};
 use mrlc_core::preset::Key;
 use mrlc_core::sweep::{check_threads, Axis, Grid, PointOptions, Shard};
 use mrlc_core::{Scenario, SimulationOptions};
@@ -109,7 +109,7 @@ pub struct MapRunArgs {
     pub ranges: Vec<UncertainRange>,
 }
 
-fn parse_range(text: &str) -> Result<UncertainRange, mrlc_core::analysis::RobustError> {
+fn parse_range(text: &str) -> Result<UncertainRange, mrlc_core::boundary::RobustError> {
     text.parse()
 }
 

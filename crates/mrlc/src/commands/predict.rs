@@ -5,9 +5,10 @@ use super::analysis_args::AnalysisArgs;
 use crate::args::{GainArgs, ModelArgs};
 use anyhow::Result;
 use clap::Args;
-use mrlc_core::analysis::harmonic_balance::{Prediction, PredictionOptions, Validity};
-use mrlc_core::analysis::paper_eqs::{PaperPrediction, PaperRoot};
-use mrlc_core::analysis::LinearModel;
+use mrlc_core::linear::LinearModel;
+use mrlc_core::prediction::harmonic_balance::{Prediction, Validity};
+use mrlc_core::prediction::options::PredictionOptions;
+use mrlc_core::prediction::paper_eqs::{PaperPrediction, PaperRoot};
 use mrlc_core::report::{prediction_report, PredictionReport};
 
 #[derive(Debug, Args)]

@@ -4,9 +4,9 @@ use crate::args::{parse_list, parse_state, GainArgs, ModelArgs};
 use crate::output::outln;
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use mrlc_core::controller::{CurrentPulse, Excitation, ReferenceStep};
 use mrlc_core::decide::Run;
-use mrlc_core::ode::IntegrationError;
+use mrlc_core::model::controller::{CurrentPulse, Excitation, ReferenceStep};
+use mrlc_core::numerics::ode::IntegrationError;
 use mrlc_core::preset::Key;
 use mrlc_core::report::{simulation_summary, SimulationSummary};
 use mrlc_core::simulate::{Sample, SimulationError};
@@ -150,7 +150,7 @@ const DEFAULT_SAMPLE_RATE_HZ: f64 = 100.0;
 /// rounded up to a whole Hz; with a log beside the trajectory, the largest
 /// whole fraction of the log's rate that is at least that.
 fn default_sample_rate_hz(args: &SimulateArgs, model: &Model) -> f64 {
-    use mrlc_core::analysis::{Damping, LinearModel};
+    use mrlc_core::linear::{Damping, LinearModel};
     let natural_hz = LinearModel::new(model, Damping::Fluid)
         .map(|l| l.natural_frequency_rad_s(model.kp_a_per_rad()) / (2.0 * std::f64::consts::PI))
         .unwrap_or(0.0);

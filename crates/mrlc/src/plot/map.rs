@@ -5,9 +5,9 @@
 
 use super::{drawing_error, Figure, FONT_FAMILY};
 use anyhow::{ensure, Result};
-use mrlc_core::analysis::conditions::{eq29_kd_min, eq29_kp_max, hurwitz_kd_min, hurwitz_kp_max};
-use mrlc_core::analysis::{Damping, LinearModel};
 use mrlc_core::classify::Class;
+use mrlc_core::linear::conditions::{eq29_kd_min, eq29_kp_max, hurwitz_kd_min, hurwitz_kp_max};
+use mrlc_core::linear::{Damping, LinearModel};
 use mrlc_core::preset::Key;
 use mrlc_core::sweep::{Axis, Grid, PointClass, PointResult};
 use plotters::coord::Shift;

@@ -3,7 +3,7 @@
 //! curves.
 
 use super::{Chart, Series, SeriesStyle};
-use mrlc_core::analysis::NyquistDiagram;
+use mrlc_core::prediction::NyquistDiagram;
 use plotters::prelude::SeriesLabelPosition;
 
 /// H(jω) with the −1/N(A) locus; each intersection is its own legend entry

@@ -5,9 +5,9 @@ use crate::number::short;
 use crate::plot::map::{BoundaryLine, MapFigure};
 use crate::plot::{self, Chart, Series, SeriesStyle};
 use anyhow::{Context, Result};
-use mrlc_core::analysis::{
-    kd_min, nyquist, robust_kd_range, Damping, Method, NyquistOptions, RobustOptions,
-};
+use mrlc_core::boundary::{kd_min, robust_kd_range, Method, RobustOptions};
+use mrlc_core::linear::Damping;
+use mrlc_core::prediction::{nyquist, NyquistOptions};
 use mrlc_core::preset::Key;
 use mrlc_core::simulate::Sample;
 use mrlc_core::sweep::{evaluate, Axis, Grid, PointOptions};
@@ -226,7 +226,7 @@ fn cycle(design: &Design, dir: &Path, data: &Path) -> Result<Vec<FigureRef>> {
     }
     let mut scenario = Scenario::default();
     scenario.initial_state[0] =
-        mrlc_core::analysis::linear::rolling_start_rad(&o.model).min(3.0 * orbit.amplitude_rad);
+        mrlc_core::decide::rolling_start_rad(&o.model).min(3.0 * orbit.amplitude_rad);
     scenario.end_s = 8.0 * orbit.period_s;
     let mut options = SimulationOptions::default();
     options.sample_rate_hz = Some(100.0 / orbit.period_s);

@@ -14,9 +14,10 @@ use crate::args::{GainArgs, ModelArgs};
 use crate::output::outln;
 use anyhow::{Context, Result};
 use clap::Args;
-use mrlc_core::analysis::harmonic_balance::{predict, Prediction, PredictionOptions};
-use mrlc_core::analysis::robust::UncertainRange;
+use mrlc_core::boundary::robust::UncertainRange;
 use mrlc_core::orbit::{find_orbit, PeriodicOrbit, ShootingOptions};
+use mrlc_core::prediction::harmonic_balance::{predict, Prediction};
+use mrlc_core::prediction::options::PredictionOptions;
 use mrlc_core::preset::Key;
 use mrlc_core::report::{bound_report, solve_report, BoundReport, BoundRequest, Provenance};
 use mrlc_core::{Model, Preset};
@@ -40,7 +41,7 @@ pub struct DesignArgs {
     pub map_points: u32,
 }
 
-fn parse_range(text: &str) -> Result<UncertainRange, mrlc_core::analysis::RobustError> {
+fn parse_range(text: &str) -> Result<UncertainRange, mrlc_core::boundary::RobustError> {
     text.parse()
 }
 

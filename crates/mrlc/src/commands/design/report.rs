@@ -5,7 +5,7 @@ use super::Design;
 use crate::number::sig;
 use crate::output::outln;
 use anyhow::Result;
-use mrlc_core::analysis::solve::Side;
+use mrlc_core::boundary::solve::Side;
 use std::fmt::Write as _;
 
 pub fn render(d: &Design, figures: &[FigureRef]) -> String {

@@ -5,7 +5,7 @@ use super::report::{ClaimReport, Verdict};
 use super::Context;
 use crate::plot::{Chart, Series, SeriesStyle};
 use anyhow::Result;
-use mrlc_core::analysis::{conditions, Damping, LinearModel};
+use mrlc_core::linear::{conditions, Damping, LinearModel};
 use plotters::prelude::SeriesLabelPosition;
 use rayon::prelude::*;
 use serde::Serialize;

@@ -4,7 +4,7 @@
 use super::report::{ClaimReport, Verdict};
 use super::Context;
 use anyhow::Result;
-use mrlc_core::analysis::conditions;
+use mrlc_core::linear::conditions;
 use mrlc_core::Class;
 use rayon::prelude::*;
 use serde::Serialize;

@@ -5,8 +5,9 @@ use super::report::{ClaimReport, Verdict};
 use super::Context;
 use crate::plot::{Chart, Series, SeriesStyle, Stacked};
 use anyhow::Result;
-use mrlc_core::analysis::harmonic_balance::{predict, PredictionOptions};
 use mrlc_core::measure::{identify, paper_fig13, IdentifyOptions, MeasuredPoint, FIG13_POINTS};
+use mrlc_core::prediction::harmonic_balance::predict;
+use mrlc_core::prediction::options::PredictionOptions;
 use mrlc_core::Class;
 use plotters::prelude::SeriesLabelPosition;
 use rayon::prelude::*;
@@ -47,7 +48,7 @@ fn corrected_hz(ctx: &Context, kp: f64) -> Option<f64> {
 
 /// Eq. 30 with E1 (k_l = 1/b): ω = √(kp·k_T·k_l/τ_l) = √(kp·k_T/J).
 pub fn eq30_hz(ctx: &Context, kp: f64) -> f64 {
-    mrlc_core::analysis::paper_eqs::eq30_frequency_hz(&ctx.fluid, kp)
+    mrlc_core::prediction::paper_eqs::eq30_frequency_hz(&ctx.fluid, kp)
 }
 
 pub fn claim(ctx: &Context) -> Result<ClaimReport> {

@@ -5,8 +5,8 @@
 
 use super::Context;
 use anyhow::Result;
-use mrlc_core::analysis::{Damping, LinearModel};
 use mrlc_core::fit::{fit, Fit, FitOptions, FitPoint};
+use mrlc_core::linear::{Damping, LinearModel};
 use mrlc_core::measure::{paper_fig13, IdentifyOptions, TABLE1_LAMBDA_PER_S};
 use mrlc_core::orbit::{find_orbit, ShootingOptions};
 use mrlc_core::preset::Key;

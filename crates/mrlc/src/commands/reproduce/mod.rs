@@ -18,8 +18,8 @@ use crate::plot::{self, Figure};
 use anyhow::{Context as _, Result};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use mrlc_core::analysis::{simulated_kd_min, BoundaryOptions, BoundaryStatus};
-use mrlc_core::analysis::{Damping, LinearModel};
+use mrlc_core::boundary::{simulated_kd_min, BoundaryOptions, BoundaryStatus};
+use mrlc_core::linear::{Damping, LinearModel};
 use mrlc_core::simulate::Sample;
 use mrlc_core::{
     classify, Classification, ClassifierOptions, Model, Preset, Scenario, Simulation,

@@ -5,7 +5,7 @@ use super::report::{ClaimReport, Verdict};
 use super::{Case, Context};
 use crate::plot::trajectory;
 use anyhow::Result;
-use mrlc_core::analysis::conditions;
+use mrlc_core::linear::conditions;
 use mrlc_core::Class;
 use std::fmt::Write as _;
 

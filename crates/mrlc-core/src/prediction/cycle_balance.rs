@@ -5,10 +5,10 @@
 
 use super::cycle_roll_off::{CycleField, CycleRollOff};
 use super::describing::DescribingRules;
-use super::harmonic_balance::PredictionOptions;
-use super::linear::LinearModel;
+use super::options::PredictionOptions;
+use crate::linear::plant::LinearModel;
+use crate::model::sampled::{SampledLoop, VelocitySource};
 use crate::model::Model;
-use crate::sampled::{SampledLoop, VelocitySource};
 use nalgebra::Complex;
 use std::f64::consts::PI;
 
@@ -32,7 +32,7 @@ use std::f64::consts::PI;
 /// are not in C.
 ///
 /// ```
-/// use mrlc_core::analysis::cycle_balance::ControllerGain;
+/// use mrlc_core::prediction::cycle_balance::ControllerGain;
 /// use mrlc_core::Preset;
 ///
 /// let mut preset = Preset::paper();
@@ -325,8 +325,9 @@ pub(crate) fn along_cycle(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analysis::harmonic_balance::{predict, RollOffModel};
-    use crate::analysis::Damping;
+    use crate::linear::Damping;
+    use crate::prediction::harmonic_balance::predict;
+    use crate::prediction::options::RollOffModel;
     use crate::preset::Preset;
 
     #[test]

@@ -5,7 +5,7 @@
 //! E7: the paper reports kd_min = 0.025 at kp = 0.5; its own eq. 29 with
 //! Table I does not give that number. Reports show every method side by side.
 
-use super::linear::LinearModel;
+use super::plant::LinearModel;
 
 /// Eq. 28 as printed: kd ≥ kp·τ_l·τ_T/(τ_l + τ_T·β), for a given β.
 pub fn eq28_kd_min(lin: &LinearModel, kp: f64, beta: f64) -> f64 {
@@ -49,7 +49,7 @@ pub fn hurwitz_kp_max(lin: &LinearModel, kd: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analysis::Damping;
+    use crate::linear::Damping;
     use crate::preset::Preset;
     use approx::assert_relative_eq;
 

@@ -31,7 +31,7 @@
 //! `docs/analysis.md`.
 
 use super::describing::OddNonlinearity;
-use crate::clutch::{clutch_torque_n_m, Clutch};
+use crate::physics::clutch::{clutch_torque_n_m, Clutch};
 use serde::{Deserialize, Serialize};
 
 /// The clutch-law roll-off at a fixed yield stress, referred to the link
@@ -101,7 +101,9 @@ impl OddNonlinearity for RollOff {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analysis::describing::{describing_function, ContinuousDeadZone, DescribingOptions};
+    use crate::prediction::describing::{
+        describing_function, ContinuousDeadZone, DescribingOptions,
+    };
     use crate::preset::Preset;
 
     fn roll_off(tau_y: f64) -> RollOff {

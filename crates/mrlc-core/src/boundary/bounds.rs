@@ -1,5 +1,5 @@
 //! The gain bounds for no limit cycle, by every method (model.md §8, E7):
-//! the front door to [`super::conditions`] (closed forms) and
+//! the front door to [`crate::linear::conditions`] (closed forms) and
 //! [`super::simulated_boundary`] (bisection with the full model).
 //!
 //! Every function reads the held gain from the [`Model`]: [`kd_min`] is the
@@ -7,7 +7,7 @@
 //! kd.
 //!
 //! With a sampled loop ([`Model::sampled`] is `Some`) the exact boundary is
-//! the discrete one of [`super::sampled`] (ρ(M) = 1, model.md §11): the
+//! the discrete one of [`crate::linear::sampled`] (ρ(M) = 1, model.md §11): the
 //! stable kd range is then an interval, whose upper edge [`kd_max`] gives.
 //!
 //! ```
@@ -21,10 +21,10 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-use super::conditions::{eq29_kd_min, eq29_kp_max, hurwitz_kd_min, hurwitz_kp_max};
-use super::linear::{Damping, LinearModel, LinearModelError};
-use super::sampled::SampledLinearLoop;
 use super::simulated_boundary::{search, BoundaryOptions, BoundaryStatus, SimulatedBoundary};
+use crate::linear::conditions::{eq29_kd_min, eq29_kp_max, hurwitz_kd_min, hurwitz_kp_max};
+use crate::linear::plant::{Damping, LinearModel, LinearModelError};
+use crate::linear::sampled::SampledLinearLoop;
 use crate::model::Model;
 use crate::simulate::SimulationError;
 use serde::Serialize;
@@ -37,7 +37,7 @@ pub enum Method {
     PaperEq29,
     /// The exact boundary of the linear model with this damping (E2): the
     /// Routh–Hurwitz closed form for a continuous loop, the discrete
-    /// boundary ρ(M) = 1 ([`super::sampled`]) for a sampled one.
+    /// boundary ρ(M) = 1 ([`crate::linear::sampled`]) for a sampled one.
     Exact(Damping),
     /// Bisection with the full nonlinear model and the classifier, with
     /// [`BoundaryOptions::default`] (its bracket from the exact boundary).
@@ -249,7 +249,7 @@ mod tests {
 
     #[test]
     fn the_cycle_free_bound_is_the_stricter_of_exact_and_simulated() {
-        use crate::analysis::simulated_boundary::{BoundaryOutcome, SearchedGain};
+        use crate::boundary::simulated_boundary::{BoundaryOutcome, SearchedGain};
         let boundary = |oscillating_gain: f64, settled_gain: f64| SimulatedBoundary {
             searched: SearchedGain::Kd { kp_a_per_rad: 0.5 },
             outcome: BoundaryOutcome::Found {

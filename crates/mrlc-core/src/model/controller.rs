@@ -1,6 +1,6 @@
 //! The PD position controller and its excitations (paper Fig. 7, eq. 9).
 
-use crate::sampled::VelocitySource;
+use crate::model::sampled::VelocitySource;
 use serde::{Deserialize, Serialize};
 
 /// PD controller i = kp·(θ_ref − θ_l) + kd·(θ̇_ref − θ̇_l) (+ pulse), optionally
@@ -16,7 +16,7 @@ pub struct PdController {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub current_limit_a: Option<f64>,
     /// Ts: the controller's sample period, s; absent: the continuous loop
-    /// of model.md §4 ([`crate::sampled`]).
+    /// of model.md §4 ([`crate::model::sampled`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sample_period_s: Option<f64>,
     /// d: computation and transport delay of a sampled controller, s

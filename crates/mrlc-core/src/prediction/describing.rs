@@ -20,7 +20,7 @@
 //! function that the paper's eqs. 16–17 actually give, and [`SwitchedGain`],
 //! ψ exactly as printed in eq. 14.
 
-use crate::quadrature::GaussLegendre;
+use crate::numerics::quadrature::GaussLegendre;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::{FRAC_PI_2, PI};
 use std::sync::OnceLock;

@@ -164,34 +164,6 @@ impl LinearModel {
     }
 }
 
-/// A deflection from which the driving clutch rolls off on the first swing,
-/// rad: θ0 = 1.5·(θ̇_m/G)/ω0 with ω0 = √(k_T·kp/(J + b_lin·τ_T)) (fluid
-/// damping; with unequal circuits k_T and τ_T averaged over the two). From
-/// there the cycles of this loop are reached from outside in a few periods,
-/// where from inside the growth can be slow near the stability boundary.
-pub fn rolling_start_rad(model: &Model) -> f64 {
-    let a = model.actuator();
-    let kp = model.kp_a_per_rad();
-    let omega = match LinearModel::new(model, Damping::Fluid) {
-        Ok(l) => l.natural_frequency_rad_s(kp),
-        Err(_) => {
-            let m = model.magnetic();
-            let g = a.gear_ratio();
-            let nu = a.clutch().fluid().yield_stress.slope_at_zero_pa_per_a_m();
-            let gain = 0.5 * (m.c1_per_m_s / m.lambda1_per_s + m.c2_per_m_s / m.lambda2_per_s);
-            let k_t = g * a.clutch().p1_m3() * nu * gain;
-            let tau = 0.5 * (1.0 / m.lambda1_per_s + 1.0 / m.lambda2_per_s);
-            let b = model.viscous_friction_n_m_s() + 2.0 * g * g * a.clutch().p2_n_m_s();
-            (k_t * kp / (model.inertia_kg_m2() + b * tau)).sqrt()
-        }
-    };
-    if omega > 0.0 && omega.is_finite() {
-        1.5 * a.link_speed_limit_rad_s() / omega
-    } else {
-        crate::simulate::Scenario::default().initial_state[0]
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

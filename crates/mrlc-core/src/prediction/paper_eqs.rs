@@ -19,7 +19,7 @@
 //!   As printed, eq. 27 gives Ψ = (β − 1)/k_l > 0 for β > 1 while eq. 16's
 //!   Ψ ≤ 0, so eq. 16 has no amplitude for it.
 
-use super::linear::LinearModel;
+use crate::linear::plant::LinearModel;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
@@ -151,8 +151,8 @@ pub fn paper_prediction(lin: &LinearModel, kp: f64, kd: f64) -> PaperPrediction 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analysis::harmonic_balance::critical_damping_n_m_s;
-    use crate::analysis::Damping;
+    use crate::linear::Damping;
+    use crate::prediction::harmonic_balance::critical_damping_n_m_s;
     use crate::preset::Preset;
 
     fn lin(d: Damping) -> LinearModel {

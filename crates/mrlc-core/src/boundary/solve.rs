@@ -14,7 +14,7 @@
 //! [`confirm`] then simulates the full model on either side.
 //!
 //! ```
-//! use mrlc_core::analysis::solve::{solve, SolveOptions, Side};
+//! use mrlc_core::boundary::solve::{solve, SolveOptions, Side};
 //! use mrlc_core::prelude::*;
 //!
 //! // The slowest magnetic circuit (τ_T, k_T held) that keeps kp = 0.5,
@@ -26,11 +26,12 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-use super::linear::{rolling_start_rad, Damping};
-use super::margins::{LoopTransfer, MarginsError};
 use crate::classify::Class;
+use crate::decide::rolling_start_rad;
+use crate::linear::margins::{LoopTransfer, MarginsError};
+use crate::linear::plant::Damping;
+use crate::numerics::roots::find_root;
 use crate::preset::{Key, KeyInfo, Preset, PresetError, ValueKind};
-use crate::roots::find_root;
 use crate::sweep::{evaluate_preset, PointClass, PointOptions};
 use serde::{Deserialize, Serialize};
 
@@ -423,8 +424,8 @@ fn probe(preset: &Preset, key: &Key, value: f64, options: &PointOptions) -> Conf
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analysis::conditions::hurwitz_kd_min;
-    use crate::analysis::LinearModel;
+    use crate::linear::conditions::hurwitz_kd_min;
+    use crate::linear::LinearModel;
     use approx::assert_relative_eq;
 
     fn paper(kp: f64, kd: f64) -> Preset {

@@ -1,6 +1,6 @@
 //! The antagonistic pair of clutches, A-DASA (paper eq. 7, Figs. 2 and 6).
 
-use crate::clutch::{clutch_torque_n_m, Clutch};
+use crate::physics::clutch::{clutch_torque_n_m, Clutch};
 use serde::{Deserialize, Serialize};
 
 /// The motor that drives both clutch inputs, in opposite directions.

@@ -14,11 +14,14 @@
 //! at the excitation's breakpoints (step, pulse edges), where the simulator
 //! restarts the integrator.
 
-use crate::actuator::{Actuator, PairTorque};
-use crate::controller::{Excitation, PdController};
-use crate::magnetic::MagneticCircuit;
-use crate::ode::OdeSystem;
-use crate::sampled::SampledLoop;
+pub mod controller;
+pub mod sampled;
+
+use crate::model::controller::{Excitation, PdController};
+use crate::model::sampled::SampledLoop;
+use crate::numerics::ode::OdeSystem;
+use crate::physics::actuator::{Actuator, PairTorque};
+use crate::physics::magnetic::MagneticCircuit;
 use crate::validate::{at_most, non_negative, OutOfRange};
 
 /// Index of each state component.

@@ -34,7 +34,7 @@
 //!   real stable pole, negative for an unstable one).
 //!
 //! ```
-//! use mrlc_core::analysis::margins::margins;
+//! use mrlc_core::linear::margins::margins;
 //! use mrlc_core::prelude::*;
 //!
 //! let model = Preset::paper().model()?.with_gains(0.5, 0.03)?;
@@ -45,11 +45,11 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-use super::linear::{Damping, LinearModel, LinearModelError};
+use super::plant::{Damping, LinearModel, LinearModelError};
 use super::sampled::SampledLinearLoop;
+use crate::model::sampled::SampledLoop;
 use crate::model::Model;
-use crate::roots::find_root;
-use crate::sampled::SampledLoop;
+use crate::numerics::roots::find_root;
 use nalgebra::{Complex, DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -509,7 +509,7 @@ fn dominant_pole(transfer: &LoopTransfer) -> DominantPole {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analysis::conditions::hurwitz_kd_min;
+    use crate::linear::conditions::hurwitz_kd_min;
     use crate::preset::Preset;
     use approx::assert_relative_eq;
 

@@ -162,7 +162,7 @@ impl<const N: usize> Step<N> {
             return None;
         }
         let f = |t: f64| g(&self.state_at(t));
-        Some(crate::roots::find_root(
+        Some(crate::numerics::roots::find_root(
             f,
             self.t0,
             self.t1(),

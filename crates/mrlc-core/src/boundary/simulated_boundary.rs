@@ -1,7 +1,7 @@
 //! The no-limit-cycle boundary found by simulation (model.md §8, E7):
 //! bisection on one gain with the full nonlinear model and the limit-cycle
 //! classifier, the brute-force check of the conditions of
-//! [`super::conditions`].
+//! [`crate::linear::conditions`].
 //!
 //! Each probe simulates the free loop and classifies the run. It starts from
 //! a deflection large enough that the driving clutch rolls off on the first
@@ -23,10 +23,10 @@
 //! slow geometric decay (three periods suffice), but on the oscillating side
 //! a slowly growing motion is only judged once it has reached the roll-off.
 
-use super::conditions::{hurwitz_kd_min, hurwitz_kp_max};
-use super::linear::{Damping, LinearModel};
 use crate::classify::{Class, ClassifierOptions};
 use crate::decide::{decide, DecideOptions, DecidedBy, Run};
+use crate::linear::conditions::{hurwitz_kd_min, hurwitz_kp_max};
+use crate::linear::plant::{Damping, LinearModel};
 use crate::model::Model;
 use crate::simulate::{simulate, Scenario, SimulationError, SimulationOptions};
 use crate::validate::{check, non_negative, positive, OutOfRange};
@@ -339,7 +339,7 @@ impl Prober<'_> {
         let start = self
             .options
             .initial_position_rad
-            .unwrap_or_else(|| super::linear::rolling_start_rad(&m));
+            .unwrap_or_else(|| crate::decide::rolling_start_rad(&m));
         scenario.initial_state = [start, 0.0, 0.0, 0.0];
         loop {
             let sim = simulate(&m, &scenario, &self.options.simulation, |_| {})?;

@@ -18,11 +18,11 @@
 //! with the n- against 2n-point difference as the stated error.
 
 use super::describing::{DescribingRules, DescribingValue};
-use crate::clutch::clutch_torque_n_m;
-use crate::fluid::YieldStressLaw;
 use crate::model::Model;
-use crate::quadrature::GaussLegendre;
-use crate::roots::find_root;
+use crate::numerics::quadrature::GaussLegendre;
+use crate::numerics::roots::find_root;
+use crate::physics::clutch::clutch_torque_n_m;
+use crate::physics::fluid::YieldStressLaw;
 use std::f64::consts::{FRAC_PI_2, PI};
 
 /// Samples of the active window used to locate the kinks.
@@ -315,8 +315,8 @@ impl CycleRollOff<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analysis::describing::DescribingOptions;
-    use crate::analysis::harmonic_balance::field_at_peak_velocity_a_m;
+    use crate::prediction::describing::DescribingOptions;
+    use crate::prediction::harmonic_balance::field_at_peak_velocity_a_m;
     use crate::preset::Preset;
 
     #[test]

@@ -28,7 +28,7 @@
 //! stable just above.
 //!
 //! ```
-//! use mrlc_core::analysis::nyquist::{nyquist, NyquistOptions};
+//! use mrlc_core::prediction::nyquist::{nyquist, NyquistOptions};
 //! use mrlc_core::prelude::*;
 //!
 //! let model = Preset::paper().model()?.with_gains(0.5, 0.0)?;
@@ -41,12 +41,13 @@
 
 use super::cycle_balance::ControllerGain;
 use super::describing::{ContinuousDeadZone, DescribingOptions, DescribingRules};
-use super::harmonic_balance::{field_at_peak_velocity_a_m, RollOffModel};
-use super::linear::{Damping, LinearModel, LinearModelError};
+use super::harmonic_balance::field_at_peak_velocity_a_m;
+use super::options::RollOffModel;
 use super::roll_off::RollOff;
-use super::sampled::SampledLinearLoop;
+use crate::linear::plant::{Damping, LinearModel, LinearModelError};
+use crate::linear::sampled::SampledLinearLoop;
 use crate::model::Model;
-use crate::roots::find_root;
+use crate::numerics::roots::find_root;
 use nalgebra::Complex;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -389,7 +390,8 @@ fn intersections_at(system: &RollOffLoop, omega: f64, amplitudes: &[f64]) -> Vec
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analysis::harmonic_balance::{predict, PredictionOptions};
+    use crate::prediction::harmonic_balance::predict;
+    use crate::prediction::options::PredictionOptions;
     use crate::preset::Preset;
     use approx::assert_relative_eq;
 

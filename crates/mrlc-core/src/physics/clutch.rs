@@ -3,7 +3,7 @@
 //! Slip θ̇_r is input minus output shaft speed, rad/s; torque in N·m, positive
 //! in the direction of positive slip.
 
-use crate::fluid::{sign, FluidModel};
+use crate::physics::fluid::{sign, FluidModel};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
@@ -28,7 +28,7 @@ pub struct ClutchGeometry {
 /// [`Clutch::with_fluid`], which recompute them.
 ///
 /// ```
-/// use mrlc_core::clutch::{clutch_torque_n_m, clutch_torque_by_quadrature_n_m};
+/// use mrlc_core::physics::clutch::{clutch_torque_n_m, clutch_torque_by_quadrature_n_m};
 /// use mrlc_core::Preset;
 ///
 /// let clutch = *Preset::paper().model()?.actuator().clutch();
@@ -238,14 +238,14 @@ pub fn clutch_torque_by_quadrature_n_m(
     let split = clutch.yield_radius_m(yield_stress_pa, slip_rad_s);
     let faces = 2.0 * f64::from(g.output_disks);
     faces
-        * (crate::quadrature::gauss_legendre(stress_at, g.inner_radius_m, split, 8)
-            + crate::quadrature::gauss_legendre(stress_at, split, g.outer_radius_m, 8))
+        * (crate::numerics::quadrature::gauss_legendre(stress_at, g.inner_radius_m, split, 8)
+            + crate::numerics::quadrature::gauss_legendre(stress_at, split, g.outer_radius_m, 8))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fluid::YieldStressLaw;
+    use crate::physics::fluid::YieldStressLaw;
     use approx::assert_relative_eq;
     use proptest::prelude::*;
 

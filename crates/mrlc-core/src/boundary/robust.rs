@@ -12,7 +12,7 @@
 //! worst case was found inside the box instead.
 //!
 //! ```
-//! use mrlc_core::analysis::robust::{robust_bounds, RobustOptions, UncertainRange};
+//! use mrlc_core::boundary::robust::{robust_bounds, RobustOptions, UncertainRange};
 //! use mrlc_core::prelude::*;
 //!
 //! let preset = Preset::paper().with_gains(0.5, 0.03)?;
@@ -25,9 +25,9 @@
 //! ```
 
 use super::bounds::{kd_min, kd_range, kp_max, BoundError, Method};
-use super::linear::Damping;
-use super::margins::{margins, MarginsError};
 use super::solve::{solve, Side, SolveError, SolveOptions};
+use crate::linear::margins::{margins, MarginsError};
+use crate::linear::plant::Damping;
 use crate::preset::{Key, Preset, PresetError, Setting, SettingValue};
 use crate::validate::{check, finite, OutOfRange};
 use serde::{Deserialize, Serialize};
@@ -658,8 +658,8 @@ impl Search<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analysis::conditions::hurwitz_kd_min;
-    use crate::analysis::LinearModel;
+    use crate::linear::conditions::hurwitz_kd_min;
+    use crate::linear::LinearModel;
 
     fn preset() -> Preset {
         Preset::paper().with_gains(0.5, 0.03).unwrap()

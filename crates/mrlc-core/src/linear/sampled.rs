@@ -41,7 +41,7 @@
 //! leaves the position free (an eigenvalue 1): never stable, as in §8.
 //!
 //! ```
-//! use mrlc_core::analysis::sampled::SampledLinearLoop;
+//! use mrlc_core::linear::sampled::SampledLinearLoop;
 //! use mrlc_core::prelude::*;
 //!
 //! let mut preset = Preset::paper();
@@ -56,9 +56,9 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-use super::linear::{Damping, LinearModel, LinearModelError};
+use super::plant::{Damping, LinearModel, LinearModelError};
+use crate::model::sampled::{SampledLoop, VelocitySource};
 use crate::model::Model;
-use crate::sampled::{SampledLoop, VelocitySource};
 use nalgebra::{DMatrix, DVector};
 use std::f64::consts::PI;
 
@@ -387,7 +387,7 @@ mod tests {
     use super::*;
     use crate::preset::Preset;
 
-    use crate::sampled::Driver;
+    use crate::model::sampled::Driver;
 
     fn analysis(
         delay_s: f64,

@@ -1,0 +1,13 @@
+//! The linear layer: the loop linearised at its operating point (model.md
+//! §5, §8 and §11) — the plant's linear model, the sampled loop's exact
+//! discretisation, the exact stability boundaries and the margins. It
+//! needs only the loop ([`crate::model`]); nothing here simulates.
+
+pub mod conditions;
+pub mod margins;
+pub mod plant;
+pub mod sampled;
+
+pub use margins::{margins, DominantPole, LoopTransfer, Margins, MarginsError};
+pub use plant::{Damping, LinearModel, LinearModelError};
+pub use sampled::{KdRange, SampledLinearLoop};

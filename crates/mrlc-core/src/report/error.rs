@@ -1,0 +1,54 @@
+//! Why a report could not be made: every analysis's refusal in one type.
+
+use crate::boundary::{BoundError, RobustError, SolveError};
+use crate::linear::{LinearModelError, MarginsError};
+use crate::orbit::OrbitError;
+use crate::prediction::PredictionError;
+use crate::preset::PresetError;
+use crate::simulate::SimulationError;
+use crate::validate::OutOfRange;
+
+/// Why a report could not be built.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ReportError {
+    /// The preset is invalid.
+    #[error(transparent)]
+    Preset(#[from] PresetError),
+    /// A value is out of range.
+    #[error(transparent)]
+    OutOfRange(#[from] OutOfRange),
+    /// A gain bound failed.
+    #[error(transparent)]
+    Bound(#[from] BoundError),
+    /// The linear analysis does not apply.
+    #[error("the linear analysis does not apply: {0}")]
+    Linear(LinearModelError),
+    /// The harmonic-balance prediction failed.
+    #[error(transparent)]
+    Prediction(#[from] PredictionError),
+    /// No periodic orbit was found.
+    #[error(transparent)]
+    Orbit(#[from] OrbitError),
+    /// A simulation failed.
+    #[error(transparent)]
+    Simulation(#[from] SimulationError),
+    /// The margins at the operating point cannot be computed.
+    #[error(transparent)]
+    Margins(#[from] MarginsError),
+    /// The key cannot be solved for.
+    #[error(transparent)]
+    Solve(#[from] SolveError),
+    /// The robust bound was refused.
+    #[error(transparent)]
+    Robust(#[from] RobustError),
+}
+
+// Not `#[from]`, which would also make the inner error the source: the
+// message already carries it, and a chained display (`{:#}`) would print
+// it twice.
+impl From<LinearModelError> for ReportError {
+    fn from(e: LinearModelError) -> Self {
+        ReportError::Linear(e)
+    }
+}

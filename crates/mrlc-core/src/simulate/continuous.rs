@@ -1,0 +1,74 @@
+//! The continuous loop of model.md §4 in the simulator: one span
+//! integrated by the chosen method, and the run split at the excitation's
+//! breakpoints, where the right-hand side jumps.
+
+use super::problem::{Method, Scenario};
+use super::record::{Sample, SimulationError};
+use super::recorder::Recorder;
+use crate::model::{Driven, State};
+use crate::numerics::ode::{dopri5, rk4, OdeSystem, Stats, Tolerances};
+
+/// Integrates one span from (t, x) to `end` with `method`, handing every
+/// step to the recorder; returns the state reached, whether the recorder
+/// stopped the run, and (Dormand–Prince) the last step size.
+pub(super) fn integrate_span<Sys: OdeSystem<4>, S: FnMut(&Sample)>(
+    system: &Sys,
+    method: Method,
+    (t, x): (f64, State),
+    end: f64,
+    tolerances: &Tolerances<4>,
+    stats: &mut Stats,
+    recorder: &mut Recorder<'_, S>,
+) -> Result<(State, bool, Option<f64>), SimulationError> {
+    Ok(match method {
+        Method::DormandPrince => {
+            let out = dopri5::integrate(system, t, x, end, tolerances, stats, |s| {
+                recorder.observe(s)
+            })?;
+            (out.state, out.stopped_by_observer, Some(out.last_step_s))
+        }
+        Method::Rk4 { step_s } => {
+            let (state, stopped) =
+                rk4::integrate(system, t, x, end, step_s, stats, |s| recorder.observe(s))?;
+            (state, stopped, None)
+        }
+    })
+}
+
+/// Integrates from the scenario's start to its end, restarting the
+/// integrator at every breakpoint of the excitation (where the right-hand
+/// side jumps); returns the state where the run stopped.
+pub(super) fn integrate_segments<S: FnMut(&Sample)>(
+    system: &Driven,
+    scenario: &Scenario,
+    method: Method,
+    tolerances: &mut Tolerances<4>,
+    stats: &mut Stats,
+    recorder: &mut Recorder<'_, S>,
+) -> Result<State, SimulationError> {
+    let mut t = scenario.start_s;
+    let mut x = scenario.initial_state;
+    let mut segment_ends: Vec<f64> = system
+        .excitation
+        .breakpoints_s()
+        .into_iter()
+        .filter(|&b| b > scenario.start_s && b < scenario.end_s)
+        .collect();
+    segment_ends.push(scenario.end_s);
+    for end in segment_ends {
+        if end <= t {
+            continue;
+        }
+        let (state, stopped, last_step_s) =
+            integrate_span(system, method, (t, x), end, tolerances, stats, recorder)?;
+        if last_step_s.is_some() {
+            tolerances.initial_step_s = last_step_s;
+        }
+        x = state;
+        if stopped {
+            break;
+        }
+        t = end;
+    }
+    Ok(x)
+}

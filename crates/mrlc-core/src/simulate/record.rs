@@ -1,0 +1,121 @@
+//! What a run returns: its samples, turning points, why it ended, the
+//! work it did, and why it could not run.
+
+use crate::model::State;
+use crate::numerics::ode::{IntegrationError, Stats};
+use crate::validate::OutOfRange;
+use serde::{Deserialize, Serialize};
+
+/// One row of a trajectory (the header of `trajectory.csv`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Sample {
+    /// t, s.
+    pub time_s: f64,
+    /// θ_l, rad.
+    pub position_rad: f64,
+    /// θ̇_l, rad/s.
+    pub velocity_rad_s: f64,
+    /// H1, A/m.
+    pub field1_a_m: f64,
+    /// H2, A/m.
+    pub field2_a_m: f64,
+    /// The coil current i the clutches see, A: the controller output of
+    /// the continuous loop; with a sampled loop the driver's (lagged)
+    /// current.
+    pub current_a: f64,
+    /// The current the driver is commanded, A: the held, delayed sample of
+    /// a sampled controller; equal to `current_a` in the continuous loop.
+    /// (A trajectory written before this column existed reads as 0.)
+    #[serde(default)]
+    pub commanded_current_a: f64,
+    /// Clutch 1's torque on the link, N·m.
+    pub torque1_n_m: f64,
+    /// Clutch 2's torque on the link, N·m.
+    pub torque2_n_m: f64,
+}
+
+/// A turning point of θ (θ̇ = 0), located on the dense output.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Extremum {
+    /// Time of the turning point, s.
+    pub time_s: f64,
+    /// θ there, rad.
+    pub position_rad: f64,
+    /// True for a maximum of θ (θ̇ falls through 0), false for a minimum.
+    pub maximum: bool,
+}
+
+/// Why a run ended.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "reason", rename_all = "snake_case")]
+pub enum Termination {
+    /// Reached the end time.
+    Completed,
+    /// |θ − θ_ref| passed the bound.
+    PositionBound {
+        /// Time the bound was passed, s.
+        time_s: f64,
+        /// θ there, rad.
+        position_rad: f64,
+        /// The bound on |θ − θ_ref|, rad.
+        bound_rad: f64,
+    },
+}
+
+/// The record of a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Simulation {
+    /// Why the run ended.
+    pub termination: Termination,
+    /// Time reached, s.
+    pub final_time_s: f64,
+    /// State there.
+    pub final_state: State,
+    /// Turning points of θ in time order.
+    pub extrema: Vec<Extremum>,
+    /// Largest |θ − θ_ref| seen, rad.
+    pub max_excursion_rad: f64,
+    /// Reference position at the end, rad (the equilibrium the loop seeks).
+    pub final_reference_rad: f64,
+    /// Integration work.
+    pub stats: Stats,
+    /// The encoder's resolution q, rad, when the loop measures a quantised
+    /// position (the classifier counts a cycle's amplitude in it).
+    pub quantum_rad: Option<f64>,
+}
+
+impl Simulation {
+    /// Appends a run that continues this one from its end (same model):
+    /// extrema, work and the end state of `later`.
+    pub fn append(&mut self, later: Simulation) {
+        self.termination = later.termination;
+        self.final_time_s = later.final_time_s;
+        self.final_state = later.final_state;
+        self.extrema.extend(later.extrema);
+        self.max_excursion_rad = self.max_excursion_rad.max(later.max_excursion_rad);
+        self.final_reference_rad = later.final_reference_rad;
+        self.stats.steps += later.stats.steps;
+        self.stats.rejected_steps += later.stats.rejected_steps;
+        self.stats.rhs_evaluations += later.stats.rhs_evaluations;
+    }
+}
+
+/// Why a simulation could not be run or finished.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SimulationError {
+    #[error(transparent)]
+    /// An option or the scenario is out of range.
+    OutOfRange(#[from] OutOfRange),
+    #[error("the integration failed: {0}")]
+    /// The integration failed.
+    Integration(IntegrationError),
+}
+
+// Not `#[from]`, which would also make the inner error the source: the
+// message already carries it, and a chained display (`{:#}`) would print
+// it twice.
+impl From<IntegrationError> for SimulationError {
+    fn from(e: IntegrationError) -> Self {
+        SimulationError::Integration(e)
+    }
+}

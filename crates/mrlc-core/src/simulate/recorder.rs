@@ -1,0 +1,96 @@
+//! The observer of accepted steps: samples on a fixed grid from the dense
+//! output, the turning points of θ the classifier reads, and the position
+//! bound that stops a diverging run.
+
+use super::held::Held;
+use super::record::{Extremum, Sample, Termination};
+use crate::model::controller::Excitation;
+use crate::model::{Model, State, POSITION, VELOCITY};
+use crate::numerics::ode::Step;
+use std::ops::ControlFlow;
+
+/// Collects extrema and samples from accepted steps.
+pub(super) struct Recorder<'a, F: FnMut(&Sample)> {
+    pub(super) model: &'a Model,
+    /// The sampled loop's current, if the loop is sampled.
+    pub(super) held: Option<Held>,
+    /// Largest accepted step of the current segment, s.
+    pub(super) largest_step_s: f64,
+    pub(super) on_step: &'a mut dyn FnMut(&Step<4>),
+    pub(super) excitation: &'a Excitation,
+    pub(super) sample_period_s: Option<f64>,
+    pub(super) next_sample: u64,
+    pub(super) start_s: f64,
+    pub(super) on_sample: F,
+    pub(super) extrema: Vec<Extremum>,
+    pub(super) max_excursion_rad: f64,
+    pub(super) bound_rad: f64,
+    pub(super) bound_hit: Option<Termination>,
+}
+
+impl<F: FnMut(&Sample)> Recorder<'_, F> {
+    pub(super) fn emit(&mut self, time_s: f64, x: &State) {
+        let s = self.model.signals(self.excitation, time_s, x);
+        let (current_a, commanded_current_a) = match self.held {
+            Some(h) => (h.current_at(time_s), h.command_a),
+            None => (s.current_a, s.current_a),
+        };
+        (self.on_sample)(&Sample {
+            time_s,
+            position_rad: x[0],
+            velocity_rad_s: x[1],
+            field1_a_m: x[2],
+            field2_a_m: x[3],
+            current_a,
+            commanded_current_a,
+            torque1_n_m: s.torque.clutch1_n_m,
+            torque2_n_m: s.torque.clutch2_n_m,
+        });
+    }
+
+    pub(super) fn observe(&mut self, step: &Step<4>) -> ControlFlow<()> {
+        (self.on_step)(step);
+        self.largest_step_s = self.largest_step_s.max(step.h);
+        let t1 = step.t1();
+        if let Some(period) = self.sample_period_s {
+            loop {
+                let t = self.start_s + self.next_sample as f64 * period;
+                // A grid time at a step's end is emitted from the next step's
+                // start (or after the last step), so each is emitted once.
+                if t >= t1 {
+                    break;
+                }
+                let x = if t <= step.t0 {
+                    step.x0
+                } else {
+                    step.state_at(t)
+                };
+                self.emit(t, &x);
+                self.next_sample += 1;
+            }
+        }
+        // A maximum of θ where θ̇ falls through 0, a minimum where it rises;
+        // at most one of the two can start inside one step.
+        let tolerance_s = 1e-12 * t1.abs().max(1.0);
+        for rising in [false, true] {
+            if let Some(time_s) = step.crossing(|x| x[VELOCITY], rising, tolerance_s) {
+                self.extrema.push(Extremum {
+                    time_s,
+                    position_rad: step.state_at(time_s)[POSITION],
+                    maximum: !rising,
+                });
+            }
+        }
+        let excursion = (step.x1[POSITION] - self.excitation.reference_rad(t1)).abs();
+        self.max_excursion_rad = self.max_excursion_rad.max(excursion);
+        if excursion > self.bound_rad {
+            self.bound_hit = Some(Termination::PositionBound {
+                time_s: t1,
+                position_rad: step.x1[POSITION],
+                bound_rad: self.bound_rad,
+            });
+            return ControlFlow::Break(());
+        }
+        ControlFlow::Continue(())
+    }
+}
