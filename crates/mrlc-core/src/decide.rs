@@ -204,7 +204,7 @@ fn neutral(mut c: Classification) -> Decided {
 fn origin_stable(model: &Model) -> Option<bool> {
     let lin = LinearModel::new(model, Damping::Fluid).ok()?;
     let (kp, kd) = (model.kp_a_per_rad(), model.kd_a_s_per_rad());
-    Some(match model.sampled() {
+    Some(match model.clock().sampled() {
         Some(sampled) => SampledLinearLoop::new(&lin, sampled).stable(kp, kd),
         None => lin.hurwitz_stable(kp, kd),
     })
@@ -213,7 +213,7 @@ fn origin_stable(model: &Model) -> Option<bool> {
 /// The verdict an orbit search gives, if any.
 fn by_orbit(run: &Run, c: &Classification, options: &DecideOptions) -> Option<Decided> {
     let growth = c.growth_per_period;
-    if run.model.sampled().is_some() {
+    if run.model.clock().sampled().is_some() {
         // A clocked loop has no exact periodic orbit to shoot for: only the
         // exact discrete linearisation can settle a decaying run.
         return match growth {

@@ -6,7 +6,7 @@ use mrlc_core::boundary::{kd_max, kd_min, kp_max, Method};
 use mrlc_core::linear::conditions::{hurwitz_kd_min, hurwitz_kp_max};
 use mrlc_core::linear::sampled::{continuous_plant, SampledLinearLoop};
 use mrlc_core::linear::{Damping, LinearModel};
-use mrlc_core::model::sampled::{Driver, VelocitySource};
+use mrlc_core::model::clock::{Driver, VelocitySource};
 use mrlc_core::{Model, Preset};
 
 /// The continuous exact kd_min at kp = 0.5, fluid damping (model.md §8;
@@ -113,7 +113,7 @@ fn simulate_linear_sampled_loop(rig: &Rig, kp: f64, kd: f64, samples: usize) -> 
     let h = rig.ts / SUBSTEPS as f64;
     let whole = rig.delay_samples.floor() as usize;
     let fraction_steps = ((rig.delay_samples - whole as f64) * SUBSTEPS as f64).round() as usize;
-    let pole = model.sampled().unwrap().filter_pole();
+    let pole = model.clock().sampled().unwrap().filter_pole();
     let rhs = |x: &[f64], u: f64| -> Vec<f64> {
         (0..n)
             .map(|r| (0..n).map(|c| a[(r, c)] * x[c]).sum::<f64>() + b[r] * u)
@@ -316,7 +316,7 @@ fn a_delay_of_several_samples_narrows_the_stable_range() {
 #[test]
 fn continuous_models_keep_the_closed_forms_bit_for_bit() {
     let model = Preset::paper().model().unwrap();
-    assert!(model.sampled().is_none());
+    assert!(model.clock().sampled().is_none());
     for damping in [Damping::Paper, Damping::Fluid] {
         let lin = LinearModel::new(&model, damping).unwrap();
         for (kp, kd) in [(0.3, 0.01), (0.5, 0.02), (1.0, 0.08)] {

@@ -8,7 +8,7 @@
 //! they are integrated; at the default tolerance the closed form's error is
 //! bounded against that converged reference.
 
-use mrlc_core::model::sampled::Driver;
+use mrlc_core::model::clock::Driver;
 use mrlc_core::numerics::ode::Stats;
 use mrlc_core::physics::fluid::YieldStressLaw;
 use mrlc_core::simulate::{FieldPropagation, Sample};
@@ -136,7 +136,7 @@ fn a_delay_that_is_not_a_multiple_of_the_period() {
 fn no_driver_lag_and_the_model_velocity() {
     let mut p = rig(0.5, 0.0);
     p.driver = None;
-    p.controller.velocity = mrlc_core::model::sampled::VelocitySource::Model;
+    p.controller.velocity = mrlc_core::model::clock::VelocitySource::Model;
     p.controller.velocity_filter_hz = None;
     check("no driver", &p, 20.0);
     // Between the sample instants the trajectory is the steps' dense

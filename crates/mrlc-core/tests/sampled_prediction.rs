@@ -7,7 +7,7 @@
 //! definitions, (c) the direction a pure phase lag must move the cycle, and
 //! (d) long simulations of the sampled loop itself.
 
-use mrlc_core::model::sampled::{Driver, Encoder, VelocitySource};
+use mrlc_core::model::clock::{Driver, Encoder, VelocitySource};
 use mrlc_core::prediction::cycle_balance::ControllerGain;
 use mrlc_core::prediction::cycle_roll_off::{CycleField, CycleRollOff};
 use mrlc_core::prediction::describing::{DescribingOptions, DescribingRules};

@@ -2,8 +2,8 @@
 //! path untouched, the limit Ts → 0, the integrator's stops at every event,
 //! commands in flight, the driver's lag and quantisation cycles.
 
-use mrlc_core::model::controller::CurrentPulse;
-use mrlc_core::model::sampled::{Driver, Encoder, VelocitySource};
+use mrlc_core::model::clock::{Driver, Encoder, VelocitySource};
+use mrlc_core::model::excitation::CurrentPulse;
 use mrlc_core::orbit::{find_orbit, OrbitError, ShootingOptions};
 use mrlc_core::simulate::{simulate_observed, Sample};
 use mrlc_core::{classify, Class, ClassifierOptions, Preset, Scenario, SimulationOptions};
@@ -62,7 +62,7 @@ fn continuous_path_is_bit_for_bit_unchanged() {
 
     let pulse = Scenario {
         initial_state: [0.0; 4],
-        excitation: mrlc_core::model::controller::Excitation {
+        excitation: mrlc_core::model::excitation::Excitation {
             current_pulse: Some(CurrentPulse {
                 start_s: 2.0,
                 end_s: 4.0,

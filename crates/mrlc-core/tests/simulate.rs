@@ -1,6 +1,6 @@
 //! The simulator's bookkeeping: sampling grid, breakpoints, divergence.
 
-use mrlc_core::model::controller::{CurrentPulse, Excitation, ReferenceStep};
+use mrlc_core::model::excitation::{CurrentPulse, Excitation, ReferenceStep};
 use mrlc_core::simulate::{Sample, Termination};
 use mrlc_core::{classify, Class, ClassifierOptions, Preset, Scenario, SimulationOptions};
 

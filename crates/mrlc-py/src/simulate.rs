@@ -6,7 +6,7 @@ use crate::preset::Preset;
 use crate::record::Record;
 use crate::trajectory::Trajectory;
 use mrlc_core::decide::Run;
-use mrlc_core::model::controller::{CurrentPulse, ReferenceStep};
+use mrlc_core::model::excitation::{CurrentPulse, ReferenceStep};
 use mrlc_core::report::simulation_summary;
 use mrlc_core::report::trajectory::TrajectoryColumns;
 use mrlc_core::simulate::Sample;

@@ -12,7 +12,7 @@ use axum::Json;
 use mrlc_core::boundary::BoundaryOptions;
 use mrlc_core::decide::Run;
 use mrlc_core::linear::Damping;
-use mrlc_core::model::controller::{CurrentPulse, ReferenceStep};
+use mrlc_core::model::excitation::{CurrentPulse, ReferenceStep};
 use mrlc_core::orbit::ShootingOptions;
 use mrlc_core::prediction::options::RollOffModel;
 use mrlc_core::prediction::{
@@ -409,7 +409,7 @@ fn preset_answer(id: Option<String>, r: &Resolved) -> Result<PresetAnswer, ApiEr
         id,
         name: r.preset.name.clone(),
         settings: r.provenance.settings.clone(),
-        sampled: r.preset.sampled_loop()?.is_some(),
+        sampled: r.preset.clock()?.sampled().is_some(),
         values,
         toml: r.preset.to_toml_string(),
     })

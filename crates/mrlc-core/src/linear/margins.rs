@@ -47,7 +47,7 @@
 
 use super::plant::{Damping, LinearModel, LinearModelError};
 use super::sampled::SampledLinearLoop;
-use crate::model::sampled::SampledLoop;
+use crate::model::clock::SampledLoop;
 use crate::model::Model;
 use crate::numerics::roots::find_root;
 use nalgebra::{Complex, DMatrix, DVector};
@@ -98,7 +98,7 @@ impl LoopTransfer {
         let lin = LinearModel::new(model, damping)?;
         Ok(Self::of(
             &lin,
-            model.sampled(),
+            model.clock().sampled(),
             model.kp_a_per_rad(),
             model.kd_a_s_per_rad(),
         ))

@@ -57,7 +57,7 @@
 //! ```
 
 use super::plant::{Damping, LinearModel, LinearModelError};
-use crate::model::sampled::{SampledLoop, VelocitySource};
+use crate::model::clock::{SampledLoop, VelocitySource};
 use crate::model::Model;
 use nalgebra::{DMatrix, DVector};
 use std::f64::consts::PI;
@@ -180,7 +180,7 @@ impl SampledLinearLoop {
     /// The analysis of `model` with the chosen damping; `None` when its
     /// loop is continuous.
     pub fn from_model(model: &Model, damping: Damping) -> Result<Option<Self>, LinearModelError> {
-        let Some(sampled) = model.sampled() else {
+        let Some(sampled) = model.clock().sampled() else {
             return Ok(None);
         };
         Ok(Some(Self::new(&LinearModel::new(model, damping)?, sampled)))
@@ -387,7 +387,7 @@ mod tests {
     use super::*;
     use crate::preset::Preset;
 
-    use crate::model::sampled::Driver;
+    use crate::model::clock::Driver;
 
     fn analysis(
         delay_s: f64,

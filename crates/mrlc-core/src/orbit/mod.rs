@@ -121,7 +121,7 @@ impl From<IntegrationError> for OrbitError {
 /// Refuses a sampled loop (model.md §11), whose cycles are not exact
 /// periodic orbits of an autonomous system.
 pub(crate) fn refuse_sampled(model: &Model) -> Result<(), OrbitError> {
-    match model.sampled() {
+    match model.clock().sampled() {
         Some(s) => Err(OrbitError::SampledLoop {
             sample_period_s: s.sample_period_s,
         }),

@@ -21,7 +21,7 @@
 //! vector field is continuous, so the saltation matrix at every switching
 //! surface is the identity and no jump of Φ is needed.
 
-use crate::model::controller::Excitation;
+use crate::model::excitation::Excitation;
 use crate::model::{Model, State};
 use crate::numerics::ode::{OdeSystem, Tolerances};
 

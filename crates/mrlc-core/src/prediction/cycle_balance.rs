@@ -7,7 +7,7 @@ use super::cycle_roll_off::{CycleField, CycleRollOff};
 use super::describing::DescribingRules;
 use super::options::PredictionOptions;
 use crate::linear::plant::LinearModel;
-use crate::model::sampled::{SampledLoop, VelocitySource};
+use crate::model::clock::{SampledLoop, VelocitySource};
 use crate::model::Model;
 use nalgebra::Complex;
 use std::f64::consts::PI;
@@ -65,10 +65,10 @@ pub enum ControllerGain {
 }
 
 impl ControllerGain {
-    /// The gain of `model`'s controller (sampled if `model.sampled()` is).
+    /// The gain of `model`'s controller (sampled if `model.clock().sampled()` is).
     pub fn of(model: &Model) -> Self {
         let (kp, kd) = (model.kp_a_per_rad(), model.kd_a_s_per_rad());
-        match model.sampled() {
+        match model.clock().sampled() {
             None => ControllerGain::Continuous { kp, kd },
             Some(&sampled) => ControllerGain::Sampled { kp, kd, sampled },
         }

@@ -507,7 +507,7 @@ fn validity(out: &Prediction, cycle: &Cycle, s: &CycleSolution, fell_back: bool)
     if fell_back {
         flags.push(Validity::FrozenFieldFallback);
     }
-    if let Some(sampled) = cycle.model.sampled() {
+    if let Some(sampled) = cycle.model.clock().sampled() {
         if s.omega / (2.0 * PI) > 0.1 / sampled.sample_period_s {
             flags.push(Validity::HoldApproximationPoor);
         }

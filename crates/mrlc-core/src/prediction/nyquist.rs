@@ -211,7 +211,7 @@ impl RollOffLoop<'_> {
         lin.k_l = 1.0 / lin.b_lin_n_m_s;
         lin.tau_l_s = lin.inertia_kg_m2 / lin.b_lin_n_m_s;
         let (kp, kd) = (self.gain.kp(), self.gain.kd());
-        match self.model.sampled() {
+        match self.model.clock().sampled() {
             Some(s) => SampledLinearLoop::new(&lin, s).stable(kp, kd),
             None => lin.hurwitz_stable(kp, kd),
         }
@@ -337,7 +337,7 @@ fn frequencies_rad_s(system: &RollOffLoop, n: usize) -> Vec<f64> {
     let natural = (l.k_t_n_m_per_a * system.gain.kp().max(1e-12) / l.inertia_kg_m2).sqrt();
     let lo = natural * 1e-3;
     let mut hi = natural * 1e3;
-    if let Some(s) = system.model.sampled() {
+    if let Some(s) = system.model.clock().sampled() {
         hi = hi.min(PI / s.sample_period_s * (1.0 - 1e-9));
     }
     (0..n)

@@ -1,9 +1,9 @@
 //! The preset: every value of a model, as TOML with each value's source,
 //! validated where it enters, and the model built from it.
 
-use crate::model::controller::PdController;
-use crate::model::sampled::{Driver, Encoder, SampledLoop};
-use crate::model::{Model, MAX_GAIN};
+use crate::model::clock::{Clock, Driver, Encoder, SampledElements, VelocitySource};
+use crate::model::controller::Controller;
+use crate::model::{Model, Plant, MAX_GAIN};
 use crate::physics::actuator::{Actuator, Motor};
 use crate::physics::clutch::{Clutch, ClutchGeometry};
 use crate::physics::fluid::{FluidModel, YieldStressLaw};
@@ -99,13 +99,44 @@ pub struct Preset {
     /// Input motor: speed and gear ratio.
     pub motor: Motor,
     /// PD gains and current limits (eq. 8).
-    pub controller: PdController,
+    pub controller: ControllerTable,
     /// The position encoder of a sampled loop (absent: exact position).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub encoder: Option<Encoder>,
     /// The current driver of a sampled loop (absent: instantaneous).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub driver: Option<Driver>,
+}
+
+/// The preset's `[controller]` table: the PD gains and current limit
+/// (eq. 8) and the sampled loop's elements (model.md §11), as the TOML
+/// file writes them. The model takes the law ([`Controller`]) and the
+/// clock ([`Clock`]) from it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerTable {
+    /// kp: proportional gain, A/rad. Paper preset default: 0.5 (Fig. 11).
+    pub kp_a_per_rad: f64,
+    /// kd: derivative gain, A·s/rad. Paper preset default: 0.
+    pub kd_a_s_per_rad: f64,
+    /// Largest current magnitude the driver delivers, A; absent = no limit.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub current_limit_a: Option<f64>,
+    /// Ts: the controller's sample period, s; absent: the continuous loop
+    /// of model.md §4 ([`crate::model::clock`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sample_period_s: Option<f64>,
+    /// d: computation and transport delay of a sampled controller, s
+    /// (absent: 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub delay_s: Option<f64>,
+    /// Where a sampled controller's velocity comes from. Default: the model.
+    #[serde(default, skip_serializing_if = "VelocitySource::is_model")]
+    pub velocity: VelocitySource,
+    /// f_c: first-order low-pass on a sampled controller's velocity, Hz
+    /// (absent: none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocity_filter_hz: Option<f64>,
 }
 
 /// Why a preset was refused.
@@ -205,7 +236,7 @@ impl Preset {
     pub fn validate(&self) -> Result<(), PresetError> {
         self.check_clutch_and_fluid()?;
         self.check_circuit_link_and_controller()?;
-        self.sampled_loop()?;
+        self.clock()?;
         self.check_upper_bounds()
     }
 
@@ -400,34 +431,39 @@ impl Preset {
             .map_err(|e: toml::de::Error| PresetError::Parse(e.to_string()))
     }
 
-    /// The sampled loop of this preset, if its controller is sampled.
-    pub fn sampled_loop(&self) -> Result<Option<SampledLoop>, PresetError> {
+    /// How this preset's loop is clocked: continuous, or sampled with the
+    /// elements of its `[controller]`, `[encoder]` and `[driver]` tables.
+    pub fn clock(&self) -> Result<Clock, PresetError> {
         let k = &self.controller;
-        Ok(SampledLoop::from_parts(
-            k.sample_period_s,
-            k.delay_s,
-            k.velocity,
-            k.velocity_filter_hz,
-            self.encoder,
-            self.driver,
-        )?)
+        Ok(Clock::new(&SampledElements {
+            sample_period_s: k.sample_period_s,
+            delay_s: k.delay_s,
+            velocity: k.velocity,
+            velocity_filter_hz: k.velocity_filter_hz,
+            encoder: self.encoder,
+            driver: self.driver,
+        })?)
     }
 
     /// The closed-loop model of this preset.
     pub fn model(&self) -> Result<Model, PresetError> {
         self.validate()?;
-        Ok(Model::from_parts(
-            Actuator::new(
+        let plant = Plant {
+            actuator: Actuator::new(
                 Clutch::new(self.clutch, self.fluid),
                 self.motor.speed_rad_s,
                 self.link.gear_ratio,
             ),
-            self.magnetic,
-            self.link.shaft_inertia_kg_m2 + self.link.link_inertia_kg_m2,
-            self.link.viscous_friction_n_m_s,
-            self.controller,
-            self.sampled_loop()?,
-        ))
+            magnetic: self.magnetic,
+            inertia_kg_m2: self.link.shaft_inertia_kg_m2 + self.link.link_inertia_kg_m2,
+            viscous_friction_n_m_s: self.link.viscous_friction_n_m_s,
+        };
+        let controller = Controller {
+            kp_a_per_rad: self.controller.kp_a_per_rad,
+            kd_a_s_per_rad: self.controller.kd_a_s_per_rad,
+            current_limit_a: self.controller.current_limit_a,
+        };
+        Ok(Model::new(plant, controller, self.clock()?))
     }
 }
 
@@ -541,11 +577,11 @@ mod tests {
     fn every_paper_rig_value_has_its_source_beside_it() {
         let rig = Preset::builtin("paper-rig").unwrap();
         assert_eq!(rig.name, "paper-rig");
-        let sampled = *rig.model().unwrap().sampled().unwrap();
+        let sampled = *rig.model().unwrap().clock().sampled().unwrap();
         assert_eq!(sampled.sample_period_s, 0.001);
         assert_eq!(
             sampled.velocity,
-            crate::model::sampled::VelocitySource::Difference
+            crate::model::clock::VelocitySource::Difference
         );
         let values = annotated_values(PAPER_RIG_TOML);
         let numeric = values.iter().filter(|v| v.key != "name").count();

@@ -169,7 +169,7 @@ fn coil_positive(held: &Held, (t, h): (f64, f64), start_a: f64) -> bool {
 }
 
 /// The link's mechanics: θ̈ from the fields and θ̇ (the mechanical half of
-/// [`Model::derivative_at_current`], which does not depend on the current).
+/// [`crate::model::Plant::derivative`], which does not depend on the current).
 #[derive(Debug, Clone, Copy)]
 struct Link {
     actuator: Actuator,

@@ -345,7 +345,7 @@ mod tests {
         } else {
             cmd
         };
-        model.derivative_at_current(current, x)
+        model.plant().derivative(current, x)
     }
 
     /// The full model by classical RK4 at 2·10⁴ steps: the slow, obviously
@@ -370,7 +370,7 @@ mod tests {
 
     fn rig_model(driver_hz: Option<f64>, lambda_per_s: f64, gear_ratio: f64) -> Model {
         let mut p = Preset::builtin("paper-rig").unwrap();
-        p.driver = driver_hz.map(|bandwidth_hz| crate::model::sampled::Driver { bandwidth_hz });
+        p.driver = driver_hz.map(|bandwidth_hz| crate::model::clock::Driver { bandwidth_hz });
         p.magnetic.lambda1_per_s = lambda_per_s;
         p.magnetic.lambda2_per_s = lambda_per_s;
         p.link.gear_ratio = gear_ratio;

@@ -3,7 +3,7 @@
 //! where it enters.
 
 use super::record::SimulationError;
-use crate::model::controller::Excitation;
+use crate::model::excitation::Excitation;
 use crate::model::State;
 use crate::validate::check;
 use serde::{Deserialize, Serialize};

@@ -4,7 +4,7 @@
 
 use super::held::Held;
 use super::record::{Extremum, Sample, Termination};
-use crate::model::controller::Excitation;
+use crate::model::excitation::Excitation;
 use crate::model::{Model, State, POSITION, VELOCITY};
 use crate::numerics::ode::Step;
 use std::ops::ControlFlow;

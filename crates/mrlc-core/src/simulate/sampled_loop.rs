@@ -8,8 +8,8 @@ use super::held::Held;
 use super::problem::{FieldPropagation, Method, Scenario};
 use super::record::{Sample, SimulationError};
 use super::recorder::Recorder;
-use crate::model::controller::Excitation;
-use crate::model::sampled::{SampledLoop, VelocitySource};
+use crate::model::clock::{SampledLoop, VelocitySource};
+use crate::model::excitation::Excitation;
 use crate::model::{Model, State, POSITION, VELOCITY};
 use crate::numerics::ode::{OdeSystem, Stats, Tolerances};
 use std::collections::VecDeque;
@@ -25,7 +25,8 @@ impl OdeSystem<4> for HeldSystem<'_> {
     #[inline]
     fn derivative(&self, time_s: f64, state: &State) -> State {
         self.model
-            .derivative_at_current(self.held.current_at(time_s), state)
+            .plant()
+            .derivative(self.held.current_at(time_s), state)
     }
 }
 

@@ -6,7 +6,7 @@ use crate::plot::trajectory::{self, Signal};
 use crate::plot::{self};
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use mrlc_core::model::controller::Excitation;
+use mrlc_core::model::excitation::Excitation;
 use mrlc_core::simulate::Sample;
 use std::path::{Path, PathBuf};
 

@@ -5,7 +5,7 @@ use crate::output::outln;
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use mrlc_core::decide::Run;
-use mrlc_core::model::controller::{CurrentPulse, Excitation, ReferenceStep};
+use mrlc_core::model::excitation::{CurrentPulse, Excitation, ReferenceStep};
 use mrlc_core::numerics::ode::IntegrationError;
 use mrlc_core::preset::Key;
 use mrlc_core::report::{simulation_summary, SimulationSummary};
@@ -249,7 +249,8 @@ fn simulate_to_files(
     } else {
         options.sample_rate_hz = None;
     }
-    let (mut rig_log, every) = crate::log::open_for(args, options, model.sampled().is_some())?;
+    let (mut rig_log, every) =
+        crate::log::open_for(args, options, model.clock().sampled().is_some())?;
     let mut index = 0u64;
     let mut write_error = None;
     let progress = crate::progress::LongRun::start("simulating");

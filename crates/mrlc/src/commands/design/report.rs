@@ -226,7 +226,12 @@ fn assumptions_section(md: &mut String, d: &Design) {
     let _ = writeln!(md, "## Assumptions and validity\n");
     md.push_str("- Margins, kd_min, kp_max and the solved τ_T are exact for the loop **linearised about rest** (model.md §8, §11); cycles that coexist with a stable rest beyond the exact boundary (a fold of the cycle branch) are caught only by simulation — see the confirmation above and the simulated map.\n");
     md.push_str("- The linear model needs identical magnetic circuits and takes the yield law's slope at zero field; a saturating law changes the cycle, not the boundary.\n");
-    if d.preset.sampled_loop().ok().flatten().is_some() {
+    if d.preset
+        .clock()
+        .ok()
+        .and_then(|c| c.sampled().copied())
+        .is_some()
+    {
         md.push_str("- Sampled loop: the exact boundaries are the discrete closed loop's; quantisation and the current limit are not in any linear analysis.\n");
     }
     let flags: Vec<&str> = d

@@ -1,8 +1,10 @@
-//! The rig's loop (model.md §11): a PD controller sampled every Ts with a
+//! How the loop is clocked ([`Clock`]): continuously (model.md §4), or as
+//! the rig's sampled loop (§11): the controller sampled every Ts with a
 //! computation delay d, the velocity taken from the model or by
 //! differencing the (quantised) encoder position, an optional low-pass on
 //! it, and a current driver with a first-order lag. Every element is
 //! optional and absent by default; absent, the loop is §4's continuous one.
+//! The sample period lives here and nowhere else.
 //!
 //! In a preset the elements live where a designer looks for them:
 //!
@@ -77,17 +79,47 @@ pub struct SampledLoop {
     pub driver_bandwidth_hz: Option<f64>,
 }
 
-impl SampledLoop {
-    /// Checks the elements' ranges and that those which need a sampled
-    /// controller have one. `sample_period_s` etc. are the preset's values.
-    pub fn from_parts(
-        sample_period_s: Option<f64>,
-        delay_s: Option<f64>,
-        velocity: VelocitySource,
-        velocity_filter_hz: Option<f64>,
-        encoder: Option<Encoder>,
-        driver: Option<Driver>,
-    ) -> Result<Option<SampledLoop>, OutOfRange> {
+/// The sampled loop's elements as a preset gives them, each optional: the
+/// input of [`Clock::new`].
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SampledElements {
+    /// Ts, s (absent: the continuous loop).
+    pub sample_period_s: Option<f64>,
+    /// d, s (absent: 0).
+    pub delay_s: Option<f64>,
+    /// Where the velocity comes from.
+    pub velocity: VelocitySource,
+    /// f_c, Hz (absent: no filter).
+    pub velocity_filter_hz: Option<f64>,
+    /// The encoder (absent: the exact position).
+    pub encoder: Option<Encoder>,
+    /// The driver (absent: the current follows the command at once).
+    pub driver: Option<Driver>,
+}
+
+/// How the loop is clocked.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum Clock {
+    /// The controller acts continuously on the link's own position and
+    /// velocity (model.md §4).
+    #[default]
+    Continuous,
+    /// The rig's sampled loop (model.md §11).
+    Sampled(SampledLoop),
+}
+
+impl Clock {
+    /// The clock of `elements`, each range checked, and refusing elements
+    /// that need a sampled controller when there is none.
+    pub fn new(elements: &SampledElements) -> Result<Clock, OutOfRange> {
+        let SampledElements {
+            sample_period_s,
+            delay_s,
+            velocity,
+            velocity_filter_hz,
+            encoder,
+            driver,
+        } = *elements;
         let Some(ts) = sample_period_s else {
             let needs = |field: &str, value: f64| {
                 check(field, value, false, "only with controller.sample_period_s set (the continuous loop has no such element)")
@@ -107,7 +139,7 @@ impl SampledLoop {
             if let Some(d) = driver {
                 needs("driver.bandwidth_hz", d.bandwidth_hz)?;
             }
-            return Ok(None);
+            return Ok(Clock::Continuous);
         };
         check(
             "controller.sample_period_s",
@@ -142,7 +174,7 @@ impl SampledLoop {
         if let Some(d) = driver {
             positive("driver.bandwidth_hz", d.bandwidth_hz, "Hz")?;
         }
-        Ok(Some(SampledLoop {
+        Ok(Clock::Sampled(SampledLoop {
             sample_period_s: ts,
             delay_s: delay,
             velocity,
@@ -152,6 +184,27 @@ impl SampledLoop {
         }))
     }
 
+    /// The sampled loop's elements, when the loop is clocked.
+    pub fn sampled(&self) -> Option<&SampledLoop> {
+        match self {
+            Clock::Continuous => None,
+            Clock::Sampled(s) => Some(s),
+        }
+    }
+
+    /// Ts, s, when the loop is clocked.
+    pub fn sample_period_s(&self) -> Option<f64> {
+        self.sampled().map(|s| s.sample_period_s)
+    }
+
+    /// The encoder's resolution q, rad, when the loop measures a quantised
+    /// position.
+    pub fn quantum_rad(&self) -> Option<f64> {
+        self.sampled().and_then(|s| s.quantum_rad)
+    }
+}
+
+impl SampledLoop {
     /// a = exp(−2π·f_c·Ts), the filter's pole (0 without a filter).
     pub fn filter_pole(&self) -> f64 {
         self.velocity_filter_hz.map_or(0.0, |f| {
@@ -172,60 +225,59 @@ impl SampledLoop {
 mod tests {
     use super::*;
 
+    fn clock(elements: SampledElements) -> Result<Clock, OutOfRange> {
+        Clock::new(&elements)
+    }
+
     #[test]
     fn elements_need_a_sample_period_and_ranges_hold() {
-        let none = SampledLoop::from_parts(None, None, VelocitySource::Model, None, None, None);
-        assert_eq!(none, Ok(None));
-        let e = SampledLoop::from_parts(None, Some(0.001), VelocitySource::Model, None, None, None)
-            .unwrap_err();
+        assert_eq!(clock(SampledElements::default()), Ok(Clock::Continuous));
+        let ts = |sample_period_s| SampledElements {
+            sample_period_s: Some(sample_period_s),
+            ..SampledElements::default()
+        };
+        let e = clock(SampledElements {
+            delay_s: Some(0.001),
+            ..SampledElements::default()
+        })
+        .unwrap_err();
         assert_eq!(e.field, "controller.delay_s");
-        let e = SampledLoop::from_parts(Some(0.0), None, VelocitySource::Model, None, None, None)
-            .unwrap_err();
+        let e = clock(ts(0.0)).unwrap_err();
         assert_eq!(e.field, "controller.sample_period_s");
-        let e = SampledLoop::from_parts(
-            Some(0.001),
-            None,
-            VelocitySource::Difference,
-            Some(600.0),
-            None,
-            None,
-        )
+        let e = clock(SampledElements {
+            velocity: VelocitySource::Difference,
+            velocity_filter_hz: Some(600.0),
+            ..ts(0.001)
+        })
         .unwrap_err();
         assert!(e.allowed.contains("Nyquist"), "{e}");
-        let e = SampledLoop::from_parts(
-            Some(0.001),
-            Some(f64::INFINITY),
-            VelocitySource::Model,
-            None,
-            None,
-            None,
-        )
+        let e = clock(SampledElements {
+            delay_s: Some(f64::INFINITY),
+            ..ts(0.001)
+        })
         .unwrap_err();
         assert_eq!(e.field, "controller.delay_s");
-        let e = SampledLoop::from_parts(
-            Some(0.001),
-            None,
-            VelocitySource::Model,
-            None,
-            Some(Encoder { counts_per_rev: 0 }),
-            None,
-        )
+        let e = clock(SampledElements {
+            encoder: Some(Encoder { counts_per_rev: 0 }),
+            ..ts(0.001)
+        })
         .unwrap_err();
         assert_eq!(e.field, "encoder.counts_per_rev");
-        let s = SampledLoop::from_parts(
-            Some(0.001),
-            Some(0.0005),
-            VelocitySource::Difference,
-            Some(100.0),
-            Some(Encoder {
+        let rig = clock(SampledElements {
+            delay_s: Some(0.0005),
+            velocity: VelocitySource::Difference,
+            velocity_filter_hz: Some(100.0),
+            encoder: Some(Encoder {
                 counts_per_rev: 4096,
             }),
-            Some(Driver {
+            driver: Some(Driver {
                 bandwidth_hz: 500.0,
             }),
-        )
-        .unwrap()
+            ..ts(0.001)
+        })
         .unwrap();
+        let s = rig.sampled().unwrap();
+        assert_eq!(rig.sample_period_s(), Some(0.001));
         assert!((s.measure_rad(0.00155) - 2.0 * std::f64::consts::PI / 4096.0).abs() < 1e-15);
         assert!((s.filter_pole() - (-0.2 * std::f64::consts::PI).exp()).abs() < 1e-15);
     }
