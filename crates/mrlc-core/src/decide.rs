@@ -27,7 +27,7 @@
 //! dies out. What none of this decides stays `undetermined`, with the reason.
 
 use crate::classify::{classify, Class, Classification, ClassifierOptions};
-use crate::linear::{Damping, LinearModel, SampledLinearLoop};
+use crate::linear::{Damping, LinearLoop, LinearModel};
 use crate::model::Model;
 use crate::orbit::{find_orbit, PeriodicOrbit, ShootingOptions, Stability};
 use crate::simulate::{simulate, Scenario, Simulation, SimulationOptions, Termination};
@@ -202,18 +202,13 @@ fn neutral(mut c: Classification) -> Decided {
 /// damping): Routh–Hurwitz for a continuous loop, ρ(M) < 1 for a sampled
 /// one (model.md §11); `None` when it does not apply (unequal circuits).
 fn origin_stable(model: &Model) -> Option<bool> {
-    let lin = LinearModel::new(model, Damping::Fluid).ok()?;
-    let (kp, kd) = (model.kp_a_per_rad(), model.kd_a_s_per_rad());
-    Some(match model.clock().sampled() {
-        Some(sampled) => SampledLinearLoop::new(&lin, sampled).stable(kp, kd),
-        None => lin.hurwitz_stable(kp, kd),
-    })
+    Some(LinearLoop::new(model, Damping::Fluid).ok()?.stable())
 }
 
 /// The verdict an orbit search gives, if any.
 fn by_orbit(run: &Run, c: &Classification, options: &DecideOptions) -> Option<Decided> {
     let growth = c.growth_per_period;
-    if run.model.clock().sampled().is_some() {
+    if run.model.clock().sample_period_s().is_some() {
         // A clocked loop has no exact periodic orbit to shoot for: only the
         // exact discrete linearisation can settle a decaying run.
         return match growth {

@@ -314,7 +314,7 @@ fn the_reader_sees_known_imports() {
     let margins = g
         .edges
         .get(&vec!["linear".to_string(), "margins".to_string()]);
-    assert!(margins.is_some_and(|t| t.contains(&vec!["linear".into(), "sampled".into()])));
+    assert!(margins.is_some_and(|t| t.contains(&vec!["linear".into(), "feedback".into()])));
     let simulate = &g.edges[&vec!["simulate".to_string()]];
     assert!(simulate.contains(&vec!["model".into()]));
     for module in g.edges.keys() {

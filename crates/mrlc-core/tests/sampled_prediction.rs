@@ -7,8 +7,8 @@
 //! definitions, (c) the direction a pure phase lag must move the cycle, and
 //! (d) long simulations of the sampled loop itself.
 
+use mrlc_core::linear::LinearLoop;
 use mrlc_core::model::clock::{Driver, Encoder, VelocitySource};
-use mrlc_core::prediction::cycle_balance::ControllerGain;
 use mrlc_core::prediction::cycle_roll_off::{CycleField, CycleRollOff};
 use mrlc_core::prediction::describing::{DescribingOptions, DescribingRules};
 use mrlc_core::prediction::Validity;
@@ -194,12 +194,11 @@ fn the_sampled_cycle_solves_the_characteristic_equation_with_its_own_gain() {
     // The library's C agrees with the test's.
     let model = cases[2].model().unwrap();
     for w in [0.3, 1.3, 10.0, 300.0] {
-        let (re, im) = ControllerGain::of(&model).at(w);
+        let library = LinearLoop::new(&model, Damping::Fluid)
+            .unwrap()
+            .controller_at(w);
         let c = controller_gain(&cases[2], w);
-        assert!(
-            (Complex::new(re, im) - c).norm() < 1e-10 * c.norm(),
-            "ω {w}"
-        );
+        assert!((library - c).norm() < 1e-10 * c.norm(), "ω {w}");
     }
 }
 

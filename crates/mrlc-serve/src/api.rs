@@ -409,7 +409,7 @@ fn preset_answer(id: Option<String>, r: &Resolved) -> Result<PresetAnswer, ApiEr
         id,
         name: r.preset.name.clone(),
         settings: r.provenance.settings.clone(),
-        sampled: r.preset.clock()?.sampled().is_some(),
+        sampled: r.preset.clock()?.sample_period_s().is_some(),
         values,
         toml: r.preset.to_toml_string(),
     })

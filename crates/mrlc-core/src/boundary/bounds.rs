@@ -6,9 +6,10 @@
 //! bound on kd at the model's kp, [`kp_max`] the bound on kp at the model's
 //! kd.
 //!
-//! With a sampled loop ([`Model::sampled`] is `Some`) the exact boundary is
-//! the discrete one of [`crate::linear::sampled`] (ρ(M) = 1, model.md §11): the
-//! stable kd range is then an interval, whose upper edge [`kd_max`] gives.
+//! The exact boundary is the linearised loop's ([`LinearLoop`]): the
+//! Routh–Hurwitz one of a continuous loop, the discrete one (ρ(M) = 1,
+//! model.md §11) of a sampled loop, whose stable kd range is an interval
+//! with an upper edge too ([`kd_max`]).
 //!
 //! ```
 //! use mrlc_core::prelude::*;
@@ -22,9 +23,9 @@
 //! ```
 
 use super::simulated_boundary::{search, BoundaryOptions, BoundaryStatus, SimulatedBoundary};
-use crate::linear::conditions::{eq29_kd_min, eq29_kp_max, hurwitz_kd_min, hurwitz_kp_max};
+use crate::linear::conditions::{eq29_kd_min, eq29_kp_max};
+use crate::linear::feedback::LinearLoop;
 use crate::linear::plant::{Damping, LinearModel, LinearModelError};
-use crate::linear::sampled::SampledLinearLoop;
 use crate::model::Model;
 use crate::simulate::SimulationError;
 use serde::Serialize;
@@ -91,32 +92,17 @@ pub fn kd_min(model: &Model, method: Method) -> Result<f64, BoundError> {
 /// (a sampled loop's pair costs one scan; kd_max is ∞ for a continuous
 /// loop).
 pub fn kd_range(model: &Model, damping: Damping) -> Result<(f64, f64), BoundError> {
-    let kp = model.kp_a_per_rad();
-    match SampledLinearLoop::from_model(model, damping)? {
-        Some(sampled) => sampled_kd_range(&sampled, kp),
-        None => Ok((
-            hurwitz_kd_min(&LinearModel::new(model, damping)?, kp),
-            f64::INFINITY,
-        )),
-    }
-}
-
-fn sampled_kd_range(sampled: &SampledLinearLoop, kp: f64) -> Result<(f64, f64), BoundError> {
-    sampled
-        .kd_range(kp)
+    LinearLoop::new(model, damping)?
+        .kd_range()
         .map(|range| (range.kd_min, range.kd_max))
-        .ok_or(no_stable_kd(kp))
+        .ok_or(no_stable_kd(model.kp_a_per_rad()))
 }
 
 /// The upper edge of the stable kd range at the model's kp by the exact
 /// linear analysis with `damping`, A·s/rad: a sampled loop is unstable
 /// again above it; a continuous one has none (infinite).
 pub fn kd_max(model: &Model, damping: Damping) -> Result<f64, BoundError> {
-    let kp = model.kp_a_per_rad();
-    match SampledLinearLoop::from_model(model, damping)? {
-        Some(sampled) => Ok(sampled_kd_range(&sampled, kp)?.1),
-        None => Ok(f64::INFINITY),
-    }
+    Ok(kd_range(model, damping)?.1)
 }
 
 fn no_stable_kd(kp: f64) -> BoundError {
@@ -132,14 +118,15 @@ pub fn kp_max(model: &Model, method: Method) -> Result<f64, BoundError> {
     let kd = model.kd_a_s_per_rad();
     match method {
         Method::PaperEq29 => Ok(eq29_kp_max(&LinearModel::new(model, Damping::Paper)?, kd)),
-        Method::Exact(damping) => match SampledLinearLoop::from_model(model, damping)? {
-            Some(sampled) => sampled.kp_max(kd).ok_or(BoundError::NoStableGain {
-                searched: "kp",
-                held: "kd",
-                value: kd,
-            }),
-            None => Ok(hurwitz_kp_max(&LinearModel::new(model, damping)?, kd)),
-        },
+        Method::Exact(damping) => {
+            LinearLoop::new(model, damping)?
+                .kp_max()
+                .ok_or(BoundError::NoStableGain {
+                    searched: "kp",
+                    held: "kd",
+                    value: kd,
+                })
+        }
         Method::Simulated => value(simulated_kp_max(model, &BoundaryOptions::default())?),
     }
 }
@@ -227,6 +214,7 @@ fn value(boundary: SimulatedBoundary) -> Result<f64, BoundError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::linear::conditions::hurwitz_kd_min;
     use crate::preset::Preset;
 
     #[test]

@@ -28,7 +28,8 @@
 
 use crate::classify::Class;
 use crate::decide::rolling_start_rad;
-use crate::linear::margins::{LoopTransfer, MarginsError};
+use crate::linear::feedback::LinearLoop;
+use crate::linear::margins::MarginsError;
 use crate::linear::plant::Damping;
 use crate::numerics::roots::find_root;
 use crate::preset::{Key, KeyInfo, Preset, PresetError, ValueKind};
@@ -163,8 +164,8 @@ pub fn stability_abscissa_per_s(preset: &Preset, damping: Damping) -> Result<f64
     if model.kp_a_per_rad() <= 0.0 {
         return Err(MarginsError::NoProportionalGain.into());
     }
-    let transfer = LoopTransfer::new(&model, damping)?;
-    Ok(transfer
+    Ok(LinearLoop::new(&model, damping)
+        .map_err(MarginsError::from)?
         .poles_per_s(1.0)
         .iter()
         .map(|p| p.re)

@@ -46,9 +46,24 @@ pub fn hurwitz_kp_max(lin: &LinearModel, kd: f64) -> f64 {
     (j + b * tt) * (b + kt * kd) / (j * tt * kt)
 }
 
+/// B*: the positive root of τ_T·B² + (J + τ_T·k_T·kd)·B + J·k_T·(kd − τ_T·kp),
+/// N·m·s; `None` when kd ≥ τ_T·kp (both roots ≤ 0).
+pub fn critical_damping_n_m_s(lin: &LinearModel, kp: f64, kd: f64) -> Option<f64> {
+    let (j, tt, kt) = (lin.inertia_kg_m2, lin.tau_t_s, lin.k_t_n_m_per_a);
+    let (a, b, c) = (tt, j + tt * kt * kd, j * kt * (kd - tt * kp));
+    // c < 0 ⇔ one positive root; written as −2c/(b + √D) to avoid cancelling.
+    (c < 0.0).then(|| -2.0 * c / (b + (b * b - 4.0 * a * c).sqrt()))
+}
+
+/// ω at damping B, from the imaginary part of p(jω) = 0: ω² = (B + k_T·kd)/(J·τ_T).
+pub fn frequency_at_damping_rad_s(lin: &LinearModel, kd: f64, damping_n_m_s: f64) -> f64 {
+    ((damping_n_m_s + lin.k_t_n_m_per_a * kd) / (lin.inertia_kg_m2 * lin.tau_t_s)).sqrt()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::linear::plant::LinearModel;
     use crate::linear::Damping;
     use crate::preset::Preset;
     use approx::assert_relative_eq;
@@ -82,5 +97,37 @@ mod tests {
         // E7: τ_T = 1/7.69 s, τ_l = J/b ≫ τ_T, so eq. 29 gives kd_min ≈ kp·τ_T ≈ 0.065.
         let kd = eq29_kd_min(&lin(Damping::Paper), 0.5);
         assert!((kd - 0.065).abs() < 0.001, "{kd}");
+    }
+
+    #[test]
+    fn critical_damping_puts_a_root_of_p_on_the_imaginary_axis() {
+        let lin = LinearModel::new(&Preset::paper().model().unwrap(), Damping::Fluid).unwrap();
+        for (kp, kd) in [(0.5, 0.0), (0.5, 0.01), (2.0, 0.03)] {
+            let b = critical_damping_n_m_s(&lin, kp, kd).unwrap();
+            let w = frequency_at_damping_rad_s(&lin, kd, b);
+            let [a3, a2, a1, a0] = lin.characteristic_polynomial(kp, kd, b);
+            // p(jω) = (a0 − a2ω²) + j(a1ω − a3ω³), both parts zero.
+            assert!((a0 - a2 * w * w).abs() < 1e-12 * a0, "real part");
+            assert!(
+                (a1 * w - a3 * w.powi(3)).abs() < 1e-12 * a1 * w,
+                "imaginary part"
+            );
+        }
+        assert!(critical_damping_n_m_s(&lin, 0.5, 0.5 * lin.tau_t_s).is_none());
+    }
+
+    #[test]
+    fn critical_damping_exceeds_b_lin_exactly_when_hurwitz_fails() {
+        let model = Preset::paper().model().unwrap();
+        for damping in [Damping::Paper, Damping::Fluid] {
+            let lin = LinearModel::new(&model, damping).unwrap();
+            for kp in [0.1, 0.35, 0.5, 1.0, 2.0] {
+                for kd in [0.0, 0.005, 0.01, 0.02, 0.03, 0.06] {
+                    let above =
+                        critical_damping_n_m_s(&lin, kp, kd).is_some_and(|b| b > lin.b_lin_n_m_s);
+                    assert_eq!(above, !lin.hurwitz_stable(kp, kd), "kp {kp} kd {kd}");
+                }
+            }
+        }
     }
 }

@@ -4,17 +4,10 @@
 //! poles, for the continuous loop of model.md §8 and the sampled loop of
 //! §11.
 //!
-//! The loop is broken at the current command, so that scaling the loop gain
-//! by k scales kp and kd together:
-//!
-//! ```text
-//! continuous:  L(s) = (kp + kd·s) · k_T/(τ_T s + 1) · 1/(s·(J s + b_lin))
-//! sampled:     L(z) = −cᵀ(zI − M0)⁻¹b,   M(kp, kd) = M0 + b·cᵀ,  z = e^{jωTs}
-//! ```
-//!
-//! (M0: the closed-loop matrix of [`SampledLinearLoop`] at zero gains; the
-//! gains enter it as the rank-one term b·cᵀ, so 1 + L(z) = det(zI − M)/det(zI − M0)
-//! and the Nyquist criterion on L is exact for the discrete loop.)
+//! Everything is read from the loop transfer L and the stability test of
+//! [`LinearLoop`], which breaks the loop at the current command (so that
+//! scaling the loop gain by k scales kp and kd together) and answers for
+//! the continuous and the sampled loop alike.
 //!
 //! * **Gain margin**: the factor k on the whole loop gain at which the loop
 //!   reaches its stability boundary — exactly, from the Routh–Hurwitz
@@ -45,12 +38,11 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-use super::plant::{Damping, LinearModel, LinearModelError};
-use super::sampled::SampledLinearLoop;
-use crate::model::clock::SampledLoop;
+use super::feedback::LinearLoop;
+use super::plant::{Damping, LinearModelError};
 use crate::model::Model;
 use crate::numerics::roots::find_root;
-use nalgebra::{Complex, DMatrix, DVector};
+use nalgebra::Complex;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
@@ -74,178 +66,25 @@ pub enum MarginsError {
     NoProportionalGain,
 }
 
-/// The linearised loop broken at the current command (see the module docs).
-#[derive(Debug, Clone)]
-pub struct LoopTransfer {
-    lin: LinearModel,
-    kp: f64,
-    kd: f64,
-    sampled: Option<SampledParts>,
-}
-
-/// The sampled loop's rank-one split M = M0 + b·cᵀ.
-#[derive(Debug, Clone)]
-struct SampledParts {
-    analysis: SampledLinearLoop,
-    m0: DMatrix<f64>,
-    b: DVector<f64>,
-    c: DVector<f64>,
-}
-
-impl LoopTransfer {
-    /// The loop of `model` at its gains, linearised with `damping`.
-    pub fn new(model: &Model, damping: Damping) -> Result<Self, MarginsError> {
-        let lin = LinearModel::new(model, damping)?;
-        Ok(Self::of(
-            &lin,
-            model.clock().sampled(),
-            model.kp_a_per_rad(),
-            model.kd_a_s_per_rad(),
-        ))
+/// The frequencies of the crossover scans, ascending, rad/s: log-spaced
+/// about the loop's reference frequency (its undamped frequency
+/// √(k_T·kp/J), or 1/τ_T if larger), below the Nyquist frequency π/Ts when
+/// sampled.
+pub fn scan_frequencies_rad_s(linear: &LinearLoop) -> Vec<f64> {
+    let l = linear.plant();
+    let reference = (l.k_t_n_m_per_a * linear.kp_a_per_rad() / l.inertia_kg_m2)
+        .sqrt()
+        .max(1.0 / l.tau_t_s);
+    let lo = reference * 10f64.powf(-DECADES_BELOW);
+    let mut hi = reference * 10f64.powf(DECADES_ABOVE);
+    if let Some(nyquist) = linear.nyquist_rad_s() {
+        hi = hi.min(nyquist * (1.0 - 1e-9));
     }
-
-    /// The loop of a linear model, sampled as `sampled` says (continuous
-    /// when `None`), at gains kp (A/rad) and kd (A·s/rad).
-    pub fn of(lin: &LinearModel, sampled: Option<&SampledLoop>, kp: f64, kd: f64) -> Self {
-        let sampled = sampled.map(|s| {
-            let analysis = SampledLinearLoop::new(lin, s);
-            let m0 = analysis.closed_loop_matrix(0.0, 0.0);
-            let d = analysis.closed_loop_matrix(kp, kd) - &m0;
-            let (b, c) = rank_one(&d);
-            SampledParts { analysis, m0, b, c }
-        });
-        LoopTransfer {
-            lin: *lin,
-            kp,
-            kd,
-            sampled,
-        }
-    }
-
-    /// The linear model.
-    pub fn linear_model(&self) -> &LinearModel {
-        &self.lin
-    }
-
-    /// The sample period, s, of a sampled loop.
-    pub fn sample_period_s(&self) -> Option<f64> {
-        self.sampled
-            .as_ref()
-            .map(|s| s.analysis.sampled_loop().sample_period_s)
-    }
-
-    /// L at frequency ω (rad/s): L(jω), or L(e^{jωTs}) for a sampled loop.
-    pub fn at(&self, omega: f64) -> Complex<f64> {
-        match &self.sampled {
-            None => {
-                let l = &self.lin;
-                let s = Complex::new(0.0, omega);
-                let controller = Complex::new(self.kp, self.kd * omega);
-                controller * l.k_t_n_m_per_a
-                    / ((s * l.tau_t_s + 1.0) * s * (s * l.inertia_kg_m2 + l.b_lin_n_m_s))
-            }
-            Some(p) => {
-                let ts = p.analysis.sampled_loop().sample_period_s;
-                let z = Complex::from_polar(1.0, omega * ts);
-                let n = p.m0.nrows();
-                let mut a = p.m0.map(|v| Complex::new(-v, 0.0));
-                for i in 0..n {
-                    a[(i, i)] += z;
-                }
-                let b = p.b.map(|v| Complex::new(v, 0.0));
-                match a.lu().solve(&b) {
-                    Some(x) => -x
-                        .iter()
-                        .zip(p.c.iter())
-                        .map(|(x, c)| x * *c)
-                        .sum::<Complex<f64>>(),
-                    None => Complex::new(f64::INFINITY, 0.0),
-                }
-            }
-        }
-    }
-
-    /// The closed-loop poles with the loop gain scaled by `factor`, 1/s
-    /// (continuous) — for a sampled loop the discrete eigenvalues z mapped
-    /// by s = ln z / Ts.
-    pub fn poles_per_s(&self, factor: f64) -> Vec<Complex<f64>> {
-        let (kp, kd) = (factor * self.kp, factor * self.kd);
-        match &self.sampled {
-            None => {
-                let [a3, a2, a1, a0] =
-                    self.lin
-                        .characteristic_polynomial(kp, kd, self.lin.b_lin_n_m_s);
-                let companion = DMatrix::from_row_slice(
-                    3,
-                    3,
-                    &[0.0, 1.0, 0.0, 0.0, 0.0, 1.0, -a0 / a3, -a1 / a3, -a2 / a3],
-                );
-                companion.complex_eigenvalues().iter().copied().collect()
-            }
-            Some(p) => {
-                let ts = p.analysis.sampled_loop().sample_period_s;
-                p.analysis
-                    .closed_loop_matrix(kp, kd)
-                    .complex_eigenvalues()
-                    .iter()
-                    .filter(|z| z.norm() > 0.0)
-                    .map(|z| z.ln() / ts)
-                    .collect()
-            }
-        }
-    }
-
-    /// Whether the loop with its gain scaled by `factor` is stable.
-    pub fn stable_at(&self, factor: f64) -> bool {
-        let (kp, kd) = (factor * self.kp, factor * self.kd);
-        match &self.sampled {
-            None => self.lin.hurwitz_stable(kp, kd),
-            Some(p) => p.analysis.stable(kp, kd),
-        }
-    }
-
-    /// The reference frequency the scans are centred on, rad/s: the loop's
-    /// undamped frequency √(k_T·kp/J), or 1/τ_T if larger.
-    fn reference_rad_s(&self) -> f64 {
-        let l = &self.lin;
-        (l.k_t_n_m_per_a * self.kp / l.inertia_kg_m2)
-            .sqrt()
-            .max(1.0 / l.tau_t_s)
-    }
-
-    /// The frequencies of the crossover scans, ascending, rad/s: log-spaced
-    /// about the reference, and below the Nyquist frequency π/Ts when sampled.
-    pub fn scan_frequencies_rad_s(&self) -> Vec<f64> {
-        let reference = self.reference_rad_s();
-        let lo = reference * 10f64.powf(-DECADES_BELOW);
-        let mut hi = reference * 10f64.powf(DECADES_ABOVE);
-        if let Some(ts) = self.sample_period_s() {
-            hi = hi.min(PI / ts * (1.0 - 1e-9));
-        }
-        let decades = (hi / lo).log10().max(0.0);
-        let n = ((decades * POINTS_PER_DECADE as f64).ceil() as usize).max(2);
-        (0..=n)
-            .map(|i| lo * (hi / lo).powf(i as f64 / n as f64))
-            .collect()
-    }
-}
-
-/// b and c with b·cᵀ = d for a rank-one `d` (the largest entry's column and row).
-fn rank_one(d: &DMatrix<f64>) -> (DVector<f64>, DVector<f64>) {
-    let (mut bi, mut bj, mut best) = (0, 0, 0.0);
-    for i in 0..d.nrows() {
-        for j in 0..d.ncols() {
-            if d[(i, j)].abs() > best {
-                (bi, bj, best) = (i, j, d[(i, j)].abs());
-            }
-        }
-    }
-    if best == 0.0 {
-        return (DVector::zeros(d.nrows()), DVector::zeros(d.ncols()));
-    }
-    let b = d.column(bj).into_owned();
-    let c = d.row(bi).transpose() / d[(bi, bj)];
-    (b, c)
+    let decades = (hi / lo).log10().max(0.0);
+    let n = ((decades * POINTS_PER_DECADE as f64).ceil() as usize).max(2);
+    (0..=n)
+        .map(|i| lo * (hi / lo).powf(i as f64 / n as f64))
+        .collect()
 }
 
 /// The dominant closed-loop pole and its damping.
@@ -303,16 +142,16 @@ pub fn margins(model: &Model, damping: Damping) -> Result<Margins, MarginsError>
     if model.kp_a_per_rad() <= 0.0 {
         return Err(MarginsError::NoProportionalGain);
     }
-    let transfer = LoopTransfer::new(model, damping)?;
-    Ok(margins_of(&transfer, damping))
+    Ok(margins_of(&LinearLoop::new(model, damping)?))
 }
 
-/// The margins of one loop transfer (kp > 0).
-pub fn margins_of(transfer: &LoopTransfer, damping: Damping) -> Margins {
-    let frequencies = transfer.scan_frequencies_rad_s();
+/// The margins of one linearised loop (kp > 0).
+pub fn margins_of(transfer: &LinearLoop) -> Margins {
+    let damping = transfer.plant().damping;
+    let frequencies = scan_frequencies_rad_s(transfer);
     let values: Vec<Complex<f64>> = frequencies.iter().map(|&w| transfer.at(w)).collect();
-    let stable = transfer.stable_at(1.0);
-    let gain_margin = gain_margin_factor(transfer, stable);
+    let stable = transfer.stable();
+    let gain_margin = transfer.gain_margin_factor(stable);
     let phase_crossover = crossings(transfer, &frequencies, &values, |l| l.im, |l| l.re < 0.0);
     let gain_crossovers = crossings(transfer, &frequencies, &values, |l| l.norm().ln(), |_| true);
     let phase_margins: Vec<(f64, f64)> = gain_crossovers
@@ -320,7 +159,7 @@ pub fn margins_of(transfer: &LoopTransfer, damping: Damping) -> Margins {
         .map(|&w| (w, wrap_degrees(180.0 + transfer.at(w).arg().to_degrees())))
         .collect();
     let delay_margin = if stable {
-        delay_margin_s(transfer, &phase_margins)
+        transfer.delay_margin_s(&phase_margins)
     } else {
         None
     };
@@ -328,14 +167,9 @@ pub fn margins_of(transfer: &LoopTransfer, damping: Damping) -> Margins {
     Margins {
         damping,
         damping_meaning: damping.describe().to_string(),
-        loop_kind: if transfer.sampled.is_some() {
-            "sampled"
-        } else {
-            "continuous"
-        }
-        .into(),
-        kp_a_per_rad: transfer.kp,
-        kd_a_s_per_rad: transfer.kd,
+        loop_kind: transfer.kind().as_str().into(),
+        kp_a_per_rad: transfer.kp_a_per_rad(),
+        kd_a_s_per_rad: transfer.kd_a_s_per_rad(),
         stable,
         gain_margin_factor: gm,
         gain_margin_db: gm.map(|k| 20.0 * k.log10()),
@@ -360,62 +194,10 @@ fn wrap_degrees(angle: f64) -> f64 {
     a
 }
 
-/// The exact gain margin: the closed form for the continuous loop,
-/// bisection on the eigenvalues for the sampled one. `Some(∞)`/`None`
-/// when no factor reaches the boundary.
-fn gain_margin_factor(transfer: &LoopTransfer, stable: bool) -> Option<f64> {
-    if transfer.sampled.is_none() {
-        let l = &transfer.lin;
-        let (j, tt, kt, b) = (l.inertia_kg_m2, l.tau_t_s, l.k_t_n_m_per_a, l.b_lin_n_m_s);
-        let denominator = kt * (j * tt * transfer.kp - (j + b * tt) * transfer.kd);
-        return (denominator > 0.0).then(|| (j + b * tt) * b / denominator);
-    }
-    // Scan the factor geometrically away from 1 until stability changes.
-    let step: f64 = 1.05;
-    let mut inside = 1.0;
-    for _ in 0..600 {
-        let next = if stable { inside * step } else { inside / step };
-        if transfer.stable_at(next) != stable {
-            let f = |k: f64| {
-                if transfer.stable_at(k.exp()) == stable {
-                    -1.0
-                } else {
-                    1.0
-                }
-            };
-            let (a, b) = (inside.ln(), next.ln());
-            return Some(bisect_sign(f, a, b).exp());
-        }
-        inside = next;
-    }
-    None
-}
-
-/// Relative width at which the margins' bisections stop.
-const BISECTION_TOLERANCE: f64 = 1e-10;
-
-/// The edge between `a` (f < 0) and `b` (f > 0) by bisection, to
-/// [`BISECTION_TOLERANCE`] relative (absolute near 0).
-fn bisect_sign(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64) -> f64 {
-    let scale = a.abs().max(b.abs());
-    for _ in 0..100 {
-        let mid = 0.5 * (a + b);
-        if (b - a).abs() <= BISECTION_TOLERANCE * scale.max(f64::MIN_POSITIVE) {
-            break;
-        }
-        if f(mid) < 0.0 {
-            a = mid;
-        } else {
-            b = mid;
-        }
-    }
-    0.5 * (a + b)
-}
-
 /// The frequencies (rad/s, ascending) where `g(L)` changes sign on the scan
 /// and `keep(L)` holds there, each refined by bracketed root finding.
 fn crossings(
-    transfer: &LoopTransfer,
+    transfer: &LinearLoop,
     frequencies: &[f64],
     values: &[Complex<f64>],
     g: impl Fn(Complex<f64>) -> f64,
@@ -436,47 +218,9 @@ fn crossings(
     out
 }
 
-/// The delay margin, s (see the module docs).
-fn delay_margin_s(transfer: &LoopTransfer, phase_margins: &[(f64, f64)]) -> Option<f64> {
-    let estimate = phase_margins
-        .iter()
-        .map(|&(w, pm)| pm.rem_euclid(360.0).to_radians() / w)
-        .fold(f64::INFINITY, f64::min);
-    let Some(parts) = &transfer.sampled else {
-        return estimate.is_finite().then_some(estimate);
-    };
-    let base = *parts.analysis.sampled_loop();
-    let stable = |extra: f64| {
-        let mut s = base;
-        s.delay_s += extra;
-        SampledLinearLoop::new(&transfer.lin, &s).stable(transfer.kp, transfer.kd)
-    };
-    // Scan in steps small against both the estimate and a sample, then bisect.
-    let ts = base.sample_period_s;
-    let reach = if estimate.is_finite() {
-        3.0 * estimate
-    } else {
-        100.0 * ts
-    };
-    let step = (reach / 96.0).min(ts / 4.0).max(reach / 4096.0);
-    let mut inside = 0.0;
-    while inside < reach.max(ts) * 4.0 {
-        let next = inside + step;
-        if !stable(next) {
-            return Some(bisect_sign(
-                |d| if stable(d) { -1.0 } else { 1.0 },
-                inside,
-                next,
-            ));
-        }
-        inside = next;
-    }
-    None
-}
-
 /// The first frequency at which |L/(1 + L)| falls below 1/√2, rad/s.
 fn bandwidth_rad_s(
-    transfer: &LoopTransfer,
+    transfer: &LinearLoop,
     frequencies: &[f64],
     values: &[Complex<f64>],
 ) -> Option<f64> {
@@ -491,7 +235,7 @@ fn bandwidth_rad_s(
 }
 
 /// The closed-loop pole of largest real part.
-fn dominant_pole(transfer: &LoopTransfer) -> DominantPole {
+fn dominant_pole(transfer: &LinearLoop) -> DominantPole {
     let pole = transfer
         .poles_per_s(1.0)
         .into_iter()
@@ -510,6 +254,8 @@ fn dominant_pole(transfer: &LoopTransfer) -> DominantPole {
 mod tests {
     use super::*;
     use crate::linear::conditions::hurwitz_kd_min;
+    use crate::linear::plant::LinearModel;
+    use crate::linear::sampled::SampledLinearLoop;
     use crate::preset::Preset;
     use approx::assert_relative_eq;
 
@@ -540,7 +286,7 @@ mod tests {
             max_relative = 1e-10
         );
         // Independent: −1/Re L at the phase crossover (Nyquist), to 1e-8.
-        let transfer = LoopTransfer::new(&model, Damping::Fluid).unwrap();
+        let transfer = LinearLoop::new(&model, Damping::Fluid).unwrap();
         let w = 2.0 * PI * m.phase_crossover_hz.unwrap();
         assert_relative_eq!(-1.0 / transfer.at(w).re, k, max_relative = 1e-8);
         assert_relative_eq!(
@@ -567,7 +313,7 @@ mod tests {
         // L passes through −1 at the crossover.
         let model = paper(0.5, 0.04);
         let m = margins(&model, Damping::Fluid).unwrap();
-        let transfer = LoopTransfer::new(&model, Damping::Fluid).unwrap();
+        let transfer = LinearLoop::new(&model, Damping::Fluid).unwrap();
         let w = 2.0 * PI * m.gain_crossover_hz.unwrap();
         let delayed = transfer.at(w) * Complex::from_polar(1.0, -w * m.delay_margin_s.unwrap());
         assert!((delayed + 1.0).norm() < 1e-9, "{delayed}");
@@ -576,41 +322,12 @@ mod tests {
     #[test]
     fn dominant_poles_are_the_roots_of_the_characteristic_polynomial() {
         let model = paper(0.5, 0.03);
-        let transfer = LoopTransfer::new(&model, Damping::Fluid).unwrap();
-        let [a3, a2, a1, a0] =
-            transfer
-                .lin
-                .characteristic_polynomial(0.5, 0.03, transfer.lin.b_lin_n_m_s);
+        let transfer = LinearLoop::new(&model, Damping::Fluid).unwrap();
+        let lin = transfer.plant();
+        let [a3, a2, a1, a0] = lin.characteristic_polynomial(0.5, 0.03, lin.b_lin_n_m_s);
         for s in transfer.poles_per_s(1.0) {
             let p = s * s * s * a3 + s * s * a2 + s * a1 + a0;
             assert!(p.norm() < 1e-9 * a0, "p({s}) = {p}");
-        }
-    }
-
-    #[test]
-    fn the_sampled_loop_transfer_closes_to_the_closed_loop_determinant() {
-        // 1 + L(z) = det(zI − M)/det(zI − M0), at a few frequencies, to 1e-9.
-        let model = rig(0.5, 0.03);
-        let transfer = LoopTransfer::new(&model, Damping::Fluid).unwrap();
-        let p = transfer.sampled.as_ref().unwrap();
-        let m = p.analysis.closed_loop_matrix(0.5, 0.03);
-        let ts = transfer.sample_period_s().unwrap();
-        for w in [0.3, 2.0, 40.0, 900.0] {
-            let z = Complex::from_polar(1.0, w * ts);
-            let det = |a: &DMatrix<f64>| {
-                let n = a.nrows();
-                let mut c = a.map(|v| Complex::new(-v, 0.0));
-                for i in 0..n {
-                    c[(i, i)] += z;
-                }
-                c.determinant()
-            };
-            let ratio = det(&m) / det(&p.m0);
-            let one_plus_l = transfer.at(w) + 1.0;
-            assert!(
-                (ratio - one_plus_l).norm() < 1e-9 * one_plus_l.norm(),
-                "ω {w}"
-            );
         }
     }
 

@@ -4,10 +4,13 @@
 //! needs only the loop ([`crate::model`]); nothing here simulates.
 
 pub mod conditions;
+pub mod feedback;
 pub mod margins;
 pub mod plant;
 pub mod sampled;
 
-pub use margins::{margins, DominantPole, LoopTransfer, Margins, MarginsError};
+pub use crate::model::clock::LoopKind;
+pub use feedback::{CriticalDamping, LinearLoop};
+pub use margins::{margins, DominantPole, Margins, MarginsError};
 pub use plant::{Damping, LinearModel, LinearModelError};
 pub use sampled::{KdRange, SampledLinearLoop};

@@ -59,7 +59,7 @@
 use super::plant::{Damping, LinearModel, LinearModelError};
 use crate::model::clock::{SampledLoop, VelocitySource};
 use crate::model::Model;
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{Complex, DMatrix, DVector};
 use std::f64::consts::PI;
 
 /// The exact discretisation of the plant over one sample (model.md §11).
@@ -380,6 +380,43 @@ fn bisect(mut a: f64, mut b: f64, at_a: impl Fn(f64) -> bool) -> f64 {
         }
     }
     0.5 * (a + b)
+}
+
+/// The sampled PD's complex gain C(jω), A/rad, on a cycle θ = Im(X·e^{jωt})
+/// whose current is i = −Im(C·X·e^{jωt}) (zero-order hold H, delay d,
+/// velocity D, filter F, driver lag L):
+///
+/// ```text
+/// C(jω) = [kp + kd·D(jω)·F(jω)]·H(jω)·e^{−jωd}·L(jω)
+/// H = (1 − e^{−jωTs})/(jωTs) = e^{−jωTs/2}·sin(ωTs/2)/(ωTs/2)
+/// D = jω (velocity "model")  or  (1 − e^{−jωTs})/Ts = jω·H ("difference")
+/// F = (1 − a)/(1 − a·e^{−jωTs}), a = e^{−2π·f_c·Ts}  (1 without a filter)
+/// L = 1/(1 + jω/(2π·f_drv))                         (1 without a lag)
+/// ```
+///
+/// the usual describing-function view of a sampler and hold (the first
+/// harmonic of the held staircase; the sampling's aliases and the clocking
+/// of the cycle are ignored). Encoder quantisation and the current limit
+/// are not in C.
+pub fn controller_response(s: &SampledLoop, kp: f64, kd: f64, omega: f64) -> Complex<f64> {
+    let ts = s.sample_period_s;
+    let half = 0.5 * omega * ts;
+    // The hold in its cancellation-free form: 1 − e^{−2jx} = 2j·sin x·e^{−jx}.
+    let sinc = if half == 0.0 { 1.0 } else { half.sin() / half };
+    let hold = Complex::from_polar(sinc, -half);
+    let jw = Complex::new(0.0, omega);
+    let velocity = match s.velocity {
+        VelocitySource::Model => jw,
+        VelocitySource::Difference => jw * hold,
+    };
+    let a = s.filter_pole();
+    let filter =
+        Complex::new(1.0 - a, 0.0) / (Complex::new(1.0, 0.0) - Complex::from_polar(a, -omega * ts));
+    let delay = Complex::from_polar(1.0, -omega * s.delay_s);
+    let driver = s.driver_bandwidth_hz.map_or(Complex::new(1.0, 0.0), |f| {
+        Complex::new(1.0, 0.0) / Complex::new(1.0, omega / (2.0 * PI * f))
+    });
+    (kp + kd * velocity * filter) * hold * delay * driver
 }
 
 #[cfg(test)]

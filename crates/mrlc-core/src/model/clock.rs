@@ -79,6 +79,35 @@ pub struct SampledLoop {
     pub driver_bandwidth_hz: Option<f64>,
 }
 
+/// Which kind of clock a loop has: for labels only (`continuous`,
+/// `sampled`); the analyses never branch on it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, strum::IntoStaticStr)]
+#[serde(rename_all = "snake_case")]
+#[strum(serialize_all = "snake_case")]
+pub enum LoopKind {
+    /// The continuous loop of model.md §4 (L(jω), Routh–Hurwitz).
+    Continuous,
+    /// The sampled loop of §11 (L(e^{jωTs}), Schur: ρ(M) < 1).
+    Sampled,
+}
+
+impl LoopKind {
+    /// The serialised name.
+    pub fn as_str(&self) -> &'static str {
+        self.into()
+    }
+
+    /// The name of the loop's exact stability boundary:
+    /// `continuous_hurwitz` (Routh–Hurwitz, model.md §8) or
+    /// `sampled_discrete` (ρ(M) = 1, §11).
+    pub fn boundary_name(&self) -> &'static str {
+        match self {
+            LoopKind::Continuous => "continuous_hurwitz",
+            LoopKind::Sampled => "sampled_discrete",
+        }
+    }
+}
+
 /// The sampled loop's elements as a preset gives them, each optional: the
 /// input of [`Clock::new`].
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -182,6 +211,14 @@ impl Clock {
             quantum_rad,
             driver_bandwidth_hz: driver.map(|d| d.bandwidth_hz),
         }))
+    }
+
+    /// Which kind of clock this is (for labels).
+    pub fn kind(&self) -> LoopKind {
+        match self {
+            Clock::Continuous => LoopKind::Continuous,
+            Clock::Sampled(_) => LoopKind::Sampled,
+        }
     }
 
     /// The sampled loop's elements, when the loop is clocked.

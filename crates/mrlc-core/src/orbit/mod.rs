@@ -121,10 +121,8 @@ impl From<IntegrationError> for OrbitError {
 /// Refuses a sampled loop (model.md §11), whose cycles are not exact
 /// periodic orbits of an autonomous system.
 pub(crate) fn refuse_sampled(model: &Model) -> Result<(), OrbitError> {
-    match model.clock().sampled() {
-        Some(s) => Err(OrbitError::SampledLoop {
-            sample_period_s: s.sample_period_s,
-        }),
+    match model.clock().sample_period_s() {
+        Some(sample_period_s) => Err(OrbitError::SampledLoop { sample_period_s }),
         None => Ok(()),
     }
 }

@@ -23,6 +23,7 @@ use crate::numerics::quadrature::GaussLegendre;
 use crate::numerics::roots::find_root;
 use crate::physics::clutch::clutch_torque_n_m;
 use crate::physics::fluid::YieldStressLaw;
+use nalgebra::Complex;
 use std::f64::consts::{FRAC_PI_2, PI};
 
 /// Samples of the active window used to locate the kinks.
@@ -56,6 +57,19 @@ impl CycleField {
             position_amplitude_rad,
             omega,
         )
+    }
+
+    /// The field along the cycle θ = X·sin(ωt) under a controller whose
+    /// complex gain at ω is `c` (A/rad; [`crate::linear::LinearLoop::controller_at`]):
+    /// |C| = √(Re² + Im²), φ_i = arg C.
+    pub fn of_controller(
+        model: &Model,
+        c: Complex<f64>,
+        position_amplitude_rad: f64,
+        omega: f64,
+    ) -> Self {
+        let m = (c.re * c.re + c.im * c.im).sqrt();
+        Self::from_current_phasor(model, m, c.im.atan2(c.re), position_amplitude_rad, omega)
     }
 
     /// The field along the cycle θ = X·sin(ωt) when the current's

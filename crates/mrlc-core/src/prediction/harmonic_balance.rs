@@ -26,23 +26,25 @@
 //! and solves the resulting complex balance in
 //! [`super::cycle_balance`], started from the frozen-field solution.
 //!
-//! A sampled loop (model.md §11, [`Model::sampled`]) enters through the
-//! controller's fundamental C(jω) ([`ControllerGain`]: hold, delay,
-//! differencing, filter, driver lag) in place of kp + jω·kd, both in the
-//! characteristic equation and in the current that powers the clutches;
-//! B* and ω* are then [`sampled_critical_damping`]'s. Quantisation and the
-//! current limit are not modelled ([`Validity::QuantizationIgnored`],
+//! The controller enters through its fundamental C(jω)
+//! ([`LinearLoop::controller_at`]: kp + jω·kd for the continuous PD; for a
+//! sampled loop, model.md §11, with its hold, delay, differencing, filter
+//! and driver lag), both in the characteristic equation and in the current
+//! that powers the clutches; B* and ω* are the loop's
+//! ([`LinearLoop::critical_damping`]). Quantisation and the current limit
+//! are not modelled ([`Validity::QuantizationIgnored`],
 //! [`Validity::HoldApproximationPoor`]).
 
-use super::cycle_balance::{along_cycle, AlongCycle, ControllerGain};
+use super::cycle_balance::{along_cycle, AlongCycle};
+use super::cycle_roll_off::CycleField;
 use super::describing::{ContinuousDeadZone, DescribingRules};
 use super::options::{PredictionOptions, RollOffModel};
 use super::roll_off::{RollOff, RollOffShape};
-use crate::linear::plant::{Damping, LinearModel, LinearModelError};
+use crate::linear::feedback::{CriticalDamping, LinearLoop};
+use crate::linear::plant::{Damping, LinearModelError};
 use crate::model::Model;
 use crate::numerics::roots::find_root;
 use crate::physics::fluid::YieldStressLaw;
-use nalgebra::Complex;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
@@ -134,62 +136,6 @@ pub enum PredictionError {
     Linear(#[from] LinearModelError),
 }
 
-/// B*: the positive root of τ_T·B² + (J + τ_T·k_T·kd)·B + J·k_T·(kd − τ_T·kp),
-/// N·m·s; `None` when kd ≥ τ_T·kp (both roots ≤ 0).
-pub fn critical_damping_n_m_s(lin: &LinearModel, kp: f64, kd: f64) -> Option<f64> {
-    let (j, tt, kt) = (lin.inertia_kg_m2, lin.tau_t_s, lin.k_t_n_m_per_a);
-    let (a, b, c) = (tt, j + tt * kt * kd, j * kt * (kd - tt * kp));
-    // c < 0 ⇔ one positive root; written as −2c/(b + √D) to avoid cancelling.
-    (c < 0.0).then(|| -2.0 * c / (b + (b * b - 4.0 * a * c).sqrt()))
-}
-
-/// ω at damping B, from the imaginary part of p(jω) = 0: ω² = (B + k_T·kd)/(J·τ_T).
-pub fn frequency_at_damping_rad_s(lin: &LinearModel, kd: f64, damping_n_m_s: f64) -> f64 {
-    ((damping_n_m_s + lin.k_t_n_m_per_a * kd) / (lin.inertia_kg_m2 * lin.tau_t_s)).sqrt()
-}
-
-/// The sampled loop's B* and ω*: the first ω (from below) at which a real
-/// damping B puts a root of (jωJ + B)·jω·(jωτ_T + 1) + k_T·C(jω) = 0 on the
-/// imaginary axis, and that B (N·m·s, rad/s).
-///
-/// With G = jω·(1 + jωτ_T), B(ω) = −jωJ − k_T·C(jω)/G; ω* is the first root
-/// of Im B(ω) (positive as ω → 0, where C/G → kp/(jω)), bracketed by
-/// geometric steps of 2 % from 10⁻³ of the undamped frequency √(k_T·kp/J)
-/// up to the Nyquist frequency π/Ts, then bisected. `None` without a
-/// crossing or when B* ≤ 0. As Ts → 0 it tends to
-/// [`critical_damping_n_m_s`] and [`frequency_at_damping_rad_s`].
-pub fn sampled_critical_damping(lin: &LinearModel, gain: &ControllerGain) -> Option<(f64, f64)> {
-    let ControllerGain::Sampled { sampled, .. } = gain else {
-        let (kp, kd) = (gain.kp(), gain.kd());
-        return critical_damping_n_m_s(lin, kp, kd)
-            .map(|b| (b, frequency_at_damping_rad_s(lin, kd, b)));
-    };
-    let (j, tt, kt) = (lin.inertia_kg_m2, lin.tau_t_s, lin.k_t_n_m_per_a);
-    let damping = |w: f64| {
-        let (cr, ci) = gain.at(w);
-        let g = Complex::new(-tt * w * w, w);
-        Complex::new(0.0, -w * j) - Complex::new(kt * cr, kt * ci) / g
-    };
-    let nyquist = PI / sampled.sample_period_s;
-    let undamped = (kt * gain.kp() / j).sqrt();
-    if undamped.is_nan() || undamped <= 0.0 {
-        return None;
-    }
-    let mut lo = 1e-3 * undamped.min(nyquist);
-    let mut f_lo = damping(lo).im;
-    while lo < nyquist {
-        let w = (1.02 * lo).min(nyquist);
-        let f = damping(w).im;
-        if f_lo > 0.0 && f <= 0.0 {
-            let omega = find_root(|w| damping(w).im, lo, w, f_lo, f, 1e-13 * w);
-            let b = damping(omega).re;
-            return (b > 0.0).then_some((b, omega));
-        }
-        (lo, f_lo) = (w, f);
-    }
-    None
-}
-
 /// The field of the driving clutch at the instant of peak velocity, A/m, on
 /// the periodic motion θ = X·sin ωt (θ_ref = 0).
 ///
@@ -220,11 +166,8 @@ pub fn field_at_peak_velocity_a_m(
 /// The roll-off seen at velocity amplitude A on a cycle at ω.
 struct Cycle<'a> {
     model: &'a Model,
-    lin: &'a LinearModel,
-    kp: f64,
-    kd: f64,
-    /// C(jω): the continuous PD, or the sampled loop's.
-    gain: ControllerGain,
+    /// The loop linearised with the prediction's damping.
+    linear: &'a LinearLoop,
     omega: f64,
     rules: DescribingRules,
     kind: RollOffModel,
@@ -237,19 +180,9 @@ impl Cycle<'_> {
 
     /// The roll-off on the cycle of velocity amplitude A at frequency ω.
     fn roll_off_at(&self, velocity_amplitude: f64, omega: f64) -> RollOff {
-        let h = match self.gain {
-            ControllerGain::Continuous { .. } => field_at_peak_velocity_a_m(
-                self.model,
-                self.kp,
-                self.kd,
-                velocity_amplitude / omega,
-                omega,
-            ),
-            ControllerGain::Sampled { .. } => self
-                .gain
-                .field(self.model, velocity_amplitude / omega, omega)
-                .field1_a_m(0.0),
-        };
+        let c = self.linear.controller_at(omega);
+        let h = CycleField::of_controller(self.model, c, velocity_amplitude / omega, omega)
+            .field1_a_m(0.0);
         let a = &self.model.actuator();
         RollOff {
             clutch: *a.clutch(),
@@ -279,7 +212,7 @@ impl Cycle<'_> {
                 }
             }
         };
-        (self.lin.b_lin_n_m_s - n.gain, n.error_estimate)
+        (self.linear.plant().b_lin_n_m_s - n.gain, n.error_estimate)
     }
 }
 
@@ -297,28 +230,18 @@ impl Cycle<'_> {
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 pub fn predict(model: &Model, options: &PredictionOptions) -> Result<Prediction, PredictionError> {
-    let (kp, kd) = (model.kp_a_per_rad(), model.kd_a_s_per_rad());
-    let lin = LinearModel::new(model, options.damping)?;
-    let mut out = Prediction::without_cycle(&lin, options, kp, kd);
-    let gain = ControllerGain::of(model);
-    let critical = match gain {
-        ControllerGain::Continuous { .. } => critical_damping_n_m_s(&lin, kp, kd)
-            .map(|b| (b, frequency_at_damping_rad_s(&lin, kd, b))),
-        ControllerGain::Sampled { .. } => {
-            let critical = sampled_critical_damping(&lin, &gain);
-            out.hurwitz_stable = critical.is_none_or(|(b, _)| b <= lin.b_lin_n_m_s);
-            critical
+    let linear = LinearLoop::new(model, options.damping)?;
+    let lin = *linear.plant();
+    let mut out = Prediction::without_cycle(&linear, options);
+    let (b_star, omega) = match linear.critical_damping() {
+        CriticalDamping::At {
+            damping_n_m_s,
+            frequency_rad_s,
+        } => (damping_n_m_s, frequency_rad_s),
+        CriticalDamping::None(reason) => {
+            out.reason = reason;
+            return Ok(out);
         }
-    };
-    let Some((b_star, omega)) = critical else {
-        out.reason = match gain {
-            ControllerGain::Continuous { .. } => format!(
-                "kd ≥ τ_T·kp = {:.4} A·s/rad: no damping B ≥ 0 puts a root of p on the imaginary axis",
-                lin.tau_t_s * kp
-            ),
-            ControllerGain::Sampled { .. } => "no damping B > 0 puts a root of the sampled loop's characteristic equation on the imaginary axis below the Nyquist frequency".to_string(),
-        };
-        return Ok(out);
     };
     out.critical_damping_n_m_s = Some(b_star);
     out.frequency_rad_s = Some(omega);
@@ -332,10 +255,7 @@ pub fn predict(model: &Model, options: &PredictionOptions) -> Result<Prediction,
     }
     let cycle = Cycle {
         model,
-        lin: &lin,
-        kp,
-        kd,
-        gain,
+        linear: &linear,
         omega,
         rules: DescribingRules::new(&options.describing),
         kind: options.roll_off,
@@ -353,12 +273,12 @@ pub fn predict(model: &Model, options: &PredictionOptions) -> Result<Prediction,
 
 impl Prediction {
     /// The linear part of a prediction, no cycle yet.
-    fn without_cycle(lin: &LinearModel, options: &PredictionOptions, kp: f64, kd: f64) -> Self {
+    fn without_cycle(linear: &LinearLoop, options: &PredictionOptions) -> Self {
         Prediction {
             damping: options.damping,
             roll_off_model: options.roll_off,
-            b_lin_n_m_s: lin.b_lin_n_m_s,
-            hurwitz_stable: lin.hurwitz_stable(kp, kd),
+            b_lin_n_m_s: linear.plant().b_lin_n_m_s,
+            hurwitz_stable: linear.stable(),
             limit_cycle: false,
             critical_damping_n_m_s: None,
             frequency_rad_s: None,
@@ -493,9 +413,8 @@ fn validity(out: &Prediction, cycle: &Cycle, s: &CycleSolution, fell_back: bool)
         saturation_pa,
     } = actuator.clutch().fluid().yield_stress
     {
-        let field = cycle
-            .gain
-            .field(cycle.model, s.amplitude / s.omega, s.omega);
+        let c = cycle.linear.controller_at(s.omega);
+        let field = CycleField::of_controller(cycle.model, c, s.amplitude / s.omega, s.omega);
         let depth = slope_pa_per_a_m * field.max_field_a_m() / saturation_pa;
         if depth > 1.0 {
             flags.push(Validity::YieldLawSaturated);
@@ -507,13 +426,15 @@ fn validity(out: &Prediction, cycle: &Cycle, s: &CycleSolution, fell_back: bool)
     if fell_back {
         flags.push(Validity::FrozenFieldFallback);
     }
-    if let Some(sampled) = cycle.model.clock().sampled() {
-        if s.omega / (2.0 * PI) > 0.1 / sampled.sample_period_s {
-            flags.push(Validity::HoldApproximationPoor);
-        }
-        if sampled.quantum_rad.is_some() {
-            flags.push(Validity::QuantizationIgnored);
-        }
+    let clock = cycle.model.clock();
+    if clock
+        .sample_period_s()
+        .is_some_and(|ts| s.omega / (2.0 * PI) > 0.1 / ts)
+    {
+        flags.push(Validity::HoldApproximationPoor);
+    }
+    if clock.quantum_rad().is_some() {
+        flags.push(Validity::QuantizationIgnored);
     }
     flags
 }
@@ -531,8 +452,7 @@ fn solve_along_cycle(
     let solve = |amplitude: f64| {
         along_cycle(
             cycle.model,
-            cycle.lin,
-            cycle.gain,
+            cycle.linear,
             &cycle.rules,
             (amplitude, cycle.omega),
             options,
@@ -553,8 +473,7 @@ fn solve_along_cycle(
                 .filter_map(|k| {
                     along_cycle(
                         cycle.model,
-                        cycle.lin,
-                        cycle.gain,
+                        cycle.linear,
                         &cycle.rules,
                         (start(k), factor * cycle.omega),
                         options,
@@ -571,17 +490,10 @@ fn solve_along_cycle(
     })
 }
 
-/// The second half of Loeb's criterion: p is Hurwitz for B just above B*.
-/// For a sampled loop (no polynomial) only dB/dA > 0 is asked: at the first
-/// crossing, more damping moves the root back into the left half-plane.
+/// The second half of Loeb's criterion: the quasi-linear loop is stable
+/// for B just above B* (Hurwitz, or Schur for a sampled loop).
 fn stabilised_above(cycle: &Cycle, b_star: f64) -> bool {
-    match cycle.gain {
-        ControllerGain::Continuous { .. } => {
-            let above = b_star * (1.0 + 1e-6);
-            cycle.lin.hurwitz_stable_with(cycle.kp, cycle.kd, above)
-        }
-        ControllerGain::Sampled { .. } => true,
-    }
+    cycle.linear.with_damping(b_star * (1.0 + 1e-6)).stable()
 }
 
 /// Fills in the cycle and its stability (Loeb: dB/dA > 0 and p Hurwitz for
@@ -598,7 +510,7 @@ fn record_cycle(out: &mut Prediction, cycle: &Cycle, s: CycleSolution, note: &st
     out.confident = out.validity.is_empty();
     out.reason = format!(
         "b_lin = {:.4e} < B* = {:.4e} N·m·s, reached by the roll-off at A = {:.4} rad/s ({}){note}",
-        cycle.lin.b_lin_n_m_s,
+        cycle.linear.plant().b_lin_n_m_s,
         s.b_real,
         s.amplitude,
         if stable {
@@ -616,38 +528,6 @@ mod tests {
 
     fn paper() -> Model {
         Preset::paper().model().unwrap()
-    }
-
-    #[test]
-    fn critical_damping_puts_a_root_of_p_on_the_imaginary_axis() {
-        let lin = LinearModel::new(&paper(), Damping::Fluid).unwrap();
-        for (kp, kd) in [(0.5, 0.0), (0.5, 0.01), (2.0, 0.03)] {
-            let b = critical_damping_n_m_s(&lin, kp, kd).unwrap();
-            let w = frequency_at_damping_rad_s(&lin, kd, b);
-            let [a3, a2, a1, a0] = lin.characteristic_polynomial(kp, kd, b);
-            // p(jω) = (a0 − a2ω²) + j(a1ω − a3ω³), both parts zero.
-            assert!((a0 - a2 * w * w).abs() < 1e-12 * a0, "real part");
-            assert!(
-                (a1 * w - a3 * w.powi(3)).abs() < 1e-12 * a1 * w,
-                "imaginary part"
-            );
-        }
-        assert!(critical_damping_n_m_s(&lin, 0.5, 0.5 * lin.tau_t_s).is_none());
-    }
-
-    #[test]
-    fn critical_damping_exceeds_b_lin_exactly_when_hurwitz_fails() {
-        let model = paper();
-        for damping in [Damping::Paper, Damping::Fluid] {
-            let lin = LinearModel::new(&model, damping).unwrap();
-            for kp in [0.1, 0.35, 0.5, 1.0, 2.0] {
-                for kd in [0.0, 0.005, 0.01, 0.02, 0.03, 0.06] {
-                    let above =
-                        critical_damping_n_m_s(&lin, kp, kd).is_some_and(|b| b > lin.b_lin_n_m_s);
-                    assert_eq!(above, !lin.hurwitz_stable(kp, kd), "kp {kp} kd {kd}");
-                }
-            }
-        }
     }
 
     #[test]

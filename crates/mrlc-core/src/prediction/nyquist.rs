@@ -39,13 +39,12 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-use super::cycle_balance::ControllerGain;
+use super::cycle_roll_off::CycleField;
 use super::describing::{ContinuousDeadZone, DescribingOptions, DescribingRules};
-use super::harmonic_balance::field_at_peak_velocity_a_m;
 use super::options::RollOffModel;
 use super::roll_off::RollOff;
-use crate::linear::plant::{Damping, LinearModel, LinearModelError};
-use crate::linear::sampled::SampledLinearLoop;
+use crate::linear::feedback::LinearLoop;
+use crate::linear::plant::{Damping, LinearModelError};
 use crate::model::Model;
 use crate::numerics::roots::find_root;
 use nalgebra::Complex;
@@ -156,8 +155,7 @@ pub enum NyquistError {
 /// The loop seen by the roll-off.
 struct RollOffLoop<'a> {
     model: &'a Model,
-    lin: LinearModel,
-    gain: ControllerGain,
+    linear: LinearLoop,
     rules: DescribingRules,
     kind: RollOffModel,
 }
@@ -165,25 +163,18 @@ struct RollOffLoop<'a> {
 impl RollOffLoop<'_> {
     /// H(jω), rad/(N·m·s).
     fn h(&self, omega: f64) -> Complex<f64> {
-        let l = &self.lin;
+        let l = self.linear.plant();
         let s = Complex::new(0.0, omega);
-        let (cr, ci) = self.gain.at(omega);
-        let c = Complex::new(cr, ci);
+        let c = self.linear.controller_at(omega);
         s / (s * (s * l.inertia_kg_m2 + l.b_lin_n_m_s)
             + c * l.k_t_n_m_per_a / (s * l.tau_t_s + 1.0))
     }
 
     /// N(A) ≥ 0 on a cycle at ω, N·m·s: −(the roll-off's describing function).
     fn describing(&self, amplitude: f64, omega: f64) -> f64 {
-        let field = match self.gain {
-            ControllerGain::Continuous { kp, kd } => {
-                field_at_peak_velocity_a_m(self.model, kp, kd, amplitude / omega, omega)
-            }
-            ControllerGain::Sampled { .. } => self
-                .gain
-                .field(self.model, amplitude / omega, omega)
-                .field1_a_m(0.0),
-        };
+        let c = self.linear.controller_at(omega);
+        let field =
+            CycleField::of_controller(self.model, c, amplitude / omega, omega).field1_a_m(0.0);
         let a = self.model.actuator();
         let r = RollOff {
             clutch: *a.clutch(),
@@ -206,30 +197,22 @@ impl RollOffLoop<'_> {
 
     /// Whether the quasi-linear loop with damping b_lin + n is stable.
     fn stable_with(&self, n: f64) -> bool {
-        let mut lin = self.lin;
-        lin.b_lin_n_m_s += n;
-        lin.k_l = 1.0 / lin.b_lin_n_m_s;
-        lin.tau_l_s = lin.inertia_kg_m2 / lin.b_lin_n_m_s;
-        let (kp, kd) = (self.gain.kp(), self.gain.kd());
-        match self.model.clock().sampled() {
-            Some(s) => SampledLinearLoop::new(&lin, s).stable(kp, kd),
-            None => lin.hurwitz_stable(kp, kd),
-        }
+        let b = self.linear.plant().b_lin_n_m_s + n;
+        self.linear.with_damping(b).stable()
     }
 }
 
 /// The Nyquist curve, the −1/N(A) locus and their intersections for `model`
 /// at its gains (see the module docs).
 pub fn nyquist(model: &Model, options: &NyquistOptions) -> Result<NyquistDiagram, NyquistError> {
-    let lin = LinearModel::new(model, options.damping)?;
+    let linear = LinearLoop::new(model, options.damping)?;
     let kind = match options.roll_off {
         RollOffModel::PaperDeadZone => RollOffModel::PaperDeadZone,
         _ => RollOffModel::ClutchLaw,
     };
     let system = RollOffLoop {
         model,
-        lin,
-        gain: ControllerGain::of(model),
+        linear,
         rules: DescribingRules::new(&DescribingOptions::default()),
         kind,
     };
@@ -333,12 +316,13 @@ fn refine<T: Copy>(
 /// Log-spaced ω over four decades either side of the loop's natural
 /// frequency (below the Nyquist frequency when sampled), rad/s.
 fn frequencies_rad_s(system: &RollOffLoop, n: usize) -> Vec<f64> {
-    let l = &system.lin;
-    let natural = (l.k_t_n_m_per_a * system.gain.kp().max(1e-12) / l.inertia_kg_m2).sqrt();
+    let l = system.linear.plant();
+    let kp = system.linear.kp_a_per_rad();
+    let natural = (l.k_t_n_m_per_a * kp.max(1e-12) / l.inertia_kg_m2).sqrt();
     let lo = natural * 1e-3;
     let mut hi = natural * 1e3;
-    if let Some(s) = system.model.clock().sampled() {
-        hi = hi.min(PI / s.sample_period_s * (1.0 - 1e-9));
+    if let Some(nyquist) = system.linear.nyquist_rad_s() {
+        hi = hi.min(nyquist * (1.0 - 1e-9));
     }
     (0..n)
         .map(|i| lo * (hi / lo).powf(i as f64 / (n - 1) as f64))

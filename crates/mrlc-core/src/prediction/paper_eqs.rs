@@ -151,8 +151,8 @@ pub fn paper_prediction(lin: &LinearModel, kp: f64, kd: f64) -> PaperPrediction 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::linear::conditions::critical_damping_n_m_s;
     use crate::linear::Damping;
-    use crate::prediction::harmonic_balance::critical_damping_n_m_s;
     use crate::preset::Preset;
 
     fn lin(d: Damping) -> LinearModel {

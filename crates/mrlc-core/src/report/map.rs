@@ -3,8 +3,7 @@
 //! E2, §8; §11 for a sampled loop). The record of a map folder's
 //! `summary.json`, for any front end that holds the results in memory.
 
-use crate::linear::sampled::SampledLinearLoop;
-use crate::linear::{Damping, LinearModel};
+use crate::linear::{Damping, LinearLoop};
 use crate::sweep::{compare_with_exact, BoundaryComparison, Grid, PointClass, PointResult};
 use serde::Serialize;
 
@@ -52,18 +51,8 @@ pub fn map_summary(grid: &Grid, results: &[PointResult]) -> MapSummary {
         match grid.base.model() {
             Ok(model) => {
                 for damping in [Damping::Fluid, Damping::Paper] {
-                    match LinearModel::new(&model, damping) {
-                        Ok(lin) => {
-                            let sampled = SampledLinearLoop::from_model(&model, damping)
-                                .ok()
-                                .flatten();
-                            hurwitz.extend(compare_with_exact(
-                                grid,
-                                results,
-                                &lin,
-                                sampled.as_ref(),
-                            ));
-                        }
+                    match LinearLoop::new(&model, damping) {
+                        Ok(linear) => hurwitz.extend(compare_with_exact(grid, results, &linear)),
                         Err(e) => note = Some(e.to_string()),
                     }
                 }

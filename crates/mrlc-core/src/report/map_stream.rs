@@ -131,10 +131,7 @@ pub fn map_header(
 /// Which exact boundary [`exact_boundary`] draws for `preset`:
 /// `continuous_hurwitz`, or `sampled_discrete` for a sampled loop.
 pub fn boundary_kind(preset: &Preset) -> Result<&'static str, ReportError> {
-    Ok(match preset.clock()?.sampled() {
-        Some(_) => "sampled_discrete",
-        None => "continuous_hurwitz",
-    })
+    Ok(preset.clock()?.kind().boundary_name())
 }
 
 /// The exact stable kd range (fluid damping) of `preset` at each of `kps`.

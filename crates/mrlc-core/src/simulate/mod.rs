@@ -137,6 +137,6 @@ pub fn simulate_observed(
         max_excursion_rad: recorder.max_excursion_rad,
         final_reference_rad: excitation.reference_rad(final_time_s),
         stats,
-        quantum_rad: model.clock().sampled().and_then(|s| s.quantum_rad),
+        quantum_rad: model.clock().quantum_rad(),
     })
 }

@@ -5,9 +5,7 @@
 use super::grid::Grid;
 use super::run::{PointClass, PointResult};
 use crate::classify::Class;
-use crate::linear::conditions::hurwitz_kd_min;
-use crate::linear::sampled::SampledLinearLoop;
-use crate::linear::LinearModel;
+use crate::linear::{LinearLoop, LoopKind};
 use serde::Serialize;
 
 /// One point whose class contradicts the linear prediction.
@@ -84,38 +82,32 @@ pub struct BoundaryComparison {
 }
 
 /// Compares the classes of a full (kp, kd) map (`results` in grid order)
-/// with the Hurwitz boundary of `linear`. `None` unless the axes are the
-/// two gains and `results` covers the grid.
-pub fn compare_with_hurwitz(
-    grid: &Grid,
-    results: &[PointResult],
-    linear: &LinearModel,
-) -> Option<BoundaryComparison> {
-    compare_with_exact(grid, results, linear, None)
-}
-
-/// [`compare_with_hurwitz`] against the exact boundary of the loop as
-/// configured: the discrete one of `sampled` when the loop is sampled
-/// (model.md §11), the continuous Routh–Hurwitz one otherwise.
+/// with the exact boundary of the loop as configured, `linear` (the
+/// discrete one of a sampled loop, model.md §11, the continuous
+/// Routh–Hurwitz one otherwise; its gains are ignored). `None` unless the
+/// axes are the two gains and `results` covers the grid.
 pub fn compare_with_exact(
     grid: &Grid,
     results: &[PointResult],
-    linear: &LinearModel,
-    sampled: Option<&SampledLinearLoop>,
+    linear: &LinearLoop,
 ) -> Option<BoundaryComparison> {
     if results.len() != grid.len() {
         return None;
     }
     grid.gains_at(0)?;
-    let boundary = Exact { linear, sampled };
     let kd_step = match (&grid.x.quantity, &grid.y.quantity) {
         (crate::preset::Key::Kd, _) => grid.x.step(),
         _ => grid.y.step(),
     };
-    let mut out = BoundaryComparison::empty(linear.damping.as_str(), sampled.is_some());
+    let mut out = BoundaryComparison::empty(
+        linear.plant().damping.as_str(),
+        linear.kind() == LoopKind::Sampled,
+    );
     for (index, result) in results.iter().enumerate() {
         let (kp, kd) = grid.gains_at(index)?;
-        let distance = kd - boundary.kd_min(kp);
+        let at = linear.with_gains(kp, kd);
+        let kd_min = at.kd_range().map_or(f64::INFINITY, |r| r.kd_min);
+        let distance = kd - kd_min;
         let steps = if kd_step > 0.0 {
             distance / kd_step
         } else {
@@ -127,7 +119,7 @@ pub fn compare_with_exact(
             kd,
             distance,
             steps,
-            stable: boundary.stable(kp, kd),
+            stable: at.stable(),
         };
         out.add(&point, result);
     }
@@ -138,28 +130,6 @@ pub fn compare_with_exact(
         0.0
     };
     Some(out)
-}
-
-/// The exact boundary of the loop as configured.
-struct Exact<'a> {
-    linear: &'a LinearModel,
-    sampled: Option<&'a SampledLinearLoop>,
-}
-
-impl Exact<'_> {
-    fn stable(&self, kp: f64, kd: f64) -> bool {
-        match self.sampled {
-            Some(s) => s.stable(kp, kd),
-            None => self.linear.hurwitz_stable(kp, kd),
-        }
-    }
-
-    fn kd_min(&self, kp: f64) -> f64 {
-        match self.sampled {
-            Some(s) => s.kd_range(kp).map_or(f64::INFINITY, |r| r.kd_min),
-            None => hurwitz_kd_min(self.linear, kp),
-        }
-    }
 }
 
 /// One grid point placed against the boundary.
@@ -263,7 +233,7 @@ mod tests {
             Axis::parse("kd=0:0.04:5").unwrap(),
         )
         .unwrap();
-        let lin = LinearModel::new(&grid.base.model().unwrap(), Damping::Fluid).unwrap();
+        let lin = LinearLoop::new(&grid.base.model().unwrap(), Damping::Fluid).unwrap();
         // kd_min(0.5) ≈ 0.0238 (COMMON.md): kd = 0, 0.01, 0.02 unstable,
         // 0.03, 0.04 stable. Put kd = 0.02 on the wrong side.
         let classes = [
@@ -274,7 +244,7 @@ mod tests {
             Class::Undetermined,
         ];
         let results: Vec<_> = classes.into_iter().map(result).collect();
-        let c = compare_with_hurwitz(&grid, &results, &lin).unwrap();
+        let c = compare_with_exact(&grid, &results, &lin).unwrap();
         assert_eq!((c.points_compared, c.points_without_verdict), (4, 1));
         let side = &c.without_verdict_stable_side;
         assert_eq!(
@@ -288,6 +258,6 @@ mod tests {
         assert_eq!(c.wrong_side[0].index, 2);
         let steps = c.wrong_side[0].kd_steps_from_boundary;
         assert!(steps < 0.0 && steps > -0.5, "{steps}");
-        assert!(compare_with_hurwitz(&grid, &results[..3], &lin).is_none());
+        assert!(compare_with_exact(&grid, &results[..3], &lin).is_none());
     }
 }

@@ -21,9 +21,7 @@ mod error;
 mod grid;
 mod run;
 
-pub use boundary::{
-    compare_with_exact, compare_with_hurwitz, BoundaryComparison, Region, WrongSide,
-};
+pub use boundary::{compare_with_exact, BoundaryComparison, Region, WrongSide};
 pub use error::SweepError;
 pub use grid::{Axis, Grid, Shard};
 pub use run::{

@@ -250,7 +250,7 @@ fn simulate_to_files(
         options.sample_rate_hz = None;
     }
     let (mut rig_log, every) =
-        crate::log::open_for(args, options, model.clock().sampled().is_some())?;
+        crate::log::open_for(args, options, model.clock().sample_period_s().is_some())?;
     let mut index = 0u64;
     let mut write_error = None;
     let progress = crate::progress::LongRun::start("simulating");

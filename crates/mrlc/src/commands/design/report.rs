@@ -228,9 +228,7 @@ fn assumptions_section(md: &mut String, d: &Design) {
     md.push_str("- The linear model needs identical magnetic circuits and takes the yield law's slope at zero field; a saturating law changes the cycle, not the boundary.\n");
     if d.preset
         .clock()
-        .ok()
-        .and_then(|c| c.sampled().copied())
-        .is_some()
+        .is_ok_and(|c| c.sample_period_s().is_some())
     {
         md.push_str("- Sampled loop: the exact boundaries are the discrete closed loop's; quantisation and the current limit are not in any linear analysis.\n");
     }
