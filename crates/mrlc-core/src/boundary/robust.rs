@@ -28,6 +28,7 @@ use super::bounds::{kd_min, kd_range, kp_max, BoundError, Method};
 use super::solve::{solve, Side, SolveError, SolveOptions};
 use crate::linear::margins::{margins, MarginsError};
 use crate::linear::plant::Damping;
+use crate::numerics::compass::{compass_maximise, CompassOptions};
 use crate::preset::{Key, Preset, PresetError, Setting, SettingValue};
 use crate::validate::{check, finite, OutOfRange};
 use serde::{Deserialize, Serialize};
@@ -617,41 +618,23 @@ impl Search<'_> {
     /// keep a worse point, halve h when none is; at most `budget` evaluations.
     fn compass(&self, start: Vec<f64>, badness: f64, budget: usize) -> (Vec<f64>, f64, usize) {
         let (lows, highs) = (&self.grid.lows, &self.grid.highs);
-        let mut h: Vec<f64> = lows
-            .iter()
-            .zip(highs)
-            .map(|(l, h)| 0.5 * (h - l) / (self.grid.n() - 1) as f64)
-            .collect();
-        let (mut point, mut best, mut used) = (start, badness, 0);
-        while used < budget
-            && h.iter()
-                .zip(lows.iter().zip(highs))
-                .any(|(s, (l, hi))| *s > 1e-4 * (hi - l))
-        {
-            let mut moved = false;
-            'axes: for d in 0..point.len() {
-                for sign in [1.0, -1.0] {
-                    let mut trial = point.clone();
-                    trial[d] = (trial[d] + sign * h[d]).clamp(lows[d], highs[d]);
-                    if trial[d] == point[d] || used >= budget {
-                        continue;
-                    }
-                    used += 1;
-                    let Ok(v) = self.evaluator.evaluate(&trial) else {
-                        continue;
-                    };
-                    let b = self.badness(v.values[self.index]);
-                    if b > best {
-                        (point, best, moved) = (trial, b, true);
-                        break 'axes;
-                    }
-                }
-            }
-            if !moved {
-                h.iter_mut().for_each(|s| *s *= 0.5);
-            }
-        }
-        (point, best, used)
+        let options = CompassOptions {
+            steps: lows
+                .iter()
+                .zip(highs)
+                .map(|(l, h)| 0.5 * (h - l) / (self.grid.n() - 1) as f64)
+                .collect(),
+            lows: lows.clone(),
+            highs: highs.clone(),
+            step_fraction: 1e-4,
+            budget,
+        };
+        let worse = |point: &[f64]| {
+            let v = self.evaluator.evaluate(point).ok()?;
+            Some(self.badness(v.values[self.index]))
+        };
+        let r = compass_maximise(worse, start, badness, &options);
+        (r.point, r.value, r.evaluations)
     }
 }
 

@@ -28,6 +28,7 @@ use crate::decide::{decide, DecideOptions, DecidedBy, Run};
 use crate::linear::conditions::{hurwitz_kd_min, hurwitz_kp_max};
 use crate::linear::plant::{Damping, LinearModel};
 use crate::model::Model;
+use crate::numerics::roots::{bisect_or_stop, Bracket, Tolerance};
 use crate::simulate::{simulate, Scenario, SimulationError, SimulationOptions};
 use crate::validate::{check, non_negative, positive, OutOfRange};
 use serde::{Deserialize, Serialize};
@@ -423,11 +424,15 @@ fn bracket(
     Ok(Bracketing::Ended(BoundaryOutcome::NotBracketed))
 }
 
-/// Bisects a bracket down to the tolerance.
+/// The most bisection steps of a simulated search (each one simulation or
+/// more): enough to halve any bracket of doubles to its last bit.
+const MAX_BISECTIONS: u32 = 200;
+
+/// Bisects a bracket down to the tolerance (or to [`MAX_BISECTIONS`]).
 fn bisect(
     prober: &mut Prober,
     settled_high: bool,
-    (mut low, mut high): (f64, f64),
+    (low, high): (f64, f64),
 ) -> Result<BoundaryOutcome, SimulationError> {
     let orient = |low: f64, high: f64| {
         if settled_high {
@@ -436,25 +441,36 @@ fn bisect(
             (high, low)
         }
     };
-    while high - low > prober.options.tolerance {
-        let mid = 0.5 * (low + high);
-        match prober.settles(mid)? {
-            Some(s) if s == settled_high => high = mid,
-            Some(_) => low = mid,
-            None => {
-                let (o, s) = orient(low, high);
-                return Ok(BoundaryOutcome::Undetermined {
-                    oscillating_gain: Some(o),
-                    settled_gain: Some(s),
-                });
+    let tolerance = Tolerance::Absolute(prober.options.tolerance);
+    let mut failed = None;
+    // "Holds" where the gain behaves like the low end of the bracket.
+    let holds = |gain: f64| match prober.settles(gain) {
+        Ok(verdict) => verdict.map(|s| s != settled_high),
+        Err(e) => {
+            failed = Some(e);
+            None
+        }
+    };
+    let edge = bisect_or_stop(holds, low, high, tolerance, MAX_BISECTIONS);
+    if let Some(e) = failed {
+        return Err(e);
+    }
+    Ok(match edge {
+        Ok((root, Bracket { holds, fails })) => {
+            let (oscillating_gain, settled_gain) = orient(holds, fails);
+            BoundaryOutcome::Found {
+                gain: root.value,
+                oscillating_gain,
+                settled_gain,
             }
         }
-    }
-    let (oscillating_gain, settled_gain) = orient(low, high);
-    Ok(BoundaryOutcome::Found {
-        gain: 0.5 * (low + high),
-        oscillating_gain,
-        settled_gain,
+        Err(Bracket { holds, fails }) => {
+            let (o, s) = orient(holds, fails);
+            BoundaryOutcome::Undetermined {
+                oscillating_gain: Some(o),
+                settled_gain: Some(s),
+            }
+        }
     })
 }
 

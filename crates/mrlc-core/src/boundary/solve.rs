@@ -305,7 +305,7 @@ fn refine_crossings(
                 vb
             }
         } else {
-            find_root(&alpha, va, vb, aa, ab, 1e-12 * vb.abs().max(1e-300))
+            find_root(&alpha, va, vb, aa, ab, 1e-12 * vb.abs().max(1e-300)).value
         };
         out.push(Crossing { value, safe_side });
     }

@@ -36,7 +36,7 @@
 //! ```
 
 pub mod compare;
-mod lm;
+
 pub mod plan;
 pub mod problem;
 mod uncertainty;
@@ -44,8 +44,8 @@ mod uncertainty;
 #[cfg(test)]
 mod tests;
 
+pub use crate::numerics::lm::Termination;
 pub use compare::{compare_cycle, CompareOptions, ComparedSample, CycleComparison};
-pub use lm::Termination;
 pub use plan::{plan, Candidate, PlanOptions, PlannedExperiment, PlannedStd};
 pub use problem::FreeKeys;
 
@@ -481,16 +481,16 @@ pub fn fit(
         options,
     };
     let u0 = free.initial();
-    let eval0 = lm::Problem::evaluate(&problem, &u0, None)?;
-    let j0 = lm::Problem::jacobian(&problem, &u0, &eval0)?;
+    let eval0 = crate::numerics::lm::Problem::evaluate(&problem, &u0, None)?;
+    let j0 = crate::numerics::lm::Problem::jacobian(&problem, &u0, &eval0)?;
     uncertainty::check_identifiable(keys, problem.data.len(), &j0, options)?;
-    let settings = lm::Settings {
+    let settings = crate::numerics::lm::Settings {
         max_iterations: options.max_iterations,
         step_tolerance: options.step_tolerance,
         cost_tolerance: options.cost_tolerance,
         max_step: options.max_log_step,
     };
-    let solution = lm::minimise(&problem, u0.clone(), eval0, j0, &settings)?;
+    let solution = crate::numerics::lm::minimise(&problem, u0.clone(), eval0, j0, &settings)?;
     report(&problem, &u0, solution, all_given)
 }
 
@@ -498,7 +498,7 @@ pub fn fit(
 fn report(
     problem: &OrbitFit<'_>,
     u0: &DVector<f64>,
-    s: lm::Solution<problem::Eval>,
+    s: crate::numerics::lm::Solution<problem::Eval>,
     all_given: bool,
 ) -> Result<Fit, FitError> {
     let keys = problem.free.keys();

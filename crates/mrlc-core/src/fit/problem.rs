@@ -3,9 +3,9 @@
 //! iterate), weighted residuals, and their Jacobian by central differences
 //! of orbits.
 
-use super::lm::Problem;
 use super::{FitError, FitOptions, FitPoint};
 use crate::model::State;
+use crate::numerics::lm::Problem;
 use crate::orbit::{find_orbit, refine_orbit, OrbitError, PeriodicOrbit};
 use crate::preset::{Key, KeyInfo, Preset, Setting, SettingValue, ValueKind};
 use nalgebra::{DMatrix, DVector};

@@ -37,7 +37,7 @@ use super::plant::{Damping, LinearModel, LinearModelError};
 use super::sampled::{controller_response, KdRange, SampledLinearLoop};
 use crate::model::clock::{Clock, LoopKind, SampledLoop};
 use crate::model::Model;
-use crate::numerics::roots::find_root;
+use crate::numerics::roots::{bisect, find_root, Tolerance};
 use nalgebra::{Complex, DMatrix, DVector};
 use std::f64::consts::PI;
 use std::sync::{Arc, OnceLock};
@@ -451,7 +451,7 @@ impl LinearLoop {
             let w = (1.02 * lo).min(nyquist);
             let f = damping(w).im;
             if f_lo > 0.0 && f <= 0.0 {
-                let omega = find_root(|w| damping(w).im, lo, w, f_lo, f, 1e-13 * w);
+                let omega = find_root(|w| damping(w).im, lo, w, f_lo, f, 1e-13 * w).value;
                 let b = damping(omega).re;
                 return (b > 0.0).then_some((b, omega));
             }
@@ -483,21 +483,11 @@ fn rank_one(d: &DMatrix<f64>) -> (DVector<f64>, DVector<f64>) {
 const BISECTION_TOLERANCE: f64 = 1e-10;
 
 /// The edge between `a` (f < 0) and `b` (f > 0) by bisection, to
-/// [`BISECTION_TOLERANCE`] relative (absolute near 0).
-fn bisect_sign(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64) -> f64 {
-    let scale = a.abs().max(b.abs());
-    for _ in 0..100 {
-        let mid = 0.5 * (a + b);
-        if (b - a).abs() <= BISECTION_TOLERANCE * scale.max(f64::MIN_POSITIVE) {
-            break;
-        }
-        if f(mid) < 0.0 {
-            a = mid;
-        } else {
-            b = mid;
-        }
-    }
-    0.5 * (a + b)
+/// [`BISECTION_TOLERANCE`] of the larger starting end (absolute near 0).
+fn bisect_sign(f: impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
+    let scale = a.abs().max(b.abs()).max(f64::MIN_POSITIVE);
+    let width = Tolerance::Absolute(BISECTION_TOLERANCE * scale);
+    bisect(|x| f(x) < 0.0, a, b, width, 100).value
 }
 
 #[cfg(test)]

@@ -210,7 +210,9 @@ fn crossings(
             continue;
         }
         let (a, b) = (frequencies[k - 1].ln(), frequencies[k].ln());
-        let root = find_root(|x| g(transfer.at(x.exp())), a, b, ga, gb, 1e-13).exp();
+        let root = find_root(|x| g(transfer.at(x.exp())), a, b, ga, gb, 1e-13)
+            .value
+            .exp();
         if keep(transfer.at(root)) {
             out.push(root);
         }
@@ -229,7 +231,9 @@ fn bandwidth_rad_s(
         let (ga, gb) = (g(values[k - 1]), g(values[k]));
         (ga > 0.0 && gb <= 0.0).then(|| {
             let (a, b) = (frequencies[k - 1].ln(), frequencies[k].ln());
-            find_root(|x| g(transfer.at(x.exp())), a, b, ga, gb, 1e-13).exp()
+            find_root(|x| g(transfer.at(x.exp())), a, b, ga, gb, 1e-13)
+                .value
+                .exp()
         })
     })
 }

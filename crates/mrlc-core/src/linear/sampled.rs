@@ -59,6 +59,7 @@
 use super::plant::{Damping, LinearModel, LinearModelError};
 use crate::model::clock::{SampledLoop, VelocitySource};
 use crate::model::Model;
+use crate::numerics::roots::{bisect, Tolerance};
 use nalgebra::{Complex, DMatrix, DVector};
 use std::f64::consts::PI;
 
@@ -300,7 +301,7 @@ impl SampledLinearLoop {
             (Some(if i == 0 { 0.0 } else { scan[i - 1] }), scan[i])
         };
         let kd_min = match lo {
-            Some(lo) => bisect(lo, first, |kd| !stable(kd)),
+            Some(lo) => bisect_edge(lo, first, |kd| !stable(kd)),
             None => 0.0,
         };
         let above = scan.iter().copied().filter(|&kd| kd > first);
@@ -310,7 +311,7 @@ impl SampledLinearLoop {
             if stable(kd) {
                 last_stable = kd;
             } else {
-                kd_max = bisect(last_stable, kd, stable);
+                kd_max = bisect_edge(last_stable, kd, stable);
                 break;
             }
         }
@@ -335,7 +336,7 @@ impl SampledLinearLoop {
             if stable(kp) {
                 last_stable = kp;
             } else {
-                return Some(bisect(last_stable, kp, stable));
+                return Some(bisect_edge(last_stable, kp, stable));
             }
         }
         Some(f64::INFINITY)
@@ -367,19 +368,9 @@ fn log_scan(reference: f64) -> Vec<f64> {
 
 /// The edge between `a` (where `at_a` holds) and `b` (where it does not),
 /// bisected to [`BISECTION_RELATIVE_TOLERANCE`]; returns the midpoint.
-fn bisect(mut a: f64, mut b: f64, at_a: impl Fn(f64) -> bool) -> f64 {
-    for _ in 0..200 {
-        if (b - a).abs() <= BISECTION_RELATIVE_TOLERANCE * a.abs().max(b.abs()) {
-            break;
-        }
-        let mid = 0.5 * (a + b);
-        if at_a(mid) {
-            a = mid;
-        } else {
-            b = mid;
-        }
-    }
-    0.5 * (a + b)
+fn bisect_edge(a: f64, b: f64, at_a: impl Fn(f64) -> bool) -> f64 {
+    let tolerance = Tolerance::Relative(BISECTION_RELATIVE_TOLERANCE);
+    bisect(at_a, a, b, tolerance, 200).value
 }
 
 /// The sampled PD's complex gain C(jω), A/rad, on a cycle θ = Im(X·e^{jωt})

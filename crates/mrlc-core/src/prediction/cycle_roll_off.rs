@@ -266,7 +266,8 @@ impl CycleRollOff<'_> {
                         f0[i],
                         f1[i],
                         1e-12,
-                    );
+                    )
+                    .value;
                     cuts.push(root);
                 }
             }

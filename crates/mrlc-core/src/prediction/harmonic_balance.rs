@@ -314,21 +314,17 @@ fn frozen_amplitude(cycle: &Cycle, b_star: f64, options: &PredictionOptions) -> 
         onset_gap(0.0),
         onset_gap(speed),
         1e-12 * speed,
-    );
+    )
+    .value;
     let (mut lo, mut f_lo) = (onset, excess(onset));
     let mut step = 1e-3;
     while lo < 4.0 * speed {
         let a = lo * (1.0 + step);
         let f = excess(a);
         if f_lo < 0.0 && f >= 0.0 {
-            return Some(find_root(
-                excess,
-                lo,
-                a,
-                f_lo,
-                f,
-                options.amplitude_tolerance_rad_s,
-            ));
+            return Some(
+                find_root(excess, lo, a, f_lo, f, options.amplitude_tolerance_rad_s).value,
+            );
         }
         (lo, f_lo) = (a, f);
         step = (2.0 * step).min(0.05);

@@ -336,7 +336,8 @@ fn phase_crossovers(system: &RollOffLoop, frequencies: &[f64]) -> Vec<f64> {
         .windows(2)
         .filter_map(|w| {
             let (fa, fb) = (im(w[0]), im(w[1]));
-            ((fa > 0.0) != (fb > 0.0)).then(|| find_root(im, w[0], w[1], fa, fb, 1e-13 * w[1]))
+            ((fa > 0.0) != (fb > 0.0))
+                .then(|| find_root(im, w[0], w[1], fa, fb, 1e-13 * w[1]).value)
         })
         .filter(|&w| system.h(w).re < 0.0)
         .collect()
@@ -354,7 +355,7 @@ fn intersections_at(system: &RollOffLoop, omega: f64, amplitudes: &[f64]) -> Vec
         if (fa > 0.0) == (fb > 0.0) {
             continue;
         }
-        let a = find_root(excess, amplitudes[k - 1], amplitudes[k], fa, fb, 1e-10);
+        let a = find_root(excess, amplitudes[k - 1], amplitudes[k], fa, fb, 1e-10).value;
         let da = 1e-4 * a;
         let stable = !system.stable_with(system.describing(a - da, omega))
             && system.stable_with(system.describing(a + da, omega));

@@ -162,14 +162,10 @@ impl<const N: usize> Step<N> {
             return None;
         }
         let f = |t: f64| g(&self.state_at(t));
-        Some(crate::numerics::roots::find_root(
-            f,
-            self.t0,
-            self.t1(),
-            g0,
-            g1,
-            time_tolerance_s,
-        ))
+        Some(
+            crate::numerics::roots::find_root(f, self.t0, self.t1(), g0, g1, time_tolerance_s)
+                .value,
+        )
     }
 }
 

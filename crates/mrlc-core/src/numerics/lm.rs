@@ -11,7 +11,7 @@
 use nalgebra::{DMatrix, DVector};
 
 /// A least-squares problem: residuals and their Jacobian in u.
-pub(crate) trait Problem {
+pub trait Problem {
     /// Whatever one evaluation produces (residuals and any state worth
     /// reusing, such as warm starts).
     type Eval;
@@ -31,7 +31,8 @@ pub(crate) trait Problem {
 
 /// Settings of the iteration.
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct Settings {
+pub struct Settings {
+    /// The most iterations (accepted or rejected steps).
     pub max_iterations: usize,
     /// Stop when the largest component of a proposed or an accepted step is
     /// below this.
@@ -69,11 +70,16 @@ impl Termination {
 }
 
 /// The result: the last accepted point, its evaluation and Jacobian.
-pub(crate) struct Solution<E> {
+pub struct Solution<E> {
+    /// The last accepted point.
     pub u: DVector<f64>,
+    /// Its evaluation.
     pub eval: E,
+    /// ∂r/∂u there.
     pub jacobian: DMatrix<f64>,
+    /// Iterations spent.
     pub iterations: usize,
+    /// Why the iteration stopped (its `converged()` says whether it did).
     pub termination: Termination,
 }
 
@@ -81,7 +87,7 @@ pub(crate) struct Solution<E> {
 /// made (to check them first). An error evaluating a trial point only
 /// rejects that step; one computing a Jacobian at an accepted point is
 /// returned.
-pub(crate) fn minimise<P: Problem>(
+pub fn minimise<P: Problem>(
     problem: &P,
     u0: DVector<f64>,
     eval0: P::Eval,
