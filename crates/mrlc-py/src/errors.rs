@@ -169,7 +169,10 @@ impl Classify for ReportError {
             ReportError::Preset(e) => e.kind(),
             ReportError::OutOfRange(o) => Kind::OutOfRange(o),
             ReportError::Bound(e) => e.kind(),
-            ReportError::Linear(_) | ReportError::Prediction(_) => Kind::Value,
+            ReportError::Linear(_) | ReportError::Prediction(_) | ReportError::Nyquist(_) => {
+                Kind::Value
+            }
+            ReportError::Sweep(e) => e.kind(),
             ReportError::Orbit(e) => e.kind(),
             ReportError::Simulation(e) => e.kind(),
             ReportError::Margins(e) => e.kind(),

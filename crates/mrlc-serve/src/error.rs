@@ -136,6 +136,7 @@ impl From<ReportError> for ApiError {
             ReportError::Simulation(s) => s.into(),
             ReportError::Bound(BoundError::Simulation(s)) => s.into(),
             ReportError::Orbit(OrbitError::OutOfRange(o)) => ApiError::out_of_range(&o),
+            ReportError::Sweep(e) => (*e).into(),
             ReportError::Margins(e @ MarginsError::NoProportionalGain) => ApiError {
                 field: Some("kp".into()),
                 value: number(0.0),

@@ -3,9 +3,10 @@
 use crate::boundary::{BoundError, RobustError, SolveError};
 use crate::linear::{LinearModelError, MarginsError};
 use crate::orbit::OrbitError;
-use crate::prediction::PredictionError;
+use crate::prediction::{NyquistError, PredictionError};
 use crate::preset::PresetError;
 use crate::simulate::SimulationError;
+use crate::sweep::SweepError;
 use crate::validate::OutOfRange;
 
 /// Why a report could not be built.
@@ -42,6 +43,12 @@ pub enum ReportError {
     /// The robust bound was refused.
     #[error(transparent)]
     Robust(#[from] RobustError),
+    /// The Nyquist diagram cannot be drawn (the linear model does not apply).
+    #[error("the linear analysis does not apply: {0}")]
+    Nyquist(NyquistError),
+    /// A sweep (a map) was refused or failed (boxed: the error is large).
+    #[error(transparent)]
+    Sweep(Box<SweepError>),
 }
 
 // Not `#[from]`, which would also make the inner error the source: the
@@ -50,5 +57,17 @@ pub enum ReportError {
 impl From<LinearModelError> for ReportError {
     fn from(e: LinearModelError) -> Self {
         ReportError::Linear(e)
+    }
+}
+
+impl From<NyquistError> for ReportError {
+    fn from(e: NyquistError) -> Self {
+        ReportError::Nyquist(e)
+    }
+}
+
+impl From<SweepError> for ReportError {
+    fn from(e: SweepError) -> Self {
+        ReportError::Sweep(Box::new(e))
     }
 }

@@ -1,9 +1,11 @@
 //! Serialisable reports, one per front-end command (`simulate`, `bound`,
-//! `predict`, `orbit`): the records the CLI prints with `--json`, the Python
+//! `predict`, `orbit`, `design`, `reproduce`): the records the CLI prints with `--json`, the Python
 //! module returns as dicts and the web API answers with. Built here, once,
 //! so that the three front ends never drift apart in their keys.
 
 pub mod bound;
+pub mod design;
+pub mod design_data;
 mod error;
 pub mod fit;
 pub mod map;
@@ -19,6 +21,7 @@ pub use bound::{
     bound_report, solve_report, BoundReport, BoundRequest, BoundarySide, E7Row, Methods,
     OperatingPoint,
 };
+pub use design::{design_report, DesignReport, DesignRequest};
 pub use orbit::{orbit_report, OrbitReport};
 pub use prediction::{prediction_report, PredictionReport};
 pub use simulation::{simulation_summary, InitialState, SimulationSummary};

@@ -6,10 +6,9 @@ use crate::plot::{Chart, Series, SeriesStyle, Stacked};
 use anyhow::{Context, Result};
 use clap::Args;
 use mrlc_core::orbit::{PeriodicOrbit, ShootingOptions, Stability};
+use mrlc_core::report::orbit::{orbit_waveform, WaveformRow};
 use mrlc_core::report::{orbit_report, OrbitReport};
-use mrlc_core::simulate::Sample;
-use mrlc_core::{Model, Scenario, SimulationOptions};
-use serde::Serialize;
+use mrlc_core::Model;
 use std::path::{Path, PathBuf};
 
 #[derive(Debug, Args)]
@@ -41,65 +40,10 @@ pub struct OrbitArgs {
     pub json: bool,
 }
 
-/// Samples per period of the written waveform.
-const WAVEFORM_SAMPLES: f64 = 400.0;
-
-/// One row of orbit_waveform.csv.
-#[derive(Debug, Clone, Copy, Serialize)]
-pub struct WaveRow {
-    /// t from the section crossing, s.
-    pub time_s: f64,
-    pub position_rad: f64,
-    pub velocity_rad_s: f64,
-    pub current_a: f64,
-    pub field1_a_m: f64,
-    pub field2_a_m: f64,
-    /// G·℘1·τ_y(H1): the post-yield torque clutch 1's field holds, N·m.
-    pub field1_torque_n_m: f64,
-    /// The same for clutch 2 (acting in the opposite direction), N·m.
-    pub field2_torque_n_m: f64,
-    pub torque1_n_m: f64,
-    pub torque2_n_m: f64,
-}
-
-/// One period of `orbit` from its fixed point, sampled 400 times.
-pub fn waveform(model: &Model, orbit: &PeriodicOrbit) -> Result<Vec<WaveRow>> {
-    let p = &orbit.fixed_point;
-    let scenario = Scenario {
-        initial_state: [p.position_rad, 0.0, p.field1_a_m, p.field2_a_m],
-        end_s: orbit.period_s,
-        ..Scenario::default()
-    };
-    let mut options = SimulationOptions::default();
-    options.rtol = 1e-10;
-    options.atol = 1e-12;
-    options.sample_rate_hz = Some(WAVEFORM_SAMPLES / orbit.period_s);
-    let a = model.actuator();
-    let per_pa = a.gear_ratio() * a.clutch().p1_m3();
-    let law = a.clutch().fluid().yield_stress;
-    let mut rows = Vec::new();
-    mrlc_core::simulate(model, &scenario, &options, |s: &Sample| {
-        rows.push(WaveRow {
-            time_s: s.time_s,
-            position_rad: s.position_rad,
-            velocity_rad_s: s.velocity_rad_s,
-            current_a: s.current_a,
-            field1_a_m: s.field1_a_m,
-            field2_a_m: s.field2_a_m,
-            field1_torque_n_m: per_pa * law.yield_stress_pa(s.field1_a_m),
-            field2_torque_n_m: per_pa * law.yield_stress_pa(s.field2_a_m),
-            torque1_n_m: s.torque1_n_m,
-            torque2_n_m: s.torque2_n_m,
-        })
-    })
-    .context("cannot integrate one period of the orbit")?;
-    Ok(rows)
-}
-
 /// The waveform's figure: position and velocity, current, and the fields as
 /// torque beside the clutch torques, over the same time axis.
-pub fn waveform_figure(rows: &[WaveRow], title: &str) -> Stacked {
-    let s = |f: fn(&WaveRow) -> f64| rows.iter().map(|r| (r.time_s, f(r))).collect::<Vec<_>>();
+pub fn waveform_figure(rows: &[WaveformRow], title: &str) -> Stacked {
+    let s = |f: fn(&WaveformRow) -> f64| rows.iter().map(|r| (r.time_s, f(r))).collect::<Vec<_>>();
     let mut charts = vec![
         Chart::new(
             format!("{title}: position and velocity"),
@@ -168,7 +112,7 @@ pub fn write_waveform(
     orbit: &PeriodicOrbit,
     title: &str,
 ) -> Result<Vec<PathBuf>> {
-    let rows = waveform(model, orbit)?;
+    let rows = orbit_waveform(model, orbit).context("cannot integrate one period of the orbit")?;
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let csv = dir.join("orbit_waveform.csv");
     crate::table::write_csv(&csv, &rows, &[])?;

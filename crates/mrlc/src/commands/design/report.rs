@@ -1,27 +1,28 @@
 //! The design report as Markdown, and the summary printed on the terminal.
 
 use super::figures::FigureRef;
-use super::Design;
 use crate::number::sig;
 use crate::output::outln;
 use anyhow::Result;
 use mrlc_core::boundary::solve::Side;
+use mrlc_core::report::DesignReport;
 use std::fmt::Write as _;
 
-pub fn render(d: &Design, figures: &[FigureRef]) -> String {
+pub fn render(d: &DesignReport, figures: &[FigureRef]) -> String {
     let mut md = String::new();
-    let settings = if d.provenance.settings.is_empty() {
+    let provenance = &d.bound.provenance;
+    let settings = if provenance.settings.is_empty() {
         "none".to_string()
     } else {
-        d.provenance
+        provenance
             .settings
             .iter()
             .map(|s| format!("`{s}`"))
             .collect::<Vec<_>>()
             .join(", ")
     };
-    let _ = writeln!(md, "# Design report: {}\n", d.preset.name);
-    let _ = writeln!(md, "Preset `{}`, settings {settings}. Written by `mrlc design` (docs/design.md explains every section).\n", d.provenance.preset);
+    let _ = writeln!(md, "# Design report: {}\n", provenance.preset);
+    let _ = writeln!(md, "Preset `{}`, settings {settings}. Written by `mrlc design` (docs/design.md explains every section).\n", provenance.preset);
     margins_section(&mut md, d);
     solved_section(&mut md, d);
     robust_section(&mut md, d);
@@ -38,7 +39,7 @@ fn opt(v: Option<f64>, unit: &str) -> String {
     v.map_or("none".into(), |v| format!("{} {unit}", sig(v, 5)))
 }
 
-fn margins_section(md: &mut String, d: &Design) {
+fn margins_section(md: &mut String, d: &DesignReport) {
     let Some(op) = &d.bound.operating_point else {
         return;
     };
@@ -117,7 +118,7 @@ fn margins_section(md: &mut String, d: &Design) {
     md.push_str("\nThe paper's eq. 29 and the paper-damping rows are shown for comparison; the verdict rests on the exact boundaries with the loop's own damping.\n\n");
 }
 
-fn solved_section(md: &mut String, d: &Design) {
+fn solved_section(md: &mut String, d: &DesignReport) {
     if let Some(note) = &d.solve_note {
         let _ = writeln!(md, "## How fast must the magnetic circuit be?\n\n{note}.\n");
     }
@@ -148,7 +149,7 @@ fn solved_section(md: &mut String, d: &Design) {
     }
 }
 
-fn robust_section(md: &mut String, d: &Design) {
+fn robust_section(md: &mut String, d: &DesignReport) {
     let Some(r) = &d.bound.robust else { return };
     let _ = writeln!(md, "## Robust bounds over the uncertain values\n");
     for range in &r.ranges {
@@ -192,14 +193,14 @@ fn robust_section(md: &mut String, d: &Design) {
     );
 }
 
-fn cycle_section(md: &mut String, d: &Design) {
+fn cycle_section(md: &mut String, d: &DesignReport) {
     let o = &d.outside;
     let _ = writeln!(md, "## The cycle beyond the boundary\n");
     let _ = writeln!(
         md,
         "Gains kp = {} A/rad, kd = {} A·s/rad ({}).\n",
-        sig(o.gains.0, 6),
-        sig(o.gains.1, 6),
+        sig(o.kp_a_per_rad, 6),
+        sig(o.kd_a_s_per_rad, 6),
         o.why
     );
     match (&o.orbit, &o.orbit_error) {
@@ -222,11 +223,11 @@ fn cycle_section(md: &mut String, d: &Design) {
     );
 }
 
-fn assumptions_section(md: &mut String, d: &Design) {
+fn assumptions_section(md: &mut String, d: &DesignReport) {
     let _ = writeln!(md, "## Assumptions and validity\n");
     md.push_str("- Margins, kd_min, kp_max and the solved τ_T are exact for the loop **linearised about rest** (model.md §8, §11); cycles that coexist with a stable rest beyond the exact boundary (a fold of the cycle branch) are caught only by simulation — see the confirmation above and the simulated map.\n");
     md.push_str("- The linear model needs identical magnetic circuits and takes the yield law's slope at zero field; a saturating law changes the cycle, not the boundary.\n");
-    if d.preset.sampled_loop().ok().flatten().is_some() {
+    if d.sampled {
         md.push_str("- Sampled loop: the exact boundaries are the discrete closed loop's; quantisation and the current limit are not in any linear analysis.\n");
     }
     let flags: Vec<&str> = d
@@ -247,7 +248,7 @@ fn assumptions_section(md: &mut String, d: &Design) {
     );
 }
 
-pub fn print_summary(d: &Design) -> Result<()> {
+pub fn print_summary(d: &DesignReport) -> Result<()> {
     if let Some(op) = &d.bound.operating_point {
         let m = &op.margins;
         outln!(
