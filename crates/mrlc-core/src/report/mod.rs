@@ -8,6 +8,7 @@ pub mod design;
 pub mod design_data;
 mod error;
 pub mod fit;
+pub mod fit_curves;
 pub mod map;
 pub mod map_stream;
 pub mod measure;

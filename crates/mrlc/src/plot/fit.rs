@@ -3,14 +3,8 @@
 
 use super::{Chart, Series, SeriesStyle, Stacked};
 use mrlc_core::fit::{CycleComparison, PointResult};
+use mrlc_core::report::fit_curves::FittedCurve;
 use plotters::prelude::SeriesLabelPosition;
-
-/// The fitted model's orbits along kp at one kd: (kp, frequency Hz,
-/// amplitude rad).
-pub struct FittedCurve {
-    pub kd_a_s_per_rad: f64,
-    pub points: Vec<(f64, f64, f64)>,
-}
 
 /// Frequency (top) and amplitude (bottom) against kp: measured crosses,
 /// the fitted orbits at the measured gains as rings, the fitted model's
@@ -36,8 +30,16 @@ pub fn fit_figure(points: &[PointResult], curves: &[FittedCurve]) -> Stacked {
         } else {
             SeriesStyle::DashedLine
         };
-        let f = c.points.iter().map(|p| (p.0, p.1)).collect();
-        let a = c.points.iter().map(|p| (p.0, p.2)).collect();
+        let f = c
+            .points
+            .iter()
+            .map(|p| (p.kp_a_per_rad, p.frequency_hz))
+            .collect();
+        let a = c
+            .points
+            .iter()
+            .map(|p| (p.kp_a_per_rad, p.amplitude_rad))
+            .collect();
         frequency = frequency.with(Series::new(&label, f, style, color));
         amplitude = amplitude.with(Series::new(&label, a, style, color));
     }

@@ -3,13 +3,12 @@
 
 use super::{FitArgs, Outcome};
 use crate::output::outln;
-use crate::plot::fit::{fit_figure, FittedCurve};
+use crate::plot::fit::fit_figure;
 use anyhow::{Context, Result};
 use mrlc_core::fit::{Fit, PlannedExperiment};
-use mrlc_core::orbit::{find_orbit, ShootingOptions};
 use mrlc_core::preset::annotated_values;
+use mrlc_core::report::fit_curves::fitted_curves;
 use mrlc_core::Preset;
-use rayon::prelude::*;
 use serde::Serialize;
 use std::collections::HashMap;
 use std::fmt::Write as _;
@@ -163,33 +162,6 @@ fn best(plan: &[PlannedExperiment]) -> Option<&PlannedExperiment> {
         .map(|(p, _)| p)
 }
 
-/// The fitted model's orbits along kp at each measured kd, for the figure.
-fn curves(fit: &Fit) -> Vec<FittedCurve> {
-    let mut kds: Vec<f64> = fit.points.iter().map(|p| p.kd_a_s_per_rad).collect();
-    kds.sort_by(f64::total_cmp);
-    kds.dedup();
-    let kps = fit.points.iter().map(|p| p.kp_a_per_rad);
-    let (lo, hi) = kps.fold((f64::INFINITY, 0f64), |(l, h), k| (l.min(k), h.max(k)));
-    let (lo, hi) = (0.8 * lo, 1.2 * hi);
-    kds.iter()
-        .map(|&kd| {
-            let points = (0..=32)
-                .into_par_iter()
-                .filter_map(|i| {
-                    let kp = lo + (hi - lo) * i as f64 / 32.0;
-                    let model = fit.preset.with_gains(kp, kd).ok()?.model().ok()?;
-                    let o = find_orbit(&model, &ShootingOptions::default()).ok()?;
-                    Some((kp, o.frequency_hz, o.amplitude_rad))
-                })
-                .collect();
-            FittedCurve {
-                kd_a_s_per_rad: kd,
-                points,
-            }
-        })
-        .collect()
-}
-
 /// `calibrated.toml`: the fitted preset, each line with its source: the
 /// original note, `--set`, or the fit.
 fn calibrated_toml(args: &FitArgs, o: &Outcome, fit: &Fit) -> Result<String> {
@@ -287,7 +259,7 @@ pub fn write_out(dir: &Path, args: &FitArgs, o: &Outcome) -> Result<()> {
     let fitted = match &o.report.fit {
         Some(fit) => Some((
             calibrated_toml(args, o, fit)?,
-            fit_figure(&fit.points, &curves(fit)),
+            fit_figure(&fit.points, &fitted_curves(fit)),
             fit,
         )),
         None => None,
