@@ -2,6 +2,7 @@
 
 use crate::boundary::{BoundError, RobustError, SolveError};
 use crate::linear::{LinearModelError, MarginsError};
+use crate::measure::IdentifyError;
 use crate::orbit::OrbitError;
 use crate::prediction::{NyquistError, PredictionError};
 use crate::preset::PresetError;
@@ -49,6 +50,17 @@ pub enum ReportError {
     /// A sweep (a map) was refused or failed (boxed: the error is large).
     #[error(transparent)]
     Sweep(Box<SweepError>),
+    /// The quasi-linear identification failed.
+    #[error(transparent)]
+    Identify(#[from] IdentifyError),
+    /// A claim of the reproduction could not be checked.
+    #[error("checking {claim}: {error}")]
+    Claim {
+        /// The claim's short name.
+        claim: &'static str,
+        /// Why.
+        error: Box<ReportError>,
+    },
 }
 
 // Not `#[from]`, which would also make the inner error the source: the

@@ -15,6 +15,7 @@ pub mod measure;
 pub mod orbit;
 pub mod prediction;
 mod provenance;
+pub mod reproduce;
 pub mod simulation;
 pub mod trajectory;
 
@@ -25,6 +26,7 @@ pub use bound::{
 pub use design::{design_report, DesignReport, DesignRequest};
 pub use orbit::{orbit_report, OrbitReport};
 pub use prediction::{prediction_report, PredictionReport};
+pub use reproduce::{reproduce, ReproductionReport};
 pub use simulation::{simulation_summary, InitialState, SimulationSummary};
 
 pub use error::ReportError;

@@ -1,7 +1,9 @@
-//! `mrlc reproduce`: runs every claim of the paper (model.md §10) on a
-//! preset and writes `DIR/report.md` with the figures and the CSV behind
-//! each. Every number in the report comes from a run made in this
-//! invocation.
+//! `mrlc reproduce`: every claim of the paper (model.md §10) on a preset,
+//! written as `DIR/report.md` with the figures and the CSV behind each.
+//! The core's `report::reproduce` computes and judges each claim; this
+//! module renders the record: one file a claim (its Markdown and figures),
+//! `report` the sections. Every number in the report comes from a run made
+//! in this invocation.
 
 mod bandwidth;
 mod conditions;
@@ -18,13 +20,7 @@ use crate::plot::{self, Figure};
 use anyhow::{Context as _, Result};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use mrlc_core::boundary::{simulated_kd_min, BoundaryOptions, BoundaryStatus};
-use mrlc_core::linear::{Damping, LinearModel};
-use mrlc_core::simulate::Sample;
-use mrlc_core::{
-    classify, Classification, ClassifierOptions, Model, Preset, Scenario, Simulation,
-    SimulationOptions,
-};
+use mrlc_core::report::reproduce::{reproduce, ReproductionReport, CLAIMS};
 use report::ClaimReport;
 use serde::Serialize;
 use std::io::IsTerminal;
@@ -40,73 +36,14 @@ pub struct ReproduceArgs {
     pub model: ModelArgs,
 }
 
-/// What every claim needs: the model, its linearisations and the output folders.
-pub struct Context {
-    pub preset: Preset,
-    pub model: Model,
-    pub fluid: LinearModel,
-    pub paper: LinearModel,
+/// Where the report goes, and how its command lines name the preset.
+pub struct Output {
     pub out: PathBuf,
     /// How the preset is named on the command lines the report shows.
     pub preset_flag: String,
 }
 
-/// One simulated case, with samples for its figures.
-pub struct Case {
-    pub sim: Simulation,
-    pub class: Classification,
-    pub samples: Vec<Sample>,
-}
-
-impl Context {
-    /// Simulates the preset at these gains from the paper's initial state.
-    pub fn simulate(
-        &self,
-        kp: f64,
-        kd: f64,
-        end_s: f64,
-        sample_rate_hz: Option<f64>,
-    ) -> Result<Case> {
-        self.simulate_from(
-            kp,
-            kd,
-            Scenario::default().initial_state,
-            end_s,
-            sample_rate_hz,
-        )
-    }
-
-    /// Simulates the preset at these gains from `initial_state`.
-    pub fn simulate_from(
-        &self,
-        kp: f64,
-        kd: f64,
-        initial_state: mrlc_core::State,
-        end_s: f64,
-        sample_rate_hz: Option<f64>,
-    ) -> Result<Case> {
-        let model = self.preset.with_gains(kp, kd)?.model()?;
-        let scenario = Scenario {
-            initial_state,
-            end_s,
-            ..Scenario::default()
-        };
-        let options = {
-            let mut o = SimulationOptions::default();
-            o.sample_rate_hz = sample_rate_hz;
-            o
-        };
-        let mut samples = Vec::new();
-        let sim = mrlc_core::simulate(&model, &scenario, &options, |s| samples.push(*s))
-            .with_context(|| format!("simulating kp = {kp}, kd = {kd}"))?;
-        let class = classify(&sim, &ClassifierOptions::default());
-        Ok(Case {
-            sim,
-            class,
-            samples,
-        })
-    }
-
+impl Output {
     /// Saves a figure under figures/ (PNG and SVG); returns the PNG's path
     /// relative to the report.
     pub fn figure(&self, figure: &impl Figure, stem: &str, size: (u32, u32)) -> Result<String> {
@@ -123,39 +60,6 @@ impl Context {
         Ok(format!("data/{name}.csv"))
     }
 }
-
-/// kd_min found by simulation (bisection with the full model and the
-/// classifier, `mrlc bound`), searched in `bracket`.
-pub struct SimulatedKdMin {
-    /// The boundary, A·s/rad: 0 when even kd = 0 settles; `None` when the
-    /// search did not decide.
-    pub kd_min: Option<f64>,
-    pub status: BoundaryStatus,
-    pub simulations: usize,
-    pub tolerance: f64,
-}
-
-impl Context {
-    pub fn simulated_kd_min(
-        &self,
-        preset: &Preset,
-        kp: f64,
-        bracket: (f64, f64),
-    ) -> Result<SimulatedKdMin> {
-        let model = preset.with_gains(kp, 0.0)?.model()?;
-        let mut options = BoundaryOptions::default();
-        options.bracket = Some(bracket);
-        let b = simulated_kd_min(&model, &options)?;
-        Ok(SimulatedKdMin {
-            kd_min: b.gain(),
-            status: b.outcome.status(),
-            simulations: b.simulations,
-            tolerance: b.tolerance,
-        })
-    }
-}
-
-type Claim = fn(&Context) -> Result<ClaimReport>;
 
 /// Progress on a terminal as a bar; otherwise one plain line per step.
 struct Progress {
@@ -201,10 +105,7 @@ impl Progress {
 pub fn run(args: &ReproduceArgs) -> Result<()> {
     let started = Instant::now();
     let (preset, preset_text) = args.model.load_with_text()?;
-    let model = preset.model()?;
-    let ctx = Context {
-        fluid: LinearModel::new(&model, Damping::Fluid)?,
-        paper: LinearModel::new(&model, Damping::Paper)?,
+    let out = Output {
         preset_flag: {
             let source = match &args.model.config {
                 Some(path) => format!("--config {}", path.display()),
@@ -215,38 +116,31 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
                 .iter()
                 .fold(source, |flag, s| format!("{flag} --set {s}"))
         },
-        preset,
-        model,
         out: args.out.clone(),
     };
-    std::fs::create_dir_all(&ctx.out)
-        .with_context(|| format!("cannot create {}", ctx.out.display()))?;
+    std::fs::create_dir_all(&out.out)
+        .with_context(|| format!("cannot create {}", out.out.display()))?;
 
-    let claims: [(&str, Claim); 9] = [
-        ("Fig. 6: torque against velocity", fig6::claim),
-        ("Fig. 10: kp = 0.1, kd = 0", responses::fig10),
-        ("Fig. 11: kp = 0.5, kd = 0", responses::fig11),
-        ("Fig. 12: kd = 0.01 and 0.026", responses::fig12),
-        ("Eqs. 24-27: predicted cycle", prediction::claim),
-        ("Eqs. 28-29: gains that satisfy them", conditions::claim),
-        ("Eq. 30 and Fig. 13: frequency against kp", frequency::claim),
-        ("Conclusion: magnetic bandwidth", bandwidth::claim),
-        ("Sec. IV: the 1 kHz sampled rig", rig::claim),
-    ];
-    let progress = Progress::new(claims.len());
-    let mut reports = Vec::new();
-    for (index, (name, claim)) in claims.iter().enumerate() {
-        progress.start(index, name);
-        reports.push(claim(&ctx).with_context(|| format!("checking {name}"))?);
-        progress.advance();
-    }
+    let progress = Progress::new(CLAIMS.len());
+    let report = reproduce(args.model.provenance(&preset), &preset, |index| {
+        if index > 0 {
+            progress.advance();
+        }
+        progress.start(index, CLAIMS[index]);
+    })?;
+    progress.advance();
     progress.finish();
 
-    let text = report::render(&preamble(&ctx), &reports, &appendix(&ctx, &preset_text));
-    let path = ctx.out.join("report.md");
+    let reports = render_claims(&out, &report)?;
+    let text = report::render(
+        &preamble(&out, &report),
+        &reports,
+        &appendix(&report, &preset_text),
+    );
+    let path = out.out.join("report.md");
     std::fs::write(&path, text).with_context(|| format!("cannot write {}", path.display()))?;
     println!("{:<4}{:<46}verdict", "#", "claim");
-    for (r, (name, _)) in reports.iter().zip(&claims) {
+    for (r, name) in reports.iter().zip(&CLAIMS) {
         println!("{:<4}{:<46}{}", r.number, name, r.verdict.as_str());
     }
     println!(
@@ -257,7 +151,23 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
     Ok(())
 }
 
-fn preamble(ctx: &Context) -> String {
+/// Each claim's section: its figures and data written, its findings in Markdown.
+fn render_claims(out: &Output, r: &ReproductionReport) -> Result<Vec<ClaimReport>> {
+    Ok(vec![
+        fig6::render(out, &r.fig6)?,
+        responses::fig10(out, &r.fig10)?,
+        responses::fig11(out, &r.fig11)?,
+        responses::fig12(out, &r.fig12)?,
+        prediction::render(out, &r.prediction)?,
+        conditions::render(out, &r.conditions)?,
+        frequency::render(out, &r.frequency)?,
+        bandwidth::render(out, &r.bandwidth)?,
+        rig::render(out, &r.rig)?,
+    ])
+}
+
+fn preamble(out: &Output, r: &ReproductionReport) -> String {
+    let lin = &r.linearisation;
     format!(
         "# Reproduction: \"Study of Limit Cycle in Antagonistically Coupled Magneto-Rheological Actuators\"\n\n\
          Written by `mrlc reproduce {flag}` (mrlc {version}). Each section states a claim of the paper, the \
@@ -270,21 +180,21 @@ fn preamble(ctx: &Context) -> String {
          (`docs/simulation.md`).\n\n\
          Linearisation used by the analysis (E2): with the fluid's own damping b_lin = b + 2℘2 = {bf:.5} N·m·s; \
          the paper's b_lin = b = {bp:.5} N·m·s. k_T = {kt:.4} N·m/A, τ_T = {tt:.4} s, J = {j:.4} kg·m².\n",
-        flag = ctx.preset_flag,
+        flag = out.preset_flag,
         version = env!("CARGO_PKG_VERSION"),
-        name = ctx.preset.name,
-        bf = ctx.fluid.b_lin_n_m_s,
-        bp = ctx.paper.b_lin_n_m_s,
-        kt = ctx.fluid.k_t_n_m_per_a,
-        tt = ctx.fluid.tau_t_s,
-        j = ctx.fluid.inertia_kg_m2,
+        name = r.provenance.preset,
+        bf = lin.fluid_b_lin_n_m_s,
+        bp = lin.paper_b_lin_n_m_s,
+        kt = lin.k_t_n_m_per_a,
+        tt = lin.tau_t_s,
+        j = lin.inertia_kg_m2,
     )
 }
 
-fn appendix(ctx: &Context, preset_text: &str) -> String {
+fn appendix(r: &ReproductionReport, preset_text: &str) -> String {
     let mut md = format!(
         "\n## The preset `{}`\n\n| key | value | source |\n|---|---|---|\n",
-        ctx.preset.name
+        r.provenance.preset
     );
     for v in mrlc_core::preset::annotated_values(preset_text) {
         md.push_str(&format!(

@@ -1,25 +1,8 @@
 //! The reproduction report: one section per claim of the paper, then a
 //! summary table, rendered as Markdown.
 
+use mrlc_core::report::reproduce::{Claim, Verdict};
 use std::fmt::Write as _;
-
-/// How a claim of the paper fares with this model.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Verdict {
-    Holds,
-    HoldsWithDifferentValue,
-    DoesNotHold,
-}
-
-impl Verdict {
-    pub fn as_str(&self) -> &'static str {
-        match self {
-            Verdict::Holds => "holds",
-            Verdict::HoldsWithDifferentValue => "holds with a different value",
-            Verdict::DoesNotHold => "does not hold",
-        }
-    }
-}
 
 /// One claim, checked.
 #[derive(Debug, Clone)]
@@ -41,6 +24,25 @@ pub struct ClaimReport {
     pub verdict: Verdict,
     /// One line for the summary table.
     pub summary: String,
+}
+
+impl ClaimReport {
+    /// The section of `claim`: its statement and verdict from the core,
+    /// the rest to be filled in by the claim's renderer.
+    pub fn of<T>(claim: &Claim<T>) -> ClaimReport {
+        ClaimReport {
+            number: claim.number,
+            title: claim.title.to_string(),
+            paper: claim.paper.to_string(),
+            commands: Vec::new(),
+            findings: String::new(),
+            figures: Vec::new(),
+            data: Vec::new(),
+            errata: claim.errata.clone(),
+            verdict: claim.verdict,
+            summary: String::new(),
+        }
+    }
 }
 
 /// Escapes a cell of a Markdown table.
