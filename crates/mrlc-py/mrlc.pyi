@@ -489,3 +489,49 @@ def fit(
     without points). Raises ``ValueError`` (``OutOfRangeError`` naming the
     field) for bad input, ``NumericalError`` when the model has no cycle at
     a point."""
+
+def design(
+    preset: Preset,
+    *,
+    kp: Optional[float] = None,
+    kd: Optional[float] = None,
+    ranges: Optional[RangeSpec] = None,
+    map_points: int = 14,
+) -> dict[str, Any]:
+    """The design report of ``preset`` at kp (A/rad) and kd (A·s/rad)
+    (default: the preset's), as ``mrlc design`` computes it
+    (``docs/design.md``): ``bound`` (the CLI's ``data/design.json``, the
+    keys of ``mrlc bound --kp --kd --json``: margins, sides, ``solved`` τ_T
+    confirmed by simulation, ``robust`` over ``ranges``), ``solve_note``
+    (why τ_T has no boundary, else None), ``sampled``, ``outside`` (the
+    cycle beyond the boundary: its gains, ``why``, the exact ``orbit`` or
+    ``orbit_error``, the harmonic-balance ``prediction``, and ``run``),
+    ``stability_map`` (``map_points`` per axis, each a run of 100 s; with
+    ``ranges`` its ``robust_region``), ``kd_min_vs_time_constant``,
+    ``nyquist_cycle`` and ``nyquist_operating_point`` (the CLI's
+    ``nyquist_*.json``).
+
+    The tables the CLI writes as CSV are dicts of NumPy columns with the
+    CSV's names: ``stability_map["rows"]``,
+    ``kd_min_vs_time_constant["rows"]``, ``outside["run"]["waveform"]``
+    (``orbit_waveform.csv``), ``outside["run"]["trajectory"]``
+    (``cycle_trajectory.csv``). ``map_points`` outside 3–60 raises
+    ``OutOfRangeError``."""
+
+def reproduce(preset: Optional[Preset] = None) -> dict[str, Any]:
+    """The paper's claims checked on ``preset`` (default ``Preset.paper()``)
+    as ``mrlc reproduce`` checks them: ``linearisation`` (b_lin with either
+    damping, k_T, τ_T, J) and one dict per claim, ``fig6``, ``fig10``,
+    ``fig11``, ``fig12``, ``prediction``, ``conditions``, ``frequency``,
+    ``bandwidth``, ``rig``, each with ``number``, ``title``, ``paper`` (the
+    statement and its source), ``errata``, ``verdict`` (``"holds"``,
+    ``"holds_with_a_different_value"``, ``"does_not_hold"``) and the
+    numbers, the paper's values and the tolerances it rests on.
+
+    The tables behind the CLI's ``data/*.csv`` are dicts of NumPy columns
+    with the CSV's names: ``fig6["rows"]`` (``fig06_torque_velocity.csv``),
+    ``fig10["case"]["trajectory"]`` (``fig10_trajectory.csv``),
+    ``fig12["below"]``/``["above"]["trajectory"]``, ``prediction["rows"]``
+    (``eq24_27_predictions.csv``), ``conditions["rows"]``
+    (``eq29_gains.csv``), ``frequency["rows"]``, ``bandwidth["rows"]``
+    (``kd_min_vs_tau_t.csv``), ``rig["rows"]``. About 3 s on two cores."""

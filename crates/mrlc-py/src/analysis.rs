@@ -64,7 +64,7 @@ pub fn predict<'py>(
 
 /// The CLI's `KEY=LO:HI` ranges from a mapping `{key: (lo, hi)}` or a
 /// sequence of `"KEY=LO:HI"` strings or `(key, lo, hi)` tuples.
-fn uncertain_ranges(ranges: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<UncertainRange>> {
+pub fn uncertain_ranges(ranges: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<UncertainRange>> {
     let Some(ranges) = ranges else {
         return Ok(Vec::new());
     };

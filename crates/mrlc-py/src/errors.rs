@@ -173,6 +173,8 @@ impl Classify for ReportError {
                 Kind::Value
             }
             ReportError::Sweep(e) => e.kind(),
+            ReportError::Identify(_) => Kind::Value,
+            ReportError::Claim { error, .. } => error.kind(),
             ReportError::Orbit(e) => e.kind(),
             ReportError::Simulation(e) => e.kind(),
             ReportError::Margins(e) => e.kind(),

@@ -8,6 +8,7 @@
 //! typed signatures.
 
 mod analysis;
+mod design;
 mod errors;
 mod fit;
 mod map;
@@ -15,6 +16,7 @@ mod measure;
 mod orbit;
 mod preset;
 mod record;
+mod reproduce;
 mod simulate;
 mod trajectory;
 
@@ -49,5 +51,7 @@ fn mrlc(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(map::map, m)?)?;
     m.add_function(wrap_pyfunction!(measure::measure, m)?)?;
     m.add_function(wrap_pyfunction!(fit::fit, m)?)?;
+    m.add_function(wrap_pyfunction!(design::design, m)?)?;
+    m.add_function(wrap_pyfunction!(reproduce::reproduce, m)?)?;
     Ok(())
 }

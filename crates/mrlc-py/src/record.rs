@@ -71,6 +71,33 @@ pub fn columns_of<'py, T: Serialize>(py: Python<'py>, rows: &[T]) -> PyResult<Bo
     Ok(dict)
 }
 
+/// A record's dict with the rows of its tables replaced by their columns:
+/// each `(path, columns)` puts `columns` (from [`columns_of`], the CSV the
+/// CLI writes of those rows) at the nested keys `path` of `record`'s dict,
+/// so that JSON stays JSON and what the CLI writes as CSV is NumPy arrays.
+/// A path through an absent (null) part is skipped.
+pub fn with_tables<'py, T: Serialize>(
+    py: Python<'py>,
+    record: &T,
+    tables: Vec<(&[&str], Bound<'py, PyDict>)>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let dict = to_dict(py, record)?;
+    'tables: for (path, columns) in tables {
+        let Some((last, parents)) = path.split_last() else {
+            continue;
+        };
+        let mut at = dict.clone();
+        for key in parents {
+            match at.get_item(key)?.map(|v| v.cast_into::<PyDict>()) {
+                Some(Ok(inner)) => at = inner,
+                _ => continue 'tables,
+            }
+        }
+        at.set_item(last, columns)?;
+    }
+    Ok(dict)
+}
+
 /// A library record (the JSON of a CLI command) with mapping access:
 /// `r["period_s"]`, `r.keys()`, `"class" in r`, `dict(r)`. The results that
 /// add NumPy arrays (`Simulation`, `Orbit`, `Branch`, `Map`) extend it.
