@@ -5,6 +5,7 @@
 use axum::http::StatusCode;
 use axum::response::{IntoResponse, Response};
 use axum::Json;
+use mrlc_core::boundary::robust::RobustError;
 use mrlc_core::boundary::BoundError;
 use mrlc_core::linear::MarginsError;
 use mrlc_core::orbit::OrbitError;
@@ -137,6 +138,13 @@ impl From<ReportError> for ApiError {
             ReportError::Bound(BoundError::Simulation(s)) => s.into(),
             ReportError::Orbit(OrbitError::OutOfRange(o)) => ApiError::out_of_range(&o),
             ReportError::Sweep(e) => (*e).into(),
+            ReportError::Robust(RobustError::OutOfRange(o)) => ApiError::out_of_range(&o),
+            // A gain, the solved key or a key given twice as a range.
+            ReportError::Robust(RobustError::Key { key, reason }) => {
+                let bad = ApiError::bad("range", key.as_str(), reason.as_str());
+                let message = RobustError::Key { key, reason }.to_string();
+                ApiError { message, ..bad }
+            }
             ReportError::Margins(e @ MarginsError::NoProportionalGain) => ApiError {
                 field: Some("kp".into()),
                 value: number(0.0),

@@ -11,6 +11,7 @@
 //! | `GET /api/predict` | [`mrlc_core::report::PredictionReport`] | `predict --json` |
 //! | `GET /api/bound` | [`mrlc_core::report::BoundReport`] | `bound --json` |
 //! | `GET /api/orbit` | [`mrlc_core::report::OrbitReport`] | `orbit --json` |
+//! | `GET /api/design` | [`mrlc_core::report::DesignReport`] | `design --out`'s data (`bound` is `design.json`) |
 //! | `GET /api/map` | NDJSON: [`mrlc_core::report::map_stream::MapHeader`], rows, [`map::MapEnd`] | `map`'s `map.csv` columns |
 //! | `GET /api/nyquist` | [`mrlc_core::prediction::NyquistDiagram`] | `describe --out`'s `nyquist.json` |
 //! | `GET /api/preset`, `POST /api/preset` | the preset's values and TOML; an uploaded TOML's id | `preset show` |
@@ -23,6 +24,7 @@
 
 pub mod api;
 pub mod assets;
+pub mod design;
 pub mod error;
 pub mod map;
 pub mod query;
@@ -47,6 +49,7 @@ pub fn router(state: AppState) -> Router {
         .route("/api/predict", get(api::predict))
         .route("/api/bound", get(api::bound))
         .route("/api/orbit", get(api::orbit))
+        .route("/api/design", get(design::design))
         .route("/api/nyquist", get(api::nyquist))
         .route("/api/map", get(map::map))
         .route(

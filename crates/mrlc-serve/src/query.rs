@@ -1,6 +1,7 @@
 //! Query strings: `name=value` pairs, each name at most once except
-//! `set=KEY=VALUE` (repeatable, applied in order). A name an endpoint does
-//! not take is refused, so a typo (`kP=0.5`) never passes silently.
+//! `set=KEY=VALUE` and `range=KEY=LO:HI` (repeatable, in order). A name an
+//! endpoint does not take is refused, so a typo (`kP=0.5`) never passes
+//! silently.
 
 use crate::error::ApiError;
 use mrlc_core::preset::Setting;
@@ -11,13 +12,16 @@ pub struct Params {
     pairs: Vec<(String, String)>,
 }
 
+/// The parameters that may be given more than once.
+const REPEATABLE: [&str; 2] = ["set", "range"];
+
 /// Longest query accepted, bytes (a preset's worth of settings fits
 /// many times over).
 pub const MAX_QUERY_BYTES: usize = 16 * 1024;
 
 impl Params {
     /// Parses `raw` (URL-encoded), accepting only the names in `allowed`
-    /// (and `set`, when `allowed` holds it, repeated).
+    /// (`set` and `range`, when `allowed` holds them, repeated).
     pub fn parse(raw: Option<&str>, allowed: &[&str]) -> Result<Params, ApiError> {
         let raw = raw.unwrap_or("");
         if raw.len() > MAX_QUERY_BYTES {
@@ -36,7 +40,7 @@ impl Params {
                     format!("one of: {}", allowed.join(", ")),
                 ));
             }
-            if name != "set" && pairs.iter().any(|(n, _)| *n == name) {
+            if !REPEATABLE.contains(&name.as_ref()) && pairs.iter().any(|(n, _)| *n == name) {
                 return Err(ApiError::bad(
                     name.as_ref(),
                     value.as_ref(),
@@ -126,12 +130,18 @@ impl Params {
         Ok(Some(values))
     }
 
-    /// The `set=KEY=VALUE` settings, in order.
-    pub fn settings(&self) -> Result<Vec<Setting>, ApiError> {
+    /// Every value of `name`, in order (a repeatable parameter's).
+    pub fn all<'a>(&'a self, name: &'a str) -> impl Iterator<Item = &'a str> {
         self.pairs
             .iter()
-            .filter(|(n, _)| n == "set")
-            .map(|(_, text)| text.parse::<Setting>().map_err(ApiError::from))
+            .filter(move |(n, _)| n == name)
+            .map(|(_, v)| v.as_str())
+    }
+
+    /// The `set=KEY=VALUE` settings, in order.
+    pub fn settings(&self) -> Result<Vec<Setting>, ApiError> {
+        self.all("set")
+            .map(|text| text.parse::<Setting>().map_err(ApiError::from))
             .collect()
     }
 }

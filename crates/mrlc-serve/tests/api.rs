@@ -13,7 +13,8 @@ use mrlc_core::orbit::ShootingOptions;
 use mrlc_core::prediction::options::RollOffModel;
 use mrlc_core::prediction::{nyquist, NyquistOptions, PredictionOptions};
 use mrlc_core::report::{
-    bound_report, orbit_report, prediction_report, simulation_summary, BoundRequest, Provenance,
+    bound_report, design_report, orbit_report, prediction_report, simulation_summary, BoundRequest,
+    DesignRequest, Provenance,
 };
 use mrlc_core::simulate::Sample;
 use mrlc_core::sweep::{evaluate_preset, PointOptions};
@@ -343,6 +344,72 @@ async fn orbit_answers_the_librarys_report() {
         .as_str()
         .unwrap()
         .starts_with("no periodic orbit found for kp = 0.5 A/rad, kd = 0.1 A·s/rad"));
+}
+
+#[tokio::test]
+async fn design_answers_the_librarys_report() {
+    let app = app();
+    let body = ok(
+        &app,
+        "/api/design?kp=0.5&kd=0.03&map_points=3&range=fluid.viscosity_pa_s=0.2:0.3",
+    )
+    .await;
+    let mut request = DesignRequest::default();
+    request.map_points = 3;
+    request.ranges = vec!["fluid.viscosity_pa_s=0.2:0.3".parse().unwrap()];
+    let expected = design_report(provenance(&[]), &paper_at(0.5, 0.03), &request).unwrap();
+    assert_eq!(body, serde_json::to_value(&expected).unwrap());
+    // Above the exact kd_min at kp = 0.5 (the library's, computed directly).
+    let exact = kd_min(
+        &paper_at(0.5, 0.0).model().unwrap(),
+        Method::Exact(Damping::Fluid),
+    )
+    .unwrap();
+    let op = &body["bound"]["operating_point"];
+    assert_eq!(op["kd_min_a_s_per_rad"], json!(exact));
+    assert_eq!(op["cycle_free"], true);
+    assert_eq!(body["stability_map"]["rows"].as_array().unwrap().len(), 9);
+    assert!(body["bound"]["robust"]["worst"].is_array());
+}
+
+#[tokio::test]
+async fn bad_design_queries_get_400_with_field_value_and_range() {
+    let app = app();
+    let b = refused(&app, "/api/design?map_points=2").await;
+    assert_eq!(
+        (&b["field"], &b["value"]),
+        (&json!("map_points"), &json!(2.0))
+    );
+    assert!(b["allowed"].as_str().unwrap().contains("3..=60"));
+    // 60² points is over the server's map limit (2500).
+    let b = refused(&app, "/api/design?map_points=60").await;
+    assert_eq!(
+        (&b["field"], &b["value"]),
+        (&json!("map_points"), &json!(60))
+    );
+    assert!(b["allowed"].as_str().unwrap().contains("2500 points"));
+    let b = refused(&app, "/api/design?range=fluid.viscosity_pa_s=0.3:0.1").await;
+    assert_eq!(b["field"], "range fluid.viscosity_pa_s (LO)");
+    assert_eq!(b["value"], json!(0.3));
+    let b = refused(&app, "/api/design?range=viscosity").await;
+    assert_eq!(
+        (&b["field"], &b["value"]),
+        (&json!("range"), &json!("viscosity"))
+    );
+    let b = refused(
+        &app,
+        "/api/design?kp=0.5&kd=0.03&range=kd=0:0.1&map_points=3",
+    )
+    .await;
+    assert_eq!((&b["field"], &b["value"]), (&json!("range"), &json!("kd")));
+    let five = "&range=fluid.viscosity_pa_s=0.2:0.3".repeat(5);
+    let b = refused(&app, &format!("/api/design?map_points=3{five}")).await;
+    assert_eq!((&b["field"], &b["value"]), (&json!("range"), &json!(5)));
+    let b = refused(&app, "/api/design?map_point=3").await;
+    assert_eq!(
+        (&b["field"], &b["value"]),
+        (&json!("query"), &json!("map_point"))
+    );
 }
 
 /// The NDJSON records of a map answer.
