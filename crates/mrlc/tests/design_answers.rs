@@ -150,6 +150,13 @@ fn bad_design_questions_are_refused_by_name() {
         "magnetic.time_constant_s=0.1:0.2",
     ]);
     assert!(e.contains("also the key solved for"), "{e}");
+    // design refuses what its bound report refuses, naming the gains.
+    let e = refused(&["design", "--kp", "0", "--kd", "0.03", "--out", "x"]);
+    assert!(
+        e.contains("cannot design at kp = 0 A/rad, kd = 0.03 A·s/rad")
+            && e.contains("allowed kp > 0"),
+        "{e}"
+    );
 }
 
 #[test]

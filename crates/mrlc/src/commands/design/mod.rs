@@ -47,8 +47,13 @@ pub fn run(args: &DesignArgs) -> Result<()> {
     let mut request = DesignRequest::default();
     request.ranges = args.ranges.clone();
     request.map_points = args.map_points as usize;
-    let design = design_report(args.model.provenance(&preset), &preset, &request)
-        .context("the operating point cannot be analysed")?;
+    let design =
+        design_report(args.model.provenance(&preset), &preset, &request).with_context(|| {
+            format!(
+                "cannot design at kp = {} A/rad, kd = {} A·s/rad",
+                preset.controller.kp_a_per_rad, preset.controller.kd_a_s_per_rad
+            )
+        })?;
     let figures = figures::write(&design, &args.out)?;
     let text = report::render(&design, &figures);
     drop(progress);
