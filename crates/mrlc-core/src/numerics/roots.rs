@@ -200,7 +200,10 @@ mod tests {
     #[test]
     fn a_root_reports_its_work() {
         let r = find_root(|x| x * x * x - 2.0, 0.0, 2.0, -2.0, 6.0, 1e-12);
-        assert!(r.converged && r.iterations > 3 && r.iterations < 60, "{r:?}");
+        assert!(
+            r.converged && r.iterations > 3 && r.iterations < 60,
+            "{r:?}"
+        );
         // A zero at an end needs no evaluation.
         let r = find_root(|x| x, 0.0, 1.0, 0.0, 1.0, 1e-3);
         assert_eq!((r.value, r.iterations, r.converged), (0.0, 0, true));

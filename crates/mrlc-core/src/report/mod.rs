@@ -1,17 +1,21 @@
 //! Serialisable reports, one per front-end command (`simulate`, `bound`,
-//! `predict`, `orbit`): the records the CLI prints with `--json`, the Python
+//! `predict`, `orbit`, `design`, `reproduce`): the records the CLI prints with `--json`, the Python
 //! module returns as dicts and the web API answers with. Built here, once,
 //! so that the three front ends never drift apart in their keys.
 
 pub mod bound;
+pub mod design;
+pub mod design_data;
 mod error;
 pub mod fit;
+pub mod fit_curves;
 pub mod map;
 pub mod map_stream;
 pub mod measure;
 pub mod orbit;
 pub mod prediction;
 mod provenance;
+pub mod reproduce;
 pub mod simulation;
 pub mod trajectory;
 
@@ -19,8 +23,10 @@ pub use bound::{
     bound_report, solve_report, BoundReport, BoundRequest, BoundarySide, E7Row, Methods,
     OperatingPoint,
 };
+pub use design::{design_report, DesignReport, DesignRequest};
 pub use orbit::{orbit_report, OrbitReport};
 pub use prediction::{prediction_report, PredictionReport};
+pub use reproduce::{reproduce, ReproductionReport};
 pub use simulation::{simulation_summary, InitialState, SimulationSummary};
 
 pub use error::ReportError;
