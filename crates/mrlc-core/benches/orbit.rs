@@ -9,16 +9,13 @@ use mrlc_core::orbit::{
     continue_orbit, find_orbit, refine_orbit, ContinuationOptions, ShootingOptions,
 };
 use mrlc_core::preset::Key;
+use mrlc_core::test_models::paper_cycle;
 use mrlc_core::Preset;
 use std::hint::black_box;
 use std::time::Duration;
 
 fn orbit(c: &mut Criterion) {
-    let model = Preset::paper()
-        .with_gains(0.5, 0.0)
-        .unwrap()
-        .model()
-        .unwrap();
+    let model = paper_cycle().model();
     let options = ShootingOptions::default();
     c.bench_function("find_orbit kp 0.5 kd 0 (warm-up + shooting)", |b| {
         b.iter(|| find_orbit(black_box(&model), &options).unwrap())

@@ -6,15 +6,12 @@ use mrlc_core::linear::{Damping, LinearModel};
 use mrlc_core::prediction::harmonic_balance::predict;
 use mrlc_core::prediction::options::{PredictionOptions, RollOffModel};
 use mrlc_core::prediction::paper_eqs::paper_prediction;
-use mrlc_core::{Preset, Scenario, SimulationOptions};
+use mrlc_core::test_models::paper;
+use mrlc_core::{Scenario, SimulationOptions};
 use std::hint::black_box;
 
 fn prediction(c: &mut Criterion) {
-    let model = Preset::paper()
-        .model()
-        .unwrap()
-        .with_gains(0.5, 0.01)
-        .unwrap();
+    let model = paper(0.5, 0.01);
     let mut group = c.benchmark_group("predict kp=0.5 kd=0.01");
     for roll_off in [
         RollOffModel::ClutchLawAlongCycle,

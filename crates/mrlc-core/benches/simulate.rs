@@ -5,14 +5,11 @@
 //! Ts = 1 ms (10⁵ samples, each a stop of the integrator).
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
-use mrlc_core::{classify, ClassifierOptions, Preset, Scenario, SimulationOptions};
+use mrlc_core::test_models::{self, paper_cycle};
+use mrlc_core::{classify, ClassifierOptions, Scenario, SimulationOptions};
 
 fn paper_limit_cycle(c: &mut Criterion) {
-    let model = Preset::paper()
-        .with_gains(0.5, 0.0)
-        .unwrap()
-        .model()
-        .unwrap();
+    let model = paper_cycle().model();
     let scenario = Scenario {
         end_s: 100.0,
         ..Scenario::default()
@@ -33,12 +30,7 @@ fn paper_limit_cycle(c: &mut Criterion) {
 }
 
 fn paper_rig(c: &mut Criterion) {
-    let model = Preset::builtin("paper-rig")
-        .unwrap()
-        .with_gains(0.5, 0.0)
-        .unwrap()
-        .model()
-        .unwrap();
+    let model = test_models::paper_rig(0.5, 0.0);
     let scenario = Scenario {
         end_s: 100.0,
         ..Scenario::default()

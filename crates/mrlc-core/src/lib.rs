@@ -37,6 +37,7 @@
 //! | 7 sweeps | [`sweep`] (maps over two quantities) |
 //! | 8 boundaries, identification | [`boundary`] (bounds by every method, simulated boundaries, solve, robust), [`fit`] |
 //! | 9 reports | [`report`] (the record of each front-end command: CLI `--json`, Python, web API) |
+//! | 10 catalogue | [`test_models`] (models with known answers for tests, benches and examples) |
 
 pub mod boundary;
 pub mod classify;
@@ -53,6 +54,7 @@ pub mod preset;
 pub mod report;
 pub mod simulate;
 pub mod sweep;
+pub mod test_models;
 pub mod validate;
 
 /// The entry points a user needs, in one import: `use mrlc_core::prelude::*;`.

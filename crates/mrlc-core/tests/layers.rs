@@ -28,7 +28,8 @@ const LAYERS: &[(&str, u32)] = &[
     ("boundary", 8),
     ("fit", 8),
     ("report", 9),
-    ("lib", 10),
+    ("test_models", 10),
+    ("lib", 11),
 ];
 
 fn source_root() -> PathBuf {

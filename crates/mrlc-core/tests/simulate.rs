@@ -2,11 +2,9 @@
 
 use mrlc_core::model::excitation::{CurrentPulse, Excitation, ReferenceStep};
 use mrlc_core::simulate::{Sample, Termination};
-use mrlc_core::{classify, Class, ClassifierOptions, Preset, Scenario, SimulationOptions};
+use mrlc_core::{classify, Class, ClassifierOptions, Scenario, SimulationOptions};
 
-fn model(kp: f64, kd: f64) -> mrlc_core::Model {
-    Preset::paper().with_gains(kp, kd).unwrap().model().unwrap()
-}
+use mrlc_core::test_models::paper as model;
 
 #[test]
 fn samples_lie_on_the_grid_and_match_the_end_state() {

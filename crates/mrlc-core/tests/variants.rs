@@ -18,58 +18,18 @@
 use mrlc_core::decide::{decide, DecideOptions, Run};
 use mrlc_core::prediction::Validity;
 use mrlc_core::prelude::*;
-use mrlc_core::preset::Setting;
+use mrlc_core::test_models::{variants, Variant};
 use nalgebra::Matrix3;
 
-/// (name, settings). Each is checked at kp = 2·kp_max(kd = 0), where the
-/// origin is unstable at kd = 0 and kd_min > 0.
-const VARIANTS: &[(&str, &[&str])] = &[
-    ("paper", &[]),
-    ("λ = 3 1/s", &["magnetic.lambda_per_s=3"]),
-    ("λ = 20 1/s", &["magnetic.lambda_per_s=20"]),
-    ("τ_T = 0.05 s, k_T held", &["magnetic.time_constant_s=0.05"]),
-    ("G = 0.5", &["link.gear_ratio=0.5"]),
-    ("G = 5", &["link.gear_ratio=5"]),
-    ("θ̇_m = 10 rad/s", &["motor.speed_rad_s=10"]),
-    ("4 disks", &["clutch.output_disks=4"]),
-    ("1 mm gap", &["clutch.gap_m=0.001"]),
-    (
-        "tanh law, τ_sat = 3 kPa",
-        &[
-            "fluid.yield_stress.law=tanh",
-            "fluid.yield_stress.saturation_pa=3000",
-        ],
-    ),
-    (
-        "η = 0.1 Pa·s",
-        &[
-            "fluid.viscosity_pa_s=0.1",
-            "fluid.pre_yield_viscosity_pa_s=10",
-        ],
-    ),
-    ("η_r = 10η", &["fluid.pre_yield_viscosity_pa_s=2.8"]),
-    ("η_r = 1000η", &["fluid.pre_yield_viscosity_pa_s=280"]),
-    ("J_link = 1 kg·m²", &["link.link_inertia_kg_m2=1.0"]),
-    (
-        "combination",
-        &[
-            "clutch.output_disks=3",
-            "magnetic.time_constant_s=0.08",
-            "link.gear_ratio=2",
-            "motor.speed_rad_s=6",
-            "fluid.yield_stress.law=tanh",
-            "fluid.yield_stress.saturation_pa=8000",
-        ],
-    ),
-];
-
-fn preset(settings: &[&str]) -> Preset {
-    let settings: Vec<Setting> = settings.iter().map(|s| s.parse().unwrap()).collect();
-    Preset::paper().with_settings(&settings).unwrap()
+/// The actuators of the catalogue ([`variants`]), each checked at
+/// kp = 2·kp_max(kd = 0), where the origin is unstable at kd = 0 and
+/// kd_min > 0.
+fn preset(settings: &'static [&'static str]) -> Preset {
+    Variant { name: "", settings }.preset()
 }
 
 /// The variant's model at kp = 2·kp_max(kd = 0), kd = 0.
-fn model_at_twice_kp_max(settings: &[&str]) -> Model {
+fn model_at_twice_kp_max(settings: &'static [&'static str]) -> Model {
     let model = preset(settings)
         .model()
         .unwrap()
@@ -137,7 +97,7 @@ fn decided_class(model: &Model) -> Class {
 
 #[test]
 fn exact_boundary_matches_the_jacobian_and_the_decided_runs() {
-    for &(name, settings) in VARIANTS {
+    for &Variant { name, settings } in variants() {
         let model = model_at_twice_kp_max(settings);
         let kp = model.kp_a_per_rad();
         let kd = kd_min(&model, Method::Exact(Damping::Fluid)).unwrap();
@@ -167,7 +127,7 @@ fn exact_boundary_matches_the_jacobian_and_the_decided_runs() {
 
 #[test]
 fn exact_orbits_are_what_a_simulation_started_on_them_does() {
-    for &(name, settings) in VARIANTS {
+    for &Variant { name, settings } in variants() {
         let model = model_at_twice_kp_max(settings);
         let orbit = find_orbit(&model, &outside(&model)).unwrap_or_else(|e| panic!("{name}: {e}"));
         assert!(orbit.stable, "{name}: {:?}", orbit.multipliers);
@@ -200,7 +160,7 @@ fn predictions_are_within_the_targets_or_say_why_not() {
     // against the exact orbit, or a validity flag.
     println!("| variant | kp (A/rad) | kd (A·s/rad) | f orbit (Hz) | f predicted | error | A orbit (rad) | A predicted | error | flags |");
     println!("|---|---|---|---|---|---|---|---|---|---|");
-    for &(name, settings) in VARIANTS {
+    for &Variant { name, settings } in variants() {
         for kd_fraction in [0.0, 0.6] {
             let model = model_at_twice_kp_max(settings);
             let kp = model.kp_a_per_rad();

@@ -493,16 +493,8 @@ fn bisect_sign(f: impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::preset::Preset;
 
-    fn rig(kp: f64, kd: f64) -> Model {
-        Preset::builtin("paper-rig")
-            .unwrap()
-            .model()
-            .unwrap()
-            .with_gains(kp, kd)
-            .unwrap()
-    }
+    use crate::test_models::paper_rig as rig;
 
     #[test]
     fn the_sampled_loop_transfer_closes_to_the_closed_loop_determinant() {

@@ -260,21 +260,9 @@ mod tests {
     use crate::linear::conditions::hurwitz_kd_min;
     use crate::linear::plant::LinearModel;
     use crate::linear::sampled::SampledLinearLoop;
-    use crate::preset::Preset;
     use approx::assert_relative_eq;
 
-    fn paper(kp: f64, kd: f64) -> Model {
-        Preset::paper().model().unwrap().with_gains(kp, kd).unwrap()
-    }
-
-    fn rig(kp: f64, kd: f64) -> Model {
-        Preset::builtin("paper-rig")
-            .unwrap()
-            .model()
-            .unwrap()
-            .with_gains(kp, kd)
-            .unwrap()
-    }
+    use crate::test_models::{paper, paper_rig as rig};
 
     #[test]
     fn the_gain_margin_is_the_factor_that_reaches_the_exact_boundary() {

@@ -10,9 +10,7 @@ use crate::linear::{Damping, LinearModel};
 use crate::preset::{Key, Preset};
 use crate::simulate::{simulate, Scenario, SimulationOptions};
 
-fn paper(kp: f64, kd: f64) -> crate::model::Model {
-    Preset::paper().with_gains(kp, kd).unwrap().model().unwrap()
-}
+use crate::test_models::paper;
 
 fn relative(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()

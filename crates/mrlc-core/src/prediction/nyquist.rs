@@ -377,12 +377,9 @@ mod tests {
     use super::*;
     use crate::prediction::harmonic_balance::predict;
     use crate::prediction::options::PredictionOptions;
-    use crate::preset::Preset;
     use approx::assert_relative_eq;
 
-    fn model(kp: f64, kd: f64) -> Model {
-        Preset::paper().model().unwrap().with_gains(kp, kd).unwrap()
-    }
+    use crate::test_models::paper as model;
 
     #[test]
     fn the_intersection_is_the_frozen_field_harmonic_balance() {
