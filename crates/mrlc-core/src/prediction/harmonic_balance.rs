@@ -37,7 +37,7 @@
 
 use super::cycle_balance::{along_cycle, AlongCycle};
 use super::cycle_roll_off::CycleField;
-use super::describing::{ContinuousDeadZone, DescribingRules};
+use super::describing::DescribingRules;
 use super::options::{PredictionOptions, RollOffModel};
 use super::roll_off::{RollOff, RollOffShape};
 use crate::linear::feedback::{CriticalDamping, LinearLoop};
@@ -180,38 +180,16 @@ impl Cycle<'_> {
 
     /// The roll-off on the cycle of velocity amplitude A at frequency ω.
     fn roll_off_at(&self, velocity_amplitude: f64, omega: f64) -> RollOff {
-        let c = self.linear.controller_at(omega);
-        let h = CycleField::of_controller(self.model, c, velocity_amplitude / omega, omega)
-            .field1_a_m(0.0);
-        let a = &self.model.actuator();
-        RollOff {
-            clutch: *a.clutch(),
-            motor_speed_rad_s: a.motor_speed_rad_s(),
-            gear_ratio: a.gear_ratio(),
-            yield_stress_pa: a.clutch().fluid().yield_stress.yield_stress_pa(h),
-        }
+        RollOff::on_cycle(self.model, self.linear, velocity_amplitude, omega)
     }
 
     /// (B(A), error of N(A)).
     fn damping(&self, velocity_amplitude: f64) -> (f64, f64) {
         let r = self.roll_off(velocity_amplitude);
-        let n = match self.kind {
-            RollOffModel::ClutchLaw | RollOffModel::ClutchLawAlongCycle => {
-                self.rules.evaluate(&r, velocity_amplitude)
-            }
-            RollOffModel::PaperDeadZone => {
-                let c = &r.clutch;
-                let g = r.gear_ratio;
-                let dz = ContinuousDeadZone {
-                    threshold: r.shape().threshold_rad_s,
-                    slope: g * g * c.pre_yield_slope_n_m_s(),
-                };
-                super::describing::DescribingValue {
-                    gain: dz.closed_form(velocity_amplitude),
-                    error_estimate: 0.0,
-                }
-            }
-        };
+        let n = self
+            .kind
+            .frozen(&self.rules)
+            .describe(&r, velocity_amplitude);
         (self.linear.plant().b_lin_n_m_s - n.gain, n.error_estimate)
     }
 }

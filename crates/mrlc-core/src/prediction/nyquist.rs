@@ -39,8 +39,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-use super::cycle_roll_off::CycleField;
-use super::describing::{ContinuousDeadZone, DescribingOptions, DescribingRules};
+use super::describing::{DescribingOptions, DescribingRules};
 use super::options::RollOffModel;
 use super::roll_off::RollOff;
 use crate::linear::feedback::LinearLoop;
@@ -172,27 +171,8 @@ impl RollOffLoop<'_> {
 
     /// N(A) ≥ 0 on a cycle at ω, N·m·s: −(the roll-off's describing function).
     fn describing(&self, amplitude: f64, omega: f64) -> f64 {
-        let c = self.linear.controller_at(omega);
-        let field =
-            CycleField::of_controller(self.model, c, amplitude / omega, omega).field1_a_m(0.0);
-        let a = self.model.actuator();
-        let r = RollOff {
-            clutch: *a.clutch(),
-            motor_speed_rad_s: a.motor_speed_rad_s(),
-            gear_ratio: a.gear_ratio(),
-            yield_stress_pa: a.clutch().fluid().yield_stress.yield_stress_pa(field),
-        };
-        match self.kind {
-            RollOffModel::PaperDeadZone => {
-                let g = r.gear_ratio;
-                let dz = ContinuousDeadZone {
-                    threshold: r.shape().threshold_rad_s,
-                    slope: g * g * r.clutch.pre_yield_slope_n_m_s(),
-                };
-                -dz.closed_form(amplitude)
-            }
-            _ => -self.rules.evaluate(&r, amplitude).gain,
-        }
+        let r = RollOff::on_cycle(self.model, &self.linear, amplitude, omega);
+        -self.kind.frozen(&self.rules).describe(&r, amplitude).gain
     }
 
     /// Whether the quasi-linear loop with damping b_lin + n is stable.

@@ -30,7 +30,11 @@
 //! the instant of peak velocity, where the roll-off acts) and documented in
 //! `docs/analysis.md`.
 
-use super::describing::OddNonlinearity;
+use super::cycle_roll_off::CycleField;
+use super::describing::{ContinuousDeadZone, DescribingRules, DescribingValue, OddNonlinearity};
+use super::options::RollOffModel;
+use crate::linear::feedback::LinearLoop;
+use crate::model::Model;
 use crate::physics::clutch::{clutch_torque_n_m, Clutch};
 use serde::{Deserialize, Serialize};
 
@@ -70,6 +74,78 @@ impl RollOff {
             yield_slip_rad_s: ys,
             threshold_rad_s: ((self.motor_speed_rad_s - ys) / self.gear_ratio).max(0.0),
             loss_at_motor_speed_n_m: self.clutch.p1_m3() * self.yield_stress_pa * self.gear_ratio,
+        }
+    }
+}
+
+impl RollOff {
+    /// The driving clutch's roll-off on the cycle θ = X·sin ωt of velocity
+    /// amplitude A = X·ω (rad/s) at ω (rad/s), its field frozen at its
+    /// value at peak velocity under the loop's current (the exact periodic
+    /// response of the magnetic circuit to the half-wave-rectified
+    /// fundamental C(jω)·X; [`CycleField`]).
+    pub fn on_cycle(
+        model: &Model,
+        linear: &LinearLoop,
+        velocity_amplitude: f64,
+        omega: f64,
+    ) -> Self {
+        let c = linear.controller_at(omega);
+        let field =
+            CycleField::of_controller(model, c, velocity_amplitude / omega, omega).field1_a_m(0.0);
+        let a = model.actuator();
+        RollOff {
+            clutch: *a.clutch(),
+            motor_speed_rad_s: a.motor_speed_rad_s(),
+            gear_ratio: a.gear_ratio(),
+            yield_stress_pa: a.clutch().fluid().yield_stress.yield_stress_pa(field),
+        }
+    }
+}
+
+/// A model of the roll-off's describing function with the field frozen
+/// ([`RollOffModel::ClutchLaw`] and the start of
+/// [`RollOffModel::ClutchLawAlongCycle`]: the full clutch law by
+/// quadrature; [`RollOffModel::PaperDeadZone`]: eqs. 16–17's closed form).
+pub trait FrozenDescribing {
+    /// N(A) ≤ 0 of `roll_off` at velocity amplitude A (rad/s), N·m·s, with
+    /// an estimate of its error.
+    fn describe(&self, roll_off: &RollOff, velocity_amplitude: f64) -> DescribingValue;
+}
+
+impl FrozenDescribing for DescribingRules {
+    fn describe(&self, roll_off: &RollOff, velocity_amplitude: f64) -> DescribingValue {
+        self.evaluate(roll_off, velocity_amplitude)
+    }
+}
+
+/// The paper's eqs. 16–17 (the continuous dead zone of E4) with
+/// δ = θ̇_m − θ̇_y and ℘4 = Nπη_r(R2⁴ − R1⁴)/l_f, ℘4 of eq. 6 at zero slip;
+/// exact, so its error estimate is 0.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct PaperDeadZoneDescribing;
+
+impl FrozenDescribing for PaperDeadZoneDescribing {
+    fn describe(&self, roll_off: &RollOff, velocity_amplitude: f64) -> DescribingValue {
+        let g = roll_off.gear_ratio;
+        let dz = ContinuousDeadZone {
+            threshold: roll_off.shape().threshold_rad_s,
+            slope: g * g * roll_off.clutch.pre_yield_slope_n_m_s(),
+        };
+        DescribingValue {
+            gain: dz.closed_form(velocity_amplitude),
+            error_estimate: 0.0,
+        }
+    }
+}
+
+impl RollOffModel {
+    /// This model's frozen-field describing function (`rules`: the
+    /// quadrature of the clutch law).
+    pub fn frozen<'a>(&self, rules: &'a DescribingRules) -> &'a dyn FrozenDescribing {
+        match self {
+            RollOffModel::ClutchLaw | RollOffModel::ClutchLawAlongCycle => rules,
+            RollOffModel::PaperDeadZone => &PaperDeadZoneDescribing,
         }
     }
 }
