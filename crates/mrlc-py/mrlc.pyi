@@ -294,35 +294,40 @@ class Map(Record):
 def simulate(
     preset: Preset,
     *,
-    kp: Optional[float] = None,
-    kd: Optional[float] = None,
-    t_end: float = 300.0,
-    x0: State = (0.5, 0.0, 0.0, 0.0),
-    sample_rate: Optional[float] = 100.0,
-    rtol: float = 1e-8,
-    atol: float = 1e-10,
-    step: Optional[Tuple[float, float]] = None,
-    pulse: Optional[Tuple[float, float, float]] = None,
-    max_steps: int = 10_000_000,
+    kp: Optional[float] = ...,
+    kd: Optional[float] = ...,
+    t_end: float = ...,
+    x0: State = ...,
+    sample_rate: Optional[float] = ...,
+    rtol: float = ...,
+    atol: float = ...,
+    step: Optional[Tuple[float, float]] = ...,
+    pulse: Optional[Tuple[float, float, float]] = ...,
+    current_limit: Optional[float] = ...,
+    max_steps: int = ...,
     max_samples: int = 10_000_000,
 ) -> Simulation:
     """Simulates the closed loop (``mrlc simulate``) and decides its class.
 
-    kp A/rad, kd A·s/rad (default: the preset's); from ``x0`` = (θ rad, θ̇
-    rad/s, H1 A/m, H2 A/m) to ``t_end`` s, sampled at ``sample_rate`` Hz
-    (None: no samples, the summary only). ``step`` = (time s, θ_ref rad);
-    ``pulse`` = (start s, end s, current A), the paper's (2, 4, 0.1).
-    ``rtol``, ``atol`` (θ rad, θ̇ rad/s), ``max_steps``: the integrator's.
-    Refuses more than ``max_samples`` samples up front.
+    The keywords are the library's simulate request, with its defaults
+    (the CLI's): kp A/rad, kd A·s/rad (default: the preset's); from ``x0``
+    = (θ rad, θ̇ rad/s, H1 A/m, H2 A/m) ((0.5, 0, 0, 0)) to ``t_end`` s
+    (300), sampled at ``sample_rate`` Hz (default: at least 100 Hz and 50
+    samples a period of the loop's linear natural frequency; None: no
+    samples, the summary only). ``step`` = (time s, θ_ref rad); ``pulse`` =
+    (start s, end s, current A), the paper's (2, 4, 0.1); ``current_limit``
+    A. ``rtol`` (1e-8), ``atol`` (θ rad, θ̇ rad/s; 1e-10), ``max_steps``
+    (10⁷): the integrator's. Refuses more than ``max_samples`` samples up
+    front. An unknown keyword is a TypeError naming the one meant.
     """
 
 def predict(
     preset: Preset,
     *,
-    kp: Optional[float] = None,
-    kd: Optional[float] = None,
-    damping: Literal["fluid", "paper"] = "fluid",
-    roll_off: Literal["clutch_law_along_cycle", "clutch_law", "paper_dead_zone"] = "clutch_law_along_cycle",
+    kp: Optional[float] = ...,
+    kd: Optional[float] = ...,
+    damping: Literal["fluid", "paper"] = ...,
+    roll_off: Literal["clutch_law_along_cycle", "clutch_law", "paper_dead_zone"] = ...,
 ) -> dict[str, Any]:
     """The limit cycle predicted without simulating (``mrlc predict --json``):
     ``linear`` model, ``hurwitz_stable``, ``corrected`` harmonic balance
@@ -335,16 +340,16 @@ RangeSpec = Union[Mapping[str, Tuple[float, float]], Sequence[Union[str, Tuple[s
 def bound(
     preset: Preset,
     *,
-    kp: Optional[float] = None,
-    kd: Optional[float] = None,
-    simulated: Optional[bool] = None,
-    tolerance: float = 1e-4,
-    t_end: float = 200.0,
-    max_t_end: float = 1600.0,
-    damping: Literal["fluid", "paper"] = "fluid",
-    solve: Optional[str] = None,
-    confirm: bool = True,
-    ranges: Optional[RangeSpec] = None,
+    kp: Optional[float] = ...,
+    kd: Optional[float] = ...,
+    simulated: Optional[bool] = ...,
+    tolerance: float = ...,
+    t_end: float = ...,
+    max_t_end: float = ...,
+    damping: Literal["fluid", "paper"] = ...,
+    solve: Optional[str] = ...,
+    confirm: bool = ...,
+    ranges: Optional[RangeSpec] = ...,
 ) -> dict[str, Any]:
     """The gain bound for no limit cycle by every method (``mrlc bound --json``
     with the same flags): ``kd_min`` at kp (A/rad; default the preset's) or
@@ -372,11 +377,11 @@ def bound(
 def orbit(
     preset: Preset,
     *,
-    kp: Optional[float] = None,
-    kd: Optional[float] = None,
-    rtol: float = 1e-11,
-    warmup_x0: State = (3.0, 0.0, 0.0, 0.0),
-    warmup_time: float = 60.0,
+    kp: Optional[float] = ...,
+    kd: Optional[float] = ...,
+    rtol: float = ...,
+    warmup_x0: State = ...,
+    warmup_time: float = ...,
     samples: int = 1000,
 ) -> Orbit:
     """The exact periodic orbit by shooting (``mrlc orbit --json``) and one
@@ -390,9 +395,9 @@ def continuation(
     start: float,
     stop: float,
     *,
-    kp: Optional[float] = None,
-    kd: Optional[float] = None,
-    max_step: float = 0.1,
+    kp: Optional[float] = ...,
+    kd: Optional[float] = ...,
+    max_step: float = ...,
 ) -> Branch:
     """The orbit followed in ``parameter`` (any key of ``mrlc.keys()``) from
     ``start`` to ``stop`` (its unit) by pseudo-arclength continuation
@@ -403,13 +408,14 @@ def map(
     x: AxisSpec,
     y: AxisSpec,
     *,
-    kp: Optional[float] = None,
-    kd: Optional[float] = None,
-    t_end: float = 100.0,
-    x0: State = (0.5, 0.0, 0.0, 0.0),
-    rtol: float = 1e-8,
-    atol: float = 1e-10,
-    max_steps: int = 10_000_000,
+    kp: Optional[float] = ...,
+    kd: Optional[float] = ...,
+    t_end: float = ...,
+    x0: State = ...,
+    rtol: float = ...,
+    atol: float = ...,
+    max_steps: int = ...,
+    current_limit: Optional[float] = ...,
     threads: Optional[int] = None,
     max_points: int = 1_000_000,
 ) -> Map:
@@ -440,20 +446,20 @@ def measure(
 def nyquist(
     preset: Preset,
     *,
-    kp: Optional[float] = None,
-    kd: Optional[float] = None,
-    damping: Literal["fluid", "paper"] = "fluid",
-    roll_off: Literal["clutch_law", "paper_dead_zone", "clutch_law_along_cycle"] = "clutch_law",
-    loop_points: int = 600,
-    locus_points: int = 200,
+    kp: Optional[float] = ...,
+    kd: Optional[float] = ...,
+    damping: Literal["fluid", "paper"] = ...,
+    roll_off: Literal["clutch_law", "paper_dead_zone"] = ...,
+    loop_points: int = ...,
+    locus_points: int = ...,
 ) -> Nyquist:
     """The Nyquist diagram of the linearised loop with the −1/N(A) locus of
     the clutch roll-off (``nyquist.json`` of ``mrlc describe --out``) at kp
     A/rad, kd A·s/rad (default: the preset's): ``loop_points``,
     ``locus``, ``locus_frequency_hz``, ``intersections`` (the predicted
     cycles: ``position_amplitude_rad``, ``frequency_hz``, ``stable``, ...).
-    The along-cycle roll-off has no single locus and is drawn as the
-    clutch law."""
+    The along-cycle roll-off has no single locus (its describing function
+    depends on the frequency) and is refused."""
 
 PointsSpec = Union[npt.ArrayLike, Mapping[str, npt.ArrayLike]]
 """Rows (kp A/rad, kd A·s/rad, frequency_hz[, frequency_std_hz][, amplitude_rad][, amplitude_std_rad]), NaN: not given; or those columns by name."""
@@ -493,10 +499,10 @@ def fit(
 def design(
     preset: Preset,
     *,
-    kp: Optional[float] = None,
-    kd: Optional[float] = None,
-    ranges: Optional[RangeSpec] = None,
-    map_points: int = 14,
+    kp: Optional[float] = ...,
+    kd: Optional[float] = ...,
+    ranges: Optional[RangeSpec] = ...,
+    map_points: int = ...,
 ) -> dict[str, Any]:
     """The design report of ``preset`` at kp (A/rad) and kd (A·s/rad)
     (default: the preset's), as ``mrlc design`` computes it

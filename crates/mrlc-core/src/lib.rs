@@ -36,7 +36,8 @@
 //! | 6 decisions | [`decide`] (a run's class decided by orbits or the linearisation) |
 //! | 7 sweeps | [`sweep`] (maps over two quantities) |
 //! | 8 boundaries, identification | [`boundary`] (bounds by every method, simulated boundaries, solve, robust), [`fit`] |
-//! | 9 reports | [`report`] (the record of each front-end command: CLI `--json`, Python, web API) |
+//! | 9 requests | [`request`] (what each front-end command asks for: one serde struct per command, its defaults, validation and options) |
+//! | 10 reports | [`report`] (the record of each front-end command: CLI `--json`, Python, web API) |
 
 pub mod boundary;
 pub mod classify;
@@ -51,6 +52,7 @@ pub mod physics;
 pub mod prediction;
 pub mod preset;
 pub mod report;
+pub mod request;
 pub mod simulate;
 pub mod sweep;
 pub mod validate;

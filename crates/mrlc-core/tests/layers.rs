@@ -27,8 +27,9 @@ const LAYERS: &[(&str, u32)] = &[
     ("sweep", 7),
     ("boundary", 8),
     ("fit", 8),
-    ("report", 9),
-    ("lib", 10),
+    ("request", 9),
+    ("report", 10),
+    ("lib", 11),
 ];
 
 fn source_root() -> PathBuf {

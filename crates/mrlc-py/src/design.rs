@@ -2,18 +2,17 @@
 //! (`mrlc design`), the record `mrlc_core::report::design` builds, with
 //! the tables the CLI writes as CSV as NumPy columns.
 
-use crate::analysis::uncertain_ranges;
 use crate::errors::OrRaise;
 use crate::preset::Preset;
 use crate::record::{columns_of, with_tables};
-use mrlc_core::report::design::MAP_POINTS;
-use mrlc_core::report::{design_report, DesignRequest};
-use mrlc_core::validate::within;
+use crate::request::from_kwargs;
+use mrlc_core::report::design_report;
+use mrlc_core::request::DesignRequest;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 /// The design report at `kp` (A/rad) and `kd` (A·s/rad) (default: the
-/// preset's): the margins and sides of the operating point, the slowest
+/// preset's; the keywords are the library's `DesignRequest`): the margins and sides of the operating point, the slowest
 /// cycle-free τ_T confirmed by simulation, the robust bounds over
 /// `ranges` (`{key: (lo, hi)}` or `["KEY=LO:HI", ...]`, at most 4), the
 /// cycle beyond the boundary, and the data of every figure. `map_points`:
@@ -29,31 +28,19 @@ use pyo3::types::PyDict;
 /// (`orbit_waveform.csv`) and `outside["run"]["trajectory"]`
 /// (`cycle_trajectory.csv`). The interpreter is released while it runs.
 #[pyfunction]
-#[pyo3(signature = (preset, *, kp=None, kd=None, ranges=None, map_points=14))]
+#[pyo3(signature = (preset, **request))]
 pub fn design<'py>(
     py: Python<'py>,
     preset: PyRef<'py, Preset>,
-    kp: Option<f64>,
-    kd: Option<f64>,
-    ranges: Option<&Bound<'py, PyAny>>,
-    map_points: i64,
+    request: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let (low, high) = (*MAP_POINTS.start() as f64, *MAP_POINTS.end() as f64);
-    within(
-        "map_points",
-        map_points as f64,
-        low,
-        high,
-        "points per axis",
-    )
-    .or_raise()?;
-    let mut request = DesignRequest::default();
-    request.ranges = uncertain_ranges(ranges)?;
-    request.map_points = map_points as usize;
-    let gains = preset.with_gains(kp, kd)?;
+    let request: DesignRequest = from_kwargs(py, "design", request)?;
+    request.validate().or_raise()?;
+    let gains = request.preset(&preset.preset).or_raise()?;
     let provenance = preset.provenance(&gains);
+    let base = &preset.preset;
     let d = py
-        .detach(|| design_report(provenance, &gains, &request))
+        .detach(|| design_report(provenance, base, &request))
         .or_raise()?;
     let mut tables = vec![
         (

@@ -17,6 +17,7 @@ mod orbit;
 mod preset;
 mod record;
 mod reproduce;
+mod request;
 mod simulate;
 mod trajectory;
 

@@ -5,21 +5,22 @@
 use crate::errors::OrRaise;
 use crate::preset::Preset;
 use crate::record::Record;
+use crate::request::{from_kwargs, with_entries};
 use crate::trajectory::frozen_array;
 use mrlc_core::classify::Class;
 use mrlc_core::decide::DecidedBy;
 use mrlc_core::linear::Damping;
 use mrlc_core::report::map::map_summary;
 use mrlc_core::report::map_stream::{boundary_kind, exact_boundary};
+use mrlc_core::request::MapRequest;
 use mrlc_core::sweep::{
-    check_threads, evaluate_on, worker_pool, Axis, Grid, PointClass, PointOptions, PointResult,
+    check_threads, evaluate_on, worker_pool, Grid, PointClass, PointOptions, PointResult,
 };
 use mrlc_core::validate::check;
-use mrlc_core::{Scenario, SimulationOptions};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArrayMethods};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyString};
+use pyo3::types::PyDict;
 
 /// Most points a map computes unless `max_points` says more (the
 /// library's own limit is far above what a session computes).
@@ -101,19 +102,6 @@ impl Map {
         let py = slf.py();
         slf.into_super().dict(py).clone()
     }
-}
-
-/// An axis from `(name, start, stop, count)` or `"NAME=START:STOP:COUNT"`,
-/// checked as the CLI's `--x`/`--y`.
-fn axis(spec: &Bound<'_, PyAny>) -> PyResult<Axis> {
-    let text = match spec.cast::<PyString>() {
-        Ok(s) => s.to_cow()?.into_owned(),
-        Err(_) => {
-            let (name, start, stop, count): (String, f64, f64, usize) = spec.extract()?;
-            format!("{name}={start}:{stop}:{count}")
-        }
-    };
-    Axis::parse(&text).or_raise()
 }
 
 /// Evaluates every point of `grid` on one pool of `threads` workers
@@ -219,35 +207,30 @@ fn build(py: Python<'_>, grid: &Grid, results: &[PointResult]) -> PyResult<Map> 
     })
 }
 
-/// A stability map: each point simulated from `x0` for `t_end` s and
-/// classified, exactly as `mrlc map` does. `x` and `y` are axes
-/// `(key, start, stop, count)` (or `"kp=0:1.2:61"`), any two different
-/// keys of `mrlc.keys()`; the gains not swept are `kp`, `kd` (default:
-/// the preset's). Runs on `threads` worker threads (default: one per
+/// A stability map: each point simulated and classified, exactly as `mrlc
+/// map` does. `x` and `y` are axes `(key, start, stop, count)` (or
+/// `"kp=0:1.2:61"`), any two different keys of `mrlc.keys()`. The keywords
+/// are the library's `MapRequest` (`mrlc map`'s flags): the gains not
+/// swept `kp`, `kd` (default: the preset's), `t_end` s (100), `x0`
+/// ((0.5, 0, 0, 0)), `rtol` (1e-8), `atol` (1e-10), `max_steps`,
+/// `current_limit` A. Runs on `threads` worker threads (default: one per
 /// core) with the interpreter released; Ctrl-C stops it within a chunk of
 /// points. Refuses more than `max_points` points up front.
 #[pyfunction]
-#[pyo3(signature = (preset, x, y, *, kp=None, kd=None, t_end=100.0, x0=(0.5, 0.0, 0.0, 0.0),
-    rtol=1e-8, atol=1e-10, max_steps=SimulationOptions::default().max_steps, threads=None,
-    max_points=MAX_POINTS))]
-#[allow(clippy::too_many_arguments)]
-pub fn map(
-    py: Python<'_>,
-    preset: PyRef<'_, Preset>,
-    x: &Bound<'_, PyAny>,
-    y: &Bound<'_, PyAny>,
-    kp: Option<f64>,
-    kd: Option<f64>,
-    t_end: f64,
-    x0: (f64, f64, f64, f64),
-    rtol: f64,
-    atol: f64,
-    max_steps: u64,
+#[pyo3(signature = (preset, x, y, *, threads=None, max_points=MAX_POINTS, **request))]
+pub fn map<'py>(
+    py: Python<'py>,
+    preset: PyRef<'py, Preset>,
+    x: Bound<'py, PyAny>,
+    y: Bound<'py, PyAny>,
     threads: Option<usize>,
     max_points: usize,
+    request: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Py<Map>> {
-    let base = preset.with_gains(kp, kd)?;
-    let (x, y) = (axis(x)?, axis(y)?);
+    let request = with_entries(py, request, &[("x", x), ("y", y)])?;
+    let request: MapRequest = from_kwargs(py, "map", Some(&request))?;
+    let base = request.preset(&preset.preset).or_raise()?;
+    let (x, y) = request.axes().or_raise()?;
     let points = x.count as f64 * y.count as f64;
     check(
         "points (x count · y count)",
@@ -260,17 +243,8 @@ pub fn map(
     if let Some(n) = threads {
         check_threads(n).or_raise()?;
     }
-    let mut options = PointOptions::default();
-    options.scenario = Scenario {
-        initial_state: [x0.0, x0.1, x0.2, x0.3],
-        end_s: t_end,
-        ..Scenario::default()
-    };
-    options.simulation.rtol = rtol;
-    options.simulation.atol = atol;
-    options.simulation.max_steps = max_steps;
-    options.simulation.validate().or_raise()?;
-    options.scenario.validate().or_raise()?;
+    request.validate().or_raise()?;
+    let options = request.point_options();
     let results = evaluate_all(py, &grid, &options, threads)?;
     let summary = map_summary(&grid, &results);
     let map = build(py, &grid, &results)?;

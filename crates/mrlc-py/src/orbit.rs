@@ -5,11 +5,12 @@
 use crate::errors::OrRaise;
 use crate::preset::Preset;
 use crate::record::Record;
+use crate::request::{from_kwargs, with_entries};
 use crate::trajectory::{frozen_array, Trajectory};
-use mrlc_core::orbit::{continue_orbit, Branch, BranchPoint, ContinuationOptions, ShootingOptions};
-use mrlc_core::preset::Key;
+use mrlc_core::orbit::{continue_orbit, Branch, BranchPoint, ShootingOptions};
 use mrlc_core::report::trajectory::TrajectoryColumns;
 use mrlc_core::report::{orbit_report, OrbitReport, ReportError};
+use mrlc_core::request::{ContinueRequest, OrbitRequest};
 use mrlc_core::simulate::Sample;
 use mrlc_core::validate::check;
 use mrlc_core::{Model, Scenario, SimulationOptions};
@@ -51,35 +52,28 @@ fn waveform(
     Ok(columns)
 }
 
-/// The exact periodic orbit at `kp` (A/rad), `kd` (A·s/rad) (default: the
-/// preset's) by shooting, with its Floquet multipliers and stability, and
-/// one period as arrays of `samples` + 1 points. `rtol` is the shooting's
-/// (atol = rtol/10, as the CLI); the first guess comes from a warm-up run
-/// from `warmup_x0` for `warmup_time` s. Raises `NumericalError` when
-/// there is no orbit (the loop settles) or Newton fails, `ValueError` for
-/// a sampled loop (no exact orbit).
+/// The exact periodic orbit by shooting, with its Floquet multipliers and
+/// stability, and one period as arrays of `samples` + 1 points. The
+/// keywords are the library's `OrbitRequest` (`mrlc orbit`'s flags): `kp`
+/// (A/rad), `kd` (A·s/rad) (default: the preset's), `rtol` (the
+/// shooting's, 1e-11; `atol` = rtol/10 unless given); the first guess
+/// comes from a warm-up run from `warmup_x0` ((3, 0, 0, 0)) for
+/// `warmup_time` s (60). Raises `NumericalError` when there is no orbit
+/// (the loop settles) or Newton fails, `ValueError` for a sampled loop (no
+/// exact orbit).
 #[pyfunction]
-#[pyo3(signature = (preset, *, kp=None, kd=None, rtol=1e-11, warmup_x0=(3.0, 0.0, 0.0, 0.0),
-    warmup_time=60.0, samples=1000))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (preset, *, samples=1000, **request))]
 pub fn orbit(
     py: Python<'_>,
     preset: PyRef<'_, Preset>,
-    kp: Option<f64>,
-    kd: Option<f64>,
-    rtol: f64,
-    warmup_x0: (f64, f64, f64, f64),
-    warmup_time: f64,
     samples: usize,
+    request: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<Py<Orbit>> {
-    let gains = preset.with_gains(kp, kd)?;
+    let request: OrbitRequest = from_kwargs(py, "orbit", request)?;
+    let gains = request.preset(&preset.preset).or_raise()?;
     let model = gains.model().or_raise()?;
-    let mut options = ShootingOptions::default();
-    options.rtol = rtol;
-    options.atol = 0.1 * rtol;
-    options.warmup_initial_state = [warmup_x0.0, warmup_x0.1, warmup_x0.2, warmup_x0.3];
-    options.warmup_duration_s = warmup_time;
-    options.validate().or_raise()?;
+    request.validate().or_raise()?;
+    let options = request.options();
     check(
         "samples",
         samples as f64,
@@ -214,30 +208,30 @@ fn branch_columns(py: Python<'_>, branch: &Branch) -> [Py<PyAny>; 8] {
 /// Follows the periodic orbit in `parameter` (any key of `mrlc.keys()`,
 /// e.g. `"kp"` or `"magnetic.time_constant_s"`) from `start` to `stop`
 /// (in its unit) by pseudo-arclength continuation, from the orbit found
-/// at `start` (the gains `kp`, `kd` of the base default to the preset's).
-/// `max_step` is the largest arclength step (the whole range is 1).
+/// at `start`. The keywords are the library's `ContinueRequest`: the gains
+/// `kp`, `kd` of the base (default: the preset's) and `max_step`, the
+/// largest arclength step (the whole range is 1; 0.1).
 #[pyfunction]
-#[pyo3(signature = (preset, parameter, start, stop, *, kp=None, kd=None, max_step=0.1))]
-#[allow(clippy::too_many_arguments)]
-pub fn continuation(
-    py: Python<'_>,
-    preset: PyRef<'_, Preset>,
-    parameter: &str,
-    start: f64,
-    stop: f64,
-    kp: Option<f64>,
-    kd: Option<f64>,
-    max_step: f64,
+#[pyo3(signature = (preset, parameter, start, stop, **request))]
+pub fn continuation<'py>(
+    py: Python<'py>,
+    preset: PyRef<'py, Preset>,
+    parameter: Bound<'py, PyAny>,
+    start: Bound<'py, PyAny>,
+    stop: Bound<'py, PyAny>,
+    request: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Py<BranchResult>> {
-    let base = preset.with_gains(kp, kd)?;
-    let key: Key = parameter.parse().or_raise()?;
+    let entries = [("parameter", parameter), ("from", start), ("to", stop)];
+    let request = with_entries(py, request, &entries)?;
+    let request: ContinueRequest = from_kwargs(py, "continuation", Some(&request))?;
+    let base = request.preset(&preset.preset).or_raise()?;
+    let key = request.key().or_raise()?;
+    let (start, stop) = (request.from, request.to);
     // Refuse an out-of-range end before any work.
     base.with(&key, start).or_raise()?;
     base.with(&key, stop).or_raise()?;
-    let mut options = ContinuationOptions::default();
-    options.max_step = max_step;
-    options.initial_step = options.initial_step.min(max_step);
-    options.validate().or_raise()?;
+    request.validate().or_raise()?;
+    let options = request.options();
     let branch = py
         .detach(|| continue_orbit(&base, &key, start, stop, &options))
         .or_raise_in(|| {

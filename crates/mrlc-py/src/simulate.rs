@@ -4,14 +4,14 @@
 use crate::errors::OrRaise;
 use crate::preset::Preset;
 use crate::record::Record;
+use crate::request::from_kwargs;
 use crate::trajectory::Trajectory;
 use mrlc_core::decide::Run;
-use mrlc_core::model::excitation::{CurrentPulse, ReferenceStep};
 use mrlc_core::report::simulation_summary;
 use mrlc_core::report::trajectory::TrajectoryColumns;
+use mrlc_core::request::SimulateRequest;
 use mrlc_core::simulate::Sample;
 use mrlc_core::validate::check;
-use mrlc_core::{Scenario, SimulationOptions, State};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -35,40 +35,6 @@ impl Simulation {
     }
 }
 
-/// The scenario's excitation and start, as Python passes them.
-pub struct ScenarioArgs {
-    pub t_end: f64,
-    pub x0: State,
-    pub step: Option<(f64, f64)>,
-    pub pulse: Option<(f64, f64, f64)>,
-}
-
-impl ScenarioArgs {
-    /// The scenario, validated.
-    pub fn scenario(&self) -> PyResult<Scenario> {
-        let mut scenario = Scenario {
-            initial_state: self.x0,
-            end_s: self.t_end,
-            ..Scenario::default()
-        };
-        if let Some((time_s, position_rad)) = self.step {
-            scenario.excitation.reference_step = Some(ReferenceStep {
-                time_s,
-                position_rad,
-            });
-        }
-        if let Some((start_s, end_s, current_a)) = self.pulse {
-            scenario.excitation.current_pulse = Some(CurrentPulse {
-                start_s,
-                end_s,
-                current_a,
-            });
-        }
-        scenario.validate().or_raise()?;
-        Ok(scenario)
-    }
-}
-
 /// Refuses, before the run, more samples than `max_samples`.
 fn check_samples(t_end: f64, rate_hz: Option<f64>, max_samples: u64) -> PyResult<()> {
     if let Some(rate) = rate_hz {
@@ -84,50 +50,46 @@ fn check_samples(t_end: f64, rate_hz: Option<f64>, max_samples: u64) -> PyResult
     Ok(())
 }
 
-/// Simulates the closed loop of `preset` (at `kp`, `kd` when given, else
-/// the preset's) from `x0` = (θ rad, θ̇ rad/s, H1 A/m, H2 A/m) to `t_end`
-/// s, sampling at `sample_rate` Hz (`None`: no samples, the summary
-/// only), and decides its class as the CLI does.
-///
-/// `step` = (time s, θ_ref rad) steps the reference; `pulse` = (start s,
-/// end s, A) adds a current pulse (the paper's: (2, 4, 0.1)). `rtol`,
-/// `atol` (θ rad, θ̇ rad/s) and `max_steps` are the integrator's. The
-/// defaults are the CLI's. The interpreter is released while it runs.
+/// Simulates the closed loop of `preset` and decides its class as the
+/// CLI does. The keywords are the library's `SimulateRequest` (`mrlc
+/// simulate`'s flags): `kp` (A/rad), `kd` (A·s/rad) (default: the
+/// preset's), `t_end` s (300), `x0` = (θ rad, θ̇ rad/s, H1 A/m, H2 A/m)
+/// ((0.5, 0, 0, 0)), `sample_rate` Hz (default: at least 100 Hz and 50
+/// samples a period of the loop; `None`: no samples, the summary only),
+/// `rtol` (1e-8), `atol` (θ rad, θ̇ rad/s; 1e-10), `step` = (time s,
+/// θ_ref rad), `pulse` = (start s, end s, A) (the paper's: (2, 4, 0.1)),
+/// `current_limit` A, `max_steps` (10⁷). `max_samples` bounds the arrays
+/// handed back. The interpreter is released while it runs.
 #[pyfunction]
-#[pyo3(signature = (preset, *, kp=None, kd=None, t_end=300.0, x0=(0.5, 0.0, 0.0, 0.0),
-    sample_rate=Some(100.0), rtol=1e-8, atol=1e-10, step=None, pulse=None,
-    max_steps=SimulationOptions::default().max_steps, max_samples=MAX_SAMPLES))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (preset, *, max_samples=MAX_SAMPLES, **request))]
 pub fn simulate(
     py: Python<'_>,
     preset: PyRef<'_, Preset>,
-    kp: Option<f64>,
-    kd: Option<f64>,
-    t_end: f64,
-    x0: (f64, f64, f64, f64),
-    sample_rate: Option<f64>,
-    rtol: f64,
-    atol: f64,
-    step: Option<(f64, f64)>,
-    pulse: Option<(f64, f64, f64)>,
-    max_steps: u64,
     max_samples: u64,
+    request: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<Py<Simulation>> {
-    let gains = preset.with_gains(kp, kd)?;
+    // `sample_rate=None` asks for no samples (the request's None is its default rate).
+    let no_samples = match request {
+        Some(r) => r.get_item("sample_rate")?.is_some_and(|v| v.is_none()),
+        None => false,
+    };
+    let request = match request {
+        Some(r) if no_samples => {
+            let r = r.copy()?;
+            r.del_item("sample_rate")?;
+            Some(r)
+        }
+        r => r.cloned(),
+    };
+    let request: SimulateRequest = from_kwargs(py, "simulate", request.as_ref())?;
+    let gains = request.preset(&preset.preset).or_raise()?;
     let model = gains.model().or_raise()?;
-    let scenario = ScenarioArgs {
-        t_end,
-        x0: [x0.0, x0.1, x0.2, x0.3],
-        step,
-        pulse,
-    }
-    .scenario()?;
-    let mut options = SimulationOptions::default();
-    options.rtol = rtol;
-    options.atol = atol;
-    options.sample_rate_hz = sample_rate;
-    options.max_steps = max_steps;
+    let scenario = request.scenario();
+    scenario.validate().or_raise()?;
+    let sample_rate = (!no_samples).then(|| request.sample_rate_hz(&model));
+    let options = request.options(sample_rate);
     options.validate().or_raise()?;
+    let t_end = request.t_end_s;
     check_samples(t_end, sample_rate, max_samples)?;
     let provenance = preset.provenance(&gains);
     let (summary, columns) = py

@@ -40,5 +40,26 @@ def test_every_public_name_has_a_stub_and_every_stub_a_name():
     for node in tree.body:
         if isinstance(node, ast.FunctionDef):
             runtime = getattr(mrlc, node.name).__text_signature__
+            accepted = request_keywords(node) if "**request" in runtime else set()
             for arg in node.args.args + node.args.kwonlyargs:
-                assert arg.arg in runtime, (node.name, arg.arg)
+                assert arg.arg in runtime or arg.arg in accepted, (node.name, arg.arg)
+
+
+def request_keywords(node):
+    """The keywords a function taking ``**request`` accepts: the list its
+    refusal of an unknown keyword gives (the library request's fields and
+    their aliases)."""
+    positional = [None] * (len(node.args.args) - 1)
+    with pytest.raises(TypeError, match="unknown keyword") as caught:
+        getattr(mrlc, node.name)(mrlc.Preset.paper(), *positional, __probe__=1)
+    return set(str(caught.value).split("accepted: ")[1].split(", "))
+
+
+def test_an_unknown_keyword_names_the_one_meant(paper):
+    with pytest.raises(TypeError, match="did you mean `t_end`") as caught:
+        mrlc.simulate(paper, t_ned=10.0)
+    assert "simulate()" in str(caught.value)
+    with pytest.raises(TypeError, match="did you mean `warmup_time`"):
+        mrlc.orbit(paper, warmup_tme=10.0)
+    with pytest.raises(TypeError, match="did you mean `range"):
+        mrlc.bound(paper, kp=0.5, kd=0.03, range_s={"fluid.viscosity_pa_s": (0.1, 0.3)})

@@ -110,3 +110,14 @@ def test_map_summary_and_points_are_the_clis(cli, paper, tmp_path):
 def test_keys_are_the_clis(cli):
     listed = cli.text("preset", "keys").splitlines()[1:]
     assert [k["key"] for k in mrlc.keys()] == [line.split()[0] for line in listed]
+
+
+def test_the_same_request_gives_the_clis_record(cli, paper):
+    # Non-default options of the orbit request (`mrlc_core::request::OrbitRequest`),
+    # spelt as each front end spells them.
+    expected = cli.json(
+        "orbit", "--kp", 0.6, "--kd", 0, "--rtol", 1e-10, "--warmup-x0", "2.5,0,0,0", "--warmup-time", 50
+    )
+    r = mrlc.orbit(paper, kp=0.6, kd=0.0, rtol=1e-10, warmup_x0=(2.5, 0.0, 0.0, 0.0), warmup_time=50.0)
+    assert r.to_dict() == expected
+    assert expected["rtol"] == 1e-10

@@ -3,49 +3,30 @@
 //! with the library's report record — the keys of the CLI's `--json`.
 
 use crate::error::ApiError;
-use crate::query::Params;
+use crate::query::Query;
 use crate::state::{AppState, BasePreset, Resolved};
 use axum::extract::{RawQuery, State};
 use axum::http::{header, StatusCode};
 use axum::response::{IntoResponse, Response};
 use axum::Json;
-use mrlc_core::boundary::BoundaryOptions;
 use mrlc_core::decide::Run;
-use mrlc_core::linear::Damping;
-use mrlc_core::model::excitation::{CurrentPulse, ReferenceStep};
-use mrlc_core::orbit::ShootingOptions;
-use mrlc_core::prediction::options::RollOffModel;
-use mrlc_core::prediction::{
-    nyquist as nyquist_diagram, NyquistDiagram, NyquistOptions, PredictionOptions,
-};
+use mrlc_core::prediction::{nyquist as nyquist_diagram, NyquistDiagram};
 use mrlc_core::preset::{Key, ValueKind};
 use mrlc_core::report::trajectory::TrajectoryColumns;
 use mrlc_core::report::{
-    bound_report, orbit_report, prediction_report, simulation_summary, BoundRequest,
-    SimulationSummary,
+    bound_report, orbit_report, prediction_report, simulation_summary, SimulationSummary,
+};
+use mrlc_core::request::{
+    at_gains, BoundRequest, NyquistRequest, OrbitRequest, PredictRequest, SimulateRequest,
 };
 use mrlc_core::simulate::Sample;
 use mrlc_core::validate::{at_most, positive};
 use mrlc_core::{Scenario, SimulationOptions};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
-/// Parameters every model endpoint takes.
-const MODEL: [&str; 4] = ["preset", "set", "kp", "kd"];
-
-fn params(raw: &Option<String>, extra: &[&str]) -> Result<Params, ApiError> {
-    let names: Vec<&str> = MODEL.iter().chain(extra).copied().collect();
-    Params::parse(raw.as_deref(), &names)
-}
-
-/// The request's preset with its gains (`kp`, `kd`; default the preset's).
-pub(crate) fn with_gains(state: &AppState, p: &Params) -> Result<Resolved, ApiError> {
-    let mut r = state.resolve(p)?;
-    let kp = p.number("kp")?.unwrap_or(r.preset.controller.kp_a_per_rad);
-    let kd = p
-        .number("kd")?
-        .unwrap_or(r.preset.controller.kd_a_s_per_rad);
-    r.preset = r.preset.with_gains(kp, kd)?;
-    Ok(r)
+/// The library's refusal as a 400.
+pub(crate) fn out_of_range(e: mrlc_core::validate::OutOfRange) -> ApiError {
+    ApiError::out_of_range(&e)
 }
 
 /// A simulation as a request asks for it.
@@ -55,28 +36,28 @@ struct SimRequest {
     options: SimulationOptions,
 }
 
-const SIMULATE: [&str; 8] = [
-    "t_end",
-    "x0",
-    "sample_rate",
-    "rtol",
-    "atol",
-    "step",
-    "pulse",
-    "format",
-];
-
-/// Parses and bounds a simulation (the CLI's defaults: 300 s from
-/// θ = 0.5 rad at rest, 100 Hz samples, rtol 1e-8, atol 1e-10).
-fn sim_request(state: &AppState, p: &Params, sampled: bool) -> Result<SimRequest, ApiError> {
+/// Bounds a simulation by the server's limits and builds it (the
+/// request's defaults: the library's; a run samples at `sample_rate`,
+/// by default at least 100 Hz and 50 samples a period).
+fn sim_request(
+    state: &AppState,
+    query: Query<SimulateRequest>,
+    sampled: bool,
+) -> Result<SimRequest, ApiError> {
     let limits = state.limits();
-    let t_end = p.number_or("t_end", 300.0)?;
-    positive("t_end", t_end, "s").map_err(|e| ApiError::out_of_range(&e))?;
-    at_most("t_end", t_end, limits.max_t_end_s, "s (the server's limit)")
-        .map_err(|e| ApiError::out_of_range(&e))?;
-    let rate = p.number_or("sample_rate", 100.0)?;
-    positive("sample_rate", rate, "Hz").map_err(|e| ApiError::out_of_range(&e))?;
-    let samples = (t_end * rate).floor() + 1.0;
+    let mut request = query.request;
+    at_most(
+        "t_end",
+        request.t_end_s,
+        limits.max_t_end_s,
+        "s (the server's limit)",
+    )
+    .map_err(out_of_range)?;
+    let mut resolved = state.resolve(&query.choice)?;
+    resolved.preset = request.preset(&resolved.preset)?;
+    let rate = request.sample_rate_hz(&resolved.preset.model()?);
+    positive("sample_rate", rate, "Hz").map_err(out_of_range)?;
+    let samples = (request.t_end_s * rate).floor() + 1.0;
     if sampled && samples > limits.max_samples {
         return Err(ApiError::bad(
             "sample_rate",
@@ -87,35 +68,13 @@ fn sim_request(state: &AppState, p: &Params, sampled: bool) -> Result<SimRequest
             ),
         ));
     }
-    let mut scenario = Scenario {
-        end_s: t_end,
-        ..Scenario::default()
-    };
-    if let Some(v) = p.list("x0", 4)? {
-        scenario.initial_state = [v[0], v[1], v[2], v[3]];
-    }
-    if let Some(v) = p.list("step", 2)? {
-        scenario.excitation.reference_step = Some(ReferenceStep {
-            time_s: v[0],
-            position_rad: v[1],
-        });
-    }
-    if let Some(v) = p.list("pulse", 3)? {
-        scenario.excitation.current_pulse = Some(CurrentPulse {
-            start_s: v[0],
-            end_s: v[1],
-            current_a: v[2],
-        });
-    }
+    request.max_steps = request.max_steps.min(limits.max_steps);
+    let scenario = request.scenario();
     scenario.validate()?;
-    let mut options = SimulationOptions::default();
-    options.rtol = p.number_or("rtol", options.rtol)?;
-    options.atol = p.number_or("atol", options.atol)?;
-    options.max_steps = limits.max_steps;
-    options.sample_rate_hz = sampled.then_some(rate);
+    let options = request.options(sampled.then_some(rate));
     options.validate()?;
     Ok(SimRequest {
-        resolved: with_gains(state, p)?,
+        resolved,
         scenario,
         options,
     })
@@ -145,8 +104,8 @@ pub async fn simulate_summary(
     State(state): State<AppState>,
     RawQuery(raw): RawQuery,
 ) -> Result<Json<SimulationSummary>, ApiError> {
-    let p = params(&raw, &SIMULATE[..7])?;
-    let request = sim_request(&state, &p, false)?;
+    let query = Query::parse(raw.as_deref(), &[])?;
+    let request = sim_request(&state, query, false)?;
     let (summary, _) = state.compute(move || simulate(&request)).await?;
     Ok(Json(summary))
 }
@@ -167,9 +126,9 @@ pub async fn trajectory(
     State(state): State<AppState>,
     RawQuery(raw): RawQuery,
 ) -> Result<Response, ApiError> {
-    let p = params(&raw, &SIMULATE)?;
-    let csv = p.choice("format", &["json", "csv"], "json")? == "csv";
-    let request = sim_request(&state, &p, true)?;
+    let query = Query::parse(raw.as_deref(), &["format"])?;
+    let csv = query.own_choice("format", &["json", "csv"])? == "csv";
+    let request = sim_request(&state, query, true)?;
     let (summary, trajectory) = state.compute(move || simulate(&request)).await?;
     if !csv {
         return Ok(Json(TrajectoryAnswer {
@@ -208,58 +167,47 @@ fn attachment(content_type: &'static str, name: &str, body: Vec<u8>) -> Response
         .into_response()
 }
 
-/// `GET /api/predict` (`predict --json`): `damping` = fluid | paper,
-/// `roll_off` = clutch-law-along-cycle | clutch-law | paper-dead-zone.
+/// `GET /api/predict` (`predict --json`): the query is the library's
+/// `PredictRequest` (`damping`, `roll_off`, the gains).
 pub async fn predict(
     State(state): State<AppState>,
     RawQuery(raw): RawQuery,
 ) -> Result<Response, ApiError> {
-    let p = params(&raw, &["damping", "roll_off"])?;
-    let resolved = with_gains(&state, &p)?;
-    let mut options = PredictionOptions::default();
-    options.damping = damping(&p)?;
-    options.roll_off = match p.choice(
-        "roll_off",
-        &["clutch-law-along-cycle", "clutch-law", "paper-dead-zone"],
-        "clutch-law-along-cycle",
-    )? {
-        "clutch-law" => RollOffModel::ClutchLaw,
-        "paper-dead-zone" => RollOffModel::PaperDeadZone,
-        _ => RollOffModel::ClutchLawAlongCycle,
-    };
+    let query: Query<PredictRequest> = Query::parse(raw.as_deref(), &[])?;
+    let resolved = state.resolve(&query.choice)?;
+    let preset = query.request.preset(&resolved.preset)?;
+    let options = query.request.options();
     let report = state
         .compute(move || {
-            let model = resolved.preset.model()?;
+            let model = preset.model()?;
             Ok(prediction_report(resolved.provenance, &model, &options)?)
         })
         .await?;
     Ok(Json(report).into_response())
 }
 
-fn damping(p: &Params) -> Result<Damping, ApiError> {
-    Ok(match p.choice("damping", &["fluid", "paper"], "fluid")? {
-        "paper" => Damping::Paper,
-        _ => Damping::Fluid,
-    })
-}
-
-/// `GET /api/bound` (`bound --json`): kd_min at `kp` (default the
-/// preset's), or kp_max at `kd`; `simulated=false` skips the bisection,
-/// `tolerance`, `t_end` and `max_t_end` set it as the CLI's flags do.
+/// `GET /api/bound` (`bound --json`): the query is the library's
+/// `BoundRequest` (kd_min at `kp`, or kp_max at `kd`, both: the operating
+/// point; `simulated`, `tolerance`, `t_end`, `max_t_end`, `damping`,
+/// `solve`, `confirm`, `range`), its probe runs bounded by the limits.
 pub async fn bound(
     State(state): State<AppState>,
     RawQuery(raw): RawQuery,
 ) -> Result<Response, ApiError> {
-    let p = params(&raw, &["simulated", "tolerance", "t_end", "max_t_end"])?;
-    let resolved = state.resolve(&p)?;
-    let mut request = BoundRequest::default();
-    request.kp_a_per_rad = p.number("kp")?;
-    request.kd_a_s_per_rad = p.number("kd")?;
-    request.simulated = if p.flag("simulated", true)? {
-        Some(boundary_options(&state, &p)?)
-    } else {
-        None
-    };
+    let query: Query<BoundRequest> = Query::parse(raw.as_deref(), &[])?;
+    let resolved = state.resolve(&query.choice)?;
+    let mut request = query.request;
+    // The server bisects unless told not to, at one gain or both
+    // (docs/serve.md); the page asks `simulated=false`.
+    request.simulated.get_or_insert(true);
+    let limits = state.limits();
+    for (name, value) in [
+        ("t_end", request.t_end_s),
+        ("max_t_end", request.max_t_end_s),
+    ] {
+        at_most(name, value, limits.max_t_end_s, "s (the server's limit)").map_err(out_of_range)?;
+    }
+    request.max_steps = request.max_steps.min(limits.max_steps);
     let report = state
         .compute(move || {
             Ok(bound_report(
@@ -272,57 +220,33 @@ pub async fn bound(
     Ok(Json(report).into_response())
 }
 
-/// The bisection's options (the CLI's defaults), bounded by the limits.
-fn boundary_options(state: &AppState, p: &Params) -> Result<BoundaryOptions, ApiError> {
-    let max = state.limits().max_t_end_s;
-    let mut options = BoundaryOptions::default();
-    options.tolerance = p.number_or("tolerance", 1e-4)?;
-    positive("tolerance", options.tolerance, "").map_err(|e| ApiError::out_of_range(&e))?;
-    for (name, value) in [("t_end", 200.0), ("max_t_end", 1600.0)] {
-        let v = p.number_or(name, value)?;
-        positive(name, v, "s").map_err(|e| ApiError::out_of_range(&e))?;
-        at_most(name, v, max, "s (the server's limit)").map_err(|e| ApiError::out_of_range(&e))?;
-        if name == "t_end" {
-            options.scenario.end_s = v;
-        } else {
-            options.max_end_s = v;
-        }
-    }
-    options.simulation.max_steps = state.limits().max_steps;
-    Ok(options)
-}
-
-/// `GET /api/orbit` (`orbit --json`): `rtol` (1e-11), `warmup_x0`
-/// (3,0,0,0), `warmup_time` (60 s), as the CLI's flags.
+/// `GET /api/orbit` (`orbit --json`): the query is the library's
+/// `OrbitRequest` (`rtol`, `atol`, `warmup_x0`, `warmup_time`), bounded by
+/// the limits.
 pub async fn orbit(
     State(state): State<AppState>,
     RawQuery(raw): RawQuery,
 ) -> Result<Response, ApiError> {
-    let p = params(&raw, &["rtol", "warmup_x0", "warmup_time"])?;
-    let resolved = with_gains(&state, &p)?;
-    let mut options = ShootingOptions::default();
-    options.rtol = p.number_or("rtol", 1e-11)?;
-    options.atol = 0.1 * options.rtol;
-    if let Some(v) = p.list("warmup_x0", 4)? {
-        options.warmup_initial_state = [v[0], v[1], v[2], v[3]];
-    } else {
-        options.warmup_initial_state = [3.0, 0.0, 0.0, 0.0];
-    }
-    options.warmup_duration_s = p.number_or("warmup_time", 60.0)?;
+    let query: Query<OrbitRequest> = Query::parse(raw.as_deref(), &[])?;
+    let resolved = state.resolve(&query.choice)?;
+    let mut request = query.request;
+    let preset = request.preset(&resolved.preset)?;
+    let limits = state.limits();
     at_most(
         "warmup_time",
-        options.warmup_duration_s,
-        state.limits().max_t_end_s,
+        request.warmup_duration_s,
+        limits.max_t_end_s,
         "s (the server's limit)",
     )
-    .map_err(|e| ApiError::out_of_range(&e))?;
-    options.max_steps = options.max_steps.min(state.limits().max_steps);
-    options
+    .map_err(out_of_range)?;
+    request.max_steps = request.max_steps.min(limits.max_steps);
+    request
         .validate()
         .map_err(|e| ApiError::from(mrlc_core::report::ReportError::Orbit(e)))?;
+    let options = request.options();
     let report = state
         .compute(move || {
-            let model = resolved.preset.model()?;
+            let model = preset.model()?;
             orbit_report(resolved.provenance, &model, &options).map_err(|e| {
                 let mut error = ApiError::from(e);
                 if error.status == StatusCode::UNPROCESSABLE_ENTITY {
@@ -342,24 +266,20 @@ pub async fn orbit(
 
 /// `GET /api/nyquist` (`describe --out`'s `nyquist.json`): the loop seen
 /// by the roll-off, the −1/N(A) locus and their intersections, the
-/// library's [`NyquistDiagram`] at the query's gains; `damping` = fluid |
-/// paper, `roll_off` = clutch-law | paper-dead-zone (the CLI's defaults:
-/// fluid, clutch-law).
+/// library's [`NyquistDiagram`]; the query is the library's
+/// `NyquistRequest` (`damping`, `roll_off` clutch-law | paper-dead-zone,
+/// `loop_points`, `locus_points`, the gains).
 pub async fn nyquist(
     State(state): State<AppState>,
     RawQuery(raw): RawQuery,
 ) -> Result<Json<NyquistDiagram>, ApiError> {
-    let p = params(&raw, &["damping", "roll_off"])?;
-    let resolved = with_gains(&state, &p)?;
-    let mut options = NyquistOptions::default();
-    options.damping = damping(&p)?;
-    options.roll_off =
-        match p.choice("roll_off", &["clutch-law", "paper-dead-zone"], "clutch-law")? {
-            "paper-dead-zone" => RollOffModel::PaperDeadZone,
-            _ => RollOffModel::ClutchLaw,
-        };
+    let query: Query<NyquistRequest> = Query::parse(raw.as_deref(), &[])?;
+    query.request.validate().map_err(out_of_range)?;
+    let resolved = state.resolve(&query.choice)?;
+    let preset = query.request.preset(&resolved.preset)?;
+    let options = query.request.options();
     let diagram = state
-        .compute(move || Ok(nyquist_diagram(&resolved.preset.model()?, &options)?))
+        .compute(move || Ok(nyquist_diagram(&preset.model()?, &options)?))
         .await?;
     Ok(Json(diagram))
 }
@@ -415,16 +335,28 @@ fn preset_answer(id: Option<String>, r: &Resolved) -> Result<PresetAnswer, ApiEr
     })
 }
 
+/// The gains of a `/api/preset` query (default: the preset's).
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+struct Gains {
+    #[serde(alias = "kp")]
+    kp_a_per_rad: Option<f64>,
+    #[serde(alias = "kd")]
+    kd_a_s_per_rad: Option<f64>,
+}
+
 /// `GET /api/preset`: the preset a query names, its values and TOML; with
 /// `format=toml` the TOML alone, as a download (`mrlc --config` reads it).
 pub async fn preset(
     State(state): State<AppState>,
     RawQuery(raw): RawQuery,
 ) -> Result<Response, ApiError> {
-    let p = params(&raw, &["format"])?;
-    let toml = p.choice("format", &["json", "toml"], "json")? == "toml";
-    let r = with_gains(&state, &p)?;
-    let answer = preset_answer(p.text("preset").map(str::to_string), &r)?;
+    let query: Query<Gains> = Query::parse(raw.as_deref(), &["format"])?;
+    let toml = query.own_choice("format", &["json", "toml"])? == "toml";
+    let mut r = state.resolve(&query.choice)?;
+    let gains = &query.request;
+    r.preset = at_gains(&r.preset, gains.kp_a_per_rad, gains.kd_a_s_per_rad)?;
+    let answer = preset_answer(query.choice.preset.clone(), &r)?;
     if toml {
         let name = format!(
             "{}.toml",

@@ -2,30 +2,29 @@
 //! gains (`mrlc design` without the figures), the library's
 //! `report::design` record as is.
 
-use crate::api::with_gains;
+use crate::api::out_of_range;
 use crate::error::ApiError;
-use crate::query::Params;
+use crate::query::Query;
 use crate::state::AppState;
 use axum::extract::{RawQuery, State};
 use axum::Json;
-use mrlc_core::boundary::robust::{RobustError, UncertainRange, MAX_RANGES};
-use mrlc_core::report::{design_report, DesignReport, DesignRequest};
+use mrlc_core::boundary::robust::{RobustError, MAX_RANGES};
+use mrlc_core::report::{design_report, DesignReport};
+use mrlc_core::request::{uncertain_ranges, DesignRequest, RangeSpec};
 
-/// The parameters of `/api/design`.
-const PARAMS: [&str; 6] = ["preset", "set", "kp", "kd", "range", "map_points"];
 /// Simulated seconds of one map point (the design map's run, 100 s).
 const POINT_S: f64 = 100.0;
 
 /// `GET /api/design` (`design --out`'s `data/design.json` is its `bound`):
-/// `range=KEY=LO:HI` (repeatable, at most 4) bounds everything over a box;
-/// `map_points` (14) the simulated map's points per axis.
+/// the query is the library's `DesignRequest` (the gains, `range=KEY=LO:HI`
+/// repeatable, at most 4, `map_points`), its map bounded by the limits.
 pub async fn design(
     State(state): State<AppState>,
     RawQuery(raw): RawQuery,
 ) -> Result<Json<DesignReport>, ApiError> {
-    let p = Params::parse(raw.as_deref(), &PARAMS)?;
-    let resolved = with_gains(&state, &p)?;
-    let request = request(&state, &p)?;
+    let query: Query<DesignRequest> = Query::parse(raw.as_deref(), &[])?;
+    let resolved = state.resolve(&query.choice)?;
+    let request = checked(&state, query.request)?;
     let report = state
         .compute(move || {
             Ok(design_report(
@@ -38,28 +37,20 @@ pub async fn design(
     Ok(Json(report))
 }
 
-/// The query's design request, its size checked against the limits.
-fn request(state: &AppState, p: &Params) -> Result<DesignRequest, ApiError> {
-    let mut request = DesignRequest::default();
-    let ranges: Vec<&str> = p.all("range").collect();
-    if ranges.len() > MAX_RANGES {
+/// The query's design request, its ranges and size checked against the
+/// limits.
+fn checked(state: &AppState, request: DesignRequest) -> Result<DesignRequest, ApiError> {
+    if request.ranges.len() > MAX_RANGES {
         return Err(ApiError::bad(
             "range",
-            ranges.len(),
+            request.ranges.len(),
             format!("at most {MAX_RANGES} ranges (2^{MAX_RANGES} corners)"),
         ));
     }
-    request.ranges = ranges
-        .iter()
-        .map(|text| {
-            text.parse::<UncertainRange>()
-                .map_err(|e| bad_range(text, &e))
-        })
-        .collect::<Result<_, _>>()?;
-    if let Some(n) = p.count("map_points")? {
-        request.map_points = usize::try_from(n).unwrap_or(usize::MAX);
+    for spec in &request.ranges {
+        uncertain_ranges(std::slice::from_ref(spec)).map_err(|e| bad_range(spec, &e))?;
     }
-    request.validate().map_err(|e| ApiError::out_of_range(&e))?;
+    request.validate().map_err(out_of_range)?;
     let (n, limits) = (request.map_points, state.limits());
     let points = n.saturating_mul(n);
     if points > limits.max_map_points || points as f64 * POINT_S > limits.max_map_seconds {
@@ -76,10 +67,14 @@ fn request(state: &AppState, p: &Params) -> Result<DesignRequest, ApiError> {
 }
 
 /// A range the library refuses, as the query's fault.
-fn bad_range(text: &str, e: &RobustError) -> ApiError {
+pub(crate) fn bad_range(spec: &RangeSpec, e: &RobustError) -> ApiError {
     match e {
         RobustError::OutOfRange(o) => ApiError::out_of_range(o),
         _ => {
+            let text = match spec {
+                RangeSpec::Text(t) => t.clone(),
+                RangeSpec::Parts(key, low, high) => format!("{key}={low}:{high}"),
+            };
             let mut error = ApiError::bad(
                 "range",
                 text,

@@ -139,6 +139,22 @@ impl From<ReportError> for ApiError {
             ReportError::Orbit(OrbitError::OutOfRange(o)) => ApiError::out_of_range(&o),
             ReportError::Sweep(e) => (*e).into(),
             ReportError::Robust(RobustError::OutOfRange(o)) => ApiError::out_of_range(&o),
+            // A solved key or a range's key no preset has.
+            ReportError::Robust(RobustError::Preset(p)) => p.into(),
+            ReportError::Robust(
+                e @ (RobustError::BadRange { .. } | RobustError::TooManyRanges { .. }),
+            ) => {
+                let value = match &e {
+                    RobustError::BadRange { text, .. } => Value::String(text.clone()),
+                    RobustError::TooManyRanges { count } => Value::from(*count),
+                    _ => Value::Null,
+                };
+                ApiError {
+                    value,
+                    message: e.to_string(),
+                    ..ApiError::bad("range", Value::Null, "KEY=LO:HI, at most 4")
+                }
+            }
             // A gain, the solved key or a key given twice as a range.
             ReportError::Robust(RobustError::Key { key, reason }) => {
                 let bad = ApiError::bad("range", key.as_str(), reason.as_str());

@@ -5,25 +5,20 @@
 //! in progress; so does the server's time limit.
 
 use crate::error::ApiError;
-use crate::query::Params;
+use crate::query::Query;
 use crate::state::AppState;
 use axum::body::{Body, Bytes};
 use axum::extract::{RawQuery, State};
 use axum::http::header;
 use axum::response::{IntoResponse, Response};
 use mrlc_core::report::map_stream::{map_header, map_row, MapHeader};
+use mrlc_core::request::{AxisSpec, MapRequest};
 use mrlc_core::sweep::{evaluate_on, worker_pool, Axis, Grid, PointOptions};
-use mrlc_core::validate::{at_most, positive, within};
+use mrlc_core::validate::at_most;
 use serde::Serialize;
 use std::convert::Infallible;
 use std::time::Instant;
 use tokio::sync::mpsc;
-
-/// The map's default axes: the page's (kp, kd) plane around the paper's
-/// boundary (kd_min(0.5) = 0.0238 A·s/rad).
-pub const DEFAULT_X: &str = "kp=0:1.2:25";
-/// See [`DEFAULT_X`].
-pub const DEFAULT_Y: &str = "kd=0:0.05:21";
 
 /// The last record of a map.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -40,38 +35,30 @@ pub struct MapEnd {
     pub reason: Option<String>,
 }
 
-struct MapRequest {
+struct MapJob {
     grid: Grid,
     options: PointOptions,
     header: MapHeader,
 }
 
 /// Parses and bounds a map request; builds the grid and its header.
-fn map_request(state: &AppState, raw: Option<&str>) -> Result<MapRequest, ApiError> {
-    let names = [
-        "preset",
-        "set",
-        "kp",
-        "kd",
-        "x",
-        "y",
-        "t_end",
-        "x0",
-        "rtol",
-        "atol",
-        "boundary_points",
-    ];
-    let p = Params::parse(raw, &names)?;
+fn map_request(state: &AppState, raw: Option<&str>) -> Result<MapJob, ApiError> {
+    let query: Query<MapRequest> = Query::parse(raw, &[])?;
+    let mut request = query.request;
     let limits = state.limits();
-    let axis = |name: &str, default: &str| -> Result<Axis, ApiError> {
-        let spec = p.text(name).unwrap_or(default);
-        Axis::parse(spec).map_err(|e| {
-            let mut error = ApiError::bad(name, spec, "NAME=START:STOP:COUNT, e.g. kp=0:1.2:25");
+    let axis = |name: &str, spec: &AxisSpec| -> Result<Axis, ApiError> {
+        let spec = spec.text();
+        Axis::parse(&spec).map_err(|e| {
+            let mut error = ApiError::bad(
+                name,
+                spec.as_str(),
+                "NAME=START:STOP:COUNT, e.g. kp=0:1.2:25",
+            );
             error.message = e.to_string();
             error
         })
     };
-    let (x, y) = (axis("x", DEFAULT_X)?, axis("y", DEFAULT_Y)?);
+    let (x, y) = (axis("x", &request.x)?, axis("y", &request.y)?);
     let points = x.count as f64 * y.count as f64;
     let oor = |e| ApiError::out_of_range(&e);
     at_most(
@@ -81,11 +68,9 @@ fn map_request(state: &AppState, raw: Option<&str>) -> Result<MapRequest, ApiErr
         "(x count × y count, the server's limit)",
     )
     .map_err(oor)?;
-    let t_end = p.number_or("t_end", 100.0)?;
-    positive("t_end", t_end, "s").map_err(oor)?;
     at_most(
         "t_end",
-        t_end,
+        request.t_end_s,
         limits.max_map_seconds / points,
         &format!(
             "s for {points} points (points × t_end ≤ {} s, the server's limit)",
@@ -93,24 +78,15 @@ fn map_request(state: &AppState, raw: Option<&str>) -> Result<MapRequest, ApiErr
         ),
     )
     .map_err(oor)?;
-    let boundary_points = p.number_or("boundary_points", 101.0)?;
-    within("boundary_points", boundary_points, 2.0, 1001.0, "").map_err(oor)?;
-    let mut options = PointOptions::default();
-    options.scenario.end_s = t_end;
-    if let Some(v) = p.list("x0", 4)? {
-        options.scenario.initial_state = [v[0], v[1], v[2], v[3]];
-    }
-    options.simulation.rtol = p.number_or("rtol", options.simulation.rtol)?;
-    options.simulation.atol = p.number_or("atol", options.simulation.atol)?;
-    options.simulation.max_steps = limits.max_steps;
-    options.simulation.validate()?;
-    options.scenario.validate()?;
-    let resolved = crate::api::with_gains(state, &p)?;
+    request.max_steps = request.max_steps.min(limits.max_steps);
+    request.validate()?;
+    let mut resolved = state.resolve(&query.choice)?;
+    resolved.preset = request.preset(&resolved.preset)?;
     let grid = Grid::new(resolved.preset, x, y)?;
-    let header = map_header(resolved.provenance, &grid, boundary_points as usize)?;
-    Ok(MapRequest {
+    let header = map_header(resolved.provenance, &grid, request.boundary_points)?;
+    Ok(MapJob {
         grid,
-        options,
+        options: request.point_options(),
         header,
     })
 }
@@ -123,7 +99,7 @@ fn line<T: Serialize>(record: &T) -> Bytes {
 
 /// Computes the map row by row, sending each point as it finishes; stops
 /// when the client has gone or the time limit has passed.
-fn compute(request: MapRequest, limit: std::time::Duration, tx: mpsc::Sender<Bytes>) {
+fn compute(request: MapJob, limit: std::time::Duration, tx: mpsc::Sender<Bytes>) {
     let start = Instant::now();
     let grid = &request.grid;
     let mut end = MapEnd {
@@ -169,10 +145,10 @@ fn compute(request: MapRequest, limit: std::time::Duration, tx: mpsc::Sender<Byt
     let _ = tx.blocking_send(line(&end));
 }
 
-/// `GET /api/map`: see the module docs. Parameters: `x`, `y`
-/// (`NAME=START:STOP:COUNT`; default `kp=0:1.2:25`, `kd=0:0.05:21`), the
-/// held `kp`/`kd`, `preset`, `set`, `t_end` (100 s), `x0`, `rtol`, `atol`,
-/// `boundary_points` (101).
+/// `GET /api/map`: see the module docs. The query is the library's
+/// `MapRequest` (`x`, `y` as `NAME=START:STOP:COUNT`, the held gains,
+/// `t_end`, `x0`, `rtol`, `atol`, `boundary_points`, …) with `preset` and
+/// `set`, bounded by the limits.
 pub async fn map(
     State(state): State<AppState>,
     RawQuery(raw): RawQuery,

@@ -1,28 +1,34 @@
-//! Query strings: `name=value` pairs, each name at most once except
-//! `set=KEY=VALUE` and `range=KEY=LO:HI` (repeatable, in order). A name an
-//! endpoint does not take is refused, so a typo (`kP=0.5`) never passes
-//! silently.
+//! Query strings: the preset choice (`preset`, repeated `set=KEY=VALUE`)
+//! and the endpoint's request (`mrlc_core::request`), both deserialised by
+//! serde from the same query (`serde_html_form`, which reads repeated
+//! names as a list). A name neither takes is refused before any value is
+//! read, so a typo (`kP=0.5`) never passes silently; a value the request
+//! cannot read is refused naming its parameter.
 
 use crate::error::ApiError;
-use mrlc_core::preset::Setting;
-
-/// The parsed query of one request.
-#[derive(Debug, Clone, Default)]
-pub struct Params {
-    pairs: Vec<(String, String)>,
-}
-
-/// The parameters that may be given more than once.
-const REPEATABLE: [&str; 2] = ["set", "range"];
+use mrlc_core::request::names::{accepted, check};
+use mrlc_core::request::PresetChoice;
+use serde::de::DeserializeOwned;
 
 /// Longest query accepted, bytes (a preset's worth of settings fits
 /// many times over).
 pub const MAX_QUERY_BYTES: usize = 16 * 1024;
 
-impl Params {
-    /// Parses `raw` (URL-encoded), accepting only the names in `allowed`
-    /// (`set` and `range`, when `allowed` holds them, repeated).
-    pub fn parse(raw: Option<&str>, allowed: &[&str]) -> Result<Params, ApiError> {
+/// A parsed query: the preset choice, the request and the server's own
+/// parameters (`format`).
+#[derive(Debug, Clone)]
+pub struct Query<R> {
+    /// `preset=` and the `set=` settings, in order.
+    pub choice: PresetChoice,
+    /// The endpoint's request.
+    pub request: R,
+    own: Vec<(String, String)>,
+}
+
+impl<R: DeserializeOwned> Query<R> {
+    /// Parses `raw` (URL-encoded): the names of [`PresetChoice`], of `R`
+    /// (its fields and their aliases) and `own`, the server's own.
+    pub fn parse(raw: Option<&str>, own: &[&str]) -> Result<Query<R>, ApiError> {
         let raw = raw.unwrap_or("");
         if raw.len() > MAX_QUERY_BYTES {
             return Err(ApiError::bad(
@@ -31,117 +37,81 @@ impl Params {
                 format!("at most {MAX_QUERY_BYTES} bytes"),
             ));
         }
-        let mut pairs: Vec<(String, String)> = Vec::new();
-        for (name, value) in form_urlencoded::parse(raw.as_bytes()) {
-            if !allowed.contains(&name.as_ref()) {
-                return Err(ApiError::bad(
+        let pairs: Vec<(String, String)> = form_urlencoded::parse(raw.as_bytes())
+            .into_owned()
+            .collect();
+        let choice_names = accepted::<PresetChoice>();
+        let request_names = accepted::<R>();
+        let names: Vec<&str> = choice_names
+            .iter()
+            .chain(&request_names)
+            .chain(own)
+            .copied()
+            .collect();
+        check("parameter", pairs.iter().map(|(n, _)| n.as_str()), &names).map_err(|e| {
+            ApiError {
+                message: e.to_string(),
+                ..ApiError::bad(
                     "query",
-                    name.as_ref(),
-                    format!("one of: {}", allowed.join(", ")),
-                ));
+                    e.name.as_str(),
+                    format!("one of: {}", names.join(", ")),
+                )
             }
-            if !REPEATABLE.contains(&name.as_ref()) && pairs.iter().any(|(n, _)| *n == name) {
-                return Err(ApiError::bad(
-                    name.as_ref(),
-                    value.as_ref(),
-                    "one value (the parameter is given twice)",
-                ));
-            }
-            pairs.push((name.into_owned(), value.into_owned()));
-        }
-        Ok(Params { pairs })
-    }
-
-    /// The text of `name`, if given.
-    pub fn text(&self, name: &str) -> Option<&str> {
-        self.pairs
-            .iter()
-            .find(|(n, _)| n == name)
-            .map(|(_, v)| v.as_str())
-    }
-
-    /// The number `name`, if given; text that is not a number is refused.
-    pub fn number(&self, name: &str) -> Result<Option<f64>, ApiError> {
-        self.text(name)
-            .map(|text| {
-                text.trim()
-                    .parse::<f64>()
-                    .map_err(|_| ApiError::bad(name, text, "a number"))
-            })
-            .transpose()
-    }
-
-    /// The number `name`, or `default`.
-    pub fn number_or(&self, name: &str, default: f64) -> Result<f64, ApiError> {
-        Ok(self.number(name)?.unwrap_or(default))
-    }
-
-    /// The whole number `name`, if given.
-    pub fn count(&self, name: &str) -> Result<Option<u64>, ApiError> {
-        self.text(name)
-            .map(|text| {
-                text.trim()
-                    .parse::<u64>()
-                    .map_err(|_| ApiError::bad(name, text, "a whole number ≥ 0"))
-            })
-            .transpose()
-    }
-
-    /// `true`/`false` (also `1`/`0`) of `name`, or `default`.
-    pub fn flag(&self, name: &str, default: bool) -> Result<bool, ApiError> {
-        match self.text(name) {
-            None => Ok(default),
-            Some("true" | "1") => Ok(true),
-            Some("false" | "0") => Ok(false),
-            Some(text) => Err(ApiError::bad(name, text, "true or false")),
-        }
-    }
-
-    /// One of `choices` for `name`, or `default`.
-    pub fn choice<'a>(
-        &self,
-        name: &str,
-        choices: &[&'a str],
-        default: &'a str,
-    ) -> Result<&'a str, ApiError> {
-        match self.text(name) {
-            None => Ok(default),
-            Some(text) => choices
-                .iter()
-                .find(|c| **c == text)
-                .copied()
-                .ok_or_else(|| ApiError::bad(name, text, format!("one of {}", choices.join(", ")))),
-        }
-    }
-
-    /// `n` comma-separated numbers of `name`, if given.
-    pub fn list(&self, name: &str, n: usize) -> Result<Option<Vec<f64>>, ApiError> {
-        let Some(text) = self.text(name) else {
-            return Ok(None);
+        })?;
+        let part = |keep: &dyn Fn(&str) -> bool| -> Vec<(String, String)> {
+            pairs.iter().filter(|(n, _)| keep(n)).cloned().collect()
         };
-        let bad = || ApiError::bad(name, text, format!("{n} comma-separated numbers"));
-        let values: Vec<f64> = text
-            .split(',')
-            .map(|p| p.trim().parse::<f64>().map_err(|_| bad()))
-            .collect::<Result<_, _>>()?;
-        if values.len() != n {
-            return Err(bad());
-        }
-        Ok(Some(values))
+        let choice = deserialize(&part(&|n| choice_names.contains(&n)))?;
+        let request = deserialize(&part(&|n| request_names.contains(&n)))?;
+        Ok(Query {
+            choice,
+            request,
+            own: part(&|n| own.contains(&n)),
+        })
     }
+}
 
-    /// Every value of `name`, in order (a repeatable parameter's).
-    pub fn all<'a>(&'a self, name: &'a str) -> impl Iterator<Item = &'a str> {
-        self.pairs
+impl<R> Query<R> {
+    /// One of `choices` for the server's own parameter `name` (the first
+    /// is the default).
+    pub fn own_choice<'a>(&self, name: &str, choices: &[&'a str]) -> Result<&'a str, ApiError> {
+        let given: Vec<&str> = self
+            .own
             .iter()
-            .filter(move |(n, _)| n == name)
+            .filter(|(n, _)| n == name)
             .map(|(_, v)| v.as_str())
+            .collect();
+        match given.as_slice() {
+            [] => Ok(choices[0]),
+            [text] => choices.iter().find(|c| *c == text).copied().ok_or_else(|| {
+                ApiError::bad(name, *text, format!("one of {}", choices.join(", ")))
+            }),
+            [_, second, ..] => Err(twice(name, second)),
+        }
     }
+}
 
-    /// The `set=KEY=VALUE` settings, in order.
-    pub fn settings(&self) -> Result<Vec<Setting>, ApiError> {
-        self.all("set")
-            .map(|text| text.parse::<Setting>().map_err(ApiError::from))
-            .collect()
-    }
+/// `T` from `pairs`, a refusal naming the parameter it could not read.
+fn deserialize<T: DeserializeOwned>(pairs: &[(String, String)]) -> Result<T, ApiError> {
+    let text = form_urlencoded::Serializer::new(String::new())
+        .extend_pairs(pairs)
+        .finish();
+    let deserializer = serde_html_form::Deserializer::from_bytes(text.as_bytes());
+    serde_path_to_error::deserialize(deserializer).map_err(|e| {
+        let field = e.path().to_string();
+        let given: Vec<&str> = pairs
+            .iter()
+            .filter(|(n, _)| *n == field)
+            .map(|(_, v)| v.as_str())
+            .collect();
+        match given.as_slice() {
+            [_, second, ..] => twice(&field, second),
+            [value] => ApiError::bad(&field, *value, e.inner().to_string()),
+            [] => ApiError::other(axum::http::StatusCode::BAD_REQUEST, e.to_string()),
+        }
+    })
+}
+
+fn twice(name: &str, value: &str) -> ApiError {
+    ApiError::bad(name, value, "one value (the parameter is given twice)")
 }

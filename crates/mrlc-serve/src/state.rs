@@ -2,10 +2,10 @@
 //! uploaded since, its limits, and the pool of computation slots.
 
 use crate::error::ApiError;
-use crate::query::Params;
 use axum::http::StatusCode;
 use mrlc_core::preset::Setting;
 use mrlc_core::report::Provenance;
+use mrlc_core::request::PresetChoice;
 use mrlc_core::{Preset, PresetError};
 use std::collections::VecDeque;
 use std::sync::{Arc, Mutex};
@@ -138,24 +138,27 @@ impl AppState {
         BasePreset::builtin(name)
     }
 
-    /// The preset of `params` (`preset=`, then every `set=` in order) with
+    /// The preset of `choice` (`preset=`, then every `set=` in order) with
     /// the provenance that names it.
-    pub fn resolve(&self, params: &Params) -> Result<Resolved, ApiError> {
-        let base = self.base(params.text("preset"))?;
-        let mut settings = base.settings.clone();
-        settings.extend(params.settings()?);
-        let preset = base.preset.with_settings(&settings).map_err(|e| match e {
-            // A value the preset's types refuse (a word no law has).
-            PresetError::Parse(message) => {
-                let text: Vec<String> = settings.iter().map(ToString::to_string).collect();
-                let mut error = ApiError::bad("set", text.join(" "), "values the preset accepts");
-                error.message = message.trim().to_string();
-                error
-            }
-            other => other.into(),
-        })?;
-        let provenance =
-            Provenance::new(&preset, settings.iter().map(ToString::to_string).collect());
+    pub fn resolve(&self, choice: &PresetChoice) -> Result<Resolved, ApiError> {
+        let base = self.base(choice.preset.as_deref())?;
+        let (preset, settings) =
+            choice
+                .apply(&base.preset, &base.settings)
+                .map_err(|e| match e {
+                    // A value the preset's types refuse (a word no law has).
+                    PresetError::Parse(message) => {
+                        let mut error = ApiError::bad(
+                            "set",
+                            choice.settings.join(" "),
+                            "values the preset accepts",
+                        );
+                        error.message = message.trim().to_string();
+                        error
+                    }
+                    other => other.into(),
+                })?;
+        let provenance = Provenance::new(&preset, settings);
         Ok(Resolved { preset, provenance })
     }
 

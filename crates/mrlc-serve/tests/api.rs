@@ -16,6 +16,7 @@ use mrlc_core::report::{
     bound_report, design_report, orbit_report, prediction_report, simulation_summary, BoundRequest,
     DesignRequest, Provenance,
 };
+use mrlc_core::request::{OrbitRequest, RangeSpec};
 use mrlc_core::simulate::Sample;
 use mrlc_core::sweep::{evaluate_preset, PointOptions};
 use mrlc_core::{Preset, Scenario, SimulationOptions};
@@ -207,7 +208,7 @@ async fn bound_answers_the_librarys_report() {
     let body = ok(&app, "/api/bound?kp=0.3&simulated=false").await;
     let mut request = BoundRequest::default();
     request.kp_a_per_rad = Some(0.3);
-    request.simulated = None;
+    request.simulated = Some(false);
     let expected = bound_report(provenance(&[]), &preset, &request).unwrap();
     assert_eq!(body, serde_json::to_value(&expected).unwrap());
     // Independent of the report: the exact kd_min straight from the analysis.
@@ -217,7 +218,7 @@ async fn bound_answers_the_librarys_report() {
     let body = ok(&app, "/api/bound?kd=0.01&simulated=false").await;
     let mut request = BoundRequest::default();
     request.kd_a_s_per_rad = Some(0.01);
-    request.simulated = None;
+    request.simulated = Some(false);
     let expected = bound_report(provenance(&[]), &preset, &request).unwrap();
     assert_eq!(body, serde_json::to_value(&expected).unwrap());
 }
@@ -230,7 +231,7 @@ async fn bound_at_both_gains_carries_the_librarys_margins() {
     let mut request = BoundRequest::default();
     request.kp_a_per_rad = Some(0.5);
     request.kd_a_s_per_rad = Some(0.03);
-    request.simulated = None;
+    request.simulated = Some(false);
     let expected = bound_report(provenance(&[]), &preset, &request).unwrap();
     assert_eq!(body, serde_json::to_value(&expected).unwrap());
     // The margins straight from the analysis, not through the report; with
@@ -316,10 +317,23 @@ async fn bad_nyquist_queries_get_400_with_field_value_and_range() {
     let b = refused(&app, "/api/nyquist?kp=inf").await;
     assert_eq!(b["field"], "controller.kp_a_per_rad");
     assert!(b["allowed"].as_str().unwrap().contains("finite"));
+    // The curves' sizes are the request's (`NyquistRequest`), bounded.
     let b = refused(&app, "/api/nyquist?loop_points=100000000").await;
     assert_eq!(
         (&b["field"], &b["value"]),
-        (&json!("query"), &json!("loop_points"))
+        (&json!("loop_points"), &json!(1e8))
+    );
+    let b = refused(&app, "/api/nyquist?loop_point=100").await;
+    assert_eq!(
+        (&b["field"], &b["value"]),
+        (&json!("query"), &json!("loop_point"))
+    );
+    assert!(
+        b["message"]
+            .as_str()
+            .unwrap()
+            .contains("did you mean `loop_points`?"),
+        "{b}"
     );
     let b = refused(&app, "/api/nyquist?set=fluid.viscosity_pa_s=-1").await;
     assert_eq!(b["field"], "fluid.viscosity_pa_s");
@@ -346,6 +360,36 @@ async fn orbit_answers_the_librarys_report() {
         .starts_with("no periodic orbit found for kp = 0.5 A/rad, kd = 0.1 A·s/rad"));
 }
 
+/// The query deserialises into the library's request: the answer is the
+/// library's report for the same request, given as JSON (non-default
+/// options, the front ends' spellings).
+#[tokio::test]
+async fn the_query_is_the_librarys_request() {
+    let app = app();
+    let body = ok(
+        &app,
+        "/api/orbit?kp=0.6&kd=0&rtol=1e-10&warmup_x0=2.5,0,0,0&warmup_time=50",
+    )
+    .await;
+    let request: OrbitRequest = serde_json::from_value(json!({
+        "kp": 0.6, "kd": 0.0, "rtol": 1e-10, "warmup_x0": [2.5, 0, 0, 0], "warmup_time": 50
+    }))
+    .unwrap();
+    let preset = request.preset(&Preset::paper()).unwrap();
+    let model = preset.model().unwrap();
+    let expected = orbit_report(provenance(&[]), &model, &request.options()).unwrap();
+    assert_eq!(body, serde_json::to_value(expected).unwrap());
+    assert_eq!(body["rtol"], json!(1e-10));
+    // An option of the request out of range is refused naming its field.
+    let b = refused(&app, "/api/orbit?warmup_x0=1,2").await;
+    assert_eq!(
+        (&b["field"], &b["value"]),
+        (&json!("warmup_x0"), &json!("1,2"))
+    );
+    let b = refused(&app, "/api/orbit?kp=0.5&atol=-1").await;
+    assert_eq!((&b["field"], &b["value"]), (&json!("atol"), &json!(-1.0)));
+}
+
 #[tokio::test]
 async fn design_answers_the_librarys_report() {
     let app = app();
@@ -356,7 +400,7 @@ async fn design_answers_the_librarys_report() {
     .await;
     let mut request = DesignRequest::default();
     request.map_points = 3;
-    request.ranges = vec!["fluid.viscosity_pa_s=0.2:0.3".parse().unwrap()];
+    request.ranges = vec![RangeSpec::Text("fluid.viscosity_pa_s=0.2:0.3".into())];
     let expected = design_report(provenance(&[]), &paper_at(0.5, 0.03), &request).unwrap();
     assert_eq!(body, serde_json::to_value(&expected).unwrap());
     // Above the exact kd_min at kp = 0.5 (the library's, computed directly).

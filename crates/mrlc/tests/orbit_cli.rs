@@ -172,3 +172,40 @@ fn continue_writes_the_branch_and_the_bifurcation_figure() {
         assert!((a - b).abs() < 1e-5 * b, "simulated {a}, branch {b}");
     }
 }
+
+/// The flags build the library's `OrbitRequest`: the CLI's record is the
+/// library's orbit report for the same request (non-default options).
+#[test]
+fn orbit_flags_are_the_librarys_request() {
+    use mrlc_core::report::{orbit_report, Provenance};
+    use mrlc_core::request::OrbitRequest;
+    let out = mrlc(&[
+        "orbit",
+        "--kp",
+        "0.6",
+        "--kd",
+        "0",
+        "--rtol",
+        "1e-10",
+        "--warmup-x0",
+        "2.5,0,0,0",
+        "--warmup-time",
+        "50",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let cli: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let request: OrbitRequest = serde_json::from_value(serde_json::json!({
+        "kp": 0.6, "kd": 0.0, "rtol": 1e-10, "warmup_x0": [2.5, 0, 0, 0], "warmup_time": 50
+    }))
+    .unwrap();
+    let preset = request.preset(&mrlc_core::Preset::paper()).unwrap();
+    let provenance = Provenance::new(&preset, vec![]);
+    let report = orbit_report(provenance, &preset.model().unwrap(), &request.options()).unwrap();
+    assert_eq!(cli, serde_json::to_value(report).unwrap());
+    assert_eq!(cli["rtol"], 1e-10);
+}

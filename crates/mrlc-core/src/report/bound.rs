@@ -11,7 +11,7 @@
 
 use super::error::ReportError;
 use super::provenance::Provenance;
-use crate::boundary::robust::{robust_bounds, RobustBounds, RobustOptions, UncertainRange};
+use crate::boundary::robust::{robust_bounds, RobustBounds, RobustOptions};
 use crate::boundary::solve::{confirm, solve, SolveOptions, Solved};
 use crate::boundary::{
     cycle_free, kd_max, kd_min, kp_max, simulated_kd_min, simulated_kp_max, BoundaryOptions,
@@ -19,7 +19,7 @@ use crate::boundary::{
 };
 use crate::linear::{margins, Damping, Margins};
 use crate::preset::Key;
-use crate::sweep::PointOptions;
+use crate::request::BoundRequest;
 use crate::{Model, Preset};
 use serde::Serialize;
 
@@ -29,48 +29,6 @@ pub const PAPER_KD_MIN: f64 = 0.025;
 pub const PAPER_KD_MIN_KP: f64 = 0.5;
 /// Relative difference within which a method "gives" the paper's 0.025.
 pub const E7_TOLERANCE: f64 = 0.05;
-
-/// What to bound.
-#[derive(Debug, Clone, PartialEq)]
-#[non_exhaustive]
-pub struct BoundRequest {
-    /// kp, A/rad: report kd_min at this kp (default: the preset's kp).
-    pub kp_a_per_rad: Option<f64>,
-    /// kd, A·s/rad: report kp_max at this kd instead (when `kp_a_per_rad`
-    /// is `None`).
-    pub kd_a_s_per_rad: Option<f64>,
-    /// Find the boundary by simulation too, with these options.
-    pub simulated: Option<BoundaryOptions>,
-    /// The linear damping of the margins, the solved value and the robust
-    /// bounds (the gain bounds are reported with both). Default: fluid.
-    pub damping: Damping,
-    /// Solve for the boundary value of this key at the gains.
-    pub solve: Option<Key>,
-    /// Confirm the solved value by simulating either side with these
-    /// options (`None`: exact only). Default: [`PointOptions::default`].
-    pub confirm: Option<PointOptions>,
-    /// The relative distance of the confirming runs from the solved value.
-    /// Default 0.1.
-    pub confirm_distance: f64,
-    /// Bound everything over this box of uncertain values (empty: none).
-    pub ranges: Vec<UncertainRange>,
-}
-
-impl Default for BoundRequest {
-    /// kd_min at the preset's kp, simulated with the default options.
-    fn default() -> Self {
-        BoundRequest {
-            kp_a_per_rad: None,
-            kd_a_s_per_rad: None,
-            simulated: Some(BoundaryOptions::default()),
-            damping: Damping::Fluid,
-            solve: None,
-            confirm: Some(PointOptions::default()),
-            confirm_distance: 0.1,
-            ranges: Vec::new(),
-        }
-    }
-}
 
 /// Which side of one boundary the operating point is on.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -183,7 +141,9 @@ pub fn bound_report(
     preset: &Preset,
     request: &BoundRequest,
 ) -> Result<BoundReport, ReportError> {
-    let simulated = request.simulated.as_ref();
+    request.validate()?;
+    let boundary = request.boundary_options();
+    let simulated = boundary.as_ref();
     let mut report = BoundReport {
         provenance,
         exact_boundary: super::map_stream::boundary_kind(preset)?,
@@ -232,18 +192,20 @@ pub fn bound_report(
             .kd_a_s_per_rad
             .unwrap_or(preset.controller.kd_a_s_per_rad),
     )?;
-    if let Some(key) = &request.solve {
+    let solve_key = request.solve_key()?;
+    if let Some(key) = &solve_key {
         report.solved = Some(solve_report(&at_gains, key, request)?);
     }
-    if !request.ranges.is_empty() {
+    let ranges = request.uncertain_ranges()?;
+    if !ranges.is_empty() {
         let options = RobustOptions {
             damping: request.damping,
             ..RobustOptions::default()
         };
         report.robust = Some(robust_bounds(
             &at_gains,
-            &request.ranges,
-            request.solve.as_ref(),
+            &ranges,
+            solve_key.as_ref(),
             &options,
         )?);
     }
@@ -262,7 +224,7 @@ pub fn solve_report(
         ..SolveOptions::default()
     };
     let mut solved = solve(preset, key, &options)?;
-    if let Some(point) = &request.confirm {
+    if let Some(point) = &request.confirm_options() {
         solved.confirmation = Some(confirm(
             preset,
             key,

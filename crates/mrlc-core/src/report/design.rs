@@ -5,61 +5,21 @@
 //! data of every figure ([`super::design_data`]). Compute and decide here;
 //! a front end renders the record.
 
-use super::bound::{bound_report, solve_report, BoundReport, BoundRequest, OperatingPoint};
+use super::bound::{bound_report, solve_report, BoundReport, OperatingPoint};
 use super::design_data::{
     cycle_run, kd_min_against_time_constant, stability_map, CycleRun, StabilityMap,
     TimeConstantSweep,
 };
 use super::error::ReportError;
 use super::provenance::Provenance;
-use crate::boundary::robust::UncertainRange;
 use crate::orbit::{find_orbit, PeriodicOrbit, ShootingOptions};
 use crate::prediction::{
     nyquist, predict, NyquistDiagram, NyquistOptions, Prediction, PredictionOptions,
 };
 use crate::preset::{Key, Preset, Tied};
-use crate::validate::{self, OutOfRange};
+use crate::request::{BoundRequest, DesignRequest};
 use crate::Model;
 use serde::Serialize;
-
-/// Fewest and most points per axis of the design's simulated map.
-pub const MAP_POINTS: std::ops::RangeInclusive<usize> = 3..=60;
-
-/// What to design around: the gains are the preset's.
-#[derive(Debug, Clone, PartialEq)]
-#[non_exhaustive]
-pub struct DesignRequest {
-    /// Uncertain values (at most 4): robust bounds and the region free of
-    /// cycles over the whole box. Default: none.
-    pub ranges: Vec<UncertainRange>,
-    /// Points per axis of the simulated stability map (each a run of
-    /// 100 s), in [`MAP_POINTS`]. Default 14.
-    pub map_points: usize,
-}
-
-impl Default for DesignRequest {
-    fn default() -> Self {
-        DesignRequest {
-            ranges: Vec::new(),
-            map_points: 14,
-        }
-    }
-}
-
-impl DesignRequest {
-    /// Refuses a map size outside [`MAP_POINTS`] (the ranges are checked
-    /// by the robust bound itself).
-    pub fn validate(&self) -> Result<(), OutOfRange> {
-        validate::within(
-            "map_points",
-            self.map_points as f64,
-            *MAP_POINTS.start() as f64,
-            *MAP_POINTS.end() as f64,
-            "points per axis",
-        )
-        .map(|_| ())
-    }
-}
 
 /// The cycle that appears beyond the boundary.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -103,7 +63,7 @@ pub struct DesignReport {
     pub nyquist_operating_point: NyquistDiagram,
 }
 
-/// The design report of `preset` at its gains.
+/// The design report of `preset` at the request's gains (default: its own).
 ///
 /// ```
 /// use mrlc_core::prelude::*;
@@ -125,6 +85,8 @@ pub fn design_report(
     request: &DesignRequest,
 ) -> Result<DesignReport, ReportError> {
     request.validate()?;
+    let preset = &request.preset(preset)?;
+    let ranges = request.uncertain_ranges()?;
     let (kp, kd) = (
         preset.controller.kp_a_per_rad,
         preset.controller.kd_a_s_per_rad,
@@ -132,7 +94,7 @@ pub fn design_report(
     let bound_request = BoundRequest {
         kp_a_per_rad: Some(kp),
         kd_a_s_per_rad: Some(kd),
-        simulated: None,
+        simulated: Some(false),
         ranges: request.ranges.clone(),
         ..BoundRequest::default()
     };
@@ -149,7 +111,7 @@ pub fn design_report(
         .as_ref()
         .expect("a bound report at both gains has an operating point");
     let (outside, outside_model) = outside(preset, op)?;
-    let stability_map = stability_map(preset, op, request.map_points, &request.ranges)?;
+    let stability_map = stability_map(preset, op, request.map_points, &ranges)?;
     let kd_min_vs_time_constant = kd_min_against_time_constant(preset)?;
     let nyquist_cycle = nyquist(&outside_model, &NyquistOptions::default())?;
     let nyquist_operating_point = nyquist(&preset.model()?, &NyquistOptions::default())?;

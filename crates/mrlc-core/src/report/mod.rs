@@ -20,10 +20,11 @@ pub mod simulation;
 pub mod trajectory;
 
 pub use bound::{
-    bound_report, solve_report, BoundReport, BoundRequest, BoundarySide, E7Row, Methods,
-    OperatingPoint,
+    bound_report, solve_report, BoundReport, BoundarySide, E7Row, Methods, OperatingPoint,
 };
-pub use design::{design_report, DesignReport, DesignRequest};
+pub use design::{design_report, DesignReport};
+// The requests the reports answer ([`crate::request`]).
+pub use crate::request::{BoundRequest, DesignRequest};
 pub use orbit::{orbit_report, OrbitReport};
 pub use prediction::{prediction_report, PredictionReport};
 pub use reproduce::{reproduce, ReproductionReport};
@@ -44,7 +45,7 @@ mod tests {
         let preset = Preset::paper();
         let request = BoundRequest {
             kp_a_per_rad: Some(0.3),
-            simulated: None,
+            simulated: Some(false),
             ..BoundRequest::default()
         };
         let report = bound_report(Provenance::new(&preset, vec![]), &preset, &request).unwrap();

@@ -3,6 +3,7 @@
 use clap::{Args, ValueEnum};
 use mrlc_core::linear::Damping;
 use mrlc_core::prediction::options::RollOffModel;
+use mrlc_core::request::PredictRequest;
 
 /// The linear damping of the analysis (model.md E2).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -11,6 +12,15 @@ pub enum DampingArg {
     Paper,
     /// b_lin = b + 2℘2, the model's linearisation (default).
     Fluid,
+}
+
+impl From<Damping> for DampingArg {
+    fn from(d: Damping) -> DampingArg {
+        match d {
+            Damping::Paper => DampingArg::Paper,
+            Damping::Fluid => DampingArg::Fluid,
+        }
+    }
 }
 
 impl From<DampingArg> for Damping {
@@ -33,6 +43,16 @@ pub enum RollOffArg {
     PaperDeadZone,
 }
 
+impl From<RollOffModel> for RollOffArg {
+    fn from(r: RollOffModel) -> RollOffArg {
+        match r {
+            RollOffModel::ClutchLawAlongCycle => RollOffArg::ClutchLawAlongCycle,
+            RollOffModel::ClutchLaw => RollOffArg::ClutchLaw,
+            RollOffModel::PaperDeadZone => RollOffArg::PaperDeadZone,
+        }
+    }
+}
+
 impl From<RollOffArg> for RollOffModel {
     fn from(r: RollOffArg) -> RollOffModel {
         match r {
@@ -46,9 +66,9 @@ impl From<RollOffArg> for RollOffModel {
 #[derive(Debug, Clone, Args)]
 pub struct AnalysisArgs {
     /// Linear damping: paper (b) or fluid (b + 2℘2).
-    #[arg(long, value_enum, default_value = "fluid")]
+    #[arg(long, value_enum, default_value_t = PredictRequest::default().damping.into())]
     pub damping: DampingArg,
     /// Roll-off nonlinearity used for the amplitude.
-    #[arg(long, value_enum, default_value = "clutch-law-along-cycle")]
+    #[arg(long, value_enum, default_value_t = PredictRequest::default().roll_off.into())]
     pub roll_off: RollOffArg,
 }

@@ -10,9 +10,10 @@ use crate::args::ModelArgs;
 use anyhow::Result;
 use clap::Args;
 use mrlc_core::boundary::robust::UncertainRange;
-use mrlc_core::boundary::{BoundaryOptions, SimulatedBoundary};
+use mrlc_core::boundary::SimulatedBoundary;
 use mrlc_core::preset::Key;
-use mrlc_core::report::{bound_report, BoundReport, BoundRequest, Methods};
+use mrlc_core::report::{bound_report, BoundReport, Methods};
+use mrlc_core::request::{BoundRequest, RangeSpec};
 
 #[derive(Debug, Args)]
 pub struct BoundArgs {
@@ -33,16 +34,16 @@ pub struct BoundArgs {
     #[arg(long)]
     pub no_simulated: bool,
     /// Bisection tolerance on the gain (A·s/rad for kd, A/rad for kp).
-    #[arg(long, default_value_t = 1e-4)]
+    #[arg(long, default_value_t = BoundRequest::default().tolerance)]
     pub tolerance: f64,
     /// Length of each probe run, s (doubled for an undetermined run, up to --max-t-end).
-    #[arg(long, default_value_t = 200.0, value_name = "S")]
+    #[arg(long, default_value_t = BoundRequest::default().t_end_s, value_name = "S")]
     pub t_end: f64,
     /// Longest probe run, s.
-    #[arg(long, default_value_t = 1600.0, value_name = "S")]
+    #[arg(long, default_value_t = BoundRequest::default().max_t_end_s, value_name = "S")]
     pub max_t_end: f64,
     /// Linear damping of the margins, the solved value and the robust bounds.
-    #[arg(long, value_enum, default_value = "fluid")]
+    #[arg(long, value_enum, default_value_t = BoundRequest::default().damping.into())]
     pub damping: DampingArg,
     /// Solve for the boundary value of this key at the gains (any numeric
     /// key of `mrlc preset keys`, e.g. magnetic.time_constant_s), with the
@@ -71,22 +72,7 @@ fn parse_range(text: &str) -> Result<UncertainRange, mrlc_core::boundary::Robust
 
 pub fn run(args: &BoundArgs) -> Result<()> {
     let preset = args.model.load()?;
-    let mut request = BoundRequest::default();
-    request.kp_a_per_rad = args.kp;
-    request.kd_a_s_per_rad = args.kd;
-    let both = args.kp.is_some() && args.kd.is_some();
-    let simulate = if both {
-        args.simulated
-    } else {
-        !args.no_simulated
-    };
-    request.simulated = simulate.then(|| boundary_options(args));
-    request.damping = args.damping.into();
-    request.solve = args.solve.clone();
-    if args.no_confirm {
-        request.confirm = None;
-    }
-    request.ranges = args.ranges.clone();
+    let request = request(args);
     let progress = crate::progress::LongRun::start("bounding");
     let report = bound_report(args.model.provenance(&preset), &preset, &request)?;
     drop(progress);
@@ -98,13 +84,25 @@ pub fn run(args: &BoundArgs) -> Result<()> {
     Ok(())
 }
 
-/// The bisection's tolerance and probe lengths from the flags.
-fn boundary_options(args: &BoundArgs) -> BoundaryOptions {
-    let mut options = BoundaryOptions::default();
-    options.tolerance = args.tolerance;
-    options.scenario.end_s = args.t_end;
-    options.max_end_s = args.max_t_end;
-    options
+/// The request the flags make: `--simulated`/`--no-simulated` override the
+/// request's rule (simulated for one gain, not for both).
+fn request(args: &BoundArgs) -> BoundRequest {
+    let mut request = BoundRequest::default();
+    request.kp_a_per_rad = args.kp;
+    request.kd_a_s_per_rad = args.kd;
+    request.simulated = if args.no_simulated {
+        Some(false)
+    } else {
+        args.simulated.then_some(true)
+    };
+    request.tolerance = args.tolerance;
+    request.t_end_s = args.t_end;
+    request.max_t_end_s = args.max_t_end;
+    request.damping = args.damping.into();
+    request.solve = args.solve.as_ref().map(|k| k.name().to_string());
+    request.confirm = !args.no_confirm;
+    request.ranges = args.ranges.iter().map(RangeSpec::from).collect();
+    request
 }
 
 fn print_methods(name: &str, unit: &str, m: &Methods) {

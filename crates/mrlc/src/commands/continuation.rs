@@ -7,9 +7,12 @@ use crate::plot::{self, bifurcation};
 use crate::table::write_csv;
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use mrlc_core::orbit::{continue_orbit, Branch, BranchPoint, ContinuationOptions, Stability};
+use mrlc_core::orbit::{continue_orbit, Branch, BranchPoint, Stability};
 use mrlc_core::prediction::{predict, PredictionOptions};
 use mrlc_core::preset::Key;
+use mrlc_core::request::continuation::default_max_step;
+use mrlc_core::request::forms::state_text;
+use mrlc_core::request::ContinueRequest;
 use mrlc_core::sweep::{evaluate_line, PointClass, PointOptions};
 use mrlc_core::{Class, Preset, Scenario};
 use serde::Serialize;
@@ -38,18 +41,18 @@ pub struct ContinueArgs {
     #[arg(long, default_value_t = 8)]
     pub simulations: usize,
     /// Length of each brute-force simulation, s.
-    #[arg(long, default_value_t = 300.0, value_name = "S")]
+    #[arg(long, default_value_t = Scenario::default().end_s, value_name = "S")]
     pub sim_time: f64,
     /// Start θ,θ̇,H1,H2 of each brute-force simulation (the paper's figures: 0.5,0,0,0).
     #[arg(
         long,
-        default_value = "0.5,0,0,0",
+        default_value_t = state_text(&Scenario::default().initial_state),
         value_name = "RAD,RAD_S,A_M,A_M",
         allow_hyphen_values = true
     )]
     pub sim_x0: String,
     /// Largest arclength step (the parameter's whole range is 1).
-    #[arg(long, default_value_t = 0.1)]
+    #[arg(long, default_value_t = default_max_step())]
     pub max_step: f64,
 }
 
@@ -79,8 +82,12 @@ struct BranchSummary<'a> {
 }
 
 pub fn run(args: &ContinueArgs) -> Result<()> {
-    let base = args.gains.apply(&args.model.load()?)?;
-    let parameter: Key = args.param.parse().context("--param")?;
+    let mut request = ContinueRequest::new(&args.param, args.from, args.to);
+    request.kp_a_per_rad = args.gains.kp;
+    request.kd_a_s_per_rad = args.gains.kd;
+    request.max_step = args.max_step;
+    let base = request.preset(&args.model.load()?)?;
+    let parameter: Key = request.key().context("--param")?;
     // Refuse an out-of-range value before any work.
     base.with(&parameter, args.from)
         .with_context(|| format!("--param {} --from {}", args.param, args.from))?;
@@ -92,17 +99,10 @@ pub fn run(args: &ContinueArgs) -> Result<()> {
             args.from
         );
     }
-    let options = {
-        let mut o = ContinuationOptions::default();
-        o.max_step = args.max_step;
-        o.initial_step = ContinuationOptions::default()
-            .initial_step
-            .min(args.max_step);
-        o
-    };
-    options
+    request
         .validate()
         .context("invalid continuation settings")?;
+    let options = request.options();
     let x0 = parse_state("--sim-x0", &args.sim_x0)?;
     let progress = crate::progress::LongRun::start("following the branch");
     let branch =

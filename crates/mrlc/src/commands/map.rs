@@ -9,8 +9,9 @@ use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
 use mrlc_core::boundary::robust::{check_ranges, robust_kd_range, RobustOptions, UncertainRange};
 use mrlc_core::preset::Key;
+use mrlc_core::request::forms::state_text;
+use mrlc_core::request::MapRequest;
 use mrlc_core::sweep::{check_threads, Axis, Grid, PointOptions, Shard};
-use mrlc_core::{Scenario, SimulationOptions};
 use std::path::PathBuf;
 
 #[derive(Debug, Args)]
@@ -65,21 +66,21 @@ pub struct MapRunArgs {
     #[command(flatten)]
     pub gains: GainArgs,
     /// Run length of every point, s.
-    #[arg(long, default_value_t = 100.0, value_name = "S")]
+    #[arg(long, default_value_t = MapRequest::default().t_end_s, value_name = "S")]
     pub t_end: f64,
     /// Initial state θ,θ̇,H1,H2 in rad, rad/s, A/m, A/m.
     #[arg(
         long,
-        default_value = "0.5,0,0,0",
+        default_value_t = state_text(&MapRequest::default().initial_state),
         value_name = "RAD,RAD_S,A_M,A_M",
         allow_hyphen_values = true
     )]
     pub x0: String,
     /// Relative tolerance of the integrator.
-    #[arg(long, default_value_t = 1e-8)]
+    #[arg(long, default_value_t = MapRequest::default().rtol)]
     pub rtol: f64,
     /// Absolute tolerance of θ (rad) and θ̇ (rad/s).
-    #[arg(long, default_value_t = 1e-10)]
+    #[arg(long, default_value_t = MapRequest::default().atol)]
     pub atol: f64,
     /// Current limit of the driver, A (default: the preset's, normally none).
     #[arg(long, value_name = "A")]
@@ -88,7 +89,7 @@ pub struct MapRunArgs {
     #[arg(long, value_name = "DIR", required = true)]
     pub out: Option<PathBuf>,
     /// Accepted-step limit of each point's integration (the library's default: 10 000 000).
-    #[arg(long, value_name = "N", default_value_t = SimulationOptions::default().max_steps)]
+    #[arg(long, value_name = "N", default_value_t = MapRequest::default().max_steps)]
     pub max_steps: u64,
     /// Worker threads, 1..=256 (default: one per core). The results do not depend on it.
     #[arg(long, value_name = "N")]
@@ -180,24 +181,22 @@ fn draw_robust(dir: &std::path::Path, job: &Job, ranges: &[UncertainRange]) -> R
 }
 
 impl MapRunArgs {
+    /// The request the flags make (the axes as given; parsed by [`Self::job`]).
+    fn request(&self) -> Result<MapRequest> {
+        let mut request = MapRequest::default();
+        request.kp_a_per_rad = self.gains.kp;
+        request.kd_a_s_per_rad = self.gains.kd;
+        request.t_end_s = self.t_end;
+        request.initial_state = parse_state("--x0", &self.x0)?;
+        request.rtol = self.rtol;
+        request.atol = self.atol;
+        request.max_steps = self.max_steps;
+        request.current_limit_a = self.current_limit;
+        Ok(request)
+    }
+
     fn options(&self) -> Result<PointOptions> {
-        let x0 = parse_state("--x0", &self.x0)?;
-        let options = {
-            let mut o = PointOptions::default();
-            o.scenario = Scenario {
-                initial_state: x0,
-                end_s: self.t_end,
-                ..Scenario::default()
-            };
-            o.simulation = {
-                let mut o = SimulationOptions::default();
-                o.rtol = self.rtol;
-                o.atol = self.atol;
-                o.max_steps = self.max_steps;
-                o
-            };
-            o
-        };
+        let options = self.request()?.point_options();
         // Refuse bad options before the folder is touched.
         options.simulation.validate()?;
         options.scenario.validate()?;
@@ -205,11 +204,7 @@ impl MapRunArgs {
     }
 
     fn job(&self) -> Result<Job> {
-        let mut preset = self.gains.apply(&self.model.load()?)?;
-        if let Some(limit) = self.current_limit {
-            preset.controller.current_limit_a = Some(limit);
-            preset.validate()?;
-        }
+        let preset = self.request()?.preset(&self.model.load()?)?;
         let axis = |flag: &str, spec: &Option<String>| -> Result<Axis> {
             let spec = spec.as_deref().unwrap_or_default();
             Axis::parse(spec).with_context(|| flag.to_string())

@@ -5,9 +5,11 @@ use crate::args::{parse_state, GainArgs, ModelArgs};
 use crate::plot::{Chart, Series, SeriesStyle, Stacked};
 use anyhow::{Context, Result};
 use clap::Args;
-use mrlc_core::orbit::{PeriodicOrbit, ShootingOptions, Stability};
+use mrlc_core::orbit::{PeriodicOrbit, Stability};
 use mrlc_core::report::orbit::{orbit_waveform, WaveformRow};
 use mrlc_core::report::{orbit_report, OrbitReport};
+use mrlc_core::request::forms::state_text;
+use mrlc_core::request::OrbitRequest;
 use mrlc_core::Model;
 use std::path::{Path, PathBuf};
 
@@ -18,18 +20,18 @@ pub struct OrbitArgs {
     #[command(flatten)]
     pub gains: GainArgs,
     /// Relative tolerance of the integrations inside shooting.
-    #[arg(long, default_value_t = 1e-11)]
+    #[arg(long, default_value_t = OrbitRequest::default().rtol)]
     pub rtol: f64,
     /// Start θ,θ̇,H1,H2 (rad, rad/s, A/m, A/m) of the warm-up simulation that gives the first guess.
     #[arg(
         long,
-        default_value = "3,0,0,0",
+        default_value_t = state_text(&OrbitRequest::default().warmup_initial_state),
         value_name = "RAD,RAD_S,A_M,A_M",
         allow_hyphen_values = true
     )]
     pub warmup_x0: String,
     /// Length of the warm-up simulation, s.
-    #[arg(long, default_value_t = 60.0, value_name = "S")]
+    #[arg(long, default_value_t = OrbitRequest::default().warmup_duration_s, value_name = "S")]
     pub warmup_time: f64,
     /// Write the one-period waveform (orbit_waveform.csv, with the fields
     /// also as the clutch torque they hold, N·m) and its figure to DIR.
@@ -127,26 +129,26 @@ pub fn write_waveform(
 }
 
 impl OrbitArgs {
-    pub fn shooting_options(&self) -> Result<ShootingOptions> {
-        let x0 = parse_state("--warmup-x0", &self.warmup_x0)?;
-        let options = {
-            let mut o = ShootingOptions::default();
-            o.rtol = self.rtol;
-            o.atol = 0.1 * self.rtol;
-            o.warmup_initial_state = x0;
-            o.warmup_duration_s = self.warmup_time;
-            o
-        };
-        options.validate()?;
-        Ok(options)
+    /// The request the flags make.
+    pub fn request(&self) -> Result<OrbitRequest> {
+        let mut request = OrbitRequest::default();
+        request.kp_a_per_rad = self.gains.kp;
+        request.kd_a_s_per_rad = self.gains.kd;
+        request.rtol = self.rtol;
+        request.warmup_initial_state = parse_state("--warmup-x0", &self.warmup_x0)?;
+        request.warmup_duration_s = self.warmup_time;
+        Ok(request)
     }
 }
 
 /// The JSON report.
 pub fn run(args: &OrbitArgs) -> Result<()> {
-    let preset = args.gains.apply(&args.model.load()?)?;
+    let base = args.model.load()?;
+    let request = args.request()?;
+    let preset = request.preset(&base)?;
     let model = preset.model()?;
-    let options = args.shooting_options()?;
+    request.validate()?;
+    let options = request.options();
     let report =
         orbit_report(args.model.provenance(&preset), &model, &options).with_context(|| {
             format!(

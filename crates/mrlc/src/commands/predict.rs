@@ -7,9 +7,9 @@ use anyhow::Result;
 use clap::Args;
 use mrlc_core::linear::LinearModel;
 use mrlc_core::prediction::harmonic_balance::{Prediction, Validity};
-use mrlc_core::prediction::options::PredictionOptions;
 use mrlc_core::prediction::paper_eqs::{PaperPrediction, PaperRoot};
 use mrlc_core::report::{prediction_report, PredictionReport};
+use mrlc_core::request::PredictRequest;
 
 #[derive(Debug, Args)]
 pub struct PredictArgs {
@@ -29,12 +29,14 @@ pub struct PredictArgs {
 }
 
 pub fn run(args: &PredictArgs) -> Result<()> {
-    let preset = args.gains.apply(&args.model.load()?)?;
+    let mut request = PredictRequest::default();
+    request.kp_a_per_rad = args.gains.kp;
+    request.kd_a_s_per_rad = args.gains.kd;
+    request.damping = args.analysis.damping.into();
+    request.roll_off = args.analysis.roll_off.into();
+    let preset = request.preset(&args.model.load()?)?;
     let model = preset.model()?;
-    let mut options = PredictionOptions::default();
-    options.damping = args.analysis.damping.into();
-    options.roll_off = args.analysis.roll_off.into();
-    let report = prediction_report(args.model.provenance(&preset), &model, &options)?;
+    let report = prediction_report(args.model.provenance(&preset), &model, &request.options())?;
     if args.json {
         let mut value = serde_json::to_value(&report)?;
         if let (true, Some(map)) = (args.no_paper, value.as_object_mut()) {

@@ -7,8 +7,10 @@ use clap::Args;
 use mrlc_core::decide::Run;
 use mrlc_core::model::excitation::{CurrentPulse, Excitation, ReferenceStep};
 use mrlc_core::numerics::ode::IntegrationError;
-use mrlc_core::preset::Key;
 use mrlc_core::report::{simulation_summary, SimulationSummary};
+use mrlc_core::request::forms::state_text;
+use mrlc_core::request::simulate::default_sample_rate_hz;
+use mrlc_core::request::SimulateRequest;
 use mrlc_core::simulate::{Sample, SimulationError};
 use mrlc_core::{Model, Scenario, Simulation, SimulationOptions};
 use std::fs::File;
@@ -24,7 +26,7 @@ pub struct SimulateArgs {
     /// End time, s.
     #[arg(
         long,
-        default_value_t = 300.0,
+        default_value_t = SimulateRequest::default().t_end_s,
         value_name = "S",
         allow_negative_numbers = true
     )]
@@ -32,7 +34,7 @@ pub struct SimulateArgs {
     /// Initial state θ,θ̇,H1,H2 in rad, rad/s, A/m, A/m.
     #[arg(
         long,
-        default_value = "0.5,0,0,0",
+        default_value_t = state_text(&SimulateRequest::default().initial_state),
         value_name = "RAD,RAD_S,A_M,A_M",
         allow_hyphen_values = true
     )]
@@ -47,10 +49,10 @@ pub struct SimulateArgs {
     #[arg(skip)]
     pub sample_rate: f64,
     /// Relative tolerance of the integrator.
-    #[arg(long, default_value_t = 1e-8, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = SimulateRequest::default().rtol, allow_negative_numbers = true)]
     pub rtol: f64,
     /// Absolute tolerance of θ (rad) and θ̇ (rad/s); fields get the same in equivalent amperes.
-    #[arg(long, default_value_t = 1e-10, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = SimulateRequest::default().atol, allow_negative_numbers = true)]
     pub atol: f64,
     /// Current limit of the driver, A (default: none).
     #[arg(long, value_name = "A", allow_negative_numbers = true)]
@@ -83,7 +85,7 @@ pub struct SimulateArgs {
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Accepted-step limit of the integration (the library's default: 10 000 000).
-    #[arg(long, value_name = "N", default_value_t = SimulationOptions::default().max_steps)]
+    #[arg(long, value_name = "N", default_value_t = SimulateRequest::default().max_steps)]
     pub max_steps: u64,
     /// Refuse to start when trajectory.csv and the log together would pass this size, bytes.
     #[arg(long, value_name = "BYTES", default_value_t = MAX_OUTPUT_BYTES)]
@@ -100,63 +102,53 @@ pub const MAX_OUTPUT_BYTES: u64 = 1_000_000_000;
 const TRAJECTORY_ROW_BYTES: f64 = 190.0;
 
 impl SimulateArgs {
-    pub fn scenario(&self) -> Result<Scenario> {
-        let x0 = parse_state("--x0", &self.x0)?;
-        let mut scenario = Scenario {
-            initial_state: x0,
-            end_s: self.t_end,
-            ..Scenario::default()
-        };
+    /// The request the flags make (the sample rate as given).
+    pub fn request(&self) -> Result<SimulateRequest> {
+        let mut request = SimulateRequest::default();
+        request.kp_a_per_rad = self.gains.kp;
+        request.kd_a_s_per_rad = self.gains.kd;
+        request.t_end_s = self.t_end;
+        request.initial_state = parse_state("--x0", &self.x0)?;
+        request.sample_rate_hz = self.sample_rate_given;
+        request.rtol = self.rtol;
+        request.atol = self.atol;
+        request.current_limit_a = self.current_limit;
+        request.max_steps = self.max_steps;
         if let Some(text) = &self.step {
             let v = parse_list("--step", text, 2)?;
-            scenario.excitation.reference_step = Some(ReferenceStep {
+            request.reference_step = Some(ReferenceStep {
                 time_s: v[0],
                 position_rad: v[1],
             });
         }
         if let Some(text) = &self.pulse {
             let v = parse_list("--pulse", text, 3)?;
-            scenario.excitation.current_pulse = Some(CurrentPulse {
+            request.current_pulse = Some(CurrentPulse {
                 start_s: v[0],
                 end_s: v[1],
                 current_a: v[2],
             });
         }
-        Ok(scenario)
+        Ok(request)
+    }
+
+    pub fn scenario(&self) -> Result<Scenario> {
+        Ok(self.request()?.scenario())
     }
 
     /// Integrator options (validated), sampling at --sample-rate.
     pub fn options(&self) -> Result<SimulationOptions> {
-        let options = {
-            let mut o = SimulationOptions::default();
-            o.rtol = self.rtol;
-            o.atol = self.atol;
-            o.sample_rate_hz = Some(self.sample_rate);
-            o.max_steps = self.max_steps;
-            o
-        };
+        let options = self.request()?.options(Some(self.sample_rate));
         options.validate()?;
         Ok(options)
     }
 }
 
-/// Samples per period of the loop's oscillation the default rate gives at least.
-const SAMPLES_PER_PERIOD: f64 = 50.0;
-/// The default rate's floor, Hz (the paper's figures read well at 100 Hz).
-const DEFAULT_SAMPLE_RATE_HZ: f64 = 100.0;
-
-/// The default sample rate: at least 100 Hz and 50 samples per period of
-/// ω0 = √(k_T·kp/(J + b_lin·τ_T)) (the cycle's frequency is near it, §7),
-/// rounded up to a whole Hz; with a log beside the trajectory, the largest
-/// whole fraction of the log's rate that is at least that.
-fn default_sample_rate_hz(args: &SimulateArgs, model: &Model) -> f64 {
-    use mrlc_core::linear::{Damping, LinearModel};
-    let natural_hz = LinearModel::new(model, Damping::Fluid)
-        .map(|l| l.natural_frequency_rad_s(model.kp_a_per_rad()) / (2.0 * std::f64::consts::PI))
-        .unwrap_or(0.0);
-    let wanted = (SAMPLES_PER_PERIOD * natural_hz)
-        .ceil()
-        .max(DEFAULT_SAMPLE_RATE_HZ);
+/// The default sample rate: the library's ([`default_sample_rate_hz`]);
+/// with a log beside the trajectory, the largest whole fraction of the
+/// log's rate that is at least that.
+fn default_rate_hz(args: &SimulateArgs, model: &Model) -> f64 {
+    let wanted = default_sample_rate_hz(model);
     if args.log.is_some() && args.log_rate > 0.0 && args.log_rate.is_finite() {
         let every = (args.log_rate / wanted).floor().max(1.0);
         return args.log_rate / every;
@@ -165,16 +157,12 @@ fn default_sample_rate_hz(args: &SimulateArgs, model: &Model) -> f64 {
 }
 
 pub fn run(args: &SimulateArgs) -> Result<()> {
-    let mut preset = args.gains.apply(&args.model.load()?)?;
-    if let Some(limit) = args.current_limit {
-        let key: Key = "controller.current_limit_a".parse()?;
-        preset = preset.with(&key, limit)?;
-    }
+    let preset = args.request()?.preset(&args.model.load()?)?;
     let model = preset.model()?;
     let mut resolved = args.clone();
     resolved.sample_rate = match args.sample_rate_given {
         Some(rate) => rate,
-        None => default_sample_rate_hz(args, &model),
+        None => default_rate_hz(args, &model),
     };
     let args = &resolved;
     let scenario = args.scenario()?;

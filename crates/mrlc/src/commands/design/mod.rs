@@ -16,7 +16,9 @@ use crate::output::outln;
 use anyhow::{Context, Result};
 use clap::Args;
 use mrlc_core::boundary::robust::UncertainRange;
-use mrlc_core::report::{design_report, DesignRequest};
+use mrlc_core::report::design_report;
+use mrlc_core::request::design::MAP_POINTS;
+use mrlc_core::request::{DesignRequest, RangeSpec};
 use std::path::PathBuf;
 
 #[derive(Debug, Args)]
@@ -33,7 +35,11 @@ pub struct DesignArgs {
     #[arg(long, value_name = "DIR", default_value = "mrlc-design")]
     pub out: PathBuf,
     /// Points per axis of the simulated stability map (each a full run).
-    #[arg(long, default_value_t = 14, value_parser = clap::value_parser!(u32).range(3..=60))]
+    #[arg(
+        long,
+        default_value_t = DesignRequest::default().map_points as u32,
+        value_parser = clap::value_parser!(u32).range(*MAP_POINTS.start() as i64..=*MAP_POINTS.end() as i64)
+    )]
     pub map_points: u32,
 }
 
@@ -43,10 +49,12 @@ fn parse_range(text: &str) -> Result<UncertainRange, mrlc_core::boundary::Robust
 
 pub fn run(args: &DesignArgs) -> Result<()> {
     let progress = crate::progress::LongRun::start("designing");
-    let preset = args.gains.apply(&args.model.load()?)?;
     let mut request = DesignRequest::default();
-    request.ranges = args.ranges.clone();
+    request.kp_a_per_rad = args.gains.kp;
+    request.kd_a_s_per_rad = args.gains.kd;
+    request.ranges = args.ranges.iter().map(RangeSpec::from).collect();
     request.map_points = args.map_points as usize;
+    let preset = request.preset(&args.model.load()?)?;
     let design =
         design_report(args.model.provenance(&preset), &preset, &request).with_context(|| {
             format!(
