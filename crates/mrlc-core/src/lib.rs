@@ -36,8 +36,9 @@
 //! | 6 decisions | [`decide`] (a run's class decided by orbits or the linearisation) |
 //! | 7 sweeps | [`sweep`] (maps over two quantities) |
 //! | 8 boundaries, identification | [`boundary`] (bounds by every method, simulated boundaries, solve, robust), [`fit`] |
-//! | 9 reports | [`report`] (the record of each front-end command: CLI `--json`, Python, web API) |
-//! | 10 catalogue | [`test_models`] (models with known answers for tests, benches and examples) |
+//! | 9 requests | [`request`] (what each front-end command asks for: one serde struct per command, its defaults, validation and options) |
+//! | 10 reports | [`report`] (the record of each front-end command: CLI `--json`, Python, web API) |
+//! | 11 catalogue | [`test_models`] (models with known answers for tests, benches and examples) |
 
 pub mod boundary;
 pub mod classify;
@@ -52,6 +53,7 @@ pub mod physics;
 pub mod prediction;
 pub mod preset;
 pub mod report;
+pub mod request;
 pub mod simulate;
 pub mod sweep;
 pub mod test_models;

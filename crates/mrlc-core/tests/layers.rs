@@ -27,9 +27,10 @@ const LAYERS: &[(&str, u32)] = &[
     ("sweep", 7),
     ("boundary", 8),
     ("fit", 8),
-    ("report", 9),
-    ("test_models", 10),
-    ("lib", 11),
+    ("request", 9),
+    ("report", 10),
+    ("test_models", 11),
+    ("lib", 12),
 ];
 
 fn source_root() -> PathBuf {
