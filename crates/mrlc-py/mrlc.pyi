@@ -428,14 +428,20 @@ def measure(
     steady_tolerance: float = 0.02,
     steady_floor: float = 0.001,
     hysteresis: float = 0.25,
+    false_alarm_rate: float = 0.001,
+    min_samples_per_period: float = 8.0,
+    counts_per_rev: Optional[float] = None,
     log: str = "<arrays>",
 ) -> dict[str, Any]:
-    """The cycle in samples of time (s, increasing) and position (rad)
-    (``mrlc measure --json``, its ``log`` key being ``log``): ``class``,
-    ``frequency_hz`` ± ``frequency_std_hz``, ``amplitude_rad`` ±
-    ``amplitude_std_rad``, ``growth_per_period``, ``cycles``, ...
-    ``skip_before`` (s) ignores earlier samples (default: the transient is
-    found)."""
+    """Whether samples of time (s, increasing) and position (rad) hold a
+    cycle (``mrlc measure --json``, its ``log`` key being ``log``):
+    ``verdict`` (``cycle`` or ``no_cycle``) and its ``detection``; for a
+    cycle ``class``, ``frequency_hz`` ± ``frequency_std_hz``,
+    ``amplitude_rad`` ± ``amplitude_std_rad``, ``growth_per_period``,
+    ``warnings``, ``cycles``, ... ``skip_before`` (s) ignores earlier samples
+    (default: the transient is found); ``counts_per_rev`` gives the
+    quantisation step 2π/N (default: recognised). A log that cannot be
+    measured (too coarsely sampled, too few cycles) raises ``ValueError``."""
 
 def nyquist(
     preset: Preset,

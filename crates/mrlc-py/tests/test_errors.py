@@ -31,6 +31,8 @@ def test_out_of_range_names_field_value_and_range(paper):
     out_of_range(lambda: mrlc.orbit(paper, samples=1), "samples")
     out_of_range(lambda: mrlc.map(paper, x=("kp", 0, 1, 3), y=("kd", 0, 1, 3), threads=0), "threads")
     out_of_range(lambda: mrlc.measure([0, 1, 2], [0, 1, 0], hysteresis=2.0), "hysteresis_fraction")
+    out_of_range(lambda: mrlc.measure([0, 1, 2], [0, 1, 0], counts_per_rev=0), "counts_per_rev")
+    out_of_range(lambda: mrlc.measure([0, 1, 2], [0, 1, 0], false_alarm_rate=0.9), "false_alarm_rate")
 
 
 def test_a_failed_set_changes_nothing(paper):
@@ -50,7 +52,7 @@ def test_other_bad_input_is_a_value_error(paper):
         (lambda: mrlc.map(paper, x=("kp", 0, 1, 3), y=("kp", 0, 1, 3)), "both axes"),
         (lambda: mrlc.measure([0.0, 1.0, 2.0], [0.0, 1.0]), "3 time samples but 2"),
         (lambda: mrlc.measure([0.0, 2.0, 1.0] * 10, np.zeros(30)), "time must increase"),
-        (lambda: mrlc.measure(np.arange(100.0), np.exp(-np.arange(100.0))), "oscillat"),
+        (lambda: mrlc.measure(np.arange(40.0), np.sin(2.2 * np.arange(40.0))), "samples per period"),
         (lambda: mrlc.orbit(mrlc.Preset.builtin("paper-rig")), "sample_period_s"),
     ]:
         with pytest.raises(ValueError, match=None) as caught:

@@ -22,6 +22,23 @@ def test_measure_finds_the_exact_orbits_cycle(paper):
     assert m["amplitude_rad"] == pytest.approx(o["amplitude_rad"], rel=1e-4)
 
 
+def test_noise_is_no_cycle_and_counts_are_reported():
+    # Issue 26: white noise is no cycle, with the detection that says so;
+    # a cycle of three encoder counts is measured as one, its amplitude
+    # within its stated uncertainty of the truth (which includes the count).
+    rng = np.random.default_rng(26)
+    t = np.arange(20_000) * 1e-3
+    m = mrlc.measure(t, rng.normal(0.0, 1.0, t.size))
+    assert m["verdict"] == "no_cycle" and "frequency_hz" not in m
+    assert m["detection"]["false_alarm_probability"] > m["detection"]["false_alarm_rate"]
+    q = 2 * np.pi / 4096
+    x = np.round(3.3 * np.sin(2 * np.pi * 1.3 * t + 0.1)) * q
+    m = mrlc.measure(t, x, counts_per_rev=4096)
+    assert m["verdict"] == "cycle" and m["quantum_rad"] == pytest.approx(q)
+    assert abs(m["amplitude_rad"] - 3.3 * q) <= m["amplitude_std_rad"]
+    assert [w["kind"] for w in m["warnings"]] == ["few_counts"]
+
+
 def test_measure_accepts_lists_and_integer_arrays():
     t = np.arange(0, 2000)  # integer samples, s
     x = np.rint(1000 * np.sin(2 * np.pi * t / 50.0)).astype(np.int64)

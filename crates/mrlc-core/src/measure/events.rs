@@ -4,8 +4,40 @@
 
 use super::signal::{parabola_peak, Line};
 
+/// The Schmitt trigger's thresholds: a sample at or above `upper` is above
+/// the band, one at or below −`lower` below it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Band {
+    pub upper: f64,
+    pub lower: f64,
+}
+
+impl Band {
+    /// ±`half_width` about zero.
+    pub(crate) fn symmetric(half_width: f64) -> Band {
+        Band {
+            upper: half_width,
+            lower: half_width,
+        }
+    }
+}
+
+/// A zero crossing: its time and its resolution, s.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Crossing {
+    pub time_s: f64,
+    /// How far the crossing may lie from `time_s`: half the interval a
+    /// jump across the whole band fell in, or the disagreement between the
+    /// fitted line's zero and the interpolated zeros (their half-spread when
+    /// noise crosses several times).
+    pub resolution_s: f64,
+    /// The position's mean slope through the band, rad/s (a quantised
+    /// staircase's local slope is a step's).
+    pub slope_rad_s: f64,
+}
+
 /// Upward and downward zero crossings of `y` through a Schmitt trigger of
-/// half-band `band`; `noise` is the log's noise floor, rad.
+/// thresholds `band`; `noise` is the noise floor of `y`, rad.
 ///
 /// A passage runs from the last sample beyond the band on one side to the
 /// first beyond it on the other. Its crossing is timed by a least-squares
@@ -18,22 +50,28 @@ use super::signal::{parabola_peak, Line};
 /// dwell anywhere inside the band, for as long as it likes, without moving
 /// the crossing (a line through every sample in the band turned flat on
 /// such a dwell, and its zero could land outside the log).
-pub(crate) fn crossings(t: &[f64], y: &[f64], band: f64, noise: f64) -> (Vec<f64>, Vec<f64>) {
+pub(crate) fn crossings(
+    t: &[f64],
+    y: &[f64],
+    band: Band,
+    noise: f64,
+) -> (Vec<Crossing>, Vec<Crossing>) {
     let mut ups = Vec::new();
     let mut downs = Vec::new();
     // +1: last seen above the band, -1: below, 0: not yet outside it.
     let mut side = 0i8;
     let mut last_outside = 0usize;
+    let half_width = 0.5 * (band.upper + band.lower);
     for (i, &v) in y.iter().enumerate() {
-        let now = if v >= band {
+        let now = if v >= band.upper {
             1
-        } else if v <= -band {
+        } else if v <= -band.lower {
             -1
         } else {
             continue;
         };
         if side == -now {
-            let c = passage_zero(t, y, (last_outside, i), band, noise);
+            let c = passage_zero(t, y, (last_outside, i), half_width, noise);
             if now == 1 {
                 ups.push(c);
             } else {
@@ -48,19 +86,35 @@ pub(crate) fn crossings(t: &[f64], y: &[f64], band: f64, noise: f64) -> (Vec<f64
 
 /// The zero of one passage through the band, samples `a..=b` (see
 /// [`crossings`]); always within [t[a], t[b]].
-fn passage_zero(t: &[f64], y: &[f64], (a, b): (usize, usize), band: f64, noise: f64) -> f64 {
+fn passage_zero(t: &[f64], y: &[f64], (a, b): (usize, usize), band: f64, noise: f64) -> Crossing {
     let changes = |j: &usize| (y[*j] > 0.0) != (y[*j + 1] > 0.0);
     // y[a] and y[b] lie on opposite sides, so both exist.
     let first = (a..b).find(changes).unwrap_or(a);
     let last = (a..b).rev().find(changes).unwrap_or(first);
     let interpolated = |j: usize| t[j] - y[j] * (t[j + 1] - t[j]) / (y[j + 1] - y[j]);
     let (early, late) = (t[first], t[last + 1]);
-    let fallback = 0.5 * (interpolated(first) + interpolated(last));
+    let (zero_first, zero_last) = (interpolated(first), interpolated(last));
+    let fallback = 0.5 * (zero_first + zero_last);
+    let spread = 0.5 * (zero_last - zero_first).abs();
+    let slope_rad_s = (y[b] - y[a]) / (t[b] - t[a]);
+    let crossing = |time: f64| {
+        let time = time.clamp(early, late);
+        // A jump across the whole band between two samples could have
+        // happened anywhere between them.
+        let jump = if b == a + 1 { 0.5 * (t[b] - t[a]) } else { 0.0 };
+        Crossing {
+            time_s: time,
+            resolution_s: jump
+                .max(spread)
+                .max((time - fallback.clamp(early, late)).abs()),
+            slope_rad_s,
+        }
+    };
     let direction = (y[b] - y[a]).signum();
     let rising = |line: &Line| line.slope * direction > 0.0;
     let near = (first.saturating_sub(1).max(a), (last + 3).min(b + 1));
     let Some(local) = Line::fit(&t[near.0..near.1], &y[near.0..near.1]).filter(rising) else {
-        return fallback.clamp(early, late);
+        return crossing(fallback);
     };
     let mut reach = 0.5 * band / local.slope.abs();
     let mut best = local;
@@ -78,7 +132,7 @@ fn passage_zero(t: &[f64], y: &[f64], (a, b): (usize, usize), band: f64, noise: 
         }
         reach *= 0.5;
     }
-    best.zero().unwrap_or(fallback).clamp(early, late)
+    crossing(best.zero().unwrap_or(fallback))
 }
 
 /// How far a least-squares parabola's vertex misses a peak with a quartic
@@ -127,7 +181,9 @@ pub(crate) struct Extreme {
 ///
 /// On a clean log the sample wins on a smooth or flat peak and the corner on
 /// a sharp one; with noise the parabola wins on a smooth peak and loses on a
-/// corner or a flat top, whose misfit shows in its residual.
+/// corner or a flat top, whose misfit shows in its residual. A fit whose
+/// peak lies below the sampled maximum by more than 4σ (a trough above the
+/// minimum) is not used: it has fitted a spike, not a peak.
 pub(crate) fn extreme(
     t: &[f64],
     y: &[f64],
@@ -151,7 +207,20 @@ pub(crate) fn extreme(
         refined: false,
     };
     let mut best = sampled;
-    if let Some(fit) = parabola_peak(t, y, i, half_window, maximum) {
+    // A peak cannot lie below its sampled maximum by more than noise lifts
+    // a sample (nor a trough above its minimum): a fit that says so has
+    // fitted something else (a spike one sample wide).
+    let below_sample = |v: f64| {
+        let lift = 4.0 * noise;
+        if maximum {
+            v < y[i] - lift
+        } else {
+            v > y[i] + lift
+        }
+    };
+    if let Some(fit) =
+        parabola_peak(t, y, i, half_window, maximum).filter(|f| !below_sample(f.value))
+    {
         let misfit_sq =
             QUARTIC_BIAS_PER_RMS.powi(2) * (fit.residual_rms.powi(2) - noise * noise).max(0.0);
         let resolution = (misfit_sq + 2.25 * noise * noise / fit.samples as f64).sqrt();
@@ -164,7 +233,9 @@ pub(crate) fn extreme(
             };
         }
     }
-    if let Some((value, resolution)) = corner(t, y, i, half_window, noise, maximum) {
+    if let Some((value, resolution)) =
+        corner(t, y, i, half_window, noise, maximum).filter(|c| !below_sample(c.0))
+    {
         if resolution < best.resolution {
             best = Extreme {
                 value,
@@ -224,33 +295,50 @@ fn corner(
         .min_by(|a, b| a.1.total_cmp(&b.1))
 }
 
+/// Where the extremes of a cycle are looked for: the signal they are
+/// located on and its noise floor. Without noise this is the measured
+/// signal itself; in a noisy log, its smoothed copy (`docs/measurement.md`
+/// §2, step 3), so that a noise spike does not pass for the peak.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Locator<'a> {
+    pub y: &'a [f64],
+    pub noise: f64,
+    /// The same signal before its centre line was taken off, rad: samples
+    /// equal there are flat wherever the centre line moves (a pulse
+    /// train's running mean wobbles by a sample's share of the period).
+    pub raw: &'a [f64],
+}
+
 /// The extremes of `y` on [from, to): (maximum, minimum), `None` when no
-/// sample lies there. A flat extreme (a clipped or dwelling top: samples
-/// within twice the noise floor of the extreme) is measured at the middle of
-/// its run of samples, whose neighbours are flat too.
+/// sample lies there. They are located on `locate` and measured on `y`. A
+/// flat extreme (a clipped or dwelling top: samples within twice the noise
+/// floor of the extreme, or equal to it before the centre line was taken
+/// off) is measured at the middle of its run of samples, whose neighbours
+/// are flat too.
 pub(crate) fn cycle_extremes(
     t: &[f64],
     y: &[f64],
-    from: f64,
-    to: f64,
+    locate: Locator,
+    (from, to): (f64, f64),
     half_window: f64,
     noise: f64,
 ) -> Option<(Extreme, Extreme)> {
+    let z = locate.y;
     let (i0, i1) = (
         t.partition_point(|&v| v < from),
-        t.partition_point(|&v| v < to).min(y.len()),
+        t.partition_point(|&v| v < to).min(z.len()),
     );
-    let imax = (i0..i1).max_by(|&a, &b| y[a].total_cmp(&y[b]))?;
-    let imin = (i0..i1).min_by(|&a, &b| y[a].total_cmp(&y[b]))?;
+    let imax = (i0..i1).max_by(|&a, &b| z[a].total_cmp(&z[b]))?;
+    let imin = (i0..i1).min_by(|&a, &b| z[a].total_cmp(&z[b]))?;
     let at_middle_of_run = |i: usize, maximum: bool| {
         let sign = if maximum { 1.0 } else { -1.0 };
-        let tolerance = 2.0 * noise + FLAT_TOLERANCE * y[i].abs();
-        let flat = |j: usize| sign * (y[i] - y[j]) <= tolerance;
+        let tolerance = 2.0 * locate.noise + FLAT_TOLERANCE * z[i].abs();
+        let flat = |j: usize| sign * (z[i] - z[j]) <= tolerance || locate.raw[i] == locate.raw[j];
         let first = (i0..i).rev().take_while(|&j| flat(j)).last().unwrap_or(i);
         let last = (i + 1..i1).take_while(|&j| flat(j)).last().unwrap_or(i);
         let mut e = extreme(t, y, (first + last) / 2, half_window, noise, maximum);
         // The run's middle may sit below the extreme sample by up to the tolerance.
-        let below = (y[i] - e.sampled).abs();
+        let below = (z[i] - z[(first + last) / 2]).abs();
         e.resolution += below;
         e.sampled_resolution += below;
         e
@@ -282,11 +370,28 @@ mod tests {
         let mut y = y;
         y[0] = -0.3;
         y[399] = 0.3;
-        let (ups, downs) = crossings(&t, &y, 0.25, 0.0);
+        let (ups, downs) = crossings(&t, &y, Band::symmetric(0.25), 0.0);
         assert!(downs.is_empty());
         assert_eq!(ups.len(), 1);
         let truth = 0.3 + 0.2475 / 20.0;
-        assert!((ups[0] - truth).abs() < 1e-9, "{} vs {truth}", ups[0]);
+        assert!(
+            (ups[0].time_s - truth).abs() < 1e-9,
+            "{:?} vs {truth}",
+            ups[0]
+        );
+        assert!(ups[0].resolution_s < 1e-9, "{:?}", ups[0]);
+    }
+
+    /// A jump across the whole band between two samples: the crossing is
+    /// anywhere between them, half a sample interval either way.
+    #[test]
+    fn a_jump_is_resolved_to_half_its_sample_interval() {
+        let t: Vec<f64> = (0..10).map(|i| i as f64 * 1e-3).collect();
+        let y: Vec<f64> = (0..10).map(|i| if i < 4 { -1.0 } else { 1.0 }).collect();
+        let (ups, _) = crossings(&t, &y, Band::symmetric(0.25), 0.0);
+        assert_eq!(ups.len(), 1);
+        assert!((ups[0].time_s - 3.5e-3).abs() < 1e-12, "{:?}", ups[0]);
+        assert!((ups[0].resolution_s - 0.5e-3).abs() < 1e-12, "{:?}", ups[0]);
     }
 
     #[test]

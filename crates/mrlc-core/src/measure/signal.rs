@@ -1,6 +1,6 @@
 //! Small least-squares and signal helpers of the cycle estimator: a line's
 //! zero, a parabola's vertex, a slope shared by several event series, a
-//! running mean over uneven samples, quantiles, the noise floor of a log.
+//! running mean over uneven samples, quantiles.
 
 /// A least-squares straight line y ≈ y_mean + slope·(x − x_mean).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -155,22 +155,40 @@ pub(crate) fn solve3(m: [[f64; 3]; 3], r: [f64; 3]) -> Option<[f64; 3]> {
 }
 
 /// A least-squares slope shared by several series of equally spaced events
-/// (each its own intercept), with its standard error.
+/// (each its own intercept), with its standard error from the residuals and
+/// the uncertainty the events' resolutions leave.
 pub(crate) struct SlopeFit {
     pub slope: f64,
     pub slope_std: f64,
+    /// The slope's uncertainty from the events' resolutions rᵢ: if each
+    /// event may be off by up to its rᵢ, in any pattern (a slow drift of the
+    /// sampling phase puts them on a line of their own), the slope may be off
+    /// by up to Σrᵢ·|kᵢ − k̄|/Σ(kᵢ − k̄)²; this is that bound over √3 (the
+    /// standard deviation of an error spread evenly within it), so that two
+    /// of it cover the bound.
+    pub resolution_std: f64,
     pub residual_rms: f64,
 }
 
-pub(crate) fn common_slope(series: &[&[f64]]) -> SlopeFit {
+/// The common slope of `series` (event times against their index), whose
+/// events have the resolutions `resolutions` (series by series, the same
+/// lengths; missing values count as 0).
+pub(crate) fn common_slope(series: &[&[f64]], resolutions: &[&[f64]]) -> SlopeFit {
     let (mut sxy, mut sxx, mut count, mut groups) = (0.0, 0.0, 0usize, 0usize);
-    for s in series.iter().filter(|s| s.len() >= 2) {
+    let mut bound = 0.0;
+    for (g, s) in series.iter().enumerate().filter(|(_, s)| s.len() >= 2) {
         let n = s.len() as f64;
         let k_mean = (n - 1.0) / 2.0;
         let t_mean = s.iter().sum::<f64>() / n;
         for (k, &v) in s.iter().enumerate() {
             sxy += (k as f64 - k_mean) * (v - t_mean);
             sxx += (k as f64 - k_mean).powi(2);
+            let r = resolutions
+                .get(g)
+                .and_then(|r| r.get(k))
+                .copied()
+                .unwrap_or(0.0);
+            bound += r * (k as f64 - k_mean).abs();
         }
         count += s.len();
         groups += 1;
@@ -189,6 +207,7 @@ pub(crate) fn common_slope(series: &[&[f64]]) -> SlopeFit {
     SlopeFit {
         slope,
         slope_std: (rss / dof / sxx).sqrt(),
+        resolution_std: bound / sxx / 3f64.sqrt(),
         residual_rms: (rss / count as f64).sqrt(),
     }
 }
@@ -256,74 +275,5 @@ impl<'a> RunningMean<'a> {
         let a = (time - 0.5 * width).clamp(first, last - width);
         let b = a + width;
         (self.integral_at(b) - self.integral_at(a)) / width
-    }
-}
-
-/// The noise floor of a sampled signal, rad: the larger of a robust noise
-/// estimate and the quantisation step's standard deviation.
-///
-/// Noise: each sample's deviation r from the cubic through its two
-/// neighbours on each side (Lagrange weights wₖ) has variance
-/// (1 + Σwₖ²)·σ² for white noise, while a smooth signal contributes only
-/// its fourth derivative times the spacing⁴; σ = 1.4826·median(|r|/√(1 + Σwₖ²)).
-/// Corners and steps are rare enough not to move the median. Quantisation:
-/// the step q of [`quantisation_step`] contributes q/√12 (it can hide from r
-/// on a slow signal, whose samples mostly repeat).
-pub(crate) fn noise_floor(t: &[f64], y: &[f64]) -> f64 {
-    let deviations: Vec<f64> = (2..y.len().saturating_sub(2))
-        .map(|i| {
-            let nodes = [i - 2, i - 1, i + 1, i + 2];
-            let mut predicted = 0.0;
-            let mut weights_sq = 0.0;
-            for &k in &nodes {
-                let w: f64 = nodes
-                    .iter()
-                    .filter(|&&m| m != k)
-                    .map(|&m| (t[i] - t[m]) / (t[k] - t[m]))
-                    .product();
-                predicted += w * y[k];
-                weights_sq += w * w;
-            }
-            (y[i] - predicted).abs() / (1.0 + weights_sq).sqrt()
-        })
-        .collect();
-    let noise = if deviations.is_empty() {
-        0.0
-    } else {
-        1.4826 * quantile(&deviations, 0.5)
-    };
-    noise.max(quantisation_step(y) / 12f64.sqrt())
-}
-
-/// Largest quantisation step recognised, as a fraction of the signal's range.
-const MAX_STEP_OF_RANGE: f64 = 0.05;
-
-/// The step of a quantised signal (an encoder count), rad: the smallest
-/// non-zero change between consecutive samples, if at least 90 % of the
-/// changes are whole multiples of it and it is at most 5 % of the range; 0
-/// for a signal that is not quantised.
-pub(crate) fn quantisation_step(raw: &[f64]) -> f64 {
-    let changes: Vec<f64> = raw
-        .windows(2)
-        .map(|w| (w[1] - w[0]).abs())
-        .filter(|&d| d > 0.0)
-        .collect();
-    let step = changes.iter().copied().fold(f64::INFINITY, f64::min);
-    let (high, low) = raw
-        .iter()
-        .fold((f64::MIN, f64::MAX), |(h, l), &v| (h.max(v), l.min(v)));
-    // An encoder resolves a swing in many counts; a square wave's one jump
-    // is not a quantum.
-    if changes.is_empty() || !step.is_finite() || step > MAX_STEP_OF_RANGE * (high - low) {
-        return 0.0;
-    }
-    let whole = changes
-        .iter()
-        .filter(|&&d| ((d / step) - (d / step).round()).abs() <= 0.01)
-        .count();
-    if whole as f64 >= 0.9 * changes.len() as f64 {
-        step
-    } else {
-        0.0
     }
 }

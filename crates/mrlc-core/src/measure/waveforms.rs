@@ -46,6 +46,12 @@ pub enum Shape {
     },
     /// ±1 with instantaneous switches.
     Square,
+    /// +1 for `duty` of the period, −1 for the rest, with instantaneous
+    /// switches (a pulse train when `duty` is small).
+    Rectangle {
+        /// The share of the period at +1, in (0, 1).
+        duty: f64,
+    },
 }
 
 impl Shape {
@@ -81,8 +87,9 @@ impl Shape {
                 };
                 (2.0 * PI * u / s).sin()
             }
-            Shape::Square => {
-                if p < 0.5 {
+            Shape::Square => Shape::Rectangle { duty: 0.5 }.at(p),
+            Shape::Rectangle { duty } => {
+                if p < duty {
                     1.0
                 } else {
                     -1.0
@@ -201,8 +208,16 @@ mod tests {
     }
 
     /// The shared check: amplitude within 0.5 % and within its own stated
-    /// uncertainty (plus 1e-9 relative for rounding), frequency within 1e-6.
+    /// uncertainty (plus 1e-9 relative for rounding), frequency within 1e-6
+    /// and within twice its stated uncertainty (plus 1e-12 relative for
+    /// rounding; issue 26: the stated 2σ must cover the error).
     fn check_periodic(w: &Waveform, m: &CycleMeasurement) {
+        check_periodic_within(w, m, 1e-6);
+    }
+
+    /// [`check_periodic`] with the frequency within `frequency_rel` of the
+    /// truth.
+    fn check_periodic_within(w: &Waveform, m: &CycleMeasurement, frequency_rel: f64) {
         let error = m.amplitude_rad - w.amplitude_rad;
         assert_eq!(m.class, CycleClass::LimitCycle, "{:?}: {m:?}", w.shape);
         assert!(
@@ -223,11 +238,18 @@ mod tests {
             }
         );
         assert!(
-            (m.frequency_hz / w.frequency_hz - 1.0).abs() < 1e-6,
+            (m.frequency_hz / w.frequency_hz - 1.0).abs() < frequency_rel,
             "{:?}: {} Hz vs {} Hz",
             w.shape,
             m.frequency_hz,
             w.frequency_hz
+        );
+        let frequency_error = (m.frequency_hz - w.frequency_hz).abs();
+        assert!(
+            frequency_error <= 2.0 * m.frequency_std_hz + 1e-12 * w.frequency_hz,
+            "{:?}: frequency off by {frequency_error:e} Hz, beyond 2 × {:e} Hz",
+            w.shape,
+            m.frequency_std_hz
         );
     }
 
@@ -252,6 +274,28 @@ mod tests {
         check_periodic(&w, &m);
         // Its flat levels are exact: no quantum read into its jumps.
         assert!(m.amplitude_std_rad < 1e-9, "{}", m.amplitude_std_rad);
+    }
+
+    /// Issue 26: a square wave of a duty cycle far from ½ was refused ("no
+    /// oscillation": its running mean lies near its low level, inside the
+    /// Schmitt band) and at 30 % the 2σ did not cover its frequency error
+    /// (1e-4 relative at ± 1e-16). Every duty cycle, down to a pulse of one
+    /// sample, is measured within 0.5 % and within 2σ, its frequency within
+    /// twice a sample interval over the log's length (a switch is only
+    /// known to lie between two samples).
+    #[test]
+    fn rectangular_waves_of_any_duty_cycle_are_measured() {
+        for duty in [0.01, 0.02, 0.05, 0.1, 0.3, 0.5, 0.7, 0.9, 0.98, 0.99] {
+            for (frequency, rate) in [(1.0, 1000.0), (1.37, 1000.0), (2.3, 250.0)] {
+                let sampling = Sampling {
+                    rate_hz: rate,
+                    ..Sampling::default()
+                };
+                let w = Waveform::new(Shape::Rectangle { duty }, 1.0, frequency, &sampling);
+                let switch_bound = 2.0 / (rate * sampling.duration_s);
+                check_periodic_within(&w, &measure(&w), switch_bound);
+            }
+        }
     }
 
     /// Issue (hostile tester): a ±1 rad, 1 Hz wave resting at ±0.2475 rad

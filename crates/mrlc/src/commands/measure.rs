@@ -1,12 +1,13 @@
-//! `mrlc measure LOG.csv`: the limit cycle's frequency and amplitude in an
-//! encoder log, or the trend of one that has not settled (see
-//! `docs/measurement.md`). Reading the log is bounded: a size limit, a line
-//! limit, and every refusal names the line.
+//! `mrlc measure LOG.csv`: whether an encoder log holds a cycle, and if it
+//! does the cycle's frequency and amplitude, or the trend of one that has
+//! not settled (see `docs/measurement.md`). Reading the log is bounded: a
+//! size limit, a line limit, and every refusal names the line.
 
+use crate::number::sig;
 use anyhow::{bail, Context, Result};
 use clap::{Args, ValueEnum};
-use mrlc_core::measure::{CycleClass, CycleOptions};
-use mrlc_core::report::measure::{measurement_report, MeasurementReport};
+use mrlc_core::measure::{CycleClass, CycleMeasurement, CycleOptions, Detection};
+use mrlc_core::report::measure::{measurement_report, MeasurementReport, ReportVerdict};
 use std::f64::consts::PI;
 use std::fs::File;
 use std::io::{BufRead, BufReader, Read};
@@ -34,7 +35,7 @@ pub struct MeasureArgs {
     /// Unit of the position column (counts needs --counts-per-rev).
     #[arg(long, value_enum, default_value_t = PositionUnit::Rad)]
     pub position_unit: PositionUnit,
-    /// Encoder counts per revolution, for --position-unit counts.
+    /// Encoder counts per revolution: the unit of --position-unit counts, and the log's quantisation step (2π/N rad) in any unit [default: recognised from the samples].
     #[arg(long, value_name = "N")]
     pub counts_per_rev: Option<u32>,
     /// Ignore samples before this time (in --time-unit); default: the transient is found automatically.
@@ -52,6 +53,12 @@ pub struct MeasureArgs {
     /// Half-band of the crossing detector, as a fraction of the amplitude.
     #[arg(long, default_value_t = CycleOptions::default().hysteresis_fraction)]
     pub hysteresis: f64,
+    /// The cycle detection's false-alarm rate: the chance that a log of white noise is reported as a cycle.
+    #[arg(long, value_name = "P", default_value_t = CycleOptions::default().false_alarm_rate)]
+    pub false_alarm_rate: f64,
+    /// Refuse a log with fewer samples per period of its cycle.
+    #[arg(long, value_name = "N", default_value_t = CycleOptions::default().min_samples_per_period)]
+    pub min_samples_per_period: f64,
     /// Print the result as JSON on stdout.
     #[arg(long)]
     pub json: bool,
@@ -363,10 +370,11 @@ fn read_samples<R: BufRead>(
 
 pub fn run(args: &MeasureArgs) -> Result<()> {
     let rad_per_unit = match (args.position_unit, args.counts_per_rev) {
+        (_, Some(0)) => bail!("--counts-per-rev = 0 is out of range: allowed >= 1"),
         (PositionUnit::Rad, _) => 1.0,
         (PositionUnit::Deg, _) => PI / 180.0,
-        (PositionUnit::Counts, Some(n)) if n > 0 => 2.0 * PI / n as f64,
-        (PositionUnit::Counts, _) => {
+        (PositionUnit::Counts, Some(n)) => 2.0 * PI / n as f64,
+        (PositionUnit::Counts, None) => {
             bail!("--position-unit counts needs --counts-per-rev N (N >= 1)")
         }
     };
@@ -389,6 +397,9 @@ pub fn run(args: &MeasureArgs) -> Result<()> {
         o.steady_floor = args.steady_floor;
         o.min_cycles = args.min_cycles;
         o.skip_before_s = args.skip_before.map(|t| t * seconds);
+        o.false_alarm_rate = args.false_alarm_rate;
+        o.min_samples_per_period = args.min_samples_per_period;
+        o.quantum_rad = args.counts_per_rev.map(|n| 2.0 * PI / n as f64);
         o
     };
     let report = measurement_report(args.log.display().to_string(), &time, &position, &options)
@@ -401,9 +412,8 @@ pub fn run(args: &MeasureArgs) -> Result<()> {
     Ok(())
 }
 
-/// The measurement as a table with units.
+/// The report as a table with units.
 fn print_report(report: &MeasurementReport, time: &[f64]) {
-    let m = &report.measurement;
     println!(
         "log                {} ({} samples, {:.3} s to {:.3} s)",
         report.log,
@@ -411,6 +421,32 @@ fn print_report(report: &MeasurementReport, time: &[f64]) {
         time[0],
         time[time.len() - 1]
     );
+    match &report.verdict {
+        ReportVerdict::Cycle(m) => print_cycle(m),
+        ReportVerdict::NoCycle { reason, detection } => {
+            println!("verdict            no cycle: {reason}");
+            print_detection(detection);
+        }
+    }
+}
+
+/// The detection's figures.
+fn print_detection(d: &Detection) {
+    println!(
+        "detection          line at {:.4} Hz: {} × its noise floor (a cycle needs {} at a false-alarm rate of {}; chance from noise alone {}); SNR {:.1} dB",
+        d.line_frequency_hz,
+        sig(d.line_to_floor_ratio, 4),
+        sig(d.threshold_ratio, 4),
+        d.false_alarm_rate,
+        sig(d.false_alarm_probability, 3),
+        d.snr_db
+    );
+}
+
+/// The measured cycle.
+fn print_cycle(m: &CycleMeasurement) {
+    println!("verdict            cycle");
+    print_detection(&m.detection);
     println!(
         "frequency          {:.6} ± {:.6} Hz (1 σ)",
         m.frequency_hz, m.frequency_std_hz
@@ -419,9 +455,11 @@ fn print_report(report: &MeasurementReport, time: &[f64]) {
         "period             {:.6} ± {:.6} s",
         m.period_s, m.period_std_s
     );
-    println!("class              {}", m.class.as_str());
+    println!("class              {}: {}", m.class.as_str(), m.reason);
     let amplitude_label = match m.class {
-        CycleClass::LimitCycle => "half peak-to-peak, mean over the steady cycles",
+        CycleClass::LimitCycle | CycleClass::Unsteady => {
+            "half peak-to-peak, mean over the used cycles"
+        }
         CycleClass::Decaying | CycleClass::Growing => "half peak-to-peak, at the last cycle",
     };
     println!(
@@ -432,9 +470,13 @@ fn print_report(report: &MeasurementReport, time: &[f64]) {
         "  of which         spread {:.2e}, resolution {:.2e} rad; sampled extremes alone {:.6} rad; noise floor {:.2e} rad",
         m.amplitude_spread_rad, m.amplitude_resolution_rad, m.amplitude_sampled_rad, m.noise_rad
     );
+    if let (Some(q), Some(counts)) = (m.quantum_rad, m.amplitude_counts) {
+        println!("quantisation       step {q:.4e} rad: the amplitude is {counts:.3} steps");
+    }
     let part = match m.class {
         CycleClass::LimitCycle => "steady part",
         CycleClass::Decaying | CycleClass::Growing => "trend part",
+        CycleClass::Unsteady => "used part",
     };
     println!(
         "{part:<19}{:.3} s to {:.3} s: {} of {} cycles used",
@@ -449,6 +491,9 @@ fn print_report(report: &MeasurementReport, time: &[f64]) {
             "warning            the amplitude still changes by {:+.3} % per period: the cycle may not be settled",
             100.0 * (m.growth_per_period - 1.0)
         );
+    }
+    for w in &m.warnings {
+        println!("warning            {}", w.message);
     }
     println!(
         "centre, drift      {:.6} rad, {:.3e} rad/s",
