@@ -27,6 +27,13 @@
 //!    `quantization_cycle`: chatter of a few counts of a loop that the
 //!    linear analysis may call stable, not a roll-off cycle.
 //!
+//! 5. With a clock ([`classify_clocked`]: a sampled loop's sample period
+//!    and encoder step), an undetermined or only extrapolated cycle whose
+//!    last amplitudes stay within the jitter the clock explains, with no
+//!    significant trend, is a settled `limit_cycle`: a clocked loop's cycle
+//!    is sampled at a different phase every period, so its amplitude
+//!    jitters by more than rule 1's integration noise.
+//!
 //! Anything that fits none of these is `undetermined`, never a guess.
 
 use crate::simulate::{Extremum, Simulation, Termination};
@@ -151,6 +158,11 @@ pub struct Classification {
     /// (absent, and not serialised, otherwise).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub amplitude_counts: Option<f64>,
+    /// For a sampled loop's cycle settled on its clock (rule 5): the
+    /// largest deviation of the amplitude from its mean over the tested
+    /// periods, rad (absent, and not serialised, otherwise).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub amplitude_jitter_rad: Option<f64>,
     /// Full periods observed.
     pub periods_observed: usize,
     /// One sentence saying why.
@@ -190,6 +202,7 @@ pub fn classify(sim: &Simulation, options: &ClassifierOptions) -> Classification
             extrapolated_amplitude_rad: None,
             extrapolated: false,
             amplitude_counts: None,
+            amplitude_jitter_rad: None,
             periods_observed: sim.extrema.len() / 2,
             reason: format!("θ = {position_rad:.3} rad passed the bound of {bound_rad} rad at t = {time_s:.3} s"),
         };
@@ -204,6 +217,122 @@ pub fn classify(sim: &Simulation, options: &ClassifierOptions) -> Classification
         recognise_quantization_cycle(&mut out, &sim.extrema, rest, q, options);
     }
     out
+}
+
+/// The clock of a sampled loop: what its settled cycle's amplitude may
+/// jitter by from period to period (model.md §11).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Clock {
+    /// Ts, the controller's sample period, s.
+    pub sample_period_s: f64,
+    /// The encoder's step q, rad, when the position is quantised.
+    pub quantum_rad: Option<f64>,
+}
+
+impl Clock {
+    /// The largest jitter of a settled cycle of amplitude `amplitude_rad`
+    /// and angular frequency `omega_rad_s`, rad: (ω·Ts)²·A + q/2. The loop
+    /// reads its position once per Ts, at a phase of the cycle that moves
+    /// from period to period; the hold's error changes with that phase in
+    /// the second order of ω·Ts, and the position it reads is rounded to
+    /// the count. (Measured: under a third of it on the paper-rig and its
+    /// variants at Ts = 5–10 ms with 256 to 8000 counts per revolution.)
+    pub fn jitter_bound_rad(&self, amplitude_rad: f64, omega_rad_s: f64) -> f64 {
+        (omega_rad_s * self.sample_period_s).powi(2) * amplitude_rad
+            + 0.5 * self.quantum_rad.unwrap_or(0.0)
+    }
+}
+
+/// Fewest and most periods a clocked cycle's amplitude is tested over
+/// (rule 5): half the periods observed, within these.
+pub const CLOCK_PERIODS: (usize, usize) = (8, 32);
+
+/// Classifies a run of a sampled loop, whose clock is `clock`: [`classify`],
+/// then rule 5 (see the module docs) for a run it leaves undetermined or
+/// whose cycle rests on extrapolation. Over the last half of the periods
+/// observed (8 to 32, [`CLOCK_PERIODS`]) the amplitude, one a period, must
+/// stay within [`Clock::jitter_bound_rad`] of its mean; the least-squares
+/// line through the amplitudes' logarithms must not move it by more than
+/// that bound across the window, and its slope must be within three
+/// standard errors of 0 or move the amplitude by less than its own largest
+/// deviation from the mean (a slow pattern of the sampling phase is no
+/// trend, a smooth exponential is).
+pub fn classify_clocked(
+    sim: &Simulation,
+    clock: &Clock,
+    options: &ClassifierOptions,
+) -> Classification {
+    let mut out = classify(sim, options);
+    let open =
+        out.class == Class::Undetermined || (out.class == Class::LimitCycle && out.extrapolated);
+    if open {
+        settle_on_the_clock(&mut out, &sim.extrema, clock);
+    }
+    out
+}
+
+/// Rule 5 on the run's turning points.
+fn settle_on_the_clock(out: &mut Classification, extrema: &[Extremum], clock: &Clock) {
+    let amplitude = swing_amplitudes(extrema);
+    let n = amplitude.len();
+    let periods = (n / 4).clamp(CLOCK_PERIODS.0, CLOCK_PERIODS.1);
+    let (Some(period_s), true) = (out.period_s, n > 2 * periods) else {
+        return;
+    };
+    let window: Vec<f64> = (0..=periods)
+        .map(|j| amplitude[n - 1 - 2 * (periods - j)])
+        .collect();
+    let mean = window.iter().sum::<f64>() / window.len() as f64;
+    let jitter = window.iter().map(|a| (a - mean).abs()).fold(0.0, f64::max);
+    let bound = clock.jitter_bound_rad(mean, 2.0 * std::f64::consts::PI / period_s);
+    let Some((slope, slope_std)) = log_trend(&window) else {
+        return;
+    };
+    let drift = slope.abs() * periods as f64 * mean;
+    let no_trend = slope.abs() <= 3.0 * slope_std || drift <= jitter;
+    if !(jitter <= bound && drift <= bound && no_trend) {
+        return;
+    }
+    let last = amplitude[n - 1];
+    out.class = Class::LimitCycle;
+    out.extrapolated = false;
+    out.amplitude_rad = Some(last);
+    out.extrapolated_amplitude_rad = Some(last);
+    out.amplitude_jitter_rad = Some(jitter);
+    let encoder = clock
+        .quantum_rad
+        .map_or(String::new(), |q| format!(", encoder step {q:.3e} rad"));
+    out.reason = format!(
+        "settled on the clock: over the last {periods} periods the amplitude stays within \
+         {jitter:.2e} rad of {mean:.4} rad, within the {bound:.2e} rad the clock explains \
+         (Ts = {} s{encoder}), with no trend ({slope:+.2e} ± {slope_std:.1e} per period)",
+        clock.sample_period_s
+    );
+}
+
+/// The slope of the least-squares line through ln aⱼ against j, with its
+/// standard error; `None` with a non-positive amplitude.
+fn log_trend(a: &[f64]) -> Option<(f64, f64)> {
+    if a.iter().any(|&v| v <= 0.0) {
+        return None;
+    }
+    let n = a.len() as f64;
+    let k_mean = (n - 1.0) / 2.0;
+    let y: Vec<f64> = a.iter().map(|v| v.ln()).collect();
+    let y_mean = y.iter().sum::<f64>() / n;
+    let sxx: f64 = (0..a.len()).map(|k| (k as f64 - k_mean).powi(2)).sum();
+    let slope = y
+        .iter()
+        .enumerate()
+        .map(|(k, v)| (k as f64 - k_mean) * (v - y_mean))
+        .sum::<f64>()
+        / sxx;
+    let rss: f64 = y
+        .iter()
+        .enumerate()
+        .map(|(k, v)| (v - y_mean - slope * (k as f64 - k_mean)).powi(2))
+        .sum();
+    Some((slope, (rss / (n - 2.0) / sxx).sqrt()))
 }
 
 /// Rule 4: a sustained or irregular oscillation (not one decaying to rest)
@@ -259,6 +388,7 @@ pub fn classify_extrema(
         extrapolated_amplitude_rad: None,
         extrapolated: false,
         amplitude_counts: None,
+        amplitude_jitter_rad: None,
         periods_observed: extrema.len().saturating_sub(1) / 2,
         reason: String::new(),
     };

@@ -26,7 +26,9 @@
 //! without position feedback the link comes to rest wherever its motion
 //! dies out. What none of this decides stays `undetermined`, with the reason.
 
-use crate::classify::{classify, Class, Classification, ClassifierOptions};
+use crate::classify::{
+    classify, classify_clocked, Class, Classification, ClassifierOptions, Clock,
+};
 use crate::linear::{Damping, LinearModel, SampledLinearLoop};
 use crate::model::Model;
 use crate::orbit::{find_orbit, PeriodicOrbit, ShootingOptions, Stability};
@@ -142,7 +144,7 @@ pub struct Decided {
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 pub fn decide(run: &Run, classifier: &ClassifierOptions, options: &DecideOptions) -> Decided {
-    let c = classify(run.simulation, classifier);
+    let c = classify_run(run.model, run.simulation, classifier);
     if run.model.kp_a_per_rad() == 0.0 {
         return neutral(c);
     }
@@ -157,7 +159,7 @@ pub fn decide(run: &Run, classifier: &ClassifierOptions, options: &DecideOptions
             simulation: &simulation,
             ..*run
         };
-        let c = classify(&simulation, classifier);
+        let c = classify_run(run.model, &simulation, classifier);
         let note = format!(" (the run continued to {:.0} s)", simulation.final_time_s);
         let mut d = if is_final(&c) {
             decided(c, DecidedBy::Extension)
@@ -168,6 +170,21 @@ pub fn decide(run: &Run, classifier: &ClassifierOptions, options: &DecideOptions
         return d;
     }
     by_orbit(run, &c, options).unwrap_or_else(|| decided(c, DecidedBy::Undecided))
+}
+
+/// The classifier's verdict on a run of `model`: on its clock for a sampled
+/// loop ([`classify_clocked`]).
+fn classify_run(model: &Model, sim: &Simulation, classifier: &ClassifierOptions) -> Classification {
+    match model.sampled() {
+        Some(sampled) => {
+            let clock = Clock {
+                sample_period_s: sampled.sample_period_s,
+                quantum_rad: sampled.quantum_rad,
+            };
+            classify_clocked(sim, &clock, classifier)
+        }
+        None => classify(sim, classifier),
+    }
 }
 
 /// Whether the classifier's verdict stands on the run alone.
@@ -324,7 +341,10 @@ fn extended(
         };
         record.append(more);
         scenario.end_s = next.end_s;
-        if classify(&record, classifier).growth_per_period.is_some() {
+        if classify_run(run.model, &record, classifier)
+            .growth_per_period
+            .is_some()
+        {
             break;
         }
     }

@@ -60,7 +60,9 @@ pub mod prelude {
     pub use crate::boundary::{
         kd_min, kp_max, simulated_kd_min, simulated_kp_max, BoundaryOptions, Method,
     };
-    pub use crate::classify::{classify, Class, Classification, ClassifierOptions};
+    pub use crate::classify::{
+        classify, classify_clocked, Class, Classification, ClassifierOptions, Clock,
+    };
     pub use crate::fit::{fit, Fit, FitOptions, FitPoint};
     pub use crate::linear::{Damping, LinearModel};
     pub use crate::measure::{measure_cycle, CycleMeasurement, CycleOptions};
