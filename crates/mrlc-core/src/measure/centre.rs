@@ -134,7 +134,8 @@ fn smoothed(
     let first = smooth(0.5 * widest);
     let band = hysteresis_fraction * mid_range(&first[first.len() / 2..]).1;
     let needed = dt * (SMOOTHED_MARGIN * noise.rad() / band).powi(2);
-    let width = needed.clamp(2.0 * dt, widest);
+    // Not `clamp`: a period under 8 samples makes `widest` the smaller.
+    let width = needed.max(2.0 * dt).min(widest);
     (smooth(width), width)
 }
 

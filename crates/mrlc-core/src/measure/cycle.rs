@@ -745,6 +745,38 @@ mod tests {
         assert!(m.stationarity.unwrap().stationary);
     }
 
+    /// Fuzz finding (`log_measure`, issue 26's detection path): 24 samples of
+    /// a staircase whose strongest line is the lowest, one period as long
+    /// as the log, panicked in the running mean (`clamp` with its bounds
+    /// crossed by a rounding: last − (last − first) < first).
+    #[test]
+    fn a_log_as_long_as_its_line_period_does_not_panic() {
+        let t = [
+            0.012, 0.013, 0.014, 0.015, 0.017, 0.018, 0.019, 0.02, 0.028, 0.029, 0.03, 0.031,
+            0.032, 0.033, 0.034, 0.035, 0.036, 0.037, 0.038, 0.039, 0.041, 0.042, 0.043, 0.044,
+        ];
+        let q = 0.001533981;
+        let counts = [
+            2.0, 2.0, 2.0, 2.0, 2.0, 2.0, 2.0, 2.0, 2.0, 2.0184, 2.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.0,
+            0.0, 0.0, 0.0, -1.0, -1.0, -1.0, -1.0,
+        ];
+        let x: Vec<f64> = counts.iter().map(|c| c * q).collect();
+        for quantum_rad in [None, Some(1e-3), Some(q)] {
+            let options = CycleOptions {
+                quantum_rad,
+                ..CycleOptions::default()
+            };
+            // Shorter than three periods of anything: refused, not measured.
+            assert!(
+                matches!(
+                    examine_log(&t, &x, &options),
+                    Err(MeasureError::NoOscillation { .. } | MeasureError::TooFewCycles { .. })
+                ),
+                "{quantum_rad:?}"
+            );
+        }
+    }
+
     #[test]
     fn malformed_input_is_refused_with_the_index() {
         let t = [0.0, 1.0, 1.0, 2.0];

@@ -272,7 +272,8 @@ impl<'a> RunningMean<'a> {
     pub(crate) fn over(&self, time: f64, width: f64) -> f64 {
         let (first, last) = (self.t[0], self.t[self.t.len() - 1]);
         let width = width.min(last - first);
-        let a = (time - 0.5 * width).clamp(first, last - width);
+        // Not `clamp`: last − (last − first) may round below `first`.
+        let a = (time - 0.5 * width).min(last - width).max(first);
         let b = a + width;
         (self.integral_at(b) - self.integral_at(a)) / width
     }
