@@ -7,8 +7,10 @@ use super::detect::Detection;
 use crate::validate::{at_least, check, finite, open_unit, positive, OutOfRange};
 use serde::{Deserialize, Serialize};
 
-/// Settings of the estimator.
+/// Settings of the estimator (a serialised copy may leave any out: it then
+/// takes its default).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 #[non_exhaustive]
 pub struct CycleOptions {
     /// Half-width of the Schmitt trigger's band, as a fraction of the cycle's
