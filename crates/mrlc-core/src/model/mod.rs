@@ -14,6 +14,7 @@ mod closed;
 pub mod controller;
 pub mod excitation;
 pub mod plant;
+pub mod realisation;
 
 pub use closed::{Driven, Model, Signals, MAX_GAIN};
 pub use plant::{Plant, State, FIELD1, FIELD2, POSITION, VELOCITY};

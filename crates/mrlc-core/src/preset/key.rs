@@ -38,8 +38,11 @@ pub enum ValueKind {
     Real,
     /// A whole number (a count).
     Count,
-    /// A word (the yield-stress law's name).
+    /// A word (the yield-stress law's name, the controller's kind).
     Text,
+    /// A list of real numbers (a transfer function's coefficients), as
+    /// `a,b,c` on the command line.
+    List,
 }
 
 /// A value of the preset TOML: its full key, unit and meaning.
@@ -64,6 +67,17 @@ const fn info(key: &'static str, unit: &'static str, meaning: &'static str) -> K
         unit,
         meaning,
         optional: false,
+    }
+}
+
+/// An optional word.
+const fn text(key: &'static str, meaning: &'static str) -> KeyInfo {
+    KeyInfo {
+        key,
+        kind: ValueKind::Text,
+        unit: "",
+        meaning,
+        optional: true,
     }
 }
 
@@ -156,11 +170,85 @@ pub const KEYS: &[KeyInfo] = &[
         "rad/s",
         "θ̇_m, speed of each clutch input",
     ),
+    text(
+        "controller.kind",
+        "the control law: pd, pid, lead_lag or transfer_function (absent: pd)",
+    ),
     info("controller.kp_a_per_rad", "A/rad", "kp, proportional gain"),
     info(
         "controller.kd_a_s_per_rad",
         "A·s/rad",
         "kd, derivative gain",
+    ),
+    optional(info(
+        "controller.ki_a_per_rad_s",
+        "A/(rad·s)",
+        "ki, integral gain (pid)",
+    )),
+    optional(info(
+        "controller.setpoint_weight",
+        "",
+        "b_sp, the proportional term's set-point weight in [0, 1] (pid; absent: 1)",
+    )),
+    optional(info(
+        "controller.derivative_filter_s",
+        "s",
+        "T_f, the derivative filter's time constant (pid; absent: none)",
+    )),
+    optional(info(
+        "controller.derivative_filter_n",
+        "",
+        "N, the derivative filter as T_f = kd/(kp·N) (pid; instead of T_f)",
+    )),
+    text(
+        "controller.anti_windup",
+        "a pid's anti-windup: none, back_calculation or clamping (absent: none)",
+    ),
+    optional(info(
+        "controller.tracking_time_s",
+        "s",
+        "T_t, the back-calculation's tracking time (pid)",
+    )),
+    optional(info(
+        "controller.lead_gain",
+        "",
+        "k_c, the lead–lag network's gain (lead_lag; absent: 1)",
+    )),
+    optional(info(
+        "controller.lead_zero_s",
+        "s",
+        "T_z, the lead–lag's zero time constant (lead_lag)",
+    )),
+    optional(info(
+        "controller.lead_pole_s",
+        "s",
+        "T_p, the lead–lag's pole time constant (lead_lag)",
+    )),
+    KeyInfo {
+        key: "controller.numerator",
+        kind: ValueKind::List,
+        unit: "",
+        meaning: "C's numerator, highest power first (transfer_function)",
+        optional: true,
+    },
+    KeyInfo {
+        key: "controller.denominator",
+        kind: ValueKind::List,
+        unit: "",
+        meaning: "C's denominator, highest power first (transfer_function)",
+        optional: true,
+    },
+    text(
+        "controller.domain",
+        "whether the transfer function is C(s) (s) or C(z) (z; sampled loops) (absent: s)",
+    ),
+    text(
+        "controller.discretisation",
+        "how a continuous law is discretised on a sampled loop: tustin, zoh or matched (absent: tustin)",
+    ),
+    text(
+        "controller.unstable_poles",
+        "refuse or allow a controller pole in the right half-plane (absent: refuse)",
     ),
     optional(info(
         "controller.current_limit_a",
@@ -338,10 +426,10 @@ impl Key {
             Key::Kp | Key::Kd => format!("alias of {}", self.path()),
             Key::Tied(t) => format!("tied: {}", t.meaning()),
             Key::Value(info) => {
-                let word = if info.kind == ValueKind::Text {
-                    " (a word)"
-                } else {
-                    ""
+                let word = match info.kind {
+                    ValueKind::Text => " (a word)",
+                    ValueKind::List => " (a list: a,b,c)",
+                    _ => "",
                 };
                 let optional = if info.optional {
                     "; KEY=none leaves it out"
@@ -446,6 +534,8 @@ pub enum SettingValue {
     Number(f64),
     /// A word (the law's name).
     Text(String),
+    /// A list of numbers (a transfer function's coefficients).
+    Numbers(Vec<f64>),
     /// `none`: leave an optional value out (the sampled loop's elements,
     /// the current limit, the tanh law's saturation).
     Absent,
@@ -475,6 +565,16 @@ impl FromStr for Setting {
                 kind: ValueKind::Text,
                 ..
             }) => SettingValue::Text(value.to_string()),
+            Key::Value(KeyInfo {
+                kind: ValueKind::List,
+                ..
+            }) => SettingValue::Numbers(
+                value
+                    .split(',')
+                    .map(|x| x.trim().parse())
+                    .collect::<Result<_, _>>()
+                    .map_err(|_| bad("the value is not a list of numbers (a,b,c)"))?,
+            ),
             _ => SettingValue::Number(
                 value
                     .parse()
@@ -492,6 +592,10 @@ impl fmt::Display for Setting {
                 write!(f, "{}={}", self.key, crate::validate::number(*v))
             }
             SettingValue::Text(t) => write!(f, "{}={t}", self.key),
+            SettingValue::Numbers(v) => {
+                let list: Vec<String> = v.iter().map(|x| crate::validate::number(*x)).collect();
+                write!(f, "{}={}", self.key, list.join(","))
+            }
             SettingValue::Absent => write!(f, "{}=none", self.key),
         }
     }
@@ -568,9 +672,11 @@ impl Preset {
 fn number(key: &Key, value: &SettingValue) -> Result<f64, PresetError> {
     match value {
         SettingValue::Number(x) => Ok(*x),
-        SettingValue::Text(_) | SettingValue::Absent => Err(PresetError::NotNumeric {
-            key: key.name().to_string(),
-        }),
+        SettingValue::Text(_) | SettingValue::Numbers(_) | SettingValue::Absent => {
+            Err(PresetError::NotNumeric {
+                key: key.name().to_string(),
+            })
+        }
     }
 }
 
@@ -601,6 +707,9 @@ fn leaf_value(info: &'static KeyInfo, value: &SettingValue) -> Result<toml::Valu
     let key = Key::Value(info);
     Ok(match (info.kind, value) {
         (ValueKind::Text, SettingValue::Text(t)) => toml::Value::String(t.clone()),
+        (ValueKind::List, SettingValue::Numbers(v)) => {
+            toml::Value::Array(v.iter().map(|x| toml::Value::Float(*x)).collect())
+        }
         (ValueKind::Count, v) => {
             let x = number(&key, v)?;
             check(

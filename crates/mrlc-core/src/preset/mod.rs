@@ -2,6 +2,7 @@
 //! enters. The built-in `paper` preset (model.md §9) is embedded from
 //! `presets/paper.toml`, each value's source beside it.
 
+mod controller_table;
 mod key;
 mod parameters;
 mod tree;

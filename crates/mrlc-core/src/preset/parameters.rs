@@ -1,8 +1,8 @@
 //! The preset: every value of a model, as TOML with each value's source,
 //! validated where it enters, and the model built from it.
 
-use crate::model::clock::{Clock, Driver, Encoder, SampledElements, VelocitySource};
-use crate::model::controller::Controller;
+use super::controller_table::ControllerTable;
+use crate::model::clock::{Clock, Driver, Encoder};
 use crate::model::{Model, Plant, MAX_GAIN};
 use crate::physics::actuator::{Actuator, Motor};
 use crate::physics::clutch::{Clutch, ClutchGeometry};
@@ -106,37 +106,6 @@ pub struct Preset {
     /// The current driver of a sampled loop (absent: instantaneous).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub driver: Option<Driver>,
-}
-
-/// The preset's `[controller]` table: the PD gains and current limit
-/// (eq. 8) and the sampled loop's elements (model.md §11), as the TOML
-/// file writes them. The model takes the law ([`Controller`]) and the
-/// clock ([`Clock`]) from it.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ControllerTable {
-    /// kp: proportional gain, A/rad. Paper preset default: 0.5 (Fig. 11).
-    pub kp_a_per_rad: f64,
-    /// kd: derivative gain, A·s/rad. Paper preset default: 0.
-    pub kd_a_s_per_rad: f64,
-    /// Largest current magnitude the driver delivers, A; absent = no limit.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub current_limit_a: Option<f64>,
-    /// Ts: the controller's sample period, s; absent: the continuous loop
-    /// of model.md §4 ([`crate::model::clock`]).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub sample_period_s: Option<f64>,
-    /// d: computation and transport delay of a sampled controller, s
-    /// (absent: 0).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub delay_s: Option<f64>,
-    /// Where a sampled controller's velocity comes from. Default: the model.
-    #[serde(default, skip_serializing_if = "VelocitySource::is_model")]
-    pub velocity: VelocitySource,
-    /// f_c: first-order low-pass on a sampled controller's velocity, Hz
-    /// (absent: none).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub velocity_filter_hz: Option<f64>,
 }
 
 /// Why a preset was refused.
@@ -320,12 +289,7 @@ impl Preset {
 
         positive("motor.speed_rad_s", self.motor.speed_rad_s, "rad/s")?;
 
-        let k = &self.controller;
-        non_negative("controller.kp_a_per_rad", k.kp_a_per_rad, "A/rad")?;
-        non_negative("controller.kd_a_s_per_rad", k.kd_a_s_per_rad, "A·s/rad")?;
-        if let Some(limit) = k.current_limit_a {
-            positive("controller.current_limit_a", limit, "A")?;
-        }
+        self.controller.controller()?;
         Ok(())
     }
 
@@ -434,15 +398,9 @@ impl Preset {
     /// How this preset's loop is clocked: continuous, or sampled with the
     /// elements of its `[controller]`, `[encoder]` and `[driver]` tables.
     pub fn clock(&self) -> Result<Clock, PresetError> {
-        let k = &self.controller;
-        Ok(Clock::new(&SampledElements {
-            sample_period_s: k.sample_period_s,
-            delay_s: k.delay_s,
-            velocity: k.velocity,
-            velocity_filter_hz: k.velocity_filter_hz,
-            encoder: self.encoder,
-            driver: self.driver,
-        })?)
+        Ok(Clock::new(
+            &self.controller.sampled_elements(self.encoder, self.driver),
+        )?)
     }
 
     /// The closed-loop model of this preset.
@@ -458,11 +416,7 @@ impl Preset {
             inertia_kg_m2: self.link.shaft_inertia_kg_m2 + self.link.link_inertia_kg_m2,
             viscous_friction_n_m_s: self.link.viscous_friction_n_m_s,
         };
-        let controller = Controller {
-            kp_a_per_rad: self.controller.kp_a_per_rad,
-            kd_a_s_per_rad: self.controller.kd_a_s_per_rad,
-            current_limit_a: self.controller.current_limit_a,
-        };
+        let controller = self.controller.controller()?;
         Ok(Model::new(plant, controller, self.clock()?))
     }
 }
