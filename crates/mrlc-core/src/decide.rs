@@ -331,6 +331,7 @@ fn extended(
         next.start_s = record.final_time_s;
         next.end_s = (2.0 * record.final_time_s - start).min(limit);
         next.initial_state = record.final_state;
+        next.controller_state = record.final_controller_state;
         let Ok(more) = simulate(run.model, &next, run.options, |_| {}) else {
             break;
         };

@@ -55,8 +55,11 @@ pub enum BoundError {
     /// A probe could not be simulated.
     #[error(transparent)]
     Simulation(#[from] SimulationError),
-    /// No gain of the scanned range is stable for the sampled loop.
-    #[error("no {searched} makes the sampled loop stable at {held} = {value} (ρ(M) ≥ 1 over the whole scan)")]
+    /// No gain of the scanned range is stable (a sampled loop, or a law other
+    /// than the PD).
+    #[error(
+        "no {searched} makes the linearised loop stable at {held} = {value} (over the whole scan)"
+    )]
     NoStableGain {
         /// The gain searched (`kd` or `kp`).
         searched: &'static str,

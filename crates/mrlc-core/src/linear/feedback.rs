@@ -34,13 +34,18 @@ use super::conditions::{
     critical_damping_n_m_s, frequency_at_damping_rad_s, hurwitz_kd_min, hurwitz_kp_max,
 };
 use super::plant::{Damping, LinearModel, LinearModelError};
+use super::sampled::law_response;
 use super::sampled::{controller_response, KdRange, SampledLinearLoop};
 use crate::model::clock::{Clock, LoopKind, SampledLoop};
+use crate::model::controller::Controller;
+use crate::model::realisation::LinearController;
 use crate::model::Model;
 use crate::numerics::roots::{bisect, find_root, Tolerance};
 use nalgebra::{Complex, DMatrix, DVector};
 use std::f64::consts::PI;
 use std::sync::{Arc, OnceLock};
+
+mod general;
 
 /// The linearised loop at one operating point (see the module docs).
 #[derive(Debug, Clone)]
@@ -48,6 +53,8 @@ pub struct LinearLoop {
     plant: LinearModel,
     kp: f64,
     kd: f64,
+    /// The law (its kp and kd are `kp`, `kd`); a PD takes the closed forms.
+    controller: Controller,
     form: Form,
 }
 
@@ -80,6 +87,15 @@ impl RankOne {
         let (b, c) = rank_one(&d);
         RankOne { m0, b, c }
     }
+
+    /// The split of a discrete law with states: M0 keeps the law's own
+    /// dynamics and cuts its output.
+    fn of_law(analysis: &SampledLinearLoop, law: &LinearController) -> Self {
+        let m0 = analysis.closed_loop_matrix_of(law, false);
+        let d = analysis.closed_loop_matrix_of(law, true) - &m0;
+        let (b, c) = rank_one(&d);
+        RankOne { m0, b, c }
+    }
 }
 
 /// B* and ω*: the damping that puts the quasi-linear loop (the roll-off's
@@ -102,17 +118,22 @@ impl LinearLoop {
     /// The loop of `model` at its gains, linearised with `damping`.
     pub fn new(model: &Model, damping: Damping) -> Result<Self, LinearModelError> {
         let plant = LinearModel::new(model, damping)?;
-        Ok(Self::of(
+        Ok(Self::of_controller(
             &plant,
             model.clock(),
-            model.kp_a_per_rad(),
-            model.kd_a_s_per_rad(),
+            *model.controller(),
         ))
     }
 
-    /// The loop of a linear plant, clocked as `clock` says, at gains kp
-    /// (A/rad) and kd (A·s/rad).
+    /// The loop of a linear plant, clocked as `clock` says, with the PD at
+    /// gains kp (A/rad) and kd (A·s/rad).
     pub fn of(plant: &LinearModel, clock: &Clock, kp: f64, kd: f64) -> Self {
+        Self::of_controller(plant, clock, Controller::pd(kp, kd))
+    }
+
+    /// The loop of a linear plant, clocked as `clock` says, closed by
+    /// `controller` (any family of model.md §12).
+    pub fn of_controller(plant: &LinearModel, clock: &Clock, controller: Controller) -> Self {
         let form = match clock.sampled() {
             None => Form::Continuous,
             Some(sampled) => {
@@ -125,8 +146,9 @@ impl LinearLoop {
         };
         LinearLoop {
             plant: *plant,
-            kp,
-            kd,
+            kp: controller.kp_a_per_rad,
+            kd: controller.kd_a_s_per_rad,
+            controller,
             form,
         }
     }
@@ -140,12 +162,29 @@ impl LinearLoop {
                 split: OnceLock::new(),
             },
         };
+        let mut controller = self.controller;
+        controller.kp_a_per_rad = kp;
+        controller.kd_a_s_per_rad = kd;
         LinearLoop {
             plant: self.plant,
             kp,
             kd,
+            controller,
             form,
         }
+    }
+
+    /// The same loop with another controller (the discretisation of the
+    /// plant is kept).
+    pub fn with_controller(&self, controller: Controller) -> Self {
+        let mut l = self.with_gains(controller.kp_a_per_rad, controller.kd_a_s_per_rad);
+        l.controller = controller;
+        l
+    }
+
+    /// The control law the loop is closed by.
+    pub fn controller(&self) -> &Controller {
+        &self.controller
     }
 
     /// The same loop with the link damping b_lin replaced by `damping_n_m_s`
@@ -162,14 +201,12 @@ impl LinearLoop {
                 form: Form::Continuous,
                 ..*self
             },
-            Form::Sampled { analysis, .. } => {
-                Self::of_sampled(&plant, analysis.sampled_loop(), self.kp, self.kd)
-            }
+            Form::Sampled { analysis, .. } => Self::of_controller(
+                &plant,
+                &Clock::Sampled(*analysis.sampled_loop()),
+                self.controller,
+            ),
         }
-    }
-
-    fn of_sampled(plant: &LinearModel, sampled: &SampledLoop, kp: f64, kd: f64) -> Self {
-        Self::of(plant, &Clock::Sampled(*sampled), kp, kd)
     }
 
     /// The plant's linear model (k_T, τ_T, J, b_lin).
@@ -222,6 +259,9 @@ impl LinearLoop {
 
     /// Whether the loop with its gain scaled by `factor` is stable.
     pub fn stable_scaled(&self, factor: f64) -> bool {
+        if !self.controller.is_pd() {
+            return self.general_stable(factor);
+        }
         let (kp, kd) = (factor * self.kp, factor * self.kd);
         match &self.form {
             Form::Continuous => self.plant.hurwitz_stable(kp, kd),
@@ -232,6 +272,12 @@ impl LinearLoop {
     /// L at frequency ω (rad/s): L(jω), or L(e^{jωTs}) for a sampled loop.
     pub fn at(&self, omega: f64) -> Complex<f64> {
         match &self.form {
+            Form::Continuous if !self.controller.is_pd() => {
+                let l = &self.plant;
+                let s = Complex::new(0.0, omega);
+                self.controller_at(omega) * l.k_t_n_m_per_a
+                    / ((s * l.tau_t_s + 1.0) * s * (s * l.inertia_kg_m2 + l.b_lin_n_m_s))
+            }
             Form::Continuous => {
                 let l = &self.plant;
                 let s = Complex::new(0.0, omega);
@@ -240,7 +286,10 @@ impl LinearLoop {
                     / ((s * l.tau_t_s + 1.0) * s * (s * l.inertia_kg_m2 + l.b_lin_n_m_s))
             }
             Form::Sampled { analysis, split } => {
-                let split = split.get_or_init(|| RankOne::of(analysis, self.kp, self.kd));
+                let split = split.get_or_init(|| match self.discrete_law(analysis) {
+                    None => RankOne::of(analysis, self.kp, self.kd),
+                    Some(law) => RankOne::of_law(analysis, &law),
+                });
                 let ts = analysis.sampled_loop().sample_period_s;
                 let z = Complex::from_polar(1.0, omega * ts);
                 let n = split.m0.nrows();
@@ -265,6 +314,9 @@ impl LinearLoop {
     /// (continuous) — for a sampled loop the discrete eigenvalues z mapped
     /// by s = ln z / Ts.
     pub fn poles_per_s(&self, factor: f64) -> Vec<Complex<f64>> {
+        if !self.controller.is_pd() {
+            return self.general_poles_per_s(factor);
+        }
         let (kp, kd) = (factor * self.kp, factor * self.kd);
         match &self.form {
             Form::Continuous => {
@@ -296,6 +348,9 @@ impl LinearLoop {
     /// (ρ(M) = 1 at both edges) for a sampled loop; `None` when no kd is
     /// stable.
     pub fn kd_range(&self) -> Option<KdRange> {
+        if !self.controller.is_pd() {
+            return self.scanned_kd_range();
+        }
         match &self.form {
             Form::Continuous => Some(KdRange {
                 kd_min: hurwitz_kd_min(&self.plant, self.kp),
@@ -308,6 +363,9 @@ impl LinearLoop {
     /// The exact kp_max at this kd (stable for 0 < kp < kp_max); `None`
     /// when no small kp is stable, infinite when no edge exists.
     pub fn kp_max(&self) -> Option<f64> {
+        if !self.controller.is_pd() {
+            return self.scanned_kp_max();
+        }
         match &self.form {
             Form::Continuous => Some(hurwitz_kp_max(&self.plant, self.kd)),
             Form::Sampled { analysis, .. } => analysis.kp_max(self.kd),
@@ -321,7 +379,7 @@ impl LinearLoop {
     /// for the continuous loop, bisection on ρ(M(k·kp, k·kd)) = 1 for the
     /// sampled one. `None` when no factor reaches it.
     pub fn gain_margin_factor(&self, stable: bool) -> Option<f64> {
-        if let Form::Continuous = self.form {
+        if let (Form::Continuous, true) = (&self.form, self.controller.is_pd()) {
             let l = &self.plant;
             let (j, tt, kt, b) = (l.inertia_kg_m2, l.tau_t_s, l.k_t_n_m_per_a, l.b_lin_n_m_s);
             let denominator = kt * (j * tt * self.kp - (j + b * tt) * self.kd);
@@ -364,7 +422,11 @@ impl LinearLoop {
         let stable = |extra: f64| {
             let mut s = base;
             s.delay_s += extra;
-            SampledLinearLoop::new(&self.plant, &s).stable(self.kp, self.kd)
+            let analysis = SampledLinearLoop::new(&self.plant, &s);
+            match self.discrete_law(&analysis) {
+                None => analysis.stable(self.kp, self.kd),
+                Some(law) => Self::law_stable_on(&analysis, &law),
+            }
         };
         // Scan in steps small against both the estimate and a sample, then bisect.
         let ts = base.sample_period_s;
@@ -395,6 +457,21 @@ impl LinearLoop {
     /// the held staircase with its delay, velocity source, filter and
     /// driver lag ([`controller_response`]).
     pub fn controller_at(&self, omega: f64) -> Complex<f64> {
+        if !self.controller.is_pd() {
+            return match &self.form {
+                Form::Continuous => {
+                    let jw = Complex::new(0.0, omega);
+                    let (g_e, g_v) = self.controller.linear().transfer_at(jw);
+                    g_e - jw * g_v
+                }
+                Form::Sampled { analysis, .. } => {
+                    let law = self
+                        .discrete_law(analysis)
+                        .expect("a law other than the PD");
+                    law_response(analysis.sampled_loop(), &law, omega)
+                }
+            };
+        }
         match self.sampled() {
             None => Complex::new(self.kp, self.kd * omega),
             Some(s) => controller_response(s, self.kp, self.kd, omega),
@@ -408,6 +485,7 @@ impl LinearLoop {
     /// of (jωJ + B)·jω·(jωτ_T + 1) + k_T·C(jω) = 0 on the imaginary axis.
     pub fn critical_damping(&self) -> CriticalDamping {
         let found = match self.form {
+            Form::Continuous if !self.controller.is_pd() => self.scanned_critical_damping(),
             Form::Continuous => critical_damping_n_m_s(&self.plant, self.kp, self.kd)
                 .map(|b| (b, frequency_at_damping_rad_s(&self.plant, self.kd, b))),
             Form::Sampled { .. } => self.scanned_critical_damping(),
@@ -418,6 +496,7 @@ impl LinearLoop {
                 frequency_rad_s,
             },
             None => CriticalDamping::None(match self.form {
+                Form::Continuous if !self.controller.is_pd() => "no damping B > 0 puts a root of the loop's characteristic equation on the imaginary axis (scanned up to 10⁴ times the undamped frequency)".to_string(),
                 Form::Continuous => format!(
                     "kd ≥ τ_T·kp = {:.4} A·s/rad: no damping B ≥ 0 puts a root of p on the imaginary axis",
                     self.plant.tau_t_s * self.kp
@@ -440,11 +519,12 @@ impl LinearLoop {
             let g = Complex::new(-tt * w * w, w);
             Complex::new(0.0, -w * j) - Complex::new(kt * c.re, kt * c.im) / g
         };
-        let nyquist = self.nyquist_rad_s().unwrap_or(f64::INFINITY);
         let undamped = (kt * self.kp / j).sqrt();
         if undamped.is_nan() || undamped <= 0.0 {
             return None;
         }
+        // A continuous loop is scanned up to 10⁴ times its undamped frequency.
+        let nyquist = self.nyquist_rad_s().unwrap_or(1e4 * undamped);
         let mut lo = 1e-3 * undamped.min(nyquist);
         let mut f_lo = damping(lo).im;
         while lo < nyquist {

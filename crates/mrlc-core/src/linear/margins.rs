@@ -40,6 +40,7 @@
 
 use super::feedback::LinearLoop;
 use super::plant::{Damping, LinearModelError};
+use crate::model::controller::ControllerKind;
 use crate::model::Model;
 use crate::numerics::roots::find_root;
 use nalgebra::Complex;
@@ -109,6 +110,10 @@ pub struct Margins {
     pub damping_meaning: String,
     /// `continuous` (L(jω), model.md §8) or `sampled` (L(e^{jωTs}), §11).
     pub loop_kind: String,
+    /// The controller family (`pid`, `lead_lag`, `transfer_function`;
+    /// absent for the PD).
+    #[serde(skip_serializing_if = "str::is_empty", default)]
+    pub controller_kind: String,
     /// kp, A/rad.
     pub kp_a_per_rad: f64,
     /// kd, A·s/rad.
@@ -168,6 +173,10 @@ pub fn margins_of(transfer: &LinearLoop) -> Margins {
         damping,
         damping_meaning: damping.describe().to_string(),
         loop_kind: transfer.kind().as_str().into(),
+        controller_kind: match transfer.controller().kind() {
+            ControllerKind::Pd => String::new(),
+            kind => kind.as_str().into(),
+        },
         kp_a_per_rad: transfer.kp_a_per_rad(),
         kd_a_s_per_rad: transfer.kd_a_s_per_rad(),
         stable,

@@ -58,6 +58,8 @@
 
 use super::plant::{Damping, LinearModel, LinearModelError};
 use crate::model::clock::{SampledLoop, VelocitySource};
+use crate::model::controller::Controller;
+use crate::model::realisation::LinearController;
 use crate::model::Model;
 use crate::numerics::roots::{bisect, Tolerance};
 use nalgebra::{Complex, DMatrix, DVector};
@@ -208,9 +210,17 @@ impl SampledLinearLoop {
     }
 
     /// The closed-loop matrix M of x̃_{k+1} = M·x̃_k at gains kp (A/rad) and
-    /// kd (A·s/rad). State order: plant (θ, θ̇, T_y[, i_a]), θ_{k−1} if the
-    /// velocity is differenced, v̄_{k−1} if filtered, then i_{k−1} … i_{k−H}.
+    /// kd (A·s/rad) of the PD. State order: plant (θ, θ̇, T_y[, i_a]),
+    /// θ_{k−1} if the velocity is differenced, v̄_{k−1} if filtered, then
+    /// i_{k−1} … i_{k−H}.
     pub fn closed_loop_matrix(&self, kp: f64, kd: f64) -> DMatrix<f64> {
+        self.closed_loop_matrix_of(&Controller::pd(kp, kd).linear(), true)
+    }
+
+    /// M with the discrete law `law` (model.md §12): its states follow the
+    /// commands in flight. Without `command` the law's output is cut (M0 of
+    /// the rank-one split M = M0 + b·cᵀ at the command).
+    pub fn closed_loop_matrix_of(&self, law: &LinearController, command_on: bool) -> DMatrix<f64> {
         let d = &self.discretisation;
         let n = d.phi.nrows();
         let differenced = self.sampled.velocity == VelocitySource::Difference;
@@ -219,7 +229,8 @@ impl SampledLinearLoop {
         let vbar_prev = n + usize::from(differenced);
         let first_command = vbar_prev + usize::from(filtered);
         let h = self.commands_in_flight();
-        let size = first_command + h;
+        let first_state = first_command + h;
+        let size = first_state + law.states();
         let ts = self.sampled.sample_period_s;
         let a = self.sampled.filter_pole();
 
@@ -235,8 +246,15 @@ impl SampledLinearLoop {
         if filtered {
             filtered_velocity[vbar_prev] += a;
         }
-        let mut command = &filtered_velocity * (-kd);
-        command[0] -= kp;
+        // i_k = C·x_c + D_e·(−θ_k) + D_v·v̄_k.
+        let mut command = &filtered_velocity * law.d_v;
+        command[0] -= law.d_e;
+        for j in 0..law.states() {
+            command[first_state + j] += law.c[j];
+        }
+        if !command_on {
+            command.fill(0.0);
+        }
 
         let mut m = DMatrix::<f64>::zeros(size, size);
         m.view_mut((0, 0), (n, n)).copy_from(&d.phi);
@@ -268,6 +286,17 @@ impl SampledLinearLoop {
             m.row_mut(first_command).copy_from(&command.transpose());
             for j in 1..h {
                 m[(first_command + j, first_command + j - 1)] = 1.0;
+            }
+        }
+        // x_c,{k+1} = A·x_c + B_e·(−θ_k) + B_v·v̄_k.
+        for r in 0..law.states() {
+            let row = first_state + r;
+            for j in 0..law.states() {
+                m[(row, first_state + j)] = law.a[r][j];
+            }
+            m[(row, 0)] -= law.b_e[r];
+            for c in 0..size {
+                m[(row, c)] += law.b_v[r] * filtered_velocity[c];
             }
         }
         m
@@ -390,6 +419,21 @@ fn bisect_edge(a: f64, b: f64, at_a: impl Fn(f64) -> bool) -> f64 {
 /// of the cycle are ignored). Encoder quantisation and the current limit
 /// are not in C.
 pub fn controller_response(s: &SampledLoop, kp: f64, kd: f64, omega: f64) -> Complex<f64> {
+    let [hold, velocity, filter, delay, driver] = sampled_elements_at(s, omega);
+    (kp + kd * velocity * filter) * hold * delay * driver
+}
+
+/// [`controller_response`] of a discrete law (model.md §12): G_e(z) and
+/// G_v(z) at z = e^{jωTs} in place of kp and −kd:
+/// C = [G_e − G_v·D·F]·H·e^{−jωd}·L.
+pub fn law_response(s: &SampledLoop, law: &LinearController, omega: f64) -> Complex<f64> {
+    let [hold, velocity, filter, delay, driver] = sampled_elements_at(s, omega);
+    let (g_e, g_v) = law.transfer_at(Complex::from_polar(1.0, omega * s.sample_period_s));
+    (g_e - g_v * velocity * filter) * hold * delay * driver
+}
+
+/// H, D, F, e^{−jωd} and L of [`controller_response`] at ω.
+fn sampled_elements_at(s: &SampledLoop, omega: f64) -> [Complex<f64>; 5] {
     let ts = s.sample_period_s;
     let half = 0.5 * omega * ts;
     // The hold in its cancellation-free form: 1 − e^{−2jx} = 2j·sin x·e^{−jx}.
@@ -407,7 +451,7 @@ pub fn controller_response(s: &SampledLoop, kp: f64, kd: f64, omega: f64) -> Com
     let driver = s.driver_bandwidth_hz.map_or(Complex::new(1.0, 0.0), |f| {
         Complex::new(1.0, 0.0) / Complex::new(1.0, omega / (2.0 * PI * f))
     });
-    (kp + kd * velocity * filter) * hold * delay * driver
+    [hold, velocity, filter, delay, driver]
 }
 
 #[cfg(test)]

@@ -4,9 +4,10 @@
 //! the simulator's ([`crate::simulate`]).
 
 use super::clock::Clock;
-use super::controller::Controller;
+use super::controller::{Command, Controller, ControllerState, MAX_CONTROLLER_STATES};
 use super::excitation::Excitation;
 use super::plant::{Plant, State, POSITION, VELOCITY};
+use super::realisation::LinearController;
 use crate::numerics::ode::OdeSystem;
 use crate::physics::actuator::{Actuator, PairTorque};
 use crate::physics::magnetic::MagneticCircuit;
@@ -149,6 +150,69 @@ pub struct Driven<'a> {
     pub model: &'a Model,
     /// What drives it besides its initial state.
     pub excitation: &'a Excitation,
+}
+
+/// The model with a controller that carries states, driven by an
+/// excitation: the continuous loop's ODE in x = (θ, θ̇, H1, H2, x_c…), N = 4
+/// plus the controller's states.
+#[derive(Debug, Clone, Copy)]
+pub struct DrivenWithStates<'a> {
+    /// The closed loop.
+    pub model: &'a Model,
+    /// What drives it besides its initial state.
+    pub excitation: &'a Excitation,
+    /// The controller's linear part (its continuous realisation).
+    pub law: LinearController,
+}
+
+impl<'a> DrivenWithStates<'a> {
+    /// The loop of `model` (whose controller carries states) driven by
+    /// `excitation`.
+    pub fn new(model: &'a Model, excitation: &'a Excitation) -> Self {
+        DrivenWithStates {
+            model,
+            excitation,
+            law: model.controller.linear(),
+        }
+    }
+
+    /// The plant's state and the controller's of a full state x.
+    #[inline]
+    pub fn split<const N: usize>(x: &[f64; N]) -> (State, ControllerState) {
+        let mut c = [0.0; MAX_CONTROLLER_STATES];
+        c[..N - 4].copy_from_slice(&x[4..]);
+        ([x[0], x[1], x[2], x[3]], c)
+    }
+
+    /// The controller's command and its states' rates at (t, x).
+    #[inline]
+    pub fn command<const N: usize>(&self, time_s: f64, x: &[f64; N]) -> (Command, ControllerState) {
+        let (plant, c) = Self::split(x);
+        let drive = (
+            self.excitation.reference_rad(time_s),
+            self.excitation.pulse_a(time_s),
+        );
+        self.model.controller.step(
+            &self.law,
+            drive,
+            (plant[POSITION], plant[VELOCITY]),
+            &c,
+            None,
+        )
+    }
+}
+
+impl<const N: usize> OdeSystem<N> for DrivenWithStates<'_> {
+    #[inline]
+    fn derivative(&self, time_s: f64, x: &[f64; N]) -> [f64; N] {
+        let (command, rates) = self.command(time_s, x);
+        let (plant, _) = Self::split(x);
+        let d = self.model.plant.derivative(command.current_a, &plant);
+        let mut out = [0.0; N];
+        out[..4].copy_from_slice(&d);
+        out[4..].copy_from_slice(&rates[..N - 4]);
+        out
+    }
 }
 
 impl OdeSystem<4> for Driven<'_> {

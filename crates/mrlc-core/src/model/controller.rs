@@ -25,7 +25,6 @@
 //! T_f = 0 and b_sp = 1 has no state and is the PD exactly.
 
 use super::excitation::Excitation;
-use super::realisation::LinearController;
 use serde::{Deserialize, Serialize};
 
 /// The most states a controller may carry (integrator, filters, the order
@@ -225,6 +224,37 @@ impl Controller {
         }
     }
 
+    /// Whether this is the PD of model.md §4 (the paper's law).
+    pub fn is_pd(&self) -> bool {
+        self.law == Law::Pd
+    }
+
+    /// The names of the controller's states with their units, in the
+    /// order of its states (the trajectory's controller columns).
+    pub fn state_names(&self) -> Vec<&'static str> {
+        match self.law {
+            Law::Pd => Vec::new(),
+            Law::Pid(pid) => {
+                let mut names = Vec::new();
+                if pid.ki_a_per_rad_s != 0.0 {
+                    names.push("integral_rad_s");
+                }
+                if pid.derivative_filter_s > 0.0 {
+                    names.push("filtered_velocity_rad_s");
+                }
+                names
+            }
+            Law::LeadLag(_) => vec!["lead_state_a"],
+            Law::TransferFunction(_) => [
+                "transfer_state_1",
+                "transfer_state_2",
+                "transfer_state_3",
+                "transfer_state_4",
+            ][..self.states()]
+                .to_vec(),
+        }
+    }
+
     /// Which family this is.
     pub fn kind(&self) -> ControllerKind {
         match self.law {
@@ -235,18 +265,8 @@ impl Controller {
         }
     }
 
-    /// The linear part of the law (without the limit and the anti-windup).
-    pub fn linear(&self) -> LinearController {
-        LinearController::of(self)
-    }
-
-    /// How many states the law carries in the continuous loop.
-    pub fn states(&self) -> usize {
-        self.linear().states()
-    }
-
-    /// Commanded current of a stateless law (the PD, and a PID or lead–lag
-    /// that reduce to it) at (t, θ, v), A.
+    /// Commanded current of a stateless law (the PD, and a PID that
+    /// reduces to a set-point weighted PD) at (t, θ, v), A.
     #[inline]
     pub fn current_a(
         &self,
@@ -255,9 +275,13 @@ impl Controller {
         position_rad: f64,
         velocity_rad_s: f64,
     ) -> f64 {
-        let error = excitation.reference_rad(time_s) - position_rad;
-        let i = self.kp_a_per_rad * error - self.kd_a_s_per_rad * velocity_rad_s
+        let reference = excitation.reference_rad(time_s);
+        let error = reference - position_rad;
+        let mut i = self.kp_a_per_rad * error - self.kd_a_s_per_rad * velocity_rad_s
             + excitation.pulse_a(time_s);
+        if let Law::Pid(pid) = self.law {
+            i += self.kp_a_per_rad * (pid.setpoint_weight - 1.0) * reference;
+        }
         self.saturate(i)
     }
 

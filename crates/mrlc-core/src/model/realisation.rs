@@ -23,7 +23,8 @@
 //! also by matched poles and zeros.
 
 use super::controller::{
-    Controller, Discretisation, Domain, Law, TransferFunction, MAX_CONTROLLER_STATES,
+    Command, Controller, ControllerState, Discretisation, Domain, Law, TransferFunction,
+    MAX_CONTROLLER_STATES,
 };
 use nalgebra::{Complex, DMatrix, DVector};
 
@@ -87,7 +88,7 @@ fn trim(mut p: Vec<f64>) -> Vec<f64> {
 }
 
 /// (a s + b)(c s + d) and friends: the product of two polynomials.
-fn multiply(p: &[f64], q: &[f64]) -> Vec<f64> {
+pub fn multiply(p: &[f64], q: &[f64]) -> Vec<f64> {
     let mut out = vec![0.0; p.len() + q.len() - 1];
     for (i, a) in p.iter().enumerate() {
         for (j, b) in q.iter().enumerate() {
@@ -98,7 +99,7 @@ fn multiply(p: &[f64], q: &[f64]) -> Vec<f64> {
 }
 
 /// Pads at the front to `len`.
-fn padded(p: &[f64], len: usize) -> Vec<f64> {
+pub fn padded(p: &[f64], len: usize) -> Vec<f64> {
     let mut out = vec![0.0; len.saturating_sub(p.len())];
     out.extend_from_slice(p);
     out
@@ -173,6 +174,48 @@ impl LinearController {
     /// How many states it carries.
     pub fn states(&self) -> usize {
         self.states
+    }
+
+    /// The law with its output scaled by `factor` (the loop gain scaled).
+    pub fn scaled(&self, factor: f64) -> Self {
+        let mut l = *self;
+        for c in &mut l.c {
+            *c *= factor;
+        }
+        l.d_e *= factor;
+        l.d_v *= factor;
+        l.d_r *= factor;
+        l
+    }
+
+    /// G_e and G_v at the complex frequency `z` (s, or z when discrete):
+    /// C(zI − A)⁻¹B + D for the error and the velocity inputs.
+    pub fn transfer_at(&self, z: Complex<f64>) -> (Complex<f64>, Complex<f64>) {
+        let (d_e, d_v) = (Complex::new(self.d_e, 0.0), Complex::new(self.d_v, 0.0));
+        let n = self.states;
+        if n == 0 {
+            return (d_e, d_v);
+        }
+        let m = DMatrix::from_fn(n, n, |r, k| {
+            let diagonal = if r == k { z } else { Complex::new(0.0, 0.0) };
+            diagonal - self.a[r][k]
+        });
+        let Some(lu_solve) = (|| {
+            let lu = m.lu();
+            let b_e = DVector::from_fn(n, |r, _| Complex::new(self.b_e[r], 0.0));
+            let b_v = DVector::from_fn(n, |r, _| Complex::new(self.b_v[r], 0.0));
+            Some((lu.solve(&b_e)?, lu.solve(&b_v)?))
+        })() else {
+            let pole = Complex::new(f64::INFINITY, 0.0);
+            return (pole, pole);
+        };
+        let through = |x: &DVector<Complex<f64>>| {
+            x.iter()
+                .zip(&self.c)
+                .map(|(x, c)| x * *c)
+                .sum::<Complex<f64>>()
+        };
+        (through(&lu_solve.0) + d_e, through(&lu_solve.1) + d_v)
     }
 
     /// The output i before the limit, A.
@@ -407,6 +450,54 @@ fn from_roots(roots: &[Complex<f64>]) -> Vec<f64> {
 }
 
 impl Controller {
+    /// The linear part of the law (without the limit and the anti-windup).
+    pub fn linear(&self) -> LinearController {
+        LinearController::of(self)
+    }
+
+    /// How many states the law carries in the continuous loop.
+    pub fn states(&self) -> usize {
+        self.linear().states()
+    }
+
+    /// The command of a law with states `x` (its linear part `law`, the
+    /// continuous or the discrete one) at measured position θ and velocity
+    /// v, and the states' update: their rates (continuous) or their next
+    /// values (discrete, `sample_period_s` given), the anti-windup applied
+    /// to a PID's integrator.
+    #[inline]
+    pub fn step(
+        &self,
+        law: &LinearController,
+        (reference_rad, pulse_a): (f64, f64),
+        (position_rad, velocity_rad_s): (f64, f64),
+        x: &ControllerState,
+        sample_period_s: Option<f64>,
+    ) -> (Command, ControllerState) {
+        let error = reference_rad - position_rad;
+        let unsaturated_a = law.output(x, error, velocity_rad_s, reference_rad) + pulse_a;
+        let command = Command {
+            unsaturated_a,
+            current_a: self.saturate(unsaturated_a),
+        };
+        let mut update = law.advance(x, error, velocity_rad_s);
+        if law.integrator {
+            update[0] = match sample_period_s {
+                None => self.integrator_rate(update[0], error, &command),
+                Some(ts) => {
+                    let rate = (update[0] - x[0]) / ts;
+                    let corrected = self.integrator_rate(rate, error, &command);
+                    if corrected == rate {
+                        update[0]
+                    } else {
+                        x[0] + ts * corrected
+                    }
+                }
+            };
+        }
+        (command, update)
+    }
+
     /// G_e and G_v of the continuous law over their common denominator,
     /// from the family's formula (see the module docs).
     pub fn polynomials(&self) -> ControllerPolynomials {

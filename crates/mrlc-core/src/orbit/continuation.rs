@@ -391,7 +391,7 @@ pub fn continue_orbit(
     options.validate()?;
     check("from", from, from.is_finite(), "finite")?;
     check("to", to, to.is_finite() && to != from, "finite and != from")?;
-    super::refuse_sampled(&base.model()?)?;
+    super::refuse_unsupported(&base.model()?)?;
     let mut c = Continuer {
         base,
         parameter,

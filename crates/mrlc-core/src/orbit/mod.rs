@@ -107,6 +107,14 @@ pub enum OrbitError {
         /// Ts, s.
         sample_period_s: f64,
     },
+    #[error("controller.kind = \"{kind}\" carries {states} state(s) (model.md §12): shooting and continuation are implemented for the plant's four states only so far; use simulate/map, or predict for the harmonic balance")]
+    /// The controller carries states the shooting does not yet handle.
+    ControllerStates {
+        /// The family.
+        kind: &'static str,
+        /// Its number of states.
+        states: usize,
+    },
 }
 
 // Not `#[from]`, which would also make the inner error the source: the
@@ -119,10 +127,16 @@ impl From<IntegrationError> for OrbitError {
 }
 
 /// Refuses a sampled loop (model.md §11), whose cycles are not exact
-/// periodic orbits of an autonomous system.
-pub(crate) fn refuse_sampled(model: &Model) -> Result<(), OrbitError> {
-    match model.clock().sample_period_s() {
-        Some(sample_period_s) => Err(OrbitError::SampledLoop { sample_period_s }),
-        None => Ok(()),
+/// periodic orbits of an autonomous system, and a controller with states.
+pub(crate) fn refuse_unsupported(model: &Model) -> Result<(), OrbitError> {
+    if let Some(sample_period_s) = model.clock().sample_period_s() {
+        return Err(OrbitError::SampledLoop { sample_period_s });
+    }
+    match model.controller().states() {
+        0 => Ok(()),
+        states => Err(OrbitError::ControllerStates {
+            kind: model.controller().kind().as_str(),
+            states,
+        }),
     }
 }

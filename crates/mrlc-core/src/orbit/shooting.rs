@@ -336,7 +336,7 @@ pub fn warmup_guess(
     stats: &mut Stats,
 ) -> Result<State, OrbitError> {
     options.validate()?;
-    super::refuse_sampled(model)?;
+    super::refuse_unsupported(model)?;
     let system = Driven {
         model,
         excitation: &FREE,
@@ -422,7 +422,7 @@ pub fn refine_orbit(
     options: &ShootingOptions,
 ) -> Result<PeriodicOrbit, OrbitError> {
     options.validate()?;
-    super::refuse_sampled(model)?;
+    super::refuse_unsupported(model)?;
     let mut stats = Stats::default();
     let mut history = Vec::new();
     let mut e = evaluate(model, None, &scale(model, start), options, &mut stats)?;

@@ -645,6 +645,22 @@ mod tests {
             "controller.velocity_filter_hz",
             "encoder.counts_per_rev",
             "driver.bandwidth_hz",
+            // The controller families of model.md §12 (absent: the PD).
+            "controller.kind",
+            "controller.ki_a_per_rad_s",
+            "controller.setpoint_weight",
+            "controller.derivative_filter_s",
+            "controller.derivative_filter_n",
+            "controller.anti_windup",
+            "controller.tracking_time_s",
+            "controller.lead_gain",
+            "controller.lead_zero_s",
+            "controller.lead_pole_s",
+            "controller.numerator",
+            "controller.denominator",
+            "controller.domain",
+            "controller.discretisation",
+            "controller.unstable_poles",
         ];
         let in_file: Vec<String> = annotated_values(PAPER_TOML)
             .into_iter()

@@ -13,11 +13,13 @@ use super::error::ReportError;
 use super::provenance::Provenance;
 use crate::boundary::robust::{robust_bounds, RobustBounds, RobustOptions};
 use crate::boundary::solve::{confirm, solve, SolveOptions, Solved};
+use crate::boundary::BoundError;
 use crate::boundary::{
     cycle_free, kd_max, kd_min, kp_max, simulated_kd_min, simulated_kp_max, BoundaryOptions,
     CycleFree, Method, SimulatedBoundary,
 };
-use crate::linear::{margins, Damping, Margins};
+use crate::linear::{margins, Damping, LinearLoop, Margins};
+use crate::model::controller::Law;
 use crate::preset::Key;
 use crate::request::BoundRequest;
 use crate::{Model, Preset};
@@ -43,6 +45,9 @@ pub struct BoundarySide {
     /// The boundary, A/rad (kp_max rows).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub kp_a_per_rad: Option<f64>,
+    /// The boundary, A/(rad·s) (ki_max rows, a PID).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ki_a_per_rad_s: Option<f64>,
     /// `cycle_free` or `cycle`: the side the operating point is on.
     pub side: &'static str,
     /// How far inside the cycle-free side (> 0) or outside (< 0), relative
@@ -54,6 +59,10 @@ pub struct BoundarySide {
 /// The report of an operating point (both gains given).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct OperatingPoint {
+    /// ki_max of a PID at this kp and kd, exact, A/(rad·s) (absent for
+    /// another law).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ki_max_a_per_rad_s: Option<f64>,
     /// kp_max at this kd, exact (the damping of `margins`), A/rad.
     pub kp_max_a_per_rad: f64,
     /// kd_min at this kp, exact, A·s/rad.
@@ -74,10 +83,12 @@ pub struct OperatingPoint {
 /// One bound by every method.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Methods {
-    /// Eq. 29 as printed, with b_lin = b (the paper's τ_l = J/b).
-    pub paper_eq29: f64,
-    /// The exact boundary with the paper's damping.
-    pub exact_paper_damping: f64,
+    /// Eq. 29 as printed, with b_lin = b (the paper's τ_l = J/b); a PD
+    /// formula, absent (null) for another law.
+    pub paper_eq29: Option<f64>,
+    /// The exact boundary with the paper's damping (null when no gain is
+    /// stable with it).
+    pub exact_paper_damping: Option<f64>,
     /// The exact boundary with the fluid's damping (the loop as configured).
     pub exact_fluid_damping: f64,
     /// Bisection with the full model, if asked for.
@@ -249,8 +260,12 @@ fn operating_point(
     // The exact bounds with this damping are already in the methods.
     let (kd_min_exact, kp_max_exact) = match damping {
         Damping::Fluid => (at_kp.exact_fluid_damping, at_kd.exact_fluid_damping),
-        Damping::Paper => (at_kp.exact_paper_damping, at_kd.exact_paper_damping),
+        Damping::Paper => (
+            kd_min(model, Method::Exact(damping))?,
+            kp_max(model, Method::Exact(damping))?,
+        ),
     };
+    let ki_max = LinearLoop::new(model, damping)?.ki_max();
     let kd_max_exact = Some(kd_max(model, damping)?).filter(|v| v.is_finite());
     let mut sides = Vec::new();
     for (method, kd_bound, kp_bound) in method_rows(at_kp, at_kd) {
@@ -265,12 +280,20 @@ fn operating_point(
     if let Some(v) = kd_max_exact {
         sides.push(side("kd_max", "exact", Some(v), None, Some(1.0 - kd / v)));
     }
+    if let (Some(v), Law::Pid(pid)) = (ki_max, model.controller().law) {
+        let ki = pid.ki_a_per_rad_s;
+        sides.push(BoundarySide {
+            ki_a_per_rad_s: Some(v),
+            ..side("ki_max", "exact", None, None, Some(1.0 - ki / v))
+        });
+    }
     let cycle_free = margins.stable
         && sides
             .iter()
             .filter(|s| s.method != "paper_eq29" && s.method != "exact_paper_damping")
             .all(|s| s.side == "cycle_free");
     Ok(OperatingPoint {
+        ki_max_a_per_rad_s: ki_max,
         kp_max_a_per_rad: kp_max_exact,
         kd_min_a_s_per_rad: kd_min_exact,
         kd_max_a_s_per_rad: kd_max_exact,
@@ -284,11 +307,11 @@ fn operating_point(
 fn method_rows(at_kp: &Methods, at_kd: &Methods) -> Vec<(&'static str, Option<f64>, Option<f64>)> {
     let simulated = |m: &Methods| m.simulated.as_ref().and_then(|s| s.gain());
     vec![
-        ("paper_eq29", Some(at_kp.paper_eq29), Some(at_kd.paper_eq29)),
+        ("paper_eq29", at_kp.paper_eq29, at_kd.paper_eq29),
         (
             "exact_paper_damping",
-            Some(at_kp.exact_paper_damping),
-            Some(at_kd.exact_paper_damping),
+            at_kp.exact_paper_damping,
+            at_kd.exact_paper_damping,
         ),
         (
             "exact_fluid_damping",
@@ -316,12 +339,34 @@ fn side(
         method,
         kd_a_s_per_rad: kd,
         kp_a_per_rad: kp,
+        ki_a_per_rad_s: None,
         side: if relative_margin.is_none_or(|m| m > 0.0) {
             "cycle_free"
         } else {
             "cycle"
         },
         relative_margin,
+    }
+}
+
+/// A PD formula of the paper's (eq. 29): `None` for another law.
+fn paper_only(
+    model: &Model,
+    bound: impl FnOnce() -> Result<f64, BoundError>,
+) -> Result<Option<f64>, ReportError> {
+    if !model.controller().is_pd() {
+        return Ok(None);
+    }
+    Ok(Some(bound()?))
+}
+
+/// A bound that may not exist (no stable gain with the paper's damping):
+/// `None` then.
+fn unless_none_stable(bound: Result<f64, BoundError>) -> Result<Option<f64>, ReportError> {
+    match bound {
+        Ok(v) => Ok(Some(v)),
+        Err(BoundError::NoStableGain { .. }) => Ok(None),
+        Err(e) => Err(e.into()),
     }
 }
 
@@ -335,8 +380,8 @@ fn kp_max_methods(
         .map(|options| simulated_kp_max(model, options))
         .transpose()?;
     Ok(Methods {
-        paper_eq29: kp_max(model, Method::PaperEq29)?,
-        exact_paper_damping: kp_max(model, Method::Exact(Damping::Paper))?,
+        paper_eq29: paper_only(model, || kp_max(model, Method::PaperEq29))?,
+        exact_paper_damping: unless_none_stable(kp_max(model, Method::Exact(Damping::Paper)))?,
         exact_fluid_damping: exact,
         cycle_free: cycle_free(exact, simulated.as_ref(), false),
         simulated,
@@ -353,8 +398,8 @@ fn kd_min_methods(
         .map(|options| simulated_kd_min(model, options))
         .transpose()?;
     Ok(Methods {
-        paper_eq29: kd_min(model, Method::PaperEq29)?,
-        exact_paper_damping: kd_min(model, Method::Exact(Damping::Paper))?,
+        paper_eq29: paper_only(model, || kd_min(model, Method::PaperEq29))?,
+        exact_paper_damping: unless_none_stable(kd_min(model, Method::Exact(Damping::Paper)))?,
         exact_fluid_damping: exact,
         cycle_free: cycle_free(exact, simulated.as_ref(), true),
         simulated,
@@ -373,8 +418,8 @@ fn e7_rows(m: &Methods) -> Vec<E7Row> {
         }
     };
     vec![
-        row("paper_eq29", Some(m.paper_eq29)),
-        row("exact_paper_damping", Some(m.exact_paper_damping)),
+        row("paper_eq29", m.paper_eq29),
+        row("exact_paper_damping", m.exact_paper_damping),
         row("exact_fluid_damping", Some(m.exact_fluid_damping)),
         row("simulated", m.simulated.as_ref().and_then(|s| s.gain())),
     ]

@@ -115,6 +115,7 @@ mod tests {
             commanded_current_a: k + 0.6,
             torque1_n_m: k + 0.7,
             torque2_n_m: k + 0.8,
+            ..Sample::default()
         }
     }
 

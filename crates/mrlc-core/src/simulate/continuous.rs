@@ -5,21 +5,21 @@
 use super::problem::{Method, Scenario};
 use super::record::{Sample, SimulationError};
 use super::recorder::Recorder;
-use crate::model::{Driven, State};
+use crate::model::excitation::Excitation;
 use crate::numerics::ode::{dopri5, rk4, OdeSystem, Stats, Tolerances};
 
 /// Integrates one span from (t, x) to `end` with `method`, handing every
 /// step to the recorder; returns the state reached, whether the recorder
 /// stopped the run, and (Dormand–Prince) the last step size.
-pub(super) fn integrate_span<Sys: OdeSystem<4>, S: FnMut(&Sample)>(
+pub(super) fn integrate_span<Sys: OdeSystem<N>, S: FnMut(&Sample), const N: usize>(
     system: &Sys,
     method: Method,
-    (t, x): (f64, State),
+    (t, x): (f64, [f64; N]),
     end: f64,
-    tolerances: &Tolerances<4>,
+    tolerances: &Tolerances<N>,
     stats: &mut Stats,
-    recorder: &mut Recorder<'_, S>,
-) -> Result<(State, bool, Option<f64>), SimulationError> {
+    recorder: &mut Recorder<'_, S, N>,
+) -> Result<([f64; N], bool, Option<f64>), SimulationError> {
     Ok(match method {
         Method::DormandPrince => {
             let out = dopri5::integrate(system, t, x, end, tolerances, stats, |s| {
@@ -35,21 +35,19 @@ pub(super) fn integrate_span<Sys: OdeSystem<4>, S: FnMut(&Sample)>(
     })
 }
 
-/// Integrates from the scenario's start to its end, restarting the
-/// integrator at every breakpoint of the excitation (where the right-hand
-/// side jumps); returns the state where the run stopped.
-pub(super) fn integrate_segments<S: FnMut(&Sample)>(
-    system: &Driven,
-    scenario: &Scenario,
+/// Integrates from the scenario's start (full state `x`) to its end,
+/// restarting the integrator at every breakpoint of the excitation (where
+/// the right-hand side jumps); returns the state where the run stopped.
+pub(super) fn integrate_segments<Sys: OdeSystem<N>, S: FnMut(&Sample), const N: usize>(
+    (system, excitation): (&Sys, &Excitation),
+    (scenario, mut x): (&Scenario, [f64; N]),
     method: Method,
-    tolerances: &mut Tolerances<4>,
+    tolerances: &mut Tolerances<N>,
     stats: &mut Stats,
-    recorder: &mut Recorder<'_, S>,
-) -> Result<State, SimulationError> {
+    recorder: &mut Recorder<'_, S, N>,
+) -> Result<[f64; N], SimulationError> {
     let mut t = scenario.start_s;
-    let mut x = scenario.initial_state;
-    let mut segment_ends: Vec<f64> = system
-        .excitation
+    let mut segment_ends: Vec<f64> = excitation
         .breakpoints_s()
         .into_iter()
         .filter(|&b| b > scenario.start_s && b < scenario.end_s)

@@ -24,7 +24,8 @@ mod sampled_loop;
 pub use problem::{FieldPropagation, Method, Scenario, SimulationOptions};
 pub use record::{Extremum, Sample, Simulation, SimulationError, Termination};
 
-use crate::model::{Driven, Model, POSITION};
+use crate::model::controller::ControllerState;
+use crate::model::{Driven, DrivenWithStates, Model, POSITION};
 use crate::numerics::ode::{Stats, Step, Tolerances};
 use continuous::integrate_segments;
 use recorder::Recorder;
@@ -70,21 +71,116 @@ pub fn simulate_observed(
 ) -> Result<Simulation, SimulationError> {
     options.validate()?;
     scenario.validate()?;
+    if model.clock().sampled().is_none() {
+        // A continuous controller's states are integrated with the plant's;
+        // their steps are not the plant's and go to no observer.
+        match model.controller().states() {
+            0 if model.controller().is_pd() => {}
+            0 => return simulate_with_states::<4>(model, scenario, options, on_sample),
+            1 => return simulate_with_states::<5>(model, scenario, options, on_sample),
+            2 => return simulate_with_states::<6>(model, scenario, options, on_sample),
+            3 => return simulate_with_states::<7>(model, scenario, options, on_sample),
+            _ => return simulate_with_states::<8>(model, scenario, options, on_sample),
+        }
+    }
     let excitation = &scenario.excitation;
     let system = Driven { model, excitation };
+    let mut tolerances = tolerances(model, options);
+    let mut recorder = recorder(model, scenario, options, &mut on_step, on_sample);
+    let mut stats = Stats::default();
+    let (x, controller_state) = match model.clock().sampled() {
+        None => (
+            integrate_segments(
+                (&system, excitation),
+                (scenario, scenario.initial_state),
+                options.method,
+                &mut tolerances,
+                &mut stats,
+                &mut recorder,
+            )?,
+            scenario.controller_state,
+        ),
+        Some(sampled) => integrate_sampled(
+            model,
+            sampled,
+            scenario,
+            (options.method, options.sampled_fields),
+            &mut tolerances,
+            &mut stats,
+            &mut recorder,
+        )?,
+    };
+    Ok(finish(
+        model,
+        scenario,
+        recorder,
+        (x, controller_state),
+        stats,
+    ))
+}
+
+/// The continuous loop with a controller that carries N − 4 states,
+/// integrated with the plant's four.
+fn simulate_with_states<const N: usize>(
+    model: &Model,
+    scenario: &Scenario,
+    options: &SimulationOptions,
+    on_sample: impl FnMut(&Sample),
+) -> Result<Simulation, SimulationError> {
+    let excitation = &scenario.excitation;
+    let system = DrivenWithStates::new(model, excitation);
+    let mut x = [0.0; N];
+    x[..4].copy_from_slice(&scenario.initial_state);
+    x[4..].copy_from_slice(&scenario.controller_state[..N - 4]);
+    let mut tolerances = tolerances(model, options);
+    let mut ignore = |_: &Step<N>| {};
+    let mut recorder = recorder(model, scenario, options, &mut ignore, on_sample);
+    recorder.stateful = Some(system);
+    let mut stats = Stats::default();
+    let x = integrate_segments(
+        (&system, excitation),
+        (scenario, x),
+        options.method,
+        &mut tolerances,
+        &mut stats,
+        &mut recorder,
+    )?;
+    let controller = DrivenWithStates::split(&x).1;
+    Ok(finish(model, scenario, recorder, (x, controller), stats))
+}
+
+/// The error control of the N states: θ and θ̇ (and a controller's states)
+/// at atol, the fields at atol in equivalent amperes.
+fn tolerances<const N: usize>(model: &Model, options: &SimulationOptions) -> Tolerances<N> {
     let field_atol = options.atol * model.field_per_ampere();
-    let mut tolerances = Tolerances {
+    let mut atol = [options.atol; N];
+    atol[2] = field_atol;
+    atol[3] = field_atol;
+    Tolerances {
         rtol: options.rtol,
-        atol: [options.atol, options.atol, field_atol, field_atol],
+        atol,
         max_step_s: f64::INFINITY,
         max_steps: options.max_steps,
         initial_step_s: None,
-    };
-    let mut recorder = Recorder {
+    }
+}
+
+/// The observer of a run's steps, before its first.
+fn recorder<'a, F: FnMut(&Sample), const N: usize>(
+    model: &'a Model,
+    scenario: &'a Scenario,
+    options: &SimulationOptions,
+    on_step: &'a mut dyn FnMut(&Step<N>),
+    on_sample: F,
+) -> Recorder<'a, F, N> {
+    let excitation = &scenario.excitation;
+    Recorder {
         model,
         held: None,
+        stateful: None,
+        sampled_controller: None,
         largest_step_s: 0.0,
-        on_step: &mut on_step,
+        on_step,
         excitation,
         sample_period_s: options.sample_rate_hz.map(|r| 1.0 / r),
         next_sample: 0,
@@ -96,28 +192,19 @@ pub fn simulate_observed(
         .abs(),
         bound_rad: options.position_bound_rad,
         bound_hit: None,
-    };
+    }
+}
 
-    let mut stats = Stats::default();
-    let x = match model.clock().sampled() {
-        None => integrate_segments(
-            &system,
-            scenario,
-            options.method,
-            &mut tolerances,
-            &mut stats,
-            &mut recorder,
-        )?,
-        Some(sampled) => integrate_sampled(
-            model,
-            sampled,
-            scenario,
-            (options.method, options.sampled_fields),
-            &mut tolerances,
-            &mut stats,
-            &mut recorder,
-        )?,
-    };
+/// The record of a run that ended at full state `x` (the controller's
+/// states `controller`).
+fn finish<F: FnMut(&Sample), const N: usize>(
+    model: &Model,
+    scenario: &Scenario,
+    mut recorder: Recorder<'_, F, N>,
+    (x, controller): ([f64; N], ControllerState),
+    stats: Stats,
+) -> Simulation {
+    let excitation = &scenario.excitation;
     let final_time_s = match recorder.bound_hit {
         Some(Termination::PositionBound { time_s, .. }) => time_s,
         _ => scenario.end_s,
@@ -129,14 +216,15 @@ pub fn simulate_observed(
             recorder.emit(final_time_s, &x);
         }
     }
-    Ok(Simulation {
+    Simulation {
         termination: recorder.bound_hit.unwrap_or(Termination::Completed),
         final_time_s,
-        final_state: x,
+        final_state: DrivenWithStates::split(&x).0,
+        final_controller_state: controller,
         extrema: recorder.extrema,
         max_excursion_rad: recorder.max_excursion_rad,
         final_reference_rad: excitation.reference_rad(final_time_s),
         stats,
         quantum_rad: model.clock().quantum_rad(),
-    })
+    }
 }

@@ -3,6 +3,7 @@
 //! where it enters.
 
 use super::record::SimulationError;
+use crate::model::controller::{ControllerState, MAX_CONTROLLER_STATES};
 use crate::model::excitation::Excitation;
 use crate::model::State;
 use crate::validate::check;
@@ -21,6 +22,14 @@ pub struct Scenario {
     pub end_s: f64,
     /// Reference step and current pulse, if any (default none).
     pub excitation: Excitation,
+    /// The controller's states at the start (model.md §12; zero by
+    /// default, and unused by a controller without states).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub controller_state: ControllerState,
+}
+
+fn is_zero(x: &ControllerState) -> bool {
+    x.iter().all(|v| *v == 0.0)
 }
 
 impl Default for Scenario {
@@ -30,6 +39,7 @@ impl Default for Scenario {
             start_s: 0.0,
             end_s: 300.0,
             excitation: Excitation::default(),
+            controller_state: [0.0; MAX_CONTROLLER_STATES],
         }
     }
 }
@@ -155,6 +165,9 @@ impl Scenario {
         ];
         for (name, v) in NAMES.iter().zip(self.initial_state) {
             check(name, v, v.is_finite(), "finite")?;
+        }
+        for v in self.controller_state {
+            check("initial controller_state", v, v.is_finite(), "finite")?;
         }
         check("start_s", self.start_s, self.start_s.is_finite(), "finite")?;
         check(

@@ -1,13 +1,14 @@
 //! What a run returns: its samples, turning points, why it ended, the
 //! work it did, and why it could not run.
 
+use crate::model::controller::ControllerState;
 use crate::model::State;
 use crate::numerics::ode::{IntegrationError, Stats};
 use crate::validate::OutOfRange;
 use serde::{Deserialize, Serialize};
 
 /// One row of a trajectory (the header of `trajectory.csv`).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct Sample {
     /// t, s.
     pub time_s: f64,
@@ -32,6 +33,43 @@ pub struct Sample {
     pub torque1_n_m: f64,
     /// Clutch 2's torque on the link, N·m.
     pub torque2_n_m: f64,
+    /// The command before the current limit, A, of a controller with
+    /// states (where a PID's windup shows); absent for a stateless law.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub unsaturated_current_a: Option<f64>,
+    /// The controller's states (model.md §12), absent beyond its number:
+    /// [`crate::model::controller::Controller::state_names`] names them
+    /// with their units (a PID's ∫e dt, then its filtered velocity; a
+    /// lead–lag's network state; a C(s)'s canonical states).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub controller_state_1: Option<f64>,
+    /// The second controller state.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub controller_state_2: Option<f64>,
+    /// The third controller state.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub controller_state_3: Option<f64>,
+    /// The fourth controller state.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub controller_state_4: Option<f64>,
+}
+
+impl Sample {
+    /// Sets the controller's columns: the command before the limit and
+    /// the first `count` states.
+    pub fn with_controller(mut self, unsaturated_a: f64, states: &[f64]) -> Self {
+        self.unsaturated_current_a = Some(unsaturated_a);
+        let slots = [
+            &mut self.controller_state_1,
+            &mut self.controller_state_2,
+            &mut self.controller_state_3,
+            &mut self.controller_state_4,
+        ];
+        for (slot, x) in slots.into_iter().zip(states) {
+            *slot = Some(*x);
+        }
+        self
+    }
 }
 
 /// A turning point of θ (θ̇ = 0), located on the dense output.
@@ -71,6 +109,8 @@ pub struct Simulation {
     pub final_time_s: f64,
     /// State there.
     pub final_state: State,
+    /// The controller's states there (zero beyond its number).
+    pub final_controller_state: ControllerState,
     /// Turning points of θ in time order.
     pub extrema: Vec<Extremum>,
     /// Largest |θ − θ_ref| seen, rad.
@@ -91,6 +131,7 @@ impl Simulation {
         self.termination = later.termination;
         self.final_time_s = later.final_time_s;
         self.final_state = later.final_state;
+        self.final_controller_state = later.final_controller_state;
         self.extrema.extend(later.extrema);
         self.max_excursion_rad = self.max_excursion_rad.max(later.max_excursion_rad);
         self.final_reference_rad = later.final_reference_rad;

@@ -4,19 +4,34 @@
 
 use super::held::Held;
 use super::record::{Extremum, Sample, Termination};
+use crate::model::controller::ControllerState;
 use crate::model::excitation::Excitation;
-use crate::model::{Model, State, POSITION, VELOCITY};
+use crate::model::{DrivenWithStates, Model, POSITION, VELOCITY};
 use crate::numerics::ode::Step;
 use std::ops::ControlFlow;
 
-/// Collects extrema and samples from accepted steps.
-pub(super) struct Recorder<'a, F: FnMut(&Sample)> {
+/// The controller's columns of a sample: its command before the limit and
+/// its states.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct ControllerColumns {
+    pub(super) unsaturated_a: f64,
+    pub(super) states: ControllerState,
+    pub(super) count: usize,
+}
+
+/// Collects extrema and samples from accepted steps of the loop's N states
+/// (the plant's four, then a continuous controller's).
+pub(super) struct Recorder<'a, F: FnMut(&Sample), const N: usize = 4> {
     pub(super) model: &'a Model,
     /// The sampled loop's current, if the loop is sampled.
     pub(super) held: Option<Held>,
+    /// A continuous controller with states: the command comes from them.
+    pub(super) stateful: Option<DrivenWithStates<'a>>,
+    /// A sampled controller with states: its last sample's columns.
+    pub(super) sampled_controller: Option<ControllerColumns>,
     /// Largest accepted step of the current segment, s.
     pub(super) largest_step_s: f64,
-    pub(super) on_step: &'a mut dyn FnMut(&Step<4>),
+    pub(super) on_step: &'a mut dyn FnMut(&Step<N>),
     pub(super) excitation: &'a Excitation,
     pub(super) sample_period_s: Option<f64>,
     pub(super) next_sample: u64,
@@ -28,14 +43,28 @@ pub(super) struct Recorder<'a, F: FnMut(&Sample)> {
     pub(super) bound_hit: Option<Termination>,
 }
 
-impl<F: FnMut(&Sample)> Recorder<'_, F> {
-    pub(super) fn emit(&mut self, time_s: f64, x: &State) {
-        let s = self.model.signals(self.excitation, time_s, x);
+impl<F: FnMut(&Sample), const N: usize> Recorder<'_, F, N> {
+    pub(super) fn emit(&mut self, time_s: f64, full: &[f64; N]) {
+        let (x, _) = DrivenWithStates::split(full);
+        let s = self.model.signals(self.excitation, time_s, &x);
         let (current_a, commanded_current_a) = match self.held {
             Some(h) => (h.current_at(time_s), h.command_a),
             None => (s.current_a, s.current_a),
         };
-        (self.on_sample)(&Sample {
+        let mut columns = self.sampled_controller;
+        let (current_a, commanded_current_a) = match &self.stateful {
+            Some(system) => {
+                let (command, _) = system.command(time_s, full);
+                columns = Some(ControllerColumns {
+                    unsaturated_a: command.unsaturated_a,
+                    states: DrivenWithStates::split(full).1,
+                    count: N - 4,
+                });
+                (command.current_a, command.current_a)
+            }
+            None => (current_a, commanded_current_a),
+        };
+        let sample = Sample {
             time_s,
             position_rad: x[0],
             velocity_rad_s: x[1],
@@ -45,10 +74,15 @@ impl<F: FnMut(&Sample)> Recorder<'_, F> {
             commanded_current_a,
             torque1_n_m: s.torque.clutch1_n_m,
             torque2_n_m: s.torque.clutch2_n_m,
+            ..Sample::default()
+        };
+        (self.on_sample)(&match columns {
+            Some(c) => sample.with_controller(c.unsaturated_a, &c.states[..c.count]),
+            None => sample,
         });
     }
 
-    pub(super) fn observe(&mut self, step: &Step<4>) -> ControlFlow<()> {
+    pub(super) fn observe(&mut self, step: &Step<N>) -> ControlFlow<()> {
         (self.on_step)(step);
         self.largest_step_s = self.largest_step_s.max(step.h);
         let t1 = step.t1();

@@ -7,9 +7,11 @@ use super::exact_fields::LinkIntegrator;
 use super::held::Held;
 use super::problem::{FieldPropagation, Method, Scenario};
 use super::record::{Sample, SimulationError};
-use super::recorder::Recorder;
+use super::recorder::{ControllerColumns, Recorder};
 use crate::model::clock::{SampledLoop, VelocitySource};
+use crate::model::controller::ControllerState;
 use crate::model::excitation::Excitation;
+use crate::model::realisation::LinearController;
 use crate::model::{Model, State, POSITION, VELOCITY};
 use crate::numerics::ode::{OdeSystem, Stats, Tolerances};
 use std::collections::VecDeque;
@@ -45,6 +47,11 @@ struct Controller<'a> {
     /// (application instant s, command i_k A) not yet applied, oldest
     /// first.
     in_flight: VecDeque<(f64, f64)>,
+    /// The discrete realisation of a law other than the PD (model.md §12)
+    /// and its states.
+    law: Option<(LinearController, ControllerState)>,
+    /// The last sample's command before the limit and the states it used.
+    last: Option<ControllerColumns>,
 }
 
 impl Controller<'_> {
@@ -93,12 +100,51 @@ impl Controller<'_> {
             velocity
         };
         self.filtered_rad_s = filtered;
-        let command =
-            self.model
-                .controller()
-                .current_a(self.excitation, time_s, measured, filtered);
+        let controller = self.model.controller();
+        let command = match &mut self.law {
+            None => controller.current_a(self.excitation, time_s, measured, filtered),
+            Some((law, states)) => {
+                let drive = (
+                    self.excitation.reference_rad(time_s),
+                    self.excitation.pulse_a(time_s),
+                );
+                let (command, next) = controller.step(
+                    law,
+                    drive,
+                    (measured, filtered),
+                    states,
+                    Some(self.sampled.sample_period_s),
+                );
+                self.last = Some(ControllerColumns {
+                    unsaturated_a: command.unsaturated_a,
+                    states: *states,
+                    count: law.states(),
+                });
+                *states = next;
+                command.current_a
+            }
+        };
         self.in_flight.push_back((clock.applied_s(k), command));
     }
+}
+
+/// The discrete law of a controller other than the PD, its states at the
+/// scenario's values.
+fn discrete_law(
+    model: &Model,
+    sampled: &SampledLoop,
+    scenario: &Scenario,
+) -> Option<(LinearController, ControllerState)> {
+    let controller = model.controller();
+    if controller.is_pd() {
+        return None;
+    }
+    let law = controller.linear().discretise(
+        controller,
+        sampled.sample_period_s,
+        controller.discretisation,
+    );
+    Some((law, scenario.controller_state))
 }
 
 /// Event times of a sampled loop: samples at start + k·Ts, the command of
@@ -190,7 +236,8 @@ impl Segments {
 
 /// Integrates a sampled loop from the scenario's start to its end, one
 /// segment between consecutive events (samples, applications) at a time;
-/// returns the state where the run stopped.
+/// returns the state where the run stopped and the controller's states
+/// there.
 pub(super) fn integrate_sampled<S: FnMut(&Sample)>(
     model: &Model,
     sampled: &SampledLoop,
@@ -199,7 +246,7 @@ pub(super) fn integrate_sampled<S: FnMut(&Sample)>(
     tolerances: &mut Tolerances<4>,
     stats: &mut Stats,
     recorder: &mut Recorder<'_, S>,
-) -> Result<State, SimulationError> {
+) -> Result<(State, ControllerState), SimulationError> {
     let clock = Clock::new(scenario.start_s, sampled);
     let mut controller = Controller {
         model,
@@ -209,6 +256,8 @@ pub(super) fn integrate_sampled<S: FnMut(&Sample)>(
         previous_rad: None,
         filtered_rad_s: 0.0,
         in_flight: VecDeque::new(),
+        law: discrete_law(model, sampled, scenario),
+        last: None,
     };
     let rate_per_s = sampled
         .driver_bandwidth_hz
@@ -238,6 +287,7 @@ pub(super) fn integrate_sampled<S: FnMut(&Sample)>(
     loop {
         if clock.sample_s(next_sample) <= t + merge_s {
             controller.sample(&clock, next_sample, t, &x);
+            recorder.sampled_controller = controller.last;
             next_sample += 1;
         }
         controller.apply_arrived((t, current_a), merge_s, &mut held);
@@ -266,5 +316,8 @@ pub(super) fn integrate_sampled<S: FnMut(&Sample)>(
         }
         t = end;
     }
-    Ok(x)
+    let states = controller
+        .law
+        .map_or(scenario.controller_state, |(_, states)| states);
+    Ok((x, states))
 }

@@ -107,13 +107,17 @@ fn request(args: &BoundArgs) -> BoundRequest {
 
 fn print_methods(name: &str, unit: &str, m: &Methods) {
     println!("{name} by method");
+    let value = |v: Option<f64>, none: &str| match v {
+        Some(v) => format!("{v:.6} {unit}"),
+        None => none.to_string(),
+    };
     println!(
-        "  eq. 29 as printed (b_lin = b)        {:.6} {unit}",
-        m.paper_eq29
+        "  eq. 29 as printed (b_lin = b)        {}",
+        value(m.paper_eq29, "(the paper's PD only)")
     );
     println!(
-        "  exact, paper damping (b)             {:.6} {unit}",
-        m.exact_paper_damping
+        "  exact, paper damping (b)             {}",
+        value(m.exact_paper_damping, "(no stable gain)")
     );
     println!(
         "  exact, fluid damping (b+2℘2)         {:.6} {unit}",

@@ -18,9 +18,14 @@ pub fn operating_point(op: &OperatingPoint) {
     let m = &op.margins;
     println!();
     println!(
-        "operating point kp = {} A/rad, kd = {} A·s/rad ({} loop, damping {}: {})",
+        "operating point kp = {} A/rad, kd = {} A·s/rad ({}{} loop, damping {}: {})",
         sig(m.kp_a_per_rad, 6),
         sig(m.kd_a_s_per_rad, 6),
+        if m.controller_kind.is_empty() {
+            String::new()
+        } else {
+            format!("{} controller, ", m.controller_kind)
+        },
         m.loop_kind,
         m.damping.as_str(),
         m.damping_meaning
@@ -34,8 +39,16 @@ pub fn operating_point(op: &OperatingPoint) {
         sig(op.kd_min_a_s_per_rad, 6)
     );
     if let Some(v) = op.kd_max_a_s_per_rad {
+        let label = if m.loop_kind == "sampled" {
+            "(exact, sampled)  "
+        } else {
+            "(exact)           "
+        };
+        println!("  kd_max at this kp {label} {} A·s/rad", sig(v, 6));
+    }
+    if let Some(v) = op.ki_max_a_per_rad_s {
         println!(
-            "  kd_max at this kp (exact, sampled)   {} A·s/rad",
+            "  ki_max at this kp, kd (exact)        {} A/(rad·s)",
             sig(v, 6)
         );
     }
@@ -77,9 +90,10 @@ pub fn operating_point(op: &OperatingPoint) {
 fn print_sides(op: &OperatingPoint) {
     println!("  sides of every boundary:");
     for s in &op.sides {
-        let (value, unit) = match (s.kd_a_s_per_rad, s.kp_a_per_rad) {
-            (Some(v), _) => (v, "A·s/rad"),
-            (_, Some(v)) => (v, "A/rad"),
+        let (value, unit) = match (s.kd_a_s_per_rad, s.kp_a_per_rad, s.ki_a_per_rad_s) {
+            (Some(v), _, _) => (v, "A·s/rad"),
+            (_, Some(v), _) => (v, "A/rad"),
+            (_, _, Some(v)) => (v, "A/(rad·s)"),
             _ => continue,
         };
         println!(

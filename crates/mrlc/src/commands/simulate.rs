@@ -218,6 +218,23 @@ fn check_output_size(args: &SimulateArgs) -> Result<()> {
     Ok(())
 }
 
+/// The writer of `trajectory.csv`: the [`Sample`] fields as columns, a
+/// controller's states named by what they are (`integral_rad_s`, …).
+fn trajectory_writer<W: std::io::Write>(out: W, model: &Model) -> Result<csv::Writer<W>> {
+    let controller = model.controller();
+    if controller.is_pd() {
+        return Ok(csv::Writer::from_writer(out));
+    }
+    let mut w = csv::WriterBuilder::new()
+        .has_headers(false)
+        .from_writer(out);
+    let mut header = mrlc_core::report::trajectory::TrajectoryColumns::NAMES.to_vec();
+    header.push("unsaturated_current_a");
+    header.extend(controller.state_names());
+    w.write_record(&header)?;
+    Ok(w)
+}
+
 /// Runs the simulation, writing `trajectory.csv` (with --out) and the rig
 /// log (with --log) as the samples come.
 fn simulate_to_files(
@@ -233,7 +250,7 @@ fn simulate_to_files(
         let path = dir.join("trajectory.csv");
         let file =
             File::create(&path).with_context(|| format!("cannot write {}", path.display()))?;
-        writer = Some(csv::Writer::from_writer(BufWriter::new(file)));
+        writer = Some(trajectory_writer(BufWriter::new(file), model)?);
     } else {
         options.sample_rate_hz = None;
     }

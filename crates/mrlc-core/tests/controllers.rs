@@ -1,0 +1,239 @@
+//! The controller families of model.md §12 checked against what does not
+//! share their code: the linear layer's closed-loop poles against the
+//! eigenvalues of a finite-difference Jacobian of the full nonlinear model
+//! (with the controller's states) at the equilibrium; the exact ki_max and
+//! a lead network's stability against simulations of the full model; and a
+//! PID without integral or filter against the PD it reduces to.
+
+use mrlc_core::classify::{classify, Class, ClassifierOptions};
+use mrlc_core::linear::{Damping, LinearLoop};
+use mrlc_core::model::controller::MAX_CONTROLLER_STATES;
+use mrlc_core::model::{DrivenWithStates, Model};
+use mrlc_core::numerics::ode::OdeSystem;
+use mrlc_core::preset::{Preset, Setting};
+use mrlc_core::simulate::{simulate, Scenario, SimulationOptions};
+use nalgebra::{Complex, DMatrix};
+
+/// The paper preset at (kp, kd) with `settings` applied.
+fn model(kp: f64, kd: f64, settings: &[&str]) -> Model {
+    let settings: Vec<Setting> = settings.iter().map(|s| s.parse().unwrap()).collect();
+    Preset::paper()
+        .with_gains(kp, kd)
+        .unwrap()
+        .with_settings(&settings)
+        .unwrap()
+        .model()
+        .unwrap()
+}
+
+/// The full model's right-hand side in the coordinates where it is smooth
+/// about the equilibrium: y = (θ, θ̇, ΔH = H1 − H2, x_c…). ΔH obeys
+/// −λ·ΔH + c·i exactly and a linear yield law makes the torque a function
+/// of ΔH (model.md §5), so any split of ΔH into the two fields gives the
+/// same rates.
+fn reduced_rates<const N: usize>(system: &DrivenWithStates, y: &[f64]) -> Vec<f64> {
+    let mut x = [0.0; N];
+    x[0] = y[0];
+    x[1] = y[1];
+    x[2] = y[2].max(0.0);
+    x[3] = (-y[2]).max(0.0);
+    x[4..].copy_from_slice(&y[3..]);
+    let d = system.derivative(0.0, &x);
+    let mut out = vec![d[0], d[1], d[2] - d[3]];
+    out.extend_from_slice(&d[4..]);
+    out
+}
+
+/// Eigenvalues of the central-difference Jacobian of [`reduced_rates`] at
+/// the origin.
+fn jacobian_eigenvalues<const N: usize>(model: &Model) -> Vec<Complex<f64>> {
+    let excitation = Default::default();
+    let system = DrivenWithStates::new(model, &excitation);
+    let n = N - 1;
+    let scale = |k: usize| {
+        if k == 2 {
+            1e-6 * model.field_per_ampere()
+        } else {
+            1e-6
+        }
+    };
+    let mut j = DMatrix::zeros(n, n);
+    for k in 0..n {
+        let mut plus = vec![0.0; n];
+        let mut minus = vec![0.0; n];
+        plus[k] = scale(k);
+        minus[k] = -scale(k);
+        let (fp, fm) = (
+            reduced_rates::<N>(&system, &plus),
+            reduced_rates::<N>(&system, &minus),
+        );
+        for r in 0..n {
+            j[(r, k)] = (fp[r] - fm[r]) / (2.0 * scale(k));
+        }
+    }
+    j.complex_eigenvalues().iter().copied().collect()
+}
+
+/// Each of `a` has a partner in `b` within `tolerance` relative to its size.
+fn same_spectrum(a: &[Complex<f64>], b: &[Complex<f64>], tolerance: f64) -> Result<(), String> {
+    if a.len() != b.len() {
+        return Err(format!(
+            "{} vs {} eigenvalues: {a:?} vs {b:?}",
+            a.len(),
+            b.len()
+        ));
+    }
+    for x in a {
+        let nearest = b
+            .iter()
+            .map(|y| (x - y).norm())
+            .fold(f64::INFINITY, f64::min);
+        if nearest > tolerance * x.norm().max(1.0) {
+            return Err(format!(
+                "{x} has no partner within {tolerance}: {a:?} vs {b:?}"
+            ));
+        }
+    }
+    Ok(())
+}
+
+#[test]
+fn the_exact_poles_of_every_family_are_the_eigenvalues_of_the_full_models_jacobian() {
+    let families: [(&str, &[&str]); 5] = [
+        (
+            "pid",
+            &["controller.kind=pid", "controller.ki_a_per_rad_s=0.004"],
+        ),
+        (
+            "pid with filter",
+            &[
+                "controller.kind=pid",
+                "controller.ki_a_per_rad_s=0.004",
+                "controller.derivative_filter_s=0.02",
+            ],
+        ),
+        (
+            "lead_lag",
+            &[
+                "controller.kind=lead_lag",
+                "controller.lead_gain=1.2",
+                "controller.lead_zero_s=0.8",
+                "controller.lead_pole_s=0.1",
+            ],
+        ),
+        (
+            "transfer_function",
+            &[
+                "controller.kind=transfer_function",
+                "controller.kp_a_per_rad=0",
+                "controller.kd_a_s_per_rad=0",
+                "controller.numerator=0.03,0.5,0.002",
+                "controller.denominator=0.01,1.0,0.0",
+            ],
+        ),
+        (
+            "transfer_function of order 3",
+            &[
+                "controller.kind=transfer_function",
+                "controller.kp_a_per_rad=0",
+                "controller.kd_a_s_per_rad=0",
+                "controller.numerator=0.0006,0.06,0.5",
+                "controller.denominator=0.0001,0.03,1.1,1.0",
+            ],
+        ),
+    ];
+    for (name, settings) in families {
+        let m = model(0.5, 0.03, settings);
+        let exact = LinearLoop::new(&m, Damping::Fluid)
+            .unwrap()
+            .poles_per_s(1.0);
+        let states = m.controller().states();
+        assert!(states >= 1 && states <= MAX_CONTROLLER_STATES, "{name}");
+        let fd = match states {
+            1 => jacobian_eigenvalues::<5>(&m),
+            2 => jacobian_eigenvalues::<6>(&m),
+            3 => jacobian_eigenvalues::<7>(&m),
+            _ => jacobian_eigenvalues::<8>(&m),
+        };
+        // Central differences of step 1e-6 on a smooth field: 1e-6 relative.
+        same_spectrum(&exact, &fd, 1e-6).unwrap_or_else(|e| panic!("{name}: {e}"));
+    }
+}
+
+fn class_of(m: &Model, end_s: f64) -> Class {
+    let scenario = Scenario {
+        end_s,
+        ..Scenario::default()
+    };
+    let sim = simulate(m, &scenario, &SimulationOptions::default(), |_| {}).unwrap();
+    classify(&sim, &ClassifierOptions::default()).class
+}
+
+#[test]
+fn the_integrator_makes_the_loop_cycle_beyond_the_exact_ki_max_and_not_below_it() {
+    // kp = 0.5, kd = 0.06: the PD settles (kd_min = 0.0238).
+    let pid = |ki: f64| {
+        let ki = format!("controller.ki_a_per_rad_s={ki}");
+        model(0.5, 0.06, &["controller.kind=pid", &ki])
+    };
+    let pd = model(0.5, 0.06, &[]);
+    assert_eq!(class_of(&pd, 300.0), Class::Converged);
+    let ki_max = LinearLoop::new(&pid(0.01), Damping::Fluid)
+        .unwrap()
+        .ki_max()
+        .unwrap();
+    assert!(ki_max > 0.0 && ki_max.is_finite(), "{ki_max}");
+    // The boundary: stable just below, unstable just above.
+    let at = |ki: f64| LinearLoop::new(&pid(ki), Damping::Fluid).unwrap().stable();
+    assert!(at(ki_max * (1.0 - 1e-6)) && !at(ki_max * (1.0 + 1e-6)));
+    // The full model agrees on either side.
+    assert_eq!(class_of(&pid(0.5 * ki_max), 600.0), Class::Converged);
+    assert_eq!(class_of(&pid(1.5 * ki_max), 600.0), Class::LimitCycle);
+}
+
+#[test]
+fn a_lead_network_removes_the_pds_cycle() {
+    // kd = 0.01 < kd_min = 0.0238 at kp = 0.5: the PD cycles.
+    let pd = model(0.5, 0.01, &[]);
+    assert!(!LinearLoop::new(&pd, Damping::Fluid).unwrap().stable());
+    assert_eq!(class_of(&pd, 300.0), Class::LimitCycle);
+    // A lead of 1.2·(0.8 s + 1)/(0.1 s + 1) in front buys the phase.
+    let lead = model(
+        0.5,
+        0.01,
+        &[
+            "controller.kind=lead_lag",
+            "controller.lead_gain=1.2",
+            "controller.lead_zero_s=0.8",
+            "controller.lead_pole_s=0.1",
+        ],
+    );
+    assert!(LinearLoop::new(&lead, Damping::Fluid).unwrap().stable());
+    assert_eq!(class_of(&lead, 300.0), Class::Converged);
+}
+
+#[test]
+fn a_pid_without_integral_or_filter_runs_as_the_pd_to_rounding() {
+    let pd = model(0.5, 0.03, &[]);
+    let pid = model(
+        0.5,
+        0.03,
+        &["controller.kind=pid", "controller.ki_a_per_rad_s=0"],
+    );
+    let mut options = SimulationOptions::default();
+    options.sample_rate_hz = Some(10.0);
+    let run = |m: &Model| {
+        let mut samples = Vec::new();
+        simulate(m, &Scenario::default(), &options, |s| samples.push(*s)).unwrap();
+        samples
+    };
+    let (a, b) = (run(&pd), run(&pid));
+    assert_eq!(a.len(), b.len());
+    for (x, y) in a.iter().zip(&b) {
+        assert!(
+            (x.position_rad - y.position_rad).abs() <= 1e-12,
+            "{x:?} {y:?}"
+        );
+        assert!((x.current_a - y.current_a).abs() <= 1e-12, "{x:?} {y:?}");
+    }
+}
