@@ -237,3 +237,111 @@ fn a_pid_without_integral_or_filter_runs_as_the_pd_to_rounding() {
         assert!((x.current_a - y.current_a).abs() <= 1e-12, "{x:?} {y:?}");
     }
 }
+
+/// The refusal of `settings` on the paper preset, as text.
+fn refusal(settings: &[&str]) -> String {
+    let settings: Vec<Setting> = settings.iter().map(|s| s.parse().unwrap()).collect();
+    match Preset::paper()
+        .with_settings(&settings)
+        .and_then(|p| p.model().map_err(Into::into))
+    {
+        Ok(_) => panic!("{settings:?} was accepted"),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn a_bad_controller_is_refused_with_its_key_and_what_is_allowed() {
+    let tf = |n: &str, d: &str| {
+        [
+            "controller.kind=transfer_function".to_string(),
+            "controller.kp_a_per_rad=0".into(),
+            "controller.kd_a_s_per_rad=0".into(),
+            format!("controller.numerator={n}"),
+            format!("controller.denominator={d}"),
+        ]
+    };
+    let cases: Vec<(Vec<String>, &str)> = vec![
+        // Improper: the numerator longer than the denominator.
+        (tf("1,2,3", "1,1").to_vec(), "controller.numerator"),
+        (tf("1", "0,1").to_vec(), "controller.denominator"),
+        (tf("NaN", "1,1").to_vec(), "controller.numerator"),
+        (tf("1", "1,inf").to_vec(), "controller.denominator"),
+        // An unstable controller pole (s = +1) without the flag.
+        (tf("1", "1,-1").to_vec(), "controller.unstable_poles"),
+        (
+            vec![
+                "controller.kind=pid".into(),
+                "controller.anti_windup=back_calculation".into(),
+                "controller.current_limit_a=1".into(),
+                "controller.tracking_time_s=0".into(),
+            ],
+            "controller.tracking_time_s",
+        ),
+        (
+            vec![
+                "controller.kind=lead_lag".into(),
+                "controller.lead_zero_s=0.5".into(),
+                "controller.lead_pole_s=0".into(),
+            ],
+            "controller.lead_pole_s",
+        ),
+        // A C(z) on a continuous loop.
+        (
+            {
+                let mut v = tf("1", "1,-0.5").to_vec();
+                v.push("controller.domain=z".into());
+                v
+            },
+            "controller.domain",
+        ),
+        // A family's key with another kind.
+        (
+            vec!["controller.ki_a_per_rad_s=0.1".into()],
+            "controller.ki_a_per_rad_s",
+        ),
+    ];
+    for (settings, key) in cases {
+        let settings: Vec<&str> = settings.iter().map(String::as_str).collect();
+        let text = refusal(&settings);
+        assert!(text.contains(key), "{settings:?}: {text}");
+    }
+}
+
+#[test]
+fn the_sampled_pids_exact_ki_max_tends_to_the_continuous_one_as_the_sample_period_shrinks() {
+    let settings = ["controller.kind=pid", "controller.ki_a_per_rad_s=0.01"];
+    let continuous = LinearLoop::new(&model(0.5, 0.06, &settings), Damping::Fluid)
+        .unwrap()
+        .ki_max()
+        .unwrap();
+    let mut errors = Vec::new();
+    for ts in [1e-2, 1e-3, 1e-4] {
+        let period = format!("controller.sample_period_s={ts}");
+        let m = model(0.5, 0.06, &[settings[0], settings[1], &period]);
+        let sampled = LinearLoop::new(&m, Damping::Fluid)
+            .unwrap()
+            .ki_max()
+            .unwrap();
+        errors.push((sampled / continuous - 1.0).abs());
+    }
+    // A hold costs phase ∝ ω·Ts/2: the gap shrinks about tenfold a decade.
+    assert!(errors[0] > errors[1] && errors[1] > errors[2], "{errors:?}");
+    assert!(errors[2] < 1e-3, "{errors:?}");
+    assert!(errors[1] / errors[2] > 5.0, "{errors:?}");
+}
+
+#[test]
+fn the_sampled_pids_boundary_is_where_the_sampled_simulation_starts_to_cycle() {
+    let period = "controller.sample_period_s=0.005";
+    let pid = |ki: f64| {
+        let ki = format!("controller.ki_a_per_rad_s={ki}");
+        model(0.5, 0.06, &["controller.kind=pid", &ki, period])
+    };
+    let ki_max = LinearLoop::new(&pid(0.01), Damping::Fluid)
+        .unwrap()
+        .ki_max()
+        .unwrap();
+    assert_eq!(class_of(&pid(0.5 * ki_max), 600.0), Class::Converged);
+    assert_eq!(class_of(&pid(1.5 * ki_max), 600.0), Class::LimitCycle);
+}

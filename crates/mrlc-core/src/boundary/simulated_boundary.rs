@@ -26,6 +26,7 @@
 use crate::classify::{Class, ClassifierOptions};
 use crate::decide::{decide, DecideOptions, DecidedBy, Run};
 use crate::linear::conditions::{hurwitz_kd_min, hurwitz_kp_max};
+use crate::linear::feedback::LinearLoop;
 use crate::linear::plant::{Damping, LinearModel};
 use crate::model::Model;
 use crate::numerics::roots::{bisect_or_stop, Bracket, Tolerance};
@@ -308,12 +309,27 @@ impl BoundaryOptions {
         if let Some(bracket) = self.bracket {
             return bracket;
         }
-        let exact = LinearModel::new(model, Damping::Fluid)
-            .ok()
-            .map(|lin| match searched {
-                SearchedGain::Kd { kp_a_per_rad } => hurwitz_kd_min(&lin, kp_a_per_rad),
-                SearchedGain::Kp { kd_a_s_per_rad } => hurwitz_kp_max(&lin, kd_a_s_per_rad),
-            });
+        let exact = if model.controller().is_pd() {
+            LinearModel::new(model, Damping::Fluid)
+                .ok()
+                .map(|lin| match searched {
+                    SearchedGain::Kd { kp_a_per_rad } => hurwitz_kd_min(&lin, kp_a_per_rad),
+                    SearchedGain::Kp { kd_a_s_per_rad } => hurwitz_kp_max(&lin, kd_a_s_per_rad),
+                })
+        } else {
+            // Another law: its own exact boundary at the searched gain.
+            LinearLoop::new(model, Damping::Fluid)
+                .ok()
+                .and_then(|l| match searched {
+                    SearchedGain::Kd { kp_a_per_rad } => l
+                        .with_gains(kp_a_per_rad, l.kd_a_s_per_rad())
+                        .kd_range()
+                        .map(|r| r.kd_min),
+                    SearchedGain::Kp { kd_a_s_per_rad } => {
+                        l.with_gains(l.kp_a_per_rad(), kd_a_s_per_rad).kp_max()
+                    }
+                })
+        };
         match (searched, exact) {
             (_, Some(e)) if e > 0.0 && e.is_finite() => (0.5 * e, 2.0 * e),
             (SearchedGain::Kd { .. }, _) => (0.0, 0.01),

@@ -31,8 +31,9 @@ pub struct PredictionReport {
     pub hurwitz_stable: bool,
     /// The corrected harmonic balance (model.md §7).
     pub corrected: Prediction,
-    /// The paper's eqs. 24–27 as printed.
-    pub paper: PaperPrediction,
+    /// The paper's eqs. 24–27 as printed: a PD's, absent for another law.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub paper: Option<PaperPrediction>,
     /// Eq. 30's frequency approximation, Hz.
     pub eq30_frequency_hz: f64,
 }
@@ -54,7 +55,10 @@ pub fn prediction_report(
         damping_meaning: options.damping.describe().to_string(),
         hurwitz_stable: corrected.hurwitz_stable,
         eq30_frequency_hz: eq30_frequency_hz(&linear, kp),
-        paper: paper_prediction(&linear, kp, kd),
+        paper: model
+            .controller()
+            .is_pd()
+            .then(|| paper_prediction(&linear, kp, kd)),
         linear,
         corrected,
     })

@@ -64,9 +64,15 @@ fn print_report(r: &PredictionReport, paper: bool) {
     print_linear(&r.linear, r.hurwitz_stable);
     println!();
     print_corrected(&r.corrected);
-    if paper {
+    if paper && r.paper.is_none() {
         println!();
-        print_paper(&r.paper);
+        println!(
+            "paper's eqs. 24–27 and eq. 30: the paper's PD only, not shown for this controller"
+        );
+    }
+    if let (true, Some(p)) = (paper, &r.paper) {
+        println!();
+        print_paper(p);
         println!();
         println!("eq. 30 approximation: f ≈ {:.5} Hz", r.eq30_frequency_hz);
     }
