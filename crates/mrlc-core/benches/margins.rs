@@ -26,6 +26,35 @@ fn operating_point(c: &mut Criterion) {
     }
 }
 
+/// The general path beside the PD's closed forms (issue 23): `bound` at
+/// the same operating point with a PID (ki = 0.005 < ki_max) and a
+/// lead–lag in front of the PD.
+fn other_laws(c: &mut Criterion) {
+    let laws: [(&str, &[&str]); 2] = [
+        (
+            "pid",
+            &["controller.kind=pid", "controller.ki_a_per_rad_s=0.005"],
+        ),
+        (
+            "lead_lag",
+            &[
+                "controller.kind=lead_lag",
+                "controller.lead_zero_s=0.8",
+                "controller.lead_pole_s=0.1",
+            ],
+        ),
+    ];
+    for (name, settings) in laws {
+        let settings: Vec<mrlc_core::preset::Setting> =
+            settings.iter().map(|s| s.parse().unwrap()).collect();
+        let preset = Preset::paper().with_settings(&settings).unwrap();
+        let request = request();
+        c.bench_function(&format!("bound_margins_paper_{name}"), |b| {
+            b.iter(|| bound_report(Provenance::default(), black_box(&preset), &request).unwrap())
+        });
+    }
+}
+
 fn robust_box(c: &mut Criterion) {
     let ranges: Vec<UncertainRange> = [
         "fluid.viscosity_pa_s=0.1:0.3",
@@ -62,5 +91,5 @@ fn robust_box(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, operating_point, robust_box);
+criterion_group!(benches, operating_point, other_laws, robust_box);
 criterion_main!(benches);

@@ -52,5 +52,37 @@ fn paper_rig(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, paper_limit_cycle, paper_rig);
+/// Issue 23's budget: a 100 s PID run within 1.2× the PD run at the same
+/// gains (kp = 0.5, kd = 0.06, which settle; ki = 0.01 < ki_max = 0.057).
+fn pid_beside_pd(c: &mut Criterion) {
+    let scenario = Scenario {
+        end_s: 100.0,
+        ..Scenario::default()
+    };
+    let options = SimulationOptions::default();
+    let pd = test_models::paper(0.5, 0.06);
+    let settings: Vec<mrlc_core::preset::Setting> =
+        ["controller.kind=pid", "controller.ki_a_per_rad_s=0.01"]
+            .iter()
+            .map(|s| s.parse().unwrap())
+            .collect();
+    let pid = mrlc_core::Preset::paper()
+        .with_gains(0.5, 0.06)
+        .unwrap()
+        .with_settings(&settings)
+        .unwrap()
+        .model()
+        .unwrap();
+    let mut group = c.benchmark_group("simulate 100 s kp=0.5 kd=0.06");
+    for (name, model) in [("pd", pd), ("pid ki=0.01", pid)] {
+        let sim = mrlc_core::simulate(&model, &scenario, &options, |_| {}).unwrap();
+        eprintln!("work per {name} run: {:?}", sim.stats);
+        group.bench_function(name, |b| {
+            b.iter(|| mrlc_core::simulate(black_box(&model), &scenario, &options, |_| {}).unwrap())
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, paper_limit_cycle, paper_rig, pid_beside_pd);
 criterion_main!(benches);

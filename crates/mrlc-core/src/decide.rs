@@ -145,7 +145,7 @@ pub struct Decided {
 /// ```
 pub fn decide(run: &Run, classifier: &ClassifierOptions, options: &DecideOptions) -> Decided {
     let c = classify_run(run.model, run.simulation, classifier);
-    if run.model.kp_a_per_rad() == 0.0 {
+    if !run.model.controller().has_position_feedback() {
         return neutral(c);
     }
     if is_final(&c) {

@@ -91,9 +91,16 @@ fn setting(key: &str, value: &Bound<'_, PyAny>) -> PyResult<Setting> {
     if let Ok(text) = value.cast::<PyString>() {
         return format!("{key}={}", text.to_cow()?).parse().or_raise();
     }
+    if let Ok(numbers) = value.extract::<Vec<f64>>() {
+        // A list of coefficients (controller.numerator, controller.denominator).
+        return Ok(Setting {
+            key: parsed,
+            value: SettingValue::Numbers(numbers),
+        });
+    }
     let number: f64 = value.extract().map_err(|_| {
         PyTypeError::new_err(format!(
-            "{key}: expected a number (or a word for fluid.yield_stress.law), got {}",
+            "{key}: expected a number (a word for a kind or law, a list for coefficients), got {}",
             value
                 .get_type()
                 .name()

@@ -161,7 +161,7 @@ pub enum SolveError {
 /// < 0 stable, > 0 unstable.
 pub fn stability_abscissa_per_s(preset: &Preset, damping: Damping) -> Result<f64, SolveError> {
     let model = preset.model()?;
-    if model.kp_a_per_rad() <= 0.0 {
+    if !model.controller().has_position_feedback() {
         return Err(MarginsError::NoProportionalGain.into());
     }
     Ok(LinearLoop::new(&model, damping)

@@ -144,7 +144,7 @@ pub struct Margins {
 
 /// The margins of `model`'s loop at its gains, linearised with `damping`.
 pub fn margins(model: &Model, damping: Damping) -> Result<Margins, MarginsError> {
-    if model.kp_a_per_rad() <= 0.0 {
+    if !model.controller().has_position_feedback() {
         return Err(MarginsError::NoProportionalGain);
     }
     Ok(margins_of(&LinearLoop::new(model, damping)?))

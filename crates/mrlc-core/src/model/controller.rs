@@ -265,8 +265,11 @@ impl Controller {
         }
     }
 
-    /// Commanded current of a stateless law (the PD, and a PID that
-    /// reduces to a set-point weighted PD) at (t, θ, v), A.
+    /// Commanded current of the PD at (t, θ, v), A: the continuous loop's
+    /// hot path. Every other law runs through [`Controller::step`] in the
+    /// simulator (its set-point weight, states and anti-windup); the
+    /// reference-free analyses (orbits, the linearisation) see the same
+    /// law here when it has no states.
     #[inline]
     pub fn current_a(
         &self,
@@ -275,13 +278,9 @@ impl Controller {
         position_rad: f64,
         velocity_rad_s: f64,
     ) -> f64 {
-        let reference = excitation.reference_rad(time_s);
-        let error = reference - position_rad;
-        let mut i = self.kp_a_per_rad * error - self.kd_a_s_per_rad * velocity_rad_s
+        let error = excitation.reference_rad(time_s) - position_rad;
+        let i = self.kp_a_per_rad * error - self.kd_a_s_per_rad * velocity_rad_s
             + excitation.pulse_a(time_s);
-        if let Law::Pid(pid) = self.law {
-            i += self.kp_a_per_rad * (pid.setpoint_weight - 1.0) * reference;
-        }
         self.saturate(i)
     }
 

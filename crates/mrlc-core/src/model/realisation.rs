@@ -450,6 +450,26 @@ fn from_roots(roots: &[Complex<f64>]) -> Vec<f64> {
 }
 
 impl Controller {
+    /// Whether the law feeds the position back at all (C(0) ≠ 0 or an
+    /// integrator): kp > 0 for the PD and the lead–lag, kp > 0 or ki > 0
+    /// for a PID, n(0) ≠ 0 or d(0) = 0 for a transfer function. Without it
+    /// the link has no equilibrium to return to.
+    pub fn has_position_feedback(&self) -> bool {
+        match self.law {
+            Law::Pd | Law::LeadLag(_) => self.kp_a_per_rad > 0.0,
+            Law::Pid(pid) => self.kp_a_per_rad > 0.0 || pid.ki_a_per_rad_s > 0.0,
+            Law::TransferFunction(tf) => {
+                let (n, d) = (tf.numerator.as_slice(), tf.denominator.as_slice());
+                let last = |p: &[f64]| p.last().copied().unwrap_or(0.0);
+                match tf.domain {
+                    Domain::S => last(n) != 0.0 || last(d) == 0.0,
+                    // C(z) at z = 1: Σn ≠ 0 or Σd = 0.
+                    Domain::Z => n.iter().sum::<f64>() != 0.0 || d.iter().sum::<f64>() == 0.0,
+                }
+            }
+        }
+    }
+
     /// The linear part of the law (without the limit and the anti-windup).
     pub fn linear(&self) -> LinearController {
         LinearController::of(self)

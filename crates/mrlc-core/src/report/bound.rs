@@ -265,7 +265,10 @@ fn operating_point(
             kp_max(model, Method::Exact(damping))?,
         ),
     };
-    let ki_max = LinearLoop::new(model, damping)?.ki_max();
+    let ki_max = match model.controller().law {
+        Law::Pid(_) => LinearLoop::new(model, damping)?.ki_max(),
+        _ => None,
+    };
     let kd_max_exact = Some(kd_max(model, damping)?).filter(|v| v.is_finite());
     let mut sides = Vec::new();
     for (method, kd_bound, kp_bound) in method_rows(at_kp, at_kd) {
