@@ -3,7 +3,7 @@
 //! reports' provenance, as the CLI records its `--set` flags.
 
 use crate::errors::OrRaise;
-use mrlc_core::preset::{Key, Setting, SettingValue};
+use mrlc_core::preset::{Key, Setting, SettingValue, ValueKind};
 use mrlc_core::report::Provenance;
 use pyo3::exceptions::{PyFileNotFoundError, PyTypeError};
 use pyo3::prelude::*;
@@ -91,7 +91,8 @@ fn setting(key: &str, value: &Bound<'_, PyAny>) -> PyResult<Setting> {
     if let Ok(text) = value.cast::<PyString>() {
         return format!("{key}={}", text.to_cow()?).parse().or_raise();
     }
-    if let Ok(numbers) = value.extract::<Vec<f64>>() {
+    let is_list = matches!(&parsed, Key::Value(info) if info.kind == ValueKind::List);
+    if let (true, Ok(numbers)) = (is_list, value.extract::<Vec<f64>>()) {
         // A list of coefficients (controller.numerator, controller.denominator).
         return Ok(Setting {
             key: parsed,

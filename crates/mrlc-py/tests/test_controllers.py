@@ -39,9 +39,9 @@ def test_a_transfer_function_takes_its_coefficients_as_lists(paper):
             "controller.kind": "transfer_function",
             "controller.kp_a_per_rad": 0.0,
             "controller.kd_a_s_per_rad": 0.0,
-            # C(s) = (0.03 s² + 0.5 s + 0.002)/(0.01 s² + s): a filtered PID.
-            "controller.numerator": [0.03, 0.5, 0.002],
-            "controller.denominator": [0.01, 1.0, 0.0],
+            # C(s) = (0.06 s + 0.5)/(0.01 s + 1): a PD with a filtered derivative.
+            "controller.numerator": [0.06, 0.5],
+            "controller.denominator": [0.01, 1.0],
         }
     )
     op = mrlc.bound(tf, kp=0.0, kd=0.0)["operating_point"]
