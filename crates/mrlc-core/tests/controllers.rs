@@ -148,7 +148,7 @@ fn the_exact_poles_of_every_family_are_the_eigenvalues_of_the_full_models_jacobi
             .unwrap()
             .poles_per_s(1.0);
         let states = m.controller().states();
-        assert!(states >= 1 && states <= MAX_CONTROLLER_STATES, "{name}");
+        assert!((1..=MAX_CONTROLLER_STATES).contains(&states), "{name}");
         let fd = match states {
             1 => jacobian_eigenvalues::<5>(&m),
             2 => jacobian_eigenvalues::<6>(&m),
@@ -243,7 +243,7 @@ fn refusal(settings: &[&str]) -> String {
     let settings: Vec<Setting> = settings.iter().map(|s| s.parse().unwrap()).collect();
     match Preset::paper()
         .with_settings(&settings)
-        .and_then(|p| p.model().map_err(Into::into))
+        .and_then(|p| p.model())
     {
         Ok(_) => panic!("{settings:?} was accepted"),
         Err(e) => e.to_string(),
@@ -269,6 +269,8 @@ fn a_bad_controller_is_refused_with_its_key_and_what_is_allowed() {
         (tf("1", "1,inf").to_vec(), "controller.denominator"),
         // An unstable controller pole (s = +1) without the flag.
         (tf("1", "1,-1").to_vec(), "controller.unstable_poles"),
+        // A pole at s = −1e308: far too stiff to integrate.
+        (tf("1", "1,1e308,1e308").to_vec(), "controller.denominator"),
         (
             vec![
                 "controller.kind=pid".into(),

@@ -283,6 +283,14 @@ impl ControllerTable {
             }
             (None, None) => 0.0,
         };
+        let fastest = 1.0 / MAX_POLE_PER_S;
+        if filter > 0.0 && filter < fastest {
+            return Err(OutOfRange {
+                field: "controller.derivative_filter_s".into(),
+                value: filter,
+                allowed: format!("0 (no filter) or ≥ {fastest:e} s (a faster pole is stiff for the explicit integrators)"),
+            });
+        }
         let anti_windup = match (self.anti_windup.unwrap_or_default(), self.tracking_time_s) {
             (AntiWindupKind::BackCalculation, Some(t)) => AntiWindup::BackCalculation {
                 tracking_time_s: positive("controller.tracking_time_s", t, "s")?,
@@ -324,8 +332,8 @@ impl ControllerTable {
         check(
             "controller.lead_pole_s",
             pole,
-            pole > 0.0 && pole.is_finite(),
-            "> 0 s and finite (T_p = 0 is an improper lead: a derivative without a filter)",
+            pole >= 1.0 / MAX_POLE_PER_S && pole.is_finite(),
+            "≥ 1e-6 s and finite (T_p = 0 is an improper lead: a derivative without a filter; a faster pole is stiff for the explicit integrators)",
         )?;
         Ok(LeadLag {
             gain,
@@ -392,6 +400,9 @@ impl ControllerTable {
         if self.unstable_poles.unwrap_or_default() == UnstablePoles::Refuse {
             stable_poles(d, domain)?;
         }
+        if domain == Domain::S {
+            not_too_fast(d)?;
+        }
         Ok(TransferFunction {
             numerator: Coefficients::new(n).expect("length checked"),
             denominator: Coefficients::new(d).expect("length checked"),
@@ -418,6 +429,28 @@ fn coefficients(field: &str, c: &[f64]) -> Result<(), OutOfRange> {
     )?;
     for (i, &v) in c.iter().enumerate() {
         check(&format!("{field}[{i}]"), v, v.is_finite(), "finite")?;
+    }
+    Ok(())
+}
+
+/// The fastest controller pole the explicit integrators can follow, 1/s
+/// (a pole of 10⁶ 1/s already asks for steps near a microsecond).
+pub const MAX_POLE_PER_S: f64 = 1e6;
+
+/// Refuses a C(s) pole faster than [`MAX_POLE_PER_S`]: the run would need
+/// steps too small to finish.
+fn not_too_fast(d: &[f64]) -> Result<(), OutOfRange> {
+    for p in roots(d) {
+        let speed = p.norm();
+        if speed.is_nan() || speed > MAX_POLE_PER_S {
+            return Err(OutOfRange {
+                field: "controller.denominator".into(),
+                value: speed,
+                allowed: format!(
+                    "poles with |s| ≤ {MAX_POLE_PER_S:e} 1/s (faster ones are stiff for the explicit integrators; this one has |s| = {speed:.3e} 1/s)"
+                ),
+            });
+        }
     }
     Ok(())
 }
