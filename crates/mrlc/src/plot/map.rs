@@ -7,6 +7,7 @@ use super::{drawing_error, Figure, FONT_FAMILY};
 use anyhow::{ensure, Result};
 use mrlc_core::classify::Class;
 use mrlc_core::linear::conditions::{eq29_kd_min, eq29_kp_max, hurwitz_kd_min, hurwitz_kp_max};
+use mrlc_core::linear::LinearLoop;
 use mrlc_core::linear::{Damping, LinearModel};
 use mrlc_core::preset::Key;
 use mrlc_core::sweep::{Axis, Grid, PointClass, PointResult};
@@ -98,6 +99,9 @@ pub fn boundaries(grid: &Grid) -> Vec<BoundaryLine> {
     let (kp_e, kd_e) = (edges(kp_axis), edges(kd_axis));
     let kp = (kp_e[0].max(0.0), kp_e[kp_e.len() - 1]);
     let kd = (kd_e[0].max(0.0), kd_e[kd_e.len() - 1]);
+    if !model.controller().is_pd() {
+        return law_boundaries(&model, kp, kd, kp_on_x);
+    }
     let mut lines = Vec::new();
     for (damping, dashed) in [(Damping::Fluid, false), (Damping::Paper, true)] {
         let Ok(lin) = LinearModel::new(&model, damping) else {
@@ -129,6 +133,43 @@ pub fn boundaries(grid: &Grid) -> Vec<BoundaryLine> {
                 color,
             });
         }
+    }
+    lines
+}
+
+/// The exact boundary kd_min(kp) of a law other than the PD (model.md §12),
+/// each damping's, sampled at 49 kp across the axis from the linear layer
+/// (the closed forms and eq. 29 are the PD's, so they are not drawn).
+fn law_boundaries(
+    model: &mrlc_core::Model,
+    kp: (f64, f64),
+    kd: (f64, f64),
+    kp_on_x: bool,
+) -> Vec<BoundaryLine> {
+    let kind = model.controller().kind().as_str();
+    let mut lines = Vec::new();
+    for (damping, dashed, which) in [
+        (Damping::Fluid, false, "b_lin = b + 2℘2"),
+        (Damping::Paper, true, "b_lin = b"),
+    ] {
+        let Ok(linear) = LinearLoop::new(model, damping) else {
+            continue;
+        };
+        let points: Vec<(f64, f64)> = (0..=48)
+            .map(|k| kp.0 + (kp.1 - kp.0) * f64::from(k) / 48.0)
+            .filter(|&p| p > 0.0)
+            .filter_map(|p| {
+                let range = linear.with_gains(p, linear.kd_a_s_per_rad()).kd_range()?;
+                (range.kd_min >= kd.0 && range.kd_min <= kd.1).then_some((p, range.kd_min))
+            })
+            .map(|(p, d)| if kp_on_x { (p, d) } else { (d, p) })
+            .collect();
+        lines.push(BoundaryLine {
+            label: format!("exact boundary ({kind}), {which}"),
+            points,
+            dashed,
+            color: BLACK,
+        });
     }
     lines
 }

@@ -101,9 +101,10 @@ fn margins_section(md: &mut String, d: &DesignReport) {
     }
     md.push_str("\n| boundary | method | value | side | margin |\n|---|---|---|---|---|\n");
     for s in &op.sides {
-        let value = match (s.kd_a_s_per_rad, s.kp_a_per_rad) {
-            (Some(v), _) => format!("{} A·s/rad", sig(v, 6)),
-            (_, Some(v)) => format!("{} A/rad", sig(v, 6)),
+        let value = match (s.kd_a_s_per_rad, s.kp_a_per_rad, s.ki_a_per_rad_s) {
+            (Some(v), _, _) => format!("{} A·s/rad", sig(v, 6)),
+            (_, Some(v), _) => format!("{} A/rad", sig(v, 6)),
+            (_, _, Some(v)) => format!("{} A/(rad·s)", sig(v, 6)),
             _ => "-".into(),
         };
         let margin = s
