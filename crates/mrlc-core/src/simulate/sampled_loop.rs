@@ -287,7 +287,9 @@ pub(super) fn integrate_sampled<S: FnMut(&Sample)>(
     loop {
         if clock.sample_s(next_sample) <= t + merge_s {
             controller.sample(&clock, next_sample, t, &x);
-            recorder.sampled_controller = controller.last;
+            if controller.law.is_some() {
+                recorder.sampled_controller = controller.last;
+            }
             next_sample += 1;
         }
         controller.apply_arrived((t, current_a), merge_s, &mut held);
