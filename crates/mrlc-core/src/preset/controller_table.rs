@@ -27,6 +27,7 @@ use crate::model::controller::{
 };
 use crate::model::realisation::roots;
 use crate::validate::{check, non_negative, positive, OutOfRange};
+use nalgebra::Complex;
 use serde::{Deserialize, Serialize};
 
 /// A PID's anti-windup as the preset names it.
@@ -402,6 +403,10 @@ impl ControllerTable {
         }
         if domain == Domain::S {
             not_too_fast(d)?;
+            let tustin = self.discretisation.unwrap_or_default() == Discretisation::Tustin;
+            if let (Some(ts), true) = (self.sample_period_s, tustin) {
+                tustin_defined(d, ts)?;
+            }
         }
         Ok(TransferFunction {
             numerator: Coefficients::new(n).expect("length checked"),
@@ -448,6 +453,24 @@ fn not_too_fast(d: &[f64]) -> Result<(), OutOfRange> {
                 value: speed,
                 allowed: format!(
                     "poles with |s| ≤ {MAX_POLE_PER_S:e} 1/s (faster ones are stiff for the explicit integrators; this one has |s| = {speed:.3e} 1/s)"
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Refuses a C(s) pole at s = 2/Ts, where the bilinear map is undefined
+/// (only an unstable controller, allowed on purpose, can have one).
+fn tustin_defined(d: &[f64], ts: f64) -> Result<(), OutOfRange> {
+    for p in roots(d) {
+        if (Complex::new(1.0, 0.0) - p * (0.5 * ts)).norm() < 1e-9 {
+            return Err(OutOfRange {
+                field: "controller.denominator".into(),
+                value: p.re,
+                allowed: format!(
+                    "no pole at s = 2/Ts = {:.6} 1/s, where the Tustin map is undefined",
+                    2.0 / ts
                 ),
             });
         }
