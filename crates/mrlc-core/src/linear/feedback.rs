@@ -51,9 +51,7 @@ mod general;
 #[derive(Debug, Clone)]
 pub struct LinearLoop {
     plant: LinearModel,
-    kp: f64,
-    kd: f64,
-    /// The law (its kp and kd are `kp`, `kd`); a PD takes the closed forms.
+    /// The law with its gains; a PD takes the closed forms.
     controller: Controller,
     form: Form,
 }
@@ -69,6 +67,8 @@ enum Form {
         analysis: Arc<SampledLinearLoop>,
         /// Formed on the first frequency response asked for.
         split: OnceLock<RankOne>,
+        /// A law other than the PD discretised at Ts, formed when first asked.
+        discrete: OnceLock<Option<Box<LinearController>>>,
     },
 }
 
@@ -141,13 +141,12 @@ impl LinearLoop {
                 Form::Sampled {
                     analysis,
                     split: OnceLock::new(),
+                    discrete: OnceLock::new(),
                 }
             }
         };
         LinearLoop {
             plant: *plant,
-            kp: controller.kp_a_per_rad,
-            kd: controller.kd_a_s_per_rad,
             controller,
             form,
         }
@@ -160,6 +159,7 @@ impl LinearLoop {
             Form::Sampled { analysis, .. } => Form::Sampled {
                 analysis: Arc::clone(analysis),
                 split: OnceLock::new(),
+                discrete: OnceLock::new(),
             },
         };
         let mut controller = self.controller;
@@ -167,8 +167,6 @@ impl LinearLoop {
         controller.kd_a_s_per_rad = kd;
         LinearLoop {
             plant: self.plant,
-            kp,
-            kd,
             controller,
             form,
         }
@@ -216,12 +214,12 @@ impl LinearLoop {
 
     /// kp, A/rad.
     pub fn kp_a_per_rad(&self) -> f64 {
-        self.kp
+        self.controller.kp_a_per_rad
     }
 
     /// kd, A·s/rad.
     pub fn kd_a_s_per_rad(&self) -> f64 {
-        self.kd
+        self.controller.kd_a_s_per_rad
     }
 
     /// Which kind of loop this is (for labels).
@@ -262,7 +260,10 @@ impl LinearLoop {
         if !self.controller.is_pd() {
             return self.general_stable(factor);
         }
-        let (kp, kd) = (factor * self.kp, factor * self.kd);
+        let (kp, kd) = (
+            factor * self.controller.kp_a_per_rad,
+            factor * self.controller.kd_a_s_per_rad,
+        );
         match &self.form {
             Form::Continuous => self.plant.hurwitz_stable(kp, kd),
             Form::Sampled { analysis, .. } => analysis.stable(kp, kd),
@@ -281,13 +282,22 @@ impl LinearLoop {
             Form::Continuous => {
                 let l = &self.plant;
                 let s = Complex::new(0.0, omega);
-                let controller = Complex::new(self.kp, self.kd * omega);
+                let controller = Complex::new(
+                    self.controller.kp_a_per_rad,
+                    self.controller.kd_a_s_per_rad * omega,
+                );
                 controller * l.k_t_n_m_per_a
                     / ((s * l.tau_t_s + 1.0) * s * (s * l.inertia_kg_m2 + l.b_lin_n_m_s))
             }
-            Form::Sampled { analysis, split } => {
+            Form::Sampled {
+                analysis, split, ..
+            } => {
                 let split = split.get_or_init(|| match self.discrete_law(analysis) {
-                    None => RankOne::of(analysis, self.kp, self.kd),
+                    None => RankOne::of(
+                        analysis,
+                        self.controller.kp_a_per_rad,
+                        self.controller.kd_a_s_per_rad,
+                    ),
                     Some(law) => RankOne::of_law(analysis, &law),
                 });
                 let ts = analysis.sampled_loop().sample_period_s;
@@ -317,7 +327,10 @@ impl LinearLoop {
         if !self.controller.is_pd() {
             return self.general_poles_per_s(factor);
         }
-        let (kp, kd) = (factor * self.kp, factor * self.kd);
+        let (kp, kd) = (
+            factor * self.controller.kp_a_per_rad,
+            factor * self.controller.kd_a_s_per_rad,
+        );
         match &self.form {
             Form::Continuous => {
                 let [a3, a2, a1, a0] =
@@ -353,10 +366,10 @@ impl LinearLoop {
         }
         match &self.form {
             Form::Continuous => Some(KdRange {
-                kd_min: hurwitz_kd_min(&self.plant, self.kp),
+                kd_min: hurwitz_kd_min(&self.plant, self.controller.kp_a_per_rad),
                 kd_max: f64::INFINITY,
             }),
-            Form::Sampled { analysis, .. } => analysis.kd_range(self.kp),
+            Form::Sampled { analysis, .. } => analysis.kd_range(self.controller.kp_a_per_rad),
         }
     }
 
@@ -367,8 +380,8 @@ impl LinearLoop {
             return self.scanned_kp_max();
         }
         match &self.form {
-            Form::Continuous => Some(hurwitz_kp_max(&self.plant, self.kd)),
-            Form::Sampled { analysis, .. } => analysis.kp_max(self.kd),
+            Form::Continuous => Some(hurwitz_kp_max(&self.plant, self.controller.kd_a_s_per_rad)),
+            Form::Sampled { analysis, .. } => analysis.kp_max(self.controller.kd_a_s_per_rad),
         }
     }
 
@@ -382,7 +395,9 @@ impl LinearLoop {
         if let (Form::Continuous, true) = (&self.form, self.controller.is_pd()) {
             let l = &self.plant;
             let (j, tt, kt, b) = (l.inertia_kg_m2, l.tau_t_s, l.k_t_n_m_per_a, l.b_lin_n_m_s);
-            let denominator = kt * (j * tt * self.kp - (j + b * tt) * self.kd);
+            let denominator = kt
+                * (j * tt * self.controller.kp_a_per_rad
+                    - (j + b * tt) * self.controller.kd_a_s_per_rad);
             return (denominator > 0.0).then(|| (j + b * tt) * b / denominator);
         }
         // Scan the factor geometrically away from 1 until stability changes.
@@ -424,7 +439,9 @@ impl LinearLoop {
             s.delay_s += extra;
             let analysis = SampledLinearLoop::new(&self.plant, &s);
             match self.discrete_law(&analysis) {
-                None => analysis.stable(self.kp, self.kd),
+                None => {
+                    analysis.stable(self.controller.kp_a_per_rad, self.controller.kd_a_s_per_rad)
+                }
                 Some(law) => Self::law_stable_on(&analysis, &law),
             }
         };
@@ -473,8 +490,16 @@ impl LinearLoop {
             };
         }
         match self.sampled() {
-            None => Complex::new(self.kp, self.kd * omega),
-            Some(s) => controller_response(s, self.kp, self.kd, omega),
+            None => Complex::new(
+                self.controller.kp_a_per_rad,
+                self.controller.kd_a_s_per_rad * omega,
+            ),
+            Some(s) => controller_response(
+                s,
+                self.controller.kp_a_per_rad,
+                self.controller.kd_a_s_per_rad,
+                omega,
+            ),
         }
     }
 
@@ -486,8 +511,17 @@ impl LinearLoop {
     pub fn critical_damping(&self) -> CriticalDamping {
         let found = match self.form {
             Form::Continuous if !self.controller.is_pd() => self.scanned_critical_damping(),
-            Form::Continuous => critical_damping_n_m_s(&self.plant, self.kp, self.kd)
-                .map(|b| (b, frequency_at_damping_rad_s(&self.plant, self.kd, b))),
+            Form::Continuous => critical_damping_n_m_s(
+                &self.plant,
+                self.controller.kp_a_per_rad,
+                self.controller.kd_a_s_per_rad,
+            )
+            .map(|b| {
+                (
+                    b,
+                    frequency_at_damping_rad_s(&self.plant, self.controller.kd_a_s_per_rad, b),
+                )
+            }),
             Form::Sampled { .. } => self.scanned_critical_damping(),
         };
         match found {
@@ -499,7 +533,7 @@ impl LinearLoop {
                 Form::Continuous if !self.controller.is_pd() => "no damping B > 0 puts a root of the loop's characteristic equation on the imaginary axis (scanned up to 10⁴ times the undamped frequency)".to_string(),
                 Form::Continuous => format!(
                     "kd ≥ τ_T·kp = {:.4} A·s/rad: no damping B ≥ 0 puts a root of p on the imaginary axis",
-                    self.plant.tau_t_s * self.kp
+                    self.plant.tau_t_s * self.controller.kp_a_per_rad
                 ),
                 Form::Sampled { .. } => "no damping B > 0 puts a root of the sampled loop's characteristic equation on the imaginary axis below the Nyquist frequency".to_string(),
             }),
@@ -519,7 +553,7 @@ impl LinearLoop {
             let g = Complex::new(-tt * w * w, w);
             Complex::new(0.0, -w * j) - Complex::new(kt * c.re, kt * c.im) / g
         };
-        let undamped = (kt * self.kp / j).sqrt();
+        let undamped = (kt * self.controller.kp_a_per_rad / j).sqrt();
         if undamped.is_nan() || undamped <= 0.0 {
             return None;
         }
@@ -581,7 +615,10 @@ mod tests {
         // 1 + L(z) = det(zI − M)/det(zI − M0), at a few frequencies, to 1e-9.
         let model = rig(0.5, 0.03);
         let linear = LinearLoop::new(&model, Damping::Fluid).unwrap();
-        let Form::Sampled { analysis, split } = &linear.form else {
+        let Form::Sampled {
+            analysis, split, ..
+        } = &linear.form
+        else {
             panic!("the paper-rig is sampled");
         };
         let m = analysis.closed_loop_matrix(0.5, 0.03);

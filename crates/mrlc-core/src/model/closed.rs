@@ -9,7 +9,7 @@ use super::excitation::Excitation;
 use super::plant::{Plant, State, POSITION, VELOCITY};
 use super::realisation::LinearController;
 use crate::numerics::ode::OdeSystem;
-use crate::physics::actuator::{Actuator, PairTorque};
+use crate::physics::actuator::Actuator;
 use crate::physics::magnetic::MagneticCircuit;
 use crate::validate::{at_most, non_negative, OutOfRange};
 
@@ -35,15 +35,6 @@ pub struct Model {
     plant: Plant,
     controller: Controller,
     clock: Clock,
-}
-
-/// Every signal of the loop at one instant.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Signals {
-    /// Controller output i (eq. 8), A.
-    pub current_a: f64,
-    /// The two clutches' torques and their sum.
-    pub torque: PairTorque,
 }
 
 impl Model {
@@ -99,17 +90,6 @@ impl Model {
     /// kd, A·s/rad.
     pub fn kd_a_s_per_rad(&self) -> f64 {
         self.controller.kd_a_s_per_rad
-    }
-
-    /// Controller current and clutch torques at (t, x) of the continuous loop.
-    #[inline]
-    pub fn signals(&self, excitation: &Excitation, time_s: f64, x: &State) -> Signals {
-        Signals {
-            current_a: self
-                .controller
-                .current_a(excitation, time_s, x[POSITION], x[VELOCITY]),
-            torque: self.plant.torque(x),
-        }
     }
 
     /// ẋ = f(t, x) of the continuous loop (eqs. 8–9).
@@ -184,10 +164,15 @@ impl<'a> DrivenWithStates<'a> {
         ([x[0], x[1], x[2], x[3]], c)
     }
 
-    /// The controller's command and its states' rates at (t, x).
+    /// The controller's command and its states' rates at t, the plant at
+    /// `plant` and the controller at `c`.
     #[inline]
-    pub fn command<const N: usize>(&self, time_s: f64, x: &[f64; N]) -> (Command, ControllerState) {
-        let (plant, c) = Self::split(x);
+    pub fn command(
+        &self,
+        time_s: f64,
+        plant: &State,
+        c: &ControllerState,
+    ) -> (Command, ControllerState) {
         let drive = (
             self.excitation.reference_rad(time_s),
             self.excitation.pulse_a(time_s),
@@ -196,7 +181,7 @@ impl<'a> DrivenWithStates<'a> {
             &self.law,
             drive,
             (plant[POSITION], plant[VELOCITY]),
-            &c,
+            c,
             None,
         )
     }
@@ -205,8 +190,8 @@ impl<'a> DrivenWithStates<'a> {
 impl<const N: usize> OdeSystem<N> for DrivenWithStates<'_> {
     #[inline]
     fn derivative(&self, time_s: f64, x: &[f64; N]) -> [f64; N] {
-        let (command, rates) = self.command(time_s, x);
-        let (plant, _) = Self::split(x);
+        let (plant, c) = Self::split(x);
+        let (command, rates) = self.command(time_s, &plant, &c);
         let d = self.model.plant.derivative(command.current_a, &plant);
         let mut out = [0.0; N];
         out[..4].copy_from_slice(&d);

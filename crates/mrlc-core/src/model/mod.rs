@@ -16,5 +16,5 @@ pub mod excitation;
 pub mod plant;
 pub mod realisation;
 
-pub use closed::{Driven, DrivenWithStates, Model, Signals, MAX_GAIN};
+pub use closed::{Driven, DrivenWithStates, Model, MAX_GAIN};
 pub use plant::{Plant, State, FIELD1, FIELD2, POSITION, VELOCITY};

@@ -45,24 +45,23 @@ pub(super) struct Recorder<'a, F: FnMut(&Sample), const N: usize = 4> {
 
 impl<F: FnMut(&Sample), const N: usize> Recorder<'_, F, N> {
     pub(super) fn emit(&mut self, time_s: f64, full: &[f64; N]) {
-        let (x, _) = DrivenWithStates::split(full);
-        let s = self.model.signals(self.excitation, time_s, &x);
-        let (current_a, commanded_current_a) = match self.held {
-            Some(h) => (h.current_at(time_s), h.command_a),
-            None => (s.current_a, s.current_a),
-        };
-        let mut columns = self.sampled_controller;
-        let (current_a, commanded_current_a) = match &self.stateful {
-            Some(system) => {
-                let (command, _) = system.command(time_s, full);
-                columns = Some(ControllerColumns {
+        let (x, states) = DrivenWithStates::split(full);
+        let torque = self.model.plant().torque(&x);
+        let (current_a, commanded_current_a, columns) = match (&self.stateful, self.held) {
+            (Some(system), _) => {
+                let (command, _) = system.command(time_s, &x, &states);
+                let columns = ControllerColumns {
                     unsaturated_a: command.unsaturated_a,
-                    states: DrivenWithStates::split(full).1,
+                    states,
                     count: N - 4,
-                });
-                (command.current_a, command.current_a)
+                };
+                (command.current_a, command.current_a, Some(columns))
             }
-            None => (current_a, commanded_current_a),
+            (None, Some(h)) => (h.current_at(time_s), h.command_a, self.sampled_controller),
+            (None, None) => {
+                let i = (self.model.controller()).current_a(self.excitation, time_s, x[0], x[1]);
+                (i, i, None)
+            }
         };
         let sample = Sample {
             time_s,
@@ -72,8 +71,8 @@ impl<F: FnMut(&Sample), const N: usize> Recorder<'_, F, N> {
             field2_a_m: x[3],
             current_a,
             commanded_current_a,
-            torque1_n_m: s.torque.clutch1_n_m,
-            torque2_n_m: s.torque.clutch2_n_m,
+            torque1_n_m: torque.clutch1_n_m,
+            torque2_n_m: torque.clutch2_n_m,
             ..Sample::default()
         };
         (self.on_sample)(&match columns {

@@ -75,12 +75,19 @@ impl LinearLoop {
     /// The law discretised on the sampled loop of `analysis`; `None` for
     /// the PD (which the sampled analysis closes itself).
     pub(super) fn discrete_law(&self, analysis: &SampledLinearLoop) -> Option<LinearController> {
-        if self.controller.is_pd() {
-            return None;
-        }
-        let ts = analysis.sampled_loop().sample_period_s;
         let c = &self.controller;
-        Some(c.linear().discretise(c, ts, c.discretisation))
+        let discretise = || {
+            let ts = analysis.sampled_loop().sample_period_s;
+            (!c.is_pd()).then(|| c.linear().discretise(c, ts, c.discretisation))
+        };
+        match &self.form {
+            // The law depends on Ts alone, which every analysis of this loop shares.
+            Form::Sampled { discrete, .. } => discrete
+                .get_or_init(|| discretise().map(Box::new))
+                .as_deref()
+                .copied(),
+            Form::Continuous => discretise(),
+        }
     }
 
     /// Whether the sampled loop of `analysis` closed by the discrete `law`
@@ -148,7 +155,10 @@ impl LinearLoop {
 
     /// The PD's boundary at these gains (the scans' reference).
     fn pd_loop(&self) -> LinearLoop {
-        self.with_controller(crate::model::controller::Controller::pd(self.kp, self.kd))
+        self.with_controller(crate::model::controller::Controller::pd(
+            self.controller.kp_a_per_rad,
+            self.controller.kd_a_s_per_rad,
+        ))
     }
 
     /// The stable kd interval at this kp and the law's other values: the
@@ -158,7 +168,7 @@ impl LinearLoop {
             self.pd_loop().kd_range().map_or(f64::NAN, |r| r.kd_min),
             0.01,
         );
-        let stable = |kd: f64| self.with_gains(self.kp, kd).stable();
+        let stable = |kd: f64| self.with_gains(self.controller.kp_a_per_rad, kd).stable();
         let kd_min = if stable(0.0) {
             0.0
         } else {
@@ -179,7 +189,7 @@ impl LinearLoop {
     /// lower edge under it); `None` when no kp of the scan is stable.
     pub(super) fn scanned_kp_max(&self) -> Option<f64> {
         let reference = reference_or(self.pd_loop().kp_max().unwrap_or(f64::NAN), 1.0);
-        let stable = |kp: f64| self.with_gains(kp, self.kd).stable();
+        let stable = |kp: f64| self.with_gains(kp, self.controller.kd_a_s_per_rad).stable();
         let first = log_grid(reference).find(|&kp| stable(kp))?;
         Some(first_change(&stable, true, first, log_grid(reference)).unwrap_or(f64::INFINITY))
     }
@@ -207,7 +217,7 @@ impl LinearLoop {
             .map(|p| -p.re)
             .filter(|r| *r > 0.0)
             .fold(f64::INFINITY, f64::min);
-        let reference = reference_or(self.kp * slowest, 1.0);
+        let reference = reference_or(self.controller.kp_a_per_rad * slowest, 1.0);
         let mut grid = log_grid(reference);
         let first = grid.next()?;
         if !with_ki(first) {
