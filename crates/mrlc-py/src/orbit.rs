@@ -13,7 +13,7 @@ use mrlc_core::report::{orbit_report, OrbitReport, ReportError};
 use mrlc_core::request::{ContinueRequest, OrbitRequest};
 use mrlc_core::simulate::Sample;
 use mrlc_core::validate::check;
-use mrlc_core::{Model, Scenario, SimulationOptions};
+use mrlc_core::{Model, SimulationOptions};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -36,12 +36,7 @@ fn waveform(
     samples: usize,
 ) -> Result<TrajectoryColumns, ReportError> {
     let orbit = &report.orbit;
-    let p = &orbit.fixed_point;
-    let scenario = Scenario {
-        initial_state: [p.position_rad, 0.0, p.field1_a_m, p.field2_a_m],
-        end_s: orbit.period_s,
-        ..Scenario::default()
-    };
+    let scenario = orbit.scenario();
     let mut simulation = SimulationOptions::default();
     simulation.rtol = options.rtol;
     simulation.atol = options.atol;

@@ -13,7 +13,7 @@ use super::FitError;
 use crate::measure::CycleMeasurement;
 use crate::model::Model;
 use crate::orbit::PeriodicOrbit;
-use crate::simulate::{simulate, Scenario, SimulationOptions};
+use crate::simulate::{simulate, SimulationOptions};
 use crate::validate::{at_least, check};
 use serde::Serialize;
 
@@ -118,13 +118,7 @@ impl OrbitTrace {
 }
 
 fn trace(model: &Model, orbit: &PeriodicOrbit, n: usize) -> Result<OrbitTrace, FitError> {
-    let p = &orbit.fixed_point;
-    let scenario = Scenario {
-        initial_state: [p.position_rad, 0.0, p.field1_a_m, p.field2_a_m],
-        start_s: 0.0,
-        end_s: orbit.period_s,
-        ..Scenario::default()
-    };
+    let scenario = orbit.scenario();
     let options = SimulationOptions {
         rtol: 1e-10,
         atol: 1e-12,

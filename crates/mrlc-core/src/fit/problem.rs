@@ -4,7 +4,7 @@
 //! of orbits.
 
 use super::{FitError, FitOptions, FitPoint};
-use crate::model::State;
+use crate::model::{FIELD1, FIELD2};
 use crate::numerics::lm::Problem;
 use crate::orbit::{find_orbit, refine_orbit, OrbitError, PeriodicOrbit};
 use crate::preset::{Key, KeyInfo, Preset, Setting, SettingValue, ValueKind};
@@ -92,10 +92,10 @@ impl FreeKeys {
     }
 }
 
-/// A point's fixed point on the section in equivalent amperes (θ, H1, H2
-/// divided by the field per ampere), so that it stays a good guess when c or
-/// λ changes.
-type Warm = [f64; 3];
+/// A point's fixed point on the section, its fields in equivalent amperes
+/// (θ, 0, H1 and H2 divided by the field per ampere, the controller's
+/// states), so that it stays a good guess when c or λ changes.
+type Warm = Vec<f64>;
 
 /// One point's orbit and its warm start for the next evaluation.
 #[derive(Debug, Clone)]
@@ -132,19 +132,18 @@ pub(crate) fn orbit_at(
     let model = preset.with_gains(kp, kd)?.model()?;
     let per_ampere = model.field_per_ampere();
     let refined = warm.and_then(|w| {
-        let start: State = [w[0], 0.0, w[1] * per_ampere, w[2] * per_ampere];
+        let mut start = w.clone();
+        start[FIELD1] *= per_ampere;
+        start[FIELD2] *= per_ampere;
         refine_orbit(&model, &start, &options.shooting).ok()
     });
     let orbit = match refined {
         Some(o) => o,
         None => find_orbit(&model, &options.shooting)?,
     };
-    let p = &orbit.fixed_point;
-    let warm = [
-        p.position_rad,
-        p.field1_a_m / per_ampere,
-        p.field2_a_m / per_ampere,
-    ];
+    let mut warm = orbit.fixed_point.state();
+    warm[FIELD1] /= per_ampere;
+    warm[FIELD2] /= per_ampere;
     Ok(PointOrbit { orbit, warm })
 }
 

@@ -2,7 +2,8 @@
 //!
 //! The parameter p runs from `from` to `to` through the scaled parameter
 //! s = (p − from)/(to − from) ∈ [0, 1]. Unknowns z = (y, s), y the orbit's
-//! point on Σ in scaled units. Along the branch F(z) = P(y; s) − y = 0, and
+//! point on Σ in scaled units (N − 1 of them: the plant's and the
+//! controller's states but θ̇). Along the branch F(z) = P(y; s) − y = 0, and
 //! each new point solves, by Newton from the tangent predictor z₀ + Δσ·t₀,
 //!
 //! ```text
@@ -10,14 +11,15 @@
 //! [      t₀ᵀ     ]       [t₀ᵀ(z − z₀) − Δσ    ]
 //! ```
 //!
-//! The tangent t solves [DP − I, ∂P/∂s; t₀ᵀ] t = (0, 0, 0, 1), normalised,
+//! The tangent t solves [DP − I, ∂P/∂s; t₀ᵀ] t = (0, …, 0, 1), normalised,
 //! so it keeps its orientation through folds. ∂P/∂s comes from the
 //! variational equations with a parameter column ([`super::variational`]),
 //! fed by the model at s ± `parameter_probe` (one-sided where a side is
 //! outside the preset's allowed range, e.g. kd < 0).
 //!
 //! Step control: Δσ grows by 1.5 after a Newton solve of at most three
-//! iterations and halves after a failure; below `min_step` the branch ends
+//! iterations and halves after a failure (a corrector that does not
+//! converge, or lands further from the prediction than Δσ); below `min_step` the branch ends
 //! with the failure. The branch also ends when the orbit shrinks into the
 //! equilibrium (amplitude below `min_amplitude_rad`), turns back past the
 //! start, or reaches `to`, where a last Newton solve with s = 1 lands on the
@@ -33,7 +35,7 @@ use super::{check, OrbitError};
 use crate::model::{Model, POSITION};
 use crate::numerics::ode::Stats;
 use crate::preset::{Key, Preset, PresetError};
-use nalgebra::{Matrix4, Vector4};
+use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
 /// How to follow the branch.
@@ -263,8 +265,8 @@ impl Continuer<'_> {
         })
     }
 
-    fn evaluate(&mut self, z: &[f64; 4]) -> Result<(Evaluation, Model), OrbitError> {
-        let m = self.models(z[3])?;
+    fn evaluate(&mut self, z: &DVector<f64>) -> Result<(Evaluation, Model), OrbitError> {
+        let m = self.models(scaled_parameter(z))?;
         let probe = ParameterProbe {
             upper: &m.upper,
             lower: &m.lower,
@@ -273,7 +275,7 @@ impl Continuer<'_> {
         let e = evaluate(
             &m.model,
             Some(probe),
-            &[z[0], z[1], z[2]],
+            &z.rows(0, z.len() - 1).into_owned(),
             &self.options.shooting,
             &mut self.stats,
         )?;
@@ -281,34 +283,35 @@ impl Continuer<'_> {
     }
 
     /// The bordered matrix [DP − I, ∂P/∂s; rowᵀ].
-    fn bordered(e: &Evaluation, row: &[f64; 4]) -> Matrix4<f64> {
-        Matrix4::from_fn(|r, c| match (r, c) {
-            (3, c) => row[c],
-            (r, 3) => e.parameter_derivative[r],
-            (r, c) => e.jacobian[r][c] - if r == c { 1.0 } else { 0.0 },
+    fn bordered(e: &Evaluation, row: &DVector<f64>) -> DMatrix<f64> {
+        let m = e.residual.len();
+        DMatrix::from_fn(m + 1, m + 1, |r, c| match (r, c) {
+            (r, c) if r == m => row[c],
+            (r, c) if c == m => e.parameter_derivative[r],
+            (r, c) => e.jacobian[(r, c)] - if r == c { 1.0 } else { 0.0 },
         })
     }
 
-    fn tangent(e: &Evaluation, previous: &[f64; 4]) -> Option<[f64; 4]> {
+    fn tangent(e: &Evaluation, previous: &DVector<f64>) -> Option<DVector<f64>> {
         let t = Self::bordered(e, previous)
             .lu()
-            .solve(&Vector4::new(0.0, 0.0, 0.0, 1.0))?;
+            .solve(&unit_parameter(previous.len()))?;
         let n = t.norm();
-        (n.is_finite() && n > 0.0).then(|| [t[0] / n, t[1] / n, t[2] / n, t[3] / n])
+        (n.is_finite() && n > 0.0).then(|| t / n)
     }
 
     /// Newton on F(z) = 0 with the extra equation rowᵀ·z = target.
     fn correct(
         &mut self,
-        mut z: [f64; 4],
-        row: &[f64; 4],
+        mut z: DVector<f64>,
+        row: &DVector<f64>,
         target: f64,
-    ) -> Result<(Evaluation, Model, usize, [f64; 4]), OrbitError> {
+    ) -> Result<(Evaluation, Model, usize, DVector<f64>), OrbitError> {
         let tolerance = self.options.shooting.residual_tolerance;
         for iteration in 0..=self.options.max_newton_iterations {
             let (e, model) = self.evaluate(&z)?;
             let residual = e.residual_norm();
-            let constraint = row.iter().zip(&z).map(|(a, b)| a * b).sum::<f64>() - target;
+            let constraint = row.dot(&z) - target;
             if residual <= tolerance && constraint.abs() <= 1e-12 {
                 return Ok((e, model, iteration, z));
             }
@@ -320,14 +323,22 @@ impl Continuer<'_> {
                     reason: "iteration limit of the corrector reached",
                 });
             }
-            let rhs = Vector4::new(-e.residual[0], -e.residual[1], -e.residual[2], -constraint);
+            let m = e.residual.len();
+            let rhs = DVector::from_fn(
+                m + 1,
+                |r, _| {
+                    if r == m {
+                        -constraint
+                    } else {
+                        -e.residual[r]
+                    }
+                },
+            );
             let d = Self::bordered(&e, row)
                 .lu()
                 .solve(&rhs)
                 .ok_or(OrbitError::SingularJacobian { iteration })?;
-            for k in 0..4 {
-                z[k] += d[k];
-            }
+            z += d;
         }
         unreachable!("the corrector returns")
     }
@@ -420,14 +431,14 @@ pub fn continue_orbit(
                 step *= 0.5;
                 if step < options.min_step {
                     break BranchEnd::NewtonFailed {
-                        parameter_value: c.value(z0[3]),
+                        parameter_value: c.value(scaled_parameter(&z0)),
                         message: error.to_string(),
                     };
                 }
                 continue;
             }
         };
-        if z[3] > 1.0 {
+        if scaled_parameter(&z) > 1.0 {
             break c.land_on_end(&z0, &z, step, &mut points);
         }
         let amplitude_rad = point.orbit.amplitude_rad;
@@ -439,7 +450,7 @@ pub fn continue_orbit(
                 amplitude_rad,
             };
         }
-        if z[3] < 0.0 && t[3] < 0.0 {
+        if scaled_parameter(&z) < 0.0 && scaled_parameter(&t) < 0.0 {
             break BranchEnd::TurnedBack { parameter_value };
         }
         z0 = z;
@@ -466,30 +477,32 @@ struct Corrected {
     /// Corrector iterations it took.
     iterations: usize,
     /// Its (scaled fixed point, s).
-    z: [f64; 4],
+    z: DVector<f64>,
     /// The unit tangent there.
-    tangent: [f64; 4],
+    tangent: DVector<f64>,
+}
+
+/// s, the last component of z = (y, s).
+fn scaled_parameter(z: &DVector<f64>) -> f64 {
+    z[z.len() - 1]
+}
+
+/// (0, …, 0, 1) of length n: the row that fixes s.
+fn unit_parameter(n: usize) -> DVector<f64> {
+    DVector::from_fn(n, |r, _| if r + 1 == n { 1.0 } else { 0.0 })
 }
 
 impl Continuer<'_> {
     /// The first orbit (warm-up and shooting at `from`), its z and the
     /// tangent there.
-    fn start(&mut self) -> Result<(BranchPoint, [f64; 4], [f64; 4]), OrbitError> {
+    fn start(&mut self) -> Result<(BranchPoint, DVector<f64>, DVector<f64>), OrbitError> {
         let start_model = self.model(0.0)?;
         let first: PeriodicOrbit = find_orbit(&start_model, &self.options.shooting)?;
         self.stats += first.stats;
-        let y0 = super::shooting::scale(
-            &start_model,
-            &[
-                first.fixed_point.position_rad,
-                0.0,
-                first.fixed_point.field1_a_m,
-                first.fixed_point.field2_a_m,
-            ],
-        );
-        let z0 = [y0[0], y0[1], y0[2], 0.0];
+        let y0 = super::shooting::scale(&start_model, &first.fixed_point.state());
+        let z0 = y0.push(0.0);
         let (e0, _) = self.evaluate(&z0)?;
-        let t0 = Continuer::tangent(&e0, &[0.0, 0.0, 0.0, 1.0])
+        let t0 = Continuer::tangent(&e0, &unit_parameter(z0.len()))
             .ok_or(OrbitError::SingularJacobian { iteration: 0 })?;
         let first = BranchPoint {
             parameter_value: self.from,
@@ -503,16 +516,31 @@ impl Continuer<'_> {
     /// pseudo-arclength corrector.
     fn advance(
         &mut self,
-        z0: &[f64; 4],
-        t0: &[f64; 4],
+        z0: &DVector<f64>,
+        t0: &DVector<f64>,
         step: f64,
     ) -> Result<Corrected, OrbitError> {
-        let predicted: [f64; 4] = std::array::from_fn(|k| z0[k] + step * t0[k]);
-        let target = t0.iter().zip(&predicted).map(|(a, b)| a * b).sum::<f64>();
-        let (e, model, n, z) = self.correct(predicted, t0, target)?;
+        let predicted = z0 + step * t0;
+        let target = t0.dot(&predicted);
+        let (e, model, n, z) = self.correct(predicted.clone(), t0, target)?;
+        // The corrector moves on the hyperplane t₀ᵀ(z − z₀) = Δσ, which is
+        // unbounded: near the equilibrium, where every y = 0 is a fixed point
+        // of P, it can slide far along the parameter (a vertical branch's
+        // hyperplane is nearly parallel to the s-axis). A point further from
+        // the prediction than the step itself is not the continuation of the
+        // branch.
+        let moved = (&z - &predicted).norm();
+        if moved > step {
+            return Err(OrbitError::NotConverged {
+                iterations: n,
+                residual: moved,
+                tolerance: step,
+                reason: "the corrector moved further than the step from the prediction",
+            });
+        }
         let tangent =
             Continuer::tangent(&e, t0).ok_or(OrbitError::SingularJacobian { iteration: n })?;
-        let point = self.point(&e, &model, z[3], n, step)?;
+        let point = self.point(&e, &model, scaled_parameter(&z), n, step)?;
         Ok(Corrected {
             point,
             iterations: n,
@@ -524,15 +552,15 @@ impl Continuer<'_> {
     /// Past the end value: land on s = 1 from the chord between z0 and z.
     fn land_on_end(
         &mut self,
-        z0: &[f64; 4],
-        z: &[f64; 4],
+        z0: &DVector<f64>,
+        z: &DVector<f64>,
         step: f64,
         points: &mut Vec<BranchPoint>,
     ) -> BranchEnd {
-        let fraction = (1.0 - z0[3]) / (z[3] - z0[3]);
-        let guess: [f64; 4] = std::array::from_fn(|k| z0[k] + fraction * (z[k] - z0[k]));
+        let fraction = (1.0 - scaled_parameter(z0)) / (scaled_parameter(z) - scaled_parameter(z0));
+        let guess = z0 + fraction * (z - z0);
         let landed = self
-            .correct(guess, &[0.0, 0.0, 0.0, 1.0], 1.0)
+            .correct(guess, &unit_parameter(z.len()), 1.0)
             .and_then(|(e, model, n, _)| self.point(&e, &model, 1.0, n, step * fraction));
         match landed {
             Ok(p) => {

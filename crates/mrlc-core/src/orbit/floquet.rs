@@ -2,16 +2,16 @@
 //! M = ∂φ_T(x*)/∂x of one period of the orbit through x*.
 //!
 //! For a periodic orbit of an autonomous system one multiplier is exactly 1
-//! (M maps the flow direction f(x*) to itself); the other three are those of
-//! the Poincaré return map on Σ. The orbit is (linearly, orbitally) stable
-//! when those three lie inside the unit circle. How close the computed
+//! (M maps the flow direction f(x*) to itself); the other N − 1 are those
+//! of the Poincaré return map on Σ. The orbit is (linearly, orbitally)
+//! stable when those lie inside the unit circle. How close the computed
 //! trivial multiplier is to 1 measures the accuracy of M.
 //!
 //! The eigenvalues come from nalgebra's real Schur decomposition
 //! (`docs/decisions/0002-eigenvalues-nalgebra.md`).
 
 use super::OrbitError;
-use nalgebra::{Matrix3, Matrix4};
+use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 
 /// One multiplier μ = re + j·im.
@@ -58,13 +58,13 @@ pub enum Stability {
 /// The multipliers of an orbit and what they say.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Floquet {
-    /// All four multipliers, by decreasing modulus.
+    /// All N multipliers, by decreasing modulus.
     pub multipliers: Vec<Multiplier>,
     /// Index (in `multipliers`) of the trivial one, the one nearest 1.
     pub trivial_index: usize,
     /// |μ_trivial − 1|: the accuracy check of the monodromy matrix.
     pub trivial_multiplier_error: f64,
-    /// Largest modulus of the three others.
+    /// Largest modulus of the others.
     pub max_nontrivial_modulus: f64,
     /// Stability from the non-trivial multipliers' moduli.
     pub stability: Stability,
@@ -92,25 +92,16 @@ fn by_modulus(eigenvalues: &[nalgebra::Complex<f64>]) -> Vec<Multiplier> {
     )
 }
 
-/// Eigenvalues of a 4×4 real matrix (rows), by decreasing modulus.
-pub fn eigenvalues4(rows: &[[f64; 4]; 4]) -> Result<Vec<Multiplier>, OrbitError> {
-    let m = Matrix4::from_fn(|r, c| rows[r][c]);
-    let schur =
-        nalgebra::linalg::Schur::try_new(m, f64::EPSILON, 10_000).ok_or(OrbitError::Eigenvalues)?;
+/// Eigenvalues of a square real matrix, by decreasing modulus.
+pub fn eigenvalues(m: &DMatrix<f64>) -> Result<Vec<Multiplier>, OrbitError> {
+    let schur = nalgebra::linalg::Schur::try_new(m.clone(), f64::EPSILON, 10_000)
+        .ok_or(OrbitError::Eigenvalues)?;
     Ok(by_modulus(schur.complex_eigenvalues().as_slice()))
 }
 
-/// Eigenvalues of a 3×3 real matrix (rows), by decreasing modulus.
-pub fn eigenvalues3(rows: &[[f64; 3]; 3]) -> Result<Vec<Multiplier>, OrbitError> {
-    let m = Matrix3::from_fn(|r, c| rows[r][c]);
-    let schur =
-        nalgebra::linalg::Schur::try_new(m, f64::EPSILON, 10_000).ok_or(OrbitError::Eigenvalues)?;
-    Ok(by_modulus(schur.complex_eigenvalues().as_slice()))
-}
-
-/// The multipliers of a monodromy matrix (rows) and the stability verdict.
-pub fn floquet(monodromy: &[[f64; 4]; 4]) -> Result<Floquet, OrbitError> {
-    let multipliers = eigenvalues4(monodromy)?;
+/// The multipliers of a monodromy matrix and the stability verdict.
+pub fn floquet(monodromy: &DMatrix<f64>) -> Result<Floquet, OrbitError> {
+    let multipliers = eigenvalues(monodromy)?;
     let trivial_index = (0..multipliers.len())
         .min_by(|&a, &b| {
             multipliers[a]
@@ -145,6 +136,10 @@ mod tests {
     use super::*;
     use approx::assert_abs_diff_eq;
 
+    fn rows(m: [[f64; 4]; 4]) -> DMatrix<f64> {
+        DMatrix::from_fn(4, 4, |r, c| m[r][c])
+    }
+
     /// A rotation by φ scaled by r has eigenvalues r·e^{±jφ}; block-diagonal
     /// with 1 and 0.25 (a case checked by hand).
     #[test]
@@ -157,7 +152,7 @@ mod tests {
             [0.0, s, c, 0.0],
             [0.0, 0.0, 0.0, 0.25],
         ];
-        let f = floquet(&m).unwrap();
+        let f = floquet(&rows(m)).unwrap();
         assert_abs_diff_eq!(f.trivial_multiplier_error, 0.0, epsilon = 1e-14);
         assert_abs_diff_eq!(f.max_nontrivial_modulus, 0.8, epsilon = 1e-14);
         assert!(f.stable());
@@ -175,12 +170,12 @@ mod tests {
             [0.0, 0.0, 0.1, 0.0],
             [0.0, 0.0, 0.0, 0.2],
         ];
-        let f = floquet(&m).unwrap();
+        let f = floquet(&rows(m)).unwrap();
         assert!(!f.stable());
         assert_eq!(f.stability, Stability::Unstable);
         assert_abs_diff_eq!(f.max_nontrivial_modulus, 1.5, epsilon = 1e-14);
         let mut m = m;
         m[1][1] = 1.0 - 1e-8;
-        assert_eq!(floquet(&m).unwrap().stability, Stability::Neutral);
+        assert_eq!(floquet(&rows(m)).unwrap().stability, Stability::Neutral);
     }
 }

@@ -12,9 +12,11 @@
 //! | [`continuation`] | pseudo-arclength continuation in a gain or any preset value |
 //!
 //! Coordinates: every norm and tolerance of this module is in *scaled
-//! units*, θ in rad, θ̇ in rad/s and the fields in equivalent amperes
-//! (H divided by c1/λ1, the steady field per ampere), so one number means
-//! the same for every component.
+//! units*, θ in rad, θ̇ in rad/s, the fields in equivalent amperes
+//! (H divided by c1/λ1, the steady field per ampere) and a controller's
+//! states (model.md §12; one more dimension each, e.g. a PID's
+//! integrator) in the amperes they command (x_k·|C_k|), so one number
+//! means the same for every component.
 
 pub mod continuation;
 pub mod floquet;
@@ -29,7 +31,9 @@ pub use continuation::{
     continue_orbit, folds, Branch, BranchEnd, BranchPoint, ContinuationOptions, Fold,
 };
 pub use floquet::{Floquet, Multiplier, Stability};
-pub use shooting::{find_orbit, refine_orbit, NewtonStep, PeriodicOrbit, ShootingOptions};
+pub use shooting::{
+    find_orbit, refine_orbit, NamedState, NewtonStep, PeriodicOrbit, SectionPoint, ShootingOptions,
+};
 
 use crate::model::Model;
 use crate::numerics::ode::IntegrationError;
@@ -38,11 +42,25 @@ use crate::validate::OutOfRange;
 
 pub(crate) use crate::validate::check;
 
-/// Weight of each state component in scaled units: 1 rad, 1 rad/s and the
-/// field of one steady ampere, A/m.
-pub(crate) fn state_scale(model: &Model) -> [f64; 4] {
+/// Weight of each state component in scaled units: 1 rad, 1 rad/s, the
+/// field of one steady ampere (A/m), and for each controller state the
+/// value that commands one ampere through its output row, 1/|C_k| (1
+/// where C_k = 0: a state that reaches the output only through others).
+pub(crate) fn state_scale(model: &Model) -> Vec<f64> {
     let field = model.field_per_ampere();
+    let law = model.controller().linear();
+    let controller = law.c[..law.states()].iter().map(|c| {
+        let w = 1.0 / c.abs();
+        if w.is_finite() {
+            w
+        } else {
+            1.0
+        }
+    });
     [1.0, 1.0, field, field]
+        .into_iter()
+        .chain(controller)
+        .collect()
 }
 
 /// Why no periodic orbit could be computed.
@@ -107,14 +125,6 @@ pub enum OrbitError {
         /// Ts, s.
         sample_period_s: f64,
     },
-    #[error("controller.kind = \"{kind}\" carries {states} state(s) (model.md §12): shooting and continuation are implemented for the plant's four states only so far; use simulate/map, or predict for the harmonic balance")]
-    /// The controller carries states the shooting does not yet handle.
-    ControllerStates {
-        /// The family.
-        kind: &'static str,
-        /// Its number of states.
-        states: usize,
-    },
 }
 
 // Not `#[from]`, which would also make the inner error the source: the
@@ -127,16 +137,10 @@ impl From<IntegrationError> for OrbitError {
 }
 
 /// Refuses a sampled loop (model.md §11), whose cycles are not exact
-/// periodic orbits of an autonomous system, and a controller with states.
+/// periodic orbits of an autonomous system.
 pub(crate) fn refuse_unsupported(model: &Model) -> Result<(), OrbitError> {
-    if let Some(sample_period_s) = model.clock().sample_period_s() {
-        return Err(OrbitError::SampledLoop { sample_period_s });
-    }
-    match model.controller().states() {
-        0 => Ok(()),
-        states => Err(OrbitError::ControllerStates {
-            kind: model.controller().kind().as_str(),
-            states,
-        }),
+    match model.clock().sample_period_s() {
+        Some(sample_period_s) => Err(OrbitError::SampledLoop { sample_period_s }),
+        None => Ok(()),
     }
 }

@@ -1,7 +1,8 @@
 //! The Poincaré section and one revolution of the loop from it back to it.
 //!
 //! Σ = {θ̇ = 0, θ̇ falling, θ > 0}: the maxima of θ on the positive side.
-//! A point of Σ has three free coordinates y = (θ, H1, H2). Crossings are
+//! A point of Σ has N − 1 free coordinates y = (θ, H1, H2, x_c…): every
+//! state but θ̇. Crossings are
 //! located on the integrator's dense output ([`Step::crossing`]), so the
 //! section costs no extra right-hand-side evaluations and its accuracy is
 //! that of the interpolant (fourth order, within the tolerance).
@@ -11,12 +12,14 @@
 //! iterate with θ̈ > 0 must not "return" after a fraction of a swing.
 
 use super::OrbitError;
-use crate::model::{State, FIELD1, FIELD2, POSITION, VELOCITY};
+use crate::model::{POSITION, VELOCITY};
 use crate::numerics::ode::{dopri5, OdeSystem, Stats, Step, Tolerances};
 use std::ops::ControlFlow;
 
-/// State components that are free on Σ.
-pub const FREE_COMPONENTS: [usize; 3] = [POSITION, FIELD1, FIELD2];
+/// The state components that are free on Σ, of a state of `n` components.
+pub fn free_components(n: usize) -> impl Iterator<Item = usize> {
+    (0..n).filter(|&k| k != VELOCITY)
+}
 
 /// Sub-step samples of θ̇ per accepted step, for the velocity range.
 const VELOCITY_SAMPLES: usize = 16;
@@ -24,27 +27,27 @@ const VELOCITY_SAMPLES: usize = 16;
 /// Time tolerance of a located crossing, s.
 const CROSSING_TOLERANCE_S: f64 = 1e-13;
 
-/// The state on Σ with coordinates y.
-pub fn state_on_section(y: &[f64; 3]) -> State {
-    let mut x = [0.0; 4];
-    for (c, &k) in FREE_COMPONENTS.iter().enumerate() {
+/// The state on Σ with coordinates y (θ̇ = 0 inserted).
+pub fn state_on_section(y: &[f64]) -> Vec<f64> {
+    let mut x = vec![0.0; y.len() + 1];
+    for (c, k) in free_components(x.len()).enumerate() {
         x[k] = y[c];
     }
     x
 }
 
 /// The coordinates on Σ of a state (θ̇ dropped).
-pub fn section_coordinates(x: &[f64]) -> [f64; 3] {
-    FREE_COMPONENTS.map(|k| x[k])
+pub fn section_coordinates(x: &[f64]) -> Vec<f64> {
+    free_components(x.len()).map(|k| x[k]).collect()
 }
 
 /// One revolution from Σ back to Σ.
-#[derive(Debug, Clone, Copy)]
-pub struct Revolution<const N: usize> {
+#[derive(Debug, Clone)]
+pub struct Revolution {
     /// Return time (the period when the start is a fixed point), s.
     pub time_s: f64,
     /// The (augmented) state at the return.
-    pub state: [f64; N],
+    pub state: Vec<f64>,
     /// θ at the minimum passed on the way, rad.
     pub position_min_rad: f64,
     /// Smallest θ̇ over the revolution, rad/s (sampled on the dense output).
@@ -59,7 +62,7 @@ pub fn falling_crossing<const N: usize>(step: &Step<N>) -> Option<f64> {
     (step.state_at(t)[POSITION] > 0.0).then_some(t)
 }
 
-/// Integrates `system` from z0 (whose first four components are the loop's
+/// Integrates `system` from z0 (whose first components are the loop's
 /// state, on Σ) until it returns to Σ, or fails after `max_time_s`.
 pub fn revolve<const N: usize, S: OdeSystem<N>>(
     system: &S,
@@ -67,7 +70,7 @@ pub fn revolve<const N: usize, S: OdeSystem<N>>(
     tolerances: &Tolerances<N>,
     max_time_s: f64,
     stats: &mut Stats,
-) -> Result<Revolution<N>, OrbitError> {
+) -> Result<Revolution, OrbitError> {
     let mut passed_minimum = false;
     let mut position_min = f64::INFINITY;
     let (mut v_min, mut v_max) = (f64::INFINITY, f64::NEG_INFINITY);
@@ -93,7 +96,7 @@ pub fn revolve<const N: usize, S: OdeSystem<N>>(
     match arrival {
         Some((time_s, state)) => Ok(Revolution {
             time_s,
-            state,
+            state: state.to_vec(),
             position_min_rad: position_min,
             velocity_min_rad_s: v_min,
             velocity_max_rad_s: v_max,

@@ -1,14 +1,14 @@
 //! Shooting: Newton's method on the Poincaré return map P of the section Σ
 //! (see [`super::section`]).
 //!
-//! With y the coordinates on Σ in scaled units, the orbit is a fixed point
-//! P(y) = y. Each iteration integrates one revolution together with the
+//! With y the N − 1 coordinates on Σ in scaled units (N = 4 plant states
+//! plus the controller's), the orbit is a fixed point P(y) = y. Each iteration integrates one revolution together with the
 //! variational equations ([`super::variational`]), which gives P(y), the
 //! return time T and the monodromy Φ = ∂x(T)/∂x(0) at fixed time. The
 //! Jacobian of P follows by projecting Φ along the flow onto Σ (g = θ̇):
 //!
 //! ```text
-//! DP = (I − f(x(T))·e_θ̇ᵀ / f_θ̇(x(T))) · Φ        restricted to (θ, H1, H2)
+//! DP = (I − f(x(T))·e_θ̇ᵀ / f_θ̇(x(T))) · Φ        restricted to (θ, H1, H2, x_c…)
 //! ```
 //!
 //! and the Newton step solves (DP − I)·Δ = −(P(y) − y). A step that does not
@@ -17,15 +17,16 @@
 //! accepted point, supplies the period, the range of the motion and the
 //! monodromy matrix for the multipliers.
 
-use super::floquet::{eigenvalues3, floquet, Multiplier, Stability};
+use super::floquet::{eigenvalues, floquet, Multiplier, Stability};
 use super::section::{
-    falling_crossing, revolve, section_coordinates, state_on_section, Revolution, FREE_COMPONENTS,
+    falling_crossing, free_components, revolve, section_coordinates, state_on_section, Revolution,
 };
-use super::variational::{column, Augmented, ParameterProbe, Variational, FREE, PARAMETER_COLUMN};
+use super::variational::{FreeLoop, ParameterProbe, Variational};
 use super::{check, state_scale, OrbitError};
-use crate::model::{Driven, Model, State, POSITION, VELOCITY};
+use crate::model::{Driven, DrivenWithStates, Model, State, FIELD1, FIELD2, POSITION, VELOCITY};
 use crate::numerics::ode::{dopri5, Stats, Tolerances};
-use nalgebra::{Matrix3, Vector3};
+use crate::simulate::Scenario;
+use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 use std::ops::ControlFlow;
 
@@ -54,7 +55,8 @@ pub struct ShootingOptions {
     /// from outside within a few periods (the motion saturates at the motor
     /// speed), whereas from inside the growth is slow near the stability
     /// boundary, and an iterate in the linear region is pulled by Newton to
-    /// the equilibrium, the linear map's only fixed point.
+    /// the equilibrium, the linear map's only fixed point. A controller's
+    /// states start at 0.
     pub warmup_initial_state: State,
     /// Length of the warm-up simulation, s. Default 60.
     pub warmup_duration_s: f64,
@@ -160,7 +162,7 @@ pub struct NewtonStep {
 }
 
 /// The fixed point on Σ.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SectionPoint {
     /// θ, rad.
     pub position_rad: f64,
@@ -168,6 +170,29 @@ pub struct SectionPoint {
     pub field1_a_m: f64,
     /// H2, A/m.
     pub field2_a_m: f64,
+    /// The controller's states, in its order, each with its name and unit
+    /// (model.md §12; none for a PD).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub controller_state: Vec<NamedState>,
+}
+
+/// One controller state on Σ.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct NamedState {
+    /// The state's name with its unit (a trajectory column's name, e.g.
+    /// `integral_rad_s`).
+    pub name: String,
+    /// Its value, in the unit its name gives.
+    pub value: f64,
+}
+
+impl SectionPoint {
+    /// The full state (θ, θ̇ = 0, H1, H2, x_c…).
+    pub fn state(&self) -> Vec<f64> {
+        let mut x = vec![self.position_rad, 0.0, self.field1_a_m, self.field2_a_m];
+        x.extend(self.controller_state.iter().map(|s| s.value));
+        x
+    }
 }
 
 /// A periodic orbit found by shooting.
@@ -193,114 +218,148 @@ pub struct PeriodicOrbit {
     pub multipliers: Vec<Multiplier>,
     /// |μ − 1| of the multiplier nearest 1 (the flow direction).
     pub trivial_multiplier_error: f64,
-    /// Largest |μ| of the other three.
+    /// Largest |μ| of the others.
     pub max_nontrivial_multiplier_modulus: f64,
     /// Non-trivial multipliers all inside the unit circle (`stability` is `stable`).
     pub stable: bool,
     /// Stable, unstable, or neutral (largest non-trivial |μ| within
     /// [`super::floquet::NEUTRAL_BAND`] of 1).
     pub stability: Stability,
-    /// Eigenvalues of the return map's Jacobian DP (should equal the three
+    /// Eigenvalues of the return map's Jacobian DP (should equal the
     /// non-trivial multipliers).
     pub return_map_multipliers: Vec<Multiplier>,
     /// max |P(y*) − y*| at the solution, scaled units.
     pub return_residual: f64,
-    /// Monodromy matrix ∂x(T)/∂x(0), rows, SI units.
-    pub monodromy: [[f64; 4]; 4],
+    /// Monodromy matrix ∂x(T)/∂x(0), rows, SI units (N × N: the plant's
+    /// four states, then the controller's).
+    pub monodromy: Vec<Vec<f64>>,
     /// Newton's iterations, in order.
     pub newton: Vec<NewtonStep>,
     /// Integration work, warm-up included.
     pub stats: Stats,
 }
 
-/// P, DP and ∂P/∂s at one point of Σ.
-#[derive(Debug, Clone, Copy)]
+impl PeriodicOrbit {
+    /// One period of the orbit from its fixed point, as a simulation
+    /// scenario (the controller's states included).
+    pub fn scenario(&self) -> Scenario {
+        let x = self.fixed_point.state();
+        let mut scenario = Scenario {
+            initial_state: [x[0], x[1], x[2], x[3]],
+            end_s: self.period_s,
+            ..Scenario::default()
+        };
+        scenario.controller_state[..x.len() - 4].copy_from_slice(&x[4..]);
+        scenario
+    }
+}
+
+/// P, DP and ∂P/∂s at one point of Σ, in N − 1 coordinates.
+#[derive(Debug, Clone)]
 pub(crate) struct Evaluation {
     /// y on Σ, scaled units.
-    pub point: [f64; 3],
+    pub point: DVector<f64>,
     /// P(y) − y, scaled units.
-    pub residual: [f64; 3],
-    /// DP in scaled units, rows.
-    pub jacobian: [[f64; 3]; 3],
+    pub residual: DVector<f64>,
+    /// DP in scaled units.
+    pub jacobian: DMatrix<f64>,
     /// ∂P/∂s in scaled units (zero without a parameter probe).
-    pub parameter_derivative: [f64; 3],
-    pub monodromy: [[f64; 4]; 4],
-    pub revolution: Revolution<{ super::variational::AUGMENTED }>,
+    pub parameter_derivative: DVector<f64>,
+    /// ∂x(T)/∂x(0), SI units, N × N.
+    pub monodromy: DMatrix<f64>,
+    pub revolution: Revolution,
 }
 
 impl Evaluation {
     pub fn residual_norm(&self) -> f64 {
-        self.residual.iter().fold(0.0, |m, r| m.max(r.abs()))
+        self.residual.amax()
     }
 }
 
 /// Unscaled state on Σ from scaled coordinates.
-pub(crate) fn unscale(model: &Model, y: &[f64; 3]) -> State {
+pub(crate) fn unscale(model: &Model, y: &DVector<f64>) -> Vec<f64> {
     let w = state_scale(model);
-    let mut coords = *y;
-    for (c, &k) in FREE_COMPONENTS.iter().enumerate() {
-        coords[c] *= w[k];
-    }
+    let coords: Vec<f64> = free_components(w.len())
+        .zip(y.iter())
+        .map(|(k, v)| v * w[k])
+        .collect();
     state_on_section(&coords)
 }
 
-/// Scaled coordinates on Σ of a state.
-pub(crate) fn scale(model: &Model, x: &State) -> [f64; 3] {
+/// Scaled coordinates on Σ of a full state.
+pub(crate) fn scale(model: &Model, x: &[f64]) -> DVector<f64> {
     let w = state_scale(model);
-    let mut y = section_coordinates(x);
-    for (c, &k) in FREE_COMPONENTS.iter().enumerate() {
-        y[c] /= w[k];
-    }
-    y
+    let y = section_coordinates(x);
+    DVector::from_iterator(
+        y.len(),
+        free_components(x.len()).zip(y).map(|(k, v)| v / w[k]),
+    )
+}
+
+/// Runs `$run::<S, N, A>($args…)` with the free loop of `$model`'s
+/// controller: N = 4 plus its states, A = N·(N + 2).
+macro_rules! by_states {
+    ($model:expr, $run:ident ( $($args:expr),* $(,)? )) => {
+        match $model.controller().states() {
+            0 => $run::<Driven, 4, 24>($($args),*),
+            1 => $run::<DrivenWithStates, 5, 35>($($args),*),
+            2 => $run::<DrivenWithStates, 6, 48>($($args),*),
+            3 => $run::<DrivenWithStates, 7, 63>($($args),*),
+            _ => $run::<DrivenWithStates, 8, 80>($($args),*),
+        }
+    };
 }
 
 /// One revolution with its variational equations from the point y of Σ.
 pub(crate) fn evaluate(
     model: &Model,
     probe: Option<ParameterProbe<'_>>,
-    y: &[f64; 3],
+    y: &DVector<f64>,
+    options: &ShootingOptions,
+    stats: &mut Stats,
+) -> Result<Evaluation, OrbitError> {
+    by_states!(model, evaluate_in(model, probe, y, options, stats))
+}
+
+fn evaluate_in<'a, S: FreeLoop<'a, N>, const N: usize, const A: usize>(
+    model: &'a Model,
+    probe: Option<ParameterProbe<'a>>,
+    y: &DVector<f64>,
     options: &ShootingOptions,
     stats: &mut Stats,
 ) -> Result<Evaluation, OrbitError> {
     let w = state_scale(model);
-    let system = Variational {
-        model,
-        parameter: probe,
-        scale: w,
-        fd_step: options.fd_step,
-    };
+    let system =
+        Variational::<S, N, A>::new(model, probe, std::array::from_fn(|k| w[k]), options.fd_step);
     let x0 = unscale(model, y);
     let tolerances = system.tolerances(options.rtol, options.atol, options.max_steps);
     let revolution = revolve(
         &system,
-        Variational::initial(&x0),
+        Variational::<S, N, A>::initial(&std::array::from_fn(|k| x0[k])),
         &tolerances,
         options.max_return_time_s,
         stats,
     )?;
-    let z: &Augmented = &revolution.state;
-    let x_t: State = [z[0], z[1], z[2], z[3]];
-    let f_t = model.derivative(&FREE, 0.0, &x_t);
-    let monodromy: [[f64; 4]; 4] =
-        std::array::from_fn(|k| std::array::from_fn(|j| z[column(j) + k]));
+    let z = &revolution.state;
+    let x_t: [f64; N] = std::array::from_fn(|k| z[k]);
+    let f_t = system.system.derivative(0.0, &x_t);
+    let monodromy = DMatrix::from_fn(N, N, |k, j| z[Variational::<S, N, A>::column(j) + k]);
+    let dx_ds = &z[Variational::<S, N, A>::PARAMETER_COLUMN..];
     // Projection along the flow onto Σ: the return time moves with the start.
     let along = |k: usize, d_velocity: f64| f_t[k] * d_velocity / f_t[VELOCITY];
-    let mut jacobian = [[0.0; 3]; 3];
-    let mut parameter_derivative = [0.0; 3];
-    let mut residual = [0.0; 3];
-    for (r, &kr) in FREE_COMPONENTS.iter().enumerate() {
-        for (c, &kc) in FREE_COMPONENTS.iter().enumerate() {
-            let d = monodromy[kr][kc] - along(kr, monodromy[VELOCITY][kc]);
-            jacobian[r][c] = d * w[kc] / w[kr];
-        }
-        let dw = z[PARAMETER_COLUMN + kr] - along(kr, z[PARAMETER_COLUMN + VELOCITY]);
-        parameter_derivative[r] = dw / w[kr];
-        residual[r] = (x_t[kr] - x0[kr]) / w[kr];
-    }
+    let free: Vec<usize> = free_components(N).collect();
+    let jacobian = DMatrix::from_fn(N - 1, N - 1, |r, c| {
+        let (kr, kc) = (free[r], free[c]);
+        (monodromy[(kr, kc)] - along(kr, monodromy[(VELOCITY, kc)])) * w[kc] / w[kr]
+    });
+    let parameter_derivative = DVector::from_fn(N - 1, |r, _| {
+        let kr = free[r];
+        (dx_ds[kr] - along(kr, dx_ds[VELOCITY])) / w[kr]
+    });
+    let residual = DVector::from_fn(N - 1, |r, _| (x_t[free[r]] - x0[free[r]]) / w[free[r]]);
     let finite = jacobian
         .iter()
-        .flatten()
-        .chain(&parameter_derivative)
+        .chain(parameter_derivative.iter())
         .all(|v| v.is_finite());
     if !finite {
         return Err(OrbitError::NotConverged {
@@ -311,7 +370,7 @@ pub(crate) fn evaluate(
         });
     }
     Ok(Evaluation {
-        point: *y,
+        point: y.clone(),
         residual,
         jacobian,
         parameter_derivative,
@@ -321,41 +380,49 @@ pub(crate) fn evaluate(
 }
 
 /// Solves (DP − I)·Δ = −r.
-pub(crate) fn newton_direction(e: &Evaluation) -> Option<[f64; 3]> {
-    let a = Matrix3::from_fn(|r, c| e.jacobian[r][c] - if r == c { 1.0 } else { 0.0 });
-    let b = Vector3::from_fn(|r, _| -e.residual[r]);
-    let d = a.lu().solve(&b)?;
-    d.iter().all(|v| v.is_finite()).then(|| [d[0], d[1], d[2]])
+pub(crate) fn newton_direction(e: &Evaluation) -> Option<DVector<f64>> {
+    let n = e.residual.len();
+    let a = &e.jacobian - DMatrix::identity(n, n);
+    let d = a.lu().solve(&(-&e.residual))?;
+    d.iter().all(|v| v.is_finite()).then_some(d)
 }
 
 /// The last point of Σ crossed by a warm-up simulation from the options'
-/// initial state: the first guess of [`find_orbit`].
+/// initial state (the controller's states from 0): the first guess of
+/// [`find_orbit`], the full state (θ, 0, H1, H2, x_c…).
 pub fn warmup_guess(
     model: &Model,
     options: &ShootingOptions,
     stats: &mut Stats,
-) -> Result<State, OrbitError> {
+) -> Result<Vec<f64>, OrbitError> {
     options.validate()?;
     super::refuse_unsupported(model)?;
-    let system = Driven {
-        model,
-        excitation: &FREE,
-    };
+    by_states!(model, warmup_in(model, options, stats))
+}
+
+fn warmup_in<'a, S: FreeLoop<'a, N>, const N: usize, const A: usize>(
+    model: &'a Model,
+    options: &ShootingOptions,
+    stats: &mut Stats,
+) -> Result<Vec<f64>, OrbitError> {
+    let system = S::of(model);
     let w = state_scale(model);
     let atol = 1e-2 * options.warmup_rtol;
     let tolerances = Tolerances {
         rtol: options.warmup_rtol,
-        atol: w.map(|s| atol * s),
+        atol: std::array::from_fn(|k| atol * w[k]),
         max_step_s: f64::INFINITY,
         max_steps: 10 * options.max_steps,
         initial_step_s: None,
     };
-    let mut last: Option<State> = None;
+    let mut x0 = [0.0; N];
+    x0[..4].copy_from_slice(&options.warmup_initial_state);
+    let mut last: Option<[f64; N]> = None;
     let mut crossings = 0usize;
     dopri5::integrate(
         &system,
         0.0,
-        options.warmup_initial_state,
+        x0,
         options.warmup_duration_s,
         &tolerances,
         stats,
@@ -385,7 +452,7 @@ pub fn warmup_guess(
             duration_s,
             reason: format!("only {crossings} maxima of θ"),
         }),
-        Some(x) => Ok(x),
+        Some(x) => Ok(x.to_vec()),
     }
 }
 
@@ -415,17 +482,28 @@ pub fn find_orbit(model: &Model, options: &ShootingOptions) -> Result<PeriodicOr
 }
 
 /// The periodic orbit through (or near) `start`; its velocity is ignored
-/// (the start is put on Σ).
+/// (the start is put on Σ). `start` is the plant's four states, or the
+/// full state with the controller's after them; given four, the
+/// controller's states start at 0.
 pub fn refine_orbit(
     model: &Model,
-    start: &State,
+    start: &[f64],
     options: &ShootingOptions,
 ) -> Result<PeriodicOrbit, OrbitError> {
     options.validate()?;
     super::refuse_unsupported(model)?;
+    let n = state_scale(model).len();
+    check(
+        "start (number of states)",
+        start.len() as f64,
+        start.len() == 4 || start.len() == n,
+        format!("4 or {n} (the plant's and the controller's)"),
+    )?;
+    let mut x = start.to_vec();
+    x.resize(n, 0.0);
     let mut stats = Stats::default();
     let mut history = Vec::new();
-    let mut e = evaluate(model, None, &scale(model, start), options, &mut stats)?;
+    let mut e = evaluate(model, None, &scale(model, &x), options, &mut stats)?;
     for iteration in 0.. {
         let residual = e.residual_norm();
         let mut row = NewtonStep {
@@ -457,7 +535,7 @@ pub fn refine_orbit(
         let mut fraction = 1.0;
         let mut next = None;
         for _ in 0..9 {
-            let y = std::array::from_fn(|c| e.point[c] + fraction * delta[c]);
+            let y = &e.point + fraction * &delta;
             if let Ok(trial) = evaluate(model, None, &y, options, &mut stats) {
                 if trial.residual_norm() < residual {
                     next = Some(trial);
@@ -483,11 +561,22 @@ pub(crate) fn orbit_from(
     let x = unscale(model, &e.point);
     let f = floquet(&e.monodromy)?;
     let rev = &e.revolution;
+    let controller_state = model
+        .controller()
+        .state_names()
+        .into_iter()
+        .zip(&x[4..])
+        .map(|(name, &value)| NamedState {
+            name: name.to_string(),
+            value,
+        })
+        .collect();
     Ok(PeriodicOrbit {
         fixed_point: SectionPoint {
             position_rad: x[POSITION],
-            field1_a_m: x[2],
-            field2_a_m: x[3],
+            field1_a_m: x[FIELD1],
+            field2_a_m: x[FIELD2],
+            controller_state,
         },
         period_s: rev.time_s,
         frequency_hz: 1.0 / rev.time_s,
@@ -501,9 +590,13 @@ pub(crate) fn orbit_from(
         max_nontrivial_multiplier_modulus: f.max_nontrivial_modulus,
         stable: f.stability == Stability::Stable,
         stability: f.stability,
-        return_map_multipliers: eigenvalues3(&e.jacobian)?,
+        return_map_multipliers: eigenvalues(&e.jacobian)?,
         return_residual: e.residual_norm(),
-        monodromy: e.monodromy,
+        monodromy: e
+            .monodromy
+            .row_iter()
+            .map(|r| r.iter().copied().collect())
+            .collect(),
         newton,
         stats,
     })

@@ -5,7 +5,7 @@
 use super::error::ReportError;
 use super::provenance::Provenance;
 use crate::orbit::{find_orbit, PeriodicOrbit, ShootingOptions};
-use crate::simulate::{simulate, Sample, Scenario, SimulationError, SimulationOptions};
+use crate::simulate::{simulate, Sample, SimulationError, SimulationOptions};
 use crate::Model;
 use serde::{Deserialize, Serialize};
 
@@ -77,12 +77,7 @@ pub fn orbit_waveform(
     model: &Model,
     orbit: &PeriodicOrbit,
 ) -> Result<Vec<WaveformRow>, SimulationError> {
-    let p = &orbit.fixed_point;
-    let scenario = Scenario {
-        initial_state: [p.position_rad, 0.0, p.field1_a_m, p.field2_a_m],
-        end_s: orbit.period_s,
-        ..Scenario::default()
-    };
+    let scenario = orbit.scenario();
     let options = SimulationOptions {
         rtol: 1e-10,
         atol: 1e-12,

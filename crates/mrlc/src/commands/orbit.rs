@@ -204,6 +204,9 @@ fn print_report(r: &OrbitReport) {
         "fixed point on Σ   θ = {:.9} rad, θ̇ = 0, H1 = {:.6} A/m, H2 = {:.6} A/m",
         p.position_rad, p.field1_a_m, p.field2_a_m
     );
+    for state in &p.controller_state {
+        println!("  controller state {} = {:.9}", state.name, state.value);
+    }
     println!("Floquet multipliers");
     for m in &o.multipliers {
         println!("  {:+.6e} {:+.6e}j   |μ| = {:.6e}", m.re, m.im, m.modulus());
