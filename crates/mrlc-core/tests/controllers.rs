@@ -347,3 +347,52 @@ fn the_sampled_pids_boundary_is_where_the_sampled_simulation_starts_to_cycle() {
     assert_eq!(class_of(&pid(0.5 * ki_max), 600.0), Class::Converged);
     assert_eq!(class_of(&pid(1.5 * ki_max), 600.0), Class::LimitCycle);
 }
+
+/// A transfer function takes its gains from its coefficients: `bound`
+/// reports its own stability and margins and no kd_min / kp_max (they would
+/// scan gains the law does not use), and `design`, laid out in kp and kd,
+/// refuses it by name.
+#[test]
+fn a_transfer_functions_bound_is_its_own_stability_and_design_refuses_it() {
+    use mrlc_core::report::{bound_report, design_report, Provenance, ReportError};
+    use mrlc_core::request::{BoundRequest, DesignRequest};
+    for (numerator, stable) in [("0.0006,0.06,0.5", false), ("0.0006,0.06,0.05", true)] {
+        let settings: Vec<Setting> = [
+            "controller.kp_a_per_rad=0",
+            "controller.kd_a_s_per_rad=0",
+            "controller.kind=transfer_function",
+            &format!("controller.numerator={numerator}"),
+            "controller.denominator=0.0001,0.03,1.1,1.0",
+        ]
+        .iter()
+        .map(|s| s.parse().unwrap())
+        .collect();
+        let preset = Preset::paper().with_settings(&settings).unwrap();
+        let model = preset.model().unwrap();
+        let report = bound_report(
+            Provenance::new(&preset, vec![]),
+            &preset,
+            &BoundRequest::default(),
+        )
+        .unwrap();
+        assert!(report.kd_min.is_none() && report.kp_max.is_none());
+        let op = report.operating_point.expect("the law as given");
+        assert_eq!(op.kd_min_a_s_per_rad, None);
+        assert_eq!(op.kp_max_a_per_rad, None);
+        assert!(op.sides.is_empty());
+        // Its verdict is the law's own exact stability.
+        let exact = LinearLoop::new(&model, Damping::Fluid).unwrap().stable();
+        assert_eq!(exact, stable, "numerator {numerator}");
+        assert_eq!((op.margins.stable, op.cycle_free), (stable, stable));
+        let refused = design_report(
+            Provenance::new(&preset, vec![]),
+            &preset,
+            &DesignRequest::default(),
+        )
+        .unwrap_err();
+        assert!(
+            matches!(refused, ReportError::NeedsGains { report: "design" }),
+            "{refused}"
+        );
+    }
+}

@@ -229,6 +229,13 @@ impl Controller {
         self.law == Law::Pd
     }
 
+    /// Whether the law acts through kp and kd (every family but a transfer
+    /// function, which takes its gains from its coefficients): only then do
+    /// kd_min and kp_max mean anything.
+    pub fn uses_gains(&self) -> bool {
+        !matches!(self.law, Law::TransferFunction(_))
+    }
+
     /// The names of the controller's states with their units, in the
     /// order of its states (the trajectory's controller columns).
     pub fn state_names(&self) -> Vec<&'static str> {

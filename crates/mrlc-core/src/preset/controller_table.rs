@@ -353,7 +353,9 @@ impl ControllerTable {
                 field,
                 value,
                 value == 0.0,
-                "0: a transfer_function takes its gains from controller.numerator",
+                "0: a transfer_function takes its gains from controller.numerator \
+                 (set controller.kp_a_per_rad=0 and controller.kd_a_s_per_rad=0 with it, \
+                 e.g. --set controller.kp_a_per_rad=0 --set controller.kd_a_s_per_rad=0)",
             )?;
         }
         let n = self

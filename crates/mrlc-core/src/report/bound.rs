@@ -63,10 +63,13 @@ pub struct OperatingPoint {
     /// another law).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub ki_max_a_per_rad_s: Option<f64>,
-    /// kp_max at this kd, exact (the damping of `margins`), A/rad.
-    pub kp_max_a_per_rad: f64,
-    /// kd_min at this kp, exact, A·s/rad.
-    pub kd_min_a_s_per_rad: f64,
+    /// kp_max at this kd, exact (the damping of `margins`), A/rad; absent
+    /// for a law without kp and kd (a transfer function).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub kp_max_a_per_rad: Option<f64>,
+    /// kd_min at this kp, exact, A·s/rad; absent for a law without kp and kd.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub kd_min_a_s_per_rad: Option<f64>,
     /// The sampled loop's upper kd edge at this kp, A·s/rad (absent:
     /// continuous, none).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -167,7 +170,15 @@ pub fn bound_report(
         solved: None,
         robust: None,
     };
+    let uses_gains = preset.model()?.controller().uses_gains();
     match (request.kp_a_per_rad, request.kd_a_s_per_rad) {
+        // A transfer function takes its gains from its coefficients: the
+        // law as given is the operating point, and kd_min / kp_max do not
+        // apply (kp = kd = 0 is all its preset allows).
+        _ if !uses_gains => {
+            let model = preset.model()?;
+            report.operating_point = Some(law_operating_point(&model, request.damping)?);
+        }
         (Some(kp), Some(kd)) => {
             let model = preset.model()?.with_gains(kp, kd)?;
             report.kp_a_per_rad = Some(kp);
@@ -247,6 +258,32 @@ pub fn solve_report(
     Ok(solved)
 }
 
+impl OperatingPoint {
+    /// kd_min at this kp and kp_max at this kd (exact), for a report laid
+    /// out in them (`report` names it); refused for a law without kp and kd.
+    pub fn gain_bounds(&self, report: &'static str) -> Result<(f64, f64), ReportError> {
+        match (self.kd_min_a_s_per_rad, self.kp_max_a_per_rad) {
+            (Some(kd_min), Some(kp_max)) => Ok((kd_min, kp_max)),
+            _ => Err(ReportError::NeedsGains { report }),
+        }
+    }
+}
+
+/// The margins of a law without kp and kd (a transfer function): its own
+/// stability is the only boundary.
+fn law_operating_point(model: &Model, damping: Damping) -> Result<OperatingPoint, ReportError> {
+    let margins = margins(model, damping)?;
+    Ok(OperatingPoint {
+        ki_max_a_per_rad_s: None,
+        kp_max_a_per_rad: None,
+        kd_min_a_s_per_rad: None,
+        kd_max_a_s_per_rad: None,
+        cycle_free: margins.stable,
+        margins,
+        sides: Vec::new(),
+    })
+}
+
 /// The margins of `model` and its side of every boundary in `at_kp`
 /// (kd_min) and `at_kd` (kp_max).
 fn operating_point(
@@ -297,8 +334,8 @@ fn operating_point(
             .all(|s| s.side == "cycle_free");
     Ok(OperatingPoint {
         ki_max_a_per_rad_s: ki_max,
-        kp_max_a_per_rad: kp_max_exact,
-        kd_min_a_s_per_rad: kd_min_exact,
+        kp_max_a_per_rad: Some(kp_max_exact),
+        kd_min_a_s_per_rad: Some(kd_min_exact),
         kd_max_a_s_per_rad: kd_max_exact,
         cycle_free,
         margins,

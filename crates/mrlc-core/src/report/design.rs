@@ -86,6 +86,9 @@ pub fn design_report(
 ) -> Result<DesignReport, ReportError> {
     request.validate()?;
     let preset = &request.preset(preset)?;
+    if !preset.model()?.controller().uses_gains() {
+        return Err(ReportError::NeedsGains { report: "design" });
+    }
     let ranges = request.uncertain_ranges()?;
     let (kp, kd) = (
         preset.controller.kp_a_per_rad,
@@ -132,6 +135,7 @@ pub fn design_report(
 /// raised half as much again above kp_max when kd_min is 0).
 /// Returns the cycle and the model at its gains.
 fn outside(preset: &Preset, op: &OperatingPoint) -> Result<(OutsideCycle, Model), ReportError> {
+    let (kd_min, kp_max) = op.gain_bounds("design")?;
     let (kp, kd) = (
         preset.controller.kp_a_per_rad,
         preset.controller.kd_a_s_per_rad,
@@ -141,21 +145,15 @@ fn outside(preset: &Preset, op: &OperatingPoint) -> Result<(OutsideCycle, Model)
             (kp, kd),
             "the operating point itself: it is on the cycle side".to_string(),
         )
-    } else if op.kd_min_a_s_per_rad > 0.0 {
+    } else if kd_min > 0.0 {
         (
-            (kp, 0.5 * op.kd_min_a_s_per_rad),
-            format!(
-                "kd halved below kd_min = {:.6} A·s/rad at this kp",
-                op.kd_min_a_s_per_rad
-            ),
+            (kp, 0.5 * kd_min),
+            format!("kd halved below kd_min = {kd_min:.6} A·s/rad at this kp"),
         )
     } else {
         (
-            (1.5 * op.kp_max_a_per_rad, kd),
-            format!(
-                "kp at 1.5 × kp_max = {:.6} A/rad at this kd",
-                op.kp_max_a_per_rad
-            ),
+            (1.5 * kp_max, kd),
+            format!("kp at 1.5 × kp_max = {kp_max:.6} A/rad at this kd"),
         )
     };
     let model = preset.model()?.with_gains(gains.0, gains.1)?;
@@ -210,7 +208,7 @@ mod tests {
         let op = d.bound.operating_point.as_ref().unwrap();
         // kd = 0.03 is above the exact kd_min at kp = 0.5 (0.0238, `mrlc bound --kp 0.5`).
         let exact = kd_min(&preset.model().unwrap(), Method::Exact(Damping::Fluid)).unwrap();
-        assert_eq!(op.kd_min_a_s_per_rad, exact);
+        assert_eq!(op.kd_min_a_s_per_rad, Some(exact));
         assert!(op.cycle_free);
         assert_eq!(d.outside.kd_a_s_per_rad, 0.5 * exact);
         let orbit = d.outside.orbit.as_ref().expect("a cycle below kd_min");

@@ -124,8 +124,9 @@ pub fn stability_map(
     ranges: &[UncertainRange],
 ) -> Result<StabilityMap, ReportError> {
     let (kp, kd) = (op.margins.kp_a_per_rad, op.margins.kd_a_s_per_rad);
-    let kp_hi = 2.0 * kp.max(op.kp_max_a_per_rad.min(4.0 * kp.max(1e-6)));
-    let kd_hi = 2.0 * kd.max(op.kd_min_a_s_per_rad).max(1e-4);
+    let (kd_min, kp_max) = op.gain_bounds("the stability map")?;
+    let kp_hi = 2.0 * kp.max(kp_max.min(4.0 * kp.max(1e-6)));
+    let kd_hi = 2.0 * kd.max(kd_min).max(1e-4);
     let x = Axis::parse(&format!("kp={}:{}:{n}", kp_hi / n as f64, kp_hi))?;
     let y = Axis::parse(&format!("kd=0:{kd_hi}:{n}"))?;
     let grid = Grid::new(preset.clone(), x, y)?;

@@ -53,6 +53,12 @@ pub enum ReportError {
     /// The quasi-linear identification failed.
     #[error(transparent)]
     Identify(#[from] IdentifyError),
+    /// The report is laid out in kp and kd, which the law does not use.
+    #[error("{report} is laid out in kp and kd, and a transfer_function takes its gains from its coefficients: use bound (its margins), predict, orbit, continue or simulate for it")]
+    NeedsGains {
+        /// The report refused.
+        report: &'static str,
+    },
     /// A claim of the reproduction could not be checked.
     #[error("checking {claim}: {error}")]
     Claim {

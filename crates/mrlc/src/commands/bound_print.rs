@@ -17,10 +17,16 @@ fn or_none(value: Option<f64>, digits: usize, unit: &str, none: &str) -> String 
 pub fn operating_point(op: &OperatingPoint) {
     let m = &op.margins;
     println!();
+    let gains = match op.kp_max_a_per_rad {
+        Some(_) => format!(
+            "kp = {} A/rad, kd = {} A·s/rad",
+            sig(m.kp_a_per_rad, 6),
+            sig(m.kd_a_s_per_rad, 6)
+        ),
+        None => "the law as given".to_string(),
+    };
     println!(
-        "operating point kp = {} A/rad, kd = {} A·s/rad ({}{} loop, damping {}: {})",
-        sig(m.kp_a_per_rad, 6),
-        sig(m.kd_a_s_per_rad, 6),
+        "operating point {gains} ({}{} loop, damping {}: {})",
         if m.controller_kind.is_empty() {
             String::new()
         } else {
@@ -34,10 +40,12 @@ pub fn operating_point(op: &OperatingPoint) {
         "  linearised loop                      {}",
         if m.stable { "stable" } else { "UNSTABLE" }
     );
-    println!(
-        "  kd_min at this kp (exact)            {} A·s/rad",
-        sig(op.kd_min_a_s_per_rad, 6)
-    );
+    if let Some(v) = op.kd_min_a_s_per_rad {
+        println!(
+            "  kd_min at this kp (exact)            {} A·s/rad",
+            sig(v, 6)
+        );
+    }
     if let Some(v) = op.kd_max_a_s_per_rad {
         let label = if m.loop_kind == "sampled" {
             "(exact, sampled)  "
@@ -52,10 +60,11 @@ pub fn operating_point(op: &OperatingPoint) {
             sig(v, 6)
         );
     }
-    println!(
-        "  kp_max at this kd (exact)            {} A/rad",
-        sig(op.kp_max_a_per_rad, 6)
-    );
+    if let Some(v) = op.kp_max_a_per_rad {
+        println!("  kp_max at this kd (exact)            {} A/rad", sig(v, 6));
+    } else {
+        println!("  kd_min, kp_max                       do not apply: the law takes its gains from its coefficients");
+    }
     let gm = match (m.gain_margin_factor, m.gain_margin_db) {
         (Some(k), Some(db)) => format!("{} × the loop gain ({} dB)", sig(k, 5), sig(db, 4)),
         _ => "infinite (no loop-gain factor reaches the boundary)".into(),
@@ -88,6 +97,9 @@ pub fn operating_point(op: &OperatingPoint) {
 }
 
 fn print_sides(op: &OperatingPoint) {
+    if op.sides.is_empty() {
+        return;
+    }
     println!("  sides of every boundary:");
     for s in &op.sides {
         let (value, unit) = match (s.kd_a_s_per_rad, s.kp_a_per_rad, s.ki_a_per_rad_s) {

@@ -66,11 +66,14 @@ fn margins_section(md: &mut String, d: &DesignReport) {
     let rows = [
         (
             "kd_min at this kp (exact)",
-            format!("{} A·s/rad", sig(op.kd_min_a_s_per_rad, 6)),
+            op.kd_min_a_s_per_rad.map_or("does not apply".into(), |v| {
+                format!("{} A·s/rad", sig(v, 6))
+            }),
         ),
         (
             "kp_max at this kd (exact)",
-            format!("{} A/rad", sig(op.kp_max_a_per_rad, 6)),
+            op.kp_max_a_per_rad
+                .map_or("does not apply".into(), |v| format!("{} A/rad", sig(v, 6))),
         ),
         (
             "gain margin (factor on kp and kd together)",
