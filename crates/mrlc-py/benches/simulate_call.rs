@@ -24,7 +24,7 @@ fn rust_call(preset: &Preset) -> (usize, f64) {
     let mut options = SimulationOptions::default();
     options.sample_rate_hz = Some(100.0);
     options.validate().unwrap();
-    let mut columns = TrajectoryColumns::with_capacity(10_001);
+    let mut columns = TrajectoryColumns::with_capacity(model.controller(), 10_001);
     let simulation =
         mrlc_core::simulate(&model, &scenario, &options, |s: &Sample| columns.push(s)).unwrap();
     let run = Run {

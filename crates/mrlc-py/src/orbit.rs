@@ -47,7 +47,7 @@ fn waveform(
     simulation.atol = options.atol;
     // A hair above samples/T, so that the last sample is at T (to 1e-12).
     simulation.sample_rate_hz = Some(samples as f64 / orbit.period_s * (1.0 + 1e-12));
-    let mut columns = TrajectoryColumns::with_capacity(samples + 1);
+    let mut columns = TrajectoryColumns::with_capacity(model.controller(), samples + 1);
     mrlc_core::simulate(model, &scenario, &simulation, |s: &Sample| columns.push(s))?;
     Ok(columns)
 }

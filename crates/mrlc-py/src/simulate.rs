@@ -95,7 +95,7 @@ pub fn simulate(
     let (summary, columns) = py
         .detach(|| {
             let n = sample_rate.map_or(0, |r| (t_end * r) as usize + 1);
-            let mut columns = TrajectoryColumns::with_capacity(n);
+            let mut columns = TrajectoryColumns::with_capacity(model.controller(), n);
             let simulation =
                 mrlc_core::simulate(&model, &scenario, &options, |s: &Sample| columns.push(s))?;
             let run = Run {

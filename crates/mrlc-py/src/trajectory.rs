@@ -1,5 +1,6 @@
 //! Samples of a run as NumPy arrays: the columns of the CLI's
-//! `trajectory.csv`, one array each.
+//! `trajectory.csv`, one array each, a controller's columns (its command
+//! before the limit, its states under the law's names) included.
 
 use crate::record::Record;
 use mrlc_core::report::trajectory::TrajectoryColumns;
@@ -7,8 +8,9 @@ use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-/// The names of the columns, in `trajectory.csv`'s order (the fields of
-/// `mrlc_core::simulate::Sample`; a test holds them against the CLI's header).
+/// The names of the columns every trajectory has, in `trajectory.csv`'s
+/// order (the fields of `mrlc_core::simulate::Sample`; a test holds them
+/// against the CLI's header).
 pub const COLUMNS: [&str; 9] = TrajectoryColumns::NAMES;
 
 /// A read-only 1-D array.
@@ -26,19 +28,40 @@ pub fn frozen_array<'py, T: numpy::Element>(
 #[pyclass(extends = Record, subclass, module = "mrlc", frozen)]
 pub struct Trajectory {
     arrays: [Py<PyArray1<f64>>; 9],
+    /// A controller's columns by name, in `trajectory.csv`'s order:
+    /// `unsaturated_current_a`, then its states (none for the PD).
+    controller: Vec<(String, Py<PyArray1<f64>>)>,
 }
 
 impl Trajectory {
     /// The trajectory of `columns`, moved (not copied) into read-only
     /// NumPy arrays.
     pub fn new(py: Python<'_>, columns: TrajectoryColumns) -> Trajectory {
+        let frozen = |column: Vec<f64>| {
+            let array = PyArray1::from_vec(py, column);
+            array.readwrite().make_nonwriteable();
+            array.unbind()
+        };
+        let (arrays, controller) = columns.into_columns();
         Trajectory {
-            arrays: columns.into_columns().map(|column| {
-                let array = PyArray1::from_vec(py, column);
-                array.readwrite().make_nonwriteable();
-                array.unbind()
-            }),
+            arrays: arrays.map(frozen),
+            controller: controller
+                .into_iter()
+                .map(|(name, column)| (name, frozen(column)))
+                .collect(),
         }
+    }
+
+    /// The controller's column `name`, if it has one.
+    fn controller_column<'py>(
+        &self,
+        py: Python<'py>,
+        name: &str,
+    ) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.controller
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, array)| array.bind(py).clone())
     }
 
     fn array<'py>(&self, py: Python<'py>, index: usize) -> Bound<'py, PyArray1<f64>> {
@@ -103,13 +126,40 @@ impl Trajectory {
         self.array(py, 8)
     }
 
-    /// Every column by its `trajectory.csv` name, in that order (e.g. for
+    /// The command before the current limit, A, of a controller other
+    /// than the PD (where a PID's windup shows beside `current_a`); `None`
+    /// for the PD.
+    #[getter]
+    fn unsaturated_current_a<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.controller_column(py, "unsaturated_current_a")
+    }
+
+    /// The controller's states by the law's names with their units
+    /// (`integral_rad_s`, `filtered_velocity_rad_s`, `lead_state_a`,
+    /// `transfer_state_1`…), in the order of its states; empty for a law
+    /// without states.
+    #[getter]
+    fn controller_states<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let states = PyDict::new(py);
+        for (name, array) in &self.controller {
+            if name != "unsaturated_current_a" {
+                states.set_item(name, array.bind(py))?;
+            }
+        }
+        Ok(states)
+    }
+
+    /// Every column by its `trajectory.csv` name, in that order, a
+    /// controller's columns included (e.g. for
     /// `pandas.DataFrame(r.trajectory)`).
     #[getter]
     fn trajectory<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let columns = PyDict::new(py);
         for (index, name) in COLUMNS.iter().enumerate() {
             columns.set_item(name, self.array(py, index))?;
+        }
+        for (name, array) in &self.controller {
+            columns.set_item(name, array.bind(py))?;
         }
         Ok(columns)
     }

@@ -10,6 +10,7 @@ use axum::http::{header, StatusCode};
 use axum::response::{IntoResponse, Response};
 use axum::Json;
 use mrlc_core::decide::Run;
+use mrlc_core::model::controller::Controller;
 use mrlc_core::prediction::{nyquist as nyquist_diagram, NyquistDiagram};
 use mrlc_core::preset::{Key, ValueKind};
 use mrlc_core::report::trajectory::TrajectoryColumns;
@@ -80,8 +81,9 @@ fn sim_request(
     })
 }
 
-/// Runs `r`, keeping the samples when it samples.
-fn simulate(r: &SimRequest) -> Result<(SimulationSummary, Vec<Sample>), ApiError> {
+/// Runs `r`, keeping the samples when it samples (with the controller
+/// that names their columns).
+fn simulate(r: &SimRequest) -> Result<(SimulationSummary, Vec<Sample>, Controller), ApiError> {
     let model = r.resolved.preset.model()?;
     let mut samples = Vec::new();
     let sim = mrlc_core::simulate(&model, &r.scenario, &r.options, |s: &Sample| {
@@ -96,7 +98,26 @@ fn simulate(r: &SimRequest) -> Result<(SimulationSummary, Vec<Sample>), ApiError
     Ok((
         simulation_summary(r.resolved.provenance.clone(), &run),
         samples,
+        *model.controller(),
     ))
+}
+
+/// The samples as the CLI's `trajectory.csv`: its header (a controller's
+/// states under the law's names), then one row per sample.
+fn trajectory_csv(controller: &Controller, samples: &[Sample]) -> Result<Vec<u8>, ApiError> {
+    let failed = |e: &dyn std::fmt::Display| {
+        ApiError::other(StatusCode::INTERNAL_SERVER_ERROR, e.to_string())
+    };
+    let mut writer = csv::WriterBuilder::new()
+        .has_headers(false)
+        .from_writer(Vec::new());
+    writer
+        .write_record(TrajectoryColumns::names(controller))
+        .map_err(|e| failed(&e))?;
+    for sample in samples {
+        writer.serialize(sample).map_err(|e| failed(&e))?;
+    }
+    writer.into_inner().map_err(|e| failed(&e))
 }
 
 /// `GET /api/simulate`: the run's summary (`simulate --json`).
@@ -106,7 +127,7 @@ pub async fn simulate_summary(
 ) -> Result<Json<SimulationSummary>, ApiError> {
     let query = Query::parse(raw.as_deref(), &[])?;
     let request = sim_request(&state, query, false)?;
-    let (summary, _) = state.compute(move || simulate(&request)).await?;
+    let (summary, _, _) = state.compute(move || simulate(&request)).await?;
     Ok(Json(summary))
 }
 
@@ -129,23 +150,15 @@ pub async fn trajectory(
     let query = Query::parse(raw.as_deref(), &["format"])?;
     let csv = query.own_choice("format", &["json", "csv"])? == "csv";
     let request = sim_request(&state, query, true)?;
-    let (summary, trajectory) = state.compute(move || simulate(&request)).await?;
+    let (summary, samples, controller) = state.compute(move || simulate(&request)).await?;
     if !csv {
         return Ok(Json(TrajectoryAnswer {
             summary,
-            trajectory: TrajectoryColumns::new(&trajectory),
+            trajectory: TrajectoryColumns::new(&controller, &samples),
         })
         .into_response());
     }
-    let mut writer = csv::Writer::from_writer(Vec::new());
-    for sample in &trajectory {
-        writer
-            .serialize(sample)
-            .map_err(|e| ApiError::other(StatusCode::INTERNAL_SERVER_ERROR, e.to_string()))?;
-    }
-    let body = writer
-        .into_inner()
-        .map_err(|e| ApiError::other(StatusCode::INTERNAL_SERVER_ERROR, e.to_string()))?;
+    let body = trajectory_csv(&controller, &samples)?;
     Ok(attachment(
         "text/csv; charset=utf-8",
         "trajectory.csv",

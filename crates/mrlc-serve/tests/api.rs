@@ -186,6 +186,99 @@ async fn trajectory_answers_every_sample_by_column_and_as_csv() {
     );
 }
 
+/// A PID's trajectory carries the controller's columns as the CLI's
+/// `trajectory.csv` does: the command before the limit and the states
+/// under the law's names, in JSON and in the CSV's header.
+#[tokio::test]
+async fn a_pids_trajectory_has_the_controllers_columns_by_name() {
+    let app = app();
+    let sets = [
+        "controller.kind=pid",
+        "controller.ki_a_per_rad_s=0.012",
+        "controller.derivative_filter_s=0.01",
+        "controller.current_limit_a=0.1",
+    ];
+    let query: String = sets.iter().map(|s| format!("&set={s}")).collect();
+    let uri = format!("/api/trajectory?kp=0.5&kd=0.03&t_end=10&sample_rate=20{query}");
+    let body = ok(&app, &uri).await;
+    let preset = paper_at(0.5, 0.03)
+        .with_settings(&sets.map(|s| s.parse().unwrap()))
+        .unwrap();
+    let (_, samples) = library_run(&preset, 10.0, Some(20.0), &sets);
+    let columns = body["trajectory"].as_object().unwrap();
+    let mut keys: Vec<&str> = columns.keys().map(|k| k.as_str()).collect();
+    keys.sort_unstable();
+    let mut expected = mrlc_core::report::trajectory::TrajectoryColumns::NAMES.to_vec();
+    expected.extend([
+        "unsaturated_current_a",
+        "integral_rad_s",
+        "filtered_velocity_rad_s",
+    ]);
+    expected.sort_unstable();
+    assert_eq!(keys, expected);
+    for (i, s) in samples.iter().enumerate() {
+        assert_eq!(columns["integral_rad_s"][i], s.controller_state_1.unwrap());
+        assert_eq!(
+            columns["filtered_velocity_rad_s"][i],
+            s.controller_state_2.unwrap()
+        );
+        assert_eq!(
+            columns["unsaturated_current_a"][i],
+            s.unsaturated_current_a.unwrap()
+        );
+    }
+    // The limit holds the current, not the command before it (θ0 = 0.5 rad
+    // asks for kp·0.5 = 0.25 A at t = 0).
+    let largest = |key: &str| {
+        columns[key]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap().abs())
+            .fold(0.0, f64::max)
+    };
+    assert!(
+        largest("current_a") <= 0.1 + 1e-12,
+        "{}",
+        largest("current_a")
+    );
+    assert!(largest("unsaturated_current_a") > 0.2);
+    let req = Request::get(format!("{uri}&format=csv"))
+        .body(Body::empty())
+        .unwrap();
+    let (status, csv) = request(&app, req).await;
+    assert_eq!(status, StatusCode::OK);
+    let csv = String::from_utf8(csv).unwrap();
+    assert_eq!(
+        csv.lines().next().unwrap(),
+        "time_s,position_rad,velocity_rad_s,field1_a_m,field2_a_m,current_a,\
+         commanded_current_a,torque1_n_m,torque2_n_m,unsaturated_current_a,\
+         integral_rad_s,filtered_velocity_rad_s"
+    );
+    assert_eq!(csv.lines().count(), 1 + samples.len());
+    assert_eq!(csv.lines().nth(1).unwrap().split(',').count(), 12);
+}
+
+/// A PID's value with the PD's kind (the page's picker switched back
+/// without dropping it) is refused naming the key and what it needs.
+#[tokio::test]
+async fn a_pid_value_on_the_pd_is_refused_naming_the_key() {
+    let app = app();
+    let b = refused(
+        &app,
+        "/api/trajectory?set=controller.kind=pd&set=controller.ki_a_per_rad_s=0.01",
+    )
+    .await;
+    assert_eq!(b["field"], "controller.ki_a_per_rad_s");
+    assert!(
+        b["allowed"]
+            .as_str()
+            .unwrap()
+            .contains("controller.kind = \"pid\""),
+        "{b}"
+    );
+}
+
 #[tokio::test]
 async fn predict_answers_the_librarys_report() {
     let app = app();

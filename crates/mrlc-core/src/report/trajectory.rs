@@ -1,13 +1,22 @@
 //! A trajectory by columns: the samples of `trajectory.csv`, one array per
-//! column, for front ends that draw them (the web API's `/api/trajectory`):
-//! about half the bytes of one object per sample, and arrays a plotting
-//! library takes as they are.
+//! column, for front ends that draw them (the web API's `/api/trajectory`,
+//! the Python module's arrays): about half the bytes of one object per
+//! sample, and arrays a plotting library takes as they are. A controller
+//! other than the PD adds its columns as the CSV has them: the command
+//! before the limit (`unsaturated_current_a`) and its states under the
+//! law's own names (`integral_rad_s`, …; model.md §12).
 
+use crate::model::controller::Controller;
 use crate::simulate::Sample;
-use serde::{Deserialize, Serialize};
+use serde::de::{MapAccess, Visitor};
+use serde::ser::SerializeMap;
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 /// The columns of a trajectory: each field is the column of the
-/// [`Sample`] field of the same name (a test holds the names together).
+/// [`Sample`] field of the same name, the controller's states under the
+/// names [`Controller::state_names`] gives them (a test holds the names
+/// together). A PD's trajectory has no controller columns and serialises
+/// as it did before they existed.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct TrajectoryColumns {
     /// t, s.
@@ -28,11 +37,119 @@ pub struct TrajectoryColumns {
     pub torque1_n_m: Vec<f64>,
     /// Clutch 2's torque on the link, N·m.
     pub torque2_n_m: Vec<f64>,
+    /// The command before the current limit, A, of a controller other than
+    /// the PD (where a PID's windup shows beside `current_a`); empty, and
+    /// left out of the serialised columns, for the PD.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub unsaturated_current_a: Vec<f64>,
+    /// The controller's states, each a column under its name with its
+    /// unit, serialised beside the others; none for a law without states.
+    #[serde(flatten)]
+    pub controller_states: StateColumns,
+}
+
+/// A controller's state columns in the order of its states, each under
+/// the name [`Controller::state_names`] gives it (`integral_rad_s`,
+/// `filtered_velocity_rad_s`, `lead_state_a`, `transfer_state_1`…).
+/// Serialised as one entry per column, so that flattened into
+/// [`TrajectoryColumns`] they read as the CSV's columns.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct StateColumns {
+    columns: Vec<(String, Vec<f64>)>,
+}
+
+impl StateColumns {
+    /// Empty columns under `names`, with room for `n` samples each.
+    pub fn with_capacity(names: &[&str], n: usize) -> StateColumns {
+        StateColumns {
+            columns: names
+                .iter()
+                .map(|name| (name.to_string(), Vec::with_capacity(n)))
+                .collect(),
+        }
+    }
+
+    /// The columns' names, in the order of the states.
+    pub fn names(&self) -> impl Iterator<Item = &str> {
+        self.columns.iter().map(|(name, _)| name.as_str())
+    }
+
+    /// The column named `name`, if the controller has that state.
+    pub fn get(&self, name: &str) -> Option<&[f64]> {
+        self.columns
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, column)| column.as_slice())
+    }
+
+    /// How many states there are.
+    pub fn len(&self) -> usize {
+        self.columns.len()
+    }
+
+    /// Whether the law has no states (the PD's case).
+    pub fn is_empty(&self) -> bool {
+        self.columns.is_empty()
+    }
+
+    /// The columns with their names, moved out, in the order of the states.
+    pub fn into_columns(self) -> Vec<(String, Vec<f64>)> {
+        self.columns
+    }
+
+    /// Appends a sample's states, the k-th to the k-th column (a sample
+    /// carries as many as its controller has names).
+    #[inline]
+    fn push(&mut self, s: &Sample) {
+        let states = [
+            s.controller_state_1,
+            s.controller_state_2,
+            s.controller_state_3,
+            s.controller_state_4,
+        ];
+        for ((_, column), x) in self.columns.iter_mut().zip(states) {
+            if let Some(x) = x {
+                column.push(x);
+            }
+        }
+    }
+}
+
+impl Serialize for StateColumns {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let mut map = serializer.serialize_map(Some(self.columns.len()))?;
+        for (name, column) in &self.columns {
+            map.serialize_entry(name, column)?;
+        }
+        map.end()
+    }
+}
+
+impl<'de> Deserialize<'de> for StateColumns {
+    /// The columns left over once the named fields are read, in the order
+    /// written.
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct Columns;
+        impl<'de> Visitor<'de> for Columns {
+            type Value = StateColumns;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("controller state columns: name → array of numbers")
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<StateColumns, A::Error> {
+                let mut columns = Vec::new();
+                while let Some(entry) = map.next_entry::<String, Vec<f64>>()? {
+                    columns.push(entry);
+                }
+                Ok(StateColumns { columns })
+            }
+        }
+        deserializer.deserialize_map(Columns)
+    }
 }
 
 impl TrajectoryColumns {
-    /// The columns' names, in `trajectory.csv`'s order (the [`Sample`]
-    /// fields).
+    /// The columns every trajectory has, in `trajectory.csv`'s order (the
+    /// [`Sample`] fields before the controller's).
     pub const NAMES: [&'static str; 9] = [
         "time_s",
         "position_rad",
@@ -45,17 +162,30 @@ impl TrajectoryColumns {
         "torque2_n_m",
     ];
 
-    /// The columns of `samples`, in their order.
-    pub fn new(samples: &[Sample]) -> TrajectoryColumns {
-        let mut c = TrajectoryColumns::with_capacity(samples.len());
+    /// The columns of a trajectory of `controller`, in `trajectory.csv`'s
+    /// order: [`TrajectoryColumns::NAMES`], then for a controller other
+    /// than the PD `unsaturated_current_a` and its states' names.
+    pub fn names(controller: &Controller) -> Vec<&'static str> {
+        let mut names = Self::NAMES.to_vec();
+        if !controller.is_pd() {
+            names.push("unsaturated_current_a");
+            names.extend(controller.state_names());
+        }
+        names
+    }
+
+    /// The columns of `samples` of a run of `controller`, in their order.
+    pub fn new(controller: &Controller, samples: &[Sample]) -> TrajectoryColumns {
+        let mut c = TrajectoryColumns::with_capacity(controller, samples.len());
         for s in samples {
             c.push(s);
         }
         c
     }
 
-    /// Empty columns with room for `n` samples.
-    pub fn with_capacity(n: usize) -> TrajectoryColumns {
+    /// Empty columns for a run of `controller` (its states' columns named),
+    /// with room for `n` samples.
+    pub fn with_capacity(controller: &Controller, n: usize) -> TrajectoryColumns {
         let column = || Vec::with_capacity(n);
         TrajectoryColumns {
             time_s: column(),
@@ -67,6 +197,12 @@ impl TrajectoryColumns {
             commanded_current_a: column(),
             torque1_n_m: column(),
             torque2_n_m: column(),
+            unsaturated_current_a: if controller.is_pd() {
+                Vec::new()
+            } else {
+                column()
+            },
+            controller_states: StateColumns::with_capacity(&controller.state_names(), n),
         }
     }
 
@@ -82,27 +218,46 @@ impl TrajectoryColumns {
         self.commanded_current_a.push(s.commanded_current_a);
         self.torque1_n_m.push(s.torque1_n_m);
         self.torque2_n_m.push(s.torque2_n_m);
+        if let Some(i) = s.unsaturated_current_a {
+            self.unsaturated_current_a.push(i);
+        }
+        self.controller_states.push(s);
     }
 
-    /// The columns, moved out, in the order of [`TrajectoryColumns::NAMES`].
-    pub fn into_columns(self) -> [Vec<f64>; 9] {
-        [
-            self.time_s,
-            self.position_rad,
-            self.velocity_rad_s,
-            self.field1_a_m,
-            self.field2_a_m,
-            self.current_a,
-            self.commanded_current_a,
-            self.torque1_n_m,
-            self.torque2_n_m,
-        ]
+    /// The columns, moved out: the nine of [`TrajectoryColumns::NAMES`] in
+    /// that order, then the controller's with their names in
+    /// `trajectory.csv`'s order (`unsaturated_current_a`, then the states;
+    /// none for the PD).
+    pub fn into_columns(self) -> ([Vec<f64>; 9], Vec<(String, Vec<f64>)>) {
+        let mut controller = Vec::with_capacity(1 + self.controller_states.len());
+        if !self.unsaturated_current_a.is_empty() {
+            controller.push((
+                "unsaturated_current_a".to_string(),
+                self.unsaturated_current_a,
+            ));
+        }
+        controller.extend(self.controller_states.into_columns());
+        (
+            [
+                self.time_s,
+                self.position_rad,
+                self.velocity_rad_s,
+                self.field1_a_m,
+                self.field2_a_m,
+                self.current_a,
+                self.commanded_current_a,
+                self.torque1_n_m,
+                self.torque2_n_m,
+            ],
+            controller,
+        )
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::controller::{AntiWindup, Law, LeadLag, Pid};
 
     fn sample(k: f64) -> Sample {
         Sample {
@@ -119,26 +274,78 @@ mod tests {
         }
     }
 
+    /// A PID with both states (∫e dt and the filtered velocity).
+    fn pid() -> Controller {
+        let mut c = Controller::pd(0.5, 0.03);
+        c.law = Law::Pid(Pid {
+            ki_a_per_rad_s: 0.005,
+            setpoint_weight: 1.0,
+            derivative_filter_s: 0.01,
+            anti_windup: AntiWindup::None,
+        });
+        c
+    }
+
+    fn lead_lag() -> Controller {
+        let mut c = Controller::pd(0.5, 0.01);
+        c.law = Law::LeadLag(LeadLag {
+            gain: 1.2,
+            zero_s: 0.8,
+            pole_s: 0.1,
+        });
+        c
+    }
+
+    /// The keys of `columns` serialised, in the order written.
+    fn keys_in_order(columns: &TrajectoryColumns) -> Vec<String> {
+        let json = serde_json::to_string(columns).unwrap();
+        let map: serde_json::Map<String, serde_json::Value> = serde_json::from_str(&json).unwrap();
+        let mut keys: Vec<(usize, String)> = map
+            .keys()
+            .map(|k| (json.find(&format!("\"{k}\":")).unwrap(), k.clone()))
+            .collect();
+        keys.sort_unstable();
+        keys.into_iter().map(|(_, k)| k).collect()
+    }
+
     #[test]
     fn the_names_are_the_serialised_columns_in_order() {
-        let columns = serde_json::to_value(TrajectoryColumns::default()).unwrap();
-        let keys: Vec<&str> = columns
-            .as_object()
-            .unwrap()
-            .keys()
-            .map(|k| k.as_str())
-            .collect();
-        let mut names = TrajectoryColumns::NAMES.to_vec();
-        let mut sorted = keys.clone();
-        sorted.sort_unstable();
-        names.sort_unstable();
-        assert_eq!(sorted, names);
+        let pd = Controller::pd(0.5, 0.0);
+        for controller in [pd, pid(), lead_lag()] {
+            // One sample as the simulator records it for this controller.
+            let mut s = sample(1.0);
+            if !controller.is_pd() {
+                s = s.with_controller(0.5, &vec![0.25; controller.state_names().len()]);
+            }
+            let columns = TrajectoryColumns::new(&controller, &[s]);
+            assert_eq!(
+                keys_in_order(&columns),
+                TrajectoryColumns::names(&controller),
+                "{:?}",
+                controller.kind()
+            );
+        }
+        // The PD's columns are the nine, as before the controller's existed.
+        assert_eq!(TrajectoryColumns::names(&pd), TrajectoryColumns::NAMES);
+        assert_eq!(
+            TrajectoryColumns::names(&pid())[9..],
+            [
+                "unsaturated_current_a",
+                "integral_rad_s",
+                "filtered_velocity_rad_s"
+            ]
+        );
+        assert_eq!(
+            keys_in_order(&TrajectoryColumns::default()),
+            TrajectoryColumns::NAMES
+        );
     }
 
     #[test]
     fn every_column_is_the_sample_field_of_its_name() {
         let samples = [sample(1.0), sample(2.0)];
-        let columns = serde_json::to_value(TrajectoryColumns::new(&samples)).unwrap();
+        let pd = Controller::pd(0.5, 0.0);
+        let columns = serde_json::to_value(TrajectoryColumns::new(&pd, &samples)).unwrap();
         let columns = columns.as_object().unwrap();
         for (i, s) in samples.iter().enumerate() {
             let row = serde_json::to_value(s).unwrap();
@@ -148,5 +355,74 @@ mod tests {
                 assert_eq!(&columns[key][i], value, "column {key}, row {i}");
             }
         }
+    }
+
+    #[test]
+    fn a_controllers_states_are_columns_under_the_laws_names() {
+        let controller = pid();
+        let samples =
+            [1.0, 2.0, 3.0].map(|k| sample(k).with_controller(k + 0.9, &[k + 1.1, k + 1.2]));
+        let columns = TrajectoryColumns::new(&controller, &samples);
+        let json = serde_json::to_value(&columns).unwrap();
+        let json = json.as_object().unwrap();
+        fn renamed(key: &str) -> &str {
+            match key {
+                "controller_state_1" => "integral_rad_s",
+                "controller_state_2" => "filtered_velocity_rad_s",
+                other => other,
+            }
+        }
+        for (i, s) in samples.iter().enumerate() {
+            let row = serde_json::to_value(s).unwrap();
+            let row = row.as_object().unwrap();
+            assert_eq!(
+                row.len(),
+                12,
+                "the nine, the unsaturated current, two states"
+            );
+            assert_eq!(row.len(), json.len(), "one column per Sample field");
+            for (key, value) in row {
+                assert_eq!(&json[renamed(key)][i], value, "column {key}, row {i}");
+            }
+        }
+        assert_eq!(
+            columns.controller_states.get("integral_rad_s"),
+            Some(&[2.1, 3.1, 4.1][..])
+        );
+        assert_eq!(columns.controller_states.get("lead_state_a"), None);
+        // Read back as written, the states' order kept.
+        let written = serde_json::to_string(&columns).unwrap();
+        let back: TrajectoryColumns = serde_json::from_str(&written).unwrap();
+        assert_eq!(back, columns);
+        let (nine, controller_columns) = back.into_columns();
+        assert_eq!(nine[0], [1.0, 2.0, 3.0]);
+        let names: Vec<&str> = controller_columns.iter().map(|(n, _)| n.as_str()).collect();
+        assert_eq!(names, TrajectoryColumns::names(&controller)[9..]);
+        assert_eq!(controller_columns[0].1, [1.9, 2.9, 3.9]);
+    }
+
+    #[test]
+    fn a_pds_columns_serialise_without_the_controllers() {
+        let pd = Controller::pd(0.5, 0.0);
+        // Values exact in binary, so that the expected text is unambiguous.
+        let s = Sample {
+            time_s: 1.0,
+            position_rad: 0.5,
+            velocity_rad_s: -0.25,
+            field1_a_m: 2.0,
+            field2_a_m: 0.0,
+            current_a: 0.125,
+            commanded_current_a: 0.125,
+            torque1_n_m: 0.75,
+            torque2_n_m: -0.75,
+            ..Sample::default()
+        };
+        let json = serde_json::to_string(&TrajectoryColumns::new(&pd, &[s])).unwrap();
+        assert_eq!(
+            json,
+            "{\"time_s\":[1.0],\"position_rad\":[0.5],\"velocity_rad_s\":[-0.25],\
+             \"field1_a_m\":[2.0],\"field2_a_m\":[0.0],\"current_a\":[0.125],\
+             \"commanded_current_a\":[0.125],\"torque1_n_m\":[0.75],\"torque2_n_m\":[-0.75]}"
+        );
     }
 }

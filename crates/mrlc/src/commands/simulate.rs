@@ -7,6 +7,7 @@ use clap::Args;
 use mrlc_core::decide::Run;
 use mrlc_core::model::excitation::{CurrentPulse, Excitation, ReferenceStep};
 use mrlc_core::numerics::ode::IntegrationError;
+use mrlc_core::report::trajectory::TrajectoryColumns;
 use mrlc_core::report::{simulation_summary, SimulationSummary};
 use mrlc_core::request::forms::state_text;
 use mrlc_core::request::simulate::default_sample_rate_hz;
@@ -221,17 +222,10 @@ fn check_output_size(args: &SimulateArgs) -> Result<()> {
 /// The writer of `trajectory.csv`: the [`Sample`] fields as columns, a
 /// controller's states named by what they are (`integral_rad_s`, …).
 fn trajectory_writer<W: std::io::Write>(out: W, model: &Model) -> Result<csv::Writer<W>> {
-    let controller = model.controller();
-    if controller.is_pd() {
-        return Ok(csv::Writer::from_writer(out));
-    }
     let mut w = csv::WriterBuilder::new()
         .has_headers(false)
         .from_writer(out);
-    let mut header = mrlc_core::report::trajectory::TrajectoryColumns::NAMES.to_vec();
-    header.push("unsaturated_current_a");
-    header.extend(controller.state_names());
-    w.write_record(&header)?;
+    w.write_record(TrajectoryColumns::names(model.controller()))?;
     Ok(w)
 }
 
