@@ -154,8 +154,18 @@ class Trajectory(Record):
     def torque2_n_m(self) -> FloatArray:
         """Clutch 2's torque on the link, N·m."""
     @property
+    def unsaturated_current_a(self) -> Optional[FloatArray]:
+        """The command before the current limit, A, of a controller other
+        than the PD (where a PID's windup shows); ``None`` for the PD."""
+    @property
+    def controller_states(self) -> dict[str, FloatArray]:
+        """The controller's states by the law's names with their units
+        (``integral_rad_s``, ``filtered_velocity_rad_s``, ``lead_state_a``,
+        ``transfer_state_1``…), in the order of its states; empty for the PD."""
+    @property
     def trajectory(self) -> dict[str, FloatArray]:
-        """Every column by its ``trajectory.csv`` name, in that order."""
+        """Every column by its ``trajectory.csv`` name, in that order, a
+        controller's columns (``unsaturated_current_a``, its states) included."""
 
 class Simulation(Trajectory):
     """One run: the summary (``summary.json``) and its samples."""
