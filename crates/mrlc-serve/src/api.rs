@@ -10,9 +10,9 @@ use axum::http::{header, StatusCode};
 use axum::response::{IntoResponse, Response};
 use axum::Json;
 use mrlc_core::decide::Run;
-use mrlc_core::model::controller::Controller;
+use mrlc_core::model::controller::{Controller, ControllerKind};
 use mrlc_core::prediction::{nyquist as nyquist_diagram, NyquistDiagram};
-use mrlc_core::preset::{Key, ValueKind};
+use mrlc_core::preset::{AntiWindupKind, Key, ValueKind};
 use mrlc_core::report::trajectory::TrajectoryColumns;
 use mrlc_core::report::{
     bound_report, orbit_report, prediction_report, simulation_summary, SimulationSummary,
@@ -322,6 +322,12 @@ pub struct PresetAnswer {
     pub sampled: bool,
     /// Every numeric value it has, by key.
     pub values: Vec<PresetValue>,
+    /// The controller's family (`controller.kind`), for the page's picker.
+    pub controller_kind: ControllerKind,
+    /// A PID's anti-windup (`controller.anti_windup`), when the preset
+    /// names one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub anti_windup: Option<AntiWindupKind>,
     /// The preset with the settings applied, as TOML.
     pub toml: String,
 }
@@ -344,6 +350,8 @@ fn preset_answer(id: Option<String>, r: &Resolved) -> Result<PresetAnswer, ApiEr
         settings: r.provenance.settings.clone(),
         sampled: r.preset.clock()?.sample_period_s().is_some(),
         values,
+        controller_kind: r.preset.controller.kind,
+        anti_windup: r.preset.controller.anti_windup,
         toml: r.preset.to_toml_string(),
     })
 }

@@ -621,6 +621,17 @@ async fn presets_download_as_toml_and_upload_for_later_queries() {
     };
     assert_eq!(value("fluid.viscosity_pa_s"), Some(json!(0.2)));
     assert_eq!(value("kp"), Some(json!(0.8)));
+    // The words the page's controller picker starts from.
+    assert_eq!(body["controller_kind"], "pd");
+    assert!(body.get("anti_windup").is_none(), "{body}");
+    let pid = ok(
+        &app,
+        "/api/preset?set=controller.kind=pid&set=controller.ki_a_per_rad_s=0.01\
+         &set=controller.anti_windup=clamping",
+    )
+    .await;
+    assert_eq!(pid["controller_kind"], "pid");
+    assert_eq!(pid["anti_windup"], "clamping");
     // The downloaded TOML is the edited preset.
     let req = Request::get("/api/preset?format=toml&set=fluid.viscosity_pa_s=0.2&kp=0.8")
         .body(Body::empty())

@@ -7,6 +7,7 @@ mod key;
 mod parameters;
 mod tree;
 
+pub use controller_table::AntiWindupKind;
 pub use key::{Key, KeyInfo, Setting, SettingValue, Tied, ValueKind, KEYS};
 pub use parameters::{
     annotated_values, AnnotatedValue, Link, Preset, PresetError, BUILTIN, PAPER_RIG_TOML,
