@@ -17,6 +17,37 @@ const CONTROLS = [
   { key: "controller.sample_period_s", label: "Ts, controller sample period", unit: "s", log: [1e-4, 0.05], sampled: true, fallback: 0.001 },
   { key: "controller.delay_s", label: "d, controller delay", unit: "s", lin: [0, 0.02], step: 0.0001, sampled: true, fallback: 0 },
 ];
+// The controller picker (docs/serve.md): a family (`controller.kind`) and
+// its own keys, shown for that family only. `start` is the value a family
+// starts from when the preset has none (docs/design.md's PID and lead);
+// `absent` is the value that means what leaving the key out means (sent
+// only when the preset has the key).
+// The transfer function is left out: the page's map sweeps kp and kd,
+// which a C(s) does not use.
+const FAMILIES = [
+  { kind: "pd", label: "PD (the paper's law)" },
+  { kind: "pid", label: "PID" },
+  { kind: "lead_lag", label: "lead–lag × PD" },
+];
+const LAW_CONTROLS = [
+  { key: "controller.ki_a_per_rad_s", label: "ki, integral gain", unit: "A/(rad·s)", lin: [0, 0.03], step: 0.0001, family: "pid", start: 0.005 },
+  { key: "controller.derivative_filter_s", label: "T_f, derivative filter (0: none)", unit: "s", lin: [0, 0.05], step: 0.0005, family: "pid", start: 0, absent: 0 },
+  { key: "controller.tracking_time_s", label: "T_t, anti-windup tracking time", unit: "s", log: [0.001, 10], family: "pid", windup: "back_calculation", start: 0.1 },
+  { key: "controller.lead_gain", label: "k_c, lead–lag gain", unit: "", log: [0.1, 10], family: "lead_lag", start: 1.2 },
+  { key: "controller.lead_zero_s", label: "T_z, zero time constant", unit: "s", log: [0.001, 10], family: "lead_lag", start: 0.8 },
+  { key: "controller.lead_pole_s", label: "T_p, pole time constant", unit: "s", log: [0.001, 10], family: "lead_lag", start: 0.1 },
+  { key: "controller.current_limit_a", label: "I_max, current limit", unit: "A", log: [0.01, 2], limit: true, start: 0.1 },
+];
+for (const c of LAW_CONTROLS) c.fallback = c.start;
+const ANTI_WINDUP = ["none", "back_calculation", "clamping"];
+// A family's keys the page does not show: left out (KEY=none) when the
+// preset has them and the family changes.
+const OTHER_LAW_KEYS = {
+  pid: ["controller.setpoint_weight", "controller.derivative_filter_n"],
+  lead_lag: [],
+  transfer_function: ["controller.numerator", "controller.denominator", "controller.domain"],
+};
+
 // What a sampled preset leaves out to become the continuous loop (KEY=none).
 const RIG_KEYS = [
   "controller.sample_period_s", "controller.delay_s", "controller.velocity",
@@ -34,8 +65,13 @@ const S = {
   presetId: null, // null: the server's start preset
   base: {},       // the preset's values by key
   baseSampled: false,
+  baseKind: "pd",    // the preset's controller.kind
+  baseWindup: "none",
   values: {},
   sampled: false,
+  kind: "pd",        // the picked family
+  windup: "none",    // the picked anti-windup
+  limited: false,    // whether the current limit is on
   inflight: null,
   mapAbort: null,
   mapTimer: null,
@@ -90,33 +126,83 @@ function buildControls() {
   box.innerHTML = "<h2>Loop</h2>";
   for (const c of CONTROLS) {
     if (c.key === "controller.sample_period_s") box.appendChild(sampledToggle());
-    const div = document.createElement("div");
-    div.className = "control";
-    div.id = "control-" + c.key;
-    div.innerHTML = `<label for="slider-${c.key}"><span>${c.label}</span>` +
-      `<span class="value" id="value-${c.key}"></span></label>` +
-      `<input type="range" id="slider-${c.key}" name="${c.key}" min="0" max="${SLIDER_STEPS}" step="1">` +
-      `<input type="number" id="number-${c.key}" aria-label="${c.label} in ${c.unit || "1"}" step="any"> ${c.unit}`;
-    box.appendChild(div);
-    const slider = div.querySelector("input[type=range]");
-    const number = div.querySelector("input[type=number]");
-    slider.addEventListener("input", () => setValue(c, fromSlider(c, +slider.value)));
-    number.addEventListener("change", () => {
-      const v = Number(number.value);
-      if (Number.isFinite(v)) setValue(c, v);
-    });
+    box.appendChild(sliderControl(c));
   }
+  box.appendChild(controllerControls());
   const note = document.createElement("p");
   note.className = "note";
   note.id = "controls-note";
   box.appendChild(note);
 }
 
+function sliderControl(c) {
+  const div = document.createElement("div");
+  div.className = "control";
+  div.id = "control-" + c.key;
+  div.innerHTML = `<label for="slider-${c.key}"><span>${c.label}</span>` +
+    `<span class="value" id="value-${c.key}"></span></label>` +
+    `<input type="range" id="slider-${c.key}" name="${c.key}" min="0" max="${SLIDER_STEPS}" step="1">` +
+    `<input type="number" id="number-${c.key}" aria-label="${c.label} in ${c.unit || "1"}" step="any"> ${c.unit}`;
+  const slider = div.querySelector("input[type=range]");
+  const number = div.querySelector("input[type=number]");
+  slider.addEventListener("input", () => setValue(c, fromSlider(c, +slider.value)));
+  number.addEventListener("change", () => {
+    const v = Number(number.value);
+    if (Number.isFinite(v)) setValue(c, v);
+  });
+  return div;
+}
+
+// The family select, its keys, the PID's anti-windup and the current limit.
+function controllerControls() {
+  const box = document.createElement("div");
+  box.id = "controller";
+  box.innerHTML = `<h2>Controller</h2><div class="control"><label for="controller-kind"><span>law</span>` +
+    `<select id="controller-kind">${FAMILIES.map((f) => `<option value="${f.kind}">${f.label}</option>`).join("")}` +
+    `</select></label></div>`;
+  box.querySelector("#controller-kind").addEventListener("change", (e) => {
+    S.kind = e.target.value;
+    syncControls();
+    update(true);
+  });
+  for (const c of LAW_CONTROLS) {
+    if (c.limit) {
+      const toggle = document.createElement("div");
+      toggle.className = "control";
+      toggle.innerHTML = `<label><span><input type="checkbox" id="current-limit"> limit the current (the driver's I_max)</span></label>`;
+      toggle.querySelector("input").addEventListener("change", (e) => {
+        S.limited = e.target.checked;
+        syncControls();
+        update(true);
+      });
+      box.appendChild(toggle);
+    }
+    if (c.windup) {
+      const div = document.createElement("div");
+      div.className = "control";
+      div.id = "control-anti-windup";
+      div.dataset.family = "pid";
+      div.innerHTML = `<label for="anti-windup"><span>anti-windup</span><select id="anti-windup">` +
+        ANTI_WINDUP.map((w) => `<option value="${w}">${w.replace("_", "-")}</option>`).join("") + `</select></label>`;
+      div.querySelector("select").addEventListener("change", (e) => {
+        S.windup = e.target.value;
+        syncControls();
+        update(true);
+      });
+      box.appendChild(div);
+    }
+    const div = sliderControl(c);
+    if (c.family) div.dataset.family = c.family;
+    box.appendChild(div);
+  }
+  return box;
+}
+
 function sampledToggle() {
   const div = document.createElement("div");
   div.className = "control";
   div.innerHTML = `<h2>Sampled controller</h2><label><span><input type="checkbox" id="sampled"> ` +
-    `sample the PD law (zero-order hold, delay)</span></label>`;
+    `sample the control law (zero-order hold, delay)</span></label>`;
   div.querySelector("input").addEventListener("change", (e) => {
     S.sampled = e.target.checked;
     syncControls();
@@ -154,7 +240,31 @@ function syncControls() {
     if (missing) notes.push(`${c.key} is not one value in this preset (e.g. unequal circuits): held.`);
     showValue(c);
   }
+  syncController(notes);
   $("controls-note").textContent = notes.join(" ");
+}
+
+// Shows the picked family's keys only; the tracking time with
+// back-calculation only; the limit's value while the limit is on.
+function syncController(notes) {
+  const kind = $("controller-kind");
+  if (!FAMILIES.some((f) => f.kind === S.kind)) {
+    // A preset's law the picker does not offer (a transfer function): held.
+    if (![...kind.options].some((o) => o.value === S.kind)) kind.add(new Option(S.kind.replace("_", " ") + " (the preset's)", S.kind));
+    notes.push(`The preset's ${S.kind.replace("_", " ")} is held; its coefficients are the TOML's.`);
+  }
+  kind.value = S.kind;
+  $("anti-windup").value = S.windup;
+  $("current-limit").checked = S.limited;
+  $("control-anti-windup").hidden = S.kind !== "pid";
+  for (const c of LAW_CONTROLS) {
+    const div = $("control-" + c.key);
+    div.hidden = Boolean(c.family && c.family !== S.kind) || Boolean(c.windup && S.windup !== c.windup);
+    const off = Boolean(c.limit && !S.limited);
+    div.classList.toggle("disabled", off);
+    div.querySelectorAll("input").forEach((i) => { i.disabled = off; });
+    showValue(c);
+  }
 }
 
 function applyPreset(answer) {
@@ -163,10 +273,13 @@ function applyPreset(answer) {
   S.baseSampled = answer.sampled;
   S.sampled = answer.sampled;
   S.values = {};
-  for (const c of CONTROLS) {
+  for (const c of CONTROLS.concat(LAW_CONTROLS)) {
     const v = S.base[c.key] ?? c.fallback;
     if (v !== undefined) S.values[c.key] = v;
   }
+  S.baseKind = S.kind = answer.controller_kind || "pd";
+  S.baseWindup = S.windup = answer.anti_windup || "none";
+  S.limited = "controller.current_limit_a" in S.base;
   $("preset-name").textContent = `preset ${answer.name}` +
     (answer.settings.length ? ` with ${answer.settings.join(", ")}` : "");
   syncControls();
@@ -192,7 +305,35 @@ function modelQuery({ gains = true } = {}) {
     q.append("set", `${c.key}=${v}`);
   }
   if (S.baseSampled && !S.sampled) for (const key of RIG_KEYS) q.append("set", `${key}=none`);
+  controllerQuery(q);
   return q;
+}
+
+// The controller's settings: none while the page's law is the preset's;
+// otherwise the family, the values of its keys that differ from the
+// preset's, and KEY=none for the preset's keys the law no longer has (the
+// server refuses a PID's ki on a PD, naming the key).
+function controllerQuery(q) {
+  const kindChanged = S.kind !== S.baseKind;
+  if (kindChanged) q.append("set", `controller.kind=${S.kind}`);
+  if (kindChanged && OTHER_LAW_KEYS[S.baseKind]) {
+    for (const key of OTHER_LAW_KEYS[S.baseKind]) q.append("set", `${key}=none`);
+  }
+  const windup = S.kind === "pid" ? S.windup : "none";
+  if (windup !== (S.baseKind === "pid" ? S.baseWindup : "none")) {
+    q.append("set", `controller.anti_windup=${windup}`);
+  }
+  for (const c of LAW_CONTROLS) {
+    const inBase = c.key in S.base;
+    const wanted = c.limit ? S.limited : c.family === S.kind && (!c.windup || windup === c.windup);
+    if (!wanted) {
+      if (inBase) q.append("set", `${c.key}=none`);
+      continue;
+    }
+    const v = S.values[c.key];
+    if (inBase ? S.base[c.key] === v : v === c.absent) continue;
+    q.append("set", `${c.key}=${v}`);
+  }
 }
 
 async function getJSON(url, signal) {
@@ -320,6 +461,11 @@ function showBounds(b) {
   $("kd-min").textContent = kdMin ? fmt(kdMin.exact_fluid_damping, "A·s/rad") : (b.kdMin.error?.message ?? "—");
   $("kp-max").textContent = kpMax ? fmt(kpMax.exact_fluid_damping, "A/rad") : (b.kpMax.error?.message ?? "—");
   $("kd-min-eq29").textContent = kdMin ? fmt(kdMin.paper_eq29, "A·s/rad") : "—";
+  // A PID's integral gain at the edge of stability at these kp, kd.
+  const kiMax = op?.ki_max_a_per_rad_s;
+  $("ki-max-row").hidden = kiMax === undefined || kiMax === null;
+  $("ki-max").textContent = fmt(kiMax, "A/(rad·s)");
+  $("ki-max").dataset.value = kiMax ?? "";
   let side = "—";
   if (op) {
     // The exact (fluid damping) boundaries, with how far inside each the point is.
@@ -440,6 +586,7 @@ function buildPlots() {
     { label: "current i (A)", stroke: "#1f5fa8", scale: "A" },
     { label: "clutch 1 torque (N·m)", stroke: "#c2410c", scale: "Nm" },
     { label: "clutch 2 torque (N·m)", stroke: "#15803d", scale: "Nm" },
+    { label: "command before the limit (A)", stroke: "#7c3aed", scale: "A", dash: [5, 4], show: false },
   ], { A: {}, Nm: {} }, [{ label: "i (A)", scale: "A" }, { label: "torque (N·m)", scale: "Nm", side: 1, grid: { show: false } }]);
   plots.phase = xyPlot("fig-phase", "θ (rad)", "θ̇ (rad/s)");
   plots.map = xyPlot("fig-map", "kp (A/rad)", "kd (A·s/rad)", { background: drawCells, foreground: drawOperatingPoint });
@@ -457,13 +604,52 @@ function drawRun(answer) {
   showRun(answer.summary);
   const c = answer.trajectory;
   plots.time.setData([c.time_s, c.position_rad]);
-  plots.current.setData([c.time_s, c.current_a, c.torque1_n_m, c.torque2_n_m]);
+  const unsaturated = c.unsaturated_current_a;
+  plots.current.setData([c.time_s, c.current_a, c.torque1_n_m, c.torque2_n_m,
+    unsaturated || c.time_s.map(() => null)]);
+  if (plots.current.series[4].show !== Boolean(unsaturated)) plots.current.setSeries(4, { show: Boolean(unsaturated) });
+  drawControllerStates(c);
   const p = plots.phase;
   p.curves = [{ x: c.position_rad, y: c.velocity_rad_s, colour: "#1f5fa8", width: 1 }];
   p.xr = extent([c.position_rad]);
   p.yr = extent([c.velocity_rad_s]);
   p.u.setData([p.xr, [null, null]]);
   document.body.dataset.samples = c.time_s.length;
+}
+
+// The trajectory's controller states: the columns beyond the nine every
+// run has and the command before the limit (`integral_rad_s`,
+// `filtered_velocity_rad_s`, `lead_state_a`, …), each on its own scale;
+// the figure is hidden for a law without states (the PD).
+const BASE_COLUMNS = ["time_s", "position_rad", "velocity_rad_s", "field1_a_m", "field2_a_m",
+  "current_a", "commanded_current_a", "torque1_n_m", "torque2_n_m", "unsaturated_current_a"];
+// [axis label, legend label] of a state (others go by their column name).
+const STATE_LABELS = {
+  integral_rad_s: ["∫e dt (rad·s)", "z = ∫(θ_ref − θ) dt, the integrator (rad·s)"],
+  filtered_velocity_rad_s: ["v_f (rad/s)", "v_f, the filtered velocity (rad/s)"],
+  lead_state_a: ["x_c (A)", "x_c, the lead–lag network's state (A)"],
+};
+const STATE_COLOURS = ["#b45309", "#0f766e", "#7c3aed", "#be185d"];
+
+function drawControllerStates(c) {
+  const names = Object.keys(c).filter((k) => !BASE_COLUMNS.includes(k));
+  const figure = $("controller-figure");
+  figure.hidden = names.length === 0;
+  figure.dataset.states = names.join(",");
+  if (!names.length) return;
+  const key = names.join(",");
+  if (!plots.controller || plots.controller.key !== key) {
+    if (plots.controller) plots.controller.u.destroy();
+    const scales = {}, axes = [];
+    const series = names.map((n, i) => {
+      scales[n] = {};
+      const [axis, legend] = STATE_LABELS[n] || [n, n];
+      if (i < 2) axes.push({ label: axis, scale: n, side: i ? 1 : 3, grid: { show: i === 0 }, stroke: STATE_COLOURS[i] });
+      return { label: legend, stroke: STATE_COLOURS[i % STATE_COLOURS.length], scale: n };
+    });
+    plots.controller = { key, u: timePlot("fig-controller", series, scales, axes) };
+  }
+  plots.controller.u.setData([c.time_s, ...names.map((n) => c[n])]);
 }
 
 // ---- Nyquist ----------------------------------------------------------

@@ -117,6 +117,8 @@ async function checkLimitCycle(page) {
     amplitude: Number(document.getElementById("amplitude").dataset.value),
     kdMin: window.mrlc.bound.kdMin,
     samples: Number(document.body.dataset.samples),
+    unsaturatedShown: [...document.querySelectorAll("#fig-current .u-legend .u-series:not(.u-off)")]
+      .some((e) => /before the limit/.test(e.textContent)),
   }));
   assert.equal(first.cls, "limit_cycle");
   assert.ok(first.amplitude > 1, `the cycle's amplitude ${first.amplitude} rad`);
@@ -212,6 +214,84 @@ async function setNumber(page, key, value) {
   await page.waitForFunction((n) => Number(document.body.dataset.renders) > n, n);
 }
 
+// Picks a family in the controller select and waits for the redraw.
+async function pick(page, kind) {
+  const n = await renders(page);
+  await page.locator("#controller-kind").selectOption(kind);
+  await page.waitForFunction((n) => Number(document.body.dataset.renders) > n, n);
+}
+
+// What the page shows of the run, the bounds and the map.
+async function verdict(page) {
+  return page.evaluate(() => ({
+    cls: document.getElementById("class").dataset.class,
+    side: document.getElementById("side").textContent,
+    kdMin: window.mrlc.bound.kdMin,
+    kiMaxShown: !document.getElementById("ki-max-row").hidden,
+    kiMax: Number(document.getElementById("ki-max").dataset.value),
+    boundary: JSON.stringify(window.mrlc.map.header.boundary),
+    mapSettings: window.mrlc.map.header.settings,
+    states: document.getElementById("controller-figure").hidden ? "" : document.getElementById("controller-figure").dataset.states,
+    csv: document.getElementById("download-csv").getAttribute("href"),
+    samples: Number(document.body.dataset.samples),
+  }));
+}
+
+// The controller picker on the paper preset at kp = 0.5, kd = 0.03 (a
+// cycle-free PD): a PID with ki above ki_max = 0.009713 A/(rad·s)
+// (docs/design.md, the exact Hurwitz edge) moves the point to the cycle
+// side and the map's boundary with it; the PD again gives the old answers.
+async function controllerPicker(page) {
+  await setNumber(page, "kp", 0.5);
+  await setNumber(page, "kd", 0.03);
+  await waitForMap(page);
+  const pd = await verdict(page);
+  assert.equal(pd.cls, "converged");
+  assert.match(pd.side, /^cycle-free side/);
+  assert.ok(!pd.kiMaxShown, "no ki_max for the PD");
+  assert.equal(pd.states, "", "no controller states for the PD");
+  assert.doesNotMatch(pd.csv, /controller\.kind/);
+
+  let maps = await page.evaluate(() => window.mrlc.mapGen);
+  await pick(page, "pid");
+  assert.ok(await page.locator("#control-controller\\.ki_a_per_rad_s").isVisible(), "the PID's ki is shown");
+  assert.ok(await page.locator("#control-controller\\.lead_zero_s").isHidden(), "the lead–lag's keys are not");
+  await setNumber(page, "controller.ki_a_per_rad_s", 0.012);
+  await waitForMap(page, maps);
+  const pid = await verdict(page);
+  assert.ok(pid.kiMaxShown, "ki_max shown for the PID");
+  assert.ok(Math.abs(pid.kiMax / 0.009713 - 1) < 1e-3, `ki_max ${pid.kiMax}`);
+  assert.match(pid.side, /^limit-cycle side/);
+  assert.match(pid.side, /ki_max −2\d %/);
+  assert.notEqual(pid.cls, "converged");
+  assert.ok(pid.kdMin > 0.03, `the PID's kd_min ${pid.kdMin} is past kd = 0.03`);
+  assert.notEqual(pid.boundary, pd.boundary, "the map's boundary is the PID's");
+  assert.deepEqual(pid.mapSettings, ["controller.kind=pid", "controller.ki_a_per_rad_s=0.012"]);
+  assert.match(pid.csv, /set=controller\.kind%3Dpid&set=controller\.ki_a_per_rad_s%3D0\.012/);
+  // The run's integrator drawn, and the command before the limit beside the current.
+  assert.equal(pid.states, "integral_rad_s");
+  assert.ok(await inkedPixels(page, "fig-controller") > 2000, "fig-controller is drawn");
+  const shown = await page.evaluate(() => [...document.querySelectorAll("#fig-current .u-legend .u-series")]
+    .map((e) => `${e.classList.contains("u-off") ? "off" : "on"} ${e.textContent.trim()}`));
+  assert.ok(shown.includes("on command before the limit (A)"), JSON.stringify(shown));
+  assert.ok(!pd.unsaturatedShown, "the PD's current figure has no command before the limit");
+  await shot(page, "serve-pid.png");
+
+  maps = await page.evaluate(() => window.mrlc.mapGen);
+  await pick(page, "pd");
+  await waitForMap(page, maps);
+  const back = await verdict(page);
+  assert.equal(back.cls, pd.cls);
+  assert.equal(back.side, pd.side);
+  assert.equal(back.kdMin, pd.kdMin);
+  assert.equal(back.boundary, pd.boundary, "the PD's boundary again");
+  assert.equal(back.csv, pd.csv, "the PD's query again");
+  assert.ok(!back.kiMaxShown);
+  assert.equal(back.states, "");
+  assert.ok(!back.unsaturatedShown);
+  assert.equal(back.samples, 10001);
+}
+
 // The sampled loop: 5 ms sampling with a 5 ms delay.
 async function sampledLoop(page) {
   const maps = await page.evaluate(() => window.mrlc.mapGen);
@@ -258,6 +338,7 @@ test("the explorer loads, crosses the kd boundary and redraws", { timeout: 30000
     const first = await checkLimitCycle(page);
     reportTimes(await dragAcrossKdMin(page, first));
     await clickIntoCycle(page);
+    await controllerPicker(page);
     await sampledLoop(page);
     await rigToContinuous(page);
     assert.deepEqual(seen.foreign, [], "no request leaves the server");
