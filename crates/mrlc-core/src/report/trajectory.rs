@@ -48,6 +48,9 @@ pub struct TrajectoryColumns {
     pub controller_states: StateColumns,
 }
 
+/// A column with its name (a controller's, in `trajectory.csv`'s header).
+pub type NamedColumn = (String, Vec<f64>);
+
 /// A controller's state columns in the order of its states, each under
 /// the name [`Controller::state_names`] gives it (`integral_rad_s`,
 /// `filtered_velocity_rad_s`, `lead_state_a`, `transfer_state_1`…).
@@ -55,7 +58,7 @@ pub struct TrajectoryColumns {
 /// [`TrajectoryColumns`] they read as the CSV's columns.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct StateColumns {
-    columns: Vec<(String, Vec<f64>)>,
+    columns: Vec<NamedColumn>,
 }
 
 impl StateColumns {
@@ -93,7 +96,7 @@ impl StateColumns {
     }
 
     /// The columns with their names, moved out, in the order of the states.
-    pub fn into_columns(self) -> Vec<(String, Vec<f64>)> {
+    pub fn into_columns(self) -> Vec<NamedColumn> {
         self.columns
     }
 
@@ -228,7 +231,7 @@ impl TrajectoryColumns {
     /// that order, then the controller's with their names in
     /// `trajectory.csv`'s order (`unsaturated_current_a`, then the states;
     /// none for the PD).
-    pub fn into_columns(self) -> ([Vec<f64>; 9], Vec<(String, Vec<f64>)>) {
+    pub fn into_columns(self) -> ([Vec<f64>; 9], Vec<NamedColumn>) {
         let mut controller = Vec::with_capacity(1 + self.controller_states.len());
         if !self.unsaturated_current_a.is_empty() {
             controller.push((
