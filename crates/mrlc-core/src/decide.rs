@@ -243,6 +243,7 @@ fn by_orbit(run: &Run, c: &Classification, options: &DecideOptions) -> Option<De
     let period = c.period_s.unwrap_or(10.0).clamp(0.01, 1e4);
     let mut shooting = options.shooting;
     shooting.warmup_initial_state = run.simulation.final_state;
+    shooting.warmup_controller_state = run.simulation.final_controller_state;
     shooting.warmup_duration_s = 4.0 * period;
     shooting.max_return_time_s = shooting.max_return_time_s.max(4.0 * period);
     let from_end = find_orbit(run.model, &shooting);
@@ -275,6 +276,7 @@ fn by_orbit(run: &Run, c: &Classification, options: &DecideOptions) -> Option<De
         Some(g) if g > 1.0 => {
             let mut large = shooting;
             large.warmup_initial_state = [rolling_start_rad(run.model), 0.0, 0.0, 0.0];
+            large.warmup_controller_state = Default::default();
             large.warmup_duration_s = options.shooting.warmup_duration_s.max(20.0 * period);
             match find_orbit(run.model, &large) {
                 Ok(orbit) if orbit.stability == Stability::Stable => {

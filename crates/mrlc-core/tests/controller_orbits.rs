@@ -197,3 +197,41 @@ fn the_general_harmonic_balance_comes_within_the_targets_of_the_exact_pid_orbits
         );
     }
 }
+
+/// `decide` confirms a short PID run's verdict by the exact orbit, shot from
+/// the run's end with the controller's state it ended in.
+#[test]
+fn decide_shoots_a_pid_runs_orbit_from_its_end() {
+    use mrlc_core::classify::{Class, ClassifierOptions};
+    use mrlc_core::decide::{decide, DecideOptions, DecidedBy, Run};
+    use mrlc_core::simulate::Scenario;
+    let model = preset(0.5, 0.03, &pid(1.5 * ki_max(0.5, 0.03), &[]))
+        .model()
+        .unwrap();
+    let orbit = find_orbit(&model, &ShootingOptions::default()).unwrap();
+    let scenario = Scenario {
+        end_s: 40.0,
+        ..Scenario::default()
+    };
+    let options = SimulationOptions::default();
+    let simulation = simulate(&model, &scenario, &options, |_| {}).unwrap();
+    assert_ne!(simulation.final_controller_state[0], 0.0);
+    let run = Run {
+        model: &model,
+        scenario: &scenario,
+        options: &options,
+        simulation: &simulation,
+    };
+    let d = decide(
+        &run,
+        &ClassifierOptions::default(),
+        &DecideOptions::default(),
+    );
+    assert_eq!(d.classification.class, Class::LimitCycle, "{d:?}");
+    assert_eq!(d.decided_by, DecidedBy::Orbit, "{d:?}");
+    let amplitude = d.classification.amplitude_rad.unwrap();
+    assert!(
+        (amplitude / orbit.amplitude_rad - 1.0).abs() < 1e-8,
+        "{amplitude}"
+    );
+}

@@ -288,3 +288,37 @@ fn identify_and_the_full_fit_agree_just_past_the_hurwitz_boundary() {
     let warned = from_far.warnings.iter().any(|w| w.contains("χ²/dof"));
     assert!(recovered || warned, "{:?}", from_far.warnings);
 }
+
+/// The same with a PID (ki = 0.05 A/(rad·s), model.md §12) on both the
+/// truth and the fitted preset: each point's exact orbit carries the
+/// integrator as a fifth state, and its warm start keeps it.
+#[test]
+fn exact_orbit_data_of_a_pid_loop_recover_lambda_and_c() {
+    let settings: Vec<crate::preset::Setting> =
+        ["controller.kind=pid", "controller.ki_a_per_rad_s=0.05"]
+            .iter()
+            .map(|s| s.parse().unwrap())
+            .collect();
+    let truth = truth().with_settings(&settings).unwrap();
+    let base = Preset::paper().with_settings(&settings).unwrap();
+    let gains = [(1.5, 0.0), (2.0, 0.02), (3.0, 0.04), (4.0, 0.1)];
+    let points = exact_points(&truth, &gains, false);
+    let names = ["magnetic.lambda_per_s", "magnetic.c_per_m_s"];
+    let fit = fit(&base, &keys(&names), &points, &FitOptions::default()).unwrap();
+    assert!(fit.converged, "{:?}", fit.termination);
+    let expected = [truth.magnetic.lambda1_per_s, truth.magnetic.c1_per_m_s];
+    for (p, t) in fit.parameters.0.iter().zip(expected) {
+        assert!(
+            (p.value / t - 1.0).abs() < 1e-6,
+            "{}: {} vs {t}",
+            p.key,
+            p.value
+        );
+        assert!(
+            p.ci95[0] <= t && t <= p.ci95[1],
+            "{}: {:?} vs {t}",
+            p.key,
+            p.ci95
+        );
+    }
+}

@@ -23,6 +23,7 @@ use super::section::{
 };
 use super::variational::{FreeLoop, ParameterProbe, Variational};
 use super::{check, state_scale, OrbitError};
+use crate::model::controller::{ControllerState, MAX_CONTROLLER_STATES};
 use crate::model::{Driven, DrivenWithStates, Model, State, FIELD1, FIELD2, POSITION, VELOCITY};
 use crate::numerics::ode::{dopri5, Stats, Tolerances};
 use crate::simulate::Scenario;
@@ -55,9 +56,11 @@ pub struct ShootingOptions {
     /// from outside within a few periods (the motion saturates at the motor
     /// speed), whereas from inside the growth is slow near the stability
     /// boundary, and an iterate in the linear region is pulled by Newton to
-    /// the equilibrium, the linear map's only fixed point. A controller's
-    /// states start at 0.
+    /// the equilibrium, the linear map's only fixed point.
     pub warmup_initial_state: State,
+    /// The controller's states at the start of the warm-up (model.md §12;
+    /// those beyond its number are unused). Default 0.
+    pub warmup_controller_state: ControllerState,
     /// Length of the warm-up simulation, s. Default 60.
     pub warmup_duration_s: f64,
     /// Relative tolerance of the warm-up. Default 1e-8.
@@ -79,6 +82,7 @@ impl Default for ShootingOptions {
             max_iterations: 20,
             max_return_time_s: 100.0,
             warmup_initial_state: [3.0, 0.0, 0.0, 0.0],
+            warmup_controller_state: [0.0; MAX_CONTROLLER_STATES],
             warmup_duration_s: 60.0,
             warmup_rtol: 1e-8,
             min_amplitude_rad: 1e-4,
@@ -140,6 +144,9 @@ impl ShootingOptions {
         )?;
         for v in self.warmup_initial_state {
             check("warmup_initial_state", v, v.is_finite(), "finite")?;
+        }
+        for v in self.warmup_controller_state {
+            check("warmup_controller_state", v, v.is_finite(), "finite")?;
         }
         Ok(())
     }
@@ -388,7 +395,7 @@ pub(crate) fn newton_direction(e: &Evaluation) -> Option<DVector<f64>> {
 }
 
 /// The last point of Σ crossed by a warm-up simulation from the options'
-/// initial state (the controller's states from 0): the first guess of
+/// initial state (the plant's and the controller's): the first guess of
 /// [`find_orbit`], the full state (θ, 0, H1, H2, x_c…).
 pub fn warmup_guess(
     model: &Model,
@@ -417,6 +424,7 @@ fn warmup_in<'a, S: FreeLoop<'a, N>, const N: usize, const A: usize>(
     };
     let mut x0 = [0.0; N];
     x0[..4].copy_from_slice(&options.warmup_initial_state);
+    x0[4..].copy_from_slice(&options.warmup_controller_state[..N - 4]);
     let mut last: Option<[f64; N]> = None;
     let mut crossings = 0usize;
     dopri5::integrate(
