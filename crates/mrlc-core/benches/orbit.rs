@@ -1,6 +1,8 @@
 //! Shooting and continuation on the paper preset (docs/orbits.md quotes the
 //! figures): `mrlc orbit --kp 0.5 --kd 0` (warm-up + Newton), Newton alone
-//! from a warm-up guess, and the continuation of kp from 0.35 to 2 (kd 0).
+//! from a warm-up guess, the same for a PID (ki = 0.0146 A/(rad·s), 1.5 ×
+//! its ki_max at kp 0.5, kd 0.03: the integrator is a fifth state), and the
+//! continuation of kp from 0.35 to 2 (kd 0).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use mrlc_core::numerics::ode::Stats;
@@ -8,7 +10,7 @@ use mrlc_core::orbit::shooting::warmup_guess;
 use mrlc_core::orbit::{
     continue_orbit, find_orbit, refine_orbit, ContinuationOptions, ShootingOptions,
 };
-use mrlc_core::preset::Key;
+use mrlc_core::preset::{Key, Setting};
 use mrlc_core::test_models::paper_cycle;
 use mrlc_core::Preset;
 use std::hint::black_box;
@@ -24,6 +26,21 @@ fn orbit(c: &mut Criterion) {
     c.bench_function("refine_orbit kp 0.5 kd 0 (shooting only)", |b| {
         b.iter(|| refine_orbit(black_box(&model), &guess, &options).unwrap())
     });
+    let settings: Vec<Setting> = ["controller.kind=pid", "controller.ki_a_per_rad_s=0.0146"]
+        .iter()
+        .map(|s| s.parse().unwrap())
+        .collect();
+    let pid = Preset::paper()
+        .with_gains(0.5, 0.03)
+        .unwrap()
+        .with_settings(&settings)
+        .unwrap()
+        .model()
+        .unwrap();
+    c.bench_function(
+        "find_orbit pid kp 0.5 kd 0.03 ki 0.0146 (warm-up + shooting)",
+        |b| b.iter(|| find_orbit(black_box(&pid), &options).unwrap()),
+    );
 }
 
 fn continuation(c: &mut Criterion) {

@@ -21,10 +21,10 @@ use super::floquet::{eigenvalues, floquet, Multiplier, Stability};
 use super::section::{
     falling_crossing, free_components, revolve, section_coordinates, state_on_section, Revolution,
 };
-use super::variational::{FreeLoop, ParameterProbe, Variational};
+use super::variational::{FreeLoop, FreePd, ParameterProbe, Variational};
 use super::{check, state_scale, OrbitError};
 use crate::model::controller::{ControllerState, MAX_CONTROLLER_STATES};
-use crate::model::{Driven, DrivenWithStates, Model, State, FIELD1, FIELD2, POSITION, VELOCITY};
+use crate::model::{DrivenWithStates, Model, State, FIELD1, FIELD2, POSITION, VELOCITY};
 use crate::numerics::ode::{dopri5, Stats, Tolerances};
 use crate::simulate::Scenario;
 use nalgebra::{DMatrix, DVector};
@@ -308,7 +308,7 @@ pub(crate) fn scale(model: &Model, x: &[f64]) -> DVector<f64> {
 macro_rules! by_states {
     ($model:expr, $run:ident ( $($args:expr),* $(,)? )) => {
         match $model.controller().states() {
-            0 => $run::<Driven, 4, 24>($($args),*),
+            0 => $run::<FreePd, 4, 24>($($args),*),
             1 => $run::<DrivenWithStates, 5, 35>($($args),*),
             2 => $run::<DrivenWithStates, 6, 48>($($args),*),
             3 => $run::<DrivenWithStates, 7, 63>($($args),*),

@@ -27,7 +27,7 @@
 //! error, first order in ε.)
 
 use crate::model::excitation::Excitation;
-use crate::model::{Driven, DrivenWithStates, Model};
+use crate::model::{DrivenWithStates, Model};
 use crate::numerics::ode::{OdeSystem, Tolerances};
 
 /// The free system: no reference step, no pulse.
@@ -36,19 +36,30 @@ pub const FREE: Excitation = Excitation {
     current_pulse: None,
 };
 
-/// The free loop of a model as an ODE in N states: [`Driven`] for a law
+/// The free loop of a model as an ODE in N states: [`FreePd`] for a law
 /// without states (N = 4), [`DrivenWithStates`] otherwise.
 pub trait FreeLoop<'a, const N: usize>: OdeSystem<N> + Copy {
     /// The free loop of `model`.
     fn of(model: &'a Model) -> Self;
 }
 
-impl<'a> FreeLoop<'a, 4> for Driven<'a> {
+/// The free loop of a law without states: the model's right-hand side with
+/// [`FREE`] a constant, as the PD's shooting always had it (a
+/// [`crate::model::Driven`] holds its excitation by reference, so its
+/// reference and pulse would be tested at every evaluation).
+#[derive(Debug, Clone, Copy)]
+pub struct FreePd<'a>(pub &'a Model);
+
+impl OdeSystem<4> for FreePd<'_> {
+    #[inline]
+    fn derivative(&self, _time_s: f64, x: &[f64; 4]) -> [f64; 4] {
+        self.0.derivative(&FREE, 0.0, x)
+    }
+}
+
+impl<'a> FreeLoop<'a, 4> for FreePd<'a> {
     fn of(model: &'a Model) -> Self {
-        Driven {
-            model,
-            excitation: &FREE,
-        }
+        FreePd(model)
     }
 }
 
@@ -251,7 +262,7 @@ mod tests {
     #[test]
     fn monodromy_columns_match_differences_of_the_flow() {
         let model = Preset::paper().model().unwrap();
-        check_monodromy::<Driven, 4, 24>(&model, [1.2, 0.3, 2000.0, 500.0]);
+        check_monodromy::<FreePd, 4, 24>(&model, [1.2, 0.3, 2000.0, 500.0]);
     }
 
     /// The same with a filtered PID's two states (integrator and filter).
