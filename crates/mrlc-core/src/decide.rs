@@ -83,17 +83,31 @@ impl DecidedBy {
 #[non_exhaustive]
 pub struct DecideOptions {
     /// Shooting settings of the confirming orbits (the warm-up start and
-    /// length are set per attempt). Default: [`ShootingOptions::default`].
+    /// length are set per attempt). Default: [`ShootingOptions::default`]
+    /// with at most [`ORBIT_STEPS`] steps per integration, the work budget
+    /// of one point's orbit search.
     pub shooting: ShootingOptions,
     /// A run with too few oscillations is continued up to this many times
     /// its length in all. Default 8.
     pub max_extension_factor: f64,
 }
 
+/// Steps per integration of a confirming orbit search at most (the
+/// warm-up ten times as many): the paper's cycle at kp 0.5, kd 0 takes
+/// 5 058 in all, warm-up included, a PID's at kp 0.5, kd 0.03, ki 0.012
+/// 6 264. A slow, huge motion (a PID without kp: a 46 s cycle tens of
+/// radians wide) took 35 s of shooting per point without the budget (the
+/// explorer's 25 × 21 PID map 6 min 13 s); with it the point is left
+/// undecided in 0.1 s and the map takes 1.7 s, every class unchanged.
+pub const ORBIT_STEPS: u64 = 20_000;
+
 impl Default for DecideOptions {
     fn default() -> Self {
         DecideOptions {
-            shooting: ShootingOptions::default(),
+            shooting: ShootingOptions {
+                max_steps: ORBIT_STEPS,
+                ..ShootingOptions::default()
+            },
             max_extension_factor: 8.0,
         }
     }
