@@ -64,6 +64,14 @@ pub enum LinearModelError {
         /// c2 of clutch 2's circuit, 1/(m·s).
         c2: f64,
     },
+    #[error("{load} moves the loop's rest or stiffens it (model.md §13), and the linearisation about the loaded rest is not implemented yet; simulate, map and orbit take the load")]
+    /// A load moves the equilibrium or stiffens it (gravity; a wall the
+    /// link touches at rest), and the linearisation about the loaded
+    /// equilibrium is not implemented yet.
+    Loaded {
+        /// Which load.
+        load: &'static str,
+    },
 }
 
 /// The parameters of G_T and G_l for one choice of damping.
@@ -111,6 +119,16 @@ impl LinearModel {
                 lambda2: m.lambda2_per_s,
                 c1: m.c1_per_m_s,
                 c2: m.c2_per_m_s,
+            });
+        }
+        let load = &model.plant().load;
+        if load.gravity.is_some() {
+            return Err(LinearModelError::Loaded { load: "gravity" });
+        }
+        // A wall beyond θ = 0 leaves the origin and its neighbourhood alone.
+        if load.wall.is_some_and(|w| w.position_rad <= 0.0) {
+            return Err(LinearModelError::Loaded {
+                load: "a wall the link touches at θ = 0",
             });
         }
         let a = &model.actuator();

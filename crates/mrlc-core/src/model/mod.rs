@@ -2,6 +2,7 @@
 //! pair, magnetic circuits; paper eqs. 7–8), the control law
 //! ([`controller`]: the PD of eq. 9 / Fig. 7), how the loop is clocked
 //! ([`clock`]: continuous, model.md §4, or the rig's sampled loop, §11),
+//! what loads the link ([`load`]: gravity, a wall; §13),
 //! what drives it ([`excitation`]), and the three together ([`Model`]).
 //!
 //! The right-hand side is continuous but not smooth: |i| and S switch at
@@ -12,7 +13,9 @@
 pub mod clock;
 mod closed;
 pub mod controller;
+pub mod equilibrium;
 pub mod excitation;
+pub mod load;
 pub mod plant;
 pub mod realisation;
 

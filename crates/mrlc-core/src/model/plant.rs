@@ -6,9 +6,13 @@
 //! ```text
 //! Ḣ1 = −λ1·H1 + c1·S·|i|
 //! Ḣ2 = −λ2·H2 + c2·(1 − S)·|i|
-//! J·θ̈_l = −b·θ̇_l + T(H1, H2, θ̇_l, θ̇_m)
+//! J·θ̈_l = −b·θ̇_l + T(H1, H2, θ̇_l, θ̇_m) − τ_load(θ_l, θ̇_l)
 //! ```
+//!
+//! τ_load is what the preset's `[load]` declares (model.md §13: gravity, a
+//! wall; [`Load`]), 0 without one.
 
+use super::load::Load;
 use crate::physics::actuator::{Actuator, PairTorque};
 use crate::physics::magnetic::MagneticCircuit;
 
@@ -36,6 +40,8 @@ pub struct Plant {
     pub inertia_kg_m2: f64,
     /// b: viscous friction on the link, N·m·s.
     pub viscous_friction_n_m_s: f64,
+    /// What else loads the link (model.md §13; none by default).
+    pub load: Load,
 }
 
 impl Plant {
@@ -52,8 +58,10 @@ impl Plant {
         let (dh1, dh2) = self
             .magnetic
             .field_rates_a_m_s(x[FIELD1], x[FIELD2], current_a);
-        let acceleration =
-            (torque.total_n_m() - self.viscous_friction_n_m_s * x[VELOCITY]) / self.inertia_kg_m2;
+        let acceleration = (torque.total_n_m()
+            - self.viscous_friction_n_m_s * x[VELOCITY]
+            - self.load.torque_n_m(x[POSITION], x[VELOCITY]))
+            / self.inertia_kg_m2;
         [x[VELOCITY], acceleration, dh1, dh2]
     }
 }

@@ -289,6 +289,31 @@ pub const KEYS: &[KeyInfo] = &[
         "Hz",
         "f_drv, first-order lag of the coil current (absent: none)",
     )),
+    optional(info(
+        "load.gravity_moment_n_m",
+        "N·m",
+        "m·g·l_c, the gravity load's largest torque (model.md §13; absent: no gravity)",
+    )),
+    optional(info(
+        "load.gravity_offset_rad",
+        "rad",
+        "θ_0, the angle of θ = 0 from hanging down (absent: π/2, a horizontal arm at θ = 0)",
+    )),
+    optional(info(
+        "load.wall_position_rad",
+        "rad",
+        "θ_w, a one-sided wall the link presses into beyond it (absent: no wall)",
+    )),
+    optional(info(
+        "load.wall_stiffness_n_m_per_rad",
+        "N·m/rad",
+        "k_w, the wall's stiffness (needed with a wall)",
+    )),
+    optional(info(
+        "load.wall_damping_n_m_s_per_rad",
+        "N·m·s/rad",
+        "b_w, the wall's damping in contact (absent: 0)",
+    )),
 ];
 
 /// A key that sets several values at once.

@@ -4,11 +4,13 @@
 
 mod controller_table;
 mod key;
+mod load_table;
 mod parameters;
 mod tree;
 
 pub use controller_table::AntiWindupKind;
 pub use key::{Key, KeyInfo, Setting, SettingValue, Tied, ValueKind, KEYS};
+pub use load_table::{LoadTable, DEFAULT_GRAVITY_OFFSET_RAD};
 pub use parameters::{
     annotated_values, AnnotatedValue, Link, Preset, PresetError, BUILTIN, PAPER_RIG_TOML,
     PAPER_TOML,

@@ -2,6 +2,7 @@
 //! validated where it enters, and the model built from it.
 
 use super::controller_table::ControllerTable;
+use super::load_table::LoadTable;
 use crate::model::clock::{Clock, Driver, Encoder};
 use crate::model::{Model, Plant, MAX_GAIN};
 use crate::physics::actuator::{Actuator, Motor};
@@ -106,6 +107,9 @@ pub struct Preset {
     /// The current driver of a sampled loop (absent: instantaneous).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub driver: Option<Driver>,
+    /// What loads the link besides b (model.md §13; absent: nothing).
+    #[serde(default, skip_serializing_if = "LoadTable::is_empty")]
+    pub load: LoadTable,
 }
 
 /// Why a preset was refused.
@@ -205,6 +209,7 @@ impl Preset {
     pub fn validate(&self) -> Result<(), PresetError> {
         self.check_clutch_and_fluid()?;
         self.check_circuit_link_and_controller()?;
+        self.load.load()?;
         self.clock()?;
         self.check_upper_bounds()
     }
@@ -415,6 +420,7 @@ impl Preset {
             magnetic: self.magnetic,
             inertia_kg_m2: self.link.shaft_inertia_kg_m2 + self.link.link_inertia_kg_m2,
             viscous_friction_n_m_s: self.link.viscous_friction_n_m_s,
+            load: self.load.load()?,
         };
         let controller = self.controller.controller()?;
         Ok(Model::new(plant, controller, self.clock()?))
@@ -661,6 +667,11 @@ mod tests {
             "controller.domain",
             "controller.discretisation",
             "controller.unstable_poles",
+            "load.gravity_moment_n_m",
+            "load.gravity_offset_rad",
+            "load.wall_position_rad",
+            "load.wall_stiffness_n_m_per_rad",
+            "load.wall_damping_n_m_s_per_rad",
         ];
         let in_file: Vec<String> = annotated_values(PAPER_TOML)
             .into_iter()

@@ -27,6 +27,7 @@ use super::held::Held;
 use super::post_yield::PostYield;
 use super::record::{Sample, SimulationError};
 use super::recorder::Recorder;
+use crate::model::load::Load;
 use crate::model::{Model, State, FIELD1, FIELD2, POSITION, VELOCITY};
 use crate::numerics::ode::bs32::{self, NODES};
 use crate::numerics::ode::dopri5::check_progress;
@@ -174,6 +175,8 @@ fn coil_positive(held: &Held, (t, h): (f64, f64), start_a: f64) -> bool {
 struct Link {
     actuator: Actuator,
     friction_n_m_s: f64,
+    /// The loads on the link (model.md §13).
+    load: Load,
     /// 1/J, 1/(kg·m²): a multiplication where a division would lie on the
     /// chain of dependent operations that sets a segment's latency.
     inverse_inertia_per_kg_m2: f64,
@@ -184,6 +187,7 @@ impl Link {
         Link {
             actuator: *model.actuator(),
             friction_n_m_s: model.viscous_friction_n_m_s(),
+            load: model.plant().load,
             inverse_inertia_per_kg_m2: 1.0 / model.inertia_kg_m2(),
         }
     }
@@ -194,7 +198,10 @@ impl Link {
         let torque = self.actuator.torque(fields[0], fields[1], link[1]);
         [
             link[1],
-            (torque.total_n_m() - self.friction_n_m_s * link[1]) * self.inverse_inertia_per_kg_m2,
+            (torque.total_n_m()
+                - self.friction_n_m_s * link[1]
+                - self.load.torque_n_m(link[0], link[1]))
+                * self.inverse_inertia_per_kg_m2,
         ]
     }
 }

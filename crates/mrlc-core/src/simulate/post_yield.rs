@@ -131,8 +131,13 @@ const CACHED: usize = 8;
 
 impl PostYield {
     /// The linear loop of `model` with a driver of lag rate `rate_per_s`
-    /// (infinite: no lag); `None` unless its yield law is linear.
+    /// (infinite: no lag); `None` unless its yield law is linear and
+    /// nothing loads the link (gravity's sin θ and a wall are not linear
+    /// pieces: model.md §13).
     pub(super) fn new(model: &Model, rate_per_s: f64) -> Option<PostYield> {
+        if !model.plant().load.is_none() {
+            return None;
+        }
         let actuator = model.actuator();
         let clutch = *actuator.clutch();
         let YieldStressLaw::Linear { slope_pa_per_a_m } = clutch.fluid().yield_stress else {

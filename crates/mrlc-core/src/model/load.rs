@@ -1,0 +1,101 @@
+//! What loads the link besides its viscous friction (model.md §13):
+//! gravity and a one-sided wall. Each is absent unless the preset declares
+//! it; with neither the plant is §4's, bit for bit.
+//!
+//! ```text
+//! J·θ̈_l = −b·θ̇_l + G·(T1 + T2) − τ_g(θ_l) − τ_env(θ_l, θ̇_l)
+//! τ_g   = m·g·l_c·sin(θ_l + θ_0)
+//! τ_env = k_w·(θ_l − θ_w) + b_w·θ̇_l   while θ_l > θ_w, else 0
+//! ```
+//!
+//! Coulomb friction with stiction (§13's τ_f) is a sliding mode the
+//! simulator must handle by events; it is not in the model yet.
+
+/// A gravity load.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Gravity {
+    /// m·g·l_c, N·m: the largest gravity torque (arm horizontal).
+    pub moment_n_m: f64,
+    /// θ_0, rad: the angle of θ_l = 0 from hanging down (π/2: a horizontal
+    /// arm at θ_l = 0, the worst case).
+    pub offset_rad: f64,
+}
+
+impl Gravity {
+    /// τ_g at θ, N·m.
+    #[inline]
+    pub fn torque_n_m(&self, position_rad: f64) -> f64 {
+        self.moment_n_m * (position_rad + self.offset_rad).sin()
+    }
+
+    /// dτ_g/dθ at θ, N·m/rad (the gravity stiffness).
+    pub fn stiffness_n_m_per_rad(&self, position_rad: f64) -> f64 {
+        self.moment_n_m * (position_rad + self.offset_rad).cos()
+    }
+}
+
+/// A one-sided wall the link presses into beyond θ_w.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Wall {
+    /// θ_w, rad.
+    pub position_rad: f64,
+    /// k_w, N·m/rad.
+    pub stiffness_n_m_per_rad: f64,
+    /// b_w, N·m·s/rad (acting only in contact).
+    pub damping_n_m_s_per_rad: f64,
+}
+
+impl Wall {
+    /// τ_env at (θ, θ̇), N·m.
+    #[inline]
+    pub fn torque_n_m(&self, position_rad: f64, velocity_rad_s: f64) -> f64 {
+        let penetration = position_rad - self.position_rad;
+        if penetration > 0.0 {
+            self.stiffness_n_m_per_rad * penetration + self.damping_n_m_s_per_rad * velocity_rad_s
+        } else {
+            0.0
+        }
+    }
+}
+
+/// The loads the preset declares.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Load {
+    /// Gravity, if any.
+    pub gravity: Option<Gravity>,
+    /// The wall, if any.
+    pub wall: Option<Wall>,
+}
+
+impl Load {
+    /// Whether nothing loads the link (§4's plant).
+    pub fn is_none(&self) -> bool {
+        self.gravity.is_none() && self.wall.is_none()
+    }
+
+    /// τ_g + τ_env at (θ, θ̇), N·m: the torque the loads take from the link.
+    #[inline]
+    pub fn torque_n_m(&self, position_rad: f64, velocity_rad_s: f64) -> f64 {
+        let mut torque = 0.0;
+        if let Some(g) = &self.gravity {
+            torque += g.torque_n_m(position_rad);
+        }
+        if let Some(w) = &self.wall {
+            torque += w.torque_n_m(position_rad, velocity_rad_s);
+        }
+        torque
+    }
+
+    /// d(τ_g + τ_env)/dθ at rest at θ, N·m/rad (the wall's one side: its
+    /// stiffness beyond θ_w).
+    pub fn stiffness_n_m_per_rad(&self, position_rad: f64) -> f64 {
+        let gravity = self
+            .gravity
+            .map_or(0.0, |g| g.stiffness_n_m_per_rad(position_rad));
+        let wall = self
+            .wall
+            .filter(|w| position_rad > w.position_rad)
+            .map_or(0.0, |w| w.stiffness_n_m_per_rad);
+        gravity + wall
+    }
+}
