@@ -10,8 +10,8 @@ use mrlc_core::orbit::shooting::warmup_guess;
 use mrlc_core::orbit::{
     continue_orbit, find_orbit, refine_orbit, ContinuationOptions, ShootingOptions,
 };
-use mrlc_core::preset::{Key, Setting};
-use mrlc_core::test_models::paper_cycle;
+use mrlc_core::preset::Key;
+use mrlc_core::test_models::{paper_cycle, paper_with};
 use mrlc_core::Preset;
 use std::hint::black_box;
 use std::time::Duration;
@@ -26,17 +26,13 @@ fn orbit(c: &mut Criterion) {
     c.bench_function("refine_orbit kp 0.5 kd 0 (shooting only)", |b| {
         b.iter(|| refine_orbit(black_box(&model), &guess, &options).unwrap())
     });
-    let settings: Vec<Setting> = ["controller.kind=pid", "controller.ki_a_per_rad_s=0.0146"]
-        .iter()
-        .map(|s| s.parse().unwrap())
-        .collect();
-    let pid = Preset::paper()
-        .with_gains(0.5, 0.03)
-        .unwrap()
-        .with_settings(&settings)
-        .unwrap()
-        .model()
-        .unwrap();
+    let pid = paper_with(
+        0.5,
+        0.03,
+        &["controller.kind=pid", "controller.ki_a_per_rad_s=0.0146"],
+    )
+    .model()
+    .unwrap();
     c.bench_function(
         "find_orbit pid kp 0.5 kd 0.03 ki 0.0146 (warm-up + shooting)",
         |b| b.iter(|| find_orbit(black_box(&pid), &options).unwrap()),

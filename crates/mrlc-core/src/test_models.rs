@@ -4,7 +4,8 @@
 //! checked on, and what is known about each independently of the code under
 //! test.
 //!
-//! * [`paper`] and [`paper_rig`]: the two built-in presets at any gains.
+//! * [`paper`] and [`paper_rig`]: the two built-in presets at any gains;
+//!   [`paper_with`] the paper preset with settings (a controller, a load).
 //! * [`paper_cycle`], [`paper_settling`]: the paper's Fig. 11 and Fig. 12(b)
 //!   operating points with what the paper and model.md say of them.
 //! * [`variants`]: actuators nobody tuned for (other circuits, gears, motor
@@ -55,6 +56,20 @@ pub fn paper(kp: f64, kd: f64) -> Model {
         .with_gains(kp, kd)
         .and_then(|p| p.model())
         .expect("the paper preset is valid at gains in range")
+}
+
+/// The `paper` preset at kp and kd with `settings` (`KEY=VALUE`, as
+/// `--set` takes them) applied in order: a controller family of model.md
+/// §12, a load of §13, any value.
+pub fn paper_with(kp: f64, kd: f64, settings: &[&str]) -> Preset {
+    let settings: Vec<Setting> = settings
+        .iter()
+        .map(|s| s.parse().expect("a well-formed setting"))
+        .collect();
+    Preset::paper()
+        .with_gains(kp, kd)
+        .and_then(|p| p.with_settings(&settings))
+        .expect("the settings are valid on the paper preset")
 }
 
 /// The `paper-rig` preset (model.md §11: 1 kHz, a one-sample delay,

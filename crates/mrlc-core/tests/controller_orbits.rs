@@ -17,18 +17,15 @@ use mrlc_core::orbit::{
     ShootingOptions,
 };
 use mrlc_core::prediction::{predict, PredictionOptions};
-use mrlc_core::preset::{Key, Preset, Setting};
+use mrlc_core::preset::{Key, Preset};
 use mrlc_core::simulate::{simulate, SimulationOptions};
+use mrlc_core::test_models::paper_with;
 use mrlc_core::Model;
 
 /// The paper preset at (kp, kd) with `settings` applied.
 fn preset(kp: f64, kd: f64, settings: &[String]) -> Preset {
-    let settings: Vec<Setting> = settings.iter().map(|s| s.parse().unwrap()).collect();
-    Preset::paper()
-        .with_gains(kp, kd)
-        .unwrap()
-        .with_settings(&settings)
-        .unwrap()
+    let settings: Vec<&str> = settings.iter().map(String::as_str).collect();
+    paper_with(kp, kd, &settings)
 }
 
 fn pid(ki: f64, extra: &[&str]) -> Vec<String> {

@@ -12,18 +12,12 @@ use mrlc_core::model::{DrivenWithStates, Model};
 use mrlc_core::numerics::ode::OdeSystem;
 use mrlc_core::preset::{Preset, Setting};
 use mrlc_core::simulate::{simulate, Scenario, SimulationOptions};
+use mrlc_core::test_models::paper_with;
 use nalgebra::{Complex, DMatrix};
 
 /// The paper preset at (kp, kd) with `settings` applied.
 fn model(kp: f64, kd: f64, settings: &[&str]) -> Model {
-    let settings: Vec<Setting> = settings.iter().map(|s| s.parse().unwrap()).collect();
-    Preset::paper()
-        .with_gains(kp, kd)
-        .unwrap()
-        .with_settings(&settings)
-        .unwrap()
-        .model()
-        .unwrap()
+    paper_with(kp, kd, settings).model().unwrap()
 }
 
 /// The full model's right-hand side in the coordinates where it is smooth

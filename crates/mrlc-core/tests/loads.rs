@@ -9,17 +9,8 @@ use mrlc_core::classify::{classify, Class, ClassifierOptions};
 use mrlc_core::linear::{Damping, LinearModel};
 use mrlc_core::model::equilibrium::{equilibrium, held_torque_n_m, EquilibriumError};
 use mrlc_core::model::Model;
-use mrlc_core::preset::{Preset, Setting};
 use mrlc_core::simulate::{simulate, Scenario, Simulation, SimulationOptions};
-
-fn preset(kp: f64, kd: f64, settings: &[&str]) -> Preset {
-    let settings: Vec<Setting> = settings.iter().map(|s| s.parse().unwrap()).collect();
-    Preset::paper()
-        .with_gains(kp, kd)
-        .unwrap()
-        .with_settings(&settings)
-        .unwrap()
-}
+use mrlc_core::test_models::paper_with as preset;
 
 fn run(model: &Model, end_s: f64) -> Simulation {
     let scenario = Scenario {
@@ -207,4 +198,37 @@ fn without_a_load_the_run_is_bit_for_bit_the_unloaded_one() {
     assert_eq!(a.final_state, b.final_state);
     assert_eq!(a.stats, b.stats);
     assert!(equilibrium(&plain).unwrap().position_rad == 0.0);
+}
+
+/// A C(z) rests where its static gain C(1) says: 0.5·z/(z − 0.5) has
+/// C(1) = 1, so it holds the load where a PD with kp = 1 does.
+#[test]
+fn a_discrete_laws_rest_follows_its_gain_at_z_equal_to_one() {
+    let tf = preset(
+        0.0,
+        0.0,
+        &[
+            "controller.sample_period_s=0.001",
+            "controller.kind=transfer_function",
+            "controller.domain=z",
+            "controller.numerator=0.5,0",
+            "controller.denominator=1,-0.5",
+            "load.gravity_moment_n_m=0.2",
+        ],
+    )
+    .model()
+    .unwrap();
+    let pd = preset(1.0, 0.0, &["load.gravity_moment_n_m=0.2"])
+        .model()
+        .unwrap();
+    let (a, b) = (equilibrium(&tf).unwrap(), equilibrium(&pd).unwrap());
+    assert!(
+        (a.position_rad - b.position_rad).abs() < 1e-13,
+        "{a:?} {b:?}"
+    );
+    // Its state at rest: x = 0.5·x + e gives x = 2·e.
+    assert!(
+        (a.controller_state[0] - 2.0 * -a.position_rad).abs() < 1e-12,
+        "{a:?}"
+    );
 }

@@ -61,6 +61,25 @@ fn fig13_fit_of_lambda_and_c_reproduces_both_frequencies_to_1e_6() {
     assert!((o.frequency_hz / 2.4876 - 1.0).abs() < 1e-6);
 }
 
+/// Each fitted value within 1e-6 of the truth, and its 95 % interval
+/// covering it.
+fn recovered(fit: &Fit, expected: [f64; 2]) {
+    for (p, t) in fit.parameters.0.iter().zip(expected) {
+        assert!(
+            (p.value / t - 1.0).abs() < 1e-6,
+            "{}: {} vs {t}",
+            p.key,
+            p.value
+        );
+        assert!(
+            p.ci95[0] <= t && t <= p.ci95[1],
+            "{}: {:?} vs {t}",
+            p.key,
+            p.ci95
+        );
+    }
+}
+
 /// Exact orbits of the λ = 25 1/s actuator at gains with kd > 0, fitted
 /// from the paper preset's λ = 7.69 and c: the truth comes back to 1e-6
 /// and the 95 % intervals cover it.
@@ -79,20 +98,7 @@ fn exact_orbit_data_recover_lambda_and_c_of_a_faster_circuit() {
     .unwrap();
     assert!(fit.converged, "{:?}", fit.termination);
     let expected = [truth.magnetic.lambda1_per_s, truth.magnetic.c1_per_m_s];
-    for (p, t) in fit.parameters.0.iter().zip(expected) {
-        assert!(
-            (p.value / t - 1.0).abs() < 1e-6,
-            "{}: {} vs {t}",
-            p.key,
-            p.value
-        );
-        assert!(
-            p.ci95[0] <= t && t <= p.ci95[1],
-            "{}: {:?} vs {t}",
-            p.key,
-            p.ci95
-        );
-    }
+    recovered(&fit, expected);
 }
 
 /// Three free keys from two frequencies: refused before any iteration.
@@ -307,18 +313,5 @@ fn exact_orbit_data_of_a_pid_loop_recover_lambda_and_c() {
     let fit = fit(&base, &keys(&names), &points, &FitOptions::default()).unwrap();
     assert!(fit.converged, "{:?}", fit.termination);
     let expected = [truth.magnetic.lambda1_per_s, truth.magnetic.c1_per_m_s];
-    for (p, t) in fit.parameters.0.iter().zip(expected) {
-        assert!(
-            (p.value / t - 1.0).abs() < 1e-6,
-            "{}: {} vs {t}",
-            p.key,
-            p.value
-        );
-        assert!(
-            p.ci95[0] <= t && t <= p.ci95[1],
-            "{}: {:?} vs {t}",
-            p.key,
-            p.ci95
-        );
-    }
+    recovered(&fit, expected);
 }

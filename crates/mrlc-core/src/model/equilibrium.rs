@@ -13,7 +13,7 @@
 //! that holds the load there, and its state where C·x gives that current
 //! (z_eq = i_eq/ki). The free loop regulates to θ_ref = 0.
 
-use super::controller::{ControllerState, MAX_CONTROLLER_STATES};
+use super::controller::{ControllerState, Domain, MAX_CONTROLLER_STATES};
 use super::realisation::LinearController;
 use super::Model;
 use crate::numerics::roots::{bisect, Tolerance};
@@ -94,8 +94,8 @@ pub fn equilibrium(model: &Model) -> Result<Equilibrium, EquilibriumError> {
     })
 }
 
-/// C(0) = D_e − C·A⁻¹·B_e, or `None` for a law with an integrator (A
-/// singular).
+/// C(0) = D_e − C·M⁻¹·B_e (C(z = 1) for a discrete law), or `None` for a
+/// law with an integrator (M singular).
 fn static_gain(law: &LinearController) -> Option<f64> {
     let n = law.states();
     if n == 0 {
@@ -106,17 +106,22 @@ fn static_gain(law: &LinearController) -> Option<f64> {
     Some(law.d_e - c.dot(&x))
 }
 
+/// (M, B_e, C) with M·x + B_e·e = 0 at rest: M = A for a continuous law,
+/// A − I for a discrete one (x = A·x + B_e·e).
 fn matrices(law: &LinearController) -> (DMatrix<f64>, DVector<f64>, DVector<f64>) {
     let n = law.states();
+    let discrete = if law.domain == Domain::Z { 1.0 } else { 0.0 };
     (
-        DMatrix::from_fn(n, n, |r, k| law.a[r][k]),
+        DMatrix::from_fn(n, n, |r, k| {
+            law.a[r][k] - if r == k { discrete } else { 0.0 }
+        }),
         DVector::from_fn(n, |r, _| law.b_e[r]),
         DVector::from_fn(n, |r, _| law.c[r]),
     )
 }
 
-/// The controller's states at rest with error e and output i: A·x = −B_e·e,
-/// and for an integrating law the null direction of A scaled so that the
+/// The controller's states at rest with error e and output i: M·x = −B_e·e,
+/// and for an integrating law the null direction of M scaled so that the
 /// output is i.
 fn rest_state(law: &LinearController, error_rad: f64, current_a: f64) -> ControllerState {
     let n = law.states();
@@ -128,7 +133,7 @@ fn rest_state(law: &LinearController, error_rad: f64, current_a: f64) -> Control
     let x = match a.clone().lu().solve(&(-error_rad * &b)) {
         Some(x) => x,
         None => {
-            // e = 0 at an integrating law's rest: x spans A's null space.
+            // e = 0 at an integrating law's rest: x spans M's null space.
             let svd = a.svd(false, true);
             let v_t = svd.v_t.expect("asked for V^T");
             let (k, _) = svd.singular_values.argmin();

@@ -268,21 +268,17 @@ mod tests {
     /// The same with a filtered PID's two states (integrator and filter).
     #[test]
     fn monodromy_columns_match_differences_of_the_flow_with_controller_states() {
-        let settings: Vec<crate::preset::Setting> = [
-            "controller.kind=pid",
-            "controller.ki_a_per_rad_s=0.02",
-            "controller.derivative_filter_s=0.01",
-        ]
-        .iter()
-        .map(|s| s.parse().unwrap())
-        .collect();
-        let model = Preset::paper()
-            .with_gains(0.5, 0.03)
-            .unwrap()
-            .with_settings(&settings)
-            .unwrap()
-            .model()
-            .unwrap();
+        let model = crate::test_models::paper_with(
+            0.5,
+            0.03,
+            &[
+                "controller.kind=pid",
+                "controller.ki_a_per_rad_s=0.02",
+                "controller.derivative_filter_s=0.01",
+            ],
+        )
+        .model()
+        .unwrap();
         assert_eq!(model.controller().states(), 2);
         check_monodromy::<DrivenWithStates, 6, 48>(&model, [1.2, 0.3, 2000.0, 500.0, 0.4, -0.2]);
     }
