@@ -170,18 +170,8 @@ fn steady_error(
         let outer = direction * step * k as f64;
         if imbalance(outer).signum() != at_zero.signum() {
             let same = |theta: f64| imbalance(theta).signum() == at_zero.signum();
-            let edge = if direction > 0.0 {
-                bisect(same, inner, outer, Tolerance::Absolute(1e-14), 200).value
-            } else {
-                -bisect(
-                    |t| same(-t),
-                    -inner,
-                    -outer,
-                    Tolerance::Absolute(1e-14),
-                    200,
-                )
-                .value
-            };
+            // The bisection takes its bracket in either order.
+            let edge = bisect(same, inner, outer, Tolerance::Absolute(1e-14), 200).value;
             let i = current(edge);
             // A rest at the current limit is the load's balance against
             // the limit's torque, not regulation: the loop has lost it.
