@@ -36,7 +36,7 @@
 //!
 //! Anything that fits none of these is `undetermined`, never a guess.
 
-use crate::simulate::{Extremum, Simulation, Termination};
+use crate::simulate::{Extremum, Simulation, StuckInterval, Termination};
 use serde::{Deserialize, Serialize};
 
 /// The verdict on a run.
@@ -207,6 +207,9 @@ pub fn classify(sim: &Simulation, options: &ClassifierOptions) -> Classification
             reason: format!("θ = {position_rad:.3} rad passed the bound of {bound_rad} rad at t = {time_s:.3} s"),
         };
     }
+    if let Some(stick) = sim.stuck.last().filter(|s| s.until_end && s.holds) {
+        return stuck_for_good(sim, stick);
+    }
     let rest = options
         .rest_floor_rad
         .max(options.rest_fraction * sim.max_excursion_rad);
@@ -217,6 +220,30 @@ pub fn classify(sim: &Simulation, options: &ClassifierOptions) -> Classification
         recognise_quantization_cycle(&mut out, &sim.extrema, rest, q, options);
     }
     out
+}
+
+/// A run that ends stuck by friction for good (model.md §13): at rest,
+/// inside the stiction's dead band, which is not a cycle whatever came
+/// before it.
+fn stuck_for_good(sim: &Simulation, stick: &StuckInterval) -> Classification {
+    Classification {
+        class: Class::Converged,
+        amplitude_rad: Some(0.0),
+        period_s: None,
+        frequency_hz: None,
+        growth_per_period: None,
+        extrapolated_amplitude_rad: None,
+        extrapolated: false,
+        amplitude_counts: None,
+        amplitude_jitter_rad: None,
+        periods_observed: sim.extrema.len() / 2,
+        reason: format!(
+            "stuck by friction for good at θ = {:.6} rad since t = {:.3} s (error {:.3e} rad; the torque it settles to is inside ±F_s)",
+            stick.position_rad,
+            stick.start_s,
+            sim.final_reference_rad - stick.position_rad
+        ),
+    }
 }
 
 /// The clock of a sampled loop: what its settled cycle's amplitude may

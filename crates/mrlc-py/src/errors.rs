@@ -131,7 +131,7 @@ impl Classify for SimulationError {
     fn kind(&self) -> Kind<'_> {
         match self {
             SimulationError::OutOfRange(o) => Kind::OutOfRange(o),
-            SimulationError::Integration(_) => Kind::Numerical,
+            SimulationError::Integration(_) | SimulationError::Chattering { .. } => Kind::Numerical,
         }
     }
 }
@@ -141,7 +141,7 @@ impl Classify for OrbitError {
         match self {
             OrbitError::OutOfRange(o) => Kind::OutOfRange(o),
             OrbitError::Preset(e) => e.kind(),
-            OrbitError::SampledLoop { .. } => Kind::Value,
+            OrbitError::SampledLoop { .. } | OrbitError::Friction { .. } => Kind::Value,
             _ => Kind::Numerical,
         }
     }

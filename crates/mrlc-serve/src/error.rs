@@ -122,7 +122,7 @@ impl From<SimulationError> for ApiError {
     fn from(e: SimulationError) -> ApiError {
         match &e {
             SimulationError::OutOfRange(o) => ApiError::out_of_range(o),
-            SimulationError::Integration(_) => {
+            SimulationError::Integration(_) | SimulationError::Chattering { .. } => {
                 ApiError::unprocessable(format!("the simulation failed: {e}"))
             }
         }

@@ -299,9 +299,10 @@ impl FitError {
     /// The error of a point whose orbit could not be found.
     pub(crate) fn no_cycle(i: usize, p: &FitPoint, e: OrbitError) -> FitError {
         match e {
-            OrbitError::SampledLoop { .. } | OrbitError::Preset(_) | OrbitError::OutOfRange(_) => {
-                FitError::Orbit(e)
-            }
+            OrbitError::SampledLoop { .. }
+            | OrbitError::Friction { .. }
+            | OrbitError::Preset(_)
+            | OrbitError::OutOfRange(_) => FitError::Orbit(e),
             e => FitError::NoCycle {
                 index: i + 1,
                 label: p.label.clone(),

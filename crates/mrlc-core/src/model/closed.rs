@@ -6,6 +6,7 @@
 use super::clock::Clock;
 use super::controller::{Command, Controller, ControllerState, MAX_CONTROLLER_STATES};
 use super::excitation::Excitation;
+use super::load::Motion;
 use super::plant::{Plant, State, POSITION, VELOCITY};
 use super::realisation::LinearController;
 use crate::numerics::ode::OdeSystem;
@@ -95,10 +96,22 @@ impl Model {
     /// ẋ = f(t, x) of the continuous loop (eqs. 8–9).
     #[inline]
     pub fn derivative(&self, excitation: &Excitation, time_s: f64, x: &State) -> State {
+        self.derivative_in(Motion::Free, excitation, time_s, x)
+    }
+
+    /// ẋ = f(t, x) of the continuous loop in friction mode `motion`.
+    #[inline]
+    pub fn derivative_in(
+        &self,
+        motion: Motion,
+        excitation: &Excitation,
+        time_s: f64,
+        x: &State,
+    ) -> State {
         let current_a = self
             .controller
             .current_a(excitation, time_s, x[POSITION], x[VELOCITY]);
-        self.plant.derivative(current_a, x)
+        self.plant.derivative_in(motion, current_a, x)
     }
 
     /// Field per ampere of steady current, (A/m)/A: c/λ of clutch 1. Scales
@@ -130,6 +143,8 @@ pub struct Driven<'a> {
     pub model: &'a Model,
     /// What drives it besides its initial state.
     pub excitation: &'a Excitation,
+    /// The link's friction mode ([`Motion::Free`] without friction).
+    pub motion: Motion,
 }
 
 /// The model with a controller that carries states, driven by an
@@ -143,6 +158,8 @@ pub struct DrivenWithStates<'a> {
     pub excitation: &'a Excitation,
     /// The controller's linear part (its continuous realisation).
     pub law: LinearController,
+    /// The link's friction mode ([`Motion::Free`] without friction).
+    pub motion: Motion,
 }
 
 impl<'a> DrivenWithStates<'a> {
@@ -153,6 +170,7 @@ impl<'a> DrivenWithStates<'a> {
             model,
             excitation,
             law: model.controller.linear(),
+            motion: Motion::Free,
         }
     }
 
@@ -192,7 +210,10 @@ impl<const N: usize> OdeSystem<N> for DrivenWithStates<'_> {
     fn derivative(&self, time_s: f64, x: &[f64; N]) -> [f64; N] {
         let (plant, c) = Self::split(x);
         let (command, rates) = self.command(time_s, &plant, &c);
-        let d = self.model.plant.derivative(command.current_a, &plant);
+        let d = self
+            .model
+            .plant
+            .derivative_in(self.motion, command.current_a, &plant);
         let mut out = [0.0; N];
         out[..4].copy_from_slice(&d);
         out[4..].copy_from_slice(&rates[..N - 4]);
@@ -203,6 +224,7 @@ impl<const N: usize> OdeSystem<N> for DrivenWithStates<'_> {
 impl OdeSystem<4> for Driven<'_> {
     #[inline]
     fn derivative(&self, time_s: f64, state: &State) -> State {
-        self.model.derivative(self.excitation, time_s, state)
+        self.model
+            .derivative_in(self.motion, self.excitation, time_s, state)
     }
 }

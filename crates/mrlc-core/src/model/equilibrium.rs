@@ -232,3 +232,17 @@ fn holding_current(model: &Model, torque: f64) -> Result<f64, EquilibriumError> 
     let i = bisect(below, 0.0, largest_a, Tolerance::Relative(1e-15), 400).value;
     Ok(sign * i)
 }
+
+/// The current the loop settles to while the link is held still at
+/// error e = θ_ref − θ ≠ 0 (a stick, model.md §13): C(0)·e within the
+/// limit for a law with a static gain; an integrating law winds up to the
+/// limit, or without bound (`None`) when there is none.
+pub fn held_still_current_a(model: &Model, error_rad: f64) -> Option<f64> {
+    let controller = model.controller();
+    match static_gain(&controller.linear()) {
+        Some(gain) => Some(controller.saturate(gain * error_rad)),
+        None => controller
+            .current_limit_a
+            .map(|limit| limit.copysign(error_rad)),
+    }
+}

@@ -12,7 +12,7 @@
 //! τ_load is what the preset's `[load]` declares (model.md §13: gravity, a
 //! wall; [`Load`]), 0 without one.
 
-use super::load::Load;
+use super::load::{Load, Motion};
 use crate::physics::actuator::{Actuator, PairTorque};
 use crate::physics::magnetic::MagneticCircuit;
 
@@ -51,17 +51,39 @@ impl Plant {
         self.actuator.torque(x[FIELD1], x[FIELD2], x[VELOCITY])
     }
 
-    /// ẋ with the coil current i (A) given (eqs. 8–9).
+    /// ẋ with the coil current i (A) given (eqs. 8–9), friction (if any)
+    /// opposing sgn(θ̇) with no sliding mode ([`Motion::Free`]).
     #[inline]
     pub fn derivative(&self, current_a: f64, x: &State) -> State {
-        let torque = self.torque(x);
+        self.derivative_in(Motion::Free, current_a, x)
+    }
+
+    /// ẋ in friction mode `motion` with the coil current i (A) given: stuck,
+    /// the link holds still (θ̇ = θ̈ = 0) and only the fields move.
+    #[inline]
+    pub fn derivative_in(&self, motion: Motion, current_a: f64, x: &State) -> State {
         let (dh1, dh2) = self
             .magnetic
             .field_rates_a_m_s(x[FIELD1], x[FIELD2], current_a);
-        let acceleration = (torque.total_n_m()
+        if motion == Motion::Stuck {
+            return [0.0, 0.0, dh1, dh2];
+        }
+        let mut acceleration = (self.torque(x).total_n_m()
             - self.viscous_friction_n_m_s * x[VELOCITY]
             - self.load.torque_n_m(x[POSITION], x[VELOCITY]))
             / self.inertia_kg_m2;
+        if self.load.friction.is_some() {
+            acceleration -= self.load.friction_n_m(motion, x[VELOCITY]) / self.inertia_kg_m2;
+        }
         [x[VELOCITY], acceleration, dh1, dh2]
+    }
+
+    /// The torque on the link at rest other than friction's, N·m: the
+    /// clutches' at θ̇ = 0 less the loads'. A stuck link stays stuck while
+    /// it is inside ±F_s (model.md §13).
+    #[inline]
+    pub fn torque_at_rest_n_m(&self, x: &State) -> f64 {
+        self.actuator.torque(x[FIELD1], x[FIELD2], 0.0).total_n_m()
+            - self.load.torque_n_m(x[POSITION], 0.0)
     }
 }

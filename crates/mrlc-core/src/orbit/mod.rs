@@ -125,6 +125,13 @@ pub enum OrbitError {
         /// Ts, s.
         sample_period_s: f64,
     },
+    #[error("the link has friction (load.coulomb_friction_n_m = {coulomb_n_m} N·m): its orbits stick and slip, a sliding mode the shooting's variational equations do not follow; simulate the loop instead")]
+    /// The link has Coulomb friction: its flow switches modes by events,
+    /// which the shooting does not follow.
+    Friction {
+        /// F_c, N·m.
+        coulomb_n_m: f64,
+    },
 }
 
 // Not `#[from]`, which would also make the inner error the source: the
@@ -137,8 +144,14 @@ impl From<IntegrationError> for OrbitError {
 }
 
 /// Refuses a sampled loop (model.md §11), whose cycles are not exact
-/// periodic orbits of an autonomous system.
+/// periodic orbits of an autonomous system, and a link with friction
+/// (§13), whose sliding mode the variational equations do not follow.
 pub(crate) fn refuse_unsupported(model: &Model) -> Result<(), OrbitError> {
+    if let Some(f) = model.plant().load.friction {
+        return Err(OrbitError::Friction {
+            coulomb_n_m: f.coulomb_n_m,
+        });
+    }
     match model.clock().sample_period_s() {
         Some(sample_period_s) => Err(OrbitError::SampledLoop { sample_period_s }),
         None => Ok(()),

@@ -314,6 +314,21 @@ pub const KEYS: &[KeyInfo] = &[
         "N·m·s/rad",
         "b_w, the wall's damping in contact (absent: 0)",
     )),
+    optional(info(
+        "load.coulomb_friction_n_m",
+        "N·m",
+        "F_c, Coulomb friction on the link while it slides (absent: no friction but b)",
+    )),
+    optional(info(
+        "load.stiction_n_m",
+        "N·m",
+        "F_s ≥ F_c, the largest torque the stuck link resists (absent: F_c)",
+    )),
+    optional(info(
+        "load.stribeck_velocity_rad_s",
+        "rad/s",
+        "v_s, the Stribeck speed over which friction falls from F_s to F_c (absent: at once)",
+    )),
 ];
 
 /// A key that sets several values at once.

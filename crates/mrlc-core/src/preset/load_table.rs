@@ -1,6 +1,6 @@
-//! The preset's `[load]` table (model.md §13): gravity and a one-sided
-//! wall, every key optional, the table absent by default (the unloaded
-//! link of §4).
+//! The preset's `[load]` table (model.md §13): gravity, Coulomb friction
+//! with stiction, and a one-sided wall, every key optional, the table
+//! absent by default (the unloaded link of §4).
 //!
 //! ```toml
 //! [load]
@@ -9,9 +9,12 @@
 //! wall_position_rad = 0.8             # θ_w: the link presses into it beyond
 //! wall_stiffness_n_m_per_rad = 200.0  # k_w > 0 (needed with a wall)
 //! wall_damping_n_m_s_per_rad = 1.0    # b_w ≥ 0 (absent: 0)
+//! coulomb_friction_n_m = 0.03         # F_c ≥ 0
+//! stiction_n_m = 0.05                 # F_s ≥ F_c (absent: F_c)
+//! stribeck_velocity_rad_s = 0.01      # v_s > 0 (absent: F_c as soon as it slides)
 //! ```
 
-use crate::model::load::{Gravity, Load, Wall};
+use crate::model::load::{Friction, Gravity, Load, Wall};
 use crate::validate::{check, non_negative, positive, OutOfRange};
 use serde::{Deserialize, Serialize};
 
@@ -34,6 +37,15 @@ pub struct LoadTable {
     /// b_w, N·m·s/rad.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub wall_damping_n_m_s_per_rad: Option<f64>,
+    /// F_c, N·m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub coulomb_friction_n_m: Option<f64>,
+    /// F_s, N·m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stiction_n_m: Option<f64>,
+    /// v_s, rad/s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stribeck_velocity_rad_s: Option<f64>,
 }
 
 /// θ_0 without one: a horizontal arm at θ = 0 (the largest gravity torque).
@@ -54,7 +66,45 @@ impl LoadTable {
         Ok(Load {
             gravity: self.gravity()?,
             wall: self.wall()?,
+            friction: self.friction()?,
         })
+    }
+
+    fn friction(&self) -> Result<Option<Friction>, OutOfRange> {
+        let Some(coulomb) = self.coulomb_friction_n_m else {
+            for (key, value) in [
+                ("load.stiction_n_m", self.stiction_n_m),
+                ("load.stribeck_velocity_rad_s", self.stribeck_velocity_rad_s),
+            ] {
+                if let Some(v) = value {
+                    return Err(needs(key, v, "load.coulomb_friction_n_m"));
+                }
+            }
+            return Ok(None);
+        };
+        let coulomb = non_negative("load.coulomb_friction_n_m", coulomb, "N·m")?;
+        check(
+            "load.coulomb_friction_n_m",
+            coulomb,
+            coulomb <= MAX_MOMENT_N_M,
+            format!("<= {MAX_MOMENT_N_M} N·m"),
+        )?;
+        let stiction = self.stiction_n_m.unwrap_or(coulomb);
+        check(
+            "load.stiction_n_m",
+            stiction,
+            stiction >= coulomb && stiction <= MAX_MOMENT_N_M,
+            format!(">= load.coulomb_friction_n_m ({coulomb} N·m) and <= {MAX_MOMENT_N_M} N·m"),
+        )?;
+        let stribeck = match self.stribeck_velocity_rad_s {
+            Some(v) => Some(positive("load.stribeck_velocity_rad_s", v, "rad/s")?),
+            None => None,
+        };
+        Ok(Some(Friction {
+            coulomb_n_m: coulomb,
+            stiction_n_m: stiction,
+            stribeck_velocity_rad_s: stribeck,
+        }))
     }
 
     fn gravity(&self) -> Result<Option<Gravity>, OutOfRange> {
@@ -192,6 +242,53 @@ mod tests {
             ..LoadTable::default()
         };
         assert_eq!(refused(stiffness_alone), "load.wall_stiffness_n_m_per_rad");
+    }
+
+    #[test]
+    fn each_bad_friction_value_is_refused_by_its_key() {
+        let refused = |t: LoadTable| t.load().unwrap_err().field;
+        let friction = |coulomb: f64, stiction: Option<f64>, stribeck: Option<f64>| LoadTable {
+            coulomb_friction_n_m: Some(coulomb),
+            stiction_n_m: stiction,
+            stribeck_velocity_rad_s: stribeck,
+            ..LoadTable::default()
+        };
+        assert_eq!(
+            refused(friction(-0.01, None, None)),
+            "load.coulomb_friction_n_m"
+        );
+        assert_eq!(
+            refused(friction(f64::NAN, None, None)),
+            "load.coulomb_friction_n_m"
+        );
+        // Stiction below Coulomb friction, or negative, or NaN.
+        assert_eq!(
+            refused(friction(0.05, Some(0.03), None)),
+            "load.stiction_n_m"
+        );
+        assert_eq!(
+            refused(friction(0.0, Some(-0.1), None)),
+            "load.stiction_n_m"
+        );
+        assert_eq!(
+            refused(friction(0.0, Some(f64::NAN), None)),
+            "load.stiction_n_m"
+        );
+        assert_eq!(
+            refused(friction(0.03, Some(0.05), Some(0.0))),
+            "load.stribeck_velocity_rad_s"
+        );
+        assert_eq!(
+            refused(friction(0.03, Some(0.05), Some(-1.0))),
+            "load.stribeck_velocity_rad_s"
+        );
+        let stiction_alone = LoadTable {
+            stiction_n_m: Some(0.05),
+            ..LoadTable::default()
+        };
+        assert_eq!(refused(stiction_alone), "load.stiction_n_m");
+        let f = friction(0.03, None, None).load().unwrap().friction.unwrap();
+        assert_eq!(f.stiction_n_m, 0.03);
     }
 
     #[test]

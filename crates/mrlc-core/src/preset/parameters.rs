@@ -672,6 +672,9 @@ mod tests {
             "load.wall_position_rad",
             "load.wall_stiffness_n_m_per_rad",
             "load.wall_damping_n_m_s_per_rad",
+            "load.coulomb_friction_n_m",
+            "load.stiction_n_m",
+            "load.stribeck_velocity_rad_s",
         ];
         let in_file: Vec<String> = annotated_values(PAPER_TOML)
             .into_iter()

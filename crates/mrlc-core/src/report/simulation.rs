@@ -4,7 +4,7 @@
 use super::provenance::Provenance;
 use crate::decide::{decide, DecideOptions, Decided, Run};
 use crate::numerics::ode::Stats;
-use crate::simulate::Termination;
+use crate::simulate::{StuckInterval, Termination};
 use crate::ClassifierOptions;
 use serde::{Deserialize, Serialize};
 
@@ -40,6 +40,37 @@ pub struct SimulationSummary {
     pub end_s: f64,
     /// The scenario's initial state.
     pub initial_state: InitialState,
+    /// How the link stuck by friction (model.md §13), if it did.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stuck: Option<StuckSummary>,
+}
+
+/// Where and how long a run's link stood stuck by friction.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct StuckSummary {
+    /// How many times it stuck.
+    pub count: usize,
+    /// Time stuck in all, s.
+    pub total_s: f64,
+    /// The longest stick, s.
+    pub longest_s: f64,
+    /// The last stick.
+    pub last: StuckInterval,
+}
+
+impl StuckSummary {
+    /// The summary of a run's sticks (`None` if it never stuck).
+    pub fn of(stuck: &[StuckInterval]) -> Option<StuckSummary> {
+        Some(StuckSummary {
+            count: stuck.len(),
+            total_s: stuck.iter().map(StuckInterval::duration_s).sum(),
+            longest_s: stuck
+                .iter()
+                .map(StuckInterval::duration_s)
+                .fold(0.0, f64::max),
+            last: *stuck.last()?,
+        })
+    }
 }
 
 /// An initial state, by name.
@@ -83,5 +114,6 @@ pub fn simulation_summary(provenance: Provenance, run: &Run) -> SimulationSummar
             field1_a_m: x0[2],
             field2_a_m: x0[3],
         },
+        stuck: StuckSummary::of(&sim.stuck),
     }
 }

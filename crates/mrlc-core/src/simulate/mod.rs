@@ -14,6 +14,7 @@
 
 mod continuous;
 mod exact_fields;
+mod friction;
 mod held;
 mod post_yield;
 mod problem;
@@ -22,9 +23,10 @@ mod recorder;
 mod sampled_loop;
 
 pub use problem::{FieldPropagation, Method, Scenario, SimulationOptions};
-pub use record::{Extremum, Sample, Simulation, SimulationError, Termination};
+pub use record::{Extremum, Sample, Simulation, SimulationError, StuckInterval, Termination};
 
 use crate::model::controller::ControllerState;
+use crate::model::load::{Friction, Motion};
 use crate::model::{Driven, DrivenWithStates, Model, POSITION};
 use crate::numerics::ode::{Stats, Step, Tolerances};
 use continuous::integrate_segments;
@@ -71,6 +73,10 @@ pub fn simulate_observed(
 ) -> Result<Simulation, SimulationError> {
     options.validate()?;
     scenario.validate()?;
+    let friction = model.plant().load.friction;
+    if let (Some(friction), None) = (friction, model.clock().sampled()) {
+        return simulate_with_friction(model, scenario, options, on_sample, friction);
+    }
     if model.clock().sampled().is_none() {
         // A continuous controller's states are integrated with the plant's;
         // their steps are not the plant's and go to no observer.
@@ -84,11 +90,15 @@ pub fn simulate_observed(
         }
     }
     let excitation = &scenario.excitation;
-    let system = Driven { model, excitation };
+    let system = Driven {
+        model,
+        excitation,
+        motion: Motion::Free,
+    };
     let mut tolerances = tolerances(model, options);
     let mut recorder = recorder(model, scenario, options, &mut on_step, on_sample);
     let mut stats = Stats::default();
-    let (x, controller_state) = match model.clock().sampled() {
+    let (x, controller_state, sticking) = match model.clock().sampled() {
         None => (
             integrate_segments(
                 (&system, excitation),
@@ -99,6 +109,7 @@ pub fn simulate_observed(
                 &mut recorder,
             )?,
             scenario.controller_state,
+            None,
         ),
         Some(sampled) => integrate_sampled(
             model,
@@ -110,13 +121,14 @@ pub fn simulate_observed(
             &mut recorder,
         )?,
     };
-    Ok(finish(
-        model,
-        scenario,
-        recorder,
-        (x, controller_state),
-        stats,
-    ))
+    if let Some(sticking) = &sticking {
+        recorder.extrema = sticking.extrema.clone();
+    }
+    let mut simulation = finish(model, scenario, recorder, (x, controller_state), stats);
+    if let Some(sticking) = sticking {
+        simulation.stuck = sticking.stuck;
+    }
+    Ok(simulation)
 }
 
 /// The continuous loop with a controller that carries N − 4 states,
@@ -147,6 +159,113 @@ fn simulate_with_states<const N: usize>(
     )?;
     let controller = DrivenWithStates::split(&x).1;
     Ok(finish(model, scenario, recorder, (x, controller), stats))
+}
+
+/// The continuous loop of a link with friction (model.md §13), its
+/// sliding mode switched by events ([`friction`]); a law with states is
+/// integrated with the plant. (The sampled loop switches it inside its
+/// segments.)
+fn simulate_with_friction(
+    model: &Model,
+    scenario: &Scenario,
+    options: &SimulationOptions,
+    on_sample: impl FnMut(&Sample),
+    friction: Friction,
+) -> Result<Simulation, SimulationError> {
+    let excitation = &scenario.excitation;
+    if model.controller().states() == 0 && model.controller().is_pd() {
+        let system = Driven {
+            model,
+            excitation,
+            motion: Motion::Free,
+        };
+        return run_switched(
+            model,
+            scenario,
+            options,
+            on_sample,
+            (system, None),
+            friction,
+        );
+    }
+    let system = DrivenWithStates::new(model, excitation);
+    let stateful = Some(system);
+    match model.controller().states() {
+        0 => run_switched::<_, _, 4>(
+            model,
+            scenario,
+            options,
+            on_sample,
+            (system, stateful),
+            friction,
+        ),
+        1 => run_switched::<_, _, 5>(
+            model,
+            scenario,
+            options,
+            on_sample,
+            (system, stateful),
+            friction,
+        ),
+        2 => run_switched::<_, _, 6>(
+            model,
+            scenario,
+            options,
+            on_sample,
+            (system, stateful),
+            friction,
+        ),
+        3 => run_switched::<_, _, 7>(
+            model,
+            scenario,
+            options,
+            on_sample,
+            (system, stateful),
+            friction,
+        ),
+        _ => run_switched::<_, _, 8>(
+            model,
+            scenario,
+            options,
+            on_sample,
+            (system, stateful),
+            friction,
+        ),
+    }
+}
+
+/// One run of a loop with friction in N states.
+fn run_switched<'a, Sys: friction::Switched<N>, F: FnMut(&Sample), const N: usize>(
+    model: &'a Model,
+    scenario: &'a Scenario,
+    options: &SimulationOptions,
+    on_sample: F,
+    (mut system, stateful): (Sys, Option<DrivenWithStates<'a>>),
+    friction: Friction,
+) -> Result<Simulation, SimulationError> {
+    let mut x = [0.0; N];
+    x[..4].copy_from_slice(&scenario.initial_state);
+    x[4..].copy_from_slice(&scenario.controller_state[..N - 4]);
+    let mut tolerances = tolerances(model, options);
+    let mut ignore = |_: &Step<N>| {};
+    let mut recorder = recorder(model, scenario, options, &mut ignore, on_sample);
+    recorder.stateful = stateful;
+    recorder.extrema_from_events = true;
+    let mut stats = Stats::default();
+    let (x, sticking) = friction::integrate_with_friction(
+        (&mut system, &scenario.excitation, model),
+        friction,
+        (scenario, x),
+        options.method,
+        &mut tolerances,
+        &mut stats,
+        &mut recorder,
+    )?;
+    recorder.extrema = sticking.extrema;
+    let controller = DrivenWithStates::split(&x).1;
+    let mut simulation = finish(model, scenario, recorder, (x, controller), stats);
+    simulation.stuck = sticking.stuck;
+    Ok(simulation)
 }
 
 /// The error control of the N states: θ and θ̇ (and a controller's states)
@@ -187,6 +306,7 @@ fn recorder<'a, F: FnMut(&Sample), const N: usize>(
         start_s: scenario.start_s,
         on_sample,
         extrema: Vec::new(),
+        extrema_from_events: false,
         max_excursion_rad: (scenario.initial_state[POSITION]
             - excitation.reference_rad(scenario.start_s))
         .abs(),
@@ -226,5 +346,6 @@ fn finish<F: FnMut(&Sample), const N: usize>(
         final_reference_rad: excitation.reference_rad(final_time_s),
         stats,
         quantum_rad: model.clock().quantum_rad(),
+        stuck: Vec::new(),
     }
 }

@@ -83,6 +83,30 @@ pub struct Extremum {
     pub maximum: bool,
 }
 
+/// A stretch of time the link stood stuck by friction (model.md §13).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct StuckInterval {
+    /// When it stuck, s.
+    pub start_s: f64,
+    /// When it slipped (or the run ended), s.
+    pub end_s: f64,
+    /// θ where it stood, rad.
+    pub position_rad: f64,
+    /// Whether it was still stuck when the run ended.
+    pub until_end: bool,
+    /// Whether, stuck at the end, it stays stuck for good: held still, the
+    /// loop's torque settles inside ±F_s (a static-gain law's steady
+    /// current, an integrator's at the current limit, or no error left).
+    pub holds: bool,
+}
+
+impl StuckInterval {
+    /// How long it stood, s.
+    pub fn duration_s(&self) -> f64 {
+        self.end_s - self.start_s
+    }
+}
+
 /// Why a run ended.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "reason", rename_all = "snake_case")]
@@ -122,6 +146,9 @@ pub struct Simulation {
     /// The encoder's resolution q, rad, when the loop measures a quantised
     /// position (the classifier counts a cycle's amplitude in it).
     pub quantum_rad: Option<f64>,
+    /// Where and how long the link stood stuck by friction, in time order
+    /// (empty without friction).
+    pub stuck: Vec<StuckInterval>,
 }
 
 impl Simulation {
@@ -133,6 +160,7 @@ impl Simulation {
         self.final_state = later.final_state;
         self.final_controller_state = later.final_controller_state;
         self.extrema.extend(later.extrema);
+        self.stuck.extend(later.stuck);
         self.max_excursion_rad = self.max_excursion_rad.max(later.max_excursion_rad);
         self.final_reference_rad = later.final_reference_rad;
         self.stats.steps += later.stats.steps;
@@ -147,6 +175,16 @@ pub enum SimulationError {
     #[error(transparent)]
     /// An option or the scenario is out of range.
     OutOfRange(#[from] OutOfRange),
+    #[error("friction's sliding mode switched {events} times without advancing at t = {time_s} s, θ = {position_rad} rad (the link chatters between sticking and sliding: the torques balance F_s there to rounding)")]
+    /// The friction mode switched without advancing in time.
+    Chattering {
+        /// Time of the stalled switches, s.
+        time_s: f64,
+        /// θ there, rad.
+        position_rad: f64,
+        /// How many switches stalled.
+        events: usize,
+    },
     #[error("the integration failed: {0}")]
     /// The integration failed.
     Integration(IntegrationError),

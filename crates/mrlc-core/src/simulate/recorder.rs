@@ -38,6 +38,9 @@ pub(super) struct Recorder<'a, F: FnMut(&Sample), const N: usize = 4> {
     pub(super) start_s: f64,
     pub(super) on_sample: F,
     pub(super) extrema: Vec<Extremum>,
+    /// Whether turning points come from friction's events rather than
+    /// from θ̇'s zero crossings inside steps.
+    pub(super) extrema_from_events: bool,
     pub(super) max_excursion_rad: f64,
     pub(super) bound_rad: f64,
     pub(super) bound_hit: Option<Termination>,
@@ -105,7 +108,12 @@ impl<F: FnMut(&Sample), const N: usize> Recorder<'_, F, N> {
         // A maximum of θ where θ̇ falls through 0, a minimum where it rises;
         // at most one of the two can start inside one step.
         let tolerance_s = 1e-12 * t1.abs().max(1.0);
-        for rising in [false, true] {
+        let rises = if self.extrema_from_events {
+            &[][..]
+        } else {
+            &[false, true][..]
+        };
+        for &rising in rises {
             if let Some(time_s) = step.crossing(|x| x[VELOCITY], rising, tolerance_s) {
                 self.extrema.push(Extremum {
                     time_s,

@@ -4,6 +4,7 @@
 
 use super::continuous::integrate_span;
 use super::exact_fields::LinkIntegrator;
+use super::friction::{advance, Modes, Sticking, Switched};
 use super::held::Held;
 use super::problem::{FieldPropagation, Method, Scenario};
 use super::record::{Sample, SimulationError};
@@ -11,6 +12,7 @@ use super::recorder::{ControllerColumns, Recorder};
 use crate::model::clock::{SampledLoop, VelocitySource};
 use crate::model::controller::ControllerState;
 use crate::model::excitation::Excitation;
+use crate::model::load::Motion;
 use crate::model::realisation::LinearController;
 use crate::model::{Model, State, POSITION, VELOCITY};
 use crate::numerics::ode::{OdeSystem, Stats, Tolerances};
@@ -21,6 +23,8 @@ use std::collections::VecDeque;
 struct HeldSystem<'a> {
     model: &'a Model,
     held: Held,
+    /// The link's friction mode ([`Motion::Free`] without friction).
+    motion: Motion,
 }
 
 impl OdeSystem<4> for HeldSystem<'_> {
@@ -28,7 +32,13 @@ impl OdeSystem<4> for HeldSystem<'_> {
     fn derivative(&self, time_s: f64, state: &State) -> State {
         self.model
             .plant()
-            .derivative(self.held.current_at(time_s), state)
+            .derivative_in(self.motion, self.held.current_at(time_s), state)
+    }
+}
+
+impl Switched<4> for HeldSystem<'_> {
+    fn set_motion(&mut self, motion: Motion) {
+        self.motion = motion;
     }
 }
 
@@ -186,9 +196,15 @@ impl Clock {
 }
 
 /// How the segments between events are integrated.
-enum Segments {
+enum Segments<'a> {
     /// Fields in closed form, the link by Bogacki–Shampine.
     ClosedForm(Box<LinkIntegrator>),
+    /// A link with friction: all four states by `method`, the friction
+    /// mode switched at its events inside the segments.
+    Sliding {
+        method: Method,
+        modes: Box<Modes<'a>>,
+    },
     /// All four states by `method`.
     Integrated {
         method: Method,
@@ -200,7 +216,7 @@ enum Segments {
     },
 }
 
-impl Segments {
+impl Segments<'_> {
     /// Integrates one segment from (t, x), where the driver's current is
     /// `current_a`, to `end` with the current `held`; returns the state
     /// there, whether the recorder stopped the run, and the current there.
@@ -221,13 +237,35 @@ impl Segments {
                 step_guess_s,
             } => {
                 recorder.largest_step_s = 0.0;
-                let system = HeldSystem { model, held: *held };
+                let system = HeldSystem {
+                    model,
+                    held: *held,
+                    motion: Motion::Free,
+                };
                 tolerances.initial_step_s = *step_guess_s;
                 let (state, stopped, last_step_s) =
-                    integrate_span(&system, *method, (t, x), end, tolerances, stats, recorder)?;
+                    integrate_span(&system, *method, (t, x), end, tolerances, stats, |s| {
+                        recorder.observe(s)
+                    })?;
                 if let Some(last) = last_step_s {
                     *step_guess_s = Some(recorder.largest_step_s.max(last));
                 }
+                Ok((state, stopped, held.current_at(end)))
+            }
+            Segments::Sliding { method, modes } => {
+                let mut system = HeldSystem {
+                    model,
+                    held: *held,
+                    motion: Motion::Free,
+                };
+                let (state, stopped) = advance(
+                    &mut system,
+                    *method,
+                    (t, x),
+                    end,
+                    (tolerances, stats, recorder),
+                    modes,
+                )?;
                 Ok((state, stopped, held.current_at(end)))
             }
         }
@@ -236,8 +274,8 @@ impl Segments {
 
 /// Integrates a sampled loop from the scenario's start to its end, one
 /// segment between consecutive events (samples, applications) at a time;
-/// returns the state where the run stopped and the controller's states
-/// there.
+/// returns the state where the run stopped, the controller's states there
+/// and, with friction, the link's sticks.
 pub(super) fn integrate_sampled<S: FnMut(&Sample)>(
     model: &Model,
     sampled: &SampledLoop,
@@ -246,7 +284,7 @@ pub(super) fn integrate_sampled<S: FnMut(&Sample)>(
     tolerances: &mut Tolerances<4>,
     stats: &mut Stats,
     recorder: &mut Recorder<'_, S>,
-) -> Result<(State, ControllerState), SimulationError> {
+) -> Result<(State, ControllerState, Option<Sticking>), SimulationError> {
     let clock = Clock::new(scenario.start_s, sampled);
     let mut controller = Controller {
         model,
@@ -273,11 +311,18 @@ pub(super) fn integrate_sampled<S: FnMut(&Sample)>(
     // The driver's current at t, A.
     let mut current_a = 0.0;
     let mut next_sample = 0u64;
-    let mut segments = match (method, fields) {
-        (Method::DormandPrince, FieldPropagation::ClosedForm) => {
+    let mut segments = match (model.plant().load.friction, method, fields) {
+        (Some(friction), _, _) => {
+            recorder.extrema_from_events = true;
+            Segments::Sliding {
+                method,
+                modes: Box::new(Modes::start(model, friction, t, &mut x)),
+            }
+        }
+        (None, Method::DormandPrince, FieldPropagation::ClosedForm) => {
             Segments::ClosedForm(Box::new(LinkIntegrator::new(model, tolerances, rate_per_s)))
         }
-        _ => Segments::Integrated {
+        (None, ..) => Segments::Integrated {
             method,
             step_guess_s: None,
         },
@@ -321,5 +366,9 @@ pub(super) fn integrate_sampled<S: FnMut(&Sample)>(
     let states = controller
         .law
         .map_or(scenario.controller_state, |(_, states)| states);
-    Ok((x, states))
+    let sticking = match segments {
+        Segments::Sliding { modes, .. } => Some(modes.finish(t, &scenario.excitation)),
+        _ => None,
+    };
+    Ok((x, states, sticking))
 }

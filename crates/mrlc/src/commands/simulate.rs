@@ -171,6 +171,9 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     let mut options = args.options()?;
     check_output_size(args)?;
     let sim = simulate_to_files(args, &model, &scenario, &mut options)?;
+    if let (Some(dir), false) = (&args.out, sim.stuck.is_empty()) {
+        write_stuck(dir, &sim.stuck)?;
+    }
     let run = Run {
         model: &model,
         scenario: &scenario,
@@ -326,6 +329,19 @@ fn write_scenario(args: &SimulateArgs, dir: &std::path::Path) -> Result<()> {
         .with_context(|| format!("cannot write {}", path.display()))
 }
 
+/// Writes `stuck.csv`: every stick of the link by friction, in time order.
+fn write_stuck(dir: &std::path::Path, stuck: &[mrlc_core::simulate::StuckInterval]) -> Result<()> {
+    let path = dir.join("stuck.csv");
+    let mut w = csv::Writer::from_path(&path)
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    for interval in stuck {
+        w.serialize(interval)
+            .with_context(|| format!("cannot write {}", path.display()))?;
+    }
+    w.flush()
+        .with_context(|| format!("cannot write {}", path.display()))
+}
+
 /// Writes `summary.json` (with --out) and prints the summary.
 fn report(args: &SimulateArgs, summary: &SimulationSummary) -> Result<()> {
     let json = serde_json::to_string_pretty(summary)?;
@@ -376,6 +392,22 @@ fn print_summary(s: &SimulationSummary) -> Result<()> {
         c.growth_per_period
             .map_or("-".into(), |g| format!("{g:.6}"))
     )?;
+    if let Some(stuck) = &s.stuck {
+        let last = &stuck.last;
+        outln!(
+            "stuck              {} time(s), {:.6} s in all (longest {:.6} s); last at θ = {:.6} rad from t = {:.6} s {}",
+            stuck.count,
+            stuck.total_s,
+            stuck.longest_s,
+            last.position_rad,
+            last.start_s,
+            match (last.until_end, last.holds) {
+                (true, true) => "to the end, for good".to_string(),
+                (true, false) => "to the end (it would slip later)".to_string(),
+                _ => format!("to t = {:.6} s", last.end_s),
+            }
+        )?;
+    }
     outln!(
         "integrator         {} steps, {} rejected, {} right-hand-side evaluations{}",
         s.stats.steps,
