@@ -236,3 +236,59 @@ fn a_stuck_link_costs_fewer_steps_than_a_moving_one() {
         m.stats.steps
     );
 }
+
+#[test]
+fn the_hunting_cycle_is_a_fixed_point_of_the_stick_map() {
+    use mrlc_core::orbit::sticking::{find_sticking_orbit, StickingOptions};
+    let model = preset(0.5, 0.03, &PID_HUNTING).model().unwrap();
+    let orbit = find_sticking_orbit(&model, &StickingOptions::default()).unwrap();
+    assert!(orbit.residual <= 1e-8, "residual {}", orbit.residual);
+    assert!(orbit.stable, "{:?}", orbit.multipliers);
+    // One stick at each end of the swing.
+    assert_eq!(orbit.sticks_per_period, 2, "{orbit:?}");
+    // Newton from a start far from settled (a 30 s warm-up) finds the same.
+    let short = StickingOptions {
+        warmup_s: 30.0,
+        ..StickingOptions::default()
+    };
+    let newton = find_sticking_orbit(&model, &short).unwrap();
+    assert!(newton.iterations >= 1, "{newton:?}");
+    assert!((newton.upper_stick_rad - orbit.upper_stick_rad).abs() < 1e-8);
+    assert!((newton.period_s - orbit.period_s).abs() < 1e-7 * orbit.period_s);
+    // Started on the fixed point, ten periods later the link sticks at the
+    // same place and time, by the simulation alone.
+    let mut controller_state = [0.0; 4];
+    controller_state[0] = orbit.controller_state[0];
+    let scenario = Scenario {
+        initial_state: [
+            orbit.upper_stick_rad,
+            0.0,
+            orbit.fields_a_m[0],
+            orbit.fields_a_m[1],
+        ],
+        end_s: 10.5 * orbit.period_s,
+        controller_state,
+        ..Scenario::default()
+    };
+    let sim = simulate(&model, &scenario, &options(1e-11), |_| {}).unwrap();
+    let upper: Vec<_> = sim.stuck.iter().filter(|s| s.from_direction > 0).collect();
+    let tenth = upper[9];
+    assert!((tenth.start_s - 10.0 * orbit.period_s).abs() < 1e-6 * orbit.period_s);
+    assert!((tenth.position_rad - orbit.upper_stick_rad).abs() < 1e-7 * orbit.amplitude_rad);
+    // And a long run from elsewhere settles to it.
+    let c = classify(
+        &run(&model, [0.5, 0.0, 0.0, 0.0], 300.0, 1e-10),
+        &ClassifierOptions::default(),
+    );
+    let (a, p) = (c.amplitude_rad.unwrap(), c.period_s.unwrap());
+    assert!(
+        ((a - orbit.amplitude_rad) / a).abs() < 1e-6,
+        "{a} vs {}",
+        orbit.amplitude_rad
+    );
+    assert!(
+        ((p - orbit.period_s) / p).abs() < 1e-6,
+        "{p} vs {}",
+        orbit.period_s
+    );
+}

@@ -209,3 +209,54 @@ fn orbit_flags_are_the_librarys_request() {
     assert_eq!(cli, serde_json::to_value(report).unwrap());
     assert_eq!(cli["rtol"], 1e-10);
 }
+
+/// A link with friction: `orbit` finds its hunting cycle on the stick map,
+/// and a plain long simulation settles to the same amplitude and period.
+#[test]
+fn orbit_of_a_sticking_link_is_the_cycle_a_long_run_settles_to() {
+    let settings = [
+        "--set",
+        "controller.kind=pid",
+        "--set",
+        "controller.ki_a_per_rad_s=0.2",
+        "--set",
+        "load.coulomb_friction_n_m=0.03",
+        "--set",
+        "load.stiction_n_m=0.05",
+    ];
+    let json = |args: &[&str]| -> serde_json::Value {
+        let out = mrlc(args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_slice(&out.stdout).unwrap()
+    };
+    let orbit = json(
+        &[
+            &["orbit", "--kp", "0.5", "--kd", "0.03", "--json"],
+            &settings[..],
+        ]
+        .concat(),
+    );
+    assert_eq!(orbit["method"], "stick_map");
+    assert_eq!(orbit["stable"], serde_json::Value::Bool(true));
+    let run = json(
+        &[
+            &[
+                "simulate", "--kp", "0.5", "--kd", "0.03", "--t-end", "300", "--rtol", "1e-10",
+                "--atol", "1e-12", "--json",
+            ],
+            &settings[..],
+        ]
+        .concat(),
+    );
+    for key in ["amplitude_rad", "period_s"] {
+        let (a, b) = (orbit[key].as_f64().unwrap(), run[key].as_f64().unwrap());
+        assert!(
+            ((a - b) / b).abs() < 1e-6,
+            "{key}: orbit {a}, simulation {b}"
+        );
+    }
+}

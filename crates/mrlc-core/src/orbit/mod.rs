@@ -22,6 +22,7 @@ pub mod continuation;
 pub mod floquet;
 pub mod section;
 pub mod shooting;
+pub mod sticking;
 pub mod variational;
 
 #[cfg(test)]
@@ -131,6 +132,12 @@ pub enum OrbitError {
     Friction {
         /// F_c, N·m.
         coulomb_n_m: f64,
+    },
+    #[error("no friction cycle: {reason}")]
+    /// The stick map of a sticking link has no fixed point to find.
+    NoSticking {
+        /// Why.
+        reason: String,
     },
 }
 

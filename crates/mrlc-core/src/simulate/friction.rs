@@ -22,10 +22,11 @@ use super::continuous::{integrate_span, segment_ends};
 use super::problem::{Method, Scenario};
 use super::record::{Extremum, Sample, SimulationError, StuckInterval};
 use super::recorder::Recorder;
+use crate::model::controller::MAX_CONTROLLER_STATES;
 use crate::model::equilibrium::{held_still_current_a, held_torque_n_m};
 use crate::model::excitation::Excitation;
 use crate::model::load::{Friction, Motion};
-use crate::model::{Driven, DrivenWithStates, Model, POSITION, VELOCITY};
+use crate::model::{Driven, DrivenWithStates, Model, FIELD1, FIELD2, POSITION, VELOCITY};
 use crate::numerics::ode::{OdeSystem, Stats, Step, Tolerances};
 use std::ops::ControlFlow;
 
@@ -62,7 +63,7 @@ pub(super) struct Modes<'a> {
     /// The direction of the last slide (0 before any).
     last_direction: i8,
     /// The current stick, while stuck: its start and position.
-    stuck_since: Option<(f64, f64)>,
+    stuck_since: Option<StuckInterval>,
     stuck: Vec<StuckInterval>,
     extrema: Vec<Extremum>,
     /// Consecutive events that did not advance in time.
@@ -99,7 +100,19 @@ impl Modes<'_> {
         let torque = self.torque_at_rest(x);
         if torque.abs() <= self.friction.stiction_n_m {
             self.motion = Motion::Stuck;
-            self.stuck_since = Some((time_s, x[POSITION]));
+            let mut controller_state = [0.0; MAX_CONTROLLER_STATES];
+            controller_state[..N - 4].copy_from_slice(&x[4..]);
+            self.stuck_since = Some(StuckInterval {
+                start_s: time_s,
+                end_s: time_s,
+                position_rad: x[POSITION],
+                until_end: false,
+                holds: false,
+                from_direction: self.last_direction,
+                field1_a_m: x[FIELD1],
+                field2_a_m: x[FIELD2],
+                controller_state,
+            });
         } else {
             self.slide(time_s, x[POSITION], if torque > 0.0 { 1 } else { -1 });
         }
@@ -109,15 +122,12 @@ impl Modes<'_> {
     /// a reversal): closes a stick, and records a turn if it reverses.
     fn slide(&mut self, time_s: f64, position_rad: f64, direction: i8) {
         let turn_time_s = match self.stuck_since.take() {
-            Some((start_s, position)) => {
+            Some(stick) => {
                 self.stuck.push(StuckInterval {
-                    start_s,
                     end_s: time_s,
-                    position_rad: position,
-                    until_end: false,
-                    holds: false,
+                    ..stick
                 });
-                start_s
+                stick.start_s
             }
             None => time_s,
         };
@@ -192,14 +202,13 @@ impl<'a> Modes<'a> {
     /// The run's sticks and turns, the run having ended at t (a stick
     /// still open is closed there, with whether it holds for good).
     pub(super) fn finish(mut self, time_s: f64, excitation: &Excitation) -> Sticking {
-        if let Some((start_s, position_rad)) = self.stuck_since {
-            let holds = self.holds_for_good(time_s, excitation, position_rad);
+        if let Some(stick) = self.stuck_since.take() {
+            let holds = self.holds_for_good(time_s, excitation, stick.position_rad);
             self.stuck.push(StuckInterval {
-                start_s,
                 end_s: time_s,
-                position_rad,
                 until_end: true,
                 holds,
+                ..stick
             });
         }
         Sticking {

@@ -98,6 +98,16 @@ pub struct StuckInterval {
     /// loop's torque settles inside ±F_s (a static-gain law's steady
     /// current, an integrator's at the current limit, or no error left).
     pub holds: bool,
+    /// The direction of the slide that ended in it (1, −1; 0 for a stick
+    /// the run started in).
+    pub from_direction: i8,
+    /// H1 as it stuck, A/m.
+    pub field1_a_m: f64,
+    /// H2 as it stuck, A/m.
+    pub field2_a_m: f64,
+    /// The controller's states as it stuck (zero beyond their number).
+    #[serde(skip)]
+    pub controller_state: ControllerState,
 }
 
 impl StuckInterval {

@@ -148,6 +148,9 @@ pub fn run(args: &OrbitArgs) -> Result<()> {
     let preset = request.preset(&base)?;
     let model = preset.model()?;
     request.validate()?;
+    if model.plant().load.friction.is_some() && model.clock().sample_period_s().is_none() {
+        return run_sticking(args, &preset, &model);
+    }
     let options = request.options();
     let report =
         orbit_report(args.model.provenance(&preset), &model, &options).with_context(|| {
@@ -176,6 +179,74 @@ pub fn run(args: &OrbitArgs) -> Result<()> {
             for path in written {
                 println!("wrote {}", path.display());
             }
+            println!("wrote {}", dir.join("orbit.json").display());
+        }
+    }
+    Ok(())
+}
+
+/// A link with friction: its cycle is the fixed point of the stick map
+/// (`orbit::sticking`), not a shooting's.
+fn run_sticking(
+    args: &OrbitArgs,
+    preset: &mrlc_core::Preset,
+    model: &mrlc_core::Model,
+) -> Result<()> {
+    let options = mrlc_core::orbit::sticking::StickingOptions {
+        rtol: args.rtol,
+        warmup_s: args.warmup_time,
+        ..Default::default()
+    };
+    let orbit = mrlc_core::orbit::sticking::find_sticking_orbit(model, &options)
+        .context("no friction cycle found")?;
+    // The shooting report's layout: the provenance and the orbit's keys at
+    // the top.
+    let mut report = serde_json::to_value(args.model.provenance(preset))?;
+    let serde_json::Value::Object(keys) = serde_json::to_value(&orbit)? else {
+        unreachable!("an orbit serialises to an object")
+    };
+    report["kp_a_per_rad"] = model.kp_a_per_rad().into();
+    report["kd_a_s_per_rad"] = model.kd_a_s_per_rad().into();
+    report["method"] = "stick_map".into();
+    report["rtol"] = options.rtol.into();
+    for (key, value) in keys {
+        report[key] = value;
+    }
+    let json = serde_json::to_string_pretty(&report)?;
+    if args.json {
+        println!("{json}");
+    } else {
+        println!(
+            "preset {}  kp = {} A/rad  kd = {} A·s/rad  (stick map, rtol {:.0e})",
+            preset.name,
+            model.kp_a_per_rad(),
+            model.kd_a_s_per_rad(),
+            options.rtol
+        );
+        println!("period             {:.9} s", orbit.period_s);
+        println!("amplitude          {:.9} rad", orbit.amplitude_rad);
+        println!(
+            "sticks             {} per period, at θ = {:.9} and {:.9} rad; stuck {:.1} % of the period",
+            orbit.sticks_per_period,
+            orbit.upper_stick_rad,
+            orbit.lower_stick_rad,
+            100.0 * orbit.stuck_fraction
+        );
+        println!("multipliers of DP");
+        for m in &orbit.multipliers {
+            println!("  {:+.6e} {:+.6e}j   |μ| = {:.6e}", m.re, m.im, m.modulus());
+        }
+        println!(
+            "stability          {}; residual {:.2e} after {} Newton iterations",
+            if orbit.stable { "stable" } else { "unstable" },
+            orbit.residual,
+            orbit.iterations
+        );
+    }
+    if let Some(dir) = &args.out {
+        std::fs::create_dir_all(dir)?;
+        std::fs::write(dir.join("orbit.json"), json + "\n")?;
+        if !args.json {
             println!("wrote {}", dir.join("orbit.json").display());
         }
     }
