@@ -223,9 +223,11 @@ fn stick_map(
         .stuck
         .iter()
         .position(|s| s.from_direction > 0)
-        .ok_or(OrbitError::NoReturn {
-            position_rad: z[0],
-            max_time_s: horizon_s,
+        .ok_or_else(|| OrbitError::NoSticking {
+            reason: format!(
+                "stuck at θ = {:.6} rad, the link did not stick again after a positive slide within {horizon_s:.3} s (four warm-up periods)",
+                z[0]
+            ),
         })?;
     let stick = sim.stuck[next];
     Ok(Return {
