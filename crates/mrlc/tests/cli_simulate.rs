@@ -152,6 +152,46 @@ fn bad_input_is_refused_with_field_value_and_range() {
     assert!(e.contains("missing.toml"), "{e}");
 }
 
+/// Friction's bad values (issue 24's list), each named by its key with the
+/// value and what is allowed.
+#[test]
+fn bad_friction_is_refused_by_its_key() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let friction = |settings: &[&str]| {
+        let mut args = vec!["simulate", "--t-end", "1"];
+        for s in settings {
+            args.extend(["--set", s]);
+        }
+        refused(&args, d)
+    };
+    let e = friction(&["load.coulomb_friction_n_m=0.05", "load.stiction_n_m=0.03"]);
+    assert!(
+        e.contains("load.stiction_n_m = 0.03") && e.contains(">= load.coulomb_friction_n_m"),
+        "{e}"
+    );
+    let e = friction(&["load.coulomb_friction_n_m=-0.01"]);
+    assert!(e.contains("load.coulomb_friction_n_m = -0.01"), "{e}");
+    let e = friction(&[
+        "load.coulomb_friction_n_m=0.01",
+        "load.stribeck_velocity_rad_s=0",
+    ]);
+    assert!(
+        e.contains("load.stribeck_velocity_rad_s = 0") && e.contains("> 0"),
+        "{e}"
+    );
+    let e = friction(&["load.stiction_n_m=0.05"]);
+    assert!(
+        e.contains("load.stiction_n_m") && e.contains("load.coulomb_friction_n_m"),
+        "{e}"
+    );
+    let e = friction(&[
+        "load.wall_position_rad=0.5",
+        "load.wall_stiffness_n_m_per_rad=nan",
+    ]);
+    assert!(e.contains("load.wall_stiffness_n_m_per_rad = NaN"), "{e}");
+}
+
 /// `KEY=none` on the command line: the paper-rig without its rig is the
 /// paper's continuous loop; `preset keys` marks what can be left out.
 #[test]
