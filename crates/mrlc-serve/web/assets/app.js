@@ -39,6 +39,13 @@ const LAW_CONTROLS = [
   { key: "controller.current_limit_a", label: "I_max, current limit", unit: "A", log: [0.01, 2], limit: true, start: 0.1 },
 ];
 for (const c of LAW_CONTROLS) c.fallback = c.start;
+// The link's load (model.md §13, docs/loads.md): 0 means what leaving the
+// key out means, so a key the preset lacks is sent only when it is not 0.
+const LOAD_CONTROLS = [
+  { key: "load.gravity_moment_n_m", label: "m·g·l_c, gravity moment (horizontal arm at θ = 0)", unit: "N·m", lin: [0, 1], step: 0.005, fallback: 0 },
+  { key: "load.coulomb_friction_n_m", label: "F_c, Coulomb friction", unit: "N·m", lin: [0, 0.1], step: 0.0005, fallback: 0 },
+  { key: "load.stiction_n_m", label: "F_s, stiction (≥ F_c; 0: F_c)", unit: "N·m", lin: [0, 0.1], step: 0.0005, fallback: 0 },
+];
 const ANTI_WINDUP = ["none", "back_calculation", "clamping"];
 // A family's keys the page does not show: left out (KEY=none) when the
 // preset has them and the family changes.
@@ -129,6 +136,7 @@ function buildControls() {
     box.appendChild(sliderControl(c));
   }
   box.appendChild(controllerControls());
+  box.appendChild(loadControls());
   const note = document.createElement("p");
   note.className = "note";
   note.id = "controls-note";
@@ -198,6 +206,29 @@ function controllerControls() {
   return box;
 }
 
+function loadControls() {
+  const box = document.createElement("div");
+  box.id = "load";
+  box.innerHTML = "<h2>Load</h2>";
+  for (const c of LOAD_CONTROLS) box.appendChild(sliderControl(c));
+  return box;
+}
+
+// The load's settings: a value that differs from the preset's, or a key
+// the preset lacks set to more than 0; stiction needs a Coulomb friction,
+// so a stiction alone sends F_c = 0 with it.
+function loadQuery(q) {
+  const sent = new Set();
+  for (const c of LOAD_CONTROLS) {
+    const v = S.values[c.key];
+    if (c.key in S.base ? S.base[c.key] === v : !(v > 0)) continue;
+    q.append("set", `${c.key}=${v}`);
+    sent.add(c.key);
+  }
+  const coulomb = "load.coulomb_friction_n_m";
+  if (sent.has("load.stiction_n_m") && !sent.has(coulomb) && !(coulomb in S.base)) q.append("set", `${coulomb}=0`);
+}
+
 function sampledToggle() {
   const div = document.createElement("div");
   div.className = "control";
@@ -241,6 +272,7 @@ function syncControls() {
     showValue(c);
   }
   syncController(notes);
+  for (const c of LOAD_CONTROLS) showValue(c);
   $("controls-note").textContent = notes.join(" ");
 }
 
@@ -273,7 +305,7 @@ function applyPreset(answer) {
   S.baseSampled = answer.sampled;
   S.sampled = answer.sampled;
   S.values = {};
-  for (const c of CONTROLS.concat(LAW_CONTROLS)) {
+  for (const c of CONTROLS.concat(LAW_CONTROLS, LOAD_CONTROLS)) {
     const v = S.base[c.key] ?? c.fallback;
     if (v !== undefined) S.values[c.key] = v;
   }
@@ -306,6 +338,7 @@ function modelQuery({ gains = true } = {}) {
   }
   if (S.baseSampled && !S.sampled) for (const key of RIG_KEYS) q.append("set", `${key}=none`);
   controllerQuery(q);
+  loadQuery(q);
   return q;
 }
 

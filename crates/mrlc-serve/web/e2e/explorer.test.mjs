@@ -292,6 +292,28 @@ async function controllerPicker(page) {
   assert.equal(back.samples, 10001);
 }
 
+// The load controls (docs/loads.md) on the PD at kp = 0.5, kd = 0.03:
+// stiction holds the link still inside its dead band (tests/friction.rs),
+// the run reports it, every query carries the load, and 0 leaves it out.
+async function loadControls(page) {
+  const before = await verdict(page);
+  let maps = await page.evaluate(() => window.mrlc.mapGen);
+  await setNumber(page, "load.coulomb_friction_n_m", 0.03);
+  await setNumber(page, "load.stiction_n_m", 0.05);
+  await waitForMap(page, maps);
+  const stuck = await verdict(page);
+  assert.equal(stuck.cls, "converged");
+  assert.match(stuck.csv, /set=load\.coulomb_friction_n_m%3D0\.03&set=load\.stiction_n_m%3D0\.05/);
+  assert.deepEqual(stuck.mapSettings, ["load.coulomb_friction_n_m=0.03", "load.stiction_n_m=0.05"]);
+  maps = await page.evaluate(() => window.mrlc.mapGen);
+  await setNumber(page, "load.stiction_n_m", 0);
+  await setNumber(page, "load.coulomb_friction_n_m", 0);
+  await waitForMap(page, maps);
+  const back = await verdict(page);
+  assert.equal(back.csv, before.csv, "no load in the query again");
+  assert.equal(back.cls, before.cls);
+}
+
 // The sampled loop: 5 ms sampling with a 5 ms delay.
 async function sampledLoop(page) {
   const maps = await page.evaluate(() => window.mrlc.mapGen);
@@ -339,6 +361,7 @@ test("the explorer loads, crosses the kd boundary and redraws", { timeout: 30000
     reportTimes(await dragAcrossKdMin(page, first));
     await clickIntoCycle(page);
     await controllerPicker(page);
+    await loadControls(page);
     await sampledLoop(page);
     await rigToContinuous(page);
     assert.deepEqual(seen.foreign, [], "no request leaves the server");
