@@ -341,9 +341,9 @@ fn extended(
     let start = run.scenario.start_s;
     let limit = start + options.max_extension_factor * (run.scenario.end_s - start);
     let mut record = run.simulation.clone();
-    let mut scenario = *run.scenario;
+    let mut scenario = run.scenario.clone();
     while record.final_time_s < limit && record.termination == Termination::Completed {
-        let mut next = scenario;
+        let mut next = scenario.clone();
         next.start_s = record.final_time_s;
         next.end_s = (2.0 * record.final_time_s - start).min(limit);
         next.initial_state = record.final_state;

@@ -1,6 +1,7 @@
 //! The simulator's bookkeeping: sampling grid, breakpoints, divergence.
 
-use mrlc_core::model::excitation::{CurrentPulse, Excitation, ReferenceStep};
+use mrlc_core::model::excitation::{CurrentPulse, Excitation};
+use mrlc_core::model::reference::{Reference, ReferenceStep};
 use mrlc_core::simulate::{Sample, Termination};
 use mrlc_core::{classify, Class, ClassifierOptions, Scenario, SimulationOptions};
 
@@ -35,10 +36,10 @@ fn samples_lie_on_the_grid_and_match_the_end_state() {
 #[test]
 fn a_current_pulse_and_a_reference_step_are_integrated_across_their_edges() {
     let excitation = Excitation {
-        reference_step: Some(ReferenceStep {
+        reference: Some(Reference::Step(ReferenceStep {
             time_s: 1.0,
             position_rad: 0.3,
-        }),
+        })),
         current_pulse: Some(CurrentPulse {
             start_s: 2.0,
             end_s: 4.0,

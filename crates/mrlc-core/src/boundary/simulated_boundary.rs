@@ -75,7 +75,7 @@ impl SearchedGain {
 }
 
 /// How to search.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
 pub struct BoundaryOptions {
     /// Initial bracket (low, high) on the searched gain; widened (low halved,
@@ -352,7 +352,7 @@ impl Prober<'_> {
     /// oscillating, `None` undetermined after the longest run allowed.
     fn settles(&mut self, gain: f64) -> Result<Option<bool>, SimulationError> {
         let m = self.searched.model_at(self.model, gain)?;
-        let mut scenario = self.options.scenario;
+        let mut scenario = self.options.scenario.clone();
         let start = self
             .options
             .initial_position_rad

@@ -411,7 +411,7 @@ fn probe(preset: &Preset, key: &Key, value: f64, options: &PointOptions) -> Conf
     let Ok(model) = p.model() else {
         return refused("the preset refuses this value".into());
     };
-    let mut options = *options;
+    let mut options = options.clone();
     options.scenario.initial_state[0] = rolling_start_rad(&model);
     let r = evaluate_preset(&p, &options);
     ConfirmationProbe {

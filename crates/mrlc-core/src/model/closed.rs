@@ -173,13 +173,9 @@ impl<'a> DrivenWithStates<'a> {
         plant: &State,
         c: &ControllerState,
     ) -> (Command, ControllerState) {
-        let drive = (
-            self.excitation.reference_rad(time_s),
-            self.excitation.pulse_a(time_s),
-        );
         self.model.controller.step(
             &self.law,
-            drive,
+            self.excitation.drive(time_s),
             (plant[POSITION], plant[VELOCITY]),
             c,
             None,

@@ -7,7 +7,7 @@
 //! Families ([`Law`]):
 //!
 //! ```text
-//! pd                 i = kp·(θ_ref − θ) − kd·v
+//! pd                 i = kp·(θ_ref − θ) − kd·(v − θ̇_ref)
 //! pid                i = kp·(b_sp·θ_ref − θ) + ki·z − kd·v_f
 //!                    ż = θ_ref − θ  [+ (sat(i) − i)/T_t  back-calculation
 //!                                    | 0 while saturated and e·i > 0  clamping]
@@ -23,6 +23,12 @@
 //! integrator, the filters), integrated with the plant in the continuous
 //! loop and updated at the samples of a sampled one. A PID with ki = 0,
 //! T_f = 0 and b_sp = 1 has no state and is the PD exactly.
+//!
+//! θ̇_ref (model.md §13, docs/references.md): every law's velocity input is
+//! v − θ̇_ref, the velocity error, so a smooth reference is tracked without
+//! the lag a derivative on the measurement leaves (kd·r/kp on a ramp of
+//! rate r). A step's θ̇_ref is 0, the derivative on the measurement, and its
+//! runs are the same to the last bit as before references had a rate.
 
 use super::excitation::Excitation;
 use serde::{Deserialize, Serialize};
@@ -272,7 +278,8 @@ impl Controller {
         }
     }
 
-    /// Commanded current of the PD at (t, θ, v), A: the continuous loop's
+    /// Commanded current of the PD at (t, θ, v), A (v − θ̇_ref on kd, see
+    /// the module docs): the continuous loop's
     /// hot path. Every other law runs through [`Controller::step`] in the
     /// simulator (its set-point weight, states and anti-windup); the
     /// reference-free analyses (orbits, the linearisation) see the same
@@ -285,9 +292,10 @@ impl Controller {
         position_rad: f64,
         velocity_rad_s: f64,
     ) -> f64 {
-        let error = excitation.reference_rad(time_s) - position_rad;
-        let i = self.kp_a_per_rad * error - self.kd_a_s_per_rad * velocity_rad_s
-            + excitation.pulse_a(time_s);
+        let drive = excitation.drive(time_s);
+        let error = drive.reference_rad - position_rad;
+        let velocity_error = velocity_rad_s - drive.reference_velocity_rad_s;
+        let i = self.kp_a_per_rad * error - self.kd_a_s_per_rad * velocity_error + drive.pulse_a;
         self.saturate(i)
     }
 

@@ -26,6 +26,7 @@ use super::controller::{
     Command, Controller, ControllerState, Discretisation, Domain, Law, TransferFunction,
     MAX_CONTROLLER_STATES,
 };
+use super::excitation::Drive;
 use nalgebra::{Complex, DMatrix, DVector};
 
 const N: usize = MAX_CONTROLLER_STATES;
@@ -481,26 +482,30 @@ impl Controller {
     }
 
     /// The command of a law with states `x` (its linear part `law`, the
-    /// continuous or the discrete one) at measured position θ and velocity
-    /// v, and the states' update: their rates (continuous) or their next
-    /// values (discrete, `sample_period_s` given), the anti-windup applied
-    /// to a PID's integrator.
+    /// continuous or the discrete one) driven by `drive` at measured
+    /// position θ and velocity v, and the states' update: their rates
+    /// (continuous) or their next values (discrete, `sample_period_s`
+    /// given), the anti-windup applied to a PID's integrator. The law's
+    /// velocity input is v − θ̇_ref (0 for a step; see
+    /// [`super::controller`]).
     #[inline]
     pub fn step(
         &self,
         law: &LinearController,
-        (reference_rad, pulse_a): (f64, f64),
+        drive: Drive,
         (position_rad, velocity_rad_s): (f64, f64),
         x: &ControllerState,
         sample_period_s: Option<f64>,
     ) -> (Command, ControllerState) {
+        let reference_rad = drive.reference_rad;
         let error = reference_rad - position_rad;
-        let unsaturated_a = law.output(x, error, velocity_rad_s, reference_rad) + pulse_a;
+        let velocity_error = velocity_rad_s - drive.reference_velocity_rad_s;
+        let unsaturated_a = law.output(x, error, velocity_error, reference_rad) + drive.pulse_a;
         let command = Command {
             unsaturated_a,
             current_a: self.saturate(unsaturated_a),
         };
-        let mut update = law.advance(x, error, velocity_rad_s);
+        let mut update = law.advance(x, error, velocity_error);
         if law.integrator {
             update[0] = match sample_period_s {
                 None => self.integrator_rate(update[0], error, &command),

@@ -30,9 +30,9 @@ use crate::model::excitation::Excitation;
 use crate::model::{DrivenWithStates, Model};
 use crate::numerics::ode::{OdeSystem, Tolerances};
 
-/// The free system: no reference step, no pulse.
+/// The free system: no reference, no pulse.
 pub const FREE: Excitation = Excitation {
-    reference_step: None,
+    reference: None,
     current_pulse: None,
 };
 

@@ -80,7 +80,7 @@ pub fn state_text(x: &State) -> String {
 }
 
 /// An optional value of a fixed count of numbers ([`Numbered`]: a
-/// reference step, a pulse) from null, `a,b,…` text, a sequence, or its
+/// current pulse) from null, `a,b,…` text, a sequence, or its
 /// structured form (a map).
 pub fn optional_numbers<'de, D, T>(d: D) -> Result<Option<T>, D::Error>
 where
@@ -98,17 +98,6 @@ pub trait Numbered: Sized {
     const WHAT: &'static str;
     /// The value of the numbers.
     fn from_numbers(v: &[f64]) -> Self;
-}
-
-impl Numbered for crate::model::excitation::ReferenceStep {
-    const COUNT: usize = 2;
-    const WHAT: &'static str = "time s, θ_ref rad";
-    fn from_numbers(v: &[f64]) -> Self {
-        Self {
-            time_s: v[0],
-            position_rad: v[1],
-        }
-    }
 }
 
 impl Numbered for crate::model::excitation::CurrentPulse {

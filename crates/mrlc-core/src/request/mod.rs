@@ -20,6 +20,7 @@ pub mod orbit;
 pub mod predict;
 pub mod preset;
 mod ranges;
+pub mod reference;
 pub mod simulate;
 
 pub use bound::BoundRequest;

@@ -3,8 +3,10 @@
 
 use super::forms::{optional_numbers, state};
 use super::gains::at_gains;
+use super::reference::optional_reference;
 use crate::linear::{Damping, LinearModel};
-use crate::model::excitation::{CurrentPulse, ReferenceStep};
+use crate::model::excitation::CurrentPulse;
+use crate::model::reference::Reference;
 use crate::preset::{Key, PresetError};
 use crate::simulate::SimulationError;
 use crate::{Model, Preset, Scenario, SimulationOptions, State};
@@ -47,10 +49,20 @@ pub struct SimulateRequest {
     /// Current limit of the driver, A (`current_limit`). Default: the preset's.
     #[serde(alias = "current_limit")]
     pub current_limit_a: Option<f64>,
-    /// Reference step: at time_s, θ_ref becomes position_rad (`step`,
-    /// also `T_S,RAD`). Default: none.
-    #[serde(alias = "step", deserialize_with = "optional_numbers")]
-    pub reference_step: Option<ReferenceStep>,
+    /// The position reference (`reference`, also `step`): a step (`T_S,RAD`
+    /// or `step:T_S,RAD`, or (time s, θ_ref rad)), a ramp
+    /// (`ramp:RATE_RAD_S,T0_S,T1_S`), a sine
+    /// (`sine:OFFSET_RAD,AMPLITUDE_RAD,FREQUENCY_HZ[,PHASE_RAD]`), a table's
+    /// columns (`{"table": {"time_s": […], "position_rad": […],
+    /// "interpolation": "cubic"}}`; a front end reads `table:FILE.csv`
+    /// itself), or the structured form of each
+    /// ([`super::reference`]). Default: none (θ_ref = 0).
+    #[serde(
+        alias = "step",
+        alias = "reference_step",
+        deserialize_with = "optional_reference"
+    )]
+    pub reference: Option<Reference>,
     /// Current pulse added to the controller output (`pulse`, also
     /// `START_S,END_S,A`; the paper's: 2, 4, 0.1). Default: none.
     #[serde(alias = "pulse", deserialize_with = "optional_numbers")]
@@ -71,7 +83,7 @@ impl Default for SimulateRequest {
             rtol: options.rtol,
             atol: options.atol,
             current_limit_a: None,
-            reference_step: None,
+            reference: None,
             current_pulse: None,
             max_steps: options.max_steps,
         }
@@ -95,7 +107,7 @@ impl SimulateRequest {
             end_s: self.t_end_s,
             ..Scenario::default()
         };
-        scenario.excitation.reference_step = self.reference_step;
+        scenario.excitation.reference = self.reference.clone();
         scenario.excitation.current_pulse = self.current_pulse;
         scenario
     }

@@ -28,10 +28,15 @@ fn every_request_round_trips_through_serde() {
     let mut simulate = SimulateRequest::default();
     simulate.kp_a_per_rad = Some(0.8);
     simulate.sample_rate_hz = Some(50.0);
-    simulate.reference_step = Some(crate::model::excitation::ReferenceStep {
-        time_s: 1.0,
-        position_rad: 0.3,
-    });
+    simulate.reference = Some(crate::model::reference::Reference::Step(
+        crate::model::reference::ReferenceStep {
+            time_s: 1.0,
+            position_rad: 0.3,
+        },
+    ));
+    round_trip(&simulate);
+    let sine = "sine:0.1,0.2,0.05,0.3".parse::<super::reference::ReferenceText>();
+    simulate.reference = Some(sine.unwrap().read(|_| Err(String::new())).unwrap());
     round_trip(&simulate);
     round_trip(&SimulateRequest::default());
     let mut predict = PredictRequest::default();
@@ -67,9 +72,17 @@ fn requests_read_the_front_ends_spellings_and_shapes() {
     .unwrap();
     assert_eq!((r.kp_a_per_rad, r.t_end_s), (Some(0.5), 60.0));
     assert_eq!(r.initial_state, [1.0, 0.0, 0.0, 0.0]);
-    let step = r.reference_step.unwrap();
+    let Some(crate::model::reference::Reference::Step(step)) = r.reference else {
+        panic!("`step` is a step reference: {:?}", r.reference)
+    };
     assert_eq!((step.time_s, step.position_rad), (1.0, 0.3));
     assert_eq!(r.current_pulse.unwrap().current_a, 0.1);
+    let r: SimulateRequest = from(json!({"reference": "ramp:0.1,0,10"})).unwrap();
+    assert_eq!(r.reference.unwrap().kind(), "ramp");
+    // One reference a run: a step and another are refused.
+    let e = from::<SimulateRequest>(json!({"step": "1,0.3", "reference": "ramp:0.1,0,10"}))
+        .unwrap_err();
+    assert!(e.contains("duplicate field `reference`"), "{e}");
     let r: OrbitRequest = from(json!({"warmup_x0": [2, 0, 0, 0], "warmup_time": 30})).unwrap();
     assert_eq!(r.warmup_initial_state[0], 2.0);
     assert_eq!(r.warmup_duration_s, 30.0);

@@ -70,7 +70,7 @@ pub fn simulate_observed(
     mut on_step: impl FnMut(&Step<4>),
 ) -> Result<Simulation, SimulationError> {
     options.validate()?;
-    scenario.validate()?;
+    scenario.validate_for(model)?;
     if model.clock().sampled().is_none() {
         // A continuous controller's states are integrated with the plant's;
         // their steps are not the plant's and go to no observer.

@@ -5,13 +5,14 @@
 use super::record::SimulationError;
 use crate::model::controller::{ControllerState, MAX_CONTROLLER_STATES};
 use crate::model::excitation::Excitation;
-use crate::model::State;
+use crate::model::{Model, State};
 use crate::validate::check;
 use serde::{Deserialize, Serialize};
 
 /// What to simulate besides the model: where it starts, how long, and what
-/// drives it.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+/// drives it. Not `Copy` (a table reference holds its knots, shared by a
+/// clone).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Scenario {
     /// x(0) = (θ rad, θ̇ rad/s, H1 A/m, H2 A/m). Default (0.5, 0, 0, 0), the
     /// paper's figures.
@@ -20,7 +21,7 @@ pub struct Scenario {
     pub start_s: f64,
     /// End time, s. Default 300.
     pub end_s: f64,
-    /// Reference step and current pulse, if any (default none).
+    /// Reference and current pulse, if any (default none).
     pub excitation: Excitation,
     /// The controller's states at the start (model.md §12; zero by
     /// default, and unused by a controller without states).
@@ -190,14 +191,21 @@ impl Scenario {
                 "finite",
             )?;
         }
-        if let Some(s) = self.excitation.reference_step {
-            check("step time_s", s.time_s, s.time_s.is_finite(), "finite")?;
-            check(
-                "step position_rad",
-                s.position_rad,
-                s.position_rad.is_finite(),
-                "finite",
-            )?;
+        if let Some(reference) = &self.excitation.reference {
+            reference.validate()?;
+        }
+        Ok(())
+    }
+
+    /// [`Scenario::validate`], and the reference against `model`'s clock:
+    /// a sine at or above a sampled controller's Nyquist frequency is
+    /// refused.
+    pub fn validate_for(&self, model: &Model) -> Result<(), SimulationError> {
+        self.validate()?;
+        if let (Some(reference), Some(ts)) =
+            (&self.excitation.reference, model.clock().sample_period_s())
+        {
+            reference.validate_sampling(ts)?;
         }
         Ok(())
     }

@@ -104,13 +104,9 @@ impl Controller<'_> {
         let command = match &mut self.law {
             None => controller.current_a(self.excitation, time_s, measured, filtered),
             Some((law, states)) => {
-                let drive = (
-                    self.excitation.reference_rad(time_s),
-                    self.excitation.pulse_a(time_s),
-                );
                 let (command, next) = controller.step(
                     law,
-                    drive,
+                    self.excitation.drive(time_s),
                     (measured, filtered),
                     states,
                     Some(self.sampled.sample_period_s),

@@ -11,7 +11,7 @@ use crate::validate::{self, OutOfRange};
 use rayon::prelude::*;
 
 /// How each point is simulated and classified.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
 pub struct PointOptions {
     /// Initial state, run length and excitation. Default: the

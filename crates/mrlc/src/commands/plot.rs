@@ -102,18 +102,19 @@ fn window(samples: Vec<Sample>, args: &PlotArgs) -> Result<Vec<Sample>> {
 }
 
 /// The excitation of the folder's scenario.json, if it has a reference
-/// step to draw.
+/// to draw.
 fn reference(dir: &Path) -> Option<Excitation> {
     let text = std::fs::read_to_string(dir.join("scenario.json")).ok()?;
     let file: ScenarioFile = serde_json::from_str(&text).ok()?;
-    file.reference_step.is_some().then(|| file.excitation())
+    let excitation = file.excitation();
+    excitation.reference.is_some().then_some(excitation)
 }
 
 pub fn run(args: &PlotArgs) -> Result<()> {
     let samples = window(read_trajectory(&args.dir.join("trajectory.csv"))?, args)?;
     let title = summary_title(&args.dir).unwrap_or_else(|| "simulation".into());
     let step = reference(&args.dir);
-    let theta_ref = move |t: f64| step.map_or(0.0, |e| e.reference_rad(t));
+    let theta_ref = |t: f64| step.as_ref().map_or(0.0, |e| e.reference_rad(t));
     let panels = args.signals.len().max(1) as u32;
     let mut written = plot::save_dpi(
         &trajectory::signals_response(

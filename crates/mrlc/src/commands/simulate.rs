@@ -5,11 +5,13 @@ use crate::output::outln;
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use mrlc_core::decide::Run;
-use mrlc_core::model::excitation::{CurrentPulse, Excitation, ReferenceStep};
+use mrlc_core::model::excitation::{CurrentPulse, Excitation};
+use mrlc_core::model::reference::{Reference, ReferenceStep};
 use mrlc_core::numerics::ode::IntegrationError;
 use mrlc_core::report::trajectory::TrajectoryColumns;
 use mrlc_core::report::{simulation_summary, SimulationSummary};
 use mrlc_core::request::forms::state_text;
+use mrlc_core::request::reference::ReferenceText;
 use mrlc_core::request::simulate::default_sample_rate_hz;
 use mrlc_core::request::SimulateRequest;
 use mrlc_core::simulate::{Sample, SimulationError};
@@ -61,6 +63,17 @@ pub struct SimulateArgs {
     /// Reference step: at time T s, θ_ref becomes θ rad.
     #[arg(long, value_name = "T_S,RAD", allow_hyphen_values = true)]
     pub step: Option<String>,
+    /// A reference to track instead: ramp:RATE_RAD_S,T0_S,T1_S (holding after T1),
+    /// sine:OFFSET_RAD,AMPLITUDE_RAD,FREQUENCY_HZ[,PHASE_RAD], or
+    /// table:FILE.csv[,linear|cubic] (columns time_s, position_rad)
+    /// (docs/references.md).
+    #[arg(
+        long,
+        value_name = "KIND:VALUES",
+        allow_hyphen_values = true,
+        conflicts_with = "step"
+    )]
+    pub reference: Option<String>,
     /// Current pulse added to the controller output: START_S,END_S,AMPS (the paper: 2,4,0.1).
     #[arg(long, value_name = "START_S,END_S,A", allow_hyphen_values = true)]
     pub pulse: Option<String>,
@@ -117,10 +130,15 @@ impl SimulateArgs {
         request.max_steps = self.max_steps;
         if let Some(text) = &self.step {
             let v = parse_list("--step", text, 2)?;
-            request.reference_step = Some(ReferenceStep {
+            request.reference = Some(Reference::Step(ReferenceStep {
                 time_s: v[0],
                 position_rad: v[1],
-            });
+            }));
+        }
+        if let Some(text) = &self.reference {
+            let parsed: ReferenceText = text.parse().context("--reference")?;
+            let read = |path: &str| std::fs::read_to_string(path).map_err(|e| e.to_string());
+            request.reference = Some(parsed.read(read).context("--reference")?);
         }
         if let Some(text) = &self.pulse {
             let v = parse_list("--pulse", text, 3)?;
@@ -133,13 +151,9 @@ impl SimulateArgs {
         Ok(request)
     }
 
-    pub fn scenario(&self) -> Result<Scenario> {
-        Ok(self.request()?.scenario())
-    }
-
-    /// Integrator options (validated), sampling at --sample-rate.
-    pub fn options(&self) -> Result<SimulationOptions> {
-        let options = self.request()?.options(Some(self.sample_rate));
+    /// Integrator options of `request` (validated), sampling at --sample-rate.
+    pub fn options(&self, request: &SimulateRequest) -> Result<SimulationOptions> {
+        let options = request.options(Some(self.sample_rate));
         options.validate()?;
         Ok(options)
     }
@@ -158,7 +172,9 @@ fn default_rate_hz(args: &SimulateArgs, model: &Model) -> f64 {
 }
 
 pub fn run(args: &SimulateArgs) -> Result<()> {
-    let preset = args.request()?.preset(&args.model.load()?)?;
+    // Built once: a table reference's file is read here.
+    let request = args.request()?;
+    let preset = request.preset(&args.model.load()?)?;
     let model = preset.model()?;
     let mut resolved = args.clone();
     resolved.sample_rate = match args.sample_rate_given {
@@ -166,9 +182,9 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         None => default_rate_hz(args, &model),
     };
     let args = &resolved;
-    let scenario = args.scenario()?;
-    scenario.validate()?;
-    let mut options = args.options()?;
+    let scenario = request.scenario();
+    scenario.validate_for(&model)?;
+    let mut options = args.options(&request)?;
     check_output_size(args)?;
     let sim = simulate_to_files(args, &model, &scenario, &mut options)?;
     let run = Run {
@@ -178,7 +194,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         simulation: &sim,
     };
     let summary = simulation_summary(args.model.provenance(&preset), &run);
-    report(args, &summary)
+    report(args, &summary, &scenario.excitation)
 }
 
 /// Refuses, before any file is written, outputs larger than
@@ -291,14 +307,19 @@ fn simulate_to_files(
     Ok(sim)
 }
 
-/// `scenario.json`: the run's excitation (reference step, current pulse)
-/// and sample rate, which `mrlc plot` draws the reference from.
+/// `scenario.json`: the run's excitation (reference, current pulse) and
+/// sample rate, which `mrlc plot` draws the reference from. A step is
+/// `reference_step`, as before the other references existed; a ramp, sine
+/// or table is `reference`, in its structured form.
 #[derive(Debug, serde::Serialize, serde::Deserialize)]
 pub struct ScenarioFile {
     /// The current pulse, if any.
     pub current_pulse: Option<CurrentPulse>,
     /// The reference step, if any.
     pub reference_step: Option<ReferenceStep>,
+    /// A reference other than a step, if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reference: Option<Reference>,
     /// The trajectory's sample rate, Hz.
     pub sample_rate_hz: f64,
 }
@@ -307,18 +328,25 @@ impl ScenarioFile {
     /// The excitation it records.
     pub fn excitation(&self) -> Excitation {
         Excitation {
-            reference_step: self.reference_step,
+            reference: self
+                .reference
+                .clone()
+                .or(self.reference_step.map(Reference::Step)),
             current_pulse: self.current_pulse,
         }
     }
 }
 
 /// Writes `scenario.json`.
-fn write_scenario(args: &SimulateArgs, dir: &std::path::Path) -> Result<()> {
-    let e = args.scenario()?.excitation;
+fn write_scenario(args: &SimulateArgs, e: &Excitation, dir: &std::path::Path) -> Result<()> {
+    let (reference_step, reference) = match e.reference.clone() {
+        Some(Reference::Step(step)) => (Some(step), None),
+        other => (None, other),
+    };
     let file = ScenarioFile {
         current_pulse: e.current_pulse,
-        reference_step: e.reference_step,
+        reference_step,
+        reference,
         sample_rate_hz: args.sample_rate,
     };
     let path = dir.join("scenario.json");
@@ -327,13 +355,13 @@ fn write_scenario(args: &SimulateArgs, dir: &std::path::Path) -> Result<()> {
 }
 
 /// Writes `summary.json` (with --out) and prints the summary.
-fn report(args: &SimulateArgs, summary: &SimulationSummary) -> Result<()> {
+fn report(args: &SimulateArgs, summary: &SimulationSummary, excitation: &Excitation) -> Result<()> {
     let json = serde_json::to_string_pretty(summary)?;
     if let Some(dir) = &args.out {
         let path = dir.join("summary.json");
         std::fs::write(&path, format!("{json}\n"))
             .with_context(|| format!("cannot write {}", path.display()))?;
-        write_scenario(args, dir)?;
+        write_scenario(args, excitation, dir)?;
     }
     if args.json {
         outln!("{json}")?;
