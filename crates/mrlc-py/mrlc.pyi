@@ -158,6 +158,14 @@ class Trajectory(Record):
         """The command before the current limit, A, of a controller other
         than the PD (where a PID's windup shows); ``None`` for the PD."""
     @property
+    def reference_rad(self) -> Optional[FloatArray]:
+        """θ_ref, rad, of a run tracking a reference other than a step (a
+        ramp, a sine, a table); ``None`` otherwise."""
+    @property
+    def tracking_error_rad(self) -> Optional[FloatArray]:
+        """The tracking error θ_ref − θ_l, rad, beside ``reference_rad``;
+        ``None`` when the run tracks no reference but a step."""
+    @property
     def controller_states(self) -> dict[str, FloatArray]:
         """The controller's states by the law's names with their units
         (``integral_rad_s``, ``filtered_velocity_rad_s``, ``lead_state_a``,
@@ -165,6 +173,7 @@ class Trajectory(Record):
     @property
     def trajectory(self) -> dict[str, FloatArray]:
         """Every column by its ``trajectory.csv`` name, in that order, a
+        tracking run's (``reference_rad``, ``tracking_error_rad``) and a
         controller's columns (``unsaturated_current_a``, its states) included."""
 
 class Simulation(Trajectory):

@@ -97,3 +97,44 @@ fn passing_the_position_bound_ends_the_run_as_diverged_with_its_time() {
     assert_eq!(c.class, Class::Diverged);
     assert!(c.reason.contains("passed the bound"), "{}", c.reason);
 }
+
+#[test]
+fn a_tracking_runs_samples_carry_the_reference_and_its_error_and_a_steps_do_not() {
+    use mrlc_core::model::reference::Sine;
+    let sine = Sine {
+        offset_rad: 0.1,
+        amplitude_rad: 0.2,
+        frequency_hz: 0.3,
+        phase_rad: 0.4,
+    };
+    let run = |reference: Reference| {
+        let scenario = Scenario {
+            end_s: 5.0,
+            excitation: Excitation {
+                reference: Some(reference),
+                current_pulse: None,
+            },
+            ..Scenario::default()
+        };
+        let mut options = SimulationOptions::default();
+        options.sample_rate_hz = Some(20.0);
+        let mut samples: Vec<Sample> = Vec::new();
+        mrlc_core::simulate(&model(0.5, 0.05), &scenario, &options, |s| samples.push(*s)).unwrap();
+        samples
+    };
+    let samples = run(Reference::Sine(sine));
+    assert_eq!(samples.len(), 101);
+    for s in &samples {
+        let expected = 0.1 + 0.2 * (2.0 * std::f64::consts::PI * 0.3 * s.time_s + 0.4).sin();
+        let r = s.reference_rad.unwrap();
+        assert!((r - expected).abs() < 1e-15, "{}: {r}", s.time_s);
+        assert_eq!(s.tracking_error_rad, Some(r - s.position_rad));
+    }
+    let step = run(Reference::Step(ReferenceStep {
+        time_s: 1.0,
+        position_rad: 0.3,
+    }));
+    assert!(step
+        .iter()
+        .all(|s| s.reference_rad.is_none() && s.tracking_error_rad.is_none()));
+}

@@ -1,6 +1,7 @@
 //! Samples of a run as NumPy arrays: the columns of the CLI's
-//! `trajectory.csv`, one array each, a controller's columns (its command
-//! before the limit, its states under the law's names) included.
+//! `trajectory.csv`, one array each, a tracking run's reference and error
+//! and a controller's columns (its command before the limit, its states
+//! under the law's names) included.
 
 use crate::record::Record;
 use mrlc_core::report::trajectory::TrajectoryColumns;
@@ -28,9 +29,10 @@ pub fn frozen_array<'py, T: numpy::Element>(
 #[pyclass(extends = Record, subclass, module = "mrlc", frozen)]
 pub struct Trajectory {
     arrays: [Py<PyArray1<f64>>; 9],
-    /// A controller's columns by name, in `trajectory.csv`'s order:
-    /// `unsaturated_current_a`, then its states (none for the PD).
-    controller: Vec<(String, Py<PyArray1<f64>>)>,
+    /// The other columns by name, in `trajectory.csv`'s order: a tracking
+    /// run's `reference_rad` and `tracking_error_rad`, then a controller's
+    /// `unsaturated_current_a` and its states (none for the PD).
+    named: Vec<(String, Py<PyArray1<f64>>)>,
 }
 
 impl Trajectory {
@@ -42,23 +44,19 @@ impl Trajectory {
             array.readwrite().make_nonwriteable();
             array.unbind()
         };
-        let (arrays, controller) = columns.into_columns();
+        let (arrays, named) = columns.into_columns();
         Trajectory {
             arrays: arrays.map(frozen),
-            controller: controller
+            named: named
                 .into_iter()
                 .map(|(name, column)| (name, frozen(column)))
                 .collect(),
         }
     }
 
-    /// The controller's column `name`, if it has one.
-    fn controller_column<'py>(
-        &self,
-        py: Python<'py>,
-        name: &str,
-    ) -> Option<Bound<'py, PyArray1<f64>>> {
-        self.controller
+    /// The column `name` beyond the nine, if the run has one.
+    fn named_column<'py>(&self, py: Python<'py>, name: &str) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.named
             .iter()
             .find(|(n, _)| n == name)
             .map(|(_, array)| array.bind(py).clone())
@@ -131,7 +129,21 @@ impl Trajectory {
     /// for the PD.
     #[getter]
     fn unsaturated_current_a<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
-        self.controller_column(py, "unsaturated_current_a")
+        self.named_column(py, "unsaturated_current_a")
+    }
+
+    /// θ_ref, rad, of a run tracking a reference other than a step (a
+    /// ramp, a sine, a table); `None` otherwise.
+    #[getter]
+    fn reference_rad<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.named_column(py, "reference_rad")
+    }
+
+    /// The tracking error θ_ref − θ_l, rad, beside `reference_rad`; `None`
+    /// when the run tracks no reference but a step.
+    #[getter]
+    fn tracking_error_rad<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.named_column(py, "tracking_error_rad")
     }
 
     /// The controller's states by the law's names with their units
@@ -141,8 +153,13 @@ impl Trajectory {
     #[getter]
     fn controller_states<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let states = PyDict::new(py);
-        for (name, array) in &self.controller {
-            if name != "unsaturated_current_a" {
+        let not_states = [
+            "unsaturated_current_a",
+            "reference_rad",
+            "tracking_error_rad",
+        ];
+        for (name, array) in &self.named {
+            if !not_states.contains(&name.as_str()) {
                 states.set_item(name, array.bind(py))?;
             }
         }
@@ -150,7 +167,7 @@ impl Trajectory {
     }
 
     /// Every column by its `trajectory.csv` name, in that order, a
-    /// controller's columns included (e.g. for
+    /// tracking run's and a controller's columns included (e.g. for
     /// `pandas.DataFrame(r.trajectory)`).
     #[getter]
     fn trajectory<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
@@ -158,7 +175,7 @@ impl Trajectory {
         for (index, name) in COLUMNS.iter().enumerate() {
             columns.set_item(name, self.array(py, index))?;
         }
-        for (name, array) in &self.controller {
+        for (name, array) in &self.named {
             columns.set_item(name, array.bind(py))?;
         }
         Ok(columns)

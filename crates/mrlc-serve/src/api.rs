@@ -112,7 +112,10 @@ fn trajectory_csv(controller: &Controller, samples: &[Sample]) -> Result<Vec<u8>
         .has_headers(false)
         .from_writer(Vec::new());
     writer
-        .write_record(TrajectoryColumns::names(controller))
+        .write_record(TrajectoryColumns::names(
+            controller,
+            samples.first().is_some_and(|s| s.reference_rad.is_some()),
+        ))
         .map_err(|e| failed(&e))?;
     for sample in samples {
         writer.serialize(sample).map_err(|e| failed(&e))?;

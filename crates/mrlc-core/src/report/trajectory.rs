@@ -4,7 +4,9 @@
 //! sample, and arrays a plotting library takes as they are. A controller
 //! other than the PD adds its columns as the CSV has them: the command
 //! before the limit (`unsaturated_current_a`) and its states under the
-//! law's own names (`integral_rad_s`, …; model.md §12).
+//! law's own names (`integral_rad_s`, …; model.md §12). A run tracking a
+//! reference other than a step adds `reference_rad` and
+//! `tracking_error_rad` after the nine (docs/references.md).
 
 use crate::model::controller::Controller;
 use crate::simulate::Sample;
@@ -37,6 +39,13 @@ pub struct TrajectoryColumns {
     pub torque1_n_m: Vec<f64>,
     /// Clutch 2's torque on the link, N·m.
     pub torque2_n_m: Vec<f64>,
+    /// θ_ref, rad, of a run tracking a reference other than a step; empty,
+    /// and left out of the serialised columns, otherwise.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub reference_rad: Vec<f64>,
+    /// θ_ref − θ_l, rad, beside `reference_rad`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub tracking_error_rad: Vec<f64>,
     /// The command before the current limit, A, of a controller other than
     /// the PD (where a PID's windup shows beside `current_a`); empty, and
     /// left out of the serialised columns, for the PD.
@@ -165,11 +174,19 @@ impl TrajectoryColumns {
         "torque2_n_m",
     ];
 
+    /// The columns a run tracking a reference adds after the nine.
+    pub const TRACKING_NAMES: [&'static str; 2] = ["reference_rad", "tracking_error_rad"];
+
     /// The columns of a trajectory of `controller`, in `trajectory.csv`'s
-    /// order: [`TrajectoryColumns::NAMES`], then for a controller other
-    /// than the PD `unsaturated_current_a` and its states' names.
-    pub fn names(controller: &Controller) -> Vec<&'static str> {
+    /// order: [`TrajectoryColumns::NAMES`], then when the run `tracks` a
+    /// reference other than a step [`TrajectoryColumns::TRACKING_NAMES`],
+    /// then for a controller other than the PD `unsaturated_current_a` and
+    /// its states' names.
+    pub fn names(controller: &Controller, tracks: bool) -> Vec<&'static str> {
         let mut names = Self::NAMES.to_vec();
+        if tracks {
+            names.extend(Self::TRACKING_NAMES);
+        }
         if !controller.is_pd() {
             names.push("unsaturated_current_a");
             names.extend(controller.state_names());
@@ -200,6 +217,9 @@ impl TrajectoryColumns {
             commanded_current_a: column(),
             torque1_n_m: column(),
             torque2_n_m: column(),
+            // Filled only by a tracking run's samples.
+            reference_rad: Vec::new(),
+            tracking_error_rad: Vec::new(),
             unsaturated_current_a: if controller.is_pd() {
                 Vec::new()
             } else {
@@ -221,6 +241,10 @@ impl TrajectoryColumns {
         self.commanded_current_a.push(s.commanded_current_a);
         self.torque1_n_m.push(s.torque1_n_m);
         self.torque2_n_m.push(s.torque2_n_m);
+        if let (Some(r), Some(e)) = (s.reference_rad, s.tracking_error_rad) {
+            self.reference_rad.push(r);
+            self.tracking_error_rad.push(e);
+        }
         if let Some(i) = s.unsaturated_current_a {
             self.unsaturated_current_a.push(i);
         }
@@ -228,18 +252,23 @@ impl TrajectoryColumns {
     }
 
     /// The columns, moved out: the nine of [`TrajectoryColumns::NAMES`] in
-    /// that order, then the controller's with their names in
-    /// `trajectory.csv`'s order (`unsaturated_current_a`, then the states;
-    /// none for the PD).
+    /// that order, then the others with their names in `trajectory.csv`'s
+    /// order: a tracking run's two ([`TrajectoryColumns::TRACKING_NAMES`]),
+    /// and the controller's (`unsaturated_current_a`, then the states; none
+    /// for the PD).
     pub fn into_columns(self) -> ([Vec<f64>; 9], Vec<NamedColumn>) {
-        let mut controller = Vec::with_capacity(1 + self.controller_states.len());
+        let mut named = Vec::with_capacity(3 + self.controller_states.len());
+        if !self.reference_rad.is_empty() {
+            named.push(("reference_rad".to_string(), self.reference_rad));
+            named.push(("tracking_error_rad".to_string(), self.tracking_error_rad));
+        }
         if !self.unsaturated_current_a.is_empty() {
-            controller.push((
+            named.push((
                 "unsaturated_current_a".to_string(),
                 self.unsaturated_current_a,
             ));
         }
-        controller.extend(self.controller_states.into_columns());
+        named.extend(self.controller_states.into_columns());
         (
             [
                 self.time_s,
@@ -252,7 +281,7 @@ impl TrajectoryColumns {
                 self.torque1_n_m,
                 self.torque2_n_m,
             ],
-            controller,
+            named,
         )
     }
 }
@@ -314,24 +343,38 @@ mod tests {
     #[test]
     fn the_names_are_the_serialised_columns_in_order() {
         let pd = Controller::pd(0.5, 0.0);
-        for controller in [pd, pid(), lead_lag()] {
+        for (controller, tracks) in [pd, pid(), lead_lag()]
+            .into_iter()
+            .flat_map(|c| [(c, false), (c, true)])
+        {
             // One sample as the simulator records it for this controller.
             let mut s = sample(1.0);
+            if tracks {
+                s.reference_rad = Some(0.2);
+                s.tracking_error_rad = Some(0.1);
+            }
             if !controller.is_pd() {
                 s = s.with_controller(0.5, &vec![0.25; controller.state_names().len()]);
             }
             let columns = TrajectoryColumns::new(&controller, &[s]);
             assert_eq!(
                 keys_in_order(&columns),
-                TrajectoryColumns::names(&controller),
-                "{:?}",
+                TrajectoryColumns::names(&controller, tracks),
+                "{:?} tracking {tracks}",
                 controller.kind()
             );
         }
         // The PD's columns are the nine, as before the controller's existed.
-        assert_eq!(TrajectoryColumns::names(&pd), TrajectoryColumns::NAMES);
         assert_eq!(
-            TrajectoryColumns::names(&pid())[9..],
+            TrajectoryColumns::names(&pd, false),
+            TrajectoryColumns::NAMES
+        );
+        assert_eq!(
+            TrajectoryColumns::names(&pd, true)[9..],
+            ["reference_rad", "tracking_error_rad"]
+        );
+        assert_eq!(
+            TrajectoryColumns::names(&pid(), false)[9..],
             [
                 "unsaturated_current_a",
                 "integral_rad_s",
@@ -400,7 +443,7 @@ mod tests {
         let (nine, controller_columns) = back.into_columns();
         assert_eq!(nine[0], [1.0, 2.0, 3.0]);
         let names: Vec<&str> = controller_columns.iter().map(|(n, _)| n.as_str()).collect();
-        assert_eq!(names, TrajectoryColumns::names(&controller)[9..]);
+        assert_eq!(names, TrajectoryColumns::names(&controller, false)[9..]);
         assert_eq!(controller_columns[0].1, [1.9, 2.9, 3.9]);
     }
 

@@ -33,6 +33,13 @@ pub struct Sample {
     pub torque1_n_m: f64,
     /// Clutch 2's torque on the link, N·m.
     pub torque2_n_m: f64,
+    /// θ_ref, rad, of a run tracking a reference other than a step
+    /// (a ramp, a sine, a table); absent otherwise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reference_rad: Option<f64>,
+    /// The tracking error θ_ref − θ_l, rad, beside `reference_rad`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tracking_error_rad: Option<f64>,
     /// The command before the current limit, A, of a controller with
     /// states (where a PID's windup shows); absent for a stateless law.
     #[serde(default, skip_serializing_if = "Option::is_none")]

@@ -63,7 +63,7 @@ impl<F: FnMut(&Sample), const N: usize> Recorder<'_, F, N> {
                 (i, i, None)
             }
         };
-        let sample = Sample {
+        let mut sample = Sample {
             time_s,
             position_rad: x[0],
             velocity_rad_s: x[1],
@@ -75,6 +75,11 @@ impl<F: FnMut(&Sample), const N: usize> Recorder<'_, F, N> {
             torque2_n_m: torque.clutch2_n_m,
             ..Sample::default()
         };
+        if let Some(reference) = self.excitation.tracked() {
+            let reference_rad = reference.at(time_s).position_rad;
+            sample.reference_rad = Some(reference_rad);
+            sample.tracking_error_rad = Some(reference_rad - x[0]);
+        }
         (self.on_sample)(&match columns {
             Some(c) => sample.with_controller(c.unsaturated_a, &c.states[..c.count]),
             None => sample,

@@ -235,13 +235,18 @@ fn check_output_size(args: &SimulateArgs) -> Result<()> {
     Ok(())
 }
 
-/// The writer of `trajectory.csv`: the [`Sample`] fields as columns, a
+/// The writer of `trajectory.csv`: the [`Sample`] fields as columns (a
+/// tracking run's `reference_rad` and `tracking_error_rad` among them), a
 /// controller's states named by what they are (`integral_rad_s`, …).
-fn trajectory_writer<W: std::io::Write>(out: W, model: &Model) -> Result<csv::Writer<W>> {
+fn trajectory_writer<W: std::io::Write>(
+    out: W,
+    model: &Model,
+    tracks: bool,
+) -> Result<csv::Writer<W>> {
     let mut w = csv::WriterBuilder::new()
         .has_headers(false)
         .from_writer(out);
-    w.write_record(TrajectoryColumns::names(model.controller()))?;
+    w.write_record(TrajectoryColumns::names(model.controller(), tracks))?;
     Ok(w)
 }
 
@@ -253,6 +258,7 @@ fn simulate_to_files(
     scenario: &Scenario,
     options: &mut SimulationOptions,
 ) -> Result<Simulation> {
+    let tracks = scenario.excitation.tracked().is_some();
     let mut writer = None;
     if let Some(dir) = &args.out {
         std::fs::create_dir_all(dir)
@@ -260,7 +266,7 @@ fn simulate_to_files(
         let path = dir.join("trajectory.csv");
         let file =
             File::create(&path).with_context(|| format!("cannot write {}", path.display()))?;
-        writer = Some(trajectory_writer(BufWriter::new(file), model)?);
+        writer = Some(trajectory_writer(BufWriter::new(file), model, tracks)?);
     } else {
         options.sample_rate_hz = None;
     }
