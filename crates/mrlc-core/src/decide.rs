@@ -159,6 +159,9 @@ pub struct Decided {
 /// ```
 pub fn decide(run: &Run, classifier: &ClassifierOptions, options: &DecideOptions) -> Decided {
     let c = classify_run(run.model, run.simulation, classifier);
+    if let Some(d) = still_driven(run, &c) {
+        return d;
+    }
     if !run.model.controller().has_position_feedback() {
         return neutral(c);
     }
@@ -184,6 +187,27 @@ pub fn decide(run: &Run, classifier: &ClassifierOptions, options: &DecideOptions
         return d;
     }
     by_orbit(run, &c, options).unwrap_or_else(|| decided(c, DecidedBy::Undecided))
+}
+
+/// A run whose reference still moves at its end (a sine; a ramp or a
+/// table not yet holding) is driven: the classes of the free loop, and the
+/// orbits and longer runs that decide them, do not apply to it; its
+/// tracking report ([`crate::tracking`]) reads it instead.
+fn still_driven(run: &Run, c: &Classification) -> Option<Decided> {
+    let reference = run.scenario.excitation.tracked()?;
+    let end = run.simulation.final_time_s;
+    if c.class == Class::Diverged || reference.holds_from_s().is_some_and(|t| t < end) {
+        return None;
+    }
+    let mut c = c.clone();
+    c.class = Class::Undetermined;
+    c.extrapolated = false;
+    c.reason = format!(
+        "the {} reference still moves at the run's end, so the free loop's classes do not apply (see the tracking report); the turning points of θ said: {}",
+        reference.kind(),
+        c.reason
+    );
+    Some(decided(c, DecidedBy::Undecided))
 }
 
 /// The classifier's verdict on a run of `model`: on its clock for a sampled

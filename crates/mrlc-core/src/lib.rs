@@ -32,7 +32,7 @@
 //! | 2 the loop | [`model`] (plant, controller and clock: the closed loop of eqs. 8–9 and model.md §11) |
 //! | 3 parameters | [`preset`] (presets as TOML, the one key vocabulary) |
 //! | 4 linear, simulation | [`linear`] (linearisation, exact boundaries, margins), [`simulate`] (integration) |
-//! | 5 prediction, classification, orbits | [`prediction`] (describing functions, harmonic balance, Nyquist), [`classify`], [`orbit`] |
+//! | 5 prediction, classification, orbits | [`prediction`] (describing functions, harmonic balance, Nyquist), [`classify`], [`tracking`] (a run's tracking of a reference), [`orbit`] |
 //! | 6 decisions | [`decide`] (a run's class decided by orbits or the linearisation) |
 //! | 7 sweeps | [`sweep`] (maps over two quantities) |
 //! | 8 boundaries, identification | [`boundary`] (bounds by every method, simulated boundaries, solve, robust), [`fit`] |
@@ -57,6 +57,7 @@ pub mod request;
 pub mod simulate;
 pub mod sweep;
 pub mod test_models;
+pub mod tracking;
 pub mod validate;
 
 /// The entry points a user needs, in one import: `use mrlc_core::prelude::*;`.

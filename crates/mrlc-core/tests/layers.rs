@@ -22,6 +22,7 @@ const LAYERS: &[(&str, u32)] = &[
     ("simulate", 4),
     ("prediction", 5),
     ("classify", 5),
+    ("tracking", 5),
     ("orbit", 5),
     ("decide", 6),
     ("sweep", 7),

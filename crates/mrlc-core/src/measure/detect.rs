@@ -275,9 +275,64 @@ fn strongest_line(
     n: usize,
     rounding: f64,
 ) -> Option<StrongestLine> {
+    let candidates = candidates(ordinates)?;
+    let lines = significant_runs(&candidates, ordinates, false_alarm_rate, n, rounding);
+    let strongest = lines.iter().map(|l| l.1).fold(0.0, f64::max);
+    let chosen = match lines.iter().find(|l| l.1 >= FUNDAMENTAL_SHARE * strongest) {
+        Some(line) => line.0.index,
+        None => {
+            candidates
+                .iter()
+                .min_by(|a, b| a.log_p.total_cmp(&b.log_p))?
+                .index
+        }
+    };
+    candidates.into_iter().nth(chosen)
+}
+
+/// A significant line of an evenly spaced series ([`significant_lines`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct SpectralLine {
+    /// Its DFT bin k ≥ 1: the frequency k/(N·Δt).
+    pub(crate) bin: usize,
+    /// √(2·power): a sinusoid's amplitude, in the series' unit.
+    pub(crate) amplitude: f64,
+}
+
+/// Every significant line of the evenly spaced `series` (less its
+/// least-squares line) at `false_alarm_rate`, by the test of the module
+/// docs: runs of significant ordinates within a guard's width are one
+/// line, at its most powerful ordinate; in order of frequency. `None`
+/// when the floors would have fewer than [`MIN_FLOOR_BINS`] ordinates.
+pub(crate) fn significant_lines(
+    series: &[f64],
+    false_alarm_rate: f64,
+) -> Option<Vec<SpectralLine>> {
+    let ordinates = periodogram(series);
+    let max_abs = series.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let rounding = ROUNDING_LINES * f64::EPSILON * max_abs;
+    let candidates = candidates(&ordinates)?;
+    let runs = significant_runs(
+        &candidates,
+        &ordinates,
+        false_alarm_rate,
+        series.len(),
+        rounding,
+    );
+    Some(
+        runs.iter()
+            .map(|(line, power)| SpectralLine {
+                bin: line.index + 1,
+                amplitude: (2.0 * power).sqrt(),
+            })
+            .collect(),
+    )
+}
+
+/// Each ordinate against its floor: its ratio and p-value.
+fn candidates(ordinates: &[f64]) -> Option<Vec<StrongestLine>> {
     let floors = floors(ordinates)?;
-    let significant_log_p = significance_log_p(false_alarm_rate, ordinates.len());
-    let candidates: Vec<StrongestLine> = ordinates
+    let candidates = ordinates
         .iter()
         .zip(&floors)
         .enumerate()
@@ -298,6 +353,19 @@ fn strongest_line(
             }
         })
         .collect();
+    Some(candidates)
+}
+
+/// The lines: runs of significant ordinates within a guard's width of each
+/// other, each by its most powerful ordinate, with the line's power.
+fn significant_runs<'a>(
+    candidates: &'a [StrongestLine],
+    ordinates: &[f64],
+    false_alarm_rate: f64,
+    n: usize,
+    rounding: f64,
+) -> Vec<(&'a StrongestLine, f64)> {
+    let significant_log_p = significance_log_p(false_alarm_rate, ordinates.len());
     let power = |c: &StrongestLine| line_power(ordinates, c.index, c.floor, n);
     let significant =
         |c: &&StrongestLine| c.log_p <= significant_log_p && (2.0 * power(c)).sqrt() > rounding;
@@ -316,17 +384,7 @@ fn strongest_line(
         }
         last_index = Some(c.index);
     }
-    let strongest = lines.iter().map(|l| l.1).fold(0.0, f64::max);
-    let chosen = match lines.iter().find(|l| l.1 >= FUNDAMENTAL_SHARE * strongest) {
-        Some(line) => line.0.index,
-        None => {
-            candidates
-                .iter()
-                .min_by(|a, b| a.log_p.total_cmp(&b.log_p))?
-                .index
-        }
-    };
-    candidates.into_iter().nth(chosen)
+    lines
 }
 
 /// Each ordinate's floor, the mean of the K ordinates around it outside the

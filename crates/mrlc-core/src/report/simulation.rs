@@ -5,6 +5,7 @@ use super::provenance::Provenance;
 use crate::decide::{decide, DecideOptions, Decided, Run};
 use crate::numerics::ode::Stats;
 use crate::simulate::Termination;
+use crate::tracking::TrackingReport;
 use crate::ClassifierOptions;
 use serde::{Deserialize, Serialize};
 
@@ -40,6 +41,11 @@ pub struct SimulationSummary {
     pub end_s: f64,
     /// The scenario's initial state.
     pub initial_state: InitialState,
+    /// How the run tracked a reference other than a step
+    /// (docs/references.md); absent otherwise, and for a run without
+    /// samples. The front end that keeps the samples sets it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tracking: Option<TrackingReport>,
 }
 
 /// An initial state, by name.
@@ -83,5 +89,6 @@ pub fn simulation_summary(provenance: Provenance, run: &Run) -> SimulationSummar
             field1_a_m: x0[2],
             field2_a_m: x0[3],
         },
+        tracking: None,
     }
 }

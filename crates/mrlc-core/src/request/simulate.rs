@@ -9,6 +9,8 @@ use crate::model::excitation::CurrentPulse;
 use crate::model::reference::Reference;
 use crate::preset::{Key, PresetError};
 use crate::simulate::SimulationError;
+use crate::tracking::TrackingOptions;
+use crate::validate::{check, OutOfRange};
 use crate::{Model, Preset, Scenario, SimulationOptions, State};
 use serde::{Deserialize, Serialize};
 
@@ -69,6 +71,11 @@ pub struct SimulateRequest {
     pub current_pulse: Option<CurrentPulse>,
     /// Accepted-step limit of the integration. Default 10 000 000.
     pub max_steps: u64,
+    /// The tracking report of a reference other than a step reads the
+    /// error from this time on, s (`settling`). Default: the run's second
+    /// half.
+    #[serde(alias = "settling")]
+    pub settling_s: Option<f64>,
 }
 
 impl Default for SimulateRequest {
@@ -86,6 +93,7 @@ impl Default for SimulateRequest {
             reference: None,
             current_pulse: None,
             max_steps: options.max_steps,
+            settling_s: None,
         }
     }
 }
@@ -130,10 +138,30 @@ impl SimulateRequest {
             .unwrap_or_else(|| default_sample_rate_hz(model))
     }
 
+    /// How the tracking report reads the run: from `settling_s` (before
+    /// the run's end) on.
+    pub fn tracking_options(&self) -> Result<TrackingOptions, OutOfRange> {
+        let options = TrackingOptions {
+            settling_s: self.settling_s,
+            ..TrackingOptions::default()
+        };
+        if let Some(s) = self.settling_s {
+            check(
+                "settling_s",
+                s,
+                s < self.t_end_s && s.is_finite(),
+                format!("< t_end_s = {} s and finite", self.t_end_s),
+            )?;
+        }
+        options.validate()?;
+        Ok(options)
+    }
+
     /// Refuses a run or options out of range (the library's fields:
     /// `end_s`, `rtol`, …).
     pub fn validate(&self) -> Result<(), SimulationError> {
         self.scenario().validate()?;
+        self.tracking_options()?;
         self.options(self.sample_rate_hz).validate()
     }
 }

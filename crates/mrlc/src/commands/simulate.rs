@@ -14,7 +14,8 @@ use mrlc_core::request::forms::state_text;
 use mrlc_core::request::reference::ReferenceText;
 use mrlc_core::request::simulate::default_sample_rate_hz;
 use mrlc_core::request::SimulateRequest;
-use mrlc_core::simulate::{Sample, SimulationError};
+use mrlc_core::simulate::{Sample, SimulationError, Termination};
+use mrlc_core::tracking::{TrackingReport, TrackingSamples};
 use mrlc_core::{Model, Scenario, Simulation, SimulationOptions};
 use std::fs::File;
 use std::io::BufWriter;
@@ -65,8 +66,8 @@ pub struct SimulateArgs {
     pub step: Option<String>,
     /// A reference to track instead: ramp:RATE_RAD_S,T0_S,T1_S (holding after T1),
     /// sine:OFFSET_RAD,AMPLITUDE_RAD,FREQUENCY_HZ[,PHASE_RAD], or
-    /// table:FILE.csv[,linear|cubic] (columns time_s, position_rad)
-    /// (docs/references.md).
+    /// table:FILE.csv[,linear|cubic] (columns time_s, position_rad). Prints
+    /// the tracking report (docs/references.md).
     #[arg(
         long,
         value_name = "KIND:VALUES",
@@ -74,6 +75,10 @@ pub struct SimulateArgs {
         conflicts_with = "step"
     )]
     pub reference: Option<String>,
+    /// The tracking report reads the error from this time on, s (default:
+    /// the run's second half).
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    pub settling: Option<f64>,
     /// Current pulse added to the controller output: START_S,END_S,AMPS (the paper: 2,4,0.1).
     #[arg(long, value_name = "START_S,END_S,A", allow_hyphen_values = true)]
     pub pulse: Option<String>,
@@ -128,6 +133,7 @@ impl SimulateArgs {
         request.atol = self.atol;
         request.current_limit_a = self.current_limit;
         request.max_steps = self.max_steps;
+        request.settling_s = self.settling;
         if let Some(text) = &self.step {
             let v = parse_list("--step", text, 2)?;
             request.reference = Some(Reference::Step(ReferenceStep {
@@ -184,16 +190,23 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     let args = &resolved;
     let scenario = request.scenario();
     scenario.validate_for(&model)?;
+    let tracking_options = request.tracking_options()?;
     let mut options = args.options(&request)?;
     check_output_size(args)?;
-    let sim = simulate_to_files(args, &model, &scenario, &mut options)?;
+    let (sim, tracked) = simulate_to_files(args, &model, &scenario, &mut options)?;
     let run = Run {
         model: &model,
         scenario: &scenario,
         options: &options,
         simulation: &sim,
     };
-    let summary = simulation_summary(args.model.provenance(&preset), &run);
+    let mut summary = simulation_summary(args.model.provenance(&preset), &run);
+    if sim.termination == Termination::Completed {
+        summary.tracking = tracked
+            .report(&scenario.excitation, &tracking_options)
+            .transpose()
+            .context("the tracking report")?;
+    }
     report(args, &summary, &scenario.excitation)
 }
 
@@ -251,13 +264,14 @@ fn trajectory_writer<W: std::io::Write>(
 }
 
 /// Runs the simulation, writing `trajectory.csv` (with --out) and the rig
-/// log (with --log) as the samples come.
+/// log (with --log) as the samples come, and keeping what a tracking
+/// report reads (a tracking run is sampled with or without --out).
 fn simulate_to_files(
     args: &SimulateArgs,
     model: &Model,
     scenario: &Scenario,
     options: &mut SimulationOptions,
-) -> Result<Simulation> {
+) -> Result<(Simulation, TrackingSamples)> {
     let tracks = scenario.excitation.tracked().is_some();
     let mut writer = None;
     if let Some(dir) = &args.out {
@@ -267,9 +281,10 @@ fn simulate_to_files(
         let file =
             File::create(&path).with_context(|| format!("cannot write {}", path.display()))?;
         writer = Some(trajectory_writer(BufWriter::new(file), model, tracks)?);
-    } else {
+    } else if !tracks {
         options.sample_rate_hz = None;
     }
+    let mut tracked = TrackingSamples::default();
     let (mut rig_log, every) =
         crate::log::open_for(args, options, model.clock().sample_period_s().is_some())?;
     let mut index = 0u64;
@@ -281,6 +296,7 @@ fn simulate_to_files(
         if let Some(log) = rig_log.as_mut() {
             log.record(sample);
         }
+        tracked.push(sample);
         index += 1;
         if (index - 1) % every != 0 {
             return;
@@ -310,7 +326,7 @@ fn simulate_to_files(
     if let Some(mut w) = writer {
         w.flush().context("cannot write trajectory.csv")?;
     }
-    Ok(sim)
+    Ok((sim, tracked))
 }
 
 /// `scenario.json`: the run's excitation (reference, current pulse) and
@@ -421,5 +437,37 @@ fn print_summary(s: &SimulationSummary) -> Result<()> {
             String::new()
         }
     )?;
+    if let Some(t) = &s.tracking {
+        print_tracking(t)?;
+    }
+    Ok(())
+}
+
+/// The tracking report's lines (docs/references.md).
+fn print_tracking(t: &TrackingReport) -> Result<()> {
+    outln!(
+        "tracking           {} ({} reference, read from {} s for {} s)",
+        t.class.as_str(),
+        t.reference,
+        t.settling_s,
+        t.window_s
+    )?;
+    outln!("tracking reason    {}", t.reason)?;
+    outln!(
+        "tracking error     rms {:.6e} rad, peak {:.6e} rad, mean {:.6e} rad",
+        t.rms_error_rad,
+        t.peak_error_rad,
+        t.mean_error_rad
+    )?;
+    if let (Some(f), Some(a), Some(line)) = (
+        t.cycle_frequency_hz,
+        t.cycle_amplitude_rad,
+        t.cycle_line_amplitude_rad,
+    ) {
+        outln!("cycle              {f:.6} Hz, amplitude {a:.6} rad (its line {line:.6} rad)")?;
+    }
+    if let (Some(q), Some(p)) = (t.locked_periods, t.locked_harmonic) {
+        outln!("locked             {p}/{q} of the reference's frequency")?;
+    }
     Ok(())
 }
