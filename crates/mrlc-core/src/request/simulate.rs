@@ -3,10 +3,14 @@
 
 use super::forms::{optional_numbers, state};
 use super::gains::at_gains;
+use super::reference::optional_reference;
 use crate::linear::{Damping, LinearModel};
-use crate::model::excitation::{CurrentPulse, ReferenceStep};
+use crate::model::excitation::CurrentPulse;
+use crate::model::reference::Reference;
 use crate::preset::{Key, PresetError};
 use crate::simulate::SimulationError;
+use crate::tracking::TrackingOptions;
+use crate::validate::{check, OutOfRange};
 use crate::{Model, Preset, Scenario, SimulationOptions, State};
 use serde::{Deserialize, Serialize};
 
@@ -47,16 +51,31 @@ pub struct SimulateRequest {
     /// Current limit of the driver, A (`current_limit`). Default: the preset's.
     #[serde(alias = "current_limit")]
     pub current_limit_a: Option<f64>,
-    /// Reference step: at time_s, θ_ref becomes position_rad (`step`,
-    /// also `T_S,RAD`). Default: none.
-    #[serde(alias = "step", deserialize_with = "optional_numbers")]
-    pub reference_step: Option<ReferenceStep>,
+    /// The position reference (`reference`, also `step`): a step (`T_S,RAD`
+    /// or `step:T_S,RAD`, or (time s, θ_ref rad)), a ramp
+    /// (`ramp:RATE_RAD_S,T0_S,T1_S`), a sine
+    /// (`sine:OFFSET_RAD,AMPLITUDE_RAD,FREQUENCY_HZ[,PHASE_RAD]`), a table's
+    /// columns (`{"table": {"time_s": […], "position_rad": […],
+    /// "interpolation": "cubic"}}`; a front end reads `table:FILE.csv`
+    /// itself), or the structured form of each
+    /// ([`super::reference`]). Default: none (θ_ref = 0).
+    #[serde(
+        alias = "step",
+        alias = "reference_step",
+        deserialize_with = "optional_reference"
+    )]
+    pub reference: Option<Reference>,
     /// Current pulse added to the controller output (`pulse`, also
     /// `START_S,END_S,A`; the paper's: 2, 4, 0.1). Default: none.
     #[serde(alias = "pulse", deserialize_with = "optional_numbers")]
     pub current_pulse: Option<CurrentPulse>,
     /// Accepted-step limit of the integration. Default 10 000 000.
     pub max_steps: u64,
+    /// The tracking report of a reference other than a step reads the
+    /// error from this time on, s (`settling`). Default: the run's second
+    /// half.
+    #[serde(alias = "settling")]
+    pub settling_s: Option<f64>,
 }
 
 impl Default for SimulateRequest {
@@ -71,9 +90,10 @@ impl Default for SimulateRequest {
             rtol: options.rtol,
             atol: options.atol,
             current_limit_a: None,
-            reference_step: None,
+            reference: None,
             current_pulse: None,
             max_steps: options.max_steps,
+            settling_s: None,
         }
     }
 }
@@ -95,7 +115,7 @@ impl SimulateRequest {
             end_s: self.t_end_s,
             ..Scenario::default()
         };
-        scenario.excitation.reference_step = self.reference_step;
+        scenario.excitation.reference = self.reference.clone();
         scenario.excitation.current_pulse = self.current_pulse;
         scenario
     }
@@ -118,10 +138,30 @@ impl SimulateRequest {
             .unwrap_or_else(|| default_sample_rate_hz(model))
     }
 
+    /// How the tracking report reads the run: from `settling_s` (before
+    /// the run's end) on.
+    pub fn tracking_options(&self) -> Result<TrackingOptions, OutOfRange> {
+        let options = TrackingOptions {
+            settling_s: self.settling_s,
+            ..TrackingOptions::default()
+        };
+        if let Some(s) = self.settling_s {
+            check(
+                "settling_s",
+                s,
+                s < self.t_end_s && s.is_finite(),
+                format!("< t_end_s = {} s and finite", self.t_end_s),
+            )?;
+        }
+        options.validate()?;
+        Ok(options)
+    }
+
     /// Refuses a run or options out of range (the library's fields:
     /// `end_s`, `rtol`, …).
     pub fn validate(&self) -> Result<(), SimulationError> {
         self.scenario().validate()?;
+        self.tracking_options()?;
         self.options(self.sample_rate_hz).validate()
     }
 }

@@ -72,7 +72,7 @@ pub fn simulate_observed(
     mut on_step: impl FnMut(&Step<4>),
 ) -> Result<Simulation, SimulationError> {
     options.validate()?;
-    scenario.validate()?;
+    scenario.validate_for(model)?;
     let friction = model.plant().load.friction;
     if let (Some(friction), None) = (friction, model.clock().sampled()) {
         return simulate_with_friction(model, scenario, options, on_sample, friction);

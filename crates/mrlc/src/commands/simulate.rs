@@ -5,14 +5,17 @@ use crate::output::outln;
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use mrlc_core::decide::Run;
-use mrlc_core::model::excitation::{CurrentPulse, Excitation, ReferenceStep};
+use mrlc_core::model::excitation::{CurrentPulse, Excitation};
+use mrlc_core::model::reference::{Reference, ReferenceStep};
 use mrlc_core::numerics::ode::IntegrationError;
 use mrlc_core::report::trajectory::TrajectoryColumns;
 use mrlc_core::report::{simulation_summary, SimulationSummary};
 use mrlc_core::request::forms::state_text;
+use mrlc_core::request::reference::ReferenceText;
 use mrlc_core::request::simulate::default_sample_rate_hz;
 use mrlc_core::request::SimulateRequest;
-use mrlc_core::simulate::{Sample, SimulationError};
+use mrlc_core::simulate::{Sample, SimulationError, Termination};
+use mrlc_core::tracking::{TrackingReport, TrackingSamples};
 use mrlc_core::{Model, Scenario, Simulation, SimulationOptions};
 use std::fs::File;
 use std::io::BufWriter;
@@ -61,6 +64,21 @@ pub struct SimulateArgs {
     /// Reference step: at time T s, θ_ref becomes θ rad.
     #[arg(long, value_name = "T_S,RAD", allow_hyphen_values = true)]
     pub step: Option<String>,
+    /// A reference to track instead: ramp:RATE_RAD_S,T0_S,T1_S (holding after T1),
+    /// sine:OFFSET_RAD,AMPLITUDE_RAD,FREQUENCY_HZ[,PHASE_RAD], or
+    /// table:FILE.csv[,linear|cubic] (columns time_s, position_rad). Prints
+    /// the tracking report (docs/references.md).
+    #[arg(
+        long,
+        value_name = "KIND:VALUES",
+        allow_hyphen_values = true,
+        conflicts_with = "step"
+    )]
+    pub reference: Option<String>,
+    /// The tracking report reads the error from this time on, s (default:
+    /// the run's second half).
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    pub settling: Option<f64>,
     /// Current pulse added to the controller output: START_S,END_S,AMPS (the paper: 2,4,0.1).
     #[arg(long, value_name = "START_S,END_S,A", allow_hyphen_values = true)]
     pub pulse: Option<String>,
@@ -115,12 +133,18 @@ impl SimulateArgs {
         request.atol = self.atol;
         request.current_limit_a = self.current_limit;
         request.max_steps = self.max_steps;
+        request.settling_s = self.settling;
         if let Some(text) = &self.step {
             let v = parse_list("--step", text, 2)?;
-            request.reference_step = Some(ReferenceStep {
+            request.reference = Some(Reference::Step(ReferenceStep {
                 time_s: v[0],
                 position_rad: v[1],
-            });
+            }));
+        }
+        if let Some(text) = &self.reference {
+            let parsed: ReferenceText = text.parse().context("--reference")?;
+            let read = |path: &str| std::fs::read_to_string(path).map_err(|e| e.to_string());
+            request.reference = Some(parsed.read(read).context("--reference")?);
         }
         if let Some(text) = &self.pulse {
             let v = parse_list("--pulse", text, 3)?;
@@ -133,13 +157,9 @@ impl SimulateArgs {
         Ok(request)
     }
 
-    pub fn scenario(&self) -> Result<Scenario> {
-        Ok(self.request()?.scenario())
-    }
-
-    /// Integrator options (validated), sampling at --sample-rate.
-    pub fn options(&self) -> Result<SimulationOptions> {
-        let options = self.request()?.options(Some(self.sample_rate));
+    /// Integrator options of `request` (validated), sampling at --sample-rate.
+    pub fn options(&self, request: &SimulateRequest) -> Result<SimulationOptions> {
+        let options = request.options(Some(self.sample_rate));
         options.validate()?;
         Ok(options)
     }
@@ -158,7 +178,9 @@ fn default_rate_hz(args: &SimulateArgs, model: &Model) -> f64 {
 }
 
 pub fn run(args: &SimulateArgs) -> Result<()> {
-    let preset = args.request()?.preset(&args.model.load()?)?;
+    // Built once: a table reference's file is read here.
+    let request = args.request()?;
+    let preset = request.preset(&args.model.load()?)?;
     let model = preset.model()?;
     let mut resolved = args.clone();
     resolved.sample_rate = match args.sample_rate_given {
@@ -166,11 +188,12 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         None => default_rate_hz(args, &model),
     };
     let args = &resolved;
-    let scenario = args.scenario()?;
-    scenario.validate()?;
-    let mut options = args.options()?;
+    let scenario = request.scenario();
+    scenario.validate_for(&model)?;
+    let tracking_options = request.tracking_options()?;
+    let mut options = args.options(&request)?;
     check_output_size(args)?;
-    let sim = simulate_to_files(args, &model, &scenario, &mut options)?;
+    let (sim, tracked) = simulate_to_files(args, &model, &scenario, &mut options)?;
     if let (Some(dir), false) = (&args.out, sim.stuck.is_empty()) {
         write_stuck(dir, &sim.stuck)?;
     }
@@ -180,8 +203,14 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         options: &options,
         simulation: &sim,
     };
-    let summary = simulation_summary(args.model.provenance(&preset), &run);
-    report(args, &summary)
+    let mut summary = simulation_summary(args.model.provenance(&preset), &run);
+    if sim.termination == Termination::Completed {
+        summary.tracking = tracked
+            .report(&scenario.excitation, &tracking_options)
+            .transpose()
+            .context("the tracking report")?;
+    }
+    report(args, &summary, &scenario.excitation)
 }
 
 /// Refuses, before any file is written, outputs larger than
@@ -222,24 +251,31 @@ fn check_output_size(args: &SimulateArgs) -> Result<()> {
     Ok(())
 }
 
-/// The writer of `trajectory.csv`: the [`Sample`] fields as columns, a
+/// The writer of `trajectory.csv`: the [`Sample`] fields as columns (a
+/// tracking run's `reference_rad` and `tracking_error_rad` among them), a
 /// controller's states named by what they are (`integral_rad_s`, …).
-fn trajectory_writer<W: std::io::Write>(out: W, model: &Model) -> Result<csv::Writer<W>> {
+fn trajectory_writer<W: std::io::Write>(
+    out: W,
+    model: &Model,
+    tracks: bool,
+) -> Result<csv::Writer<W>> {
     let mut w = csv::WriterBuilder::new()
         .has_headers(false)
         .from_writer(out);
-    w.write_record(TrajectoryColumns::names(model.controller()))?;
+    w.write_record(TrajectoryColumns::names(model.controller(), tracks))?;
     Ok(w)
 }
 
 /// Runs the simulation, writing `trajectory.csv` (with --out) and the rig
-/// log (with --log) as the samples come.
+/// log (with --log) as the samples come, and keeping what a tracking
+/// report reads (a tracking run is sampled with or without --out).
 fn simulate_to_files(
     args: &SimulateArgs,
     model: &Model,
     scenario: &Scenario,
     options: &mut SimulationOptions,
-) -> Result<Simulation> {
+) -> Result<(Simulation, TrackingSamples)> {
+    let tracks = scenario.excitation.tracked().is_some();
     let mut writer = None;
     if let Some(dir) = &args.out {
         std::fs::create_dir_all(dir)
@@ -247,10 +283,11 @@ fn simulate_to_files(
         let path = dir.join("trajectory.csv");
         let file =
             File::create(&path).with_context(|| format!("cannot write {}", path.display()))?;
-        writer = Some(trajectory_writer(BufWriter::new(file), model)?);
-    } else {
+        writer = Some(trajectory_writer(BufWriter::new(file), model, tracks)?);
+    } else if !tracks {
         options.sample_rate_hz = None;
     }
+    let mut tracked = TrackingSamples::default();
     let (mut rig_log, every) =
         crate::log::open_for(args, options, model.clock().sample_period_s().is_some())?;
     let mut index = 0u64;
@@ -262,6 +299,7 @@ fn simulate_to_files(
         if let Some(log) = rig_log.as_mut() {
             log.record(sample);
         }
+        tracked.push(sample);
         index += 1;
         if (index - 1) % every != 0 {
             return;
@@ -291,17 +329,22 @@ fn simulate_to_files(
     if let Some(mut w) = writer {
         w.flush().context("cannot write trajectory.csv")?;
     }
-    Ok(sim)
+    Ok((sim, tracked))
 }
 
-/// `scenario.json`: the run's excitation (reference step, current pulse)
-/// and sample rate, which `mrlc plot` draws the reference from.
+/// `scenario.json`: the run's excitation (reference, current pulse) and
+/// sample rate, which `mrlc plot` draws the reference from. A step is
+/// `reference_step`, as before the other references existed; a ramp, sine
+/// or table is `reference`, in its structured form.
 #[derive(Debug, serde::Serialize, serde::Deserialize)]
 pub struct ScenarioFile {
     /// The current pulse, if any.
     pub current_pulse: Option<CurrentPulse>,
     /// The reference step, if any.
     pub reference_step: Option<ReferenceStep>,
+    /// A reference other than a step, if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reference: Option<Reference>,
     /// The trajectory's sample rate, Hz.
     pub sample_rate_hz: f64,
 }
@@ -310,18 +353,25 @@ impl ScenarioFile {
     /// The excitation it records.
     pub fn excitation(&self) -> Excitation {
         Excitation {
-            reference_step: self.reference_step,
+            reference: self
+                .reference
+                .clone()
+                .or(self.reference_step.map(Reference::Step)),
             current_pulse: self.current_pulse,
         }
     }
 }
 
 /// Writes `scenario.json`.
-fn write_scenario(args: &SimulateArgs, dir: &std::path::Path) -> Result<()> {
-    let e = args.scenario()?.excitation;
+fn write_scenario(args: &SimulateArgs, e: &Excitation, dir: &std::path::Path) -> Result<()> {
+    let (reference_step, reference) = match e.reference.clone() {
+        Some(Reference::Step(step)) => (Some(step), None),
+        other => (None, other),
+    };
     let file = ScenarioFile {
         current_pulse: e.current_pulse,
-        reference_step: e.reference_step,
+        reference_step,
+        reference,
         sample_rate_hz: args.sample_rate,
     };
     let path = dir.join("scenario.json");
@@ -343,13 +393,13 @@ fn write_stuck(dir: &std::path::Path, stuck: &[mrlc_core::simulate::StuckInterva
 }
 
 /// Writes `summary.json` (with --out) and prints the summary.
-fn report(args: &SimulateArgs, summary: &SimulationSummary) -> Result<()> {
+fn report(args: &SimulateArgs, summary: &SimulationSummary, excitation: &Excitation) -> Result<()> {
     let json = serde_json::to_string_pretty(summary)?;
     if let Some(dir) = &args.out {
         let path = dir.join("summary.json");
         std::fs::write(&path, format!("{json}\n"))
             .with_context(|| format!("cannot write {}", path.display()))?;
-        write_scenario(args, dir)?;
+        write_scenario(args, excitation, dir)?;
     }
     if args.json {
         outln!("{json}")?;
@@ -419,5 +469,37 @@ fn print_summary(s: &SimulationSummary) -> Result<()> {
             String::new()
         }
     )?;
+    if let Some(t) = &s.tracking {
+        print_tracking(t)?;
+    }
+    Ok(())
+}
+
+/// The tracking report's lines (docs/references.md).
+fn print_tracking(t: &TrackingReport) -> Result<()> {
+    outln!(
+        "tracking           {} ({} reference, read from {} s for {} s)",
+        t.class.as_str(),
+        t.reference,
+        t.settling_s,
+        t.window_s
+    )?;
+    outln!("tracking reason    {}", t.reason)?;
+    outln!(
+        "tracking error     rms {:.6e} rad, peak {:.6e} rad, mean {:.6e} rad",
+        t.rms_error_rad,
+        t.peak_error_rad,
+        t.mean_error_rad
+    )?;
+    if let (Some(f), Some(a), Some(line)) = (
+        t.cycle_frequency_hz,
+        t.cycle_amplitude_rad,
+        t.cycle_line_amplitude_rad,
+    ) {
+        outln!("cycle              {f:.6} Hz, amplitude {a:.6} rad (its line {line:.6} rad)")?;
+    }
+    if let (Some(q), Some(p)) = (t.locked_periods, t.locked_harmonic) {
+        outln!("locked             {p}/{q} of the reference's frequency")?;
+    }
     Ok(())
 }
