@@ -208,6 +208,46 @@ fn steady_error(
     })
 }
 
+/// The largest gravity moment m·g·l_c (N·m) the loop holds at rest: the
+/// moment whose rest needs the current limit I exactly. There the clutches
+/// hold T(I) (k_T·I for the linear yield law) and the rest is at
+/// θ* = −I/C(0) for a law with a finite static gain (θ* = 0 with an
+/// integrator), so
+///
+/// ```text
+/// m* = (T(I) − τ_wall(θ*)) / sin(θ* + θ_0)
+/// ```
+///
+/// (with the current's sign, the load's at θ = 0). Below m* the rest needs
+/// less than the limit wherever the load's torque falls as the arm droops
+/// (gravity within a quarter turn of the horizontal). `None` without
+/// gravity, or when no moment brings the rest to the limit: a law with a
+/// finite static gain and no limit droops until gravity's lever shortens
+/// (any moment is held), as it does when θ* lies past the hanging arm. An
+/// integrating law without a limit is bounded by the yield stress's
+/// saturation (the current [`equilibrium`] searches up to).
+pub fn largest_gravity_moment_n_m(model: &Model) -> Option<f64> {
+    let load = &model.plant().load;
+    let gravity = load.gravity?;
+    let at_zero = load.torque_n_m(0.0, 0.0);
+    if at_zero == 0.0 {
+        return None;
+    }
+    let direction = at_zero.signum();
+    let limit = model.controller().current_limit_a;
+    let current_a = direction * limit.unwrap_or(UNLIMITED_A);
+    let position_rad = match static_gain(&model.controller().linear()) {
+        Some(gain) if gain != 0.0 && limit.is_some() => -current_a / gain,
+        Some(_) => return None,
+        None => 0.0,
+    };
+    let held = held_torque_n_m(model, current_a)
+        - load.wall.map_or(0.0, |w| w.torque_n_m(position_rad, 0.0));
+    let lever = (position_rad + gravity.offset_rad).sin();
+    let moment = held / lever;
+    (lever * direction > 0.0 && moment > 0.0).then_some(moment)
+}
+
 /// The current that holds `torque` at rest (an integrating law), within
 /// the current limit.
 fn holding_current(model: &Model, torque: f64) -> Result<f64, EquilibriumError> {

@@ -98,4 +98,12 @@ impl Load {
             .map_or(0.0, |w| w.stiffness_n_m_per_rad);
         gravity + wall
     }
+
+    /// d(τ_g + τ_env)/dθ̇ at rest at θ, N·m·s/rad: the wall's damping in
+    /// contact (beyond θ_w), 0 otherwise.
+    pub fn damping_n_m_s_per_rad(&self, position_rad: f64) -> f64 {
+        self.wall
+            .filter(|w| position_rad > w.position_rad)
+            .map_or(0.0, |w| w.damping_n_m_s_per_rad)
+    }
 }

@@ -83,6 +83,22 @@ impl YieldStressLaw {
         }
     }
 
+    /// ∂τ_y/∂|H| at field H, Pa per A/m: ν for the linear law,
+    /// ν·(1 − tanh²(ν·|H|/τ_sat)) for the tanh law (ν exactly at H = 0).
+    /// The torque slope of a clutch held at H (model.md §13).
+    pub fn slope_pa_per_a_m(&self, field_a_m: f64) -> f64 {
+        match *self {
+            YieldStressLaw::Linear { slope_pa_per_a_m } => slope_pa_per_a_m,
+            YieldStressLaw::Tanh {
+                slope_pa_per_a_m,
+                saturation_pa,
+            } => {
+                let t = (slope_pa_per_a_m * field_a_m.abs() / saturation_pa).tanh();
+                slope_pa_per_a_m * (1.0 - t * t)
+            }
+        }
+    }
+
     /// ν = ∂τ_y/∂H at H = 0, Pa per A/m (the slope used by the paper's eq. 11).
     pub fn slope_at_zero_pa_per_a_m(&self) -> f64 {
         match *self {
@@ -148,5 +164,35 @@ mod tests {
         approx::assert_relative_eq!(law.yield_stress_pa(h) / h, 0.3, max_relative = 1e-9);
         approx::assert_relative_eq!(law.yield_stress_pa(1e9), 30e3, max_relative = 1e-12);
         assert_eq!(law.yield_stress_pa(-5.0), law.yield_stress_pa(5.0));
+    }
+
+    #[test]
+    fn the_slope_at_a_field_is_the_yield_stress_derivative() {
+        let tanh = YieldStressLaw::Tanh {
+            slope_pa_per_a_m: 0.3,
+            saturation_pa: 2e3,
+        };
+        let linear = YieldStressLaw::Linear {
+            slope_pa_per_a_m: 0.3,
+        };
+        for law in [tanh, linear] {
+            // At H = 0 exactly ν, the unloaded linearisation's slope.
+            assert_eq!(law.slope_pa_per_a_m(0.0), law.slope_at_zero_pa_per_a_m());
+            // Central difference of step 1e-3 A/m on a smooth law: its
+            // rounding is about 1e-9 relative up to νH/τ_sat ≈ 1.2; 1e-7 allowed.
+            for h in [500.0, 3000.0, -3000.0, 8000.0] {
+                let d = 1e-3;
+                let numeric = (law.yield_stress_pa(h + d) - law.yield_stress_pa(h - d)) / (2.0 * d)
+                    * f64::signum(h);
+                approx::assert_relative_eq!(law.slope_pa_per_a_m(h), numeric, max_relative = 1e-7);
+            }
+        }
+        // The tanh law's slope falls with the field: 0.3·(1 − tanh²(0.45)).
+        let t = 0.45f64.tanh();
+        approx::assert_relative_eq!(
+            tanh.slope_pa_per_a_m(3000.0),
+            0.3 * (1.0 - t * t),
+            max_relative = 1e-15
+        );
     }
 }
