@@ -187,6 +187,18 @@ pub struct Classification {
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 pub fn classify(sim: &Simulation, options: &ClassifierOptions) -> Classification {
+    classify_about(sim, sim.final_reference_rad, options)
+}
+
+/// [`classify`] for a loop that rests at `rest_position_rad` (rad) rather
+/// than at its reference: a load's steady error (model.md §13). A run that
+/// ends there without oscillating has converged; the turning points'
+/// amplitudes are free of any offset already.
+pub fn classify_about(
+    sim: &Simulation,
+    rest_position_rad: f64,
+    options: &ClassifierOptions,
+) -> Classification {
     if let Termination::PositionBound {
         time_s,
         position_rad,
@@ -210,8 +222,13 @@ pub fn classify(sim: &Simulation, options: &ClassifierOptions) -> Classification
     let rest = options
         .rest_floor_rad
         .max(options.rest_fraction * sim.max_excursion_rad);
-    let offset = (sim.final_state[0] - sim.final_reference_rad).abs();
+    let offset = (sim.final_state[0] - rest_position_rad).abs();
     let mut out = classify_extrema(&sim.extrema, rest, offset, options);
+    if rest_position_rad != sim.final_reference_rad && out.reason.starts_with(AT_THE_REFERENCE) {
+        let at_rest =
+            format!("settled at its rest θ = {rest_position_rad:.6} rad (a load's steady error)");
+        out.reason = out.reason.replacen(AT_THE_REFERENCE, &at_rest, 1);
+    }
     if let Some(q) = sim.quantum_rad {
         out.amplitude_counts = out.amplitude_rad.map(|a| a / q);
         recognise_quantization_cycle(&mut out, &sim.extrema, rest, q, options);
@@ -262,7 +279,18 @@ pub fn classify_clocked(
     clock: &Sampling,
     options: &ClassifierOptions,
 ) -> Classification {
-    let mut out = classify(sim, options);
+    classify_clocked_about(sim, clock, sim.final_reference_rad, options)
+}
+
+/// [`classify_clocked`] for a loop that rests at `rest_position_rad`, as
+/// [`classify_about`].
+pub fn classify_clocked_about(
+    sim: &Simulation,
+    clock: &Sampling,
+    rest_position_rad: f64,
+    options: &ClassifierOptions,
+) -> Classification {
+    let mut out = classify_about(sim, rest_position_rad, options);
     let open =
         out.class == Class::Undetermined || (out.class == Class::LimitCycle && out.extrapolated);
     if open {
@@ -368,9 +396,13 @@ fn recognise_quantization_cycle(
     }
 }
 
+/// How a run that settles without oscillating is described.
+const AT_THE_REFERENCE: &str = "settled at the reference";
+
 /// The classifier on a bare list of extrema; `rest_rad` is the amplitude
-/// counted as rest and `final_offset_rad` the distance from the reference at
-/// the end (used when there is no oscillation to read).
+/// counted as rest and `final_offset_rad` the distance from where the loop
+/// rests (its reference, or a load's steady error) at the end (used when
+/// there is no oscillation to read).
 pub fn classify_extrema(
     extrema: &[Extremum],
     rest_rad: f64,
@@ -400,7 +432,7 @@ pub fn classify_extrema(
             out.class = Class::Converged;
             out.amplitude_rad = Some(0.0);
             out.reason = format!(
-                "settled at the reference without sustained oscillation ({} turning points)",
+                "{AT_THE_REFERENCE} without sustained oscillation ({} turning points)",
                 extrema.len()
             );
         } else {

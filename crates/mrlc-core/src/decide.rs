@@ -27,10 +27,12 @@
 //! dies out. What none of this decides stays `undetermined`, with the reason.
 
 use crate::classify::{
-    classify, classify_clocked, Class, Classification, ClassifierOptions, Sampling,
+    classify_about, classify_clocked_about, Class, Classification, ClassifierOptions, Sampling,
 };
 use crate::linear::{Damping, LinearLoop, LinearModel};
-use crate::model::Model;
+use crate::model::controller::ControllerState;
+use crate::model::equilibrium::equilibrium;
+use crate::model::{Model, State};
 use crate::orbit::{find_orbit, PeriodicOrbit, ShootingOptions, Stability};
 use crate::simulate::{simulate, Scenario, Simulation, SimulationOptions, Termination};
 use serde::{Deserialize, Serialize};
@@ -186,19 +188,51 @@ pub fn decide(run: &Run, classifier: &ClassifierOptions, options: &DecideOptions
     by_orbit(run, &c, options).unwrap_or_else(|| decided(c, DecidedBy::Undecided))
 }
 
-/// The classifier's verdict on a run of `model`: on its clock for a sampled
-/// loop ([`classify_clocked`]).
+/// The classifier's verdict on a run of `model`, about where the loop
+/// rests ([`resting_position_rad`]): on its clock for a sampled loop
+/// ([`classify_clocked_about`]).
 fn classify_run(model: &Model, sim: &Simulation, classifier: &ClassifierOptions) -> Classification {
+    let rest = resting_position_rad(model, sim);
     match model.clock().sampled() {
         Some(sampled) => {
             let clock = Sampling {
                 sample_period_s: sampled.sample_period_s,
                 quantum_rad: sampled.quantum_rad,
             };
-            classify_clocked(sim, &clock, classifier)
+            classify_clocked_about(sim, &clock, rest, classifier)
         }
-        None => classify(sim, classifier),
+        None => classify_about(sim, rest, classifier),
     }
+}
+
+/// Where a run of `model` comes to rest, rad: the reference it ends at,
+/// or, for the free loop under a load (θ_ref = 0), its loaded rest
+/// (model.md §13: a PD holds the load with a steady error).
+fn resting_position_rad(model: &Model, sim: &Simulation) -> f64 {
+    if model.plant().load.is_none() || sim.final_reference_rad != 0.0 {
+        return sim.final_reference_rad;
+    }
+    equilibrium(model).map_or(sim.final_reference_rad, |r| r.position_rad)
+}
+
+/// The state `deflection_rad` above the free loop's rest, with the
+/// controller's states there: under a load (model.md §13) the loaded rest
+/// with its steady fields; otherwise, or when the load is refused, the
+/// origin (θ = deflection, the rest zero).
+pub fn displaced_from_rest(model: &Model, deflection_rad: f64) -> (State, ControllerState) {
+    let origin = ([deflection_rad, 0.0, 0.0, 0.0], ControllerState::default());
+    if model.plant().load.is_none() {
+        return origin;
+    }
+    equilibrium(model).map_or(origin, |r| {
+        let state = [
+            r.position_rad + deflection_rad,
+            0.0,
+            r.field1_a_m,
+            r.field2_a_m,
+        ];
+        (state, r.controller_state)
+    })
 }
 
 /// Whether the classifier's verdict stands on the run alone.
@@ -289,8 +323,8 @@ fn by_orbit(run: &Run, c: &Classification, options: &DecideOptions) -> Option<De
         },
         Some(g) if g > 1.0 => {
             let mut large = shooting;
-            large.warmup_initial_state = [rolling_start_rad(run.model), 0.0, 0.0, 0.0];
-            large.warmup_controller_state = Default::default();
+            (large.warmup_initial_state, large.warmup_controller_state) =
+                displaced_from_rest(run.model, rolling_start_rad(run.model));
             large.warmup_duration_s = options.shooting.warmup_duration_s.max(20.0 * period);
             match find_orbit(run.model, &large) {
                 Ok(orbit) if orbit.stability == Stability::Stable => {
@@ -363,8 +397,10 @@ fn extended(
     (scenario, record)
 }
 /// A deflection from which the driving clutch rolls off on the first swing,
-/// rad: θ0 = 1.5·(θ̇_m/G)/ω0 with ω0 = √(k_T·kp/(J + b_lin·τ_T)) (fluid
-/// damping; with unequal circuits k_T and τ_T averaged over the two). From
+/// rad: θ0 = 1.5·(θ̇_m/G)/ω0 with ω0 = √((k_T·kp + k_load)/(J + b_lin·τ_T))
+/// (fluid damping, about the loaded rest under a load; with unequal
+/// circuits, or a load refused, the unloaded k_T and τ_T averaged over the
+/// two). From
 /// there the cycles of this loop are reached from outside in a few periods,
 /// where from inside the growth can be slow near the stability boundary.
 pub fn rolling_start_rad(model: &Model) -> f64 {

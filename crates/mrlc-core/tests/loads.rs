@@ -2,10 +2,12 @@
 //! against what does not share their code: the loaded equilibrium against
 //! the rest a long simulation of the full model comes to, and against the
 //! closed form of the linear yield law (T = k_T·i at rest); a load beyond
-//! the clutches' reach refused with the torque they can hold; no load
-//! leaves the paper preset's run as it was, bit for bit.
+//! the clutches' reach refused with the torque they can hold; a run that
+//! creeps to its steady error classified as settled; no load leaves the
+//! paper preset's run as it was, bit for bit.
 
 use mrlc_core::classify::{classify, Class, ClassifierOptions};
+use mrlc_core::decide::{decide, DecideOptions, DecidedBy, Run};
 use mrlc_core::linear::{Damping, LinearModel};
 use mrlc_core::model::equilibrium::{equilibrium, held_torque_n_m, EquilibriumError};
 use mrlc_core::model::Model;
@@ -64,6 +66,32 @@ fn a_pd_holds_gravity_with_the_steady_error_a_long_run_comes_to() {
         let c = classify(&sim, &ClassifierOptions::default());
         assert_eq!(c.class, Class::Converged, "moment {moment}: {c:?}");
     }
+}
+
+#[test]
+fn a_heavily_damped_pd_under_gravity_settles_at_its_steady_error_by_the_run_alone() {
+    // kd = 1: the motion creeps to θ_eq ≈ −0.88 rad with a few turning
+    // points; the classifier measures its offset from the rest, not from
+    // the reference, and needs no longer run.
+    let m = preset(0.5, 1.0, &["load.gravity_moment_n_m=0.3"])
+        .model()
+        .unwrap();
+    let scenario = Scenario::default();
+    let options = SimulationOptions::default();
+    let simulation = simulate(&m, &scenario, &options, |_| {}).unwrap();
+    let run = Run {
+        model: &m,
+        scenario: &scenario,
+        options: &options,
+        simulation: &simulation,
+    };
+    let d = decide(
+        &run,
+        &ClassifierOptions::default(),
+        &DecideOptions::default(),
+    );
+    assert_eq!(d.classification.class, Class::Converged, "{d:?}");
+    assert_eq!(d.decided_by, DecidedBy::Simulation, "{d:?}");
 }
 
 #[test]

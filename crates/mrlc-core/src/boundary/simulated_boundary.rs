@@ -6,7 +6,8 @@
 //! Each probe simulates the free loop and classifies the run. It starts from
 //! a deflection large enough that the driving clutch rolls off on the first
 //! swing (θ0 = 1.5·(θ̇_m/G)/ω0, ω0 = √(k_T·kp/(J + b_lin·τ_T)) the loop's
-//! natural frequency, unless a start is given): below the roll-off the loop
+//! natural frequency, unless a start is given; under a load, that far above
+//! the loaded rest, model.md §13): below the roll-off the loop
 //! is exactly linear (T = T_y − 2℘2·θ̇_l), so near the boundary a start at
 //! small amplitude would have to grow for thousands of seconds before it
 //! reached the cycle, while from above the cycle is reached in a few periods
@@ -24,7 +25,7 @@
 //! a slowly growing motion is only judged once it has reached the roll-off.
 
 use crate::classify::{Class, ClassifierOptions};
-use crate::decide::{decide, DecideOptions, DecidedBy, Run};
+use crate::decide::{decide, displaced_from_rest, DecideOptions, DecidedBy, Run};
 use crate::linear::conditions::{hurwitz_kd_min, hurwitz_kp_max};
 use crate::linear::feedback::LinearLoop;
 use crate::linear::plant::{Damping, LinearModel};
@@ -90,8 +91,10 @@ pub struct BoundaryOptions {
     /// The run each probe starts with (end time, excitation). Default:
     /// [`Scenario::default`] with `end_s` = 200 s.
     pub scenario: Scenario,
-    /// Initial θ of each probe, rad (the rest of the state zero). `None`
-    /// (the default): 1.5·(θ̇_m/G)/ω0, see the module doc.
+    /// Initial θ of each probe, rad (the rest of the state zero); under a
+    /// load, the deflection from the loaded rest, with the fields and the
+    /// controller there (model.md §13). `None` (the default):
+    /// 1.5·(θ̇_m/G)/ω0, see the module doc.
     pub initial_position_rad: Option<f64>,
     /// Longest run an undetermined probe is extended to, s. Default 1600.
     pub max_end_s: f64,
@@ -357,7 +360,11 @@ impl Prober<'_> {
             .options
             .initial_position_rad
             .unwrap_or_else(|| crate::decide::rolling_start_rad(&m));
-        scenario.initial_state = [start, 0.0, 0.0, 0.0];
+        let (state, controller_state) = displaced_from_rest(&m, start);
+        scenario.initial_state = state;
+        if !m.plant().load.is_none() {
+            scenario.controller_state = controller_state;
+        }
         loop {
             let sim = simulate(&m, &scenario, &self.options.simulation, |_| {})?;
             self.simulations += 1;
