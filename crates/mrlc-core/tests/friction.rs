@@ -292,3 +292,30 @@ fn the_hunting_cycle_is_a_fixed_point_of_the_stick_map() {
         orbit.period_s
     );
 }
+
+#[test]
+fn the_linear_bounds_say_they_leave_friction_out() {
+    use mrlc_core::report::{bound_report, Provenance};
+    use mrlc_core::request::BoundRequest;
+    let with = preset(
+        0.5,
+        0.03,
+        &["load.coulomb_friction_n_m=0.03", "load.stiction_n_m=0.05"],
+    );
+    let without = preset(0.5, 0.03, &[]);
+    let report = |p: &mrlc_core::preset::Preset| {
+        bound_report(Provenance::new(p, vec![]), p, &BoundRequest::default()).unwrap()
+    };
+    let (a, b) = (report(&with), report(&without));
+    assert_eq!(a.left_out.len(), 1);
+    assert!(
+        a.left_out[0].contains("load.coulomb_friction_n_m = 0.03"),
+        "{:?}",
+        a.left_out
+    );
+    assert!(b.left_out.is_empty());
+    // The frictionless loop's exact bounds, as they say.
+    let (a, b) = (a.kd_min.unwrap(), b.kd_min.unwrap());
+    assert_eq!(a.exact_fluid_damping, b.exact_fluid_damping);
+    assert_eq!(a.exact_paper_damping, b.exact_paper_damping);
+}

@@ -147,6 +147,27 @@ pub struct BoundReport {
     /// The worst cases over the box of uncertain values.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub robust: Option<RobustBounds>,
+    /// What of the model the linear analysis leaves out, in words (empty:
+    /// nothing).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub left_out: Vec<String>,
+}
+
+/// What of `preset`'s model the linear analysis leaves out.
+fn left_out(preset: &Preset) -> Result<Vec<String>, ReportError> {
+    let model = preset.model()?;
+    Ok(model
+        .plant()
+        .load
+        .friction
+        .map(|f| {
+            format!(
+                "friction (load.coulomb_friction_n_m = {} N·m, load.stiction_n_m = {} N·m): a stuck link has no linearisation, so these bounds are the frictionless loop's; friction's own cycles are simulate's and orbit's (docs/loads.md)",
+                f.coulomb_n_m, f.stiction_n_m
+            )
+        })
+        .into_iter()
+        .collect())
 }
 
 /// Bounds the gains of `preset` as `request` asks.
@@ -169,6 +190,7 @@ pub fn bound_report(
         operating_point: None,
         solved: None,
         robust: None,
+        left_out: left_out(preset)?,
     };
     let uses_gains = preset.model()?.controller().uses_gains();
     match (request.kp_a_per_rad, request.kd_a_s_per_rad) {

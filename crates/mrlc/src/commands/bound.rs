@@ -179,6 +179,9 @@ fn print_report(r: &BoundReport) {
     if let Some(b) = &r.robust {
         super::bound_print::robust(b);
     }
+    for left_out in &r.left_out {
+        println!("left out: {left_out}");
+    }
     if !r.e7.is_empty() {
         println!();
         println!("E7: the paper reports kd_min = 0.025 A·s/rad at kp = 0.5 (within ±5 % counts as giving it)");
