@@ -77,12 +77,13 @@ pub enum TableError {
         text: String,
     },
     /// A value is NaN or infinite.
-    #[error("{at}: {source}")]
+    #[error("{at}: {refusal}")]
     NotFinite {
         /// Where.
         at: String,
-        /// The value and its column.
-        source: OutOfRange,
+        /// The value and its column (not the error's source: the message
+        /// carries it, and a chained display would print it twice).
+        refusal: OutOfRange,
     },
     /// A time does not follow the one before.
     #[error(
@@ -235,9 +236,9 @@ impl ReferenceTable {
         let mut previous: Option<f64> = None;
         for (at, t, p) in rows {
             for (name, v) in [("time_s", *t), ("position_rad", *p)] {
-                finite(name, v).map_err(|source| TableError::NotFinite {
+                finite(name, v).map_err(|refusal| TableError::NotFinite {
                     at: at.clone(),
-                    source,
+                    refusal,
                 })?;
             }
             if let Some(previous_s) = previous.filter(|&before| *t <= before) {

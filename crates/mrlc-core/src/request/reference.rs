@@ -38,12 +38,13 @@ pub enum ReferenceError {
         reason: String,
     },
     /// The table's contents were refused.
-    #[error("reference table {path}: {source}")]
+    #[error("reference table {path}: {refusal}")]
     Table {
         /// The file.
         path: String,
-        /// The row refused and why.
-        source: TableError,
+        /// The row refused and why (not the error's source: the message
+        /// carries it).
+        refusal: TableError,
     },
 }
 
@@ -123,7 +124,7 @@ impl ReferenceText {
                 })?;
                 ReferenceTable::from_csv(&text, interpolation)
                     .map(Reference::Table)
-                    .map_err(|source| ReferenceError::Table { path, source })
+                    .map_err(|refusal| ReferenceError::Table { path, refusal })
             }
         }
     }
@@ -152,9 +153,11 @@ fn numbers(kind: &str, text: &str, names: &[&str]) -> Result<Vec<f64>, String> {
     let parts: Vec<&str> = text.split(',').map(str::trim).collect();
     let optional = usize::from(kind == "sine");
     if parts.len() > names.len() || parts.len() + optional < names.len() {
+        let (required, rest) = names.split_at(names.len() - optional);
+        let optional = rest.iter().map(|n| format!("[,{n}]")).collect::<String>();
         return Err(format!(
-            "{kind} takes {}, got {} value(s)",
-            names.join(","),
+            "{kind} takes {}{optional}, got {} value(s)",
+            required.join(","),
             parts.len()
         ));
     }
@@ -317,7 +320,7 @@ mod tests {
         );
         let e = parsed("sine:0,1").unwrap_err();
         assert!(
-            e.contains("sine takes OFFSET_RAD,AMPLITUDE_RAD,FREQUENCY_HZ,PHASE_RAD, got 2"),
+            e.contains("sine takes OFFSET_RAD,AMPLITUDE_RAD,FREQUENCY_HZ[,PHASE_RAD], got 2"),
             "{e}"
         );
         assert!(parsed("square:1,2")
