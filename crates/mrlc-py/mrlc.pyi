@@ -321,6 +321,8 @@ def simulate(
     rtol: float = ...,
     atol: float = ...,
     step: Optional[Tuple[float, float]] = ...,
+    reference: Optional[Union[str, dict[str, Any]]] = ...,
+    settling: Optional[float] = ...,
     pulse: Optional[Tuple[float, float, float]] = ...,
     current_limit: Optional[float] = ...,
     max_steps: int = ...,
@@ -333,7 +335,15 @@ def simulate(
     = (θ rad, θ̇ rad/s, H1 A/m, H2 A/m) ((0.5, 0, 0, 0)) to ``t_end`` s
     (300), sampled at ``sample_rate`` Hz (default: at least 100 Hz and 50
     samples a period of the loop's linear natural frequency; None: no
-    samples, the summary only). ``step`` = (time s, θ_ref rad); ``pulse`` =
+    samples, the summary only). ``step`` = (time s, θ_ref rad);
+    ``reference`` a reference to track instead (docs/references.md):
+    ``"ramp:RATE_RAD_S,T0_S,T1_S"``,
+    ``"sine:OFFSET_RAD,AMPLITUDE_RAD,FREQUENCY_HZ[,PHASE_RAD]"``,
+    ``"table:FILE.csv[,linear|cubic]"`` (columns time_s, position_rad) or
+    ``{"table": {"time_s": [...], "position_rad": [...], "interpolation":
+    "cubic"}}``; the summary's ``tracking`` is its report, read from
+    ``settling`` s on (default: the run's second half; a tracking run is
+    sampled for it even with ``sample_rate=None``). ``pulse`` =
     (start s, end s, current A), the paper's (2, 4, 0.1); ``current_limit``
     A. ``rtol`` (1e-8), ``atol`` (θ rad, θ̇ rad/s; 1e-10), ``max_steps``
     (10⁷): the integrator's. Refuses more than ``max_samples`` samples up

@@ -3,7 +3,7 @@
 //! | library error | Python exception |
 //! |---|---|
 //! | an [`OutOfRange`] anywhere inside it | `mrlc.OutOfRangeError` (a `ValueError`) with `.field`, `.value`, `.allowed` |
-//! | anything else the input is to blame for (unknown key, bad TOML, bad axis, a log without a cycle) | `ValueError` |
+//! | anything else the input is to blame for (unknown key, bad TOML, bad axis, a log without a cycle, a bad reference or reference table) | `ValueError` |
 //! | anything else the input is to blame for in a fit (no points, a gain or word as a free key, keys the data cannot tell apart) | `ValueError` |
 //! | a computation that failed or found no answer (integration, Newton, no orbit, no boundary, no cycle at a point to fit) | `mrlc.NumericalError` (a `RuntimeError`) |
 //!
@@ -21,8 +21,10 @@ use mrlc_core::prediction::{NyquistError, PredictionError};
 use mrlc_core::preset::PresetError;
 use mrlc_core::report::fit::FitReportError;
 use mrlc_core::report::ReportError;
+use mrlc_core::request::reference::ReferenceError;
 use mrlc_core::simulate::SimulationError;
 use mrlc_core::sweep::SweepError;
+use mrlc_core::tracking::TrackingError;
 use mrlc_core::validate::OutOfRange;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -132,6 +134,21 @@ impl Classify for SimulationError {
         match self {
             SimulationError::OutOfRange(o) => Kind::OutOfRange(o),
             SimulationError::Integration(_) => Kind::Numerical,
+        }
+    }
+}
+
+impl Classify for ReferenceError {
+    fn kind(&self) -> Kind<'_> {
+        Kind::Value
+    }
+}
+
+impl Classify for TrackingError {
+    fn kind(&self) -> Kind<'_> {
+        match self {
+            TrackingError::OutOfRange(o) => Kind::OutOfRange(o),
+            TrackingError::Samples(_) => Kind::Value,
         }
     }
 }
