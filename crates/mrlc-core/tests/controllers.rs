@@ -15,6 +15,9 @@ use mrlc_core::simulate::{simulate, Scenario, SimulationOptions};
 use mrlc_core::test_models::paper_with;
 use nalgebra::{Complex, DMatrix};
 
+mod common;
+use common::same_spectrum;
+
 /// The paper preset at (kp, kd) with `settings` applied.
 fn model(kp: f64, kd: f64, settings: &[&str]) -> Model {
     paper_with(kp, kd, settings).model().unwrap()
@@ -66,29 +69,6 @@ fn jacobian_eigenvalues<const N: usize>(model: &Model) -> Vec<Complex<f64>> {
         }
     }
     j.complex_eigenvalues().iter().copied().collect()
-}
-
-/// Each of `a` has a partner in `b` within `tolerance` relative to its size.
-fn same_spectrum(a: &[Complex<f64>], b: &[Complex<f64>], tolerance: f64) -> Result<(), String> {
-    if a.len() != b.len() {
-        return Err(format!(
-            "{} vs {} eigenvalues: {a:?} vs {b:?}",
-            a.len(),
-            b.len()
-        ));
-    }
-    for x in a {
-        let nearest = b
-            .iter()
-            .map(|y| (x - y).norm())
-            .fold(f64::INFINITY, f64::min);
-        if nearest > tolerance * x.norm().max(1.0) {
-            return Err(format!(
-                "{x} has no partner within {tolerance}: {a:?} vs {b:?}"
-            ));
-        }
-    }
-    Ok(())
 }
 
 #[test]

@@ -187,27 +187,6 @@ fn a_load_beyond_the_clutches_is_refused_with_what_they_can_hold() {
 }
 
 #[test]
-fn the_linear_analysis_refuses_gravity_until_it_linearises_about_the_loaded_rest() {
-    let model = preset(0.5, 0.03, &["load.gravity_moment_n_m=0.2"])
-        .model()
-        .unwrap();
-    let e = LinearModel::new(&model, Damping::Fluid).unwrap_err();
-    assert!(e.to_string().contains("gravity"), "{e}");
-    // A wall beyond the origin leaves the linearisation about it alone.
-    let away = preset(
-        0.5,
-        0.03,
-        &[
-            "load.wall_position_rad=0.5",
-            "load.wall_stiffness_n_m_per_rad=10",
-        ],
-    )
-    .model()
-    .unwrap();
-    assert!(LinearModel::new(&away, Damping::Fluid).is_ok());
-}
-
-#[test]
 fn without_a_load_the_run_is_bit_for_bit_the_unloaded_one() {
     // A wall far beyond the motion adds nothing but its test per step.
     let plain = preset(0.5, 0.0, &[]).model().unwrap();

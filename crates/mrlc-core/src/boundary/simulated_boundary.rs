@@ -312,7 +312,7 @@ impl BoundaryOptions {
         if let Some(bracket) = self.bracket {
             return bracket;
         }
-        let exact = if model.controller().is_pd() {
+        let exact = if model.controller().is_pd() && model.plant().load.is_none() {
             LinearModel::new(model, Damping::Fluid)
                 .ok()
                 .map(|lin| match searched {
@@ -320,18 +320,17 @@ impl BoundaryOptions {
                     SearchedGain::Kp { kd_a_s_per_rad } => hurwitz_kp_max(&lin, kd_a_s_per_rad),
                 })
         } else {
-            // Another law: its own exact boundary at the searched gain.
-            LinearLoop::new(model, Damping::Fluid)
-                .ok()
-                .and_then(|l| match searched {
-                    SearchedGain::Kd { kp_a_per_rad } => l
-                        .with_gains(kp_a_per_rad, l.kd_a_s_per_rad())
-                        .kd_range()
-                        .map(|r| r.kd_min),
-                    SearchedGain::Kp { kd_a_s_per_rad } => {
-                        l.with_gains(l.kp_a_per_rad(), kd_a_s_per_rad).kp_max()
-                    }
-                })
+            // Another law, or a loaded loop: its own exact boundary at the
+            // model's gains (about the loaded rest of each kp, model.md §13).
+            match searched {
+                SearchedGain::Kd { .. } => LinearLoop::new(model, Damping::Fluid)
+                    .ok()
+                    .and_then(|l| l.kd_range())
+                    .map(|r| r.kd_min),
+                SearchedGain::Kp { .. } => {
+                    LinearLoop::kp_max_of(model, Damping::Fluid).ok().flatten()
+                }
+            }
         };
         match (searched, exact) {
             (_, Some(e)) if e > 0.0 && e.is_finite() => (0.5 * e, 2.0 * e),

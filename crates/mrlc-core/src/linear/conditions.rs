@@ -22,9 +22,10 @@ pub fn eq29_kd_min(lin: &LinearModel, kp: f64) -> f64 {
     kp * lin.tau_l_s * lin.tau_t_s / (lin.tau_l_s + lin.tau_t_s)
 }
 
-/// The exact boundary with B = b_lin solved for kd:
-/// kd_min = (J·τ_T·k_T·kp/(J + b_lin·τ_T) − b_lin)/k_T, floored at 0
-/// (below it every kd ≥ 0 is stable).
+/// The exact boundary with B = b_lin solved for kd (the load's stiffness
+/// k_load at the rest included, model.md §13):
+/// kd_min = (J·τ_T·(k_T·kp + k_load)/(J + b_lin·τ_T) − b_lin − k_load·τ_T)/k_T,
+/// floored at 0 (below it every kd ≥ 0 is stable).
 pub fn hurwitz_kd_min(lin: &LinearModel, kp: f64) -> f64 {
     let (j, tt, kt, b) = (
         lin.inertia_kg_m2,
@@ -32,10 +33,14 @@ pub fn hurwitz_kd_min(lin: &LinearModel, kp: f64) -> f64 {
         lin.k_t_n_m_per_a,
         lin.b_lin_n_m_s,
     );
-    ((j * tt * kt * kp / (j + b * tt) - b) / kt).max(0.0)
+    let k = lin.load_stiffness_n_m_per_rad();
+    (((j * tt * kt * kp + j * tt * k) / (j + b * tt) - b - k * tt) / kt).max(0.0)
 }
 
-/// The exact boundary solved for kp: kp_max = (J + b_lin·τ_T)(b_lin + k_T·kd)/(J·τ_T·k_T).
+/// The exact boundary solved for kp at this rest:
+/// kp_max = ((J + b_lin·τ_T)(b_lin + k_load·τ_T + k_T·kd) − J·τ_T·k_load)/(J·τ_T·k_T).
+/// (A rest that moves with kp, a PD's under a load, needs each kp's own
+/// rest: [`crate::linear::LinearLoop::kp_max`].)
 pub fn hurwitz_kp_max(lin: &LinearModel, kd: f64) -> f64 {
     let (j, tt, kt, b) = (
         lin.inertia_kg_m2,
@@ -43,21 +48,28 @@ pub fn hurwitz_kp_max(lin: &LinearModel, kd: f64) -> f64 {
         lin.k_t_n_m_per_a,
         lin.b_lin_n_m_s,
     );
-    (j + b * tt) * (b + kt * kd) / (j * tt * kt)
+    let k = lin.load_stiffness_n_m_per_rad();
+    ((j + b * tt) * (b + k * tt + kt * kd) - j * tt * k) / (j * tt * kt)
 }
 
-/// B*: the positive root of τ_T·B² + (J + τ_T·k_T·kd)·B + J·k_T·(kd − τ_T·kp),
-/// N·m·s; `None` when kd ≥ τ_T·kp (both roots ≤ 0).
+/// B*: the positive root of
+/// τ_T·B² + (J + τ_T·k_T·kd + τ_T²·k_load)·B + J·k_T·(kd − τ_T·kp), N·m·s
+/// (k_load cancels from the constant term); `None` when kd ≥ τ_T·kp (both
+/// roots ≤ 0).
 pub fn critical_damping_n_m_s(lin: &LinearModel, kp: f64, kd: f64) -> Option<f64> {
     let (j, tt, kt) = (lin.inertia_kg_m2, lin.tau_t_s, lin.k_t_n_m_per_a);
-    let (a, b, c) = (tt, j + tt * kt * kd, j * kt * (kd - tt * kp));
+    let k = lin.load_stiffness_n_m_per_rad();
+    let (a, b, c) = (tt, j + tt * kt * kd + tt * tt * k, j * kt * (kd - tt * kp));
     // c < 0 ⇔ one positive root; written as −2c/(b + √D) to avoid cancelling.
     (c < 0.0).then(|| -2.0 * c / (b + (b * b - 4.0 * a * c).sqrt()))
 }
 
-/// ω at damping B, from the imaginary part of p(jω) = 0: ω² = (B + k_T·kd)/(J·τ_T).
+/// ω at damping B, from the imaginary part of p(jω) = 0:
+/// ω² = (B + k_load·τ_T + k_T·kd)/(J·τ_T).
 pub fn frequency_at_damping_rad_s(lin: &LinearModel, kd: f64, damping_n_m_s: f64) -> f64 {
-    ((damping_n_m_s + lin.k_t_n_m_per_a * kd) / (lin.inertia_kg_m2 * lin.tau_t_s)).sqrt()
+    let k = lin.load_stiffness_n_m_per_rad();
+    ((damping_n_m_s + k * lin.tau_t_s + lin.k_t_n_m_per_a * kd) / (lin.inertia_kg_m2 * lin.tau_t_s))
+        .sqrt()
 }
 
 #[cfg(test)]

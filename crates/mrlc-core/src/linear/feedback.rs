@@ -10,13 +10,20 @@
 //! by k scales kp and kd together:
 //!
 //! ```text
-//! continuous:  L(s) = (kp + kd·s) · k_T/(τ_T s + 1) · 1/(s·(J s + b_lin))
+//! continuous:  L(s) = (kp + kd·s) · k_T/(τ_T s + 1) · 1/(J s² + b_lin s + k_load)
 //! sampled:     L(z) = −cᵀ(zI − M0)⁻¹b,   M(kp, kd) = M0 + b·cᵀ,  z = e^{jωTs}
 //! ```
 //!
 //! (M0: the closed-loop matrix of [`SampledLinearLoop`] at zero gains; the
 //! gains enter it as the rank-one term b·cᵀ, so 1 + L(z) = det(zI − M)/det(zI − M0)
 //! and the Nyquist criterion on L is exact for the discrete loop.)
+//!
+//! Under a load (model.md §13) the operating point is the loaded rest
+//! ([`super::rest`]): k_T is the torque slope there and k_load the load's
+//! stiffness (0 without a load). A PD's rest moves with kp (its steady
+//! error holds the load), so the same loop at other gains is linearised
+//! afresh about its own rest ([`LinearLoop::with_gains`]), and kp_max is
+//! scanned over the rests of each kp ([`LinearLoop::kp_max`]).
 //!
 //! ```
 //! use mrlc_core::linear::{Damping, LinearLoop};
@@ -46,6 +53,7 @@ use std::f64::consts::PI;
 use std::sync::{Arc, OnceLock};
 
 mod general;
+mod loaded;
 
 /// The linearised loop at one operating point (see the module docs).
 #[derive(Debug, Clone)]
@@ -54,6 +62,9 @@ pub struct LinearLoop {
     /// The law with its gains; a PD takes the closed forms.
     controller: Controller,
     form: Form,
+    /// The loaded model it was linearised from, whose rest other gains
+    /// may move; `None` without a load (or for a bare linear plant).
+    loaded: Option<Model>,
 }
 
 /// How the loop is closed: the continuous form needs nothing beyond the
@@ -118,11 +129,9 @@ impl LinearLoop {
     /// The loop of `model` at its gains, linearised with `damping`.
     pub fn new(model: &Model, damping: Damping) -> Result<Self, LinearModelError> {
         let plant = LinearModel::new(model, damping)?;
-        Ok(Self::of_controller(
-            &plant,
-            model.clock(),
-            *model.controller(),
-        ))
+        let mut linear = Self::of_controller(&plant, model.clock(), *model.controller());
+        linear.loaded = (!model.plant().load.is_none()).then_some(*model);
+        Ok(linear)
     }
 
     /// The loop of a linear plant, clocked as `clock` says, with the PD at
@@ -132,7 +141,8 @@ impl LinearLoop {
     }
 
     /// The loop of a linear plant, clocked as `clock` says, closed by
-    /// `controller` (any family of model.md §12).
+    /// `controller` (any family of model.md §12). Other gains keep the
+    /// plant as given.
     pub fn of_controller(plant: &LinearModel, clock: &Clock, controller: Controller) -> Self {
         let form = match clock.sampled() {
             None => Form::Continuous,
@@ -149,11 +159,31 @@ impl LinearLoop {
             plant: *plant,
             controller,
             form,
+            loaded: None,
         }
     }
 
-    /// The same loop at other gains (the discretisation is kept).
-    pub fn with_gains(&self, kp: f64, kd: f64) -> Self {
+    /// The same loop at other gains: the plant and its discretisation are
+    /// kept, unless the loop is loaded and the gains move its rest, which
+    /// is then linearised afresh (refused as [`LinearModel::new`] refuses
+    /// it).
+    pub fn with_gains(&self, kp: f64, kd: f64) -> Result<Self, LinearModelError> {
+        let mut controller = self.controller;
+        controller.kp_a_per_rad = kp;
+        controller.kd_a_s_per_rad = kd;
+        self.with_controller(controller)
+    }
+
+    /// The same loop with another controller, as [`LinearLoop::with_gains`].
+    pub fn with_controller(&self, controller: Controller) -> Result<Self, LinearModelError> {
+        match self.loaded {
+            None => Ok(self.keeping_plant(controller)),
+            Some(model) => self.relinearised(&model, controller),
+        }
+    }
+
+    /// The same plant and discretisation closed by `controller`.
+    fn keeping_plant(&self, controller: Controller) -> Self {
         let form = match &self.form {
             Form::Continuous => Form::Continuous,
             Form::Sampled { analysis, .. } => Form::Sampled {
@@ -162,22 +192,12 @@ impl LinearLoop {
                 discrete: OnceLock::new(),
             },
         };
-        let mut controller = self.controller;
-        controller.kp_a_per_rad = kp;
-        controller.kd_a_s_per_rad = kd;
         LinearLoop {
             plant: self.plant,
             controller,
             form,
+            loaded: self.loaded,
         }
-    }
-
-    /// The same loop with another controller (the discretisation of the
-    /// plant is kept).
-    pub fn with_controller(&self, controller: Controller) -> Self {
-        let mut l = self.with_gains(controller.kp_a_per_rad, controller.kd_a_s_per_rad);
-        l.controller = controller;
-        l
     }
 
     /// The control law the loop is closed by.
@@ -187,7 +207,8 @@ impl LinearLoop {
 
     /// The same loop with the link damping b_lin replaced by `damping_n_m_s`
     /// (N·m·s): the quasi-linear loop a roll-off's describing function
-    /// makes (model.md §7).
+    /// makes (model.md §7). Its plant is given, not linearised: other gains
+    /// keep it.
     pub fn with_damping(&self, damping_n_m_s: f64) -> Self {
         let mut plant = self.plant;
         plant.b_lin_n_m_s = damping_n_m_s;
@@ -197,6 +218,7 @@ impl LinearLoop {
             Form::Continuous => LinearLoop {
                 plant,
                 form: Form::Continuous,
+                loaded: None,
                 ..*self
             },
             Form::Sampled { analysis, .. } => Self::of_controller(
@@ -207,7 +229,7 @@ impl LinearLoop {
         }
     }
 
-    /// The plant's linear model (k_T, τ_T, J, b_lin).
+    /// The plant's linear model (k_T, τ_T, J, b_lin, the rest and k_load).
     pub fn plant(&self) -> &LinearModel {
         &self.plant
     }
@@ -276,8 +298,7 @@ impl LinearLoop {
             Form::Continuous if !self.controller.is_pd() => {
                 let l = &self.plant;
                 let s = Complex::new(0.0, omega);
-                self.controller_at(omega) * l.k_t_n_m_per_a
-                    / ((s * l.tau_t_s + 1.0) * s * (s * l.inertia_kg_m2 + l.b_lin_n_m_s))
+                self.controller_at(omega) * l.k_t_n_m_per_a / l.denominator_at(s)
             }
             Form::Continuous => {
                 let l = &self.plant;
@@ -286,8 +307,7 @@ impl LinearLoop {
                     self.controller.kp_a_per_rad,
                     self.controller.kd_a_s_per_rad * omega,
                 );
-                controller * l.k_t_n_m_per_a
-                    / ((s * l.tau_t_s + 1.0) * s * (s * l.inertia_kg_m2 + l.b_lin_n_m_s))
+                controller * l.k_t_n_m_per_a / l.denominator_at(s)
             }
             Form::Sampled {
                 analysis, split, ..
@@ -359,10 +379,15 @@ impl LinearLoop {
     /// The exact stable kd interval at this kp: (kd_min, ∞) by the
     /// Routh–Hurwitz closed form for a continuous loop, the discrete one
     /// (ρ(M) = 1 at both edges) for a sampled loop; `None` when no kd is
-    /// stable.
+    /// stable (as when kp cannot overcome a load's negative stiffness,
+    /// k_T·kp + k_load < 0). kd does not move a PD's rest.
     pub fn kd_range(&self) -> Option<KdRange> {
         if !self.controller.is_pd() {
             return self.scanned_kd_range();
+        }
+        let l = &self.plant;
+        if l.k_t_n_m_per_a * self.controller.kp_a_per_rad + l.load_stiffness_n_m_per_rad() < 0.0 {
+            return None;
         }
         match &self.form {
             Form::Continuous => Some(KdRange {
@@ -374,10 +399,14 @@ impl LinearLoop {
     }
 
     /// The exact kp_max at this kd (stable for 0 < kp < kp_max); `None`
-    /// when no small kp is stable, infinite when no edge exists.
+    /// when no small kp is stable, infinite when no edge exists. A PD whose
+    /// rest moves with kp is linearised about each kp's own rest.
     pub fn kp_max(&self) -> Option<f64> {
         if !self.controller.is_pd() {
             return self.scanned_kp_max();
+        }
+        if let Some(model) = self.loaded.filter(Self::pd_rest_moves_with_kp) {
+            return Self::kp_max_over_rests(&model, self.plant.damping);
         }
         match &self.form {
             Form::Continuous => Some(hurwitz_kp_max(&self.plant, self.controller.kd_a_s_per_rad)),
@@ -386,19 +415,24 @@ impl LinearLoop {
     }
 
     /// The factor on the whole loop gain (kp and kd together) that reaches
-    /// the stability boundary, from the side `stable` says the loop is on:
-    /// the Routh–Hurwitz closed form
-    /// k* = (J + b_lin·τ_T)·b_lin / (k_T·(J·τ_T·kp − (J + b_lin·τ_T)·kd))
-    /// for the continuous loop, bisection on ρ(M(k·kp, k·kd)) = 1 for the
-    /// sampled one. `None` when no factor reaches it.
+    /// the stability boundary of the loop linearised here, from the side
+    /// `stable` says the loop is on: the Routh–Hurwitz closed form
+    /// k* = ((J + b_lin·τ_T)·b_lin + b_lin·τ_T²·k_load) / (k_T·(J·τ_T·kp − (J + b_lin·τ_T)·kd))
+    /// for the continuous loop with k_load ≥ 0, bisection on
+    /// ρ(M(k·kp, k·kd)) = 1 for the sampled one (and a scan of the factor
+    /// otherwise). `None` when no factor reaches it.
     pub fn gain_margin_factor(&self, stable: bool) -> Option<f64> {
-        if let (Form::Continuous, true) = (&self.form, self.controller.is_pd()) {
+        let stiffness = self.plant.load_stiffness_n_m_per_rad();
+        if let (Form::Continuous, true, true) =
+            (&self.form, self.controller.is_pd(), stiffness >= 0.0)
+        {
             let l = &self.plant;
             let (j, tt, kt, b) = (l.inertia_kg_m2, l.tau_t_s, l.k_t_n_m_per_a, l.b_lin_n_m_s);
             let denominator = kt
                 * (j * tt * self.controller.kp_a_per_rad
                     - (j + b * tt) * self.controller.kd_a_s_per_rad);
-            return (denominator > 0.0).then(|| (j + b * tt) * b / denominator);
+            let numerator = (j + b * tt) * b + b * tt * tt * stiffness;
+            return (denominator > 0.0).then(|| numerator / denominator);
         }
         // Scan the factor geometrically away from 1 until stability changes.
         let step: f64 = 1.05;
@@ -540,20 +574,22 @@ impl LinearLoop {
         }
     }
 
-    /// With G = jω·(1 + jωτ_T), B(ω) = −jωJ − k_T·C(jω)/G; ω* is the first
-    /// root of Im B(ω) (positive as ω → 0, where C/G → kp/(jω)), bracketed
-    /// by geometric steps of 2 % from 10⁻³ of the undamped frequency
-    /// √(k_T·kp/J) up to the Nyquist frequency π/Ts, then refined. `None`
-    /// without a crossing or when B* ≤ 0.
+    /// With G = jω·(1 + jωτ_T), B(ω) = −jωJ − k_load/(jω) − k_T·C(jω)/G;
+    /// ω* is the first root of Im B(ω) (positive as ω → 0, where C/G →
+    /// kp/(jω)), bracketed by geometric steps of 2 % from 10⁻³ of the
+    /// undamped frequency √((k_T·kp + k_load)/J) up to the Nyquist frequency
+    /// π/Ts, then refined. `None` without a crossing or when B* ≤ 0.
     fn scanned_critical_damping(&self) -> Option<(f64, f64)> {
         let l = &self.plant;
         let (j, tt, kt) = (l.inertia_kg_m2, l.tau_t_s, l.k_t_n_m_per_a);
+        let k = l.load_stiffness_n_m_per_rad();
         let damping = |w: f64| {
             let c = self.controller_at(w);
             let g = Complex::new(-tt * w * w, w);
             Complex::new(0.0, -w * j) - Complex::new(kt * c.re, kt * c.im) / g
+                + Complex::new(0.0, k / w)
         };
-        let undamped = (kt * self.controller.kp_a_per_rad / j).sqrt();
+        let undamped = ((kt * self.controller.kp_a_per_rad + k) / j).sqrt();
         if undamped.is_nan() || undamped <= 0.0 {
             return None;
         }
@@ -647,7 +683,7 @@ mod tests {
     fn with_gains_keeps_the_discretisation_and_matches_a_fresh_loop() {
         let model = rig(0.5, 0.03);
         let linear = LinearLoop::new(&model, Damping::Fluid).unwrap();
-        let moved = linear.with_gains(0.8, 0.01);
+        let moved = linear.with_gains(0.8, 0.01).unwrap();
         let fresh = LinearLoop::new(&model.with_gains(0.8, 0.01).unwrap(), Damping::Fluid).unwrap();
         for w in [0.5, 5.0, 50.0] {
             assert_eq!(moved.at(w), fresh.at(w));

@@ -16,8 +16,17 @@
 //!
 //! With a gear ratio G the link sees G·T at clutch slip G·θ̇_l, so k_T and
 //! the fluid damping scale by G and G² (the paper's analysis uses G = 1).
+//!
+//! Under a load (model.md §13) the model is taken about the loaded rest
+//! ([`Rest`]): k_T is the powered clutch's torque slope G·℘1·τ_y'(H_eq)·c/λ
+//! there, b_lin adds the wall's damping in contact, and the link's response
+//! to torque is 1/(J s² + b_lin s + k_load), k_load = dτ_load/dθ at the rest.
+//! Without a load the rest is the origin and every value is as above, to
+//! the last bit.
 
+use super::rest::{Rest, RestError};
 use crate::model::Model;
+use nalgebra::Complex;
 use serde::{Deserialize, Serialize};
 
 /// Which linear damping the analysis uses (model.md E2).
@@ -64,14 +73,9 @@ pub enum LinearModelError {
         /// c2 of clutch 2's circuit, 1/(m·s).
         c2: f64,
     },
-    #[error("{load} moves the loop's rest or stiffens it (model.md §13), and the linearisation about the loaded rest is not implemented yet; simulate, map and orbit take the load")]
-    /// A load moves the equilibrium or stiffens it (gravity; a wall the
-    /// link touches at rest), and the linearisation about the loaded
-    /// equilibrium is not implemented yet.
-    Loaded {
-        /// Which load.
-        load: &'static str,
-    },
+    /// The loaded rest cannot be linearised about (model.md §13).
+    #[error(transparent)]
+    Rest(#[from] RestError),
 }
 
 /// The parameters of G_T and G_l for one choice of damping.
@@ -79,18 +83,23 @@ pub enum LinearModelError {
 pub struct LinearModel {
     /// Which damping b_lin the model uses.
     pub damping: Damping,
-    /// k_T = G·℘1·ν·c/λ, N·m/A (ν: the yield law's slope at H = 0).
+    /// k_T = G·℘1·τ_y'(H_eq)·c/λ, N·m/A: the torque slope at the rest (ν,
+    /// the yield law's slope at H = 0, without a load).
     pub k_t_n_m_per_a: f64,
     /// τ_T = 1/λ, s.
     pub tau_t_s: f64,
     /// J, kg·m².
     pub inertia_kg_m2: f64,
-    /// b_lin, N·m·s (b, or b + 2G²℘2).
+    /// b_lin, N·m·s (b, or b + 2G²℘2; plus a wall's damping in contact).
     pub b_lin_n_m_s: f64,
     /// k_l = 1/b_lin, rad/(N·m·s) (E1).
     pub k_l: f64,
     /// τ_l = J/b_lin, s.
     pub tau_l_s: f64,
+    /// The rest it is taken about, with the load's stiffness k_load there
+    /// (the origin without a load, and then not serialised).
+    #[serde(default, skip_serializing_if = "Rest::is_origin")]
+    pub rest: Rest,
 }
 
 impl LinearModel {
@@ -121,55 +130,67 @@ impl LinearModel {
                 c2: m.c2_per_m_s,
             });
         }
-        let load = &model.plant().load;
-        if load.gravity.is_some() {
-            return Err(LinearModelError::Loaded { load: "gravity" });
-        }
-        // A wall beyond θ = 0 leaves the origin and its neighbourhood alone.
-        if load.wall.is_some_and(|w| w.position_rad <= 0.0) {
-            return Err(LinearModelError::Loaded {
-                load: "a wall the link touches at θ = 0",
-            });
-        }
+        let rest = Rest::of(model)?;
         let a = &model.actuator();
         let g = a.gear_ratio();
-        let nu = a.clutch().fluid().yield_stress.slope_at_zero_pa_per_a_m();
+        let slope = a
+            .clutch()
+            .fluid()
+            .yield_stress
+            .slope_pa_per_a_m(rest.field_a_m);
         let b_lin = match damping {
             Damping::Paper => model.viscous_friction_n_m_s(),
             Damping::Fluid => model.viscous_friction_n_m_s() + 2.0 * g * g * a.clutch().p2_n_m_s(),
-        };
+        } + rest.load_damping_n_m_s_per_rad;
         Ok(LinearModel {
             damping,
-            k_t_n_m_per_a: g * a.clutch().p1_m3() * nu * m.c1_per_m_s / m.lambda1_per_s,
+            k_t_n_m_per_a: g * a.clutch().p1_m3() * slope * m.c1_per_m_s / m.lambda1_per_s,
             tau_t_s: 1.0 / m.lambda1_per_s,
             inertia_kg_m2: model.inertia_kg_m2(),
             b_lin_n_m_s: b_lin,
             k_l: 1.0 / b_lin,
             tau_l_s: model.inertia_kg_m2() / b_lin,
+            rest,
         })
     }
 
-    /// ω0 = √(k_T·kp/(J + b_lin·τ_T)), rad/s: the loop's natural frequency
-    /// at kp, near which its cycles oscillate (§7).
+    /// k_load = dτ_load/dθ at the rest, N·m/rad (0 without a load).
+    pub fn load_stiffness_n_m_per_rad(&self) -> f64 {
+        self.rest.load_stiffness_n_m_per_rad
+    }
+
+    /// ω0 = √((k_T·kp + k_load)/(J + b_lin·τ_T)), rad/s: the loop's natural
+    /// frequency at kp, near which its cycles oscillate (§7).
     pub fn natural_frequency_rad_s(&self, kp: f64) -> f64 {
-        (self.k_t_n_m_per_a * kp / (self.inertia_kg_m2 + self.b_lin_n_m_s * self.tau_t_s)).sqrt()
+        ((self.k_t_n_m_per_a * kp + self.load_stiffness_n_m_per_rad())
+            / (self.inertia_kg_m2 + self.b_lin_n_m_s * self.tau_t_s))
+            .sqrt()
+    }
+
+    /// (τ_T s + 1)·(J s² + B s + k_load) at s, with B = b_lin: the plant's
+    /// denominator (position per current is k_T over it).
+    pub fn denominator_at(&self, s: Complex<f64>) -> Complex<f64> {
+        let lag = s * self.tau_t_s + 1.0;
+        lag * s * (s * self.inertia_kg_m2 + self.b_lin_n_m_s)
+            + lag * self.load_stiffness_n_m_per_rad()
     }
 
     /// Coefficients (s³, s², s¹, s⁰) of the loop's characteristic polynomial
-    /// with link damping `damping_n_m_s` (model.md §7):
-    /// p(s) = J·τ_T·s³ + (J + B·τ_T)·s² + (B + k_T·kd)·s + k_T·kp.
+    /// with link damping `damping_n_m_s` (model.md §7, §13):
+    /// p(s) = J·τ_T·s³ + (J + B·τ_T)·s² + (B + k_load·τ_T + k_T·kd)·s + k_T·kp + k_load.
     pub fn characteristic_polynomial(&self, kp: f64, kd: f64, damping_n_m_s: f64) -> [f64; 4] {
         let (j, tt, kt) = (self.inertia_kg_m2, self.tau_t_s, self.k_t_n_m_per_a);
+        let k = self.load_stiffness_n_m_per_rad();
         [
             j * tt,
             j + damping_n_m_s * tt,
-            damping_n_m_s + kt * kd,
-            kt * kp,
+            damping_n_m_s + k * tt + kt * kd,
+            kt * kp + k,
         ]
     }
 
     /// Routh–Hurwitz on p with B = b_lin (model.md §8): all coefficients
-    /// positive and (J + b_lin·τ_T)(b_lin + k_T·kd) > J·τ_T·k_T·kp.
+    /// positive and (J + b_lin·τ_T)(b_lin + k_load·τ_T + k_T·kd) > J·τ_T·(k_T·kp + k_load).
     pub fn hurwitz_stable(&self, kp: f64, kd: f64) -> bool {
         self.hurwitz_stable_with(kp, kd, self.b_lin_n_m_s)
     }

@@ -7,7 +7,7 @@
 //! current i_a as a fourth state:
 //!
 //! ```text
-//! θ̇ = θ̇,  J·θ̈ = −b_lin·θ̇ + T_y,  Ṫ_y = −λ·T_y + k_T·λ·i_a
+//! θ̇ = θ̇,  J·θ̈ = −k_load·θ − b_lin·θ̇ + T_y,  Ṫ_y = −λ·T_y + k_T·λ·i_a
 //! di_a/dt = 2π·f_drv·(u − i_a)        (no lag: i_a = u)
 //! ```
 //!
@@ -39,6 +39,9 @@
 //! v̄_{k−1} if filtered, i_{k−1} … i_{k−H}) with H = m + [δ > 0] commands in
 //! flight, and x̃_{k+1} = M·x̃_k. The origin is stable iff ρ(M) < 1. kp = 0
 //! leaves the position free (an eigenvalue 1): never stable, as in §8.
+//! Under a load (model.md §13) every state is measured from the loaded rest
+//! (θ_eq, T_y = τ_load(θ_eq), the commands i_eq) and the plant carries the
+//! rest's k_T and k_load, so the same M judges the rest's stability.
 //!
 //! ```
 //! use mrlc_core::linear::sampled::SampledLinearLoop;
@@ -77,7 +80,8 @@ pub struct Discretisation {
 }
 
 /// The continuous plant ẋ = A·x + B·u of the linear model, with the
-/// driver's lag as a fourth state when it has one.
+/// driver's lag as a fourth state when it has one (x and u measured from
+/// the rest the model is taken about, model.md §13).
 pub fn continuous_plant(
     lin: &LinearModel,
     driver_bandwidth_hz: Option<f64>,
@@ -87,6 +91,10 @@ pub fn continuous_plant(
     let mut a = DMatrix::zeros(n, n);
     let mut b = DVector::zeros(n);
     a[(0, 1)] = 1.0;
+    let stiffness = lin.load_stiffness_n_m_per_rad();
+    if stiffness != 0.0 {
+        a[(1, 0)] = -stiffness / lin.inertia_kg_m2;
+    }
     a[(1, 1)] = -lin.b_lin_n_m_s / lin.inertia_kg_m2;
     a[(1, 2)] = 1.0 / lin.inertia_kg_m2;
     a[(2, 2)] = -lambda;

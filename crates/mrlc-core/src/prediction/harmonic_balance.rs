@@ -39,7 +39,7 @@ use super::cycle_balance::{along_cycle, AlongCycle};
 use super::cycle_roll_off::CycleField;
 use super::describing::DescribingRules;
 use super::options::{PredictionOptions, RollOffModel};
-use super::roll_off::{RollOff, RollOffShape};
+use super::roll_off::{LoadedRest, RollOff, RollOffShape};
 use crate::linear::feedback::{CriticalDamping, LinearLoop};
 use crate::linear::plant::{Damping, LinearModelError};
 use crate::model::Model;
@@ -134,6 +134,9 @@ pub enum PredictionError {
     #[error(transparent)]
     /// The linear model does not apply to this model.
     Linear(#[from] LinearModelError),
+    /// The loop rests under a load (model.md §13).
+    #[error(transparent)]
+    Loaded(#[from] LoadedRest),
 }
 
 /// The field of the driving clutch at the instant of peak velocity, A/m, on
@@ -209,6 +212,7 @@ impl Cycle<'_> {
 /// ```
 pub fn predict(model: &Model, options: &PredictionOptions) -> Result<Prediction, PredictionError> {
     let linear = LinearLoop::new(model, options.damping)?;
+    LoadedRest::refuse(&linear)?;
     let lin = *linear.plant();
     let mut out = Prediction::without_cycle(&linear, options);
     let (b_star, omega) = match linear.critical_damping() {

@@ -41,7 +41,7 @@
 
 use super::describing::{DescribingOptions, DescribingRules};
 use super::options::RollOffModel;
-use super::roll_off::RollOff;
+use super::roll_off::{LoadedRest, RollOff};
 use crate::linear::feedback::LinearLoop;
 use crate::linear::plant::{Damping, LinearModelError};
 use crate::model::Model;
@@ -149,6 +149,9 @@ pub enum NyquistError {
     /// The linear model does not apply.
     #[error(transparent)]
     Linear(#[from] LinearModelError),
+    /// The loop rests under a load (model.md §13).
+    #[error(transparent)]
+    Loaded(#[from] LoadedRest),
 }
 
 /// The loop seen by the roll-off.
@@ -186,6 +189,7 @@ impl RollOffLoop<'_> {
 /// at its gains (see the module docs).
 pub fn nyquist(model: &Model, options: &NyquistOptions) -> Result<NyquistDiagram, NyquistError> {
     let linear = LinearLoop::new(model, options.damping)?;
+    LoadedRest::refuse(&linear)?;
     let kind = match options.roll_off {
         RollOffModel::PaperDeadZone => RollOffModel::PaperDeadZone,
         _ => RollOffModel::ClutchLaw,

@@ -38,6 +38,37 @@ use crate::model::Model;
 use crate::physics::clutch::{clutch_torque_n_m, Clutch};
 use serde::{Deserialize, Serialize};
 
+/// The roll-off's describing functions are those of a cycle about the
+/// unloaded origin, its current swinging symmetrically through zero. About
+/// a loaded rest (model.md §13) the current swings about i_eq, and a cycle
+/// that crosses zero switches clutches on the way: its balance needs a
+/// biased (dual-input) describing function, not built yet.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("the loop rests under its load at θ = {position_rad:.6} rad with i = {current_a:.6} A (load stiffness {load_stiffness_n_m_per_rad:.6} N·m/rad): a cycle about a loaded rest needs a biased (dual-input) describing function (model.md §13), not built yet; bound, margins, simulate, map and orbit take the load")]
+pub struct LoadedRest {
+    /// θ_eq, rad.
+    pub position_rad: f64,
+    /// i_eq, A.
+    pub current_a: f64,
+    /// k_load there, N·m/rad.
+    pub load_stiffness_n_m_per_rad: f64,
+}
+
+impl LoadedRest {
+    /// Refuses a loop linearised about a loaded rest.
+    pub fn refuse(linear: &LinearLoop) -> Result<(), LoadedRest> {
+        let rest = &linear.plant().rest;
+        if rest.is_origin() {
+            return Ok(());
+        }
+        Err(LoadedRest {
+            position_rad: rest.position_rad,
+            current_a: rest.current_a,
+            load_stiffness_n_m_per_rad: rest.load_stiffness_n_m_per_rad,
+        })
+    }
+}
+
 /// The clutch-law roll-off at a fixed yield stress, referred to the link
 /// (torques and slips scaled by the gear ratio G).
 #[derive(Debug, Clone, Copy, PartialEq)]

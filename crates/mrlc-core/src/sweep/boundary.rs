@@ -36,6 +36,10 @@ pub struct Region {
     pub kd_steps_range: Option<[f64; 2]>,
 }
 
+fn is_zero(n: &usize) -> bool {
+    *n == 0
+}
+
 fn widen(range: Option<[f64; 2]>, v: f64) -> Option<[f64; 2]> {
     let [lo, hi] = range.unwrap_or([v, v]);
     Some([lo.min(v), hi.max(v)])
@@ -63,6 +67,11 @@ pub struct BoundaryComparison {
     pub points_without_verdict: usize,
     /// `neutral` points (kp = 0: no equilibrium to compare), left out too.
     pub neutral: usize,
+    /// Points whose loaded rest the linearisation refuses (a load beyond
+    /// what the actuator holds at that kp, model.md §13), left out too
+    /// (not serialised when 0).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub points_without_rest: usize,
     /// Of those, the points at kp = 0, where nothing pulls the link back.
     pub without_verdict_at_zero_kp: usize,
     /// The other points without a verdict on the side Hurwitz calls stable.
@@ -105,7 +114,11 @@ pub fn compare_with_exact(
     );
     for (index, result) in results.iter().enumerate() {
         let (kp, kd) = grid.gains_at(index)?;
-        let at = linear.with_gains(kp, kd);
+        // Under a load each kp has its own rest (model.md §13).
+        let Ok(at) = linear.with_gains(kp, kd) else {
+            out.points_without_rest += 1;
+            continue;
+        };
         let kd_min = at.kd_range().map_or(f64::INFINITY, |r| r.kd_min);
         let distance = kd - kd_min;
         let steps = if kd_step > 0.0 {
@@ -153,6 +166,7 @@ impl BoundaryComparison {
             points_compared: 0,
             points_without_verdict: 0,
             neutral: 0,
+            points_without_rest: 0,
             without_verdict_at_zero_kp: 0,
             without_verdict_stable_side: Region::default(),
             without_verdict_unstable_side: Region::default(),

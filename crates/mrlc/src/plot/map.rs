@@ -99,7 +99,9 @@ pub fn boundaries(grid: &Grid) -> Vec<BoundaryLine> {
     let (kp_e, kd_e) = (edges(kp_axis), edges(kd_axis));
     let kp = (kp_e[0].max(0.0), kp_e[kp_e.len() - 1]);
     let kd = (kd_e[0].max(0.0), kd_e[kd_e.len() - 1]);
-    if !model.controller().is_pd() {
+    // A loaded PD's rest moves with kp (model.md §13): no closed form.
+    let at_origin = LinearModel::new(&model, Damping::Fluid).is_ok_and(|l| l.rest.is_origin());
+    if !model.controller().is_pd() || !at_origin {
         return law_boundaries(&model, kp, kd, kp_on_x);
     }
     let mut lines = Vec::new();
@@ -138,8 +140,9 @@ pub fn boundaries(grid: &Grid) -> Vec<BoundaryLine> {
 }
 
 /// The exact boundary kd_min(kp) of a law other than the PD (model.md §12),
-/// each damping's, sampled at 49 kp across the axis from the linear layer
-/// (the closed forms and eq. 29 are the PD's, so they are not drawn).
+/// or of a loaded PD (§13: each kp about its own rest), each damping's,
+/// sampled at 49 kp across the axis from the linear layer (the closed forms
+/// and eq. 29 are the unloaded PD's, so they are not drawn).
 fn law_boundaries(
     model: &mrlc_core::Model,
     kp: (f64, f64),
@@ -147,25 +150,35 @@ fn law_boundaries(
     kp_on_x: bool,
 ) -> Vec<BoundaryLine> {
     let kind = model.controller().kind().as_str();
+    let about = if model.plant().load.is_none() {
+        ""
+    } else {
+        ", loaded"
+    };
     let mut lines = Vec::new();
     for (damping, dashed, which) in [
         (Damping::Fluid, false, "b_lin = b + 2℘2"),
         (Damping::Paper, true, "b_lin = b"),
     ] {
-        let Ok(linear) = LinearLoop::new(model, damping) else {
-            continue;
+        let at = |p: f64| {
+            let m = model.with_gains(p, model.kd_a_s_per_rad()).ok()?;
+            LinearLoop::new(&m, damping).ok()?.kd_range()
         };
         let points: Vec<(f64, f64)> = (0..=48)
             .map(|k| kp.0 + (kp.1 - kp.0) * f64::from(k) / 48.0)
             .filter(|&p| p > 0.0)
             .filter_map(|p| {
-                let range = linear.with_gains(p, linear.kd_a_s_per_rad()).kd_range()?;
+                let range = at(p)?;
                 (range.kd_min >= kd.0 && range.kd_min <= kd.1).then_some((p, range.kd_min))
             })
             .map(|(p, d)| if kp_on_x { (p, d) } else { (d, p) })
             .collect();
+        // A loop the linear analysis refuses outright has no line.
+        if points.is_empty() && LinearLoop::new(model, damping).is_err() {
+            continue;
+        }
         lines.push(BoundaryLine {
-            label: format!("exact boundary ({kind}), {which}"),
+            label: format!("exact boundary ({kind}{about}), {which}"),
             points,
             dashed,
             color: BLACK,

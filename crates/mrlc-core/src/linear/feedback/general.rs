@@ -3,11 +3,12 @@
 //! the closed forms of §8.
 //!
 //! Continuous: with C(s) = n_C/d_C (the law's G_e − s·G_v over its common
-//! denominator) and the plant P(s) = k_T/((τ_T s + 1)·s·(J s + b_lin)), the
-//! closed-loop characteristic polynomial is
+//! denominator) and the plant P(s) = k_T/((τ_T s + 1)·(J s² + b_lin s + k_load))
+//! (k_load = 0 without a load, model.md §13), the closed-loop characteristic
+//! polynomial is
 //!
 //! ```text
-//! p(s) = d_C(s)·(τ_T s + 1)·s·(J s + b_lin) + k·k_T·n_C(s)
+//! p(s) = d_C(s)·(τ_T s + 1)·(J s² + b_lin s + k_load) + k·k_T·n_C(s)
 //! ```
 //!
 //! (k the loop-gain factor), stable iff every root has Re < 0 (the roots
@@ -62,6 +63,15 @@ fn first_change(
     None
 }
 
+/// The upper edge of the first stable kp interval of a log-spaced scan
+/// about `reference` (1 A/rad when it is not positive and finite); `None`
+/// when no kp of the scan is stable, infinite when no edge follows.
+pub(super) fn kp_scan(stable: &impl Fn(f64) -> bool, reference: f64) -> Option<f64> {
+    let reference = reference_or(reference, 1.0);
+    let first = log_grid(reference).find(|&kp| stable(kp))?;
+    Some(first_change(stable, true, first, log_grid(reference)).unwrap_or(f64::INFINITY))
+}
+
 /// A positive finite reference, or `fallback`.
 fn reference_or(value: f64, fallback: f64) -> f64 {
     if value > 0.0 && value.is_finite() {
@@ -100,11 +110,12 @@ impl LinearLoop {
     pub fn characteristic_polynomial(&self, factor: f64) -> Vec<f64> {
         let l = &self.plant;
         let (numerator, denominator) = self.controller.polynomials().loop_transfer();
+        let k = l.load_stiffness_n_m_per_rad();
         let plant = [
             l.tau_t_s * l.inertia_kg_m2,
             l.tau_t_s * l.b_lin_n_m_s + l.inertia_kg_m2,
-            l.b_lin_n_m_s,
-            0.0,
+            l.b_lin_n_m_s + l.tau_t_s * k,
+            k,
         ];
         let mut p = multiply(&denominator, &plant);
         let n = padded(&numerator, p.len());
@@ -153,22 +164,29 @@ impl LinearLoop {
         }
     }
 
-    /// The PD's boundary at these gains (the scans' reference).
-    fn pd_loop(&self) -> LinearLoop {
+    /// The PD at these gains (the scans' reference), `None` when its rest
+    /// is refused.
+    fn pd_loop(&self) -> Option<LinearLoop> {
         self.with_controller(crate::model::controller::Controller::pd(
             self.controller.kp_a_per_rad,
             self.controller.kd_a_s_per_rad,
         ))
+        .ok()
     }
 
     /// The stable kd interval at this kp and the law's other values: the
     /// first stable kd of the scan (or 0) and the next edge above it.
     pub(super) fn scanned_kd_range(&self) -> Option<KdRange> {
         let reference = reference_or(
-            self.pd_loop().kd_range().map_or(f64::NAN, |r| r.kd_min),
+            self.pd_loop()
+                .and_then(|l| l.kd_range())
+                .map_or(f64::NAN, |r| r.kd_min),
             0.01,
         );
-        let stable = |kd: f64| self.with_gains(self.controller.kp_a_per_rad, kd).stable();
+        let stable = |kd: f64| {
+            self.with_gains(self.controller.kp_a_per_rad, kd)
+                .is_ok_and(|l| l.stable())
+        };
         let kd_min = if stable(0.0) {
             0.0
         } else {
@@ -188,10 +206,12 @@ impl LinearLoop {
     /// first stable kp interval of the scan (an integrator also puts a
     /// lower edge under it); `None` when no kp of the scan is stable.
     pub(super) fn scanned_kp_max(&self) -> Option<f64> {
-        let reference = reference_or(self.pd_loop().kp_max().unwrap_or(f64::NAN), 1.0);
-        let stable = |kp: f64| self.with_gains(kp, self.controller.kd_a_s_per_rad).stable();
-        let first = log_grid(reference).find(|&kp| stable(kp))?;
-        Some(first_change(&stable, true, first, log_grid(reference)).unwrap_or(f64::INFINITY))
+        let reference = self.pd_loop().and_then(|l| l.kp_max()).unwrap_or(f64::NAN);
+        let stable = |kp: f64| {
+            self.with_gains(kp, self.controller.kd_a_s_per_rad)
+                .is_ok_and(|l| l.stable())
+        };
+        kp_scan(&stable, reference)
     }
 
     /// The largest integral gain ki (A/(rad·s)) of a PID that keeps its
@@ -207,12 +227,12 @@ impl LinearLoop {
                 ki_a_per_rad_s: ki,
                 ..pid
             });
-            self.with_controller(c).stable()
+            self.with_controller(c).is_ok_and(|l| l.stable())
         };
         // The scan is about kp·(the PD loop's slowest pole rate).
         let slowest = self
             .pd_loop()
-            .poles_per_s(1.0)
+            .map_or_else(Vec::new, |l| l.poles_per_s(1.0))
             .iter()
             .map(|p| -p.re)
             .filter(|r| *r > 0.0)
