@@ -2,7 +2,7 @@
 //! (docs/analysis.md).
 
 mod common;
-use common::{f, json_tmp as json, mrlc_tmp as mrlc};
+use common::{f, json_tmp as json, mrlc_tmp as mrlc, refused_tmp as refused};
 
 #[test]
 fn predict_json_has_the_keys_of_the_issue_and_names_the_damping() {
@@ -144,4 +144,52 @@ fn bad_input_fails_with_a_message_naming_it() {
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(err.contains(needle), "{args:?}: {err}");
     }
+}
+
+#[test]
+fn bound_under_gravity_states_the_rest_it_linearised_about() {
+    let gravity = "load.gravity_moment_n_m=0.5";
+    let v = json(&["bound", "--set", gravity, "--no-simulated", "--json"]);
+    let rest = &v["linearised_about"];
+    let (theta, current) = (f(&rest["position_rad"]), f(&rest["current_a"]));
+    let slope = f(&rest["torque_slope_n_m_per_a"]);
+    // The PD at kp = 0.5 holds it with i = kp·(−θ), and with the linear
+    // yield law k_T·i balances gravity's 0.5·cos θ (θ_0 = π/2).
+    assert!(
+        theta < 0.0 && (current - 0.5 * -theta).abs() < 1e-12,
+        "{rest}"
+    );
+    assert!((slope * current - 0.5 * theta.cos()).abs() < 1e-9, "{rest}");
+    let stiffness = f(&rest["load_stiffness_n_m_per_rad"]);
+    assert!((stiffness - 0.5 * -theta.sin()).abs() < 1e-12, "{rest}");
+    assert_eq!(rest["moves_with_kp"], true);
+    // The unloaded kd_min is 0.023845 (model.md §8); gravity's stiffness
+    // lowers it here. E7, the paper's unloaded claim, is not answered.
+    let exact = f(&v["kd_min"]["exact_fluid_damping"]);
+    assert!(exact > 0.0 && exact < 0.0235, "{v}");
+    assert!(v.get("e7").is_none());
+    let out = mrlc(&["bound", "--set", gravity, "--no-simulated"]);
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        text.contains("linearised about the loaded rest") && text.contains("θ_eq"),
+        "{text}"
+    );
+    // Without a load nothing is said about a rest.
+    let v = json(&["bound", "--no-simulated", "--json"]);
+    assert!(v.get("linearised_about").is_none());
+    // Beyond what the 0.5 A limit holds: refused with the largest moment,
+    // k_T·0.5/cos(0.5/kp) (the rest at the limit droops to θ = −1 rad).
+    let message = refused(&[
+        "bound",
+        "--set",
+        gravity,
+        "--set",
+        "controller.current_limit_a=0.5",
+        "--no-simulated",
+    ]);
+    let largest = format!("{:.6}", slope * 0.5 / 1f64.cos());
+    assert!(
+        message.contains("load.gravity_moment_n_m = 0.5 N·m") && message.contains(&largest),
+        "{message}"
+    );
 }

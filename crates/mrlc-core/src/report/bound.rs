@@ -8,6 +8,9 @@
 //! is on. A request may also solve for the boundary value of any key
 //! ([`crate::boundary::solve`]) and bound everything over a box of uncertain
 //! values ([`crate::boundary::robust`]).
+//!
+//! Under a load (model.md §13) every exact answer is the loop's linearised
+//! about its loaded rest, which the report states ([`LinearisedAbout`]).
 
 use super::error::ReportError;
 use super::provenance::Provenance;
@@ -18,7 +21,7 @@ use crate::boundary::{
     cycle_free, kd_max, kd_min, kp_max, simulated_kd_min, simulated_kp_max, BoundaryOptions,
     CycleFree, Method, SimulatedBoundary,
 };
-use crate::linear::{margins, Damping, LinearLoop, Margins};
+use crate::linear::{margins, Damping, LinearLoop, LinearModel, Margins};
 use crate::model::controller::Law;
 use crate::preset::Key;
 use crate::request::BoundRequest;
@@ -113,6 +116,60 @@ pub struct E7Row {
     pub gives_0_025: Option<bool>,
 }
 
+/// The loaded rest the exact answers are linearised about (model.md §13),
+/// at one kp: a PD holds its load with a steady error, so its rest moves
+/// with kp (kd_min at a kp is that kp's; kp_max is found over the rests of
+/// each kp, and this is the rest at kp_max).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LinearisedAbout {
+    /// The kp of this rest, A/rad.
+    pub kp_a_per_rad: f64,
+    /// θ_eq, rad.
+    pub position_rad: f64,
+    /// i_eq, A: the current that holds the load.
+    pub current_a: f64,
+    /// H_eq, the powered clutch's field, A/m.
+    pub field_a_m: f64,
+    /// k_T there, the torque slope G·℘1·τ_y'(H_eq)·c/λ, N·m/A.
+    pub torque_slope_n_m_per_a: f64,
+    /// The load's torque there, N·m.
+    pub load_torque_n_m: f64,
+    /// k_load = dτ_load/dθ there, N·m/rad.
+    pub load_stiffness_n_m_per_rad: f64,
+    /// The wall's damping in contact there, N·m·s/rad (in b_lin).
+    pub load_damping_n_m_s_per_rad: f64,
+    /// The rest moves with kp: a law with a finite static gain holding a
+    /// load that acts at θ = 0 (an integrator rests at θ = 0 at any kp).
+    pub moves_with_kp: bool,
+}
+
+impl LinearisedAbout {
+    /// The rest of `model` at its gains; `None` without a load, or at the
+    /// unloaded origin (a load that does not act at rest).
+    pub fn of(model: &Model) -> Result<Option<Self>, ReportError> {
+        if model.plant().load.is_none() {
+            return Ok(None);
+        }
+        let lin = LinearModel::new(model, Damping::Fluid)?;
+        let rest = lin.rest;
+        if rest.is_origin() {
+            return Ok(None);
+        }
+        Ok(Some(LinearisedAbout {
+            kp_a_per_rad: model.kp_a_per_rad(),
+            position_rad: rest.position_rad,
+            current_a: rest.current_a,
+            field_a_m: rest.field_a_m,
+            torque_slope_n_m_per_a: lin.k_t_n_m_per_a,
+            load_torque_n_m: rest.load_torque_n_m,
+            load_stiffness_n_m_per_rad: rest.load_stiffness_n_m_per_rad,
+            load_damping_n_m_s_per_rad: rest.load_damping_n_m_s_per_rad,
+            // An integrator rests at θ = 0 whatever its gains.
+            moves_with_kp: rest.position_rad != 0.0,
+        }))
+    }
+}
+
 /// `bound --json`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct BoundReport {
@@ -122,6 +179,10 @@ pub struct BoundReport {
     /// Which exact boundary `exact_*` is: `continuous_hurwitz` (§8), or
     /// `sampled_discrete` (the sampled loop's eigenvalues, §11).
     pub exact_boundary: &'static str,
+    /// The loaded rest the exact answers are linearised about (absent
+    /// without a load acting at rest).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub linearised_about: Option<LinearisedAbout>,
     /// kp, A/rad (when kd_min is reported).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub kp_a_per_rad: Option<f64>,
@@ -156,11 +217,10 @@ pub fn bound_report(
     request: &BoundRequest,
 ) -> Result<BoundReport, ReportError> {
     request.validate()?;
-    let boundary = request.boundary_options();
-    let simulated = boundary.as_ref();
     let mut report = BoundReport {
         provenance,
         exact_boundary: super::map_stream::boundary_kind(preset)?,
+        linearised_about: None,
         kp_a_per_rad: None,
         kd_a_s_per_rad: None,
         kd_min: None,
@@ -170,42 +230,7 @@ pub fn bound_report(
         solved: None,
         robust: None,
     };
-    let uses_gains = preset.model()?.controller().uses_gains();
-    match (request.kp_a_per_rad, request.kd_a_s_per_rad) {
-        // A transfer function takes its gains from its coefficients: the
-        // law as given is the operating point, and kd_min / kp_max do not
-        // apply (kp = kd = 0 is all its preset allows).
-        _ if !uses_gains => {
-            let model = preset.model()?;
-            report.operating_point = Some(law_operating_point(&model, request.damping)?);
-        }
-        (Some(kp), Some(kd)) => {
-            let model = preset.model()?.with_gains(kp, kd)?;
-            report.kp_a_per_rad = Some(kp);
-            report.kd_a_s_per_rad = Some(kd);
-            let at_kp = kd_min_methods(&model, simulated)?;
-            let at_kd = kp_max_methods(&model, simulated)?;
-            report.operating_point =
-                Some(operating_point(&model, request.damping, &at_kp, &at_kd)?);
-            report.kd_min = Some(at_kp);
-            report.kp_max = Some(at_kd);
-        }
-        (None, Some(kd)) => {
-            let model = preset.model()?.with_gains(0.0, kd)?;
-            report.kd_a_s_per_rad = Some(kd);
-            report.kp_max = Some(kp_max_methods(&model, simulated)?);
-        }
-        (kp, _) => {
-            let kp = kp.unwrap_or(preset.controller.kp_a_per_rad);
-            let model = preset.model()?.with_gains(kp, 0.0)?;
-            report.kp_a_per_rad = Some(kp);
-            let methods = kd_min_methods(&model, simulated)?;
-            if kp == PAPER_KD_MIN_KP {
-                report.e7 = e7_rows(&methods);
-            }
-            report.kd_min = Some(methods);
-        }
-    }
+    bound_gains(&mut report, preset, request)?;
     let at_gains = preset.with_gains(
         request
             .kp_a_per_rad
@@ -232,6 +257,64 @@ pub fn bound_report(
         )?);
     }
     Ok(report)
+}
+
+/// The gain bounds `request` asks for (kd_min at kp, kp_max at kd, or both
+/// with the operating point's margins), into `report`.
+fn bound_gains(
+    report: &mut BoundReport,
+    preset: &Preset,
+    request: &BoundRequest,
+) -> Result<(), ReportError> {
+    let boundary = request.boundary_options();
+    let simulated = boundary.as_ref();
+    let uses_gains = preset.model()?.controller().uses_gains();
+    match (request.kp_a_per_rad, request.kd_a_s_per_rad) {
+        // A transfer function takes its gains from its coefficients: the
+        // law as given is the operating point, and kd_min / kp_max do not
+        // apply (kp = kd = 0 is all its preset allows).
+        _ if !uses_gains => {
+            let model = preset.model()?;
+            report.linearised_about = LinearisedAbout::of(&model)?;
+            report.operating_point = Some(law_operating_point(&model, request.damping)?);
+        }
+        (Some(kp), Some(kd)) => {
+            let model = preset.model()?.with_gains(kp, kd)?;
+            report.linearised_about = LinearisedAbout::of(&model)?;
+            report.kp_a_per_rad = Some(kp);
+            report.kd_a_s_per_rad = Some(kd);
+            let at_kp = kd_min_methods(&model, simulated)?;
+            let at_kd = kp_max_methods(&model, simulated)?;
+            report.operating_point =
+                Some(operating_point(&model, request.damping, &at_kp, &at_kd)?);
+            report.kd_min = Some(at_kp);
+            report.kp_max = Some(at_kd);
+        }
+        (None, Some(kd)) => {
+            let model = preset.model()?.with_gains(0.0, kd)?;
+            report.kd_a_s_per_rad = Some(kd);
+            let methods = kp_max_methods(&model, simulated)?;
+            // The rest at the edge (a PD's rest moves with kp).
+            let edge = methods.exact_fluid_damping;
+            if edge.is_finite() && !model.plant().load.is_none() {
+                report.linearised_about = LinearisedAbout::of(&model.with_gains(edge, kd)?)?;
+            }
+            report.kp_max = Some(methods);
+        }
+        (kp, _) => {
+            let kp = kp.unwrap_or(preset.controller.kp_a_per_rad);
+            let model = preset.model()?.with_gains(kp, 0.0)?;
+            report.linearised_about = LinearisedAbout::of(&model)?;
+            report.kp_a_per_rad = Some(kp);
+            let methods = kd_min_methods(&model, simulated)?;
+            // E7 is the paper's unloaded claim.
+            if kp == PAPER_KD_MIN_KP && report.linearised_about.is_none() {
+                report.e7 = e7_rows(&methods);
+            }
+            report.kd_min = Some(methods);
+        }
+    }
+    Ok(())
 }
 
 /// The solved boundary of `key` with the request's damping, confirmed by

@@ -20,7 +20,8 @@ pub mod simulation;
 pub mod trajectory;
 
 pub use bound::{
-    bound_report, solve_report, BoundReport, BoundarySide, E7Row, Methods, OperatingPoint,
+    bound_report, solve_report, BoundReport, BoundarySide, E7Row, LinearisedAbout, Methods,
+    OperatingPoint,
 };
 pub use design::{design_report, DesignReport};
 // The requests the reports answer ([`crate::request`]).

@@ -162,6 +162,9 @@ fn print_report(r: &BoundReport) {
     if r.exact_boundary == "sampled_discrete" {
         println!("sampled loop: the exact boundaries are the discrete closed loop's (spectral radius 1, model.md §11)");
     }
+    if let Some(rest) = &r.linearised_about {
+        super::bound_print::linearised_about(rest);
+    }
     if let (Some(kp), Some(m)) = (r.kp_a_per_rad, &r.kd_min) {
         println!("no limit cycle for kd ≥ kd_min at kp = {kp} A/rad");
         print_methods("kd_min", "A·s/rad", m);

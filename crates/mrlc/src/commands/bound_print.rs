@@ -3,7 +3,7 @@
 
 use mrlc_core::boundary::robust::{FoundBy, RobustBounds};
 use mrlc_core::boundary::solve::{Side, Solved};
-use mrlc_core::report::OperatingPoint;
+use mrlc_core::report::{LinearisedAbout, OperatingPoint};
 
 use crate::number::sig;
 
@@ -11,6 +11,44 @@ fn or_none(value: Option<f64>, digits: usize, unit: &str, none: &str) -> String 
     match value {
         Some(v) => format!("{} {unit}", sig(v, digits)),
         None => none.to_string(),
+    }
+}
+
+/// The loaded rest the exact answers are linearised about (model.md §13).
+pub fn linearised_about(rest: &LinearisedAbout) {
+    println!(
+        "linearised about the loaded rest at kp = {} A/rad (model.md §13):",
+        sig(rest.kp_a_per_rad, 6)
+    );
+    println!(
+        "  position θ_eq                        {} rad",
+        sig(rest.position_rad, 6)
+    );
+    println!(
+        "  current i_eq                         {} A (powered clutch's field {} A/m)",
+        sig(rest.current_a, 6),
+        sig(rest.field_a_m, 6)
+    );
+    println!(
+        "  torque slope k_T                     {} N·m/A",
+        sig(rest.torque_slope_n_m_per_a, 6)
+    );
+    println!(
+        "  load torque                          {} N·m",
+        sig(rest.load_torque_n_m, 6)
+    );
+    println!(
+        "  load stiffness k_load                {} N·m/rad",
+        sig(rest.load_stiffness_n_m_per_rad, 6)
+    );
+    if rest.load_damping_n_m_s_per_rad != 0.0 {
+        println!(
+            "  load damping (in b_lin)              {} N·m·s/rad",
+            sig(rest.load_damping_n_m_s_per_rad, 6)
+        );
+    }
+    if rest.moves_with_kp {
+        println!("  the rest moves with kp: kd_min is this kp's, kp_max is found about each kp's own rest");
     }
 }
 
