@@ -17,7 +17,6 @@
 
 use super::floquet::{eigenvalues, Multiplier};
 use super::{check, state_scale, OrbitError};
-use crate::classify::{classify, ClassifierOptions};
 use crate::model::controller::MAX_CONTROLLER_STATES;
 use crate::model::Model;
 use crate::simulate::{
@@ -145,11 +144,12 @@ fn warm_up(model: &Model, options: &StickingOptions) -> Result<(DVector<f64>, f6
     let sim = run(model, &scenario, options)?;
     let upper: Vec<&StuckInterval> = sim.stuck.iter().filter(|s| s.from_direction > 0).collect();
     let [.., before, last] = upper[..] else {
-        let c = classify(&sim, &ClassifierOptions::default());
         return Err(OrbitError::NoSticking {
             reason: format!(
-                "the warm-up ({} s) sticks after a positive slide fewer than twice: {}",
-                options.warmup_s, c.reason
+                "the warm-up ({} s) sticks after a positive slide fewer than twice ({} sticks in all, {} turning points); it may settle, or need a longer warm-up",
+                options.warmup_s,
+                sim.stuck.len(),
+                sim.extrema.len()
             ),
         });
     };
