@@ -205,19 +205,12 @@ pub fn classify_about(
         bound_rad,
     } = sim.termination
     {
-        return Classification {
-            class: Class::Diverged,
-            amplitude_rad: None,
-            period_s: None,
-            frequency_hz: None,
-            growth_per_period: None,
-            extrapolated_amplitude_rad: None,
-            extrapolated: false,
-            amplitude_counts: None,
-            amplitude_jitter_rad: None,
-            periods_observed: sim.extrema.len() / 2,
-            reason: format!("θ = {position_rad:.3} rad passed the bound of {bound_rad} rad at t = {time_s:.3} s"),
-        };
+        return without_cycle(
+            Class::Diverged,
+            None,
+            sim,
+            format!("θ = {position_rad:.3} rad passed the bound of {bound_rad} rad at t = {time_s:.3} s"),
+        );
     }
     if let Some(stick) = sim.stuck.last().filter(|s| s.until_end && s.holds) {
         return stuck_for_good(sim, stick);
@@ -243,9 +236,30 @@ pub fn classify_about(
 /// inside the stiction's dead band, which is not a cycle whatever came
 /// before it.
 fn stuck_for_good(sim: &Simulation, stick: &StuckInterval) -> Classification {
+    without_cycle(
+        Class::Converged,
+        Some(0.0),
+        sim,
+        format!(
+            "stuck by friction for good at θ = {:.6} rad since t = {:.3} s (error {:.3e} rad; the torque it settles to is inside ±F_s)",
+            stick.position_rad,
+            stick.start_s,
+            sim.final_reference_rad - stick.position_rad
+        ),
+    )
+}
+
+/// A verdict without a cycle to measure: the class, its amplitude (none,
+/// or 0 at rest) and why.
+fn without_cycle(
+    class: Class,
+    amplitude_rad: Option<f64>,
+    sim: &Simulation,
+    reason: String,
+) -> Classification {
     Classification {
-        class: Class::Converged,
-        amplitude_rad: Some(0.0),
+        class,
+        amplitude_rad,
         period_s: None,
         frequency_hz: None,
         growth_per_period: None,
@@ -254,12 +268,7 @@ fn stuck_for_good(sim: &Simulation, stick: &StuckInterval) -> Classification {
         amplitude_counts: None,
         amplitude_jitter_rad: None,
         periods_observed: sim.extrema.len() / 2,
-        reason: format!(
-            "stuck by friction for good at θ = {:.6} rad since t = {:.3} s (error {:.3e} rad; the torque it settles to is inside ±F_s)",
-            stick.position_rad,
-            stick.start_s,
-            sim.final_reference_rad - stick.position_rad
-        ),
+        reason,
     }
 }
 

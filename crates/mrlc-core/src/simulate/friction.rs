@@ -62,7 +62,7 @@ pub(super) struct Modes<'a> {
     motion: Motion,
     /// The direction of the last slide (0 before any).
     last_direction: i8,
-    /// The current stick, while stuck: its start and position.
+    /// The current stick, while stuck (its end not yet known).
     stuck_since: Option<StuckInterval>,
     stuck: Vec<StuckInterval>,
     extrema: Vec<Extremum>,

@@ -189,48 +189,18 @@ fn simulate_with_friction(
         );
     }
     let system = DrivenWithStates::new(model, excitation);
-    let stateful = Some(system);
+    let with_states = (system, Some(system));
+    macro_rules! states {
+        ($n:literal) => {
+            run_switched::<_, _, $n>(model, scenario, options, on_sample, with_states, friction)
+        };
+    }
     match model.controller().states() {
-        0 => run_switched::<_, _, 4>(
-            model,
-            scenario,
-            options,
-            on_sample,
-            (system, stateful),
-            friction,
-        ),
-        1 => run_switched::<_, _, 5>(
-            model,
-            scenario,
-            options,
-            on_sample,
-            (system, stateful),
-            friction,
-        ),
-        2 => run_switched::<_, _, 6>(
-            model,
-            scenario,
-            options,
-            on_sample,
-            (system, stateful),
-            friction,
-        ),
-        3 => run_switched::<_, _, 7>(
-            model,
-            scenario,
-            options,
-            on_sample,
-            (system, stateful),
-            friction,
-        ),
-        _ => run_switched::<_, _, 8>(
-            model,
-            scenario,
-            options,
-            on_sample,
-            (system, stateful),
-            friction,
-        ),
+        0 => states!(4),
+        1 => states!(5),
+        2 => states!(6),
+        3 => states!(7),
+        _ => states!(8),
     }
 }
 
