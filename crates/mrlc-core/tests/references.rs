@@ -236,6 +236,36 @@ fn the_known_limit_cycle_rides_on_a_slow_sine_and_a_well_damped_gain_has_none() 
 }
 
 #[test]
+fn the_paper_cycle_locks_to_a_sine_near_its_frequency_or_twice_it() {
+    // The free cycle is at 0.197 Hz (kp 0.5, kd 0). A 1 rad sine at
+    // 0.394 Hz pulls it onto half its frequency, exactly; a 0.5 rad sine at
+    // 0.19 Hz onto its own, with a line 5.8 times the reference's (no line
+    // of its own: told by size). Measured: the error repeats to 4e-5 and
+    // 2e-5 of its rms.
+    let model = paper_cycle().model();
+    let sine = |amplitude_rad, frequency_hz| {
+        Reference::Sine(Sine {
+            amplitude_rad,
+            frequency_hz,
+            ..SLOW_SINE
+        })
+    };
+    let half = sine(1.0, 0.394);
+    let r = report(&run(&model, half.clone(), 0.5, 600.0, 1e-8), &half);
+    assert_eq!(r.class, TrackingClass::Entrained, "{}", r.reason);
+    assert_eq!((r.locked_harmonic, r.locked_periods), (Some(1), Some(2)));
+    assert!(
+        (r.cycle_frequency_hz.unwrap() - 0.197).abs() < 1e-5,
+        "{r:?}"
+    );
+    let same = sine(0.5, 0.19);
+    let r = report(&run(&model, same.clone(), 0.5, 600.0, 1e-8), &same);
+    assert_eq!(r.class, TrackingClass::Entrained, "{}", r.reason);
+    assert_eq!((r.locked_harmonic, r.locked_periods), (Some(1), Some(1)));
+    assert!(r.cycle_line_amplitude_rad.unwrap() > 3.0 * 0.5, "{r:?}");
+}
+
+#[test]
 fn a_two_knot_linear_table_is_the_ramp_bit_for_bit() {
     let ramp = Reference::Ramp(Ramp {
         rate_rad_s: 0.1,

@@ -27,6 +27,10 @@ const MIN_HARMONIC_SPACING_BINS: f64 = 2.0 * (GUARD_BINS as f64 + 1.0);
 const MAX_HARMONICS: usize = 64;
 /// Lines tried, strongest first, for one that persists.
 const MAX_CANDIDATES: usize = 8;
+/// A locked cycle's line lies at p/q·f_ref to this fraction of a bin (its
+/// refined frequency is that accurate; a cycle slipping past a lock sits
+/// tenths of a bin away).
+const LOCK_BINS: f64 = 0.05;
 
 /// The tracking report of the samples (t, θ_ref, θ) of a run that follows
 /// `reference`, evenly spaced (the simulator's sample grid).
@@ -65,6 +69,7 @@ pub fn track(
     let keep = smooth_length_at_most(error.len());
     let spectral = Spectral {
         error: detrended(&error[error.len() - keep..]),
+        raw: error[error.len() - keep..].to_vec(),
         spacing_s,
         span_s: keep as f64 * spacing_s,
     };
@@ -95,10 +100,13 @@ pub fn track(
     Ok(report)
 }
 
-/// The detrended error's last N samples (N with small prime factors, for
-/// the FFT), their spacing and span.
+/// The error's last N samples (N with small prime factors, for the FFT),
+/// detrended for its spectrum and as they are for the time-domain tests
+/// (a trend taken out of a periodic error would keep it from repeating),
+/// their spacing and span.
 struct Spectral {
     error: Vec<f64>,
+    raw: Vec<f64>,
     spacing_s: f64,
     span_s: f64,
 }
@@ -325,7 +333,7 @@ fn with_cycle(
 ) {
     let (frequency_hz, line_amplitude_rad) = (line.frequency_hz, line.amplitude_rad);
     let rest = match own.fundamental_hz {
-        Some(f) => less_periodic_part(&spectral.error, spectral.spacing_s, f, MAX_HARMONICS),
+        Some(f) => less_periodic_part(&spectral.raw, spectral.spacing_s, f, MAX_HARMONICS),
         None => spectral.error.clone(),
     };
     report.cycle_frequency_hz = Some(frequency_hz);
@@ -344,9 +352,11 @@ fn with_cycle(
         if 2.0 * shift_s > spectral.span_s {
             break;
         }
-        let mismatch = mismatch_after(&spectral.error, spectral.spacing_s, shift_s);
-        if mismatch <= options.lock_tolerance {
-            let p = (frequency_hz * q as f64 / f_ref).round() as u32;
+        let p = (frequency_hz * q as f64 / f_ref).round();
+        let off_bins = (frequency_hz - p * f_ref / q as f64).abs() * spectral.span_s;
+        let mismatch = mismatch_after(&spectral.raw, spectral.spacing_s, shift_s);
+        if p >= 1.0 && off_bins <= LOCK_BINS && mismatch <= options.lock_tolerance {
+            let p = p as u32;
             report.class = TrackingClass::Entrained;
             report.locked_periods = Some(q);
             report.locked_harmonic = Some(p);
@@ -402,7 +412,7 @@ fn without_cycle(
     let Some((h, amplitude)) = strongest else {
         return;
     };
-    let locked = mismatch_after(&spectral.error, spectral.spacing_s, 1.0 / f_ref);
+    let locked = mismatch_after(&spectral.raw, spectral.spacing_s, 1.0 / f_ref);
     if own.amplitude_rad > 0.0
         && amplitude >= options.entrainment_ratio * own.amplitude_rad
         && locked <= options.lock_tolerance
@@ -412,7 +422,7 @@ fn without_cycle(
         report.locked_harmonic = Some(h);
         report.cycle_frequency_hz = Some(h as f64 * f_ref);
         report.cycle_line_amplitude_rad = Some(amplitude);
-        report.cycle_amplitude_rad = Some(mean_half_swing(&spectral.error));
+        report.cycle_amplitude_rad = Some(mean_half_swing(&spectral.raw));
         report.reason = format!(
             "the error repeats with the reference ({locked:.1e} of its rms) but its line at {h}·{f_ref:.4} Hz is {amplitude:.3e} rad, {:.1} times the reference's amplitude: a cycle locked to the reference",
             amplitude / own.amplitude_rad

@@ -18,7 +18,8 @@
 //!   part that repeats with the reference;
 //! * `entrained`: that cycle locked to the reference: the error repeats
 //!   after q = 2 … 4 reference periods (the rms of e(t + q·T) − e(t) at
-//!   most 5 % of the rms of e), the cycle at p/q·f_ref. A cycle locked at
+//!   most 1 % of the rms of e) and the cycle's line lies at p/q·f_ref to a
+//!   twentieth of a bin. A cycle locked at
 //!   f_ref itself or a harmonic has no line of its own; it is told from
 //!   tracking by size alone: the error repeats every period and its line
 //!   at some k·f_ref is at least 3 times the reference's amplitude;

@@ -26,7 +26,9 @@ pub struct TrackingOptions {
     /// 2 … this many reference periods. Default 4.
     pub max_locked_periods: u32,
     /// The error repeats after q periods when the rms of e(t + q·T) − e(t)
-    /// is at most this fraction of the rms of e less its mean. Default 0.05.
+    /// is at most this fraction of the rms of e less its mean. Default
+    /// 0.01 (the paper preset's cycles locked 1:1 and 1:2 repeat to 1e-7 –
+    /// 4e-5; tests/references.rs).
     pub lock_tolerance: f64,
     /// Without a line of its own, a cycle locked at the reference's
     /// frequency (or a harmonic k·f_ref) is told from tracking by its size:
@@ -44,7 +46,7 @@ impl Default for TrackingOptions {
             min_cycle_amplitude_rad: 1e-6,
             persistence: 0.7,
             max_locked_periods: 4,
-            lock_tolerance: 0.05,
+            lock_tolerance: 0.01,
             entrainment_ratio: 3.0,
         }
     }
@@ -86,8 +88,9 @@ pub enum TrackingClass {
     /// does not have, persisting across the window.
     TrackingWithCycle,
     /// The cycle is locked to the reference: the error repeats after q
-    /// reference periods (q ≥ 2: a sub-harmonic or p/q), or (q = 1) a
-    /// line at a harmonic far larger than the reference.
+    /// reference periods and the cycle's line lies at p/q·f_ref (q ≥ 2: a
+    /// sub-harmonic or p/q), or (q = 1) a line at a harmonic far larger
+    /// than the reference.
     Entrained,
     /// The window cannot tell (too short, or too few periods of the
     /// reference to tell its harmonics from a cycle).
