@@ -20,7 +20,8 @@ use mrlc_core::report::{
 use mrlc_core::request::{
     at_gains, BoundRequest, NyquistRequest, OrbitRequest, PredictRequest, SimulateRequest,
 };
-use mrlc_core::simulate::Sample;
+use mrlc_core::simulate::{Sample, Termination};
+use mrlc_core::tracking::{TrackingError, TrackingOptions, TrackingSamples};
 use mrlc_core::validate::{at_most, positive};
 use mrlc_core::{Scenario, SimulationOptions};
 use serde::{Deserialize, Serialize};
@@ -35,6 +36,8 @@ struct SimRequest {
     resolved: Resolved,
     scenario: Scenario,
     options: SimulationOptions,
+    /// How a run tracking a reference other than a step is read.
+    tracking: TrackingOptions,
 }
 
 /// Bounds a simulation by the server's limits and builds it (the
@@ -59,6 +62,9 @@ fn sim_request(
     let rate = request.sample_rate_hz(&resolved.preset.model()?);
     positive("sample_rate", rate, "Hz").map_err(out_of_range)?;
     let samples = (request.t_end_s * rate).floor() + 1.0;
+    // A tracking run is sampled for its report, answered or not.
+    let scenario = request.scenario();
+    let sampled = sampled || scenario.excitation.tracked().is_some();
     if sampled && samples > limits.max_samples {
         return Err(ApiError::bad(
             "sample_rate",
@@ -70,14 +76,15 @@ fn sim_request(
         ));
     }
     request.max_steps = request.max_steps.min(limits.max_steps);
-    let scenario = request.scenario();
     scenario.validate()?;
+    let tracking = request.tracking_options().map_err(out_of_range)?;
     let options = request.options(sampled.then_some(rate));
     options.validate()?;
     Ok(SimRequest {
         resolved,
         scenario,
         options,
+        tracking,
     })
 }
 
@@ -86,7 +93,9 @@ fn sim_request(
 fn simulate(r: &SimRequest) -> Result<(SimulationSummary, Vec<Sample>, Controller), ApiError> {
     let model = r.resolved.preset.model()?;
     let mut samples = Vec::new();
+    let mut tracked = TrackingSamples::default();
     let sim = mrlc_core::simulate(&model, &r.scenario, &r.options, |s: &Sample| {
+        tracked.push(s);
         samples.push(*s)
     })?;
     let run = Run {
@@ -95,11 +104,17 @@ fn simulate(r: &SimRequest) -> Result<(SimulationSummary, Vec<Sample>, Controlle
         options: &r.options,
         simulation: &sim,
     };
-    Ok((
-        simulation_summary(r.resolved.provenance.clone(), &run),
-        samples,
-        *model.controller(),
-    ))
+    let mut summary = simulation_summary(r.resolved.provenance.clone(), &run);
+    if sim.termination == Termination::Completed {
+        summary.tracking = tracked
+            .report(&r.scenario.excitation, &r.tracking)
+            .transpose()
+            .map_err(|e| match e {
+                TrackingError::OutOfRange(o) => ApiError::out_of_range(&o),
+                other => ApiError::other(StatusCode::INTERNAL_SERVER_ERROR, other.to_string()),
+            })?;
+    }
+    Ok((summary, samples, *model.controller()))
 }
 
 /// The samples as the CLI's `trajectory.csv`: its header (a controller's

@@ -859,3 +859,58 @@ async fn the_page_and_its_assets_are_embedded() {
         mrlc_serve::assets::UPLOT_VERSION
     );
 }
+
+/// A sine to track (docs/references.md): the summary carries the
+/// library's tracking report, the trajectory the reference and its error,
+/// and a table's file is refused (the server reads no files).
+#[tokio::test]
+async fn a_tracking_run_answers_the_librarys_tracking_report() {
+    use mrlc_core::model::excitation::Excitation;
+    use mrlc_core::model::reference::{Reference, Sine};
+    use mrlc_core::tracking::{TrackingOptions, TrackingSamples};
+    let app = app();
+    let query = "kp=0.5&kd=0.1&x0=0,0,0,0&t_end=400&reference=sine:0,0.1,0.05";
+    let body = ok(&app, &format!("/api/simulate?{query}")).await;
+    let model = paper_at(0.5, 0.1).model().unwrap();
+    let reference = Reference::Sine(Sine {
+        offset_rad: 0.0,
+        amplitude_rad: 0.1,
+        frequency_hz: 0.05,
+        phase_rad: 0.0,
+    });
+    let scenario = Scenario {
+        initial_state: [0.0; 4],
+        end_s: 400.0,
+        excitation: Excitation {
+            reference: Some(reference),
+            current_pulse: None,
+        },
+        ..Scenario::default()
+    };
+    let mut options = SimulationOptions::default();
+    options.sample_rate_hz = Some(100.0);
+    options.max_steps = Limits::default().max_steps;
+    let mut tracked = TrackingSamples::default();
+    let sim =
+        mrlc_core::simulate(&model, &scenario, &options, |s: &Sample| tracked.push(s)).unwrap();
+    let run = Run {
+        model: &model,
+        scenario: &scenario,
+        options: &options,
+        simulation: &sim,
+    };
+    let mut summary = simulation_summary(provenance(&[]), &run);
+    summary.tracking = tracked
+        .report(&scenario.excitation, &TrackingOptions::default())
+        .transpose()
+        .unwrap();
+    assert_eq!(body, serde_json::to_value(&summary).unwrap());
+    assert_eq!(body["tracking"]["class"], "tracking");
+    let trajectory = ok(&app, &format!("/api/trajectory?{query}")).await;
+    assert_eq!(trajectory["summary"], body);
+    let columns = trajectory["trajectory"].as_object().unwrap();
+    assert_eq!(columns["reference_rad"].as_array().unwrap().len(), 40_001);
+    let (status, body) = get(&app, "/api/simulate?reference=table:ref.csv").await;
+    assert_eq!(status, StatusCode::BAD_REQUEST, "{body}");
+    assert!(body.to_string().contains("read by the front end"), "{body}");
+}
