@@ -7,10 +7,12 @@ pub mod cycle_balance;
 pub mod cycle_roll_off;
 pub mod describing;
 pub mod harmonic_balance;
+pub mod hunting;
 pub mod nyquist;
 pub mod options;
 pub mod paper_eqs;
 pub mod roll_off;
+pub mod stick_slip;
 
 pub use harmonic_balance::{predict, Prediction, PredictionError, Validity};
 pub use nyquist::{nyquist, NyquistDiagram, NyquistError, NyquistOptions};

@@ -4,6 +4,7 @@ use crate::boundary::{BoundError, RobustError, SolveError};
 use crate::linear::{LinearModelError, MarginsError};
 use crate::measure::IdentifyError;
 use crate::orbit::OrbitError;
+use crate::prediction::hunting::HuntingError;
 use crate::prediction::{NyquistError, PredictionError};
 use crate::preset::PresetError;
 use crate::simulate::SimulationError;
@@ -29,6 +30,9 @@ pub enum ReportError {
     /// The harmonic-balance prediction failed.
     #[error(transparent)]
     Prediction(#[from] PredictionError),
+    /// The stick–slip prediction failed.
+    #[error(transparent)]
+    Hunting(#[from] HuntingError),
     /// No periodic orbit was found.
     #[error(transparent)]
     Orbit(#[from] OrbitError),

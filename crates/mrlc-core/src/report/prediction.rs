@@ -1,11 +1,13 @@
 //! The prediction report: the linear model, Hurwitz stability and both
 //! limit-cycle predictions (corrected, and the paper's eqs. 24–27 as
-//! printed).
+//! printed); with friction on the link, the stick–slip cycle's prediction
+//! next to them, and what the roll-off's balance leaves out.
 
 use super::error::ReportError;
 use super::provenance::Provenance;
 use crate::linear::{Damping, LinearModel};
 use crate::prediction::harmonic_balance::{predict, Prediction};
+use crate::prediction::hunting::{predict_hunting, HuntingPrediction};
 use crate::prediction::options::PredictionOptions;
 use crate::prediction::paper_eqs::{eq30_frequency_hz, paper_prediction, PaperPrediction};
 use crate::Model;
@@ -36,6 +38,13 @@ pub struct PredictionReport {
     pub paper: Option<PaperPrediction>,
     /// Eq. 30's frequency approximation, Hz.
     pub eq30_frequency_hz: f64,
+    /// What of the model the corrected balance leaves out, in words
+    /// (empty: nothing).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub left_out: Vec<String>,
+    /// The stick–slip cycle (hunting) with friction on the link.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hunting: Option<HuntingPrediction>,
 }
 
 /// Predicts the cycle of `model` (at its gains) with `options`.
@@ -61,5 +70,26 @@ pub fn prediction_report(
             .then(|| paper_prediction(&linear, kp, kd)),
         linear,
         corrected,
+        left_out: left_out(model),
+        hunting: match model.plant().load.friction {
+            Some(_) => Some(predict_hunting(model, options.damping)?),
+            None => None,
+        },
     })
+}
+
+/// What the corrected (roll-off) balance leaves out of `model`.
+fn left_out(model: &Model) -> Vec<String> {
+    model
+        .plant()
+        .load
+        .friction
+        .map(|f| {
+            format!(
+                "friction (load.coulomb_friction_n_m = {} N·m, load.stiction_n_m = {} N·m): the roll-off's balance is the frictionless loop's; friction's own cycle is the hunting prediction's (docs/loads.md)",
+                f.coulomb_n_m, f.stiction_n_m
+            )
+        })
+        .into_iter()
+        .collect()
 }
