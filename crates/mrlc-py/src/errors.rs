@@ -186,9 +186,10 @@ impl Classify for ReportError {
             ReportError::Preset(e) => e.kind(),
             ReportError::OutOfRange(o) => Kind::OutOfRange(o),
             ReportError::Bound(e) => e.kind(),
-            ReportError::Linear(_) | ReportError::Prediction(_) | ReportError::Nyquist(_) => {
-                Kind::Value
-            }
+            ReportError::Linear(_)
+            | ReportError::Prediction(_)
+            | ReportError::Hunting(_)
+            | ReportError::Nyquist(_) => Kind::Value,
             ReportError::Sweep(e) => e.kind(),
             ReportError::Identify(_) => Kind::Value,
             ReportError::Claim { error, .. } => error.kind(),

@@ -1,5 +1,6 @@
 //! `mrlc predict`: the linear model, Hurwitz stability and both limit-cycle
-//! predictions (corrected, and the paper's eqs. 24–27 as printed).
+//! predictions (corrected, and the paper's eqs. 24–27 as printed); with
+//! friction, the stick–slip (hunting) prediction next to them.
 
 use super::analysis_args::AnalysisArgs;
 use crate::args::{GainArgs, ModelArgs};
@@ -7,6 +8,7 @@ use anyhow::Result;
 use clap::Args;
 use mrlc_core::linear::LinearModel;
 use mrlc_core::prediction::harmonic_balance::{Prediction, Validity};
+use mrlc_core::prediction::hunting::{HuntingPrediction, HuntingValidity};
 use mrlc_core::prediction::paper_eqs::{PaperPrediction, PaperRoot};
 use mrlc_core::report::{prediction_report, PredictionReport};
 use mrlc_core::request::PredictRequest;
@@ -64,6 +66,13 @@ fn print_report(r: &PredictionReport, paper: bool) {
     print_linear(&r.linear, r.hurwitz_stable);
     println!();
     print_corrected(&r.corrected);
+    for note in &r.left_out {
+        println!("  leaves out {note}");
+    }
+    if let Some(h) = &r.hunting {
+        println!();
+        print_hunting(h);
+    }
     if paper && r.paper.is_none() {
         println!();
         println!(
@@ -136,6 +145,41 @@ fn print_corrected(c: &Prediction) {
                 flags.join(", ")
             );
         }
+    }
+}
+
+fn print_hunting(h: &HuntingPrediction) {
+    println!(
+        "stick–slip cycle (hunting; F_c = {} N·m, F_s = {} N·m, stick–slide waveform balance)",
+        h.coulomb_friction_n_m, h.stiction_n_m
+    );
+    println!(
+        "  hunting             {}",
+        if h.hunting { "yes" } else { "no" }
+    );
+    if let Some(c) = &h.cycle {
+        println!("  period              {:.4} s", c.period_s);
+        println!("  frequency           {:.5} Hz", c.frequency_hz);
+        println!(
+            "  amplitude           {:.4} rad (half the distance between the sticks)",
+            c.amplitude_rad
+        );
+        println!(
+            "  stuck               {:.1} % of the period",
+            100.0 * c.stuck_fraction
+        );
+        println!("  peak velocity       {:.4} rad/s", c.peak_velocity_rad_s);
+        println!("  stability           not given by the balance (mrlc orbit's stick map says)");
+    }
+    println!("  {}", h.reason);
+    let flags: Vec<&str> = h.validity.iter().map(HuntingValidity::as_str).collect();
+    match (h.hunting, flags.is_empty()) {
+        (true, true) => println!("  within the balance's assumptions"),
+        (_, false) => println!(
+            "  NOT confident, outside the balance's assumptions: {}",
+            flags.join(", ")
+        ),
+        (false, true) => {}
     }
 }
 
