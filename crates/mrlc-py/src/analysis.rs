@@ -17,7 +17,12 @@ use pyo3::types::PyDict;
 /// library's `PredictRequest`: `kp` (A/rad), `kd` (A·s/rad) (default: the
 /// preset's), `damping`: `fluid` (b + 2℘2, default) or `paper` (b);
 /// `roll_off`: `clutch_law_along_cycle` (default), `clutch_law` or
-/// `paper_dead_zone`. Returns the dict of `mrlc predict --json`.
+/// `paper_dead_zone`. With friction on the link (`load.coulomb_friction_n_m`)
+/// the dict also holds `left_out` (the roll-off's balance leaves friction
+/// out) and `hunting`: the stick–slip cycle (`hunting`, `integral_action`,
+/// `cycle` with `period_s`, `amplitude_rad`, `stuck_fraction`, `slide_s`,
+/// `peak_velocity_rad_s`, ..., `validity`, `reason`; docs/loads.md).
+/// Returns the dict of `mrlc predict --json`.
 #[pyfunction]
 #[pyo3(signature = (preset, **request))]
 pub fn predict<'py>(
