@@ -33,7 +33,8 @@ use crate::linear::{Damping, LinearLoop, LinearModel};
 use crate::model::controller::ControllerState;
 use crate::model::equilibrium::equilibrium;
 use crate::model::{Model, State};
-use crate::orbit::{find_orbit, PeriodicOrbit, ShootingOptions, Stability};
+use crate::orbit::sticking::{find_sticking_orbit, StickingOptions};
+use crate::orbit::{find_orbit, OrbitError, PeriodicOrbit, ShootingOptions, Stability};
 use crate::simulate::{simulate, Scenario, Simulation, SimulationOptions, Termination};
 use serde::{Deserialize, Serialize};
 
@@ -296,6 +297,9 @@ fn origin_stable(model: &Model) -> Option<bool> {
 
 /// The verdict an orbit search gives, if any.
 fn by_orbit(run: &Run, c: &Classification, options: &DecideOptions) -> Option<Decided> {
+    if run.model.plant().load.friction.is_some() {
+        return by_stick_map(run, c);
+    }
     let growth = c.growth_per_period;
     if run.model.clock().sample_period_s().is_some() {
         // A clocked loop has no exact periodic orbit to shoot for: only the
@@ -357,6 +361,57 @@ fn by_orbit(run: &Run, c: &Classification, options: &DecideOptions) -> Option<De
                 _ => None,
             }
         }
+        _ => None,
+    }
+}
+
+/// The verdict of the stick map (a link with friction, model.md §13: the
+/// shooting and the linear analysis leave friction out) from the run's
+/// end: a stable friction cycle, or a link that stays stuck for the
+/// longest the stick map follows. Only about a reference of zero, the
+/// stick map's.
+fn by_stick_map(run: &Run, c: &Classification) -> Option<Decided> {
+    if run.simulation.final_reference_rad != 0.0 {
+        return None;
+    }
+    let period = c.period_s.unwrap_or(10.0).clamp(0.01, 1e4);
+    let options = StickingOptions {
+        warmup_s: 4.0 * period,
+        warmup_initial_state: run.simulation.final_state,
+        warmup_controller_state: run.simulation.final_controller_state,
+        ..StickingOptions::default()
+    };
+    match find_sticking_orbit(run.model, &options) {
+        Ok(orbit) if orbit.stable => {
+            let mut out = c.clone();
+            out.class = Class::LimitCycle;
+            out.extrapolated = false;
+            out.amplitude_rad = Some(orbit.amplitude_rad);
+            out.period_s = Some(orbit.period_s);
+            out.frequency_hz = Some(1.0 / orbit.period_s);
+            out.extrapolated_amplitude_rad = Some(orbit.amplitude_rad);
+            out.reason = format!(
+                "an exact stable friction cycle (the stick map's fixed point, from the run's end): amplitude {:.4} rad, period {:.4} s, stuck {:.1} % of it; the run said: {}",
+                orbit.amplitude_rad,
+                orbit.period_s,
+                100.0 * orbit.stuck_fraction,
+                c.reason
+            );
+            Some(decided(out, DecidedBy::Orbit))
+        }
+        Err(OrbitError::StaysStuck {
+            position_rad,
+            error_rad,
+            since_s,
+            until_s,
+            ..
+        }) => Some(rest(
+            c,
+            format!(
+                "stuck by friction at θ = {position_rad:.6e} rad (error {error_rad:.3e} rad) from t = {since_s:.3} s of the stick map's run from the run's end, and still stuck at {until_s:.0} s, the longest it follows; the run said: {}",
+                c.reason
+            ),
+        )),
         _ => None,
     }
 }

@@ -319,3 +319,140 @@ fn the_linear_bounds_say_they_leave_friction_out() {
     assert_eq!(a.exact_fluid_damping, b.exact_fluid_damping);
     assert_eq!(a.exact_paper_damping, b.exact_paper_damping);
 }
+
+/// The worked example (docs/design.md): a horizontal arm with a
+/// 0.5 N·m gravity moment, F_c 0.03 and F_s 0.05 N·m, a PID at kp 0.5 and
+/// kd 0.2 with integral gain `ki`.
+fn gravity_and_stiction(ki: f64) -> Model {
+    let k = format!("controller.ki_a_per_rad_s={ki}");
+    preset(
+        0.5,
+        0.2,
+        &[
+            "controller.kind=pid",
+            &k,
+            "load.gravity_moment_n_m=0.5",
+            "load.coulomb_friction_n_m=0.03",
+            "load.stiction_n_m=0.05",
+        ],
+    )
+    .model()
+    .unwrap()
+}
+
+fn decided(model: &Model, end_s: f64) -> mrlc_core::decide::Decided {
+    use mrlc_core::decide::{decide, DecideOptions, Run};
+    let scenario = Scenario {
+        end_s,
+        ..Scenario::default()
+    };
+    let options = options(1e-8);
+    let simulation = simulate(model, &scenario, &options, |_| {}).unwrap();
+    let run = Run {
+        model,
+        scenario: &scenario,
+        options: &options,
+        simulation: &simulation,
+    };
+    decide(
+        &run,
+        &ClassifierOptions::default(),
+        &DecideOptions::default(),
+    )
+}
+
+#[test]
+fn a_run_still_approaching_its_friction_cycle_is_decided_by_the_stick_map() {
+    use mrlc_core::decide::DecidedBy;
+    use mrlc_core::orbit::sticking::{find_sticking_orbit, StickingOptions};
+    // At ki 0.03 the hunting cycle sticks 98 % of its 299 s period; ten
+    // periods in, the swings still shrink towards it. The shooting and the
+    // linear analysis leave friction out (they called this run converged);
+    // the stick map, from the run's end, finds the cycle.
+    let model = gravity_and_stiction(0.03);
+    let d = decided(&model, 3000.0);
+    assert_eq!(d.classification.class, Class::LimitCycle, "{d:?}");
+    assert_eq!(d.decided_by, DecidedBy::Orbit, "{d:?}");
+    assert!(d.classification.reason.contains("stick map"), "{d:?}");
+    // The same fixed point from a warm-up of its own (another start, 600 s).
+    let options = StickingOptions {
+        warmup_s: 600.0,
+        warmup_initial_state: [-0.5, 0.0, 0.0, 0.0],
+        ..StickingOptions::default()
+    };
+    let orbit = find_sticking_orbit(&model, &options).unwrap();
+    let period = d.classification.period_s.unwrap();
+    assert!(
+        (period - orbit.period_s).abs() < 1e-6 * orbit.period_s,
+        "{period} against {} s",
+        orbit.period_s
+    );
+    let amplitude = d.classification.amplitude_rad.unwrap();
+    assert!(
+        (amplitude - orbit.amplitude_rad).abs() < 1e-7,
+        "{amplitude}"
+    );
+}
+
+#[test]
+fn a_pid_that_slides_into_its_reference_stays_there_for_the_stick_maps_horizon() {
+    use mrlc_core::orbit::sticking::{find_sticking_orbit, StickingOptions};
+    use mrlc_core::orbit::OrbitError;
+    // At ki 0.1 the step from 0.5 rad ends in a slide whose velocity decays
+    // without reversing: the integrator carries gravity and F_c, so the
+    // sliding loop's rest is at zero error, and the link sticks there to
+    // the integrator's tolerance. The turning points are too few to say;
+    // the stick map follows the stick to 1e6 s and calls it at rest.
+    let model = gravity_and_stiction(0.1);
+    let d = decided(&model, 300.0);
+    assert_eq!(d.classification.class, Class::Converged, "{d:?}");
+    assert!(
+        d.classification.reason.contains("stuck by friction"),
+        "{d:?}"
+    );
+    let options = StickingOptions {
+        warmup_s: 600.0,
+        ..StickingOptions::default()
+    };
+    match find_sticking_orbit(&model, &options) {
+        Err(OrbitError::StaysStuck {
+            error_rad, until_s, ..
+        }) => {
+            assert!(error_rad.abs() < 1e-7, "error {error_rad} rad");
+            assert!(until_s >= 1e6, "{until_s} s");
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn without_stiction_a_pid_creeps_into_its_reference_and_stays() {
+    // F_s = F_c: while the link slides, the integrator carries gravity and
+    // F_c, so the slide creeps into zero error and ends with the torque at
+    // rest on F_s to rounding, the edge of the stick region. The link
+    // sticks there (it chattered between sticking and sliding before) and
+    // does not hunt: hunting needs F_s > F_c.
+    let k = "controller.ki_a_per_rad_s=0.1";
+    let model = preset(
+        0.5,
+        0.2,
+        &[
+            "controller.kind=pid",
+            k,
+            "load.gravity_moment_n_m=0.5",
+            "load.coulomb_friction_n_m=0.03",
+        ],
+    )
+    .model()
+    .unwrap();
+    let d = decided(&model, 3000.0);
+    assert_eq!(d.classification.class, Class::Converged, "{d:?}");
+    let sim = run(&model, [0.5, 0.0, 0.0, 0.0], 3000.0, 1e-8);
+    let last = sim.stuck.last().unwrap();
+    assert!(last.until_end, "{last:?}");
+    assert!(last.position_rad.abs() < 1e-5, "{last:?}");
+    // It stuck on the edge, the integrator carrying F_c, and has since wound
+    // back inside ±F_s on the error that is left (θ > 0 at the stick).
+    let torque = torque_at_rest(&model, &sim.final_state).abs();
+    assert!(torque <= 0.03 && torque > 0.029, "{torque}");
+}

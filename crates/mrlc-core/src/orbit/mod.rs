@@ -133,6 +133,22 @@ pub enum OrbitError {
         /// F_c, N·m.
         coulomb_n_m: f64,
     },
+    #[error("no friction cycle: the link stays stuck at θ = {position_rad:.6e} rad (error {error_rad:.3e} rad) from t = {since_s:.3} s to {until_s:.0} s, the longest the stick map follows{}", if *for_good { " (it holds for good)" } else { "; an integrator winding on that error would slip it only later" })]
+    /// The link sticks and does not slip again within the longest run the
+    /// stick map follows.
+    StaysStuck {
+        /// θ of the stick, rad.
+        position_rad: f64,
+        /// θ_ref − θ there, rad.
+        error_rad: f64,
+        /// When it stuck, s.
+        since_s: f64,
+        /// Still stuck then, s.
+        until_s: f64,
+        /// Whether the stick holds for good (the loop's steady torque held
+        /// still is inside ±F_s).
+        for_good: bool,
+    },
     #[error("no friction cycle: {reason}")]
     /// The stick map of a sticking link has no fixed point to find.
     NoSticking {

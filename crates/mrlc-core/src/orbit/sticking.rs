@@ -17,8 +17,8 @@
 
 use super::floquet::{eigenvalues, Multiplier};
 use super::{check, state_scale, OrbitError};
-use crate::model::controller::MAX_CONTROLLER_STATES;
-use crate::model::Model;
+use crate::model::controller::{ControllerState, MAX_CONTROLLER_STATES};
+use crate::model::{Model, State};
 use crate::simulate::{
     simulate, Scenario, Simulation, SimulationError, SimulationOptions, StuckInterval,
 };
@@ -32,6 +32,11 @@ pub struct StickingOptions {
     pub rtol: f64,
     /// The warm-up run whose last stick starts Newton, s. Default 400.
     pub warmup_s: f64,
+    /// Where the warm-up starts: θ, θ̇, H1, H2 (rad, rad/s, A/m, A/m).
+    /// Default the simulator's (0.5 rad, at rest, no field).
+    pub warmup_initial_state: State,
+    /// The controller's states there. Default zero.
+    pub warmup_controller_state: ControllerState,
     /// |P(z) − z| in scaled units (1 rad, the field of 1 A) that counts as
     /// a fixed point. Default 1e-8.
     pub tolerance: f64,
@@ -44,6 +49,8 @@ impl Default for StickingOptions {
         StickingOptions {
             rtol: 1e-10,
             warmup_s: 400.0,
+            warmup_initial_state: Scenario::default().initial_state,
+            warmup_controller_state: [0.0; MAX_CONTROLLER_STATES],
             tolerance: 1e-8,
             max_iterations: 12,
         }
@@ -138,22 +145,92 @@ pub fn find_sticking_orbit(
 /// last two.
 fn warm_up(model: &Model, options: &StickingOptions) -> Result<(DVector<f64>, f64), OrbitError> {
     let scenario = Scenario {
+        initial_state: options.warmup_initial_state,
+        controller_state: options.warmup_controller_state,
         end_s: options.warmup_s,
         ..Scenario::default()
     };
-    let sim = run(model, &scenario, options)?;
-    let upper: Vec<&StuckInterval> = sim.stuck.iter().filter(|s| s.from_direction > 0).collect();
+    let sim = run_past_sticks(model, scenario, options, |sim| {
+        upper_sticks(sim).count() >= 2
+    })?;
+    let upper: Vec<&StuckInterval> = upper_sticks(&sim).collect();
     let [.., before, last] = upper[..] else {
+        stays_stuck(&sim)?;
         return Err(OrbitError::NoSticking {
             reason: format!(
-                "the warm-up ({} s) sticks after a positive slide fewer than twice ({} sticks in all, {} turning points); it may settle, or need a longer warm-up",
-                options.warmup_s,
+                "the warm-up ({:.0} s) sticks after a positive slide fewer than twice ({} sticks in all, {} turning points){}",
+                sim.final_time_s,
                 sim.stuck.len(),
-                sim.extrema.len()
+                sim.extrema.len(),
+                end_of_run(&sim).unwrap_or_else(|| "; it may need a longer warm-up".into())
             ),
         });
     };
     Ok((section_point(model, last), last.start_s - before.start_s))
+}
+
+/// The sticks that end a positive slide.
+fn upper_sticks(sim: &Simulation) -> impl Iterator<Item = &StuckInterval> {
+    sim.stuck.iter().filter(|s| s.from_direction > 0)
+}
+
+/// The longest a stick map's run is followed through a long stick, s.
+const LONGEST_RUN_S: f64 = 1e6;
+
+/// A run of `scenario` that, while it has not `found` what it looks for
+/// and ends stuck in a stick that would slip later (an integrator winding
+/// up on a small error), is run again four times longer, up to
+/// [`LONGEST_RUN_S`]: a slow integrator's stick may outlast any fixed
+/// horizon, and it is the stick's slip that decides the next stick.
+fn run_past_sticks(
+    model: &Model,
+    mut scenario: Scenario,
+    options: &StickingOptions,
+    found: impl Fn(&Simulation) -> bool,
+) -> Result<Simulation, OrbitError> {
+    loop {
+        let sim = run(model, &scenario, options)?;
+        let stuck_to_slip = sim.stuck.last().is_some_and(|s| s.until_end && !s.holds);
+        if found(&sim) || !stuck_to_slip || scenario.end_s >= LONGEST_RUN_S {
+            return Ok(sim);
+        }
+        scenario.end_s = (4.0 * scenario.end_s).min(LONGEST_RUN_S);
+    }
+}
+
+/// A run that found nothing and ends in a stick that lasts the longest run
+/// the stick map follows: the link stays where it stuck.
+fn stays_stuck(sim: &Simulation) -> Result<(), OrbitError> {
+    match sim.stuck.last() {
+        Some(last) if last.until_end && (last.holds || sim.final_time_s >= LONGEST_RUN_S) => {
+            Err(OrbitError::StaysStuck {
+                position_rad: last.position_rad,
+                error_rad: sim.final_reference_rad - last.position_rad,
+                since_s: last.start_s,
+                until_s: sim.final_time_s,
+                for_good: last.holds,
+            })
+        }
+        _ => Ok(()),
+    }
+}
+
+/// How a run that found nothing ended, when it ended stuck.
+fn end_of_run(sim: &Simulation) -> Option<String> {
+    let last = sim.stuck.last().filter(|s| s.until_end)?;
+    Some(if last.holds {
+        format!(
+            "; it settles: stuck for good at θ = {:.6e} rad from t = {:.3} s",
+            last.position_rad, last.start_s
+        )
+    } else {
+        format!(
+            "; stuck at θ = {:.6e} rad from t = {:.3} s to the run's end at {:.0} s, and it would slip later",
+            last.position_rad,
+            last.start_s,
+            sim.final_time_s
+        )
+    })
 }
 
 /// z of a stick: (θ, H1, H2, x_c…).
@@ -218,17 +295,21 @@ fn stick_map(
         controller_state,
         ..Scenario::default()
     };
-    let sim = run(model, &scenario, options)?;
-    let next = sim
-        .stuck
-        .iter()
-        .position(|s| s.from_direction > 0)
-        .ok_or_else(|| OrbitError::NoSticking {
+    let sim = run_past_sticks(model, scenario, options, |sim| {
+        upper_sticks(sim).next().is_some()
+    })?;
+    let next = sim.stuck.iter().position(|s| s.from_direction > 0);
+    let Some(next) = next else {
+        stays_stuck(&sim)?;
+        return Err(OrbitError::NoSticking {
             reason: format!(
-                "stuck at θ = {:.6} rad, the link did not stick again after a positive slide within {horizon_s:.3} s (four warm-up periods)",
-                z[0]
+                "stuck at θ = {:.6} rad, the link did not stick again after a positive slide within {:.3} s{}",
+                z[0],
+                sim.final_time_s,
+                end_of_run(&sim).unwrap_or_default()
             ),
-        })?;
+        });
+    };
     let stick = sim.stuck[next];
     Ok(Return {
         z: section_point(model, &stick),

@@ -68,9 +68,42 @@ pub(super) struct Modes<'a> {
     extrema: Vec<Extremum>,
     /// Consecutive events that did not advance in time.
     stalled: usize,
+    /// The raised limit of a stick on the edge ([`Modes::sticks`]).
+    edge_n_m: Option<f64>,
 }
 
+/// How near F_s, relatively, the torque at rest counts as on the stick
+/// region's edge when a slide ends where it began.
+const EDGE_BAND: f64 = 1e-6;
+
 impl Modes<'_> {
+    /// The torque at rest whose magnitude ends the current stick: F_s, or
+    /// for a stick on the edge a little past the torque it stuck with.
+    fn stick_limit_n_m(&self) -> f64 {
+        self.edge_n_m.unwrap_or(self.friction.stiction_n_m)
+    }
+
+    /// Whether a link at rest with `torque` there sticks: inside ±F_s; or,
+    /// when the slide it comes from ended where it began (a stalled event),
+    /// within [`EDGE_BAND`] past F_s. That is a link on the edge of the
+    /// stick region, whose motion is below the integrator's resolution: an
+    /// integrator carries the Coulomb friction of a slide that creeps into
+    /// its reference, so with F_s = F_c the slide ends with |τ_rest| = F_s
+    /// to rounding and would otherwise chatter. Such a stick ends when the
+    /// torque has grown by another EDGE_BAND·F_s.
+    fn sticks(&mut self, torque: f64) -> bool {
+        let f_s = self.friction.stiction_n_m;
+        self.edge_n_m = None;
+        if torque.abs() <= f_s {
+            return true;
+        }
+        let on_edge = self.stalled > 0 && torque.abs() <= f_s * (1.0 + EDGE_BAND);
+        if on_edge {
+            self.edge_n_m = Some(torque.abs() + EDGE_BAND * f_s);
+        }
+        on_edge
+    }
+
     /// The other torques at rest in state x (its plant's four components).
     fn torque_at_rest(&self, x: &[f64]) -> f64 {
         self.model
@@ -98,7 +131,7 @@ impl Modes<'_> {
     fn at_rest<const N: usize>(&mut self, time_s: f64, x: &mut [f64; N]) {
         x[VELOCITY] = 0.0;
         let torque = self.torque_at_rest(x);
-        if torque.abs() <= self.friction.stiction_n_m {
+        if self.sticks(torque) {
             self.motion = Motion::Stuck;
             let mut controller_state = [0.0; MAX_CONTROLLER_STATES];
             controller_state[..N - 4].copy_from_slice(&x[4..]);
@@ -157,7 +190,7 @@ impl Modes<'_> {
                 step.crossing(g, false, tolerance_s)
             }
             Motion::Stuck => {
-                let f_s = self.friction.stiction_n_m;
+                let f_s = self.stick_limit_n_m();
                 step.crossing(|x| self.torque_at_rest(x).abs() - f_s, true, tolerance_s)
             }
             Motion::Free => None,
@@ -190,6 +223,7 @@ impl<'a> Modes<'a> {
             stuck: Vec::new(),
             extrema: Vec::new(),
             stalled: 0,
+            edge_n_m: None,
         };
         match x[VELOCITY] {
             v if v > 0.0 => modes.slide(time_s, x[POSITION], 1),

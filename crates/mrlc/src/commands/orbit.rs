@@ -8,7 +8,6 @@ use clap::Args;
 use mrlc_core::orbit::{PeriodicOrbit, Stability};
 use mrlc_core::report::orbit::{orbit_waveform, WaveformRow};
 use mrlc_core::report::{orbit_report, OrbitReport};
-use mrlc_core::request::forms::state_text;
 use mrlc_core::request::OrbitRequest;
 use mrlc_core::Model;
 use std::path::{Path, PathBuf};
@@ -22,14 +21,9 @@ pub struct OrbitArgs {
     /// Relative tolerance of the integrations inside shooting.
     #[arg(long, default_value_t = OrbitRequest::default().rtol)]
     pub rtol: f64,
-    /// Start θ,θ̇,H1,H2 (rad, rad/s, A/m, A/m) of the warm-up simulation that gives the first guess.
-    #[arg(
-        long,
-        default_value_t = state_text(&OrbitRequest::default().warmup_initial_state),
-        value_name = "RAD,RAD_S,A_M,A_M",
-        allow_hyphen_values = true
-    )]
-    pub warmup_x0: String,
+    /// Start θ,θ̇,H1,H2 (rad, rad/s, A/m, A/m) of the warm-up simulation that gives the first guess (default: 3,0,0,0 for the shooting, from where the roll-off cycle is reached; 0.5,0,0,0, the simulator's, for a link with friction's stick map).
+    #[arg(long, value_name = "RAD,RAD_S,A_M,A_M", allow_hyphen_values = true)]
+    pub warmup_x0: Option<String>,
     /// Length of the warm-up simulation, s.
     #[arg(long, default_value_t = OrbitRequest::default().warmup_duration_s, value_name = "S")]
     pub warmup_time: f64,
@@ -135,7 +129,9 @@ impl OrbitArgs {
         request.kp_a_per_rad = self.gains.kp;
         request.kd_a_s_per_rad = self.gains.kd;
         request.rtol = self.rtol;
-        request.warmup_initial_state = parse_state("--warmup-x0", &self.warmup_x0)?;
+        if let Some(x0) = &self.warmup_x0 {
+            request.warmup_initial_state = parse_state("--warmup-x0", x0)?;
+        }
         request.warmup_duration_s = self.warmup_time;
         Ok(request)
     }
@@ -192,11 +188,14 @@ fn run_sticking(
     preset: &mrlc_core::Preset,
     model: &mrlc_core::Model,
 ) -> Result<()> {
-    let options = mrlc_core::orbit::sticking::StickingOptions {
+    let mut options = mrlc_core::orbit::sticking::StickingOptions {
         rtol: args.rtol,
         warmup_s: args.warmup_time,
         ..Default::default()
     };
+    if let Some(x0) = &args.warmup_x0 {
+        options.warmup_initial_state = parse_state("--warmup-x0", x0)?;
+    }
     let orbit = mrlc_core::orbit::sticking::find_sticking_orbit(model, &options)
         .context("no friction cycle found")?;
     // The shooting report's layout: the provenance and the orbit's keys at
