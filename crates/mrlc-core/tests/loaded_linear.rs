@@ -13,7 +13,7 @@ use mrlc_core::linear::{Damping, LinearLoop, LinearModel, LinearModelError, Rest
 use mrlc_core::model::equilibrium::{equilibrium, largest_gravity_moment_n_m};
 use mrlc_core::model::{DrivenWithStates, Model};
 use mrlc_core::numerics::ode::OdeSystem;
-use mrlc_core::prediction::{predict, PredictionOptions};
+use mrlc_core::prediction::{nyquist, predict, NyquistOptions, PredictionOptions};
 use mrlc_core::simulate::{simulate, Scenario, SimulationOptions};
 use mrlc_core::test_models::paper_with;
 use nalgebra::{Complex, DMatrix};
@@ -358,10 +358,13 @@ fn a_sampled_pd_under_gravity_is_linearised_about_the_loaded_rest() {
 }
 
 #[test]
-fn the_harmonic_balance_refuses_a_loaded_rest_and_a_wall_beyond_the_origin_leaves_it() {
+fn the_harmonic_balance_biases_a_loaded_rest_the_nyquist_diagram_refuses_it_and_a_wall_beyond_the_origin_leaves_both(
+) {
     let loaded = model(0.5, 0.01, &["load.gravity_moment_n_m=0.2"]);
-    let e = predict(&loaded, &PredictionOptions::default()).unwrap_err();
-    assert!(e.to_string().contains("biased (dual-input)"), "{e}");
+    let p = predict(&loaded, &PredictionOptions::default()).unwrap();
+    assert!(p.limit_cycle && p.bias.is_some(), "{p:?}");
+    let e = nyquist(&loaded, &NyquistOptions::default()).unwrap_err();
+    assert!(e.to_string().contains("use predict"), "{e}");
     let away = model(
         0.5,
         0.01,
@@ -374,7 +377,11 @@ fn the_harmonic_balance_refuses_a_loaded_rest_and_a_wall_beyond_the_origin_leave
         .unwrap()
         .rest
         .is_origin());
-    assert!(predict(&away, &PredictionOptions::default()).is_ok());
+    assert!(predict(&away, &PredictionOptions::default())
+        .unwrap()
+        .bias
+        .is_none());
+    assert!(nyquist(&away, &NyquistOptions::default()).is_ok());
     // A rest on the wall's edge has no linearisation.
     let edge = model(
         0.5,

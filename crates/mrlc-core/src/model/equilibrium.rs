@@ -96,7 +96,7 @@ pub fn equilibrium(model: &Model) -> Result<Equilibrium, EquilibriumError> {
 
 /// C(0) = D_e − C·M⁻¹·B_e (C(z = 1) for a discrete law), or `None` for a
 /// law with an integrator (M singular).
-fn static_gain(law: &LinearController) -> Option<f64> {
+pub(crate) fn static_gain(law: &LinearController) -> Option<f64> {
     let n = law.states();
     if n == 0 {
         return Some(law.d_e);

@@ -34,7 +34,12 @@
 //! ([`LinearLoop::critical_damping`]). Quantisation and the current limit
 //! are not modelled ([`Validity::QuantizationIgnored`],
 //! [`Validity::HoldApproximationPoor`]).
+//!
+//! About a loaded rest (model.md §13) the cycle swings about a mean that
+//! moves with the load, and [`predict`] makes the biased (dual-input)
+//! balance of [`super::biased`] instead.
 
+use super::biased::Bias;
 use super::cycle_balance::{along_cycle, AlongCycle};
 use super::cycle_roll_off::CycleField;
 use super::describing::DescribingRules;
@@ -66,7 +71,8 @@ pub struct Prediction {
     /// A limit cycle is predicted.
     pub limit_cycle: bool,
     /// B*: the damping at which p has roots ±jω, N·m·s (absent when
-    /// kd ≥ τ_T·kp: no B ≥ 0 puts a root on the imaginary axis).
+    /// kd ≥ τ_T·kp: no B ≥ 0 puts a root on the imaginary axis). About a
+    /// loaded rest: the B* of the loop linearised there.
     pub critical_damping_n_m_s: Option<f64>,
     /// ω at B*, rad/s (the frequency the cycle would have).
     pub frequency_rad_s: Option<f64>,
@@ -92,6 +98,10 @@ pub struct Prediction {
     pub confident: bool,
     /// One sentence saying why.
     pub reason: String,
+    /// The biased balance's mean and what it leaves out: present only
+    /// about a loaded rest ([`super::biased`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bias: Option<Bias>,
 }
 
 /// An assumption of the harmonic balance that the predicted cycle breaks.
@@ -119,6 +129,18 @@ pub enum Validity {
     /// A sampled loop with an encoder: the quantisation of the position is
     /// not in the prediction (nor is the current limit, in any loop).
     QuantizationIgnored,
+    /// About a loaded rest: the clutches' torque along the biased cycle has
+    /// a second harmonic above [`super::biased::SECOND_HARMONIC_LIMIT`]
+    /// of its first, which the first-harmonic balance drops.
+    SecondHarmonicLarge,
+    /// About a loaded rest: the cycle reaches the wall (its one-sided
+    /// contact is in the balance, but the motion is far from a sinusoid).
+    WallReached,
+    /// About a loaded rest: friction is left out of the balance.
+    FrictionLeftOut,
+    /// About a loaded rest: the cycle's current passes the current limit,
+    /// which the balance does not model.
+    CurrentLimitReached,
 }
 
 impl Validity {
@@ -137,6 +159,12 @@ pub enum PredictionError {
     /// The loop rests under a load (model.md §13).
     #[error(transparent)]
     Loaded(#[from] LoadedRest),
+    /// About a loaded rest only the along-cycle clutch law is balanced.
+    #[error("roll_off = {roll_off}: about a loaded rest the prediction is the biased (dual-input) balance of the full clutch law along the cycle (roll_off = clutch_law_along_cycle, the default); the frozen-field and dead-zone roll-offs are the unloaded loop's only")]
+    BiasedRollOff {
+        /// The roll-off model asked for.
+        roll_off: &'static str,
+    },
 }
 
 /// The field of the driving clutch at the instant of peak velocity, A/m, on
@@ -212,7 +240,9 @@ impl Cycle<'_> {
 /// ```
 pub fn predict(model: &Model, options: &PredictionOptions) -> Result<Prediction, PredictionError> {
     let linear = LinearLoop::new(model, options.damping)?;
-    LoadedRest::refuse(&linear)?;
+    if !linear.plant().rest.is_origin() {
+        return super::biased::predict_biased(model, &linear, options);
+    }
     let lin = *linear.plant();
     let mut out = Prediction::without_cycle(&linear, options);
     let (b_star, omega) = match linear.critical_damping() {
@@ -255,7 +285,7 @@ pub fn predict(model: &Model, options: &PredictionOptions) -> Result<Prediction,
 
 impl Prediction {
     /// The linear part of a prediction, no cycle yet.
-    fn without_cycle(linear: &LinearLoop, options: &PredictionOptions) -> Self {
+    pub(crate) fn without_cycle(linear: &LinearLoop, options: &PredictionOptions) -> Self {
         Prediction {
             damping: options.damping,
             roll_off_model: options.roll_off,
@@ -274,6 +304,7 @@ impl Prediction {
             validity: Vec::new(),
             confident: false,
             reason: String::new(),
+            bias: None,
         }
     }
 }
@@ -404,10 +435,18 @@ fn validity(out: &Prediction, cycle: &Cycle, s: &CycleSolution, fell_back: bool)
     if fell_back {
         flags.push(Validity::FrozenFieldFallback);
     }
-    let clock = cycle.model.clock();
+    flags.extend(clock_flags(cycle.model, s.omega));
+    flags
+}
+
+/// The sampled loop's flags of a cycle at ω (rad/s): the hold's first
+/// harmonic poor above 1/(10·Ts), the encoder's quantisation ignored.
+pub(crate) fn clock_flags(model: &Model, omega: f64) -> Vec<Validity> {
+    let clock = model.clock();
+    let mut flags = Vec::new();
     if clock
         .sample_period_s()
-        .is_some_and(|ts| s.omega / (2.0 * PI) > 0.1 / ts)
+        .is_some_and(|ts| omega / (2.0 * PI) > 0.1 / ts)
     {
         flags.push(Validity::HoldApproximationPoor);
     }

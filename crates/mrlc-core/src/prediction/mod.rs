@@ -3,6 +3,10 @@
 //! (§7), the Nyquist diagram with −1/N(A), and the paper's eqs. 24–27 as
 //! printed. Built on the linear layer ([`crate::linear`]).
 
+pub mod biased;
+pub(crate) mod biased_balance;
+pub(crate) mod biased_cycle;
+pub mod biased_field;
 pub mod cycle_balance;
 pub mod cycle_roll_off;
 pub mod describing;
@@ -12,6 +16,7 @@ pub mod options;
 pub mod paper_eqs;
 pub mod roll_off;
 
+pub use biased::Bias;
 pub use harmonic_balance::{predict, Prediction, PredictionError, Validity};
 pub use nyquist::{nyquist, NyquistDiagram, NyquistError, NyquistOptions};
 pub use options::{PredictionOptions, RollOffModel};

@@ -38,13 +38,14 @@ use crate::model::Model;
 use crate::physics::clutch::{clutch_torque_n_m, Clutch};
 use serde::{Deserialize, Serialize};
 
-/// The roll-off's describing functions are those of a cycle about the
-/// unloaded origin, its current swinging symmetrically through zero. About
-/// a loaded rest (model.md §13) the current swings about i_eq, and a cycle
-/// that crosses zero switches clutches on the way: its balance needs a
-/// biased (dual-input) describing function, not built yet.
+/// The Nyquist diagram's −1/N(A) is the roll-off's describing function of
+/// a cycle about the unloaded origin, its current swinging symmetrically
+/// through zero. About a loaded rest (model.md §13) the current swings
+/// about i_eq and the cycle's mean moves: its balance is the biased
+/// (dual-input) one of [`super::biased`], which `predict` makes and which
+/// has no single −1/N(A) locus to draw.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("the loop rests under its load at θ = {position_rad:.6} rad with i = {current_a:.6} A (load stiffness {load_stiffness_n_m_per_rad:.6} N·m/rad): a cycle about a loaded rest needs a biased (dual-input) describing function (model.md §13), not built yet; bound, margins, simulate, map and orbit take the load")]
+#[error("the loop rests under its load at θ = {position_rad:.6} rad with i = {current_a:.6} A (load stiffness {load_stiffness_n_m_per_rad:.6} N·m/rad): the Nyquist diagram's −1/N(A) is the unloaded roll-off's, not drawn about a loaded rest; use predict (`mrlc predict`, Python's predict, the web API's /api/predict) for the biased (dual-input) harmonic balance there (model.md §13)")]
 pub struct LoadedRest {
     /// θ_eq, rad.
     pub position_rad: f64,
@@ -55,7 +56,7 @@ pub struct LoadedRest {
 }
 
 impl LoadedRest {
-    /// Refuses a loop linearised about a loaded rest.
+    /// Refuses a loop linearised about a loaded rest (the Nyquist diagram).
     pub fn refuse(linear: &LinearLoop) -> Result<(), LoadedRest> {
         let rest = &linear.plant().rest;
         if rest.is_origin() {
