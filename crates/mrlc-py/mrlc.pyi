@@ -361,7 +361,10 @@ def predict(
     """The limit cycle predicted without simulating (``mrlc predict --json``):
     ``linear`` model, ``hurwitz_stable``, ``corrected`` harmonic balance
     (``frequency_hz``, ``amplitude_rad``, ``stable``), the ``paper``'s eqs.
-    24–27 as printed, ``eq30_frequency_hz``."""
+    24–27 as printed, ``eq30_frequency_hz``. Under a load acting at rest
+    the corrected balance is the biased one, with ``corrected["bias"]``
+    (``mean_position_rad``, ``mean_current_a``, ``rest_position_rad``,
+    ...; docs/analysis.md) and no ``paper``."""
 
 RangeSpec = Union[Mapping[str, Tuple[float, float]], Sequence[Union[str, Tuple[str, float, float]]]]
 """Uncertain values: ``{key: (lo, hi)}``, or ``["KEY=LO:HI", ...]`` / ``[(key, lo, hi), ...]``; each in its key's unit."""

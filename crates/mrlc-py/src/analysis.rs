@@ -17,7 +17,9 @@ use pyo3::types::PyDict;
 /// library's `PredictRequest`: `kp` (A/rad), `kd` (A·s/rad) (default: the
 /// preset's), `damping`: `fluid` (b + 2℘2, default) or `paper` (b);
 /// `roll_off`: `clutch_law_along_cycle` (default), `clutch_law` or
-/// `paper_dead_zone`. Returns the dict of `mrlc predict --json`.
+/// `paper_dead_zone`. Returns the dict of `mrlc predict --json`: under a
+/// load acting at rest the biased balance, its mean in `corrected["bias"]`
+/// (`mean_position_rad`, `mean_current_a`, ...), and no `paper`.
 #[pyfunction]
 #[pyo3(signature = (preset, **request))]
 pub fn predict<'py>(

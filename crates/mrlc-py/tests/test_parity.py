@@ -68,6 +68,16 @@ def test_predict_is_predict_json(cli, paper, damping):
     assert mrlc.predict(paper, kp=1.1, kd=0.01, damping=damping) == expected
 
 
+def test_predict_under_gravity_is_predict_json_with_its_bias(cli, paper):
+    loaded = paper.with_values({"load.gravity_moment_n_m": 0.1})
+    expected = cli.json("predict", "--kd", 0.01, "--set", "load.gravity_moment_n_m=0.1")
+    got = mrlc.predict(loaded, kd=0.01)
+    assert got == expected
+    bias = got["corrected"]["bias"]
+    assert bias["solved_for"] == "mean_position_rad"
+    assert bias["mean_current_a"] == -0.5 * bias["mean_position_rad"]
+
+
 def test_settings_are_recorded_as_the_clis_set_flags(cli, paper):
     changed = paper.with_values({"magnetic.time_constant_s": 0.05, "link.link_inertia_kg_m2": 0.02})
     expected = cli.json(

@@ -193,3 +193,58 @@ fn bound_under_gravity_states_the_rest_it_linearised_about() {
         "{message}"
     );
 }
+
+#[test]
+fn predict_under_gravity_is_the_biased_balance_with_its_mean() {
+    let light = "load.gravity_moment_n_m=0.1";
+    let v = json(&["predict", "--kd", "0.01", "--set", light, "--json"]);
+    let c = &v["corrected"];
+    let b = &c["bias"];
+    assert_eq!(c["limit_cycle"], true);
+    assert_eq!(b["solved_for"], "mean_position_rad");
+    let (theta_m, i_m) = (f(&b["mean_position_rad"]), f(&b["mean_current_a"]));
+    // A PD's mean current is kp·(0 − θ_m), kp = 0.5 the preset's.
+    assert!((i_m + 0.5 * theta_m).abs() < 1e-15, "{b}");
+    for key in [
+        "rest_position_rad",
+        "rest_current_a",
+        "position_min_rad",
+        "position_max_rad",
+        "current_min_a",
+        "current_max_a",
+        "second_harmonic_ratio",
+    ] {
+        assert!(b[key].is_f64(), "{key}: {b}");
+    }
+    assert_eq!(b["current_crosses_zero"], true);
+    // Exact orbit (`mrlc orbit --kd 0.01 --set load.gravity_moment_n_m=0.1`):
+    // period 4.99424 s, half peak-to-peak 2.30536 rad; the unloaded
+    // prediction's targets are 5 % and 15 % (docs/validation.md).
+    assert!((2.0 * std::f64::consts::PI / f(&c["frequency_rad_s"]) / 4.99424 - 1.0).abs() < 0.05);
+    assert!((f(&c["amplitude_rad"]) / 2.30536 - 1.0).abs() < 0.15);
+    assert_eq!(c["confident"], true);
+    // The paper's unloaded eqs. 24–27 are not shown about a loaded rest.
+    assert!(v.get("paper").is_none(), "{v}");
+    // Unloaded, no bias key.
+    let v = json(&["predict", "--kd", "0.01", "--json"]);
+    assert!(v["corrected"].get("bias").is_none());
+    // The text says which balance it is; a heavier load is flagged.
+    let out = mrlc(&[
+        "predict",
+        "--kd",
+        "0.01",
+        "--set",
+        "load.gravity_moment_n_m=0.2",
+    ]);
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        text.contains("biased (dual-input) harmonic balance about the loaded rest")
+            && text.contains("mean (θ_m, i_m)")
+            && text.contains("second_harmonic_large"),
+        "{text}"
+    );
+    let message = refused(&["predict", "--set", light, "--roll-off", "clutch-law"]);
+    assert!(message.contains("roll_off = clutch_law"), "{message}");
+    let message = refused(&["describe", "--kd", "0.01", "--set", light, "--out", "x"]);
+    assert!(message.contains("give --yield-stress"), "{message}");
+}

@@ -342,3 +342,40 @@ fn simulate_samples_a_fast_loop_at_least_fifty_times_a_period() {
     }
     assert!(rate > 100.0, "{rate}");
 }
+
+#[test]
+fn design_under_gravity_states_the_load_and_leaves_out_the_nyquist_figures() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = mrlc_in(
+        dir.path(),
+        &[
+            "design",
+            "--kp",
+            "0.5",
+            "--kd",
+            "0.03",
+            "--map-points",
+            "3",
+            "--set",
+            "load.gravity_moment_n_m=0.2",
+            "--out",
+            "g",
+        ],
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let g = dir.path().join("g");
+    let report = std::fs::read_to_string(g.join("report.md")).unwrap();
+    assert!(
+        report.contains("## Load")
+            && report.contains("m·g·l_c = 0.200000 N·m")
+            && report.contains("θ_eq = -0.708178 rad")
+            && report.contains("Harmonic balance (biased, about the loaded rest"),
+        "{report}"
+    );
+    assert!(!report.contains("nyquist"), "{report}");
+    assert!(!g.join("data").join("nyquist_cycle.json").exists());
+}

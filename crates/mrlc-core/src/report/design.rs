@@ -12,6 +12,8 @@ use super::design_data::{
 };
 use super::error::ReportError;
 use super::provenance::Provenance;
+use crate::linear::plant::LinearModelError;
+use crate::linear::rest::Rest;
 use crate::orbit::{find_orbit, PeriodicOrbit, ShootingOptions};
 use crate::prediction::{
     nyquist, predict, NyquistDiagram, NyquistOptions, Prediction, PredictionOptions,
@@ -57,10 +59,56 @@ pub struct DesignReport {
     pub stability_map: StabilityMap,
     /// kd_min at the operating kp against τ_T (`kd_min_vs_time_constant.csv`).
     pub kd_min_vs_time_constant: TimeConstantSweep,
-    /// Nyquist and −1/N(A) at the cycle's gains (`nyquist_cycle.json`).
-    pub nyquist_cycle: NyquistDiagram,
+    /// Nyquist and −1/N(A) at the cycle's gains (`nyquist_cycle.json`;
+    /// absent about a loaded rest, see [`DesignLoad::nyquist_note`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub nyquist_cycle: Option<NyquistDiagram>,
     /// The same at the operating point (`nyquist_operating_point.json`).
-    pub nyquist_operating_point: NyquistDiagram,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub nyquist_operating_point: Option<NyquistDiagram>,
+    /// The load the design is made under (absent: none acts at rest).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub load: Option<DesignLoad>,
+}
+
+/// The load a design is made under (model.md §13): every exact bound is
+/// the loop's linearised about the operating point's loaded rest, the
+/// cycle's prediction is the biased balance, and the Nyquist diagrams
+/// (the unloaded roll-off's −1/N(A)) are left out.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DesignLoad {
+    /// m·g·l_c, N·m (absent: no gravity).
+    pub gravity_moment_n_m: Option<f64>,
+    /// θ_0, rad (absent: no gravity).
+    pub gravity_offset_rad: Option<f64>,
+    /// θ_w, rad (absent: no wall).
+    pub wall_position_rad: Option<f64>,
+    /// F_c, N·m (absent: no friction; friction is left out of the linear
+    /// analysis and of the prediction).
+    pub friction_coulomb_n_m: Option<f64>,
+    /// The operating point's loaded rest.
+    pub rest: Rest,
+    /// Why the Nyquist diagrams are absent.
+    pub nyquist_note: String,
+}
+
+impl DesignLoad {
+    /// The load of `model`, if one acts at its rest.
+    fn of(model: &Model) -> Result<Option<Self>, ReportError> {
+        let rest = Rest::of(model).map_err(LinearModelError::from)?;
+        if rest.is_origin() {
+            return Ok(None);
+        }
+        let load = &model.plant().load;
+        Ok(Some(DesignLoad {
+            gravity_moment_n_m: load.gravity.map(|g| g.moment_n_m),
+            gravity_offset_rad: load.gravity.map(|g| g.offset_rad),
+            wall_position_rad: load.wall.map(|w| w.position_rad),
+            friction_coulomb_n_m: load.friction.map(|f| f.coulomb_n_m),
+            rest,
+            nyquist_note: "the Nyquist diagram's −1/N(A) is the unloaded roll-off's describing function; about a loaded rest the cycle's prediction is the biased (dual-input) harmonic balance, which has no single locus to draw".into(),
+        }))
+    }
 }
 
 /// The design report of `preset` at the request's gains (default: its own).
@@ -116,8 +164,15 @@ pub fn design_report(
     let (outside, outside_model) = outside(preset, op)?;
     let stability_map = stability_map(preset, op, request.map_points, &ranges)?;
     let kd_min_vs_time_constant = kd_min_against_time_constant(preset)?;
-    let nyquist_cycle = nyquist(&outside_model, &NyquistOptions::default())?;
-    let nyquist_operating_point = nyquist(&preset.model()?, &NyquistOptions::default())?;
+    let load = DesignLoad::of(&preset.model()?)?;
+    let (nyquist_cycle, nyquist_operating_point) = if load.is_some() {
+        (None, None)
+    } else {
+        (
+            Some(nyquist(&outside_model, &NyquistOptions::default())?),
+            Some(nyquist(&preset.model()?, &NyquistOptions::default())?),
+        )
+    };
     Ok(DesignReport {
         bound,
         solve_note,
@@ -127,6 +182,7 @@ pub fn design_report(
         kd_min_vs_time_constant,
         nyquist_cycle,
         nyquist_operating_point,
+        load,
     })
 }
 

@@ -29,9 +29,11 @@ pub struct PredictionReport {
     pub linear: LinearModel,
     /// Whether the linear loop is Hurwitz stable.
     pub hurwitz_stable: bool,
-    /// The corrected harmonic balance (model.md §7).
+    /// The corrected harmonic balance (model.md §7); about a loaded rest
+    /// the biased balance (§13), with its mean in `corrected.bias`.
     pub corrected: Prediction,
-    /// The paper's eqs. 24–27 as printed: a PD's, absent for another law.
+    /// The paper's eqs. 24–27 as printed: an unloaded PD's, absent for
+    /// another law or about a loaded rest.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub paper: Option<PaperPrediction>,
     /// Eq. 30's frequency approximation, Hz.
@@ -55,9 +57,9 @@ pub fn prediction_report(
         damping_meaning: options.damping.describe().to_string(),
         hurwitz_stable: corrected.hurwitz_stable,
         eq30_frequency_hz: eq30_frequency_hz(&linear, kp),
-        paper: model
-            .controller()
-            .is_pd()
+        // The paper's eqs. 24–27 are the unloaded PD's; about a loaded rest
+        // the corrected prediction is the biased balance alone.
+        paper: (model.controller().is_pd() && linear.rest.is_origin())
             .then(|| paper_prediction(&linear, kp, kd)),
         linear,
         corrected,

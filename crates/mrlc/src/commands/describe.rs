@@ -304,6 +304,7 @@ fn yield_stress(args: &DescribeArgs, model: &Model) -> Result<(f64, String)> {
                     r.yield_stress_pa,
                     format!("field at peak velocity of the predicted cycle (fluid damping, kp = {kp}, kd = {kd})"),
                 )),
+                None if p.bias.is_some() => bail!("about a loaded rest the prediction is the biased balance, which has no single roll-off field to take τ_y from (kp = {kp}, kd = {kd}); give --yield-stress PA"),
                 None => bail!("no limit cycle is predicted at kp = {kp}, kd = {kd}; give --yield-stress PA"),
             }
         }

@@ -6,6 +6,7 @@ use crate::args::{GainArgs, ModelArgs};
 use anyhow::Result;
 use clap::Args;
 use mrlc_core::linear::LinearModel;
+use mrlc_core::prediction::biased::{Bias, SECOND_HARMONIC_LIMIT};
 use mrlc_core::prediction::harmonic_balance::{Prediction, Validity};
 use mrlc_core::prediction::paper_eqs::{PaperPrediction, PaperRoot};
 use mrlc_core::report::{prediction_report, PredictionReport};
@@ -67,7 +68,7 @@ fn print_report(r: &PredictionReport, paper: bool) {
     if paper && r.paper.is_none() {
         println!();
         println!(
-            "paper's eqs. 24–27 and eq. 30: the paper's PD only, not shown for this controller"
+            "paper's eqs. 24–27 and eq. 30: the paper's unloaded PD only, not shown for this controller or load"
         );
     }
     if let (true, Some(p)) = (paper, &r.paper) {
@@ -93,10 +94,16 @@ fn print_linear(l: &LinearModel, hurwitz_stable: bool) {
 }
 
 fn print_corrected(c: &Prediction) {
-    println!(
-        "corrected harmonic balance (§7; roll-off: {})",
-        c.roll_off_model.as_str()
-    );
+    match &c.bias {
+        None => println!(
+            "corrected harmonic balance (§7; roll-off: {})",
+            c.roll_off_model.as_str()
+        ),
+        Some(_) => println!(
+            "biased (dual-input) harmonic balance about the loaded rest (§13; roll-off: {})",
+            c.roll_off_model.as_str()
+        ),
+    }
     println!(
         "  limit cycle         {}",
         if c.limit_cycle { "yes" } else { "no" }
@@ -125,6 +132,9 @@ fn print_corrected(c: &Prediction) {
             ro.yield_stress_pa, ro.yield_slip_rad_s, ro.threshold_rad_s
         );
     }
+    if let Some(b) = &c.bias {
+        print_bias(b);
+    }
     println!("  {}", c.reason);
     if c.limit_cycle {
         let flags: Vec<&str> = c.validity.iter().map(Validity::as_str).collect();
@@ -137,6 +147,36 @@ fn print_corrected(c: &Prediction) {
             );
         }
     }
+}
+
+fn print_bias(b: &Bias) {
+    println!(
+        "  loaded rest         θ_eq = {:.4} rad, i_eq = {:.4} A",
+        b.rest_position_rad, b.rest_current_a
+    );
+    println!(
+        "  mean (θ_m, i_m)     {:.4} rad, {:.4} A (solved for {})",
+        b.mean_position_rad, b.mean_current_a, b.solved_for
+    );
+    println!(
+        "  position range      {:.4} to {:.4} rad",
+        b.position_min_rad, b.position_max_rad
+    );
+    println!(
+        "  current range       {:.4} to {:.4} A ({})",
+        b.current_min_a,
+        b.current_max_a,
+        if b.current_crosses_zero {
+            "crosses zero: both clutches powered in turn"
+        } else {
+            "one sign: one clutch powered"
+        }
+    );
+    println!(
+        "  2nd harmonic        |F₂|/(4Jω²X) = {:.4} (flagged above {})",
+        b.second_harmonic_ratio, SECOND_HARMONIC_LIMIT
+    );
+    println!("  left out            {}", b.left_out.join("; "));
 }
 
 fn print_paper(paper: &PaperPrediction) {

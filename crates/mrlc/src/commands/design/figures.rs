@@ -198,6 +198,8 @@ fn nyquist_figures(design: &DesignReport, dir: &Path, data: &Path) -> Result<Vec
             "the operating point",
         ),
     ] {
+        // Absent about a loaded rest (the report says why).
+        let Some(d) = d else { continue };
         std::fs::write(
             data.join(format!("{stem}.json")),
             serde_json::to_string_pretty(d)?,

@@ -23,6 +23,7 @@ pub fn render(d: &DesignReport, figures: &[FigureRef]) -> String {
     };
     let _ = writeln!(md, "# Design report: {}\n", provenance.preset);
     let _ = writeln!(md, "Preset `{}`, settings {settings}. Written by `mrlc design` (docs/design.md explains every section).\n", provenance.preset);
+    load_section(&mut md, d);
     margins_section(&mut md, d);
     solved_section(&mut md, d);
     robust_section(&mut md, d);
@@ -33,6 +34,39 @@ pub fn render(d: &DesignReport, figures: &[FigureRef]) -> String {
     }
     assumptions_section(&mut md, d);
     md
+}
+
+/// The load the design is made under, if any (model.md §13).
+fn load_section(md: &mut String, d: &DesignReport) {
+    let Some(l) = &d.load else {
+        return;
+    };
+    let _ = writeln!(
+        md,
+        "## Load
+"
+    );
+    let mut parts = Vec::new();
+    if let (Some(m), Some(o)) = (l.gravity_moment_n_m, l.gravity_offset_rad) {
+        parts.push(format!(
+            "gravity m·g·l_c = {} N·m at θ_0 = {} rad",
+            sig(m, 6),
+            sig(o, 6)
+        ));
+    }
+    if let Some(w) = l.wall_position_rad {
+        parts.push(format!("a wall at θ_w = {} rad", sig(w, 6)));
+    }
+    if let Some(f) = l.friction_coulomb_n_m {
+        parts.push(format!(
+            "Coulomb friction F_c = {} N·m (left out of the linear analysis and the prediction)",
+            sig(f, 6)
+        ));
+    }
+    let r = &l.rest;
+    let _ = writeln!(md, "The design is made under {}. The loop rests at θ_eq = {} rad with i_eq = {} A (load torque {} N·m, stiffness {} N·m/rad): every exact bound below is the loop's linearised about that rest, and the cycle's prediction is the biased (dual-input) harmonic balance. No Nyquist figures: {}.\n",
+        parts.join(", "), sig(r.position_rad, 6), sig(r.current_a, 6), sig(r.load_torque_n_m, 6),
+        sig(r.load_stiffness_n_m_per_rad, 6), l.nyquist_note);
 }
 
 fn opt(v: Option<f64>, unit: &str) -> String {
@@ -222,7 +256,12 @@ fn cycle_section(md: &mut String, d: &DesignReport) {
     let p = &o.prediction;
     let _ = writeln!(
         md,
-        "Harmonic balance (corrected, clutch law along the cycle): {}.\n",
+        "Harmonic balance ({}, clutch law along the cycle): {}.\n",
+        if p.bias.is_some() {
+            "biased, about the loaded rest"
+        } else {
+            "corrected"
+        },
         p.reason
     );
 }
