@@ -1,14 +1,15 @@
 //! The prediction about a loaded rest (model.md §13): the biased balance
 //! of [`super::biased_balance`] started from the unloaded cycle, its
-//! validity flags and its record in a [`Prediction`] (with [`Bias`]).
+//! validity flags and what the prediction records of it ([`Bias`]; the
+//! dispatch is in [`super::harmonic_balance::predict`]).
 //! Friction is left out (said in [`Bias::left_out`] and by
 //! [`Validity::FrictionLeftOut`]); the current limit is not modelled
 //! ([`Validity::CurrentLimitReached`] when the cycle's current passes it).
 
 use super::biased_balance::{Balance, BiasedSolution, MeanUnknown};
 use super::describing::DescribingRules;
-use super::harmonic_balance::{predict, Prediction, PredictionError, Validity};
-use super::options::{PredictionOptions, RollOffModel};
+use super::options::PredictionOptions;
+use super::validity::{clock_flags, Validity};
 use crate::linear::feedback::{CriticalDamping, LinearLoop};
 use crate::linear::plant::Damping;
 use crate::model::equilibrium::static_gain;
@@ -17,7 +18,6 @@ use crate::model::Model;
 use crate::physics::fluid::YieldStressLaw;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
-use std::f64::consts::PI;
 
 /// The second harmonic of θ the balance drops, |F₂|/(4Jω²) relative to
 /// X, above which the first-harmonic balance is flagged
@@ -61,7 +61,7 @@ pub struct Bias {
 }
 
 /// `model` with `load` in place of its own.
-fn with_load(model: &Model, load: Load) -> Model {
+pub(crate) fn with_load(model: &Model, load: Load) -> Model {
     let mut plant = *model.plant();
     plant.load = load;
     Model::new(plant, *model.controller(), *model.clock())
@@ -76,21 +76,34 @@ fn scaled_gravity(model: &Model, t: f64) -> Model {
     with_load(model, load)
 }
 
-/// The biased prediction of a loop linearised about a loaded rest.
-pub(crate) fn predict_biased(
+/// A cycle found by the biased balance, as the prediction records it.
+pub(crate) struct BiasedPrediction {
+    /// ω, rad/s.
+    pub omega: f64,
+    /// X, rad.
+    pub amplitude_rad: f64,
+    /// dR_c/dX < 0.
+    pub stable: bool,
+    /// The quadrature's error of the first harmonic over A, N·m·s.
+    pub describing_error_n_m_s: f64,
+    /// The flags.
+    pub validity: Vec<Validity>,
+    /// One sentence saying why.
+    pub reason: String,
+    /// The mean and what is left out.
+    pub bias: Bias,
+}
+
+/// The biased balance of a loop linearised about a loaded rest, started
+/// from the unloaded cycle's (X, ω) `unloaded` if there is one; `Err`:
+/// why no cycle is predicted. Takes the along-cycle clutch law (the
+/// caller refuses the others).
+pub(crate) fn balance_about_rest(
     model: &Model,
     linear: &LinearLoop,
     options: &PredictionOptions,
-) -> Result<Prediction, PredictionError> {
-    if options.roll_off != RollOffModel::ClutchLawAlongCycle {
-        return Err(PredictionError::BiasedRollOff {
-            roll_off: options.roll_off.as_str(),
-        });
-    }
-    let mut out = Prediction::without_cycle(linear, options);
-    if let CriticalDamping::At { damping_n_m_s, .. } = linear.critical_damping() {
-        out.critical_damping_n_m_s = Some(damping_n_m_s);
-    }
+    unloaded: Option<(f64, f64)>,
+) -> Result<BiasedPrediction, String> {
     let a = model.actuator();
     let rules = DescribingRules::new(&options.describing);
     let full = Balance {
@@ -109,44 +122,26 @@ pub(crate) fn predict_biased(
         },
         scale: linear.plant().k_t_n_m_per_a * linear.kp_a_per_rad().max(1e-12),
     };
-    let unloaded = predict(&with_load(model, Load::default()), options)?;
-    let Some(start) = start_of(&unloaded, linear, model) else {
-        out.reason = format!(
-            "no cycle to start the biased balance from: the unloaded loop predicts none ({}) and the loaded rest's linearisation has no crossing",
-            unloaded.reason
-        );
-        return Ok(out);
+    let Some(start) = unloaded.or_else(|| crossing_start(linear, model)) else {
+        return Err("no cycle to start the biased balance from: the unloaded loop predicts none and the loaded rest's linearisation has no crossing".into());
     };
     let rest = &linear.plant().rest;
     let u_rest = match full.mean {
         MeanUnknown::Position { .. } => rest.position_rad,
         MeanUnknown::Current => rest.current_a,
     };
-    let solution = full
-        .solve(Vector3::new(u_rest, start.0, start.1))
-        .or_else(|| continued(model, &full, start));
-    match solution {
-        Some(s) => record(&mut out, model, linear, &full, &s),
-        None => {
-            out.reason = format!(
-                "the biased balance did not converge from the unloaded cycle (X = {:.4} rad, ω = {:.4} rad/s), nor by continuation in the gravity moment: no cycle predicted",
-                start.0, start.1
-            );
-        }
-    }
-    Ok(out)
+    full.solve(Vector3::new(u_rest, start.0, start.1))
+        .or_else(|| continued(model, &full, start))
+        .map(|s| record(model, linear, &full, &s))
+        .ok_or_else(|| format!(
+            "the biased balance did not converge from the unloaded cycle (X = {:.4} rad, ω = {:.4} rad/s), nor by continuation in the gravity moment: no cycle predicted",
+            start.0, start.1
+        ))
 }
 
-/// (X, ω) to start from: the unloaded cycle, else the loaded rest's
-/// crossing ω* with X = (θ̇_m/G)/ω*.
-fn start_of(unloaded: &Prediction, linear: &LinearLoop, model: &Model) -> Option<(f64, f64)> {
-    if let (true, Some(x), Some(w)) = (
-        unloaded.limit_cycle,
-        unloaded.amplitude_rad,
-        unloaded.frequency_rad_s,
-    ) {
-        return Some((x, w));
-    }
+/// (X, ω) to start from without an unloaded cycle: the loaded rest's
+/// crossing ω* (if the rest is unstable) with X = (θ̇_m/G)/ω*.
+fn crossing_start(linear: &LinearLoop, model: &Model) -> Option<(f64, f64)> {
     match linear.critical_damping() {
         CriticalDamping::At {
             frequency_rad_s, ..
@@ -215,18 +210,17 @@ fn validity(model: &Model, s: &BiasedSolution, bias: &Bias) -> Vec<Validity> {
     {
         flags.push(Validity::CurrentLimitReached);
     }
-    flags.extend(super::harmonic_balance::clock_flags(model, s.omega));
+    flags.extend(clock_flags(model, s.omega));
     flags
 }
 
-/// Fills in the biased cycle.
+/// The prediction's record of a solved biased cycle.
 fn record(
-    out: &mut Prediction,
     model: &Model,
     linear: &LinearLoop,
     balance: &Balance,
     s: &BiasedSolution,
-) {
+) -> BiasedPrediction {
     let rest = &linear.plant().rest;
     let h = &s.harmonics;
     let bias = Bias {
@@ -250,17 +244,7 @@ fn record(
         left_out: left_out(model),
     };
     let stable = s.energy_slope < 0.0;
-    let velocity = s.amplitude_rad * s.omega;
-    out.limit_cycle = true;
-    out.frequency_rad_s = Some(s.omega);
-    out.frequency_hz = Some(s.omega / (2.0 * PI));
-    out.velocity_amplitude_rad_s = Some(velocity);
-    out.amplitude_rad = Some(s.amplitude_rad);
-    out.stable = Some(stable);
-    out.describing_error_n_m_s = Some(h.error_n_m / velocity);
-    out.validity = validity(model, s, &bias);
-    out.confident = out.validity.is_empty();
-    out.reason = format!(
+    let reason = format!(
         "biased (dual-input) balance about the loaded rest θ_eq = {:.4} rad: the cycle swings about θ_m = {:.4} rad with mean current {:.4} A ({}), {}",
         rest.position_rad,
         s.mean_position_rad,
@@ -276,7 +260,15 @@ fn record(
             "dR_c/dX ≥ 0: unstable"
         }
     );
-    out.bias = Some(bias);
+    BiasedPrediction {
+        omega: s.omega,
+        amplitude_rad: s.amplitude_rad,
+        stable,
+        describing_error_n_m_s: h.error_n_m / (s.amplitude_rad * s.omega),
+        validity: validity(model, s, &bias),
+        reason,
+        bias,
+    }
 }
 
 /// What the biased balance leaves out of `model`.

@@ -39,14 +39,17 @@
 //! moves with the load, and [`predict`] makes the biased (dual-input)
 //! balance of [`super::biased`] instead.
 
-use super::biased::Bias;
+use super::biased::{self, Bias, BiasedPrediction};
 use super::cycle_balance::{along_cycle, AlongCycle};
 use super::cycle_roll_off::CycleField;
 use super::describing::DescribingRules;
 use super::options::{PredictionOptions, RollOffModel};
 use super::roll_off::{LoadedRest, RollOff, RollOffShape};
+use super::validity::clock_flags;
+pub use super::validity::Validity;
 use crate::linear::feedback::{CriticalDamping, LinearLoop};
 use crate::linear::plant::{Damping, LinearModelError};
+use crate::model::load::Load;
 use crate::model::Model;
 use crate::numerics::roots::find_root;
 use crate::physics::fluid::YieldStressLaw;
@@ -102,52 +105,6 @@ pub struct Prediction {
     /// about a loaded rest ([`super::biased`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub bias: Option<Bias>,
-}
-
-/// An assumption of the harmonic balance that the predicted cycle breaks.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, strum::IntoStaticStr)]
-#[serde(rename_all = "snake_case")]
-#[strum(serialize_all = "snake_case")]
-pub enum Validity {
-    /// The velocity amplitude exceeds θ̇_m/G, the largest speed the pair
-    /// can drive the link to: the assumed sinusoid cannot be the motion.
-    VelocityBeyondMotorSpeed,
-    /// The yield law saturates on the cycle (ν·H_max/τ_sat > 1, the tanh
-    /// law's gain below 76 % of its slope at H = 0): the first harmonic of a
-    /// strongly nonlinear field-to-torque law; expect larger errors.
-    YieldLawSaturated,
-    /// A saturating yield law with the frozen-field roll-off, which does not
-    /// model the saturation.
-    SaturationNotModelled,
-    /// The along-cycle balance did not converge; the frozen-field result is
-    /// reported instead.
-    FrozenFieldFallback,
-    /// A sampled loop whose predicted frequency is above 1/(10·Ts): the
-    /// held current is far from the sinusoid the first harmonic of the hold
-    /// assumes, and the cycle's clocking by the samples matters.
-    HoldApproximationPoor,
-    /// A sampled loop with an encoder: the quantisation of the position is
-    /// not in the prediction (nor is the current limit, in any loop).
-    QuantizationIgnored,
-    /// About a loaded rest: the clutches' torque along the biased cycle has
-    /// a second harmonic above [`super::biased::SECOND_HARMONIC_LIMIT`]
-    /// of its first, which the first-harmonic balance drops.
-    SecondHarmonicLarge,
-    /// About a loaded rest: the cycle reaches the wall (its one-sided
-    /// contact is in the balance, but the motion is far from a sinusoid).
-    WallReached,
-    /// About a loaded rest: friction is left out of the balance.
-    FrictionLeftOut,
-    /// About a loaded rest: the cycle's current passes the current limit,
-    /// which the balance does not model.
-    CurrentLimitReached,
-}
-
-impl Validity {
-    /// The serialised name.
-    pub fn as_str(&self) -> &'static str {
-        self.into()
-    }
 }
 
 /// Why a prediction cannot be made.
@@ -241,7 +198,7 @@ impl Cycle<'_> {
 pub fn predict(model: &Model, options: &PredictionOptions) -> Result<Prediction, PredictionError> {
     let linear = LinearLoop::new(model, options.damping)?;
     if !linear.plant().rest.is_origin() {
-        return super::biased::predict_biased(model, &linear, options);
+        return predict_loaded(model, &linear, options);
     }
     let lin = *linear.plant();
     let mut out = Prediction::without_cycle(&linear, options);
@@ -283,9 +240,57 @@ pub fn predict(model: &Model, options: &PredictionOptions) -> Result<Prediction,
     Ok(out)
 }
 
+/// About a loaded rest: the biased balance ([`super::biased`]) started
+/// from the unloaded loop's cycle.
+fn predict_loaded(
+    model: &Model,
+    linear: &LinearLoop,
+    options: &PredictionOptions,
+) -> Result<Prediction, PredictionError> {
+    if options.roll_off != RollOffModel::ClutchLawAlongCycle {
+        return Err(PredictionError::BiasedRollOff {
+            roll_off: options.roll_off.as_str(),
+        });
+    }
+    let unloaded = predict(&biased::with_load(model, Load::default()), options)?;
+    let start = match (unloaded.amplitude_rad, unloaded.frequency_rad_s) {
+        (Some(x), Some(w)) if unloaded.limit_cycle => Some((x, w)),
+        _ => None,
+    };
+    let mut out = Prediction::without_cycle(linear, options);
+    if let CriticalDamping::At { damping_n_m_s, .. } = linear.critical_damping() {
+        out.critical_damping_n_m_s = Some(damping_n_m_s);
+    }
+    match biased::balance_about_rest(model, linear, options, start) {
+        Ok(BiasedPrediction {
+            omega,
+            amplitude_rad,
+            stable,
+            describing_error_n_m_s,
+            validity,
+            reason,
+            bias,
+        }) => {
+            out.limit_cycle = true;
+            out.frequency_rad_s = Some(omega);
+            out.frequency_hz = Some(omega / (2.0 * PI));
+            out.velocity_amplitude_rad_s = Some(amplitude_rad * omega);
+            out.amplitude_rad = Some(amplitude_rad);
+            out.stable = Some(stable);
+            out.describing_error_n_m_s = Some(describing_error_n_m_s);
+            out.confident = validity.is_empty();
+            out.validity = validity;
+            out.reason = reason;
+            out.bias = Some(bias);
+        }
+        Err(why) => out.reason = format!("{why} (unloaded: {})", unloaded.reason),
+    }
+    Ok(out)
+}
+
 impl Prediction {
     /// The linear part of a prediction, no cycle yet.
-    pub(crate) fn without_cycle(linear: &LinearLoop, options: &PredictionOptions) -> Self {
+    fn without_cycle(linear: &LinearLoop, options: &PredictionOptions) -> Self {
         Prediction {
             damping: options.damping,
             roll_off_model: options.roll_off,
@@ -436,23 +441,6 @@ fn validity(out: &Prediction, cycle: &Cycle, s: &CycleSolution, fell_back: bool)
         flags.push(Validity::FrozenFieldFallback);
     }
     flags.extend(clock_flags(cycle.model, s.omega));
-    flags
-}
-
-/// The sampled loop's flags of a cycle at ω (rad/s): the hold's first
-/// harmonic poor above 1/(10·Ts), the encoder's quantisation ignored.
-pub(crate) fn clock_flags(model: &Model, omega: f64) -> Vec<Validity> {
-    let clock = model.clock();
-    let mut flags = Vec::new();
-    if clock
-        .sample_period_s()
-        .is_some_and(|ts| omega / (2.0 * PI) > 0.1 / ts)
-    {
-        flags.push(Validity::HoldApproximationPoor);
-    }
-    if clock.quantum_rad().is_some() {
-        flags.push(Validity::QuantizationIgnored);
-    }
     flags
 }
 

@@ -15,6 +15,7 @@ pub mod nyquist;
 pub mod options;
 pub mod paper_eqs;
 pub mod roll_off;
+pub mod validity;
 
 pub use biased::Bias;
 pub use harmonic_balance::{predict, Prediction, PredictionError, Validity};
