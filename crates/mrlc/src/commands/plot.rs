@@ -21,15 +21,12 @@ pub struct PlotArgs {
     #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub t_end: Option<f64>,
     /// The time-response panels, in order (comma-separated): position
-    /// (with the reference when the run had a step), velocity, current,
-    /// fields, torques.
-    #[arg(
-        long,
-        value_enum,
-        value_delimiter = ',',
-        default_value = "position,velocity"
-    )]
-    pub signals: Vec<Signal>,
+    /// (with the reference when the run had one, the sticks by friction
+    /// shaded), velocity, current, fields, torques, tracking-error (a ramp,
+    /// sine or table's θ_ref − θ). Default: position,velocity, and
+    /// tracking-error when the run tracked a ramp, sine or table.
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub signals: Option<Vec<Signal>>,
     /// Resolution of the PNGs, dots per inch (96: the default size).
     #[arg(long, default_value_t = 96, value_parser = clap::value_parser!(u32).range(48..=600))]
     pub dpi: u32,
@@ -110,19 +107,81 @@ fn reference(dir: &Path) -> Option<Excitation> {
     excitation.reference.is_some().then_some(excitation)
 }
 
+/// The panels: as asked, or position and velocity (and the tracking
+/// error of a run that has one). Asking for the tracking error of a run
+/// without one is refused.
+fn signals(args: &PlotArgs, samples: &[Sample]) -> Result<Vec<Signal>> {
+    let tracks = samples.iter().any(|s| s.tracking_error_rad.is_some());
+    match &args.signals {
+        Some(signals) => {
+            if signals.contains(&Signal::TrackingError) && !tracks {
+                bail!(
+                    "--signals tracking-error: {} has no tracking_error_rad column (the run tracked no ramp, sine or table)",
+                    args.dir.join("trajectory.csv").display()
+                );
+            }
+            Ok(signals.clone())
+        }
+        None if tracks => Ok(vec![
+            Signal::Position,
+            Signal::Velocity,
+            Signal::TrackingError,
+        ]),
+        None => Ok(vec![Signal::Position, Signal::Velocity]),
+    }
+}
+
+/// The sticks of `stuck.csv` (start, end in s), if the folder has one,
+/// every row checked (start ≤ end, finite), naming the line refused.
+fn read_stuck(dir: &Path) -> Result<Vec<(f64, f64)>> {
+    #[derive(serde::Deserialize)]
+    struct Row {
+        start_s: f64,
+        end_s: f64,
+    }
+    let path = dir.join("stuck.csv");
+    if !path.exists() {
+        return Ok(Vec::new());
+    }
+    if std::fs::metadata(&path).is_ok_and(|m| !m.is_file()) {
+        bail!(
+            "{} is not a regular file; refusing to read it",
+            path.display()
+        );
+    }
+    let mut reader =
+        csv::Reader::from_path(&path).with_context(|| format!("cannot read {}", path.display()))?;
+    let mut stuck = Vec::new();
+    for (index, row) in reader.deserialize::<Row>().enumerate() {
+        let line = index + 2;
+        let row = row.with_context(|| format!("{}: line {line} is not a stick", path.display()))?;
+        if !(row.start_s.is_finite() && row.end_s.is_finite() && row.start_s <= row.end_s) {
+            bail!(
+                "{}: line {line}: start_s = {} and end_s = {}: allowed finite, start_s ≤ end_s",
+                path.display(),
+                row.start_s,
+                row.end_s
+            );
+        }
+        stuck.push((row.start_s, row.end_s));
+    }
+    Ok(stuck)
+}
+
 pub fn run(args: &PlotArgs) -> Result<()> {
     let samples = window(read_trajectory(&args.dir.join("trajectory.csv"))?, args)?;
     let title = summary_title(&args.dir).unwrap_or_else(|| "simulation".into());
     let step = reference(&args.dir);
     let theta_ref = |t: f64| step.as_ref().map_or(0.0, |e| e.reference_rad(t));
-    let panels = args.signals.len().max(1) as u32;
+    let signals = signals(args, &samples)?;
+    let stuck = read_stuck(&args.dir)?;
+    let overlays = trajectory::Overlays {
+        reference: step.is_some().then_some(&theta_ref as &dyn Fn(f64) -> f64),
+        stuck_s: &stuck,
+    };
+    let panels = signals.len().max(1) as u32;
     let mut written = plot::save_dpi(
-        &trajectory::signals_response(
-            &samples,
-            &title,
-            &args.signals,
-            step.is_some().then_some(&theta_ref as &dyn Fn(f64) -> f64),
-        ),
+        &trajectory::signals_response(&samples, &title, &signals, overlays),
         &args.dir,
         "time_response",
         (1000, 140 + 310 * panels),

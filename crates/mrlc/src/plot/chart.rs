@@ -49,6 +49,25 @@ impl Series {
     }
 }
 
+/// A shaded stretch of the x axis over the whole height of the chart (a
+/// stuck interval of the link), drawn under the series.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Band {
+    /// Where it starts and ends on the x axis.
+    pub from: f64,
+    pub to: f64,
+}
+
+/// The bands of a chart and their one legend entry.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Bands {
+    pub label: String,
+    pub bands: Vec<Band>,
+}
+
+/// The shade of a band: light enough that the series over it read.
+const BAND_COLOR: RGBColor = RGBColor(255, 214, 150);
+
 /// A titled 2-D chart.
 #[derive(Debug, Clone)]
 pub struct Chart {
@@ -62,6 +81,8 @@ pub struct Chart {
     pub legend: bool,
     /// Where the legend goes. Default: upper right.
     pub legend_position: SeriesLabelPosition,
+    /// Shaded stretches of the x axis (none by default).
+    pub bands: Bands,
 }
 
 impl Chart {
@@ -79,7 +100,14 @@ impl Chart {
             y_range: None,
             legend: true,
             legend_position: SeriesLabelPosition::UpperRight,
+            bands: Bands::default(),
         }
+    }
+
+    /// The same chart with these shaded stretches of its x axis.
+    pub fn with_bands(mut self, bands: Bands) -> Self {
+        self.bands = bands;
+        self
     }
 
     /// The same chart with its legend elsewhere.
@@ -135,10 +163,12 @@ type Plot<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoord
 impl Figure for Chart {
     fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()> {
         let mut chart = self.frame(area)?;
+        self.draw_bands(&mut chart)?;
         for s in &self.series {
             self.draw_series(&mut chart, s)?;
         }
-        if self.legend && self.series.iter().any(|s| !s.label.is_empty()) {
+        let bands_labelled = !self.bands.label.is_empty() && !self.bands.bands.is_empty();
+        if self.legend && (bands_labelled || self.series.iter().any(|s| !s.label.is_empty())) {
             chart
                 .configure_series_labels()
                 .background_style(WHITE.mix(0.85))
@@ -189,6 +219,36 @@ impl Chart {
             .draw()
             .map_err(drawing_error)?;
         Ok(chart)
+    }
+
+    /// The bands, clipped to the x axis, over the whole y axis, with one
+    /// legend entry.
+    fn draw_bands<'a, DB: DrawingBackend + 'a>(&self, chart: &mut Plot<'a, DB>) -> Result<()> {
+        let (x0, x1) = self.fitted(|p| p.0, self.x_range);
+        let (y0, y1) = self.fitted(|p| p.1, self.y_range);
+        let shown: Vec<(f64, f64)> = self
+            .bands
+            .bands
+            .iter()
+            .map(|b| (b.from.max(x0), b.to.min(x1)))
+            .filter(|(a, b)| a < b)
+            .collect();
+        if shown.is_empty() {
+            return Ok(());
+        }
+        let drawn = chart
+            .draw_series(
+                shown
+                    .iter()
+                    .map(|&(a, b)| Rectangle::new([(a, y0), (b, y1)], BAND_COLOR.filled())),
+            )
+            .map_err(drawing_error)?;
+        if self.legend && !self.bands.label.is_empty() {
+            drawn.label(self.bands.label.clone()).legend(|(x, y)| {
+                Rectangle::new([(x, y - 5), (x + 22, y + 5)], BAND_COLOR.filled())
+            });
+        }
+        Ok(())
     }
 
     /// One series in its style, with its legend entry if it has a label.

@@ -18,7 +18,7 @@ use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::Once;
 
-pub use chart::{Chart, Series, SeriesStyle, Stacked};
+pub use chart::{Band, Bands, Chart, Series, SeriesStyle, Stacked};
 
 static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 static REGISTER: Once = Once::new();

@@ -1,7 +1,7 @@
 //! Figures of one run: time response and phase portrait (the paper's
 //! Figs. 10–12), with a choice of signals.
 
-use super::{Chart, Series, SeriesStyle, Stacked};
+use super::{Band, Bands, Chart, Series, SeriesStyle, Stacked};
 use mrlc_core::simulate::Sample;
 
 /// A signal of a run that a panel can show.
@@ -17,24 +17,43 @@ pub enum Signal {
     Fields,
     /// The two clutches' torques on the link and their sum, N·m.
     Torques,
+    /// The tracking error θ_ref − θ of a ramp, sine or table, rad.
+    TrackingError,
+}
+
+/// What a run adds to its panels: the reference θ_ref (at a time) on the
+/// position panel, and the stretches the link stood stuck by friction
+/// (start, end in s) shaded there.
+#[derive(Clone, Copy, Default)]
+pub struct Overlays<'a> {
+    pub reference: Option<&'a dyn Fn(f64) -> f64>,
+    pub stuck_s: &'a [(f64, f64)],
 }
 
 /// θ and θ̇ against time, stacked.
 pub fn time_response(samples: &[Sample], title: &str) -> Stacked {
-    signals_response(samples, title, &[Signal::Position, Signal::Velocity], None)
+    signals_response(
+        samples,
+        title,
+        &[Signal::Position, Signal::Velocity],
+        Overlays::default(),
+    )
 }
 
-/// One panel per signal against time, every panel over the same time range;
-/// `reference` (θ_ref at a time) is drawn on the position panel if given.
+/// One panel per signal against time, every panel over the same time range,
+/// the overlays on the position panel.
 pub fn signals_response(
     samples: &[Sample],
     title: &str,
     signals: &[Signal],
-    reference: Option<&dyn Fn(f64) -> f64>,
+    overlays: Overlays,
 ) -> Stacked {
     let mut charts: Vec<Chart> = signals
         .iter()
-        .map(|&signal| panel(samples, title, signal, reference))
+        .map(|&signal| match signal {
+            Signal::Position => position_panel(samples, title, overlays),
+            _ => panel(samples, title, signal),
+        })
         .collect();
     super::chart::share_x_range(&mut charts);
     Stacked {
@@ -43,13 +62,45 @@ pub fn signals_response(
     }
 }
 
-/// One signal's panel.
-fn panel(
-    samples: &[Sample],
-    title: &str,
-    signal: Signal,
-    reference: Option<&dyn Fn(f64) -> f64>,
-) -> Chart {
+/// θ against time, with the reference dashed over it and the sticks shaded.
+fn position_panel(samples: &[Sample], title: &str, overlays: Overlays) -> Chart {
+    let series = |f: &dyn Fn(&Sample) -> f64| -> Vec<(f64, f64)> {
+        samples.iter().map(|s| (s.time_s, f(s))).collect()
+    };
+    let mut chart = Chart::new(
+        format!("{title}: angular position"),
+        "time t (s)",
+        "position θ (rad)",
+    )
+    .with(Series::new(
+        "",
+        series(&|s| s.position_rad),
+        SeriesStyle::ThinLine,
+        0,
+    ));
+    if let Some(r) = overlays.reference {
+        chart = chart.with(Series::new(
+            "reference θ_ref",
+            series(&|s| r(s.time_s)),
+            SeriesStyle::DashedLine,
+            1,
+        ));
+    }
+    if !overlays.stuck_s.is_empty() {
+        chart = chart.with_bands(Bands {
+            label: "stuck (friction)".into(),
+            bands: overlays
+                .stuck_s
+                .iter()
+                .map(|&(from, to)| Band { from, to })
+                .collect(),
+        });
+    }
+    chart
+}
+
+/// One signal's panel (the position's is [`position_panel`]).
+fn panel(samples: &[Sample], title: &str, signal: Signal) -> Chart {
     let series = |f: &dyn Fn(&Sample) -> f64| -> Vec<(f64, f64)> {
         samples.iter().map(|s| (s.time_s, f(s))).collect()
     };
@@ -62,20 +113,13 @@ fn panel(
         Signal::Current => ("coil current", "current i (A)"),
         Signal::Fields => ("magnetic fields", "field H (A/m)"),
         Signal::Torques => ("clutch torques on the link", "torque (N·m)"),
+        Signal::TrackingError => ("tracking error", "error θ_ref − θ (rad)"),
     };
     let chart = Chart::new(format!("{title}: {name}"), "time t (s)", y_label);
     match signal {
-        Signal::Position => {
-            let chart = chart.with(line("", &|s| s.position_rad, 0));
-            match reference {
-                Some(r) => chart.with(Series::new(
-                    "reference θ_ref",
-                    series(&|s| r(s.time_s)),
-                    SeriesStyle::DashedLine,
-                    1,
-                )),
-                None => chart,
-            }
+        Signal::Position => chart.with(line("", &|s| s.position_rad, 0)),
+        Signal::TrackingError => {
+            chart.with(line("", &|s| s.tracking_error_rad.unwrap_or(f64::NAN), 2))
         }
         Signal::Velocity => chart.with(line("", &|s| s.velocity_rad_s, 1)),
         Signal::Current => {

@@ -168,7 +168,7 @@ fn cycle(design: &DesignReport, dir: &Path, data: &Path) -> Result<Vec<FigureRef
     use crate::plot::trajectory::{phase_portrait, signals_response, Signal};
     let signals = [Signal::Position, Signal::Current, Signal::Torques];
     plot::save(
-        &signals_response(samples, &title, &signals, None),
+        &signals_response(samples, &title, &signals, Default::default()),
         dir,
         "cycle_time_response",
         (1000, 1000),
