@@ -10,13 +10,14 @@ use super::design_data::{
     cycle_run, kd_min_against_time_constant, stability_map, CycleRun, StabilityMap,
     TimeConstantSweep,
 };
+use super::design_tracking::{check_reference, tracking_check, DesignTracking};
 use super::error::ReportError;
 use super::provenance::Provenance;
 use crate::orbit::{find_orbit, PeriodicOrbit, ShootingOptions};
 use crate::prediction::{
     nyquist, predict, NyquistDiagram, NyquistOptions, Prediction, PredictionOptions,
 };
-use crate::preset::{Key, Preset, Tied};
+use crate::preset::{Key, LoadTable, Preset, Tied};
 use crate::request::{BoundRequest, DesignRequest};
 use crate::Model;
 use serde::Serialize;
@@ -61,6 +62,13 @@ pub struct DesignReport {
     pub nyquist_cycle: NyquistDiagram,
     /// The same at the operating point (`nyquist_operating_point.json`).
     pub nyquist_operating_point: NyquistDiagram,
+    /// The load the design is for (the preset's `[load]`; absent: none).
+    #[serde(skip_serializing_if = "LoadTable::is_empty")]
+    pub load: LoadTable,
+    /// The tracking check of the operating point's gains on the request's
+    /// reference (`data/tracking.json`; absent without a reference).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tracking: Option<DesignTracking>,
 }
 
 /// The design report of `preset` at the request's gains (default: its own).
@@ -89,6 +97,7 @@ pub fn design_report(
     if !preset.model()?.controller().uses_gains() {
         return Err(ReportError::NeedsGains { report: "design" });
     }
+    check_reference(preset, request)?;
     let ranges = request.uncertain_ranges()?;
     let (kp, kd) = (
         preset.controller.kp_a_per_rad,
@@ -118,6 +127,7 @@ pub fn design_report(
     let kd_min_vs_time_constant = kd_min_against_time_constant(preset)?;
     let nyquist_cycle = nyquist(&outside_model, &NyquistOptions::default())?;
     let nyquist_operating_point = nyquist(&preset.model()?, &NyquistOptions::default())?;
+    let tracking = tracking_check(preset, request)?;
     Ok(DesignReport {
         bound,
         solve_note,
@@ -127,6 +137,8 @@ pub fn design_report(
         kd_min_vs_time_constant,
         nyquist_cycle,
         nyquist_operating_point,
+        load: preset.load,
+        tracking,
     })
 }
 

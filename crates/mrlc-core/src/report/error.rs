@@ -59,6 +59,15 @@ pub enum ReportError {
         /// The report refused.
         report: &'static str,
     },
+    /// A design's reference is a step, which has no tracking report.
+    #[error("reference: a step has no tracking report, and its response is what the margins and the simulated map already judge; give the design a ramp, sine or table to check its gains on")]
+    StepReference,
+    /// The design's tracking run gave no report.
+    #[error("the tracking check of the design's gains: {why}")]
+    TrackingRun {
+        /// Why.
+        why: String,
+    },
     /// A claim of the reproduction could not be checked.
     #[error("checking {claim}: {error}")]
     Claim {

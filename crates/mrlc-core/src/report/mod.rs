@@ -6,6 +6,7 @@
 pub mod bound;
 pub mod design;
 pub mod design_data;
+pub mod design_tracking;
 mod error;
 pub mod fit;
 pub mod fit_curves;
@@ -24,6 +25,7 @@ pub use bound::{
     OperatingPoint,
 };
 pub use design::{design_report, DesignReport};
+pub use design_tracking::DesignTracking;
 // The requests the reports answer ([`crate::request`]).
 pub use crate::request::{BoundRequest, DesignRequest};
 pub use orbit::{orbit_report, OrbitReport};

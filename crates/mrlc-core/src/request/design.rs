@@ -4,7 +4,10 @@
 use super::forms::{ranges, RangeSpec};
 use super::gains::at_gains;
 use super::ranges::uncertain_ranges;
+use super::reference::optional_reference;
+use super::simulate::SimulateRequest;
 use crate::boundary::robust::{RobustError, UncertainRange};
+use crate::model::reference::Reference;
 use crate::preset::PresetError;
 use crate::validate::{self, OutOfRange};
 use crate::Preset;
@@ -32,6 +35,20 @@ pub struct DesignRequest {
     /// Points per axis of the simulated stability map (each a run of
     /// 100 s), in [`MAP_POINTS`]. Default 14.
     pub map_points: usize,
+    /// The reference the design is for (`reference`: a ramp, sine or
+    /// table, as `simulate` takes it; not a step, whose response the
+    /// margins and the map already are): the operating point's gains are
+    /// checked by a tracking run from rest, its tracking report in the
+    /// design's `tracking`. Default: none (no tracking check).
+    #[serde(deserialize_with = "optional_reference")]
+    pub reference: Option<Reference>,
+    /// The tracking check reads the error from this time on, s
+    /// (`settling`). Default: the run's second half.
+    #[serde(alias = "settling")]
+    pub settling_s: Option<f64>,
+    /// Length of the tracking run, s (`tracking_t_end`). Default 300.
+    #[serde(alias = "tracking_t_end")]
+    pub tracking_t_end_s: f64,
 }
 
 impl Default for DesignRequest {
@@ -41,6 +58,9 @@ impl Default for DesignRequest {
             kd_a_s_per_rad: None,
             ranges: Vec::new(),
             map_points: 14,
+            reference: None,
+            settling_s: None,
+            tracking_t_end_s: SimulateRequest::default().t_end_s,
         }
     }
 }
@@ -65,7 +85,50 @@ impl DesignRequest {
             *MAP_POINTS.start() as f64,
             *MAP_POINTS.end() as f64,
             "points per axis",
-        )
-        .map(|_| ())
+        )?;
+        if let Some(tracking) = self.tracking_request(0.0, 0.0) {
+            validate::check(
+                "tracking_t_end_s",
+                self.tracking_t_end_s,
+                self.tracking_t_end_s > 0.0 && self.tracking_t_end_s.is_finite(),
+                "> 0 s and finite",
+            )?;
+            if let Some(settling) = self.settling_s {
+                validate::check(
+                    "settling_s",
+                    settling,
+                    settling < self.tracking_t_end_s && settling.is_finite(),
+                    format!(
+                        "< tracking_t_end_s = {} s and finite",
+                        validate::number(self.tracking_t_end_s)
+                    ),
+                )?;
+            }
+            tracking.tracking_options()?;
+        } else if let Some(settling) = self.settling_s {
+            validate::check(
+                "settling_s",
+                settling,
+                false,
+                "only with a reference (it is where the tracking check reads from)",
+            )?;
+        }
+        Ok(())
+    }
+
+    /// The tracking check's run at `kp`, `kd` (`None` without a
+    /// reference): from rest, for `tracking_t_end_s`, at the default
+    /// sample rate, every other setting `simulate`'s default.
+    pub fn tracking_request(&self, kp: f64, kd: f64) -> Option<SimulateRequest> {
+        let reference = self.reference.clone()?;
+        Some(SimulateRequest {
+            kp_a_per_rad: Some(kp),
+            kd_a_s_per_rad: Some(kd),
+            t_end_s: self.tracking_t_end_s,
+            initial_state: [0.0; 4],
+            reference: Some(reference),
+            settling_s: self.settling_s,
+            ..SimulateRequest::default()
+        })
     }
 }
