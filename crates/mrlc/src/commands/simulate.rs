@@ -476,7 +476,7 @@ fn print_summary(s: &SimulationSummary) -> Result<()> {
 }
 
 /// The tracking report's lines (docs/references.md).
-fn print_tracking(t: &TrackingReport) -> Result<()> {
+pub(crate) fn print_tracking(t: &TrackingReport) -> Result<()> {
     outln!(
         "tracking           {} ({} reference, read from {} s for {} s)",
         t.class.as_str(),

@@ -1,5 +1,6 @@
 //! The design report as Markdown, and the summary printed on the terminal.
 
+use super::conditions::{conditions_section, tracking_section};
 use super::figures::FigureRef;
 use crate::number::sig;
 use crate::output::outln;
@@ -23,10 +24,17 @@ pub fn render(d: &DesignReport, figures: &[FigureRef]) -> String {
     };
     let _ = writeln!(md, "# Design report: {}\n", provenance.preset);
     let _ = writeln!(md, "Preset `{}`, settings {settings}. Written by `mrlc design` (docs/design.md explains every section).\n", provenance.preset);
+    // Stated when set, so a report without a load or reference is as before.
+    if !d.load.is_empty() || d.tracking.is_some() {
+        conditions_section(&mut md, d);
+    }
     margins_section(&mut md, d);
     solved_section(&mut md, d);
     robust_section(&mut md, d);
     cycle_section(&mut md, d);
+    if let Some(t) = &d.tracking {
+        tracking_section(&mut md, t);
+    }
     let _ = writeln!(md, "## Figures\n");
     for f in figures {
         let _ = writeln!(md, "![{}]({})\n\n{}\n", f.file, f.file, f.caption);
@@ -253,6 +261,9 @@ fn assumptions_section(md: &mut String, d: &DesignReport) {
 }
 
 pub fn print_summary(d: &DesignReport) -> Result<()> {
+    if !d.load.is_empty() {
+        outln!("designed for the load {}", serde_json::to_string(&d.load)?)?;
+    }
     if let Some(op) = &d.bound.operating_point {
         let m = &op.margins;
         outln!(
@@ -279,6 +290,9 @@ pub fn print_summary(d: &DesignReport) -> Result<()> {
             sig(s.boundary_value, 5),
             sig(s.current_value, 5)
         )?;
+    }
+    if let Some(t) = &d.tracking {
+        super::conditions::print_tracking(t)?;
     }
     Ok(())
 }
