@@ -20,7 +20,7 @@ use mrlc_core::report::{
 use mrlc_core::request::{
     at_gains, BoundRequest, NyquistRequest, OrbitRequest, PredictRequest, SimulateRequest,
 };
-use mrlc_core::simulate::{Sample, Termination};
+use mrlc_core::simulate::{Sample, StuckInterval, Termination};
 use mrlc_core::tracking::{TrackingError, TrackingOptions, TrackingSamples};
 use mrlc_core::validate::{at_most, positive};
 use mrlc_core::{Scenario, SimulationOptions};
@@ -88,9 +88,17 @@ fn sim_request(
     })
 }
 
-/// Runs `r`, keeping the samples when it samples (with the controller
-/// that names their columns).
-fn simulate(r: &SimRequest) -> Result<(SimulationSummary, Vec<Sample>, Controller), ApiError> {
+/// What a run answers: its summary, its samples (when it samples), the
+/// controller that names their columns, and its sticks by friction.
+type Ran = (
+    SimulationSummary,
+    Vec<Sample>,
+    Controller,
+    Vec<StuckInterval>,
+);
+
+/// Runs `r`, keeping the samples when it samples.
+fn simulate(r: &SimRequest) -> Result<Ran, ApiError> {
     let model = r.resolved.preset.model()?;
     let mut samples = Vec::new();
     let mut tracked = TrackingSamples::default();
@@ -114,7 +122,7 @@ fn simulate(r: &SimRequest) -> Result<(SimulationSummary, Vec<Sample>, Controlle
                 other => ApiError::other(StatusCode::INTERNAL_SERVER_ERROR, other.to_string()),
             })?;
     }
-    Ok((summary, samples, *model.controller()))
+    Ok((summary, samples, *model.controller(), sim.stuck))
 }
 
 /// The samples as the CLI's `trajectory.csv`: its header (a controller's
@@ -145,7 +153,7 @@ pub async fn simulate_summary(
 ) -> Result<Json<SimulationSummary>, ApiError> {
     let query = Query::parse(raw.as_deref(), &[])?;
     let request = sim_request(&state, query, false)?;
-    let (summary, _, _) = state.compute(move || simulate(&request)).await?;
+    let (summary, _, _, _) = state.compute(move || simulate(&request)).await?;
     Ok(Json(summary))
 }
 
@@ -157,6 +165,10 @@ pub struct TrajectoryAnswer {
     pub summary: SimulationSummary,
     /// The samples at `sample_rate`.
     pub trajectory: TrajectoryColumns,
+    /// Every stick of the link by friction, in time order (`stuck.csv`'s
+    /// rows; absent when it never stuck).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub stuck: Vec<StuckInterval>,
 }
 
 /// `GET /api/trajectory`: summary and samples as JSON, or with
@@ -168,11 +180,12 @@ pub async fn trajectory(
     let query = Query::parse(raw.as_deref(), &["format"])?;
     let csv = query.own_choice("format", &["json", "csv"])? == "csv";
     let request = sim_request(&state, query, true)?;
-    let (summary, samples, controller) = state.compute(move || simulate(&request)).await?;
+    let (summary, samples, controller, stuck) = state.compute(move || simulate(&request)).await?;
     if !csv {
         return Ok(Json(TrajectoryAnswer {
             summary,
             trajectory: TrajectoryColumns::new(&controller, &samples),
+            stuck,
         })
         .into_response());
     }

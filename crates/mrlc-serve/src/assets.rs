@@ -25,6 +25,11 @@ const ASSETS: &[Asset] = &[
         body: include_str!("../web/assets/app.js"),
     },
     Asset {
+        path: "tracking.js",
+        content_type: "text/javascript; charset=utf-8",
+        body: include_str!("../web/assets/tracking.js"),
+    },
+    Asset {
         path: "app.css",
         content_type: "text/css; charset=utf-8",
         body: include_str!("../web/assets/app.css"),

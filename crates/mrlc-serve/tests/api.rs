@@ -914,3 +914,66 @@ async fn a_tracking_run_answers_the_librarys_tracking_report() {
     assert_eq!(status, StatusCode::BAD_REQUEST, "{body}");
     assert!(body.to_string().contains("read by the front end"), "{body}");
 }
+
+/// A run that sticks by friction: /api/trajectory answers every stick
+/// (stuck.csv's rows, the library's), a run that never sticks none.
+#[tokio::test]
+async fn a_trajectory_answers_the_sticks_of_the_run() {
+    let app = app();
+    let settings = ["load.coulomb_friction_n_m=0.03", "load.stiction_n_m=0.05"];
+    let query = format!(
+        "kp=0.5&kd=0.03&t_end=100&sample_rate=10&set={}&set={}",
+        settings[0], settings[1]
+    );
+    let answer = ok(&app, &format!("/api/trajectory?{query}")).await;
+    let model = paper_at(0.5, 0.03)
+        .with_settings(&settings.map(|s| s.parse().unwrap()))
+        .unwrap()
+        .model()
+        .unwrap();
+    let scenario = Scenario {
+        end_s: 100.0,
+        ..Scenario::default()
+    };
+    let mut options = SimulationOptions::default();
+    options.sample_rate_hz = Some(10.0);
+    options.max_steps = Limits::default().max_steps;
+    let sim = mrlc_core::simulate(&model, &scenario, &options, |_: &Sample| {}).unwrap();
+    assert!(!sim.stuck.is_empty());
+    assert_eq!(answer["stuck"], serde_json::to_value(&sim.stuck).unwrap());
+    assert_eq!(answer["summary"]["stuck"]["count"], sim.stuck.len());
+    let plain = ok(
+        &app,
+        "/api/trajectory?kp=0.5&kd=0.03&t_end=10&sample_rate=10",
+    )
+    .await;
+    assert!(plain.get("stuck").is_none());
+}
+
+/// /api/design with a reference carries the library's tracking check; a
+/// bad one is a 400 naming its field.
+#[tokio::test]
+async fn design_with_a_reference_answers_its_tracking_check() {
+    let app = app();
+    let base = "kp=0.5&kd=0.1&map_points=3";
+    let answer = ok(
+        &app,
+        &format!("/api/design?{base}&reference=sine:0,0.1,0.05&tracking_t_end=400"),
+    )
+    .await;
+    let tracking = &answer["tracking"];
+    assert_eq!(tracking["report"]["class"], "tracking");
+    assert_eq!(tracking["t_end_s"], 400.0);
+    let simulated = ok(
+        &app,
+        "/api/simulate?kp=0.5&kd=0.1&x0=0,0,0,0&t_end=400&reference=sine:0,0.1,0.05",
+    )
+    .await;
+    assert_eq!(tracking["report"], simulated["tracking"]);
+    let (status, body) = get(&app, &format!("/api/design?{base}&reference=sine:0,0.1,-1")).await;
+    assert_eq!(status, StatusCode::BAD_REQUEST, "{body}");
+    assert_eq!(body["field"], "sine frequency_hz");
+    let (status, body) = get(&app, &format!("/api/design?{base}&settling=10")).await;
+    assert_eq!(status, StatusCode::BAD_REQUEST, "{body}");
+    assert_eq!(body["field"], "settling_s");
+}

@@ -137,6 +137,7 @@ function buildControls() {
   }
   box.appendChild(controllerControls());
   box.appendChild(loadControls());
+  box.appendChild(referenceControls());
   const note = document.createElement("p");
   note.className = "note";
   note.id = "controls-note";
@@ -407,22 +408,24 @@ async function refresh(t0) {
   const run = new URLSearchParams(q);
   run.set("t_end", T_END_S);
   run.set("sample_rate", SAMPLE_RATE_HZ);
+  referenceQuery(run);
   $("download-csv").href = "/api/trajectory?format=csv&" + run;
   $("download-toml").href = "/api/preset?format=toml&" + q;
   try {
     const [traj, pred, bound, nyq] = await Promise.all([
-      getJSON("/api/trajectory?" + run, ctl.signal),
+      // A refused run (a reference's bad value) is shown as refused, the rest still drawn.
+      getJSON("/api/trajectory?" + run, ctl.signal).catch((e) => (e.name === "AbortError" ? Promise.reject(e) : { error: e })),
       getJSON("/api/predict?" + q, ctl.signal),
       bounds(q, ctl.signal),
       getJSON("/api/nyquist?" + q, ctl.signal).catch((e) => ({ error: e })),
     ]);
     if (ctl.signal.aborted) return;
-    drawRun(traj);
+    if (traj.error) clearRun(traj.error); else drawRun(traj);
     showPrediction(pred);
     showBounds(bound);
     showNyquist(nyq);
     drawMap();
-    setStatus("");
+    setStatus(traj.error ? traj.error.message : "", Boolean(traj.error));
     requestAnimationFrame(() => {
       S.timings.push(performance.now() - t0);
       S.renders += 1;
@@ -544,9 +547,10 @@ const plots = {};
 
 function plotWidth(el) { return Math.max(260, el.clientWidth || 400); }
 
-function timePlot(id, series, scales, axes) {
+function timePlot(id, series, scales, axes, hooks = {}) {
   const el = $(id);
   return new uPlot({
+    hooks,
     width: plotWidth(el), height: 230,
     scales: Object.assign({ x: { time: false } }, scales),
     series: [{ label: "t (s)" }, ...series],
@@ -614,7 +618,7 @@ function extent(arrays, pad = 0.05) {
 }
 
 function buildPlots() {
-  plots.time = timePlot("fig-time", [{ label: "θ (rad)", stroke: "#1f5fa8", width: 1.25 }], {}, [{ label: "θ (rad)" }]);
+  timeResponsePlot(false);
   plots.current = timePlot("fig-current", [
     { label: "current i (A)", stroke: "#1f5fa8", scale: "A" },
     { label: "clutch 1 torque (N·m)", stroke: "#c2410c", scale: "Nm" },
@@ -636,7 +640,7 @@ function buildPlots() {
 function drawRun(answer) {
   showRun(answer.summary);
   const c = answer.trajectory;
-  plots.time.setData([c.time_s, c.position_rad]);
+  drawTimeResponse(answer);
   const unsaturated = c.unsaturated_current_a;
   plots.current.setData([c.time_s, c.current_a, c.torque1_n_m, c.torque2_n_m,
     unsaturated || c.time_s.map(() => null)]);
@@ -655,7 +659,8 @@ function drawRun(answer) {
 // `filtered_velocity_rad_s`, `lead_state_a`, …), each on its own scale;
 // the figure is hidden for a law without states (the PD).
 const BASE_COLUMNS = ["time_s", "position_rad", "velocity_rad_s", "field1_a_m", "field2_a_m",
-  "current_a", "commanded_current_a", "torque1_n_m", "torque2_n_m", "unsaturated_current_a"];
+  "current_a", "commanded_current_a", "torque1_n_m", "torque2_n_m", "unsaturated_current_a",
+  "reference_rad", "tracking_error_rad"];
 // [axis label, legend label] of a state (others go by their column name).
 const STATE_LABELS = {
   integral_rad_s: ["∫e dt (rad·s)", "z = ∫(θ_ref − θ) dt, the integrator (rad·s)"],

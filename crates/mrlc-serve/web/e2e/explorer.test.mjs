@@ -303,6 +303,14 @@ async function loadControls(page) {
   await waitForMap(page, maps);
   const stuck = await verdict(page);
   assert.equal(stuck.cls, "converged");
+  // The sticks the trajectory answers with: counted and shaded.
+  const shaded = await page.evaluate(() => ({
+    row: document.getElementById("stuck-row").hidden ? "" : document.getElementById("stuck").textContent,
+    intervals: Number(document.getElementById("fig-time").dataset.stuck),
+  }));
+  assert.match(shaded.row, /^\d+ time\(s\), [0-9.]+ s in all \(shaded\)$/);
+  assert.ok(shaded.intervals >= 1, `${shaded.intervals} sticks`);
+  await shot(page, "serve-stuck.png");
   assert.match(stuck.csv, /set=load\.coulomb_friction_n_m%3D0\.03&set=load\.stiction_n_m%3D0\.05/);
   assert.deepEqual(stuck.mapSettings, ["load.coulomb_friction_n_m=0.03", "load.stiction_n_m=0.05"]);
   maps = await page.evaluate(() => window.mrlc.mapGen);
@@ -311,6 +319,75 @@ async function loadControls(page) {
   await waitForMap(page, maps);
   const back = await verdict(page);
   assert.equal(back.csv, before.csv, "no load in the query again");
+  assert.equal(back.cls, before.cls);
+}
+
+// Types `value` into a reference field and waits for the redraw.
+async function setReference(page, field, value) {
+  const box = page.locator(`#reference-${field}`);
+  await box.fill(String(value));
+  const n = await renders(page);
+  await box.dispatchEvent("change");
+  await page.waitForFunction((n) => Number(document.body.dataset.renders) > n, n);
+}
+
+// Picks a reference kind and waits for the redraw.
+async function pickReference(page, kind) {
+  const n = await renders(page);
+  await page.locator("#reference-kind").selectOption(kind);
+  await page.waitForFunction((n) => Number(document.body.dataset.renders) > n, n);
+}
+
+// What the page shows of the tracking report and the time response.
+async function tracking(page) {
+  return page.evaluate(() => ({
+    shown: !document.getElementById("tracking-box").hidden,
+    cls: document.getElementById("tracking-class").dataset.class,
+    rms: document.getElementById("tracking-rms").textContent,
+    rmsValue: Number(document.getElementById("tracking-rms").dataset.value),
+    peak: document.getElementById("tracking-peak").textContent,
+    cycle: document.getElementById("tracking-cycle").textContent,
+    reason: document.getElementById("tracking-reason").textContent,
+    status: document.getElementById("status").textContent,
+    plotTracks: document.getElementById("fig-time").dataset.tracking,
+    samples: Number(document.body.dataset.samples),
+    csv: document.getElementById("download-csv").getAttribute("href"),
+  }));
+}
+
+// The reference picker (docs/references.md) on the PD at kp = 0.5, kd =
+// 0.03: a sine's tracking report appears with its numbers, θ_ref and the
+// error drawn; a negative frequency and NaN show the API's error and
+// clear the run, never the last run's plot; "none" is the free response again.
+async function referencePicker(page) {
+  const before = await verdict(page);
+  await pickReference(page, "sine");
+  const sine = await tracking(page);
+  assert.ok(sine.shown, "the tracking report is shown");
+  assert.ok(["tracking", "tracking_with_cycle", "entrained"].includes(sine.cls), `class ${sine.cls}`);
+  assert.ok(sine.rmsValue > 0 && / rad$/.test(sine.rms) && / rad$/.test(sine.peak), `rms ${sine.rms}, peak ${sine.peak}`);
+  if (sine.cls !== "tracking") assert.match(sine.cycle, /Hz, amplitude [0-9.e-]+ rad/);
+  assert.ok(sine.reason.length > 20, sine.reason);
+  assert.equal(sine.plotTracks, "yes");
+  assert.equal(sine.samples, 10001);
+  assert.match(sine.csv, /reference=sine%3A0%2C0\.1%2C0\.3%2C0/);
+  assert.ok(await inkedPixels(page, "fig-time") > 2000, "fig-time is drawn with the reference");
+  await shot(page, "serve-sine-reference.png");
+  for (const [value, words] of [["-1", /sine frequency_hz = -1 is out of range/], ["NaN", /sine frequency_hz = NaN is out of range/]]) {
+    await setReference(page, "sine-frequency", value);
+    const bad = await tracking(page);
+    assert.match(bad.status, words);
+    assert.equal(bad.cls, "refused");
+    assert.match(bad.reason, words);
+    assert.equal(bad.samples, 0, "the refused run's figures are cleared");
+  }
+  await setReference(page, "sine-frequency", "0.3");
+  assert.equal((await tracking(page)).cls, sine.cls, "the same report again");
+  await pickReference(page, "none");
+  const none = await tracking(page);
+  assert.ok(!none.shown && none.plotTracks === "no" && none.status === "");
+  const back = await verdict(page);
+  assert.equal(back.csv, before.csv, "no reference in the query again");
   assert.equal(back.cls, before.cls);
 }
 
@@ -326,6 +403,15 @@ async function sampledLoop(page) {
   assert.ok(await inkedPixels(page, "fig-nyquist") > 2000, "fig-nyquist is drawn for the sampled loop");
   assert.match((await margin(page, "stable")).text, /\(sampled\)$/);
   await shot(page, "serve-sampled.png");
+  // A sine above the 100 Hz Nyquist frequency of 5 ms sampling is refused by the API.
+  await pickReference(page, "sine");
+  await setReference(page, "sine-frequency", "150");
+  const fast = await tracking(page);
+  assert.match(fast.status, /sine frequency_hz = 150 is out of range: allowed < 100 Hz, the Nyquist frequency/);
+  assert.equal(fast.cls, "refused");
+  assert.equal(fast.samples, 0);
+  await setReference(page, "sine-frequency", "0.3");
+  await pickReference(page, "none");
 }
 
 // A sampled preset loaded from its TOML, then its rig left out with the
@@ -362,12 +448,16 @@ test("the explorer loads, crosses the kd boundary and redraws", { timeout: 30000
     await clickIntoCycle(page);
     await controllerPicker(page);
     await loadControls(page);
+    await referencePicker(page);
     await sampledLoop(page);
     await rigToContinuous(page);
     assert.deepEqual(seen.foreign, [], "no request leaves the server");
-    assert.deepEqual(seen.errors, [], "no page errors");
+    // The three references refused on purpose (−1 Hz, NaN, above Nyquist) are the API's 400s.
+    const refused = (e) => /status of 400/.test(e);
+    assert.equal(seen.errors.filter(refused).length, 3, "the refused references' 400s");
+    assert.deepEqual(seen.errors.filter((e) => !refused(e)), [], "no page errors");
     await noMarginsAtKpZero(page);
-    assert.deepEqual(seen.errors.filter((e) => !/status of 422/.test(e)), [], "no page errors but the 422 at kp = 0");
+    assert.deepEqual(seen.errors.filter((e) => !refused(e) && !/status of 422/.test(e)), [], "no page errors but the 422 at kp = 0");
   } finally {
     await browser.close();
   }
