@@ -26,7 +26,15 @@ use pyo3::types::PyDict;
 /// `stability_map["rows"]` (`stability_map.csv`),
 /// `kd_min_vs_time_constant["rows"]`, `outside["run"]["waveform"]`
 /// (`orbit_waveform.csv`) and `outside["run"]["trajectory"]`
-/// (`cycle_trajectory.csv`). The interpreter is released while it runs.
+/// (`cycle_trajectory.csv`).
+///
+/// `reference` (a ramp, sine or table, as `simulate` takes it:
+/// `"sine:0,0.1,0.05"`, `"table:FILE.csv[,cubic]"`, `{"table": {…}}`)
+/// checks the gains by a tracking run from rest of `tracking_t_end` s
+/// (300), read from `settling` s (default: its second half): the dict's
+/// `tracking` (the CLI's `data/tracking.json`), its `report` the tracking
+/// report. A preset with a load has it under `load`. The interpreter is
+/// released while it runs.
 #[pyfunction]
 #[pyo3(signature = (preset, **request))]
 pub fn design<'py>(
@@ -34,7 +42,12 @@ pub fn design<'py>(
     preset: PyRef<'py, Preset>,
     request: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let request: DesignRequest = from_kwargs(py, "design", request)?;
+    let request = request.map(|r| r.copy()).transpose()?;
+    let table = crate::simulate::table_file(request.as_ref())?;
+    let mut request: DesignRequest = from_kwargs(py, "design", request.as_ref())?;
+    if table.is_some() {
+        request.reference = table;
+    }
     request.validate().or_raise()?;
     let gains = request.preset(&preset.preset).or_raise()?;
     let provenance = preset.provenance(&gains);

@@ -190,7 +190,7 @@ impl Classify for ReportError {
                 Kind::Value
             }
             ReportError::Sweep(e) => e.kind(),
-            ReportError::Identify(_) => Kind::Value,
+            ReportError::Identify(_) | ReportError::StepReference => Kind::Value,
             ReportError::Claim { error, .. } => error.kind(),
             ReportError::Orbit(e) => e.kind(),
             ReportError::Simulation(e) => e.kind(),

@@ -56,7 +56,7 @@ fn check_samples(t_end: f64, rate_hz: Option<f64>, max_samples: u64) -> PyResult
 /// A `reference="table:FILE[,linear|cubic]"` keyword: the file read here
 /// (the library reads none) and the keyword taken out of `request`, so
 /// that the rest deserialise as they are.
-fn table_file(request: Option<&Bound<'_, PyDict>>) -> PyResult<Option<Reference>> {
+pub(crate) fn table_file(request: Option<&Bound<'_, PyDict>>) -> PyResult<Option<Reference>> {
     let Some(request) = request else {
         return Ok(None);
     };

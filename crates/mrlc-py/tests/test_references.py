@@ -119,3 +119,59 @@ def test_bad_tables_and_texts_raise_value_errors_naming_the_line(paper, tmp_path
     with pytest.raises(mrlc.OutOfRangeError) as caught:
         mrlc.simulate(paper, t_end=10.0, reference=SINE, settling=10.0)
     assert caught.value.field == "settling_s"
+
+
+def test_design_checks_its_gains_on_a_reference_as_simulate_from_rest_does(cli, paper, tmp_path):
+    d = mrlc.design(paper, kp=0.5, kd=0.1, map_points=3, reference=SINE, tracking_t_end=400.0)
+    tracking = d["tracking"]
+    assert tracking["reference"] == {"sine": {"offset_rad": 0.0, "amplitude_rad": 0.1,
+                                              "frequency_hz": 0.05, "phase_rad": 0.0}}
+    assert tracking["initial_state"]["position_rad"] == 0.0 and tracking["t_end_s"] == 400.0
+    # The same run as simulate's from rest: the same report, number for number.
+    r = mrlc.simulate(paper, kp=0.5, kd=0.1, x0=(0, 0, 0, 0), t_end=400.0, reference=SINE)
+    assert tracking["report"] == r.summary["tracking"]
+    assert tracking["report"]["class"] == "tracking"
+    assert "load" not in d
+    # The CLI's data/tracking.json is the same record.
+    out = tmp_path / "d"
+    cli.text("design", "--kp", 0.5, "--kd", 0.1, "--map-points", 3, "--out", out,
+             "--reference", SINE, "--tracking-t-end", 400)
+    assert json.loads((out / "data" / "tracking.json").read_text()) == tracking
+
+
+def test_design_states_a_friction_load_and_reads_a_table_file(paper, tmp_path):
+    path = tmp_path / "ramp.csv"
+    path.write_text("time_s,position_rad\n0,0\n1000,100\n")
+    loaded = paper.with_values({"load.coulomb_friction_n_m": 0.005})
+    d = mrlc.design(loaded, kp=0.5, kd=0.1, map_points=3, reference=f"table:{path}",
+                    tracking_t_end=400.0)
+    assert d["load"] == {"coulomb_friction_n_m": 0.005}
+    assert d["tracking"]["report"]["reference"] == "table"
+    assert d["tracking"]["stuck"]["count"] >= 1
+    # The ramp's balance with F_c added (crates/mrlc-core/tests/design_tracking.rs).
+    assert d["tracking"]["report"]["mean_error_rad"] == pytest.approx(3.133012e-2, rel=1e-6)
+
+
+@pytest.mark.parametrize(
+    "request_, field",
+    [
+        ({"settling": 10.0}, "settling_s"),
+        ({"reference": "sine:0,0.1,nan"}, "sine frequency_hz"),
+        ({"reference": SINE, "settling": 300.0}, "settling_s"),
+        ({"reference": SINE, "tracking_t_end": -1.0}, "tracking_t_end_s"),
+    ],
+)
+def test_design_refuses_a_bad_reference_by_key(paper, request_, field):
+    with pytest.raises(mrlc.OutOfRangeError) as caught:
+        mrlc.design(paper, map_points=3, **request_)
+    assert caught.value.field == field
+
+
+def test_design_refuses_a_step_reference_and_a_gravity_loads_cycle_clearly(paper):
+    with pytest.raises(ValueError) as caught:
+        mrlc.design(paper, map_points=3, reference="step:1,0.1")
+    assert "a step has no tracking report" in str(caught.value)
+    hanging = paper.with_values({"load.gravity_moment_n_m": 0.5})
+    with pytest.raises(ValueError) as caught:
+        mrlc.design(hanging, kp=0.5, kd=0.1, map_points=3, reference=SINE)
+    assert "biased (dual-input) describing function" in str(caught.value)
