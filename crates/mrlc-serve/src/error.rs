@@ -167,6 +167,11 @@ impl From<ReportError> for ApiError {
                 allowed: Some("> 0 A/rad (margins need position feedback)".into()),
                 ..ApiError::unprocessable(e.to_string())
             },
+            // A step as a design's reference: the query's fault.
+            e @ ReportError::StepReference => ApiError {
+                message: e.to_string(),
+                ..ApiError::bad("reference", "step", "a ramp, sine or table")
+            },
             other => ApiError::unprocessable(other.to_string()),
         }
     }

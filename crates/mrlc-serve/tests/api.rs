@@ -973,6 +973,13 @@ async fn design_with_a_reference_answers_its_tracking_check() {
     let (status, body) = get(&app, &format!("/api/design?{base}&reference=sine:0,0.1,-1")).await;
     assert_eq!(status, StatusCode::BAD_REQUEST, "{body}");
     assert_eq!(body["field"], "sine frequency_hz");
+    let (status, body) = get(&app, &format!("/api/design?{base}&reference=step:1,0.1")).await;
+    assert_eq!(status, StatusCode::BAD_REQUEST, "{body}");
+    assert_eq!(body["field"], "reference");
+    assert!(body["message"]
+        .as_str()
+        .unwrap()
+        .contains("a step has no tracking report"));
     let (status, body) = get(&app, &format!("/api/design?{base}&settling=10")).await;
     assert_eq!(status, StatusCode::BAD_REQUEST, "{body}");
     assert_eq!(body["field"], "settling_s");
