@@ -10,6 +10,7 @@ use super::design_data::{
     cycle_run, kd_min_against_time_constant, stability_map, CycleRun, StabilityMap,
     TimeConstantSweep,
 };
+use super::design_tracking::{check_reference, tracking_check, DesignTracking};
 use super::error::ReportError;
 use super::provenance::Provenance;
 use crate::linear::plant::LinearModelError;
@@ -18,7 +19,7 @@ use crate::orbit::{find_orbit, PeriodicOrbit, ShootingOptions};
 use crate::prediction::{
     nyquist, predict, NyquistDiagram, NyquistOptions, Prediction, PredictionOptions,
 };
-use crate::preset::{Key, Preset, Tied};
+use crate::preset::{Key, LoadTable, Preset, Tied};
 use crate::request::{BoundRequest, DesignRequest};
 use crate::Model;
 use serde::Serialize;
@@ -66,9 +67,17 @@ pub struct DesignReport {
     /// The same at the operating point (`nyquist_operating_point.json`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub nyquist_operating_point: Option<NyquistDiagram>,
-    /// The load the design is made under (absent: none acts at rest).
+    /// The load the design is for (the preset's `[load]`; absent: none).
+    #[serde(skip_serializing_if = "LoadTable::is_empty")]
+    pub load: LoadTable,
+    /// The loaded rest the design is linearised about, when a load acts
+    /// there (absent: the origin).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub load: Option<DesignLoad>,
+    pub loaded_rest: Option<DesignLoad>,
+    /// The tracking check of the operating point's gains on the request's
+    /// reference (`data/tracking.json`; absent without a reference).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tracking: Option<DesignTracking>,
 }
 
 /// The load a design is made under (model.md §13): every exact bound is
@@ -137,6 +146,7 @@ pub fn design_report(
     if !preset.model()?.controller().uses_gains() {
         return Err(ReportError::NeedsGains { report: "design" });
     }
+    check_reference(preset, request)?;
     let ranges = request.uncertain_ranges()?;
     let (kp, kd) = (
         preset.controller.kp_a_per_rad,
@@ -173,6 +183,7 @@ pub fn design_report(
             Some(nyquist(&preset.model()?, &NyquistOptions::default())?),
         )
     };
+    let tracking = tracking_check(preset, request)?;
     Ok(DesignReport {
         bound,
         solve_note,
@@ -182,7 +193,9 @@ pub fn design_report(
         kd_min_vs_time_constant,
         nyquist_cycle,
         nyquist_operating_point,
-        load,
+        load: preset.load,
+        loaded_rest: load,
+        tracking,
     })
 }
 
