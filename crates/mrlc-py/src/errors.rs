@@ -191,7 +191,7 @@ impl Classify for ReportError {
             | ReportError::Hunting(_)
             | ReportError::Nyquist(_) => Kind::Value,
             ReportError::Sweep(e) => e.kind(),
-            ReportError::Identify(_) => Kind::Value,
+            ReportError::Identify(_) | ReportError::StepReference => Kind::Value,
             ReportError::Claim { error, .. } => error.kind(),
             ReportError::Orbit(e) => e.kind(),
             ReportError::Simulation(e) => e.kind(),

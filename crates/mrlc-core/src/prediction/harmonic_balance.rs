@@ -34,14 +34,22 @@
 //! ([`LinearLoop::critical_damping`]). Quantisation and the current limit
 //! are not modelled ([`Validity::QuantizationIgnored`],
 //! [`Validity::HoldApproximationPoor`]).
+//!
+//! About a loaded rest (model.md §13) the cycle swings about a mean that
+//! moves with the load, and [`predict`] makes the biased (dual-input)
+//! balance of [`super::biased`] instead.
 
+use super::biased::{self, Bias, BiasedPrediction};
 use super::cycle_balance::{along_cycle, AlongCycle};
 use super::cycle_roll_off::CycleField;
 use super::describing::DescribingRules;
 use super::options::{PredictionOptions, RollOffModel};
 use super::roll_off::{LoadedRest, RollOff, RollOffShape};
+use super::validity::clock_flags;
+pub use super::validity::Validity;
 use crate::linear::feedback::{CriticalDamping, LinearLoop};
 use crate::linear::plant::{Damping, LinearModelError};
+use crate::model::load::Load;
 use crate::model::Model;
 use crate::numerics::roots::find_root;
 use crate::physics::fluid::YieldStressLaw;
@@ -66,7 +74,8 @@ pub struct Prediction {
     /// A limit cycle is predicted.
     pub limit_cycle: bool,
     /// B*: the damping at which p has roots ±jω, N·m·s (absent when
-    /// kd ≥ τ_T·kp: no B ≥ 0 puts a root on the imaginary axis).
+    /// kd ≥ τ_T·kp: no B ≥ 0 puts a root on the imaginary axis). About a
+    /// loaded rest: the B* of the loop linearised there.
     pub critical_damping_n_m_s: Option<f64>,
     /// ω at B*, rad/s (the frequency the cycle would have).
     pub frequency_rad_s: Option<f64>,
@@ -92,40 +101,10 @@ pub struct Prediction {
     pub confident: bool,
     /// One sentence saying why.
     pub reason: String,
-}
-
-/// An assumption of the harmonic balance that the predicted cycle breaks.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, strum::IntoStaticStr)]
-#[serde(rename_all = "snake_case")]
-#[strum(serialize_all = "snake_case")]
-pub enum Validity {
-    /// The velocity amplitude exceeds θ̇_m/G, the largest speed the pair
-    /// can drive the link to: the assumed sinusoid cannot be the motion.
-    VelocityBeyondMotorSpeed,
-    /// The yield law saturates on the cycle (ν·H_max/τ_sat > 1, the tanh
-    /// law's gain below 76 % of its slope at H = 0): the first harmonic of a
-    /// strongly nonlinear field-to-torque law; expect larger errors.
-    YieldLawSaturated,
-    /// A saturating yield law with the frozen-field roll-off, which does not
-    /// model the saturation.
-    SaturationNotModelled,
-    /// The along-cycle balance did not converge; the frozen-field result is
-    /// reported instead.
-    FrozenFieldFallback,
-    /// A sampled loop whose predicted frequency is above 1/(10·Ts): the
-    /// held current is far from the sinusoid the first harmonic of the hold
-    /// assumes, and the cycle's clocking by the samples matters.
-    HoldApproximationPoor,
-    /// A sampled loop with an encoder: the quantisation of the position is
-    /// not in the prediction (nor is the current limit, in any loop).
-    QuantizationIgnored,
-}
-
-impl Validity {
-    /// The serialised name.
-    pub fn as_str(&self) -> &'static str {
-        self.into()
-    }
+    /// The biased balance's mean and what it leaves out: present only
+    /// about a loaded rest ([`super::biased`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bias: Option<Bias>,
 }
 
 /// Why a prediction cannot be made.
@@ -137,6 +116,12 @@ pub enum PredictionError {
     /// The loop rests under a load (model.md §13).
     #[error(transparent)]
     Loaded(#[from] LoadedRest),
+    /// About a loaded rest only the along-cycle clutch law is balanced.
+    #[error("roll_off = {roll_off}: about a loaded rest the prediction is the biased (dual-input) balance of the full clutch law along the cycle (roll_off = clutch_law_along_cycle, the default); the frozen-field and dead-zone roll-offs are the unloaded loop's only")]
+    BiasedRollOff {
+        /// The roll-off model asked for.
+        roll_off: &'static str,
+    },
 }
 
 /// The field of the driving clutch at the instant of peak velocity, A/m, on
@@ -212,7 +197,9 @@ impl Cycle<'_> {
 /// ```
 pub fn predict(model: &Model, options: &PredictionOptions) -> Result<Prediction, PredictionError> {
     let linear = LinearLoop::new(model, options.damping)?;
-    LoadedRest::refuse(&linear)?;
+    if !linear.plant().rest.is_origin() {
+        return predict_loaded(model, &linear, options);
+    }
     let lin = *linear.plant();
     let mut out = Prediction::without_cycle(&linear, options);
     let (b_star, omega) = match linear.critical_damping() {
@@ -253,6 +240,54 @@ pub fn predict(model: &Model, options: &PredictionOptions) -> Result<Prediction,
     Ok(out)
 }
 
+/// About a loaded rest: the biased balance ([`super::biased`]) started
+/// from the unloaded loop's cycle.
+fn predict_loaded(
+    model: &Model,
+    linear: &LinearLoop,
+    options: &PredictionOptions,
+) -> Result<Prediction, PredictionError> {
+    if options.roll_off != RollOffModel::ClutchLawAlongCycle {
+        return Err(PredictionError::BiasedRollOff {
+            roll_off: options.roll_off.as_str(),
+        });
+    }
+    let unloaded = predict(&biased::with_load(model, Load::default()), options)?;
+    let start = match (unloaded.amplitude_rad, unloaded.frequency_rad_s) {
+        (Some(x), Some(w)) if unloaded.limit_cycle => Some((x, w)),
+        _ => None,
+    };
+    let mut out = Prediction::without_cycle(linear, options);
+    if let CriticalDamping::At { damping_n_m_s, .. } = linear.critical_damping() {
+        out.critical_damping_n_m_s = Some(damping_n_m_s);
+    }
+    match biased::balance_about_rest(model, linear, options, start) {
+        Ok(BiasedPrediction {
+            omega,
+            amplitude_rad,
+            stable,
+            describing_error_n_m_s,
+            validity,
+            reason,
+            bias,
+        }) => {
+            out.limit_cycle = true;
+            out.frequency_rad_s = Some(omega);
+            out.frequency_hz = Some(omega / (2.0 * PI));
+            out.velocity_amplitude_rad_s = Some(amplitude_rad * omega);
+            out.amplitude_rad = Some(amplitude_rad);
+            out.stable = Some(stable);
+            out.describing_error_n_m_s = Some(describing_error_n_m_s);
+            out.confident = validity.is_empty();
+            out.validity = validity;
+            out.reason = reason;
+            out.bias = Some(bias);
+        }
+        Err(why) => out.reason = format!("{why} (unloaded: {})", unloaded.reason),
+    }
+    Ok(out)
+}
+
 impl Prediction {
     /// The linear part of a prediction, no cycle yet.
     fn without_cycle(linear: &LinearLoop, options: &PredictionOptions) -> Self {
@@ -274,6 +309,7 @@ impl Prediction {
             validity: Vec::new(),
             confident: false,
             reason: String::new(),
+            bias: None,
         }
     }
 }
@@ -404,16 +440,7 @@ fn validity(out: &Prediction, cycle: &Cycle, s: &CycleSolution, fell_back: bool)
     if fell_back {
         flags.push(Validity::FrozenFieldFallback);
     }
-    let clock = cycle.model.clock();
-    if clock
-        .sample_period_s()
-        .is_some_and(|ts| s.omega / (2.0 * PI) > 0.1 / ts)
-    {
-        flags.push(Validity::HoldApproximationPoor);
-    }
-    if clock.quantum_rad().is_some() {
-        flags.push(Validity::QuantizationIgnored);
-    }
+    flags.extend(clock_flags(cycle.model, s.omega));
     flags
 }
 

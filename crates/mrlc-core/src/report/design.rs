@@ -10,13 +10,16 @@ use super::design_data::{
     cycle_run, kd_min_against_time_constant, stability_map, CycleRun, StabilityMap,
     TimeConstantSweep,
 };
+use super::design_tracking::{check_reference, tracking_check, DesignTracking};
 use super::error::ReportError;
 use super::provenance::Provenance;
+use crate::linear::plant::LinearModelError;
+use crate::linear::rest::Rest;
 use crate::orbit::{find_orbit, PeriodicOrbit, ShootingOptions};
 use crate::prediction::{
     nyquist, predict, NyquistDiagram, NyquistOptions, Prediction, PredictionOptions,
 };
-use crate::preset::{Key, Preset, Tied};
+use crate::preset::{Key, LoadTable, Preset, Tied};
 use crate::request::{BoundRequest, DesignRequest};
 use crate::Model;
 use serde::Serialize;
@@ -57,10 +60,64 @@ pub struct DesignReport {
     pub stability_map: StabilityMap,
     /// kd_min at the operating kp against τ_T (`kd_min_vs_time_constant.csv`).
     pub kd_min_vs_time_constant: TimeConstantSweep,
-    /// Nyquist and −1/N(A) at the cycle's gains (`nyquist_cycle.json`).
-    pub nyquist_cycle: NyquistDiagram,
+    /// Nyquist and −1/N(A) at the cycle's gains (`nyquist_cycle.json`;
+    /// absent about a loaded rest, see [`DesignLoad::nyquist_note`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub nyquist_cycle: Option<NyquistDiagram>,
     /// The same at the operating point (`nyquist_operating_point.json`).
-    pub nyquist_operating_point: NyquistDiagram,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub nyquist_operating_point: Option<NyquistDiagram>,
+    /// The load the design is for (the preset's `[load]`; absent: none).
+    #[serde(skip_serializing_if = "LoadTable::is_empty")]
+    pub load: LoadTable,
+    /// The loaded rest the design is linearised about, when a load acts
+    /// there (absent: the origin).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub loaded_rest: Option<DesignLoad>,
+    /// The tracking check of the operating point's gains on the request's
+    /// reference (`data/tracking.json`; absent without a reference).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tracking: Option<DesignTracking>,
+}
+
+/// The load a design is made under (model.md §13): every exact bound is
+/// the loop's linearised about the operating point's loaded rest, the
+/// cycle's prediction is the biased balance, and the Nyquist diagrams
+/// (the unloaded roll-off's −1/N(A)) are left out.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DesignLoad {
+    /// m·g·l_c, N·m (absent: no gravity).
+    pub gravity_moment_n_m: Option<f64>,
+    /// θ_0, rad (absent: no gravity).
+    pub gravity_offset_rad: Option<f64>,
+    /// θ_w, rad (absent: no wall).
+    pub wall_position_rad: Option<f64>,
+    /// F_c, N·m (absent: no friction; friction is left out of the linear
+    /// analysis and of the prediction).
+    pub friction_coulomb_n_m: Option<f64>,
+    /// The operating point's loaded rest.
+    pub rest: Rest,
+    /// Why the Nyquist diagrams are absent.
+    pub nyquist_note: String,
+}
+
+impl DesignLoad {
+    /// The load of `model`, if one acts at its rest.
+    fn of(model: &Model) -> Result<Option<Self>, ReportError> {
+        let rest = Rest::of(model).map_err(LinearModelError::from)?;
+        if rest.is_origin() {
+            return Ok(None);
+        }
+        let load = &model.plant().load;
+        Ok(Some(DesignLoad {
+            gravity_moment_n_m: load.gravity.map(|g| g.moment_n_m),
+            gravity_offset_rad: load.gravity.map(|g| g.offset_rad),
+            wall_position_rad: load.wall.map(|w| w.position_rad),
+            friction_coulomb_n_m: load.friction.map(|f| f.coulomb_n_m),
+            rest,
+            nyquist_note: "the Nyquist diagram's −1/N(A) is the unloaded roll-off's describing function; about a loaded rest the cycle's prediction is the biased (dual-input) harmonic balance, which has no single locus to draw".into(),
+        }))
+    }
 }
 
 /// The design report of `preset` at the request's gains (default: its own).
@@ -89,6 +146,7 @@ pub fn design_report(
     if !preset.model()?.controller().uses_gains() {
         return Err(ReportError::NeedsGains { report: "design" });
     }
+    check_reference(preset, request)?;
     let ranges = request.uncertain_ranges()?;
     let (kp, kd) = (
         preset.controller.kp_a_per_rad,
@@ -116,8 +174,16 @@ pub fn design_report(
     let (outside, outside_model) = outside(preset, op)?;
     let stability_map = stability_map(preset, op, request.map_points, &ranges)?;
     let kd_min_vs_time_constant = kd_min_against_time_constant(preset)?;
-    let nyquist_cycle = nyquist(&outside_model, &NyquistOptions::default())?;
-    let nyquist_operating_point = nyquist(&preset.model()?, &NyquistOptions::default())?;
+    let load = DesignLoad::of(&preset.model()?)?;
+    let (nyquist_cycle, nyquist_operating_point) = if load.is_some() {
+        (None, None)
+    } else {
+        (
+            Some(nyquist(&outside_model, &NyquistOptions::default())?),
+            Some(nyquist(&preset.model()?, &NyquistOptions::default())?),
+        )
+    };
+    let tracking = tracking_check(preset, request)?;
     Ok(DesignReport {
         bound,
         solve_note,
@@ -127,6 +193,9 @@ pub fn design_report(
         kd_min_vs_time_constant,
         nyquist_cycle,
         nyquist_operating_point,
+        load: preset.load,
+        loaded_rest: load,
+        tracking,
     })
 }
 

@@ -168,7 +168,7 @@ fn cycle(design: &DesignReport, dir: &Path, data: &Path) -> Result<Vec<FigureRef
     use crate::plot::trajectory::{phase_portrait, signals_response, Signal};
     let signals = [Signal::Position, Signal::Current, Signal::Torques];
     plot::save(
-        &signals_response(samples, &title, &signals, None),
+        &signals_response(samples, &title, &signals, Default::default()),
         dir,
         "cycle_time_response",
         (1000, 1000),
@@ -198,6 +198,8 @@ fn nyquist_figures(design: &DesignReport, dir: &Path, data: &Path) -> Result<Vec
             "the operating point",
         ),
     ] {
+        // Absent about a loaded rest (the report says why).
+        let Some(d) = d else { continue };
         std::fs::write(
             data.join(format!("{stem}.json")),
             serde_json::to_string_pretty(d)?,
