@@ -55,11 +55,11 @@ fn the_paper_example_is_within_the_measured_error_of_its_orbit() {
     let m = model(0.5, 0.03, 0.2, (0.03, 0.05), 0.0);
     let (c, o) = (predicted(&m), orbit(&m));
     assert!(
-        relative(c.period_s, o.period_s).abs() < 0.25,
+        relative(c.period_s, o.period_s).abs() < 0.15,
         "{c:?} vs {o:?}"
     );
     assert!(
-        relative(c.amplitude_rad, o.amplitude_rad).abs() < 0.30,
+        relative(c.amplitude_rad, o.amplitude_rad).abs() < 0.15,
         "{c:?} vs {o:?}"
     );
     assert!(c.stuck_fraction > 0.5 && o.stuck_fraction > 0.5);
@@ -77,15 +77,34 @@ fn the_loaded_example_is_within_the_measured_error_of_its_orbit() {
     let m = model(0.5, 0.2, 0.2, (0.03, 0.05), 0.5);
     let (c, o) = (predicted(&m), orbit(&m));
     assert!(
-        relative(c.period_s, o.period_s).abs() < 0.15,
+        relative(c.period_s, o.period_s).abs() < 0.10,
         "{c:?} vs {o:?}"
     );
     assert!(
-        relative(c.amplitude_rad, o.amplitude_rad).abs() < 0.20,
+        relative(c.amplitude_rad, o.amplitude_rad).abs() < 0.10,
         "{c:?} vs {o:?}"
     );
     let p = predict_hunting(&m, Damping::Fluid).unwrap();
     assert!(p.confident, "{p:?}");
+}
+
+#[test]
+fn a_loaded_cycle_stuck_most_of_its_period_is_flagged_where_the_balance_misses() {
+    // The worked example at ki = 0.05: the stick map's cycle (117.5 s) sticks
+    // 96 % of it, its two sticks unalike (0.041 and −0.097 rad); the
+    // symmetric waveform's period is 25 % short. The flag says so.
+    let m = model(0.5, 0.2, 0.05, (0.03, 0.05), 0.5);
+    let p = predict_hunting(&m, Damping::Fluid).unwrap();
+    assert!(
+        p.validity.contains(&HuntingValidity::LoadedLongSticks),
+        "{p:?}"
+    );
+    assert!(!p.confident);
+    let (c, o) = (p.cycle.unwrap(), orbit(&m));
+    assert!(
+        relative(c.period_s, o.period_s).abs() > 0.15,
+        "{c:?} vs {o:?}"
+    );
 }
 
 #[test]

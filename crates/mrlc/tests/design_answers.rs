@@ -370,7 +370,7 @@ fn design_under_gravity_states_the_load_and_leaves_out_the_nyquist_figures() {
     let g = dir.path().join("g");
     let report = std::fs::read_to_string(g.join("report.md")).unwrap();
     assert!(
-        report.contains("## Load")
+        report.contains("## The loaded rest")
             && report.contains("m·g·l_c = 0.200000 N·m")
             && report.contains("θ_eq = -0.708178 rad")
             && report.contains("Harmonic balance (biased, about the loaded rest"),

@@ -96,7 +96,19 @@ pub enum HuntingValidity {
     CurrentCrossesZero,
     /// A sampled loop whose predicted frequency is above 1/(10·Ts).
     HoldApproximationPoor,
+    /// Under a load, the cycle stands stuck more than [`LONG_STICKS`] of
+    /// its period: the two sticks are no longer alike (the one nearer the
+    /// set point lasts about as 1/error), which the waveform, symmetric
+    /// about the rest, cannot follow.
+    LoadedLongSticks,
 }
+
+/// The stuck fraction above which a loaded prediction is flagged
+/// ([`HuntingValidity::LoadedLongSticks`]). Set from the worked example of
+/// docs/design.md (0.5 N·m of gravity, kd 0.2): the period is 12 % short at
+/// a stuck fraction of 0.887, 25 % at 0.945, 51 % at 0.967 and 99.6 % at
+/// 0.979 (the stick map's against this balance).
+pub const LONG_STICKS: f64 = 0.9;
 
 impl HuntingValidity {
     /// The serialised name.
@@ -413,6 +425,9 @@ fn validity(out: &HuntingPrediction, linear: &LinearLoop) -> Vec<HuntingValidity
     let rest = &linear.plant().rest;
     if rest.current_a != 0.0 && c.current_amplitude_a > rest.current_a.abs() {
         flags.push(HuntingValidity::CurrentCrossesZero);
+    }
+    if rest.current_a != 0.0 && c.stuck_fraction > LONG_STICKS {
+        flags.push(HuntingValidity::LoadedLongSticks);
     }
     if linear
         .sample_period_s()
