@@ -167,11 +167,12 @@ def test_design_refuses_a_bad_reference_by_key(paper, request_, field):
     assert caught.value.field == field
 
 
-def test_design_refuses_a_step_reference_and_a_gravity_loads_cycle_clearly(paper):
+def test_design_refuses_a_step_reference_and_designs_under_gravity_about_its_rest(paper):
     with pytest.raises(ValueError) as caught:
         mrlc.design(paper, map_points=3, reference="step:1,0.1")
     assert "a step has no tracking report" in str(caught.value)
     hanging = paper.with_values({"load.gravity_moment_n_m": 0.5})
-    with pytest.raises(ValueError) as caught:
-        mrlc.design(hanging, kp=0.5, kd=0.1, map_points=3, reference=SINE)
-    assert "biased (dual-input) describing function" in str(caught.value)
+    d = mrlc.design(hanging, kp=0.5, kd=0.1, map_points=3, reference=SINE)
+    assert d["load"] == {"gravity_moment_n_m": 0.5}
+    assert d["loaded_rest"]["rest"]["position_rad"] < 0.0
+    assert "tracking" in d
