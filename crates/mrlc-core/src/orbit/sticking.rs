@@ -215,22 +215,14 @@ fn stays_stuck(sim: &Simulation) -> Result<(), OrbitError> {
     }
 }
 
-/// How a run that found nothing ended, when it ended stuck.
+/// How a run that found nothing ended, when it ended in a stick that would
+/// slip later ([`stays_stuck`] has taken one that holds or lasts).
 fn end_of_run(sim: &Simulation) -> Option<String> {
     let last = sim.stuck.last().filter(|s| s.until_end)?;
-    Some(if last.holds {
-        format!(
-            "; it settles: stuck for good at θ = {:.6e} rad from t = {:.3} s",
-            last.position_rad, last.start_s
-        )
-    } else {
-        format!(
-            "; stuck at θ = {:.6e} rad from t = {:.3} s to the run's end at {:.0} s, and it would slip later",
-            last.position_rad,
-            last.start_s,
-            sim.final_time_s
-        )
-    })
+    Some(format!(
+        "; stuck at θ = {:.6e} rad from t = {:.3} s to the run's end at {:.0} s, and it would slip later",
+        last.position_rad, last.start_s, sim.final_time_s
+    ))
 }
 
 /// z of a stick: (θ, H1, H2, x_c…).
